@@ -1,0 +1,64 @@
+//! The library's error type: every fallible public function returns [`Result`].
+//!
+//! Messages are written for the person who typed the bad value: they name the parameter (or
+//! file, or key) and the valid range, so the binary can print them unchanged.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in the library.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A parameter is outside its valid range or inconsistent with another one.
+    #[error("invalid parameter `{name}` = {value}: {reason}")]
+    InvalidParam {
+        name: String,
+        value: String,
+        reason: String,
+    },
+    /// A `--set` name or YAML key that no parameter has.
+    #[error("unknown parameter `{name}`; valid names: {valid}")]
+    UnknownParam { name: String, valid: String },
+    /// A YAML document that does not parse or does not match the expected shape.
+    #[error("{path}: {message}")]
+    Yaml { path: String, message: String },
+    /// An I/O failure on a named file.
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A Parquet/DataFrame failure on a named file.
+    #[error("{path}: {message}")]
+    Table { path: PathBuf, message: String },
+    /// A non-finite value appeared where a finite one is required.
+    #[error("non-finite {quantity} at {location}")]
+    NonFinite { quantity: String, location: String },
+    /// An action or observation buffer of the wrong length.
+    #[error("{what}: expected length {expected}, got {got}")]
+    Shape {
+        what: &'static str,
+        expected: usize,
+        got: usize,
+    },
+}
+
+/// The library's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    pub(crate) fn param(name: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
+        Error::InvalidParam {
+            name: name.to_string(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+
+    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}

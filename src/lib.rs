@@ -1,0 +1,23 @@
+//! uav-isac: Age-of-Information minimisation in UAV-enabled integrated sensing and
+//! communication (ISAC) systems.
+//!
+//! The layout mirrors the paper: [`physics`] is Section II (geometry, channel, radar, Kalman
+//! filter, AoI, scenario), [`beamforming`] is the post-processing of Section III-C, [`env`] is
+//! the MDP of Section III-B, [`baselines`] the compared schemes of Section IV-A, [`eval`] the
+//! evaluation protocol. Modelling choices where the paper is silent are in docs/MODEL.md.
+
+pub mod baselines;
+pub mod beamforming;
+pub mod bench;
+pub mod env;
+pub mod error;
+pub mod eval;
+pub mod io;
+pub mod params;
+pub mod physics;
+pub mod schemes;
+pub mod stats;
+pub mod trace;
+
+pub use error::{Error, Result};
+pub use params::SystemParams;

@@ -1,0 +1,157 @@
+//! The `uav-isac` command line: a thin layer over the library. Errors are printed with their
+//! full cause chain and exit non-zero.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+
+use uav_isac::eval::{episodes_frame, eval_seeds, evaluate, summarize};
+use uav_isac::schemes::Scheme;
+use uav_isac::{bench, io, trace, SystemParams};
+
+#[derive(Parser)]
+#[command(name = "uav-isac", version, about = "AoI minimisation in UAV-enabled ISAC systems: simulator, baselines, evaluation")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// System parameters: defaults of Table I, then a YAML file, then `--set` overrides.
+#[derive(Args, Clone)]
+struct ParamArgs {
+    /// YAML file of parameter values (any subset; see `uav-isac params`).
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+    /// Override one parameter, e.g. `--set k_users=9` (repeatable; YAML values).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    sets: Vec<String>,
+}
+
+impl ParamArgs {
+    fn resolve(&self) -> Result<SystemParams> {
+        let base = match &self.params {
+            Some(path) => SystemParams::from_yaml_file(path)?,
+            None => SystemParams::default(),
+        };
+        Ok(base.with_overrides(&self.sets)?)
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print the resolved parameters as YAML, with units.
+    Params {
+        #[command(flatten)]
+        p: ParamArgs,
+    },
+    /// Evaluate a scheme on the standard episodes (layout seeds 100, 101, ...).
+    Evaluate {
+        /// Scheme: sags, kf-rand or kf-follow.
+        #[arg(long)]
+        scheme: String,
+        /// Number of episodes (seeds 100 .. 100 + episodes - 1), 1..=100000.
+        #[arg(long, default_value_t = 100)]
+        episodes: usize,
+        /// Write one row per episode to this Parquet file.
+        #[arg(long, value_name = "FILE.parquet")]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        #[command(flatten)]
+        p: ParamArgs,
+    },
+    /// Write the per-slot, per-user trace of one episode to Parquet.
+    Trace {
+        /// Scheme: sags, kf-rand or kf-follow.
+        #[arg(long)]
+        scheme: String,
+        /// Episode seed (layout, target path, noise).
+        #[arg(long)]
+        seed: u64,
+        /// Output Parquet file.
+        #[arg(long, value_name = "FILE.parquet")]
+        out: PathBuf,
+        #[command(flatten)]
+        p: ParamArgs,
+    },
+    /// Benchmarks that print `<name> <value>` lines.
+    Bench {
+        #[command(subcommand)]
+        what: BenchWhat,
+    },
+}
+
+#[derive(Subcommand)]
+enum BenchWhat {
+    /// Environment steps per second with random actions, one thread, at K=6/M=16 and K=15/M=36.
+    Env {
+        /// Steps per timed run.
+        #[arg(long, default_value_t = 200_000)]
+        steps: usize,
+        /// Timed runs (the median is printed).
+        #[arg(long, default_value_t = 5)]
+        runs: usize,
+    },
+}
+
+fn main() {
+    if let Err(e) = run(Cli::parse()) {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Params { p } => {
+            print!("{}", p.resolve()?.to_annotated_yaml());
+        }
+        Command::Evaluate { scheme, episodes, out, threads, p } => {
+            let params = p.resolve()?;
+            let scheme: Scheme = scheme.parse()?;
+            anyhow::ensure!(
+                (1..=100_000).contains(&episodes),
+                "invalid --episodes {episodes}: valid range 1..=100000"
+            );
+            if let Some(path) = &out {
+                anyhow::ensure!(
+                    path.extension().is_some_and(|e| e == "parquet"),
+                    "--out {}: expected a .parquet file name",
+                    path.display()
+                );
+            }
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads.unwrap_or(0))
+                .build()
+                .context("building the thread pool")?;
+            let stats = pool.install(|| evaluate(&params, &eval_seeds(episodes), || scheme.policy()))?;
+            let (mean, ci) = summarize(&stats);
+            if let Some(path) = out {
+                let mut df = episodes_frame(scheme.name(), &stats)?;
+                io::write_parquet(&path, &mut df, &[("params", params.to_yaml())])?;
+                println!("wrote {} episodes to {}", stats.len(), path.display());
+            }
+            println!("scheme={} episodes={}", scheme.name(), stats.len());
+            println!("mean_aoi={mean:.6} ci95={ci:.6}");
+        }
+        Command::Trace { scheme, seed, out, p } => {
+            let params = p.resolve()?;
+            let scheme: Scheme = scheme.parse()?;
+            let mut policy = scheme.policy();
+            let mut df = trace::trace_episode(&params, policy.as_mut(), seed)?;
+            io::write_parquet(&out, &mut df, &[("params", params.to_yaml())])?;
+            println!("wrote {} rows to {}", df.height(), out.display());
+        }
+        Command::Bench { what: BenchWhat::Env { steps, runs } } => {
+            anyhow::ensure!(steps >= 1 && runs >= 1, "--steps and --runs must be >= 1");
+            for (name, k, m) in [("env_steps_per_s", 6, 4), ("env_steps_per_s_k15_m36", 15, 6)] {
+                let params = SystemParams { k_users: k, mx: m, my: m, ..SystemParams::default() };
+                let rate = bench::env_steps_per_s(&params, steps, runs)?;
+                println!("{name} {rate:.0}");
+            }
+        }
+    }
+    Ok(())
+}
