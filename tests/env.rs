@@ -191,19 +191,21 @@ fn above_the_gate_the_filter_tracks_the_target() {
 
 #[test]
 fn cold_kalman_start_loses_the_target_with_a_narrow_beam() {
-    // docs/MODEL.md, "KF initial state": zero initial velocity puts the target ~20° off a 6×6
-    // beam after one slot; a locked start keeps it.
-    let seeds: Vec<u64> = (100..120).collect();
-    let frac = |init: &str| {
-        let p = SystemParams { mx: 6, my: 6, ..SystemParams::default() }
+    // docs/MODEL.md, "KF initial state": with σ_req = 0.5 m, zero initial velocity lets the
+    // target slip off a 6×6 beam while KF-RAND's UAV wanders, and many tracks are never
+    // recovered; a locked start keeps every track.
+    let seeds: Vec<u64> = (100..200).collect();
+    let lost = |init: &str| {
+        let p = SystemParams { mx: 6, my: 6, sigma_req_m: 0.5, ..SystemParams::default() }
             .with_overrides(&[format!("kf_init={init}")])
             .unwrap();
-        let stats = evaluate(&p, &seeds, || Scheme::KfFollow.policy()).unwrap();
-        stats.iter().map(|s| s.frac_sensed).sum::<f64>() / stats.len() as f64
+        let stats = evaluate(&p, &seeds, || Scheme::KfRand.policy()).unwrap();
+        stats.iter().filter(|s| s.frac_sensed < 0.5).count()
     };
-    let (locked, cold) = (frac("locked"), frac("cold"));
-    assert!(locked > 0.9, "locked start sensed {locked}");
-    assert!(cold < 0.5 * locked, "cold start sensed {cold} vs locked {locked}");
+    let (locked, cold) = (lost("locked"), lost("cold"));
+    eprintln!("lost tracks: locked {locked}, cold {cold}");
+    assert_eq!(locked, 0, "a locked start lost {locked} of 100 tracks");
+    assert!(cold >= 25, "only {cold} of 100 cold starts lost their track");
 }
 
 #[test]

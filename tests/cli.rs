@@ -1,0 +1,117 @@
+//! The binary: output contracts that scripts rely on, and errors that change nothing on disk.
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_uav-isac"))
+}
+
+fn tmpdir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("uav-isac-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn evaluate_prints_mean_and_ci_last_and_writes_parquet() {
+    let dir = tmpdir("eval");
+    let out = dir.join("e.parquet");
+    let o = bin()
+        .args(["evaluate", "--scheme", "kf-rand", "--episodes", "8", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    let last = stdout.lines().last().unwrap();
+    let (m, ci) = last
+        .strip_prefix("mean_aoi=")
+        .and_then(|r| r.split_once(" ci95="))
+        .unwrap_or_else(|| panic!("last line {last:?}"));
+    let (m, ci): (f64, f64) = (m.parse().unwrap(), ci.parse().unwrap());
+    assert!(m >= 1.0 && ci > 0.0);
+    let df = uav_isac::io::read_parquet(&out).unwrap();
+    assert_eq!(df.height(), 8);
+    let names: Vec<String> = df.get_column_names().iter().map(|s| s.to_string()).collect();
+    for c in ["scheme", "seed", "mean_aoi", "mean_sinr_db", "mean_snr_p_db", "frac_sensed", "frac_sinr_ok"] {
+        assert!(names.iter().any(|n| n == c), "missing column {c}");
+    }
+    let aoi = df.column("mean_aoi").unwrap().f64().unwrap();
+    let mean = (0..8).map(|i| aoi.get(i).unwrap()).sum::<f64>() / 8.0;
+    assert!((mean - m).abs() < 1e-5);
+}
+
+#[test]
+fn trace_has_exact_columns_types_and_params_metadata() {
+    use polars::prelude::DataType;
+    let dir = tmpdir("trace");
+    let out = dir.join("t.parquet");
+    let o = bin()
+        .args(["trace", "--scheme", "sags", "--seed", "5", "--set", "k_users=3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let df = uav_isac::io::read_parquet(&out).unwrap();
+    let names: Vec<String> = df.get_column_names().iter().map(|s| s.to_string()).collect();
+    assert_eq!(names, uav_isac::trace::TRACE_COLUMNS.map(String::from).to_vec());
+    assert_eq!(df.height(), 60 * 3);
+    for c in df.columns() {
+        let want = match c.name().as_str() {
+            "slot" | "user" | "aoi" => DataType::Int64,
+            "scheduled" | "sensed" => DataType::Boolean,
+            _ => DataType::Float64,
+        };
+        assert_eq!(c.dtype(), &want, "column {}", c.name());
+    }
+    let yaml = uav_isac::io::read_parquet_metadata(&out, "params").unwrap().unwrap();
+    let p = uav_isac::SystemParams::from_yaml_str(&yaml, "metadata").unwrap();
+    assert_eq!(p.k_users, 3);
+    // SAGS schedules exactly one user per slot.
+    let sched = df.column("scheduled").unwrap().bool().unwrap();
+    assert_eq!(sched.sum().unwrap() as usize, 60);
+}
+
+#[test]
+fn bad_input_fails_cleanly_and_writes_nothing() {
+    let dir = tmpdir("bad");
+    let out = dir.join("never.parquet");
+    for args in [
+        vec!["evaluate", "--scheme", "nope"],
+        vec!["evaluate", "--scheme", "sags", "--set", "mx=0"],
+        vec!["evaluate", "--scheme", "sags", "--set", "colour=blue"],
+        vec!["evaluate", "--scheme", "sags", "--episodes", "0"],
+        vec!["trace", "--scheme", "sags", "--seed", "1", "--set", "sigma_req_m=-2"],
+        vec!["params", "--params", "/nonexistent/p.yaml"],
+    ] {
+        let o = bin().args(&args).arg("--out").arg(&out).output().unwrap();
+        // `params` has no --out: clap rejects it, which is also a clean failure.
+        assert!(!o.status.success(), "{args:?} succeeded");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("error"), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    }
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "a failed command left files");
+    let o = bin().args(["evaluate", "--scheme", "sags", "--set", "mx=0"]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("mx") && err.contains("1..=32"), "{err}");
+    let o = bin().args(["params", "--params", "/nonexistent/p.yaml"]).output().unwrap();
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/p.yaml"));
+}
+
+#[test]
+fn params_prints_yaml_with_units() {
+    let o = bin().args(["params", "--set", "gamma_th_db=15"]).output().unwrap();
+    assert!(o.status.success());
+    let s = String::from_utf8(o.stdout).unwrap();
+    assert!(s.contains("gamma_th_db: 15.0  # [dB]"), "{s}");
+}
+
+#[test]
+fn every_subcommand_has_help() {
+    for sub in [vec!["--help"], vec!["params", "--help"], vec!["evaluate", "--help"], vec!["trace", "--help"], vec!["bench", "env", "--help"]] {
+        let o = bin().args(&sub).output().unwrap();
+        assert!(o.status.success() && !o.stdout.is_empty(), "{sub:?}");
+    }
+}
