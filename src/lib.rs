@@ -6,6 +6,7 @@
 //! the MDP of Section III-B, [`baselines`] the compared schemes of Section IV-A, [`eval`] the
 //! evaluation protocol. Modelling choices where the paper is silent are in docs/MODEL.md.
 
+pub mod agents;
 pub mod baselines;
 pub mod beamforming;
 pub mod bench;
@@ -13,6 +14,7 @@ pub mod env;
 pub mod error;
 pub mod eval;
 pub mod io;
+pub mod nn;
 pub mod params;
 pub mod physics;
 pub mod schemes;

@@ -8,7 +8,15 @@ use clap::{Args, Parser, Subcommand};
 
 use uav_isac::eval::{episodes_frame, eval_seeds, evaluate, summarize};
 use uav_isac::schemes::Scheme;
+use uav_isac::agents::a2c::A2cConfig;
+use uav_isac::agents::sac::SacConfig;
+use uav_isac::agents::train::{evaluate_returns, train_a2c, train_sac, EpisodeRecord};
+use uav_isac::agents::{hyper, Algo};
+use uav_isac::env::pendulum::Pendulum;
 use uav_isac::{bench, io, trace, SystemParams};
+
+/// Evaluation episodes of the Pendulum validation use seeds 1e9, 1e9 + 1, … (never trained on).
+const PENDULUM_EVAL_SEED: u64 = 1_000_000_000;
 
 #[derive(Parser)]
 #[command(name = "uav-isac", version, about = "AoI minimisation in UAV-enabled ISAC systems: simulator, baselines, evaluation")]
@@ -75,6 +83,21 @@ enum Command {
         out: PathBuf,
         #[command(flatten)]
         p: ParamArgs,
+    },
+    /// Validate an agent on Gymnasium's Pendulum-v1: train, then 10 deterministic episodes.
+    Pendulum {
+        /// Algorithm: sac or a2c.
+        #[arg(long)]
+        algo: String,
+        /// Training environment steps.
+        #[arg(long, default_value_t = 20_000)]
+        steps: usize,
+        /// Run seed (network initialisation, exploration, episode seeds).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Hyperparameter overrides, e.g. `--hp hidden=[64,64]` (repeatable; see docs).
+        #[arg(long = "hp", value_name = "NAME=VALUE")]
+        hp: Vec<String>,
     },
     /// Benchmarks that print `<name> <value>` lines.
     Bench {
@@ -143,6 +166,33 @@ fn run(cli: Cli) -> Result<()> {
             let mut df = trace::trace_episode(&params, policy.as_mut(), seed)?;
             io::write_parquet(&out, &mut df, &[("params", params.to_yaml())])?;
             println!("wrote {} rows to {}", df.height(), out.display());
+        }
+        Command::Pendulum { algo, steps, seed, hp } => {
+            anyhow::ensure!((1..=100_000_000).contains(&steps), "invalid --steps {steps}: valid range 1..=100000000");
+            let algo: Algo = algo.parse()?;
+            let mut env = Pendulum::default();
+            let mut last = std::time::Instant::now();
+            let mut log = |r: &EpisodeRecord| {
+                if last.elapsed().as_secs_f64() > 5.0 {
+                    last = std::time::Instant::now();
+                    eprintln!("episode {} steps {} return {:.1} ({:.0} s)", r.episode, r.env_steps, r.episode_return, r.wall_s);
+                }
+            };
+            let returns = match algo {
+                Algo::Sac => {
+                    let cfg: SacConfig = hyper::apply(SacConfig::default(), &hp, "sac")?;
+                    let (mut agent, _) = train_sac(&mut env, cfg, steps, seed, &mut log)?;
+                    evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| agent.act(o, true, a))?
+                }
+                Algo::A2c => {
+                    let cfg: A2cConfig = hyper::apply(A2cConfig::default(), &hp, "a2c")?;
+                    let (mut agent, _) = train_a2c(&env, cfg, steps, seed, &mut log)?;
+                    evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| agent.act(o, 1, true, a))?
+                }
+            };
+            let (m, ci) = (uav_isac::stats::mean(&returns), uav_isac::stats::ci95_half_width(&returns));
+            println!("algo={} steps={steps} seed={seed} eval_episodes=10 ci95={ci:.3}", algo.name());
+            println!("mean_return={m:.3}");
         }
         Command::Bench { what: BenchWhat::Env { steps, runs } } => {
             anyhow::ensure!(steps >= 1 && runs >= 1, "--steps and --runs must be >= 1");

@@ -3,6 +3,7 @@
 
 pub mod isac;
 pub mod observation;
+pub mod pendulum;
 
 pub use isac::{Decision, IsacEnv, SlotInfo};
 

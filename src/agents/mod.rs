@@ -1,0 +1,97 @@
+//! Learning agents (Section III-D, Algorithm 1; A2C of Section IV-A), generic over [`Env`].
+//!
+//! Each algorithm is separate from its run loop: `agent.update(batch) -> Result<Metrics>` does
+//! one update; [`train`] owns seeding, budgets, warm-up, progress and NaN checks.
+//!
+//! [`Env`]: crate::env::Env
+
+pub mod a2c;
+pub mod replay;
+pub mod sac;
+pub mod squashed_gaussian;
+pub mod train;
+
+use crate::error::{Error, Result};
+
+/// An `Error::InvalidParam` naming the algorithm and the hyperparameter.
+pub(crate) fn hyper_err(algo: &str, name: &str, value: impl std::fmt::Display, reason: &str) -> Error {
+    Error::param(&format!("{algo}.{name}"), value, reason)
+}
+
+/// Fails with the step and the quantity when `x` is not finite.
+pub(crate) fn check_finite(x: f64, quantity: &str, update: u64) -> Result<()> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::NonFinite { quantity: quantity.to_string(), location: format!("update {update}") })
+    }
+}
+
+/// Fails when any element of a buffer is not finite (parameters after a step).
+pub(crate) fn check_all_finite(xs: &[f32], quantity: &str, update: u64) -> Result<()> {
+    // A sum is NaN/inf if any element is; it costs one pass, far less than the update.
+    check_finite(xs.iter().map(|&x| x as f64).sum::<f64>(), quantity, update)
+}
+
+/// Sum of squares of a gradient buffer (its norm², also a finiteness check).
+pub(crate) fn norm_sq(xs: &[f32]) -> f64 {
+    xs.iter().map(|&x| (x as f64) * (x as f64)).sum()
+}
+
+/// The learning algorithms, by their command-line names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Algo {
+    Sac,
+    A2c,
+}
+
+impl Algo {
+    pub fn name(self) -> &'static str {
+        match self {
+            Algo::Sac => "sac",
+            Algo::A2c => "a2c",
+        }
+    }
+}
+
+impl std::str::FromStr for Algo {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "sac" => Ok(Algo::Sac),
+            "a2c" => Ok(Algo::A2c),
+            _ => Err(Error::param("algo", s, "valid algorithms: sac, a2c")),
+        }
+    }
+}
+
+/// `name=value` overrides of a hyperparameter struct (values in YAML syntax), the same way
+/// `--set` works for system parameters; unknown names and bad values name the algorithm.
+pub mod hyper {
+    use serde::{de::DeserializeOwned, Serialize};
+
+    use crate::error::{Error, Result};
+
+    pub fn apply<T: Serialize + DeserializeOwned>(cfg: T, sets: &[String], algo: &str) -> Result<T> {
+        let mut map = match serde_yaml::to_value(&cfg) {
+            Ok(serde_yaml::Value::Mapping(m)) => m,
+            _ => unreachable!("configs serialise to mappings"),
+        };
+        for s in sets {
+            let (name, value) = s.split_once('=').ok_or_else(|| {
+                Error::param(&format!("{algo} hyperparameter"), s, "expected name=value, e.g. --hp batch_size=128")
+            })?;
+            let key = serde_yaml::Value::String(name.trim().to_string());
+            if !map.contains_key(&key) {
+                let valid: Vec<String> = map.keys().filter_map(|k| k.as_str().map(String::from)).collect();
+                return Err(Error::UnknownParam { name: format!("{algo}.{}", name.trim()), valid: valid.join(", ") });
+            }
+            let v: serde_yaml::Value = serde_yaml::from_str(value.trim())
+                .map_err(|e| Error::param(&format!("{algo}.{}", name.trim()), value, format!("not a YAML value: {e}")))?;
+            map.insert(key, v);
+        }
+        serde_yaml::from_value(serde_yaml::Value::Mapping(map))
+            .map_err(|e| Error::param(&format!("{algo} hyperparameters"), "", e.to_string()))
+    }
+}

@@ -1,0 +1,91 @@
+//! Uniform experience replay (Section III-D, "Replay Buffer"): a ring of transitions
+//! (s, a, r, s′, terminated) and sampling into a preallocated batch.
+
+use rand::Rng;
+
+/// A mini-batch of transitions, row-major.
+#[derive(Debug, Clone, Default)]
+pub struct Batch {
+    pub size: usize,
+    pub obs: Vec<f32>,
+    pub act: Vec<f32>,
+    pub reward: Vec<f32>,
+    pub next_obs: Vec<f32>,
+    /// 1 for a terminal s′ (no bootstrap), 0 otherwise — truncation is not terminal.
+    pub done: Vec<f32>,
+}
+
+impl Batch {
+    pub fn new(size: usize, obs_dim: usize, act_dim: usize) -> Self {
+        Batch {
+            size,
+            obs: vec![0.0; size * obs_dim],
+            act: vec![0.0; size * act_dim],
+            reward: vec![0.0; size],
+            next_obs: vec![0.0; size * obs_dim],
+            done: vec![0.0; size],
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct ReplayBuffer {
+    obs_dim: usize,
+    act_dim: usize,
+    capacity: usize,
+    len: usize,
+    pos: usize,
+    obs: Vec<f32>,
+    act: Vec<f32>,
+    reward: Vec<f32>,
+    next_obs: Vec<f32>,
+    done: Vec<f32>,
+}
+
+impl ReplayBuffer {
+    pub fn new(capacity: usize, obs_dim: usize, act_dim: usize) -> Self {
+        ReplayBuffer {
+            obs_dim,
+            act_dim,
+            capacity,
+            len: 0,
+            pos: 0,
+            obs: vec![0.0; capacity * obs_dim],
+            act: vec![0.0; capacity * act_dim],
+            reward: vec![0.0; capacity],
+            next_obs: vec![0.0; capacity * obs_dim],
+            done: vec![0.0; capacity],
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    pub fn push(&mut self, obs: &[f32], act: &[f32], reward: f64, next_obs: &[f32], terminated: bool) {
+        let (o, a, i) = (self.obs_dim, self.act_dim, self.pos);
+        self.obs[i * o..(i + 1) * o].copy_from_slice(obs);
+        self.act[i * a..(i + 1) * a].copy_from_slice(act);
+        self.reward[i] = reward as f32;
+        self.next_obs[i * o..(i + 1) * o].copy_from_slice(next_obs);
+        self.done[i] = terminated as u8 as f32;
+        self.pos = (self.pos + 1) % self.capacity;
+        self.len = (self.len + 1).min(self.capacity);
+    }
+
+    /// Fills `batch` with `batch.size` transitions drawn uniformly with replacement.
+    pub fn sample(&self, rng: &mut impl Rng, batch: &mut Batch) {
+        let (o, a) = (self.obs_dim, self.act_dim);
+        for b in 0..batch.size {
+            let i = rng.random_range(0..self.len);
+            batch.obs[b * o..(b + 1) * o].copy_from_slice(&self.obs[i * o..(i + 1) * o]);
+            batch.act[b * a..(b + 1) * a].copy_from_slice(&self.act[i * a..(i + 1) * a]);
+            batch.reward[b] = self.reward[i];
+            batch.next_obs[b * o..(b + 1) * o].copy_from_slice(&self.next_obs[i * o..(i + 1) * o]);
+            batch.done[b] = self.done[i];
+        }
+    }
+}

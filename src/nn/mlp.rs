@@ -1,0 +1,175 @@
+//! Multilayer perceptron: ReLU hidden layers, linear output, parameters in one flat buffer
+//! (per layer: weight in×out row-major, then bias), initialised like PyTorch's `nn.Linear`
+//! (U(±1/√fan_in) for weights and biases).
+
+use rand::Rng;
+
+use super::linalg::{matmul, matmul_a_bt, matmul_at_b};
+
+/// An MLP with layer sizes `sizes` = [input, hidden…, output].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mlp {
+    pub sizes: Vec<usize>,
+    /// All weights and biases, layer after layer.
+    pub params: Vec<f32>,
+    /// Offset of each layer's weight in `params` (its bias follows the weight).
+    offsets: Vec<usize>,
+}
+
+/// Activations of one forward pass, kept for the backward pass; reused across calls.
+#[derive(Debug, Clone, Default)]
+pub struct MlpCache {
+    pub batch: usize,
+    /// acts[0] is the input, acts[l+1] the output of layer l (after ReLU for hidden layers).
+    pub acts: Vec<Vec<f32>>,
+    delta: Vec<f32>,
+    delta_prev: Vec<f32>,
+}
+
+impl MlpCache {
+    /// The last forward pass's output (batch × output).
+    pub fn output(&self) -> &[f32] {
+        let last = self.acts.last().expect("forward was called");
+        &last[..]
+    }
+}
+
+impl Mlp {
+    /// A new MLP with PyTorch-style initialisation from `rng`.
+    pub fn new(sizes: &[usize], rng: &mut impl Rng) -> Self {
+        assert!(sizes.len() >= 2 && sizes.iter().all(|&s| s > 0));
+        let mut offsets = Vec::new();
+        let mut params = Vec::new();
+        for w in sizes.windows(2) {
+            let (fan_in, fan_out) = (w[0], w[1]);
+            offsets.push(params.len());
+            let bound = 1.0 / (fan_in as f32).sqrt();
+            params.extend((0..fan_in * fan_out + fan_out).map(|_| rng.random_range(-bound..bound)));
+        }
+        Mlp { sizes: sizes.to_vec(), params, offsets }
+    }
+
+    /// An MLP with the given sizes and parameters (length must match).
+    pub fn from_params(sizes: &[usize], params: Vec<f32>) -> Option<Self> {
+        let mut offsets = Vec::new();
+        let mut n = 0;
+        for w in sizes.windows(2) {
+            offsets.push(n);
+            n += w[0] * w[1] + w[1];
+        }
+        (n == params.len()).then(|| Mlp { sizes: sizes.to_vec(), params, offsets })
+    }
+
+    pub fn n_params(&self) -> usize {
+        self.params.len()
+    }
+    pub fn n_layers(&self) -> usize {
+        self.sizes.len() - 1
+    }
+    pub fn input_dim(&self) -> usize {
+        self.sizes[0]
+    }
+    pub fn output_dim(&self) -> usize {
+        *self.sizes.last().unwrap()
+    }
+
+    /// (weight, bias) ranges of layer l in the flat buffer.
+    pub fn layer_ranges(&self, l: usize) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
+        let (i, o) = (self.sizes[l], self.sizes[l + 1]);
+        let w = self.offsets[l];
+        (w..w + i * o, w + i * o..w + i * o + o)
+    }
+
+    /// Scales the last layer's weights and biases (small initial outputs for policy heads).
+    pub fn scale_last_layer(&mut self, factor: f32) {
+        let (w, b) = self.layer_ranges(self.n_layers() - 1);
+        self.params[w.start..b.end].iter_mut().for_each(|p| *p *= factor);
+    }
+
+    /// Forward pass on `batch` rows of `input` (batch × input_dim); the output is
+    /// `cache.output()`.
+    pub fn forward(&self, input: &[f32], batch: usize, cache: &mut MlpCache) {
+        let layers = self.n_layers();
+        assert_eq!(input.len(), batch * self.sizes[0], "MLP input shape");
+        cache.batch = batch;
+        cache.acts.resize_with(layers + 1, Vec::new);
+        for (l, size) in self.sizes.iter().enumerate() {
+            cache.acts[l].resize(batch * size, 0.0);
+        }
+        cache.acts[0].copy_from_slice(input);
+        for l in 0..layers {
+            let (i, o) = (self.sizes[l], self.sizes[l + 1]);
+            let (wr, br) = self.layer_ranges(l);
+            let (head, tail) = cache.acts.split_at_mut(l + 1);
+            let (x, y) = (&head[l], &mut tail[0]);
+            let bias = &self.params[br];
+            for row in y.chunks_exact_mut(o) {
+                row.copy_from_slice(bias);
+            }
+            matmul(x, &self.params[wr], y, batch, i, o, true);
+            if l + 1 < layers {
+                y.iter_mut().for_each(|v| *v = v.max(0.0));
+            }
+        }
+    }
+
+    /// Backward pass for the last forward: `grad_output` is ∂L/∂output (batch × output).
+    /// Accumulates ∂L/∂θ into `grad_params` when given (same layout as `params`); writes
+    /// ∂L/∂input into `grad_input` when given. Skipping the parameter gradients (a critic seen
+    /// by the actor's loss) saves a third of the work.
+    pub fn backward(
+        &self,
+        cache: &mut MlpCache,
+        grad_output: &[f32],
+        mut grad_params: Option<&mut [f32]>,
+        grad_input: Option<&mut [f32]>,
+    ) {
+        let layers = self.n_layers();
+        let batch = cache.batch;
+        assert_eq!(grad_output.len(), batch * self.output_dim(), "MLP grad_output shape");
+        let mut delta = std::mem::take(&mut cache.delta);
+        let mut prev = std::mem::take(&mut cache.delta_prev);
+        delta.clear();
+        delta.extend_from_slice(grad_output);
+        let want_input = grad_input.is_some();
+        for l in (0..layers).rev() {
+            let (i, o) = (self.sizes[l], self.sizes[l + 1]);
+            let (wr, br) = self.layer_ranges(l);
+            if let Some(g) = grad_params.as_deref_mut() {
+                matmul_at_b(&cache.acts[l], &delta, &mut g[wr.clone()], batch, i, o, true);
+                let gb = &mut g[br];
+                for row in delta.chunks_exact(o) {
+                    for (b, d) in gb.iter_mut().zip(row) {
+                        *b += d;
+                    }
+                }
+            }
+            if l == 0 && !want_input {
+                break;
+            }
+            prev.resize(batch * i, 0.0);
+            matmul_a_bt(&delta, &self.params[wr], &mut prev, batch, o, i);
+            if l > 0 {
+                // ReLU': the layer's input is the previous layer's post-activation output.
+                for (d, a) in prev.iter_mut().zip(&cache.acts[l]) {
+                    if *a <= 0.0 {
+                        *d = 0.0;
+                    }
+                }
+            }
+            std::mem::swap(&mut delta, &mut prev);
+        }
+        if let Some(gi) = grad_input {
+            gi.copy_from_slice(&delta[..batch * self.sizes[0]]);
+        }
+        cache.delta = delta;
+        cache.delta_prev = prev;
+    }
+
+    /// Polyak averaging, Eq. (soft): θ̄ ← η θ + (1 − η) θ̄ (self is θ̄).
+    pub fn soft_update_from(&mut self, online: &Mlp, eta: f32) {
+        for (t, s) in self.params.iter_mut().zip(&online.params) {
+            *t = eta * s + (1.0 - eta) * *t;
+        }
+    }
+}
