@@ -11,7 +11,10 @@ use uav_isac::schemes::Scheme;
 use uav_isac::agents::a2c::A2cConfig;
 use uav_isac::agents::sac::SacConfig;
 use uav_isac::agents::train::{evaluate_returns, train_a2c, train_sac, EpisodeRecord};
+use uav_isac::agents::policy::LearnedPolicy;
+use uav_isac::agents::run::{run_config, train_to_dir};
 use uav_isac::agents::{hyper, Algo};
+use uav_isac::baselines::Policy;
 use uav_isac::env::pendulum::Pendulum;
 use uav_isac::{bench, io, trace, SystemParams};
 
@@ -38,9 +41,14 @@ struct ParamArgs {
 
 impl ParamArgs {
     fn resolve(&self) -> Result<SystemParams> {
+        self.resolve_over(SystemParams::default())
+    }
+
+    /// `default`, then the YAML file, then the overrides.
+    fn resolve_over(&self, default: SystemParams) -> Result<SystemParams> {
         let base = match &self.params {
             Some(path) => SystemParams::from_yaml_file(path)?,
-            None => SystemParams::default(),
+            None => default,
         };
         Ok(base.with_overrides(&self.sets)?)
     }
@@ -55,9 +63,13 @@ enum Command {
     },
     /// Evaluate a scheme on the standard episodes (layout seeds 100, 101, ...).
     Evaluate {
-        /// Scheme: sags, kf-rand or kf-follow.
+        /// Scheme: sags, kf-rand, kf-follow, or sac / a2c with --policy.
         #[arg(long)]
         scheme: String,
+        /// Run directory of a trained policy (for --scheme sac|a2c). Its training parameters
+        /// are the base; --params/--set apply on top.
+        #[arg(long, value_name = "DIR")]
+        policy: Option<PathBuf>,
         /// Number of episodes (seeds 100 .. 100 + episodes - 1), 1..=100000.
         #[arg(long, default_value_t = 100)]
         episodes: usize,
@@ -67,6 +79,33 @@ enum Command {
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        #[command(flatten)]
+        p: ParamArgs,
+    },
+    /// Train SAC or A2C on the ISAC environment; writes DIR/policy.safetensors, DIR/config.yaml
+    /// and DIR/curve.parquet.
+    Train {
+        /// Algorithm: sac or a2c.
+        #[arg(long)]
+        algo: String,
+        /// Training episodes (each N slots; a fresh random layout per episode).
+        #[arg(long)]
+        episodes: usize,
+        /// Run seed (initialisation, exploration, training layouts).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output run directory.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Hyperparameter overrides, e.g. `--hp batch_size=128` (repeatable; YAML values).
+        #[arg(long = "hp", value_name = "NAME=VALUE")]
+        hp: Vec<String>,
+        /// YAML file of hyperparameters (any subset of the algorithm's fields).
+        #[arg(long, value_name = "FILE")]
+        hp_file: Option<PathBuf>,
+        /// Progress display: auto (a bar when stderr is a terminal), always, never.
+        #[arg(long, default_value = "auto")]
+        progress: String,
         #[command(flatten)]
         p: ParamArgs,
     },
@@ -119,6 +158,23 @@ enum BenchWhat {
     },
 }
 
+/// An indicatif bar per `--progress auto|always|never` (auto: only when stderr is a terminal).
+fn progress_bar(mode: &str, len: u64) -> Result<indicatif::ProgressBar> {
+    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    let target = match mode {
+        "auto" => ProgressDrawTarget::stderr(),
+        "always" => ProgressDrawTarget::term_like_with_hz(Box::new(console::Term::stderr()), 10),
+        "never" => ProgressDrawTarget::hidden(),
+        other => anyhow::bail!("invalid --progress {other}: valid values auto, always, never"),
+    };
+    let bar = ProgressBar::with_draw_target(Some(len), target);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} episodes  {per_sec}  ETA {eta}  {msg}")
+            .expect("valid template"),
+    );
+    Ok(bar)
+}
+
 fn main() {
     if let Err(e) = run(Cli::parse()) {
         eprintln!("error: {e:#}");
@@ -131,9 +187,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Params { p } => {
             print!("{}", p.resolve()?.to_annotated_yaml());
         }
-        Command::Evaluate { scheme, episodes, out, threads, p } => {
-            let params = p.resolve()?;
-            let scheme: Scheme = scheme.parse()?;
+        Command::Evaluate { scheme, policy, episodes, out, threads, p } => {
             anyhow::ensure!(
                 (1..=100_000).contains(&episodes),
                 "invalid --episodes {episodes}: valid range 1..=100000"
@@ -149,15 +203,82 @@ fn run(cli: Cli) -> Result<()> {
                 .num_threads(threads.unwrap_or(0))
                 .build()
                 .context("building the thread pool")?;
-            let stats = pool.install(|| evaluate(&params, &eval_seeds(episodes), || scheme.policy()))?;
+            let (name, params, stats) = if scheme == "sac" || scheme == "a2c" {
+                let dir = policy.as_ref().with_context(|| format!("--scheme {scheme} needs --policy DIR"))?;
+                let (learned, cfg) = LearnedPolicy::load(dir)?;
+                anyhow::ensure!(
+                    learned.algo.name() == scheme,
+                    "{}: a {} policy, not {scheme}",
+                    dir.display(),
+                    learned.algo.name()
+                );
+                let params = p.resolve_over(cfg.params.clone())?;
+                anyhow::ensure!(
+                    params.k_users == cfg.params.k_users,
+                    "k_users = {} but the policy in {} was trained for k_users = {}",
+                    params.k_users,
+                    dir.display(),
+                    cfg.params.k_users
+                );
+                let stats = pool.install(|| {
+                    evaluate(&params, &eval_seeds(episodes), || Box::new(learned.clone()) as Box<dyn Policy>)
+                })?;
+                (scheme.clone(), params, stats)
+            } else {
+                anyhow::ensure!(policy.is_none(), "--policy is only for --scheme sac|a2c");
+                let params = p.resolve()?;
+                let scheme: Scheme = scheme.parse()?;
+                let stats = pool.install(|| evaluate(&params, &eval_seeds(episodes), || scheme.policy()))?;
+                (scheme.name().to_string(), params, stats)
+            };
             let (mean, ci) = summarize(&stats);
             if let Some(path) = out {
-                let mut df = episodes_frame(scheme.name(), &stats)?;
+                let mut df = episodes_frame(&name, &stats)?;
                 io::write_parquet(&path, &mut df, &[("params", params.to_yaml())])?;
                 println!("wrote {} episodes to {}", stats.len(), path.display());
             }
-            println!("scheme={} episodes={}", scheme.name(), stats.len());
+            println!("scheme={name} episodes={}", stats.len());
             println!("mean_aoi={mean:.6} ci95={ci:.6}");
+        }
+        Command::Train { algo, episodes, seed, out, hp, hp_file, progress, p } => {
+            let params = p.resolve()?;
+            let algo: Algo = algo.parse()?;
+            let file_hp = match &hp_file {
+                Some(path) => std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?,
+                None => String::from("{}"),
+            };
+            let (sac, a2c) = match algo {
+                Algo::Sac => {
+                    let base: SacConfig = serde_yaml::from_str(&file_hp)
+                        .with_context(|| format!("{}: SAC hyperparameters", hp_file.as_ref().map(|p| p.display().to_string()).unwrap_or_default()))?;
+                    (Some(hyper::apply(base, &hp, "sac")?), None)
+                }
+                Algo::A2c => {
+                    let base: A2cConfig = serde_yaml::from_str(&file_hp)
+                        .with_context(|| format!("{}: A2C hyperparameters", hp_file.as_ref().map(|p| p.display().to_string()).unwrap_or_default()))?;
+                    (None, Some(hyper::apply(base, &hp, "a2c")?))
+                }
+            };
+            let cfg = run_config(algo, params, episodes, seed, sac, a2c)?;
+            let bar = progress_bar(&progress, episodes as u64)?;
+            let mut recent = std::collections::VecDeque::new();
+            let mut on_episode = |r: &EpisodeRecord| {
+                recent.push_back(r.episode_return);
+                if recent.len() > 20 {
+                    recent.pop_front();
+                }
+                let m = recent.iter().sum::<f64>() / recent.len() as f64;
+                bar.set_message(format!("return(20) {m:.1}  AoI {:.2}", -m / cfg.params.n_slots as f64));
+                bar.inc(1);
+                if bar.is_hidden() && (r.episode + 1) % 50 == 0 {
+                    eprintln!("episode {} steps {} mean return(20) {m:.2} ({:.0} s)", r.episode + 1, r.env_steps, r.wall_s);
+                }
+            };
+            let outcome = train_to_dir(&cfg, &out, &mut on_episode)?;
+            bar.finish_and_clear();
+            let last: Vec<f64> = outcome.records.iter().rev().take(50).map(|r| -r.episode_return / cfg.params.n_slots as f64).collect();
+            println!("wrote {}/policy.safetensors, config.yaml, curve.parquet", out.display());
+            println!("train_mean_aoi_last50={:.4}", uav_isac::stats::mean(&last));
         }
         Command::Trace { scheme, seed, out, p } => {
             let params = p.resolve()?;

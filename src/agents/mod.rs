@@ -6,6 +6,8 @@
 //! [`Env`]: crate::env::Env
 
 pub mod a2c;
+pub mod policy;
+pub mod run;
 pub mod replay;
 pub mod sac;
 pub mod squashed_gaussian;

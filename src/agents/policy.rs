@@ -1,0 +1,157 @@
+//! Trained policies on disk (`policy.safetensors` + `config.yaml`) and the inference path: a
+//! deterministic actor that needs no autograd graph and acts on the ISAC environment as a
+//! [`Policy`].
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use candle_core::{Device, Tensor};
+use serde::{Deserialize, Serialize};
+
+use super::a2c::{A2c, A2cConfig};
+use super::sac::{Sac, SacConfig};
+use super::Algo;
+use crate::baselines::Policy;
+use crate::env::{Decision, Env, IsacEnv};
+use crate::error::{Error, Result};
+use crate::nn::{store, Mlp, MlpCache};
+use crate::params::SystemParams;
+
+/// Everything needed to rebuild a trained agent and its environment (`config.yaml`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig {
+    pub algo: Algo,
+    pub seed: u64,
+    pub episodes: usize,
+    pub obs_dim: usize,
+    pub act_dim: usize,
+    pub params: SystemParams,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sac: Option<SacConfig>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub a2c: Option<A2cConfig>,
+    /// Crate version that trained it.
+    pub version: String,
+}
+
+impl RunConfig {
+    pub fn hidden(&self) -> Vec<usize> {
+        match self.algo {
+            Algo::Sac => self.sac.as_ref().map(|c| c.hidden.clone()).unwrap_or_default(),
+            Algo::A2c => self.a2c.as_ref().map(|c| c.hidden.clone()).unwrap_or_default(),
+        }
+    }
+
+    /// Layer sizes of the actor.
+    pub fn actor_sizes(&self) -> Vec<usize> {
+        let out = match self.algo {
+            Algo::Sac => 2 * self.act_dim,
+            Algo::A2c => self.act_dim,
+        };
+        [vec![self.obs_dim], self.hidden(), vec![out]].concat()
+    }
+
+    pub fn load(dir: &Path) -> Result<Self> {
+        let path = dir.join("config.yaml");
+        let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+        serde_yaml::from_str(&text).map_err(|e| Error::Yaml { path: path.display().to_string(), message: e.to_string() })
+    }
+}
+
+fn scalar(x: f32) -> candle_core::Result<Tensor> {
+    Tensor::from_slice(&[x], 1, &Device::Cpu)
+}
+
+fn wrap(path: &Path) -> impl Fn(candle_core::Error) -> Error + '_ {
+    move |e| Error::Table { path: path.to_path_buf(), message: e.to_string() }
+}
+
+/// Writes the SAC networks and temperature to `path`.
+pub fn save_sac(path: &Path, agent: &Sac) -> Result<()> {
+    let mut t = HashMap::new();
+    (|| {
+        store::mlp_tensors("actor", &agent.actor, &mut t)?;
+        store::mlp_tensors("qf1", &agent.qf1, &mut t)?;
+        store::mlp_tensors("qf2", &agent.qf2, &mut t)?;
+        store::mlp_tensors("qf1_target", &agent.qf1_target, &mut t)?;
+        store::mlp_tensors("qf2_target", &agent.qf2_target, &mut t)?;
+        t.insert("log_temperature".into(), scalar(agent.log_temperature)?);
+        Ok(())
+    })()
+    .map_err(wrap(path))?;
+    store::save(path, &t)
+}
+
+/// Writes the A2C networks and log σ to `path`.
+pub fn save_a2c(path: &Path, agent: &A2c) -> Result<()> {
+    let mut t = HashMap::new();
+    (|| {
+        store::mlp_tensors("actor", &agent.actor, &mut t)?;
+        store::mlp_tensors("value", &agent.value, &mut t)?;
+        t.insert("log_std".into(), Tensor::from_slice(&agent.log_std, agent.log_std.len(), &Device::Cpu)?);
+        Ok(())
+    })()
+    .map_err(wrap(path))?;
+    store::save(path, &t)
+}
+
+/// A trained actor acting deterministically: tanh(μ) for SAC, clip(μ) for A2C.
+#[derive(Debug, Clone)]
+pub struct LearnedPolicy {
+    pub algo: Algo,
+    pub actor: Mlp,
+    act_dim: usize,
+    cache: MlpCache,
+    obs: Vec<f32>,
+    action: Vec<f32>,
+}
+
+impl LearnedPolicy {
+    /// Loads `DIR/config.yaml` and `DIR/policy.safetensors`.
+    pub fn load(dir: &Path) -> Result<(Self, RunConfig)> {
+        let cfg = RunConfig::load(dir)?;
+        let path = dir.join("policy.safetensors");
+        let tensors = store::load(&path)?;
+        let actor = store::mlp_from_tensors("actor", &cfg.actor_sizes(), &tensors, &path)?;
+        if actor.params.iter().any(|p| !p.is_finite()) {
+            return Err(Error::NonFinite { quantity: "actor parameter".into(), location: path.display().to_string() });
+        }
+        Ok((LearnedPolicy::new(cfg.algo, actor, cfg.act_dim), cfg))
+    }
+
+    pub fn new(algo: Algo, actor: Mlp, act_dim: usize) -> Self {
+        let obs = vec![0.0; actor.input_dim()];
+        LearnedPolicy { algo, actor, act_dim, cache: MlpCache::default(), obs, action: vec![0.0; act_dim] }
+    }
+
+    /// The deterministic action for one observation (no allocation after the first call).
+    pub fn act(&mut self, obs: &[f32], out: &mut [f32]) {
+        self.actor.forward(obs, 1, &mut self.cache);
+        let head = self.cache.output();
+        for (j, o) in out.iter_mut().enumerate().take(self.act_dim) {
+            *o = match self.algo {
+                Algo::Sac => head[j].tanh(),
+                Algo::A2c => head[j].clamp(-1.0, 1.0),
+            };
+        }
+    }
+}
+
+impl Policy for LearnedPolicy {
+    fn name(&self) -> &'static str {
+        self.algo.name()
+    }
+    fn reset(&mut self, _seed: u64) {}
+    fn decide(&mut self, env: &IsacEnv, out: &mut Decision) {
+        let mut obs = std::mem::take(&mut self.obs);
+        let mut action = std::mem::take(&mut self.action);
+        obs.resize(env.obs_dim(), 0.0);
+        env.observe(&mut obs);
+        self.act(&obs, &mut action);
+        // The action is finite and of the right length by construction.
+        env.action_to_decision(&action, out).expect("actor output is a valid action");
+        self.obs = obs;
+        self.action = action;
+    }
+}

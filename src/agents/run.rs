@@ -1,0 +1,135 @@
+//! A training run on the ISAC environment, start to finish: build the environment and agent
+//! from a [`RunConfig`], train, and write `policy.safetensors`, `config.yaml` and
+//! `curve.parquet` into the run directory — only when training succeeded, each file atomically.
+
+use std::path::Path;
+
+use polars::prelude::*;
+
+use super::policy::{save_a2c, save_sac, LearnedPolicy, RunConfig};
+use super::train::{train_a2c, train_sac, EpisodeRecord};
+use super::Algo;
+use crate::env::{Env, IsacEnv};
+use crate::error::{Error, Result};
+
+/// The trained agent of either algorithm.
+pub enum TrainedAgent {
+    Sac(Box<super::sac::Sac>),
+    A2c(Box<super::a2c::A2c>),
+}
+
+/// A finished run: its curve and its agent.
+pub struct TrainOutcome {
+    pub records: Vec<EpisodeRecord>,
+    pub agent: TrainedAgent,
+}
+
+impl TrainOutcome {
+    /// The deterministic policy of the trained actor.
+    pub fn policy(&self) -> LearnedPolicy {
+        match &self.agent {
+            TrainedAgent::Sac(a) => LearnedPolicy::new(Algo::Sac, a.actor.clone(), a.act_dim),
+            TrainedAgent::A2c(a) => LearnedPolicy::new(Algo::A2c, a.actor.clone(), a.act_dim),
+        }
+    }
+
+    /// Writes the agent's networks to `path` (safetensors).
+    pub fn save_policy(&self, path: &Path) -> Result<()> {
+        match &self.agent {
+            TrainedAgent::Sac(a) => save_sac(path, a),
+            TrainedAgent::A2c(a) => save_a2c(path, a),
+        }
+    }
+}
+
+/// Builds the [`RunConfig`] of a run (dimensions from the environment).
+pub fn run_config(
+    algo: Algo,
+    params: crate::SystemParams,
+    episodes: usize,
+    seed: u64,
+    sac: Option<super::sac::SacConfig>,
+    a2c: Option<super::a2c::A2cConfig>,
+) -> Result<RunConfig> {
+    let env = IsacEnv::new(params.clone())?;
+    let (sac, a2c) = match algo {
+        Algo::Sac => (Some(sac.unwrap_or_default()), None),
+        Algo::A2c => (None, Some(a2c.unwrap_or_default())),
+    };
+    if let Some(c) = &sac {
+        c.validate()?;
+    }
+    if let Some(c) = &a2c {
+        c.validate()?;
+    }
+    if !(1..=10_000_000).contains(&episodes) {
+        return Err(Error::param("episodes", episodes, "valid range 1..=10000000"));
+    }
+    Ok(RunConfig {
+        algo,
+        seed,
+        episodes,
+        obs_dim: env.obs_dim(),
+        act_dim: env.act_dim(),
+        params,
+        sac,
+        a2c,
+        version: env!("CARGO_PKG_VERSION").to_string(),
+    })
+}
+
+/// Trains as `cfg` says; `on_episode` sees each finished episode.
+pub fn train(cfg: &RunConfig, on_episode: &mut dyn FnMut(&EpisodeRecord)) -> Result<TrainOutcome> {
+    let mut env = IsacEnv::new(cfg.params.clone())?;
+    let steps = cfg.episodes * cfg.params.n_slots;
+    match cfg.algo {
+        Algo::Sac => {
+            let (agent, records) = train_sac(&mut env, cfg.sac.clone().unwrap_or_default(), steps, cfg.seed, on_episode)?;
+            Ok(TrainOutcome { records, agent: TrainedAgent::Sac(Box::new(agent)) })
+        }
+        Algo::A2c => {
+            let (agent, records) = train_a2c(&env, cfg.a2c.clone().unwrap_or_default(), steps, cfg.seed, on_episode)?;
+            Ok(TrainOutcome { records, agent: TrainedAgent::A2c(Box::new(agent)) })
+        }
+    }
+}
+
+/// One row per episode: episode, env_steps, return, mean_aoi (= −return / N), wall_s, and the
+/// means over the episode's updates of the losses, temperature and entropy.
+pub fn curve_frame(records: &[EpisodeRecord], n_slots: usize) -> Result<DataFrame> {
+    let f = |name: &str, g: fn(&EpisodeRecord) -> f64| Column::new(name.into(), records.iter().map(g).collect::<Vec<f64>>());
+    let i = |name: &str, g: fn(&EpisodeRecord) -> usize| {
+        Column::new(name.into(), records.iter().map(|r| g(r) as i64).collect::<Vec<i64>>())
+    };
+    let n = n_slots as f64;
+    DataFrame::new_infer_height(vec![
+        i("episode", |r| r.episode),
+        i("env_steps", |r| r.env_steps),
+        f("return", |r| r.episode_return),
+        Column::new("mean_aoi".into(), records.iter().map(|r| -r.episode_return / n).collect::<Vec<f64>>()),
+        f("wall_s", |r| r.wall_s),
+        f("critic_loss", |r| r.critic_loss),
+        f("actor_loss", |r| r.actor_loss),
+        f("temperature_loss", |r| r.temperature_loss),
+        f("temperature", |r| r.temperature),
+        f("entropy", |r| r.entropy),
+        i("updates", |r| r.updates),
+    ])
+    .map_err(|e| Error::Table { path: "<curve>".into(), message: e.to_string() })
+}
+
+/// Trains and writes the run directory: `config.yaml`, `curve.parquet`, `policy.safetensors`
+/// (last, so a directory with a policy is a finished run). Nothing is written if training
+/// fails.
+pub fn train_to_dir(cfg: &RunConfig, dir: &Path, on_episode: &mut dyn FnMut(&EpisodeRecord)) -> Result<TrainOutcome> {
+    let outcome = train(cfg, on_episode)?;
+    let yaml = serde_yaml::to_string(cfg).map_err(|e| Error::Yaml { path: "config".into(), message: e.to_string() })?;
+    crate::io::write_atomic(&dir.join("config.yaml"), |f| {
+        use std::io::Write;
+        f.write_all(yaml.as_bytes()).map_err(|e| Error::io(dir.join("config.yaml"), e))
+    })?;
+    let mut curve = curve_frame(&outcome.records, cfg.params.n_slots)?;
+    crate::io::write_parquet(&dir.join("curve.parquet"), &mut curve, &[("config", yaml)])?;
+    outcome.save_policy(&dir.join("policy.safetensors"))?;
+    Ok(outcome)
+}

@@ -1,0 +1,116 @@
+//! The hand-written backward passes against candle's autograd on random inputs and weights
+//! (relative error ≤ 1e-4 on every gradient).
+
+use candle_core::{Device, Tensor, Var};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use uav_isac::agents::squashed_gaussian;
+use uav_isac::nn::{Mlp, MlpCache};
+
+fn rel_err(a: &[f32], b: &[f32]) -> f32 {
+    let num: f32 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt();
+    let den: f32 = b.iter().map(|y| y * y).sum::<f32>().sqrt().max(1e-12);
+    num / den
+}
+
+fn random(rng: &mut ChaCha8Rng, n: usize, scale: f32) -> Vec<f32> {
+    (0..n).map(|_| rng.random_range(-scale..scale)).collect()
+}
+
+/// candle reference of Mlp::forward: x·W_l + b_l, ReLU between layers.
+fn candle_mlp(mlp: &Mlp, x: &Tensor, vars: &[(Var, Var)]) -> Tensor {
+    let mut h = x.clone();
+    for (l, (w, b)) in vars.iter().enumerate() {
+        h = h.matmul(w.as_tensor()).unwrap().broadcast_add(b.as_tensor()).unwrap();
+        if l + 1 < mlp.n_layers() {
+            h = h.relu().unwrap();
+        }
+    }
+    h
+}
+
+#[test]
+fn mlp_backward_matches_candle_autograd() {
+    let dev = Device::Cpu;
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    // Shapes of every network in both agents at the ISAC dimensions (K = 6: obs 44, act 10).
+    for sizes in [vec![44, 256, 256, 20], vec![54, 256, 256, 1], vec![44, 64, 64, 10], vec![44, 64, 64, 1], vec![3, 32, 1]] {
+        let mlp = Mlp::new(&sizes, &mut rng);
+        let batch = 17;
+        let x = random(&mut rng, batch * sizes[0], 1.0);
+        let g_out = random(&mut rng, batch * sizes[sizes.len() - 1], 1.0);
+        let mut cache = MlpCache::default();
+        mlp.forward(&x, batch, &mut cache);
+        let mut g_params = vec![0.0; mlp.n_params()];
+        let mut g_in = vec![0.0; x.len()];
+        mlp.backward(&mut cache, &g_out, Some(&mut g_params), Some(&mut g_in));
+
+        let xv = Var::from_slice(&x, (batch, sizes[0]), &dev).unwrap();
+        let vars: Vec<(Var, Var)> = (0..mlp.n_layers())
+            .map(|l| {
+                let (w, b) = mlp.layer_ranges(l);
+                (
+                    Var::from_slice(&mlp.params[w], (sizes[l], sizes[l + 1]), &dev).unwrap(),
+                    Var::from_slice(&mlp.params[b], sizes[l + 1], &dev).unwrap(),
+                )
+            })
+            .collect();
+        let out = candle_mlp(&mlp, xv.as_tensor(), &vars);
+        let ours: Vec<f32> = cache.output().to_vec();
+        let theirs: Vec<f32> = out.flatten_all().unwrap().to_vec1().unwrap();
+        assert!(rel_err(&ours, &theirs) < 1e-5, "forward differs for {sizes:?}");
+        let g = Tensor::from_slice(&g_out, out.dims(), &dev).unwrap();
+        let loss = (out * g).unwrap().sum_all().unwrap();
+        let grads = loss.backward().unwrap();
+        for (l, (w, b)) in vars.iter().enumerate() {
+            let (wr, br) = mlp.layer_ranges(l);
+            let gw: Vec<f32> = grads.get(w.as_tensor()).unwrap().flatten_all().unwrap().to_vec1().unwrap();
+            let gb: Vec<f32> = grads.get(b.as_tensor()).unwrap().to_vec1().unwrap();
+            assert!(rel_err(&g_params[wr], &gw) < 1e-4, "{sizes:?} layer {l} weight gradient");
+            assert!(rel_err(&g_params[br], &gb) < 1e-4, "{sizes:?} layer {l} bias gradient");
+        }
+        let gx: Vec<f32> = grads.get(xv.as_tensor()).unwrap().flatten_all().unwrap().to_vec1().unwrap();
+        assert!(rel_err(&g_in, &gx) < 1e-4, "{sizes:?} input gradient");
+    }
+}
+
+#[test]
+fn squashed_gaussian_backward_matches_candle_autograd() {
+    // L = Σ a ⊙ G_a + Σ log π ⊙ G_lp as a function of the head [μ, log σ].
+    let dev = Device::Cpu;
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let (batch, a) = (9, 5);
+    let mut head = random(&mut rng, batch * 2 * a, 1.0);
+    for b in 0..batch {
+        for j in 0..a {
+            head[b * 2 * a + a + j] = rng.random_range(-1.5..0.5); // inside the clamp; |u| ≲ 3.5 keeps f32 tanh away from saturation
+        }
+    }
+    let noise = random(&mut rng, batch * a, 1.5);
+    let g_a = random(&mut rng, batch * a, 1.0);
+    let g_lp = random(&mut rng, batch, 1.0);
+    let bounds = (-20.0, 2.0);
+    let mut action = vec![0.0; batch * a];
+    let mut log_pi = vec![0.0; batch];
+    squashed_gaussian::sample(&head, a, bounds, &noise, &mut action, &mut log_pi);
+    let mut d_head = vec![0.0; head.len()];
+    squashed_gaussian::backward(&head, a, bounds, &noise, &action, &g_a, &g_lp, &mut d_head);
+
+    let hv = Var::from_slice(&head, (batch, 2 * a), &dev).unwrap();
+    let mu = hv.as_tensor().narrow(1, 0, a).unwrap();
+    let ls = hv.as_tensor().narrow(1, a, a).unwrap();
+    let eps = Tensor::from_slice(&noise, (batch, a), &dev).unwrap();
+    let u = (mu + (ls.exp().unwrap() * &eps).unwrap()).unwrap();
+    let act = u.tanh().unwrap();
+    let corr = ((act.sqr().unwrap().affine(-1.0, 1.0 + 1e-6)).unwrap().log()).unwrap();
+    let lp_terms = ((eps.sqr().unwrap().affine(-0.5, -0.918_938_5).unwrap() - ls).unwrap() - corr).unwrap();
+    let lp = lp_terms.sum(1).unwrap();
+    let ours_lp: Vec<f32> = lp.to_vec1().unwrap();
+    assert!(rel_err(&log_pi, &ours_lp) < 1e-5, "log π differs: {}", rel_err(&log_pi, &ours_lp));
+    let loss = ((act * Tensor::from_slice(&g_a, (batch, a), &dev).unwrap()).unwrap().sum_all().unwrap()
+        + (lp * Tensor::from_slice(&g_lp, batch, &dev).unwrap()).unwrap().sum_all().unwrap())
+    .unwrap();
+    let grads = loss.backward().unwrap();
+    let gh: Vec<f32> = grads.get(hv.as_tensor()).unwrap().flatten_all().unwrap().to_vec1().unwrap();
+    assert!(rel_err(&d_head, &gh) < 1e-4, "head gradient: {}", rel_err(&d_head, &gh));
+}
