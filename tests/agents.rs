@@ -1,0 +1,133 @@
+//! The agents learn, are deterministic, and stop on non-finite numbers.
+
+use uav_isac::agents::a2c::A2cConfig;
+use uav_isac::agents::policy::LearnedPolicy;
+use uav_isac::agents::run::{run_config, train_to_dir};
+use uav_isac::agents::sac::SacConfig;
+use uav_isac::agents::train::{evaluate_returns, train_a2c, train_sac};
+use uav_isac::agents::Algo;
+use uav_isac::env::pendulum::Pendulum;
+use uav_isac::env::{Env, StepOutcome};
+use uav_isac::stats::mean;
+use uav_isac::SystemParams;
+
+const EVAL_SEED: u64 = 1_000_000_000;
+
+fn random_policy_return() -> f64 {
+    // Uniform-random torques on the same evaluation episodes.
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    let mut env = Pendulum::default();
+    mean(&evaluate_returns(&mut env, 10, EVAL_SEED, |_, a| a[0] = rng.random_range(-1.0..=1.0)).unwrap())
+}
+
+#[test]
+fn sac_learns_pendulum_quickly() {
+    // Shortened validation: [64, 64], lr 1e-3 (rl-zoo's Pendulum setting), 8000 steps.
+    let cfg = SacConfig {
+        hidden: vec![64, 64],
+        lr_actor: 1e-3,
+        lr_critic: 1e-3,
+        lr_temperature: 1e-3,
+        ..SacConfig::default()
+    };
+    let mut env = Pendulum::default();
+    let (mut agent, records) = train_sac(&mut env, cfg, 8000, 0, &mut |_| {}).unwrap();
+    assert_eq!(records.len(), 40);
+    let trained = mean(&evaluate_returns(&mut env, 10, EVAL_SEED, |o, a| agent.act(o, true, a)).unwrap());
+    let random = random_policy_return();
+    eprintln!("SAC [64,64] 8k steps: {trained:.1}; random: {random:.1}");
+    assert!(random < -900.0, "random policy scored {random}");
+    assert!(trained > -400.0, "SAC did not learn: mean return {trained} (random {random})");
+}
+
+#[test]
+fn same_seed_gives_bit_identical_training() {
+    let p = SystemParams::default();
+    let cfg = SacConfig { hidden: vec![32, 32], batch_size: 32, learning_starts: 60, ..SacConfig::default() };
+    let run = || {
+        let mut env = uav_isac::env::IsacEnv::new(p.clone()).unwrap();
+        train_sac(&mut env, cfg.clone(), 240, 5, &mut |_| {}).unwrap()
+    };
+    let ((a, ra), (b, rb)) = (run(), run());
+    assert_eq!(a.actor.params, b.actor.params);
+    assert_eq!(a.qf1.params, b.qf1.params);
+    let strip = |r: &[uav_isac::agents::train::EpisodeRecord]| r.iter().map(|x| (x.episode_return.to_bits(), x.critic_loss.to_bits(), x.entropy.to_bits())).collect::<Vec<_>>();
+    assert_eq!(strip(&ra), strip(&rb));
+    let (c, _) = {
+        let mut env = uav_isac::env::IsacEnv::new(p.clone()).unwrap();
+        train_sac(&mut env, cfg.clone(), 240, 6, &mut |_| {}).unwrap()
+    };
+    assert_ne!(a.actor.params, c.actor.params);
+
+    let a2c = A2cConfig { n_envs: 2, ..A2cConfig::default() };
+    let env = uav_isac::env::IsacEnv::new(p.clone()).unwrap();
+    let (x, _) = train_a2c(&env, a2c.clone(), 300, 1, &mut |_| {}).unwrap();
+    let (y, _) = train_a2c(&env, a2c, 300, 1, &mut |_| {}).unwrap();
+    assert_eq!(x.actor.params, y.actor.params);
+    assert_eq!(x.log_std, y.log_std);
+}
+
+/// Pendulum whose reward turns NaN at a given step.
+#[derive(Clone, Default)]
+struct PoisonedPendulum {
+    inner: Pendulum,
+    steps: usize,
+    poison_at: usize,
+}
+
+impl Env for PoisonedPendulum {
+    fn obs_dim(&self) -> usize {
+        3
+    }
+    fn act_dim(&self) -> usize {
+        1
+    }
+    fn reset(&mut self, seed: u64, obs: &mut [f32]) {
+        self.inner.reset(seed, obs)
+    }
+    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> uav_isac::Result<StepOutcome> {
+        self.steps += 1;
+        let mut out = self.inner.step(action, obs)?;
+        if self.steps >= self.poison_at {
+            out.reward = f64::NAN;
+        }
+        Ok(out)
+    }
+}
+
+#[test]
+fn nan_in_training_stops_with_step_and_quantity() {
+    let cfg = SacConfig { hidden: vec![16], batch_size: 8, learning_starts: 10, ..SacConfig::default() };
+    let mut env = PoisonedPendulum { poison_at: 50, ..Default::default() };
+    let err = train_sac(&mut env, cfg, 500, 0, &mut |_| {}).unwrap_err().to_string();
+    assert!(err.contains("critic loss") && err.contains("environment step"), "{err}");
+    let env = PoisonedPendulum { poison_at: 30, ..Default::default() };
+    let a2c = A2cConfig { hidden: vec![16], n_envs: 1, ..A2cConfig::default() };
+    let err = train_a2c(&env, a2c, 500, 0, &mut |_| {}).unwrap_err().to_string();
+    assert!(err.contains("value loss") || err.contains("policy loss"), "{err}");
+}
+
+#[test]
+fn run_directory_round_trip() {
+    let dir = std::env::temp_dir().join(format!("uav-isac-run-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let sac = SacConfig { hidden: vec![32, 32], batch_size: 32, learning_starts: 60, ..SacConfig::default() };
+    let cfg = run_config(Algo::Sac, SystemParams::default(), 4, 0, Some(sac), None).unwrap();
+    let outcome = train_to_dir(&cfg, &dir, &mut |_| {}).unwrap();
+    let (mut loaded, loaded_cfg) = LearnedPolicy::load(&dir).unwrap();
+    assert_eq!(loaded_cfg, cfg);
+    let mut fresh = outcome.policy();
+    let obs: Vec<f32> = (0..cfg.obs_dim).map(|i| (i as f32 * 0.37).sin()).collect();
+    let (mut a, mut b) = (vec![0.0; cfg.act_dim], vec![0.0; cfg.act_dim]);
+    loaded.act(&obs, &mut a);
+    fresh.act(&obs, &mut b);
+    assert_eq!(a, b, "the saved policy acts differently");
+    let curve = uav_isac::io::read_parquet(&dir.join("curve.parquet")).unwrap();
+    assert_eq!(curve.height(), 4);
+    // No temporary files are left behind.
+    let names: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(names.iter().all(|n| !n.contains(".tmp")), "{names:?}");
+    assert!(SacConfig { batch_size: 0, ..SacConfig::default() }.validate().unwrap_err().to_string().contains("sac.batch_size"));
+    assert!(A2cConfig { gamma: 1.5, ..A2cConfig::default() }.validate().unwrap_err().to_string().contains("a2c.gamma"));
+}
