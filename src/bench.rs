@@ -36,3 +36,83 @@ pub fn env_steps_per_s(params: &SystemParams, steps: usize, runs: usize) -> Resu
     rates.sort_by(f64::total_cmp);
     Ok(rates[rates.len() / 2])
 }
+
+/// Median of `runs` timings of `f`, each returning (work units, seconds) → units per second.
+fn median_rate(runs: usize, mut f: impl FnMut() -> Result<f64>) -> Result<f64> {
+    let mut rates = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        rates.push(f()?);
+    }
+    rates.sort_by(f64::total_cmp);
+    Ok(rates[rates.len() / 2])
+}
+
+/// SAC updates per second on random batches at the ISAC dimensions of `params`.
+pub fn sac_updates_per_s(params: &SystemParams, hidden: usize, updates: usize, runs: usize) -> Result<f64> {
+    use crate::agents::replay::Batch;
+    use crate::agents::sac::{Sac, SacConfig};
+    let env = IsacEnv::new(params.clone())?;
+    let (od, ad) = (env.obs_dim(), env.act_dim());
+    let cfg = SacConfig { hidden: vec![hidden, hidden], ..SacConfig::default() };
+    let mut agent = Sac::new(cfg.clone(), od, ad, 0)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut batch = Batch::new(cfg.batch_size, od, ad);
+    for v in [&mut batch.obs, &mut batch.next_obs, &mut batch.act] {
+        v.iter_mut().for_each(|x| *x = rng.random_range(-1.0..1.0));
+    }
+    batch.reward.iter_mut().for_each(|x| *x = -rng.random_range(1.0..5.0));
+    median_rate(runs, || {
+        let start = Instant::now();
+        for _ in 0..updates {
+            agent.update(&batch)?;
+        }
+        Ok(updates as f64 / start.elapsed().as_secs_f64())
+    })
+}
+
+/// Training throughput of SAC on the ISAC environment (one update per step after a short
+/// warm-up), environment steps per second.
+pub fn sac_env_steps_per_s(params: &SystemParams, hidden: usize, steps: usize, runs: usize) -> Result<f64> {
+    use crate::agents::sac::SacConfig;
+    let cfg = SacConfig { hidden: vec![hidden, hidden], learning_starts: 256, ..SacConfig::default() };
+    median_rate(runs, || {
+        let mut env = IsacEnv::new(params.clone())?;
+        let start = Instant::now();
+        crate::agents::train::train_sac(&mut env, cfg.clone(), steps, 0, &mut |_| {})?;
+        Ok(steps as f64 / start.elapsed().as_secs_f64())
+    })
+}
+
+/// A2C training samples (environment steps) per second on the ISAC environment.
+pub fn a2c_samples_per_s(params: &SystemParams, hidden: usize, steps: usize, runs: usize) -> Result<f64> {
+    use crate::agents::a2c::A2cConfig;
+    let cfg = A2cConfig { hidden: vec![hidden, hidden], ..A2cConfig::default() };
+    median_rate(runs, || {
+        let env = IsacEnv::new(params.clone())?;
+        let start = Instant::now();
+        let (_, records) = crate::agents::train::train_a2c(&env, cfg.clone(), steps, 0, &mut |_| {})?;
+        let done = records.last().map(|r| r.env_steps).unwrap_or(steps).max(steps);
+        Ok(done as f64 / start.elapsed().as_secs_f64())
+    })
+}
+
+/// Latency of one deterministic SAC policy forward pass (one observation), microseconds.
+pub fn policy_inference_us(params: &SystemParams, hidden: usize, calls: usize, runs: usize) -> Result<f64> {
+    use crate::agents::policy::LearnedPolicy;
+    use crate::agents::Algo;
+    use crate::nn::Mlp;
+    let env = IsacEnv::new(params.clone())?;
+    let (od, ad) = (env.obs_dim(), env.act_dim());
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let mut policy = LearnedPolicy::new(Algo::Sac, Mlp::new(&[od, hidden, hidden, 2 * ad], &mut rng), ad);
+    let obs: Vec<f32> = (0..od).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let mut action = vec![0f32; ad];
+    let rate = median_rate(runs, || {
+        let start = Instant::now();
+        for _ in 0..calls {
+            policy.act(std::hint::black_box(&obs), &mut action);
+        }
+        Ok(calls as f64 / start.elapsed().as_secs_f64())
+    })?;
+    Ok(1e6 / rate)
+}

@@ -20,6 +20,7 @@ pub mod physics;
 pub mod schemes;
 pub mod stats;
 pub mod trace;
+pub mod yaml;
 
 pub use error::{Error, Result};
 pub use params::SystemParams;

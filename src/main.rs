@@ -16,7 +16,7 @@ use uav_isac::agents::run::{run_config, train_to_dir};
 use uav_isac::agents::{hyper, Algo};
 use uav_isac::baselines::Policy;
 use uav_isac::env::pendulum::Pendulum;
-use uav_isac::{bench, io, trace, SystemParams};
+use uav_isac::{bench, io, trace, yaml, SystemParams};
 
 /// Evaluation episodes of the Pendulum validation use seeds 1e9, 1e9 + 1, … (never trained on).
 const PENDULUM_EVAL_SEED: u64 = 1_000_000_000;
@@ -156,6 +156,16 @@ enum BenchWhat {
         #[arg(long, default_value_t = 5)]
         runs: usize,
     },
+    /// Training throughput at the ISAC dimensions (K=6, M=16), one thread: SAC updates/s and
+    /// env-steps/s at [64,64] and [256,256], A2C samples/s, policy inference latency.
+    Train {
+        /// Timed runs per figure (the median is printed).
+        #[arg(long, default_value_t = 3)]
+        runs: usize,
+        /// Scale of every workload (1 = about a minute in all).
+        #[arg(long, default_value_t = 1.0)]
+        scale: f64,
+    },
 }
 
 /// An indicatif bar per `--progress auto|always|never` (auto: only when stderr is a terminal).
@@ -243,19 +253,13 @@ fn run(cli: Cli) -> Result<()> {
         Command::Train { algo, episodes, seed, out, hp, hp_file, progress, p } => {
             let params = p.resolve()?;
             let algo: Algo = algo.parse()?;
-            let file_hp = match &hp_file {
-                Some(path) => std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?,
-                None => String::from("{}"),
-            };
             let (sac, a2c) = match algo {
                 Algo::Sac => {
-                    let base: SacConfig = serde_yaml::from_str(&file_hp)
-                        .with_context(|| format!("{}: SAC hyperparameters", hp_file.as_ref().map(|p| p.display().to_string()).unwrap_or_default()))?;
+                    let base: SacConfig = hp_file.as_deref().map(yaml::parse_file).transpose()?.unwrap_or_default();
                     (Some(hyper::apply(base, &hp, "sac")?), None)
                 }
                 Algo::A2c => {
-                    let base: A2cConfig = serde_yaml::from_str(&file_hp)
-                        .with_context(|| format!("{}: A2C hyperparameters", hp_file.as_ref().map(|p| p.display().to_string()).unwrap_or_default()))?;
+                    let base: A2cConfig = hp_file.as_deref().map(yaml::parse_file).transpose()?.unwrap_or_default();
                     (None, Some(hyper::apply(base, &hp, "a2c")?))
                 }
             };
@@ -314,6 +318,24 @@ fn run(cli: Cli) -> Result<()> {
             let (m, ci) = (uav_isac::stats::mean(&returns), uav_isac::stats::ci95_half_width(&returns));
             println!("algo={} steps={steps} seed={seed} eval_episodes=10 ci95={ci:.3}", algo.name());
             println!("mean_return={m:.3}");
+        }
+        Command::Bench { what: BenchWhat::Train { runs, scale } } => {
+            anyhow::ensure!(runs >= 1 && scale > 0.0 && scale <= 1000.0, "--runs must be >= 1 and --scale in (0, 1000]");
+            let n = |x: f64| ((x * scale) as usize).max(1);
+            let p = SystemParams::default();
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+            pool.install(|| -> Result<()> {
+                println!("env_steps_per_s {:.0}", bench::env_steps_per_s(&p, n(200_000.0), runs)?);
+                for h in [64, 256] {
+                    let u = bench::sac_updates_per_s(&p, h, n(if h == 64 { 2000.0 } else { 500.0 }), runs)?;
+                    println!("sac_updates_per_s_h{h} {u:.1}");
+                    let s = bench::sac_env_steps_per_s(&p, h, n(if h == 64 { 3000.0 } else { 1000.0 }), runs)?;
+                    println!("sac_env_steps_per_s_h{h} {s:.1}");
+                }
+                println!("a2c_samples_per_s_h64 {:.0}", bench::a2c_samples_per_s(&p, 64, n(40_000.0), runs)?);
+                println!("policy_inference_us {:.2}", bench::policy_inference_us(&p, 256, n(20_000.0), runs)?);
+                Ok(())
+            })?;
         }
         Command::Bench { what: BenchWhat::Env { steps, runs } } => {
             anyhow::ensure!(steps >= 1 && runs >= 1, "--steps and --runs must be >= 1");

@@ -8,6 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::yaml;
 
 /// Speed of light in vacuum, m/s.
 pub const SPEED_OF_LIGHT_MPS: f64 = 299_792_458.0;
@@ -235,10 +236,7 @@ impl SystemParams {
     /// Parses a YAML document (all keys optional), then validates. `origin` names the source
     /// (a file path) in error messages.
     pub fn from_yaml_str(text: &str, origin: &str) -> Result<Self> {
-        let p: SystemParams = serde_yaml::from_str(text).map_err(|e| Error::Yaml {
-            path: origin.to_string(),
-            message: e.to_string(),
-        })?;
+        let p: SystemParams = yaml::parse(text, origin)?;
         p.validate()?;
         Ok(p)
     }
@@ -257,28 +255,18 @@ impl SystemParams {
             Error::param(assignment, "", "expected name=value, e.g. --set k_users=9")
         })?;
         let (name, value) = (name.trim(), value.trim());
-        self.set_value(name, serde_yaml::from_str(value).map_err(|e| {
-            Error::param(name, value, format!("not a YAML value: {e}"))
-        })?)
+        self.set_value(
+            name,
+            yaml::parse_value(value).map_err(|e| Error::param(name, value, format!("not a YAML value: {e}")))?,
+        )
     }
 
     /// Sets one parameter from a YAML value (used by `--set` and by sweep files).
-    pub fn set_value(&mut self, name: &str, value: serde_yaml::Value) -> Result<()> {
-        if !PARAM_DOCS.iter().any(|d| d.0 == name) {
-            return Err(Error::UnknownParam {
-                name: name.to_string(),
-                valid: Self::valid_names(),
-            });
-        }
-        let mut map = match serde_yaml::to_value(&*self) {
-            Ok(serde_yaml::Value::Mapping(m)) => m,
-            _ => unreachable!("SystemParams serialises to a mapping"),
+    pub fn set_value(&mut self, name: &str, value: yaml::Value) -> Result<()> {
+        let Some(doc) = PARAM_DOCS.iter().find(|d| d.0 == name) else {
+            return Err(Error::UnknownParam { name: name.to_string(), valid: Self::valid_names() });
         };
-        let shown = serde_yaml::to_string(&value).unwrap_or_default().trim().to_string();
-        map.insert(serde_yaml::Value::String(name.to_string()), value);
-        let expected = PARAM_DOCS.iter().find(|d| d.0 == name).map(|d| d.2).unwrap_or("");
-        *self = serde_yaml::from_value(serde_yaml::Value::Mapping(map))
-            .map_err(|e| Error::param(name, &shown, format!("{e}; expected {expected}")))?;
+        *self = yaml::with_field(&*self, name, value, "", doc.2)?;
         Ok(())
     }
 
@@ -409,35 +397,16 @@ impl SystemParams {
 
     /// YAML with each parameter's unit and meaning as a trailing comment.
     pub fn to_annotated_yaml(&self) -> String {
-        let map = match serde_yaml::to_value(self) {
-            Ok(serde_yaml::Value::Mapping(m)) => m,
-            _ => unreachable!("SystemParams serialises to a mapping"),
-        };
         let mut out = String::new();
         for (name, unit, doc) in PARAM_DOCS {
-            let v = &map[&serde_yaml::Value::String(name.to_string())];
-            let text = serde_yaml::to_string(v).unwrap_or_default();
-            let text = match v {
-                serde_yaml::Value::Sequence(_) => flow_yaml(v),
-                _ => text.trim().to_string(),
-            };
-            out.push_str(&format!("{name}: {text}  # [{unit}] {doc}\n"));
+            let v = yaml::field(self, name).expect("PARAM_DOCS names fields");
+            out.push_str(&format!("{name}: {}  # [{unit}] {doc}\n", yaml::to_inline(&v)));
         }
         out
     }
 
     /// Plain YAML (round-trips through [`SystemParams::from_yaml_str`]).
     pub fn to_yaml(&self) -> String {
-        serde_yaml::to_string(self).expect("SystemParams serialises")
-    }
-}
-
-/// A sequence in YAML flow style (`[1.0, 2.0]`), so a parameter stays on one line.
-fn flow_yaml(v: &serde_yaml::Value) -> String {
-    match v {
-        serde_yaml::Value::Sequence(items) => {
-            format!("[{}]", items.iter().map(flow_yaml).collect::<Vec<_>>().join(", "))
-        }
-        other => serde_yaml::to_string(other).unwrap_or_default().trim().to_string(),
+        yaml::to_string(self)
     }
 }

@@ -73,27 +73,9 @@ impl std::str::FromStr for Algo {
 pub mod hyper {
     use serde::{de::DeserializeOwned, Serialize};
 
-    use crate::error::{Error, Result};
+    use crate::error::Result;
 
     pub fn apply<T: Serialize + DeserializeOwned>(cfg: T, sets: &[String], algo: &str) -> Result<T> {
-        let mut map = match serde_yaml::to_value(&cfg) {
-            Ok(serde_yaml::Value::Mapping(m)) => m,
-            _ => unreachable!("configs serialise to mappings"),
-        };
-        for s in sets {
-            let (name, value) = s.split_once('=').ok_or_else(|| {
-                Error::param(&format!("{algo} hyperparameter"), s, "expected name=value, e.g. --hp batch_size=128")
-            })?;
-            let key = serde_yaml::Value::String(name.trim().to_string());
-            if !map.contains_key(&key) {
-                let valid: Vec<String> = map.keys().filter_map(|k| k.as_str().map(String::from)).collect();
-                return Err(Error::UnknownParam { name: format!("{algo}.{}", name.trim()), valid: valid.join(", ") });
-            }
-            let v: serde_yaml::Value = serde_yaml::from_str(value.trim())
-                .map_err(|e| Error::param(&format!("{algo}.{}", name.trim()), value, format!("not a YAML value: {e}")))?;
-            map.insert(key, v);
-        }
-        serde_yaml::from_value(serde_yaml::Value::Mapping(map))
-            .map_err(|e| Error::param(&format!("{algo} hyperparameters"), "", e.to_string()))
+        crate::yaml::apply_assignments(cfg, sets, &format!("{algo}."), "--hp batch_size=128")
     }
 }

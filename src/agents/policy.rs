@@ -53,9 +53,7 @@ impl RunConfig {
     }
 
     pub fn load(dir: &Path) -> Result<Self> {
-        let path = dir.join("config.yaml");
-        let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-        serde_yaml::from_str(&text).map_err(|e| Error::Yaml { path: path.display().to_string(), message: e.to_string() })
+        crate::yaml::parse_file(&dir.join("config.yaml"))
     }
 }
 

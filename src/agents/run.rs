@@ -123,7 +123,7 @@ pub fn curve_frame(records: &[EpisodeRecord], n_slots: usize) -> Result<DataFram
 /// fails.
 pub fn train_to_dir(cfg: &RunConfig, dir: &Path, on_episode: &mut dyn FnMut(&EpisodeRecord)) -> Result<TrainOutcome> {
     let outcome = train(cfg, on_episode)?;
-    let yaml = serde_yaml::to_string(cfg).map_err(|e| Error::Yaml { path: "config".into(), message: e.to_string() })?;
+    let yaml = crate::yaml::to_string(cfg);
     crate::io::write_atomic(&dir.join("config.yaml"), |f| {
         use std::io::Write;
         f.write_all(yaml.as_bytes()).map_err(|e| Error::io(dir.join("config.yaml"), e))
