@@ -19,6 +19,7 @@ pub mod params;
 pub mod physics;
 pub mod schemes;
 pub mod stats;
+pub mod sweep;
 pub mod trace;
 pub mod yaml;
 

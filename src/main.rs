@@ -16,6 +16,10 @@ use uav_isac::agents::run::{run_config, train_to_dir};
 use uav_isac::agents::{hyper, Algo};
 use uav_isac::baselines::Policy;
 use uav_isac::env::pendulum::Pendulum;
+use uav_isac::sweep::collect::collect;
+use uav_isac::sweep::exec::{describe, parse_shard, run_sweep, shard_jobs, ExecOptions, ProgressMode};
+use uav_isac::sweep::job::Layout;
+use uav_isac::sweep::SweepFile;
 use uav_isac::{bench, io, trace, yaml, SystemParams};
 
 /// Evaluation episodes of the Pendulum validation use seeds 1e9, 1e9 + 1, … (never trained on).
@@ -137,6 +141,43 @@ enum Command {
         /// Hyperparameter overrides, e.g. `--hp hidden=[64,64]` (repeatable; see docs).
         #[arg(long = "hp", value_name = "NAME=VALUE")]
         hp: Vec<String>,
+    },
+    /// Run a sweep file: expand it into jobs, run those not done, merge the tables.
+    Sweep {
+        /// Sweep file (YAML; see README "Sweep files").
+        file: PathBuf,
+        /// Budget profile: smoke, quick, paper, or one the file defines.
+        #[arg(long, default_value = "quick")]
+        profile: String,
+        /// Parallel jobs (default: the number of cores); each job is single-threaded.
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Results directory.
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+        /// Rerun jobs that are already done.
+        #[arg(long)]
+        force: bool,
+        /// List the jobs, their ids and status; run nothing.
+        #[arg(long)]
+        dry_run: bool,
+        /// Run only slice I of N (0-based), e.g. `--shard 3/8`, for job arrays.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Progress display: auto (bars on a terminal, log lines otherwise), always, never.
+        #[arg(long, default_value = "auto")]
+        progress: String,
+    },
+    /// Merge a sweep's finished job results into results/<name>.parquet (and _curves, _traces).
+    Collect {
+        /// Sweep file.
+        file: PathBuf,
+        /// Budget profile the jobs were run at.
+        #[arg(long, default_value = "quick")]
+        profile: String,
+        /// Results directory.
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
     },
     /// Benchmarks that print `<name> <value>` lines.
     Bench {
@@ -318,6 +359,59 @@ fn run(cli: Cli) -> Result<()> {
             let (m, ci) = (uav_isac::stats::mean(&returns), uav_isac::stats::ci95_half_width(&returns));
             println!("algo={} steps={steps} seed={seed} eval_episodes=10 ci95={ci:.3}", algo.name());
             println!("mean_return={m:.3}");
+        }
+        Command::Sweep { file, profile, jobs, results, force, dry_run, shard, progress } => {
+            let sweep = SweepFile::load(&file)?;
+            let exp = sweep.expand(&profile, &file.display().to_string())?;
+            let shard = shard.as_deref().map(parse_shard).transpose()?;
+            let progress: ProgressMode = progress.parse()?;
+            let jobs = match jobs {
+                Some(0) => anyhow::bail!("invalid --jobs 0: must be >= 1"),
+                Some(n) => n,
+                None => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+            };
+            let layout = Layout::new(&results);
+            if dry_run {
+                for line in describe(&exp, &layout, shard) {
+                    println!("{line}");
+                }
+                println!("jobs={} profile={profile}", shard_jobs(&exp.jobs, shard).len());
+                return Ok(());
+            }
+            let summary = run_sweep(&exp, &layout, &ExecOptions { jobs, force, shard, progress })?;
+            let collected = collect(&exp, &layout)?;
+            for p in &collected.written {
+                println!("wrote {}", p.display());
+            }
+            println!(
+                "sweep={} profile={profile} ran={} already_done={} failed={} claimed_elsewhere={} not_done={}",
+                exp.name,
+                summary.ran.len(),
+                summary.already_done,
+                summary.failed.len(),
+                summary.claimed_elsewhere.len(),
+                collected.missing
+            );
+            if !summary.ok() {
+                for (id, label, msg) in &summary.failed {
+                    eprintln!("failed: {label} {id}: {msg}");
+                }
+                anyhow::bail!(
+                    "{} job(s) failed and {} were running elsewhere; see {}/failed/",
+                    summary.failed.len(),
+                    summary.claimed_elsewhere.len(),
+                    results.display()
+                );
+            }
+        }
+        Command::Collect { file, profile, results } => {
+            let sweep = SweepFile::load(&file)?;
+            let exp = sweep.expand(&profile, &file.display().to_string())?;
+            let collected = collect(&exp, &Layout::new(&results))?;
+            for p in &collected.written {
+                println!("wrote {}", p.display());
+            }
+            println!("missing_jobs={}", collected.missing);
         }
         Command::Bench { what: BenchWhat::Train { runs, scale } } => {
             anyhow::ensure!(runs >= 1 && scale > 0.0 && scale <= 1000.0, "--runs must be >= 1 and --scale in (0, 1000]");

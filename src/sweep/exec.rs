@@ -1,0 +1,339 @@
+//! Running a sweep: shards, claim files, a rayon pool of single-threaded jobs, progress, and
+//! failure isolation. A job is done exactly when its result file exists; a killed sweep leaves
+//! only hidden temporary files and stale claims, both cleaned up by the next run.
+
+use std::fs::OpenOptions;
+use std::io::Write;
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+
+use super::job::{run_job, Job, JobKind, Layout};
+use super::spec::{show_point, Expanded};
+use crate::error::{Error, Result};
+
+/// How progress is shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProgressMode {
+    /// Bars when stderr is a terminal, plain log lines otherwise.
+    Auto,
+    Always,
+    /// Plain log lines only.
+    Never,
+}
+
+impl std::str::FromStr for ProgressMode {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "auto" => Ok(ProgressMode::Auto),
+            "always" => Ok(ProgressMode::Always),
+            "never" => Ok(ProgressMode::Never),
+            _ => Err(Error::param("progress", s, "valid values: auto, always, never")),
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct ExecOptions {
+    /// Worker threads (each job runs single-threaded on one).
+    pub jobs: usize,
+    /// Rerun jobs that are already done.
+    pub force: bool,
+    /// `Some((i, n))`: run only the i-th of n disjoint slices.
+    pub shard: Option<(usize, usize)>,
+    pub progress: ProgressMode,
+}
+
+/// What a sweep run did.
+#[derive(Debug, Clone, Default)]
+pub struct Summary {
+    pub ran: Vec<String>,
+    pub already_done: usize,
+    /// (job id, label, message)
+    pub failed: Vec<(String, String, String)>,
+    /// Jobs another live process was running.
+    pub claimed_elsewhere: Vec<String>,
+}
+
+impl Summary {
+    pub fn ok(&self) -> bool {
+        self.failed.is_empty() && self.claimed_elsewhere.is_empty()
+    }
+}
+
+/// Parses `I/N` with 0 ≤ I < N.
+pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
+    let err = || Error::param("shard", s, "expected I/N with 0 <= I < N, e.g. --shard 0/4");
+    let (i, n) = s.split_once('/').ok_or_else(err)?;
+    let (i, n): (usize, usize) = (i.trim().parse().map_err(|_| err())?, n.trim().parse().map_err(|_| err())?);
+    if n == 0 || i >= n {
+        return Err(err());
+    }
+    Ok((i, n))
+}
+
+/// The jobs of shard `(i, n)`: jobs are grouped with the training job they depend on, groups
+/// sorted by id and dealt round-robin, so a learned scheme's evaluation runs in the shard that
+/// trains it.
+pub fn shard_jobs(jobs: &[Job], shard: Option<(usize, usize)>) -> Vec<Job> {
+    let Some((i, n)) = shard else { return jobs.to_vec() };
+    let group = |j: &Job| j.spec.depends_on.clone().unwrap_or_else(|| j.id.clone());
+    let mut keys: Vec<String> = jobs.iter().map(group).collect();
+    keys.sort();
+    keys.dedup();
+    jobs.iter()
+        .filter(|j| keys.binary_search(&group(j)).map(|k| k % n == i).unwrap_or(false))
+        .cloned()
+        .collect()
+}
+
+/// A claim on a job by this process, removed when dropped.
+struct Claim(std::path::PathBuf);
+
+impl Drop for Claim {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+fn hostname() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname").map(|s| s.trim().to_string()).unwrap_or_default()
+}
+
+/// Whether a claim file was left by a process that no longer runs on this host.
+fn claim_is_stale(path: &Path) -> bool {
+    let Ok(text) = std::fs::read_to_string(path) else { return false };
+    let mut it = text.split_whitespace();
+    let (Some(pid), Some(host)) = (it.next(), it.next()) else { return true };
+    host == hostname() && !Path::new(&format!("/proc/{pid}")).exists()
+}
+
+/// Claims `id` (O_EXCL create); None when a live process holds it.
+fn try_claim(layout: &Layout, id: &str) -> Result<Option<Claim>> {
+    let path = layout.claim(id);
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    }
+    for _ in 0..2 {
+        match OpenOptions::new().write(true).create_new(true).open(&path) {
+            Ok(mut f) => {
+                let _ = writeln!(f, "{} {}", std::process::id(), hostname());
+                return Ok(Some(Claim(path)));
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                if claim_is_stale(&path) {
+                    let _ = std::fs::remove_file(&path);
+                    continue;
+                }
+                return Ok(None);
+            }
+            Err(e) => return Err(Error::io(&path, e)),
+        }
+    }
+    Ok(None)
+}
+
+/// Hidden temporary files left by killed writers (never visible as results).
+fn remove_stale_temporaries(layout: &Layout) {
+    let pid = std::process::id();
+    for dir in [layout.root.join("jobs")] {
+        let Ok(entries) = std::fs::read_dir(&dir) else { continue };
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            // .<name>.tmp-<pid>-<n>: remove when <pid> is not alive on this host.
+            if let Some(rest) = name.split(".tmp-").nth(1) {
+                let owner = rest.split('-').next().unwrap_or("");
+                if owner != pid.to_string() && !Path::new(&format!("/proc/{owner}")).exists() {
+                    let _ = std::fs::remove_file(e.path());
+                }
+            }
+        }
+    }
+}
+
+struct Reporter {
+    multi: Option<MultiProgress>,
+    overall: ProgressBar,
+    workers: Vec<ProgressBar>,
+    total: usize,
+    finished: AtomicUsize,
+    start: Instant,
+}
+
+impl Reporter {
+    fn new(mode: ProgressMode, total: usize, workers: usize) -> Self {
+        let target = match mode {
+            ProgressMode::Auto => ProgressDrawTarget::stderr(),
+            ProgressMode::Always => ProgressDrawTarget::term_like_with_hz(Box::new(console::Term::stderr()), 10),
+            ProgressMode::Never => ProgressDrawTarget::hidden(),
+        };
+        let bars = !target.is_hidden();
+        let multi = bars.then(|| MultiProgress::with_draw_target(target));
+        let overall = ProgressBar::new(total as u64);
+        overall.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} jobs  elapsed {elapsed}  ETA {eta}").expect("template"));
+        let mut worker_bars = Vec::new();
+        if let Some(m) = &multi {
+            let overall = m.add(overall.clone());
+            overall.tick();
+            for _ in 0..workers {
+                let b = m.add(ProgressBar::new(1));
+                b.set_style(ProgressStyle::with_template("  {prefix:>3} {bar:20} {pos}/{len} {msg}").expect("template"));
+                worker_bars.push(b);
+            }
+        } else {
+            overall.set_draw_target(ProgressDrawTarget::hidden());
+        }
+        Reporter { multi, overall, workers: worker_bars, total, finished: AtomicUsize::new(0), start: Instant::now() }
+    }
+
+    fn line(&self, text: String) {
+        match &self.multi {
+            Some(m) => {
+                let _ = m.println(text);
+            }
+            None => eprintln!("{text}"),
+        }
+    }
+
+    fn worker(&self) -> Option<&ProgressBar> {
+        rayon::current_thread_index().and_then(|i| self.workers.get(i))
+    }
+
+    fn started(&self, job: &Job) {
+        if let Some(b) = self.worker() {
+            b.set_prefix(format!("w{}", rayon::current_thread_index().unwrap_or(0)));
+            b.set_position(0);
+            b.set_length(job.spec.episodes.max(1) as u64);
+            b.set_message(format!("{} {}", job.label(), &job.id[..8]));
+        }
+    }
+
+    fn advance(&self, done: usize, total: usize) {
+        if let Some(b) = self.worker() {
+            b.set_length(total as u64);
+            b.set_position(done as u64);
+        }
+    }
+
+    fn finished(&self, job: &Job, outcome: &str) {
+        let n = self.finished.fetch_add(1, Ordering::Relaxed) + 1;
+        self.overall.inc(1);
+        self.line(format!(
+            "[{n}/{}] {outcome} {} {} ({:.0} s)",
+            self.total,
+            job.label(),
+            job.id,
+            self.start.elapsed().as_secs_f64()
+        ));
+    }
+}
+
+/// Runs the jobs of `exp` that are not done (all of them with `force`). Training jobs run
+/// first; a job whose training failed is recorded as failed too. Errors here are about the
+/// results directory itself; job failures go into the summary and `failed/<id>.txt`.
+pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<Summary> {
+    std::fs::create_dir_all(layout.root.join("jobs")).map_err(|e| Error::io(layout.root.join("jobs"), e))?;
+    remove_stale_temporaries(layout);
+    let jobs = shard_jobs(&exp.jobs, opts.shard);
+    let todo: Vec<&Job> = jobs.iter().filter(|j| opts.force || !layout.is_done(&j.id)).collect();
+    let summary = Mutex::new(Summary { already_done: jobs.len() - todo.len(), ..Summary::default() });
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.max(1))
+        .build()
+        .map_err(|e| Error::param("jobs", opts.jobs, e.to_string()))?;
+    let reporter = Reporter::new(opts.progress, todo.len(), opts.jobs.max(1));
+    let run_one = |job: &Job| {
+        if let Some(dep) = &job.spec.depends_on {
+            if !layout.is_done(dep) {
+                let msg = format!("its training job {dep} is not done (failed, or running elsewhere)");
+                record_failure(layout, job, &msg);
+                reporter.finished(job, "FAILED");
+                summary.lock().unwrap().failed.push((job.id.clone(), job.label(), msg));
+                return;
+            }
+        }
+        let claim = match try_claim(layout, &job.id) {
+            Ok(Some(c)) => c,
+            Ok(None) => {
+                reporter.finished(job, "claimed elsewhere:");
+                summary.lock().unwrap().claimed_elsewhere.push(job.id.clone());
+                return;
+            }
+            Err(e) => {
+                reporter.finished(job, "FAILED");
+                summary.lock().unwrap().failed.push((job.id.clone(), job.label(), e.to_string()));
+                return;
+            }
+        };
+        reporter.started(job);
+        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            run_job(job, layout, &mut |d, t| reporter.advance(d, t))
+        }));
+        let outcome = match result {
+            Ok(Ok(())) => Ok(()),
+            Ok(Err(e)) => Err(e.to_string()),
+            Err(p) => Err(format!(
+                "panicked: {}",
+                p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_default()
+            )),
+        };
+        match outcome {
+            Ok(()) => {
+                let _ = std::fs::remove_file(layout.failed(&job.id));
+                reporter.finished(job, "done");
+                summary.lock().unwrap().ran.push(job.id.clone());
+            }
+            Err(msg) => {
+                record_failure(layout, job, &msg);
+                reporter.finished(job, "FAILED");
+                summary.lock().unwrap().failed.push((job.id.clone(), job.label(), msg));
+            }
+        }
+        drop(claim);
+    };
+    for phase in [JobKind::Train, JobKind::Eval] {
+        let batch: Vec<&Job> = todo
+            .iter()
+            .copied()
+            .filter(|j| (j.spec.kind == JobKind::Train) == (phase == JobKind::Train))
+            .collect();
+        pool.install(|| batch.par_iter().with_max_len(1).for_each(|j| run_one(j)));
+    }
+    reporter.overall.finish_and_clear();
+    for b in &reporter.workers {
+        b.finish_and_clear();
+    }
+    let mut s = summary.into_inner().unwrap();
+    s.ran.sort();
+    s.failed.sort();
+    Ok(s)
+}
+
+fn record_failure(layout: &Layout, job: &Job, msg: &str) {
+    let path = layout.failed(&job.id);
+    let text = format!("{}\n{}\n\n{}", job.label(), msg, crate::yaml::to_string(&job.spec));
+    let _ = crate::io::write_atomic(&path, |f| f.write_all(text.as_bytes()).map_err(|e| Error::io(&path, e)));
+}
+
+/// One line per job for `--dry-run`: id, status, label, grid point.
+pub fn describe(exp: &Expanded, layout: &Layout, shard: Option<(usize, usize)>) -> Vec<String> {
+    shard_jobs(&exp.jobs, shard)
+        .iter()
+        .map(|j| {
+            let status = if layout.is_done(&j.id) {
+                "done"
+            } else if layout.failed(&j.id).exists() {
+                "failed"
+            } else {
+                "pending"
+            };
+            let point = exp.points.get(&j.id).map(show_point).unwrap_or_default();
+            format!("{} {status:<7} {:<28} {point}", j.id, j.label())
+        })
+        .collect()
+}

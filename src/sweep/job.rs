@@ -1,0 +1,176 @@
+//! A job: a fully resolved specification (parameters, scheme, budget, seed) whose id is a hash of
+//! its canonical YAML form, so identical jobs from different sweeps are one job. Running a job
+//! writes `jobs/<id>.parquet` last, by rename: a job is done exactly when that file exists.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::agents::a2c::A2cConfig;
+use crate::agents::policy::LearnedPolicy;
+use crate::agents::run::{curve_frame, train_to_dir};
+use crate::agents::sac::SacConfig;
+use crate::agents::Algo;
+use crate::baselines::Policy;
+use crate::error::{Error, Result};
+use crate::eval::{episodes_frame, eval_seeds, evaluate};
+use crate::params::SystemParams;
+use crate::schemes::Scheme;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JobKind {
+    /// Train a learned scheme; result: its training curve (and the run directory).
+    Train,
+    /// Evaluate a scheme on `episodes` evaluation episodes; result: one row per episode.
+    Eval,
+    /// One episode's per-slot trace (evaluation seed `seed`).
+    Trace,
+}
+
+/// Everything that determines a job's result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JobSpec {
+    pub kind: JobKind,
+    pub scheme: String,
+    pub params: SystemParams,
+    /// Train: the run seed. Eval: the training seed of a learned scheme (0 for baselines).
+    /// Trace: the evaluation episode seed.
+    pub seed: u64,
+    /// Train: training episodes. Eval: evaluation episodes. Trace: 1.
+    pub episodes: usize,
+    pub sac: Option<SacConfig>,
+    pub a2c: Option<A2cConfig>,
+    /// The training job a learned scheme's evaluation or trace needs.
+    pub depends_on: Option<String>,
+}
+
+/// A job with its id.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Job {
+    pub id: String,
+    pub spec: JobSpec,
+}
+
+impl Job {
+    pub fn new(spec: JobSpec) -> Self {
+        let canonical = crate::yaml::to_string(&spec);
+        let digest = Sha256::digest(canonical.as_bytes());
+        let id = digest.iter().take(8).map(|b| format!("{b:02x}")).collect::<String>();
+        Job { id, spec }
+    }
+
+    /// A short human label: `train sac seed 0`, `eval kf-rand`.
+    pub fn label(&self) -> String {
+        let kind = match self.spec.kind {
+            JobKind::Train => "train",
+            JobKind::Eval => "eval",
+            JobKind::Trace => "trace",
+        };
+        format!("{kind} {} seed {}", self.spec.scheme, self.spec.seed)
+    }
+}
+
+/// The results directory's layout.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    pub root: PathBuf,
+}
+
+impl Layout {
+    pub fn new(root: impl Into<PathBuf>) -> Self {
+        Layout { root: root.into() }
+    }
+    /// The job's final result; its existence means "done".
+    pub fn result(&self, id: &str) -> PathBuf {
+        self.root.join("jobs").join(format!("{id}.parquet"))
+    }
+    /// A training job's run directory (policy, config, curve).
+    pub fn run_dir(&self, id: &str) -> PathBuf {
+        self.root.join("runs").join(id)
+    }
+    pub fn failed(&self, id: &str) -> PathBuf {
+        self.root.join("failed").join(format!("{id}.txt"))
+    }
+    pub fn claim(&self, id: &str) -> PathBuf {
+        self.root.join("claims").join(format!("{id}.claim"))
+    }
+    pub fn is_done(&self, id: &str) -> bool {
+        self.result(id).exists()
+    }
+}
+
+fn table(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Table { path: path.to_path_buf(), message: e.to_string() }
+}
+
+/// Runs `job` single-threaded and writes its result. `progress(done, total)` is called as the
+/// job advances (episodes).
+pub fn run_job(job: &Job, layout: &Layout, progress: &mut dyn FnMut(usize, usize)) -> Result<()> {
+    let spec = &job.spec;
+    let out = layout.result(&job.id);
+    let meta = vec![
+        ("job_id", job.id.clone()),
+        ("job_spec", crate::yaml::to_string(spec)),
+        ("crate_version", env!("CARGO_PKG_VERSION").to_string()),
+    ];
+    let mut df = match spec.kind {
+        JobKind::Train => {
+            let algo: Algo = spec.scheme.parse()?;
+            let cfg = crate::agents::run::run_config(algo, spec.params.clone(), spec.episodes, spec.seed, spec.sac.clone(), spec.a2c.clone())?;
+            let total = spec.episodes;
+            let outcome = train_to_dir(&cfg, &layout.run_dir(&job.id), &mut |r| progress(r.episode + 1, total))?;
+            curve_frame(&outcome.records, spec.params.n_slots)?
+        }
+        JobKind::Eval => {
+            let policy = PolicySource::for_job(spec, layout)?;
+            let stats = single_threaded(|| evaluate(&spec.params, &eval_seeds(spec.episodes), || policy.make()))??;
+            progress(spec.episodes, spec.episodes);
+            episodes_frame(&spec.scheme, &stats)?
+        }
+        JobKind::Trace => {
+            let mut policy = PolicySource::for_job(spec, layout)?.make();
+            let df = crate::trace::trace_episode(&spec.params, policy.as_mut(), spec.seed)?;
+            progress(1, 1);
+            df
+        }
+    };
+    let _ = df.rechunk_mut();
+    crate::io::write_parquet(&out, &mut df, &meta)
+}
+
+/// Where a job's policy comes from: a baseline, or the trained actor of the job it depends on.
+enum PolicySource {
+    Baseline(Scheme),
+    Learned(LearnedPolicy),
+}
+
+impl PolicySource {
+    fn for_job(spec: &JobSpec, layout: &Layout) -> Result<Self> {
+        match spec.scheme.as_str() {
+            "sac" | "a2c" => {
+                let dep = spec
+                    .depends_on
+                    .as_ref()
+                    .ok_or_else(|| Error::param("depends_on", "none", "a learned scheme needs its training job"))?;
+                Ok(PolicySource::Learned(LearnedPolicy::load(&layout.run_dir(dep))?.0))
+            }
+            other => Ok(PolicySource::Baseline(other.parse::<Scheme>()?)),
+        }
+    }
+
+    fn make(&self) -> Box<dyn Policy> {
+        match self {
+            PolicySource::Baseline(s) => s.policy(),
+            PolicySource::Learned(p) => Box::new(p.clone()),
+        }
+    }
+}
+
+/// Runs `f` on a fresh one-thread pool: a job is single-threaded whatever pool it is run from.
+fn single_threaded<T: Send>(f: impl FnOnce() -> T + Send) -> Result<T> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().map_err(|e| table(Path::new("<thread pool>"), e))?;
+    Ok(pool.install(f))
+}

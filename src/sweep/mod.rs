@@ -1,0 +1,12 @@
+//! The experiment-sweep orchestrator: a declarative sweep file (YAML) expands into a grid of
+//! fully resolved, content-addressed jobs ([`spec`], [`job`]); [`exec`] runs the ones not yet
+//! done on a rayon pool with claim files, atomic results and failure isolation; [`collect`]
+//! merges the per-job results into the tidy tables people read.
+
+pub mod collect;
+pub mod exec;
+pub mod job;
+pub mod spec;
+
+pub use job::{Job, JobKind, JobSpec};
+pub use spec::{Profile, SweepFile};

@@ -1,0 +1,304 @@
+//! Sweep files and their expansion: `base` overrides, `axes` (cross product), `paired` groups of
+//! lists that vary together, `schemes`, replicate `seeds` and named budget `profiles` → a list of
+//! [`JobSpec`]s, fully resolved (stage two of the configuration: derived values once, here).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::job::{Job, JobKind, JobSpec};
+use crate::agents::a2c::A2cConfig;
+use crate::agents::sac::SacConfig;
+use crate::error::{Error, Result};
+use crate::params::SystemParams;
+use crate::yaml::{self, Value};
+
+/// Valid scheme names in sweep files.
+pub const SCHEMES: [&str; 5] = ["sac", "a2c", "sags", "kf-rand", "kf-follow"];
+
+/// Training and evaluation budget of a profile.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Profile {
+    /// SAC training episodes per job.
+    pub sac_episodes: usize,
+    /// A2C training episodes per job (A2C is cheap per step and needs many more).
+    pub a2c_episodes: usize,
+    /// Evaluation episodes (seeds 100, 101, …).
+    pub eval_episodes: usize,
+    /// Replicate training seeds 0..seeds (overrides the file's `seeds` when given).
+    #[serde(default)]
+    pub seeds: Option<usize>,
+    /// Hidden widths of both agents' networks (default: each algorithm's own).
+    #[serde(default)]
+    pub hidden: Option<Vec<usize>>,
+}
+
+/// The built-in profiles; a sweep file may override them or add its own.
+pub fn builtin_profiles() -> BTreeMap<String, Profile> {
+    let p = |sac, a2c, eval, seeds, hidden: Option<Vec<usize>>| Profile {
+        sac_episodes: sac,
+        a2c_episodes: a2c,
+        eval_episodes: eval,
+        seeds: Some(seeds),
+        hidden,
+    };
+    BTreeMap::from([
+        ("smoke".to_string(), p(4, 8, 3, 1, Some(vec![16, 16]))),
+        ("quick".to_string(), p(400, 20_000, 100, 1, None)),
+        ("paper".to_string(), p(10_000, 10_000, 100, 1, None)),
+    ])
+}
+
+/// A sweep file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// Name of the sweep: names its tables `results/<name>.parquet`.
+    pub name: String,
+    /// What the sweep is for (free text).
+    #[serde(default)]
+    pub description: String,
+    /// Parameter overrides applied to every job.
+    #[serde(default)]
+    pub base: BTreeMap<String, Value>,
+    /// Parameters crossed with each other: name → list of values.
+    #[serde(default)]
+    pub axes: BTreeMap<String, Vec<Value>>,
+    /// Groups of parameters whose lists vary together (equal lengths), crossed with the axes.
+    #[serde(default)]
+    pub paired: Vec<BTreeMap<String, Vec<Value>>>,
+    /// Schemes to run at every point.
+    pub schemes: Vec<String>,
+    /// Replicate training seeds of the learned schemes.
+    #[serde(default = "default_seeds")]
+    pub seeds: Vec<u64>,
+    /// Also write a per-slot trace of these evaluation seeds for every point and scheme.
+    #[serde(default)]
+    pub trace_seeds: Vec<u64>,
+    /// Profiles added to (or replacing) the built-in smoke, quick and paper.
+    #[serde(default)]
+    pub profiles: BTreeMap<String, Profile>,
+    /// SAC hyperparameter overrides.
+    #[serde(default)]
+    pub sac: BTreeMap<String, Value>,
+    /// A2C hyperparameter overrides.
+    #[serde(default)]
+    pub a2c: BTreeMap<String, Value>,
+}
+
+fn default_seeds() -> Vec<u64> {
+    vec![0]
+}
+
+/// One grid point: the swept parameters' values, in a fixed order.
+pub type Point = Vec<(String, Value)>;
+
+/// The sweep expanded: its jobs and, per evaluation or trace job, the grid point.
+#[derive(Debug, Clone)]
+pub struct Expanded {
+    pub name: String,
+    pub jobs: Vec<Job>,
+    /// Swept parameter names (table columns), in order.
+    pub swept: Vec<String>,
+    /// Grid point of every job id.
+    pub points: BTreeMap<String, Point>,
+    pub spec_yaml: String,
+}
+
+impl SweepFile {
+    /// Reads a sweep file; errors name the file, line and column.
+    pub fn load(path: &Path) -> Result<Self> {
+        let s: SweepFile = yaml::parse_file(path)?;
+        s.check(&path.display().to_string())?;
+        Ok(s)
+    }
+
+    pub fn from_str(text: &str, origin: &str) -> Result<Self> {
+        let s: SweepFile = yaml::parse(text, origin)?;
+        s.check(origin)?;
+        Ok(s)
+    }
+
+    fn check(&self, origin: &str) -> Result<()> {
+        let bad = |key: &str, msg: String| Err(Error::Yaml { path: origin.to_string(), message: format!("{key}: {msg}") });
+        if self.name.is_empty() || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+            return bad("name", format!("{:?} must be non-empty letters, digits, '_' or '-'", self.name));
+        }
+        if self.schemes.is_empty() {
+            return bad("schemes", format!("empty; valid schemes: {}", SCHEMES.join(", ")));
+        }
+        for s in &self.schemes {
+            if !SCHEMES.contains(&s.as_str()) {
+                return bad("schemes", format!("unknown scheme {s:?}; valid schemes: {}", SCHEMES.join(", ")));
+            }
+        }
+        if self.seeds.is_empty() {
+            return bad("seeds", "empty list".into());
+        }
+        for (name, values) in &self.axes {
+            if values.is_empty() {
+                return bad(&format!("axes.{name}"), "empty axis".into());
+            }
+        }
+        for (g, group) in self.paired.iter().enumerate() {
+            let lens: Vec<usize> = group.values().map(|v| v.len()).collect();
+            if group.is_empty() || lens.contains(&0) || lens.windows(2).any(|w| w[0] != w[1]) {
+                return bad(&format!("paired[{g}]"), format!("lists must be non-empty and of equal length, got {lens:?}"));
+            }
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        let all_names = self.axes.keys().chain(self.paired.iter().flat_map(|g| g.keys()));
+        for name in all_names {
+            if !seen.insert(name.clone()) {
+                return bad(name, "swept twice (in axes and/or paired)".into());
+            }
+            if crate::params::PARAM_DOCS.iter().all(|d| d.0 != name) {
+                return Err(Error::UnknownParam { name: format!("{origin}: {name}"), valid: SystemParams::valid_names() });
+            }
+        }
+        Ok(())
+    }
+
+    /// All profiles: built-in ones, then the file's.
+    pub fn profiles(&self) -> BTreeMap<String, Profile> {
+        let mut p = builtin_profiles();
+        p.extend(self.profiles.clone());
+        p
+    }
+
+    /// The grid points: the cross product of the axes and the paired groups.
+    pub fn points(&self) -> Vec<Point> {
+        let mut points: Vec<Point> = vec![vec![]];
+        for (name, values) in &self.axes {
+            points = points
+                .into_iter()
+                .flat_map(|p| values.iter().map(move |v| [p.clone(), vec![(name.clone(), v.clone())]].concat()))
+                .collect();
+        }
+        for group in &self.paired {
+            let len = group.values().next().map(|v| v.len()).unwrap_or(0);
+            points = points
+                .into_iter()
+                .flat_map(|p| {
+                    (0..len).map(move |i| {
+                        let mut q = p.clone();
+                        q.extend(group.iter().map(|(n, v)| (n.clone(), v[i].clone())));
+                        q
+                    })
+                })
+                .collect();
+        }
+        points
+    }
+
+    /// Expands into jobs at `profile`; every parameter and hyperparameter is resolved and
+    /// validated here, so a bad value fails before anything runs.
+    pub fn expand(&self, profile_name: &str, origin: &str) -> Result<Expanded> {
+        let profiles = self.profiles();
+        let profile = profiles.get(profile_name).ok_or_else(|| Error::Yaml {
+            path: origin.to_string(),
+            message: format!(
+                "unknown profile {profile_name:?}; valid profiles: {}",
+                profiles.keys().cloned().collect::<Vec<_>>().join(", ")
+            ),
+        })?;
+        let at = |key: String, e: Error| Error::Yaml { path: origin.to_string(), message: format!("{key}: {e}") };
+        let mut base = SystemParams::default();
+        for (name, v) in &self.base {
+            base.set_value(name, v.clone()).map_err(|e| at(format!("base.{name}"), e))?;
+        }
+        let mut sac = SacConfig::default();
+        let mut a2c = A2cConfig::default();
+        if let Some(h) = &profile.hidden {
+            sac.hidden = h.clone();
+            a2c.hidden = h.clone();
+        }
+        for (name, v) in &self.sac {
+            sac = yaml::with_field(&sac, name, v.clone(), "sac.", "").map_err(|e| at(format!("sac.{name}"), e))?;
+        }
+        for (name, v) in &self.a2c {
+            a2c = yaml::with_field(&a2c, name, v.clone(), "a2c.", "").map_err(|e| at(format!("a2c.{name}"), e))?;
+        }
+        sac.validate().map_err(|e| at("sac".into(), e))?;
+        a2c.validate().map_err(|e| at("a2c".into(), e))?;
+        let seeds: Vec<u64> = match profile.seeds {
+            Some(n) => (0..n as u64).collect(),
+            None => self.seeds.clone(),
+        };
+        let swept: Vec<String> = self.points().first().map(|p| p.iter().map(|(n, _)| n.clone()).collect()).unwrap_or_default();
+        let mut jobs: Vec<Job> = Vec::new();
+        let mut points = BTreeMap::new();
+        let mut push = |job: Job, point: &Point, jobs: &mut Vec<Job>| {
+            points.insert(job.id.clone(), point.clone());
+            if !jobs.iter().any(|j| j.id == job.id) {
+                jobs.push(job);
+            }
+        };
+        for point in self.points() {
+            let mut params = base.clone();
+            for (name, v) in &point {
+                params.set_value(name, v.clone()).map_err(|e| at(format!("axes.{name}"), e))?;
+            }
+            params.validate().map_err(|e| at(format!("point {}", show_point(&point)), e))?;
+            for scheme in &self.schemes {
+                let learned = scheme == "sac" || scheme == "a2c";
+                let run_seeds: Vec<Option<u64>> = if learned { seeds.iter().map(|&s| Some(s)).collect() } else { vec![None] };
+                for seed in run_seeds {
+                    let train = seed.map(|s| {
+                        let (episodes, sac_cfg, a2c_cfg) = if scheme == "sac" {
+                            (profile.sac_episodes, Some(sac.clone()), None)
+                        } else {
+                            (profile.a2c_episodes, None, Some(a2c.clone()))
+                        };
+                        Job::new(JobSpec {
+                            kind: JobKind::Train,
+                            scheme: scheme.clone(),
+                            params: params.clone(),
+                            seed: s,
+                            episodes,
+                            sac: sac_cfg,
+                            a2c: a2c_cfg,
+                            depends_on: None,
+                        })
+                    });
+                    let depends_on = train.as_ref().map(|t| t.id.clone());
+                    if let Some(t) = train {
+                        push(t, &point, &mut jobs);
+                    }
+                    let eval = Job::new(JobSpec {
+                        kind: JobKind::Eval,
+                        scheme: scheme.clone(),
+                        params: params.clone(),
+                        seed: seed.unwrap_or(0),
+                        episodes: profile.eval_episodes,
+                        sac: None,
+                        a2c: None,
+                        depends_on: depends_on.clone(),
+                    });
+                    push(eval, &point, &mut jobs);
+                    for &ts in &self.trace_seeds {
+                        let trace = Job::new(JobSpec {
+                            kind: JobKind::Trace,
+                            scheme: scheme.clone(),
+                            params: params.clone(),
+                            seed: ts,
+                            episodes: 1,
+                            sac: None,
+                            a2c: None,
+                            depends_on: depends_on.clone(),
+                        });
+                        push(trace, &point, &mut jobs);
+                    }
+                }
+            }
+        }
+        Ok(Expanded { name: self.name.clone(), jobs, swept, points, spec_yaml: yaml::to_string(self) })
+    }
+}
+
+/// `name=value, …` of a grid point.
+pub fn show_point(point: &Point) -> String {
+    point.iter().map(|(n, v)| format!("{n}={}", yaml::to_inline(v))).collect::<Vec<_>>().join(", ")
+}
