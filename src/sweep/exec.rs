@@ -138,6 +138,25 @@ fn try_claim(layout: &Layout, id: &str) -> Result<Option<Claim>> {
     Ok(None)
 }
 
+/// Claims `id`, or, while another live process holds it, waits for that process to finish it.
+/// None: the job was finished elsewhere (or its claim is held by another host past the wait).
+fn claim_or_wait(layout: &Layout, id: &str, force: bool) -> Result<Option<Claim>> {
+    let deadline = Instant::now() + std::time::Duration::from_secs(7 * 24 * 3600);
+    loop {
+        if let Some(c) = try_claim(layout, id)? {
+            if layout.is_done(id) && !force {
+                // Finished by the holder between our check and our claim.
+                return Ok(None);
+            }
+            return Ok(Some(c));
+        }
+        if (layout.is_done(id) && !force) || Instant::now() > deadline {
+            return Ok(None);
+        }
+        std::thread::sleep(std::time::Duration::from_millis(200));
+    }
+}
+
 /// Hidden temporary files left by killed writers (never visible as results).
 fn remove_stale_temporaries(layout: &Layout) {
     let pid = std::process::id();
@@ -257,8 +276,13 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
                 return;
             }
         }
-        let claim = match try_claim(layout, &job.id) {
+        let claim = match claim_or_wait(layout, &job.id, opts.force) {
             Ok(Some(c)) => c,
+            Ok(None) if layout.is_done(&job.id) && !opts.force => {
+                reporter.finished(job, "done elsewhere:");
+                summary.lock().unwrap().already_done += 1;
+                return;
+            }
             Ok(None) => {
                 reporter.finished(job, "claimed elsewhere:");
                 summary.lock().unwrap().claimed_elsewhere.push(job.id.clone());

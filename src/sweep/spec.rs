@@ -41,13 +41,15 @@ pub fn builtin_profiles() -> BTreeMap<String, Profile> {
         sac_episodes: sac,
         a2c_episodes: a2c,
         eval_episodes: eval,
-        seeds: Some(seeds),
+        seeds,
         hidden,
     };
+    // smoke: one seed and tiny networks, every code path in seconds. quick and paper use the
+    // file's seeds.
     BTreeMap::from([
-        ("smoke".to_string(), p(4, 8, 3, 1, Some(vec![16, 16]))),
-        ("quick".to_string(), p(400, 20_000, 100, 1, None)),
-        ("paper".to_string(), p(10_000, 10_000, 100, 1, None)),
+        ("smoke".to_string(), p(4, 8, 3, Some(1), Some(vec![16, 16]))),
+        ("quick".to_string(), p(400, 20_000, 100, None, None)),
+        ("paper".to_string(), p(10_000, 10_000, 100, None, None)),
     ])
 }
 
