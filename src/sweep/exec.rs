@@ -2,7 +2,6 @@
 //! failure isolation. A job is done exactly when its result file exists; a killed sweep leaves
 //! only hidden temporary files and stale claims, both cleaned up by the next run.
 
-use std::fs::OpenOptions;
 use std::io::Write;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -109,33 +108,42 @@ fn hostname() -> String {
 fn claim_is_stale(path: &Path) -> bool {
     let Ok(text) = std::fs::read_to_string(path) else { return false };
     let mut it = text.split_whitespace();
-    let (Some(pid), Some(host)) = (it.next(), it.next()) else { return true };
+    let (Some(pid), Some(host)) = (it.next(), it.next()) else { return false };
     host == hostname() && !Path::new(&format!("/proc/{pid}")).exists()
 }
 
-/// Claims `id` (O_EXCL create); None when a live process holds it.
+/// Claims `id`; None when a live process holds it. The claim file is written complete under a
+/// temporary name and hard-linked into place, which fails if the claim exists: another process
+/// never reads a half-written claim.
 fn try_claim(layout: &Layout, id: &str) -> Result<Option<Claim>> {
     let path = layout.claim(id);
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     }
+    let tmp = crate::io::temp_sibling(&path);
+    std::fs::write(&tmp, format!("{} {}\n", std::process::id(), hostname())).map_err(|e| Error::io(&tmp, e))?;
+    let mut claimed = None;
     for _ in 0..2 {
-        match OpenOptions::new().write(true).create_new(true).open(&path) {
-            Ok(mut f) => {
-                let _ = writeln!(f, "{} {}", std::process::id(), hostname());
-                return Ok(Some(Claim(path)));
+        match std::fs::hard_link(&tmp, &path) {
+            Ok(()) => {
+                claimed = Some(Claim(path.clone()));
+                break;
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
                 if claim_is_stale(&path) {
                     let _ = std::fs::remove_file(&path);
                     continue;
                 }
-                return Ok(None);
+                break;
             }
-            Err(e) => return Err(Error::io(&path, e)),
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                return Err(Error::io(&path, e));
+            }
         }
     }
-    Ok(None)
+    let _ = std::fs::remove_file(&tmp);
+    Ok(claimed)
 }
 
 /// Claims `id`, or, while another live process holds it, waits for that process to finish it.
