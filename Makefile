@@ -2,8 +2,11 @@
 CARGO ?= cargo
 export CARGO_TARGET_DIR ?= /var/tmp/uav-isac-target
 BIN := $(CARGO_TARGET_DIR)/release/uav-isac
+PROFILE ?= quick
+RESULTS ?= results
+SWEEPS := gamma_th sigma_req upa users trajectories snapshot
 
-.PHONY: build test figures bench clean-results
+.PHONY: build test figures sweeps bench
 
 build:
 	$(CARGO) build --release --locked
@@ -12,9 +15,13 @@ build:
 test:
 	$(CARGO) test --release --locked
 
-figures: build
-	@echo "The figure pipeline (sweep orchestrator and plots) is not built yet; see the open issues."
-	@echo "What works today: $(BIN) evaluate --scheme kf-rand   (and: params, trace, bench env)"
+# Every figure family's sweep at $(PROFILE); resumable (rerun to continue after an interruption).
+sweeps: build
+	@for s in $(SWEEPS); do $(BIN) sweep sweeps/$$s.yaml --profile $(PROFILE) --results $(RESULTS) || exit 1; done
+
+figures: sweeps
+	@echo "Tables are in $(RESULTS)/. The plotting stage (PNG/SVG of every figure) is not built yet; see the open issues."
 
 bench: build
 	$(BIN) bench env
+	$(BIN) bench train
