@@ -70,16 +70,23 @@ pub fn sac_updates_per_s(params: &SystemParams, hidden: usize, updates: usize, r
     })
 }
 
-/// Training throughput of SAC on the ISAC environment (one update per step after a short
-/// warm-up), environment steps per second.
+/// Steady-state training throughput of SAC on the ISAC environment (one update per step),
+/// environment steps per second: the warm-up before learning starts is timed separately and
+/// taken out.
 pub fn sac_env_steps_per_s(params: &SystemParams, hidden: usize, steps: usize, runs: usize) -> Result<f64> {
     use crate::agents::sac::SacConfig;
-    let cfg = SacConfig { hidden: vec![hidden, hidden], learning_starts: 256, ..SacConfig::default() };
-    median_rate(runs, || {
+    let warmup = 256;
+    let cfg = SacConfig { hidden: vec![hidden, hidden], learning_starts: warmup, ..SacConfig::default() };
+    let time = |n: usize| -> Result<f64> {
         let mut env = IsacEnv::new(params.clone())?;
         let start = Instant::now();
-        crate::agents::train::train_sac(&mut env, cfg.clone(), steps, 0, &mut |_| {})?;
-        Ok(steps as f64 / start.elapsed().as_secs_f64())
+        crate::agents::train::train_sac(&mut env, cfg.clone(), n, 0, &mut |_| {})?;
+        Ok(start.elapsed().as_secs_f64())
+    };
+    median_rate(runs, || {
+        let t0 = time(warmup)?;
+        let t1 = time(warmup + steps)?;
+        Ok(steps as f64 / (t1 - t0).max(1e-9))
     })
 }
 

@@ -13,6 +13,7 @@ pub mod bench;
 pub mod env;
 pub mod error;
 pub mod eval;
+pub mod figures;
 pub mod io;
 pub mod nn;
 pub mod params;

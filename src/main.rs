@@ -179,6 +179,18 @@ enum Command {
         #[arg(long, default_value = "results")]
         results: PathBuf,
     },
+    /// Render the paper's figures (PNG and SVG) from the sweep tables.
+    Figures {
+        /// Results directory holding the merged sweep tables.
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+        /// Output directory.
+        #[arg(long, default_value = "figures")]
+        out: PathBuf,
+        /// Render only this figure (see README "Figures").
+        #[arg(long)]
+        only: Option<String>,
+    },
     /// Benchmarks that print `<name> <value>` lines.
     Bench {
         #[command(subcommand)]
@@ -412,6 +424,11 @@ fn run(cli: Cli) -> Result<()> {
                 println!("wrote {}", p.display());
             }
             println!("missing_jobs={}", collected.missing);
+        }
+        Command::Figures { results, out, only } => {
+            for f in uav_isac::figures::render(&results, &out, only.as_deref())? {
+                println!("wrote {}", f.display());
+            }
         }
         Command::Bench { what: BenchWhat::Train { runs, scale } } => {
             anyhow::ensure!(runs >= 1 && scale > 0.0 && scale <= 1000.0, "--runs must be >= 1 and --scale in (0, 1000]");

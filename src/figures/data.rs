@@ -1,0 +1,81 @@
+//! Reading the sweep tables for plotting, and the aggregates the figures show.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::stats::{ci95_half_width, mean};
+
+/// A loaded table and where it came from (for error messages).
+pub struct Table {
+    pub df: DataFrame,
+    pub path: PathBuf,
+}
+
+impl Table {
+    /// Loads `results/<file>`; a missing file names the sweep that produces it.
+    pub fn load(results: &Path, file: &str, sweep: &str) -> Result<Self> {
+        let path = super::table_path(results, file, sweep)?;
+        let df = crate::io::read_parquet(&path)?;
+        Ok(Table { df, path })
+    }
+
+    fn err(&self, e: impl std::fmt::Display) -> Error {
+        Error::Table { path: self.path.clone(), message: e.to_string() }
+    }
+
+    fn column(&self, name: &str) -> Result<&Column> {
+        self.df.column(name).map_err(|_| {
+            self.err(format!("no column `{name}` (columns: {})", self.df.get_column_names().iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", ")))
+        })
+    }
+
+    /// A numeric column as f64 (nulls are an error).
+    pub fn f64s(&self, name: &str) -> Result<Vec<f64>> {
+        let c = self.column(name)?.cast(&DataType::Float64).map_err(|e| self.err(format!("column `{name}`: {e}")))?;
+        let ca = c.f64().map_err(|e| self.err(e))?;
+        (0..ca.len()).map(|i| ca.get(i).ok_or_else(|| self.err(format!("null in column `{name}`")))).collect()
+    }
+
+    /// A string column.
+    pub fn strs(&self, name: &str) -> Result<Vec<String>> {
+        let ca = self.column(name)?.str().map_err(|e| self.err(format!("column `{name}`: {e}")))?;
+        (0..ca.len()).map(|i| ca.get(i).map(String::from).ok_or_else(|| self.err(format!("null in column `{name}`")))).collect()
+    }
+
+    pub fn height(&self) -> usize {
+        self.df.height()
+    }
+}
+
+/// Per scheme, sorted by x: (x, mean of y, 95 % CI half-width of y).
+pub type SchemeSeries = BTreeMap<String, Vec<(f64, f64, f64)>>;
+
+/// Groups y by (scheme, x) and returns means with 95 % confidence half-widths.
+pub fn mean_ci_by_scheme(schemes: &[String], x: &[f64], y: &[f64]) -> SchemeSeries {
+    let mut groups: BTreeMap<(String, u64), Vec<f64>> = BTreeMap::new();
+    for ((s, &xv), &yv) in schemes.iter().zip(x).zip(y) {
+        groups.entry((s.clone(), xv.to_bits())).or_default().push(yv);
+    }
+    let mut out: SchemeSeries = BTreeMap::new();
+    for ((s, xb), ys) in groups {
+        out.entry(s).or_default().push((f64::from_bits(xb), mean(&ys), ci95_half_width(&ys)));
+    }
+    for v in out.values_mut() {
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    out
+}
+
+/// Moving average with a centred window of `w` points (shrinking at the ends).
+pub fn smooth(y: &[f64], w: usize) -> Vec<f64> {
+    let h = w / 2;
+    (0..y.len())
+        .map(|i| {
+            let (lo, hi) = (i.saturating_sub(h), (i + h + 1).min(y.len()));
+            mean(&y[lo..hi])
+        })
+        .collect()
+}
