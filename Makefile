@@ -4,6 +4,7 @@ export CARGO_TARGET_DIR ?= /var/tmp/uav-isac-target
 BIN := $(CARGO_TARGET_DIR)/release/uav-isac
 PROFILE ?= quick
 RESULTS ?= results
+FIGURES ?= figures
 SWEEPS := gamma_th sigma_req upa users trajectories snapshot
 
 .PHONY: build test figures sweeps bench
@@ -20,7 +21,7 @@ sweeps: build
 	@for s in $(SWEEPS); do $(BIN) sweep sweeps/$$s.yaml --profile $(PROFILE) --results $(RESULTS) || exit 1; done
 
 figures: sweeps
-	@echo "Tables are in $(RESULTS)/. The plotting stage (PNG/SVG of every figure) is not built yet; see the open issues."
+	$(BIN) figures --results $(RESULTS) --out $(FIGURES)
 
 bench: build
 	$(BIN) bench env
