@@ -17,7 +17,9 @@ pub fn env_steps_per_s(params: &SystemParams, steps: usize, runs: usize) -> Resu
     let mut obs = vec![0f32; env.obs_dim()];
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     // Actions are drawn up front so the timing is the environment's alone.
-    let actions: Vec<f32> = (0..4096 * env.act_dim()).map(|_| rng.random_range(-1.0..=1.0)).collect();
+    let actions: Vec<f32> = (0..4096 * env.act_dim())
+        .map(|_| rng.random_range(-1.0..=1.0))
+        .collect();
     let chunks: Vec<&[f32]> = actions.chunks(env.act_dim()).collect();
     let mut rates = Vec::with_capacity(runs);
     let mut seed = 0;
@@ -48,19 +50,30 @@ fn median_rate(runs: usize, mut f: impl FnMut() -> Result<f64>) -> Result<f64> {
 }
 
 /// SAC updates per second on random batches at the ISAC dimensions of `params`.
-pub fn sac_updates_per_s(params: &SystemParams, hidden: usize, updates: usize, runs: usize) -> Result<f64> {
+pub fn sac_updates_per_s(
+    params: &SystemParams,
+    hidden: usize,
+    updates: usize,
+    runs: usize,
+) -> Result<f64> {
     use crate::agents::replay::Batch;
     use crate::agents::sac::{Sac, SacConfig};
     let env = IsacEnv::new(params.clone())?;
     let (od, ad) = (env.obs_dim(), env.act_dim());
-    let cfg = SacConfig { hidden: vec![hidden, hidden], ..SacConfig::default() };
+    let cfg = SacConfig {
+        hidden: vec![hidden, hidden],
+        ..SacConfig::default()
+    };
     let mut agent = Sac::new(cfg.clone(), od, ad, 0)?;
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut batch = Batch::new(cfg.batch_size, od, ad);
     for v in [&mut batch.obs, &mut batch.next_obs, &mut batch.act] {
         v.iter_mut().for_each(|x| *x = rng.random_range(-1.0..1.0));
     }
-    batch.reward.iter_mut().for_each(|x| *x = -rng.random_range(1.0..5.0));
+    batch
+        .reward
+        .iter_mut()
+        .for_each(|x| *x = -rng.random_range(1.0..5.0));
     median_rate(runs, || {
         let start = Instant::now();
         for _ in 0..updates {
@@ -73,10 +86,19 @@ pub fn sac_updates_per_s(params: &SystemParams, hidden: usize, updates: usize, r
 /// Steady-state training throughput of SAC on the ISAC environment (one update per step),
 /// environment steps per second: the warm-up before learning starts is timed separately and
 /// taken out.
-pub fn sac_env_steps_per_s(params: &SystemParams, hidden: usize, steps: usize, runs: usize) -> Result<f64> {
+pub fn sac_env_steps_per_s(
+    params: &SystemParams,
+    hidden: usize,
+    steps: usize,
+    runs: usize,
+) -> Result<f64> {
     use crate::agents::sac::SacConfig;
     let warmup = 256;
-    let cfg = SacConfig { hidden: vec![hidden, hidden], learning_starts: warmup, ..SacConfig::default() };
+    let cfg = SacConfig {
+        hidden: vec![hidden, hidden],
+        learning_starts: warmup,
+        ..SacConfig::default()
+    };
     let time = |n: usize| -> Result<f64> {
         let mut env = IsacEnv::new(params.clone())?;
         let start = Instant::now();
@@ -91,27 +113,49 @@ pub fn sac_env_steps_per_s(params: &SystemParams, hidden: usize, steps: usize, r
 }
 
 /// A2C training samples (environment steps) per second on the ISAC environment.
-pub fn a2c_samples_per_s(params: &SystemParams, hidden: usize, steps: usize, runs: usize) -> Result<f64> {
+pub fn a2c_samples_per_s(
+    params: &SystemParams,
+    hidden: usize,
+    steps: usize,
+    runs: usize,
+) -> Result<f64> {
     use crate::agents::a2c::A2cConfig;
-    let cfg = A2cConfig { hidden: vec![hidden, hidden], ..A2cConfig::default() };
+    let cfg = A2cConfig {
+        hidden: vec![hidden, hidden],
+        ..A2cConfig::default()
+    };
     median_rate(runs, || {
         let env = IsacEnv::new(params.clone())?;
         let start = Instant::now();
-        let (_, records) = crate::agents::train::train_a2c(&env, cfg.clone(), steps, 0, &mut |_| {})?;
-        let done = records.last().map(|r| r.env_steps).unwrap_or(steps).max(steps);
+        let (_, records) =
+            crate::agents::train::train_a2c(&env, cfg.clone(), steps, 0, &mut |_| {})?;
+        let done = records
+            .last()
+            .map(|r| r.env_steps)
+            .unwrap_or(steps)
+            .max(steps);
         Ok(done as f64 / start.elapsed().as_secs_f64())
     })
 }
 
 /// Latency of one deterministic SAC policy forward pass (one observation), microseconds.
-pub fn policy_inference_us(params: &SystemParams, hidden: usize, calls: usize, runs: usize) -> Result<f64> {
+pub fn policy_inference_us(
+    params: &SystemParams,
+    hidden: usize,
+    calls: usize,
+    runs: usize,
+) -> Result<f64> {
     use crate::agents::policy::LearnedPolicy;
     use crate::agents::Algo;
     use crate::nn::Mlp;
     let env = IsacEnv::new(params.clone())?;
     let (od, ad) = (env.obs_dim(), env.act_dim());
     let mut rng = ChaCha8Rng::seed_from_u64(2);
-    let mut policy = LearnedPolicy::new(Algo::Sac, Mlp::new(&[od, hidden, hidden, 2 * ad], &mut rng), ad);
+    let mut policy = LearnedPolicy::new(
+        Algo::Sac,
+        Mlp::new(&[od, hidden, hidden, 2 * ad], &mut rng),
+        ad,
+    );
     let obs: Vec<f32> = (0..od).map(|_| rng.random_range(-1.0..1.0)).collect();
     let mut action = vec![0f32; ad];
     let rate = median_rate(runs, || {

@@ -47,7 +47,11 @@ pub enum Error {
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
-    pub(crate) fn param(name: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
+    pub(crate) fn param(
+        name: &str,
+        value: impl std::fmt::Display,
+        reason: impl Into<String>,
+    ) -> Self {
         Error::InvalidParam {
             name: name.to_string(),
             value: value.to_string(),

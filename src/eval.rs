@@ -108,7 +108,10 @@ pub fn episodes_frame(scheme: &str, stats: &[EpisodeStats]) -> Result<DataFrame>
     let col = |f: fn(&EpisodeStats) -> f64| stats.iter().map(f).collect::<Vec<f64>>();
     DataFrame::new_infer_height(vec![
         Column::new("scheme".into(), vec![scheme; stats.len()]),
-        Column::new("seed".into(), stats.iter().map(|s| s.seed as i64).collect::<Vec<i64>>()),
+        Column::new(
+            "seed".into(),
+            stats.iter().map(|s| s.seed as i64).collect::<Vec<i64>>(),
+        ),
         Column::new("mean_aoi".into(), col(|s| s.mean_aoi)),
         Column::new("mean_sinr_db".into(), col(|s| s.mean_sinr_db)),
         Column::new("mean_snr_p_db".into(), col(|s| s.mean_snr_p_db)),
@@ -116,5 +119,8 @@ pub fn episodes_frame(scheme: &str, stats: &[EpisodeStats]) -> Result<DataFrame>
         Column::new("frac_sinr_ok".into(), col(|s| s.frac_sinr_ok)),
         Column::new("episode_return".into(), col(|s| s.episode_return)),
     ])
-    .map_err(|e| Error::Table { path: "<episodes>".into(), message: e.to_string() })
+    .map_err(|e| Error::Table {
+        path: "<episodes>".into(),
+        message: e.to_string(),
+    })
 }

@@ -9,14 +9,20 @@ use polars::prelude::*;
 use crate::error::{Error, Result};
 
 fn table_err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Table { path: path.to_path_buf(), message: e.to_string() }
+    Error::Table {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 /// A temporary sibling of `path`, unique to this process and call.
 pub fn temp_sibling(path: &Path) -> PathBuf {
     use std::sync::atomic::{AtomicU64, Ordering};
     static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let unique = COUNTER.fetch_add(1, Ordering::Relaxed);
     path.with_file_name(format!(".{name}.tmp-{}-{unique}", std::process::id()))
 }
@@ -41,8 +47,10 @@ pub fn write_atomic(path: &Path, write: impl FnOnce(&mut File) -> Result<()>) ->
 
 /// Writes `df` as Parquet at `path` atomically, with string key-value metadata.
 pub fn write_parquet(path: &Path, df: &mut DataFrame, metadata: &[(&str, String)]) -> Result<()> {
-    let kv: Vec<(String, String)> =
-        metadata.iter().map(|(k, v)| (k.to_string(), v.clone())).collect();
+    let kv: Vec<(String, String)> = metadata
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.clone()))
+        .collect();
     write_atomic(path, |f| {
         let mut w = ParquetWriter::new(f);
         if !kv.is_empty() {
@@ -55,7 +63,9 @@ pub fn write_parquet(path: &Path, df: &mut DataFrame, metadata: &[(&str, String)
 /// Reads a Parquet file.
 pub fn read_parquet(path: &Path) -> Result<DataFrame> {
     let f = File::open(path).map_err(|e| Error::io(path, e))?;
-    ParquetReader::new(f).finish().map_err(|e| table_err(path, e))
+    ParquetReader::new(f)
+        .finish()
+        .map_err(|e| table_err(path, e))
 }
 
 /// Reads the value of key-value metadata entry `key` of a Parquet file.

@@ -6,18 +6,20 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 
-use uav_isac::eval::{episodes_frame, eval_seeds, evaluate, summarize};
-use uav_isac::schemes::Scheme;
 use uav_isac::agents::a2c::A2cConfig;
-use uav_isac::agents::sac::SacConfig;
-use uav_isac::agents::train::{evaluate_returns, train_a2c, train_sac, EpisodeRecord};
 use uav_isac::agents::policy::LearnedPolicy;
 use uav_isac::agents::run::{run_config, train_to_dir};
+use uav_isac::agents::sac::SacConfig;
+use uav_isac::agents::train::{evaluate_returns, train_a2c, train_sac, EpisodeRecord};
 use uav_isac::agents::{hyper, Algo};
 use uav_isac::baselines::Policy;
 use uav_isac::env::pendulum::Pendulum;
+use uav_isac::eval::{episodes_frame, eval_seeds, evaluate, summarize};
+use uav_isac::schemes::Scheme;
 use uav_isac::sweep::collect::collect;
-use uav_isac::sweep::exec::{describe, parse_shard, run_sweep, shard_jobs, ExecOptions, ProgressMode};
+use uav_isac::sweep::exec::{
+    describe, parse_shard, run_sweep, shard_jobs, ExecOptions, ProgressMode,
+};
 use uav_isac::sweep::job::Layout;
 use uav_isac::sweep::SweepFile;
 use uav_isac::{bench, io, trace, yaml, SystemParams};
@@ -26,7 +28,11 @@ use uav_isac::{bench, io, trace, yaml, SystemParams};
 const PENDULUM_EVAL_SEED: u64 = 1_000_000_000;
 
 #[derive(Parser)]
-#[command(name = "uav-isac", version, about = "AoI minimisation in UAV-enabled ISAC systems: simulator, baselines, evaluation")]
+#[command(
+    name = "uav-isac",
+    version,
+    about = "AoI minimisation in UAV-enabled ISAC systems: simulator, baselines, evaluation"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -250,7 +256,14 @@ fn run(cli: Cli) -> Result<()> {
         Command::Params { p } => {
             print!("{}", p.resolve()?.to_annotated_yaml());
         }
-        Command::Evaluate { scheme, policy, episodes, out, threads, p } => {
+        Command::Evaluate {
+            scheme,
+            policy,
+            episodes,
+            out,
+            threads,
+            p,
+        } => {
             anyhow::ensure!(
                 (1..=100_000).contains(&episodes),
                 "invalid --episodes {episodes}: valid range 1..=100000"
@@ -267,7 +280,9 @@ fn run(cli: Cli) -> Result<()> {
                 .build()
                 .context("building the thread pool")?;
             let (name, params, stats) = if scheme == "sac" || scheme == "a2c" {
-                let dir = policy.as_ref().with_context(|| format!("--scheme {scheme} needs --policy DIR"))?;
+                let dir = policy
+                    .as_ref()
+                    .with_context(|| format!("--scheme {scheme} needs --policy DIR"))?;
                 let (learned, cfg) = LearnedPolicy::load(dir)?;
                 anyhow::ensure!(
                     learned.algo.name() == scheme,
@@ -284,14 +299,17 @@ fn run(cli: Cli) -> Result<()> {
                     cfg.params.k_users
                 );
                 let stats = pool.install(|| {
-                    evaluate(&params, &eval_seeds(episodes), || Box::new(learned.clone()) as Box<dyn Policy>)
+                    evaluate(&params, &eval_seeds(episodes), || {
+                        Box::new(learned.clone()) as Box<dyn Policy>
+                    })
                 })?;
                 (scheme.clone(), params, stats)
             } else {
                 anyhow::ensure!(policy.is_none(), "--policy is only for --scheme sac|a2c");
                 let params = p.resolve()?;
                 let scheme: Scheme = scheme.parse()?;
-                let stats = pool.install(|| evaluate(&params, &eval_seeds(episodes), || scheme.policy()))?;
+                let stats =
+                    pool.install(|| evaluate(&params, &eval_seeds(episodes), || scheme.policy()))?;
                 (scheme.name().to_string(), params, stats)
             };
             let (mean, ci) = summarize(&stats);
@@ -303,16 +321,33 @@ fn run(cli: Cli) -> Result<()> {
             println!("scheme={name} episodes={}", stats.len());
             println!("mean_aoi={mean:.6} ci95={ci:.6}");
         }
-        Command::Train { algo, episodes, seed, out, hp, hp_file, progress, p } => {
+        Command::Train {
+            algo,
+            episodes,
+            seed,
+            out,
+            hp,
+            hp_file,
+            progress,
+            p,
+        } => {
             let params = p.resolve()?;
             let algo: Algo = algo.parse()?;
             let (sac, a2c) = match algo {
                 Algo::Sac => {
-                    let base: SacConfig = hp_file.as_deref().map(yaml::parse_file).transpose()?.unwrap_or_default();
+                    let base: SacConfig = hp_file
+                        .as_deref()
+                        .map(yaml::parse_file)
+                        .transpose()?
+                        .unwrap_or_default();
                     (Some(hyper::apply(base, &hp, "sac")?), None)
                 }
                 Algo::A2c => {
-                    let base: A2cConfig = hp_file.as_deref().map(yaml::parse_file).transpose()?.unwrap_or_default();
+                    let base: A2cConfig = hp_file
+                        .as_deref()
+                        .map(yaml::parse_file)
+                        .transpose()?
+                        .unwrap_or_default();
                     (None, Some(hyper::apply(base, &hp, "a2c")?))
                 }
             };
@@ -325,19 +360,41 @@ fn run(cli: Cli) -> Result<()> {
                     recent.pop_front();
                 }
                 let m = recent.iter().sum::<f64>() / recent.len() as f64;
-                bar.set_message(format!("return(20) {m:.1}  AoI {:.2}", -m / cfg.params.n_slots as f64));
+                bar.set_message(format!(
+                    "return(20) {m:.1}  AoI {:.2}",
+                    -m / cfg.params.n_slots as f64
+                ));
                 bar.inc(1);
                 if bar.is_hidden() && (r.episode + 1) % 50 == 0 {
-                    eprintln!("episode {} steps {} mean return(20) {m:.2} ({:.0} s)", r.episode + 1, r.env_steps, r.wall_s);
+                    eprintln!(
+                        "episode {} steps {} mean return(20) {m:.2} ({:.0} s)",
+                        r.episode + 1,
+                        r.env_steps,
+                        r.wall_s
+                    );
                 }
             };
             let outcome = train_to_dir(&cfg, &out, &mut on_episode)?;
             bar.finish_and_clear();
-            let last: Vec<f64> = outcome.records.iter().rev().take(50).map(|r| -r.episode_return / cfg.params.n_slots as f64).collect();
-            println!("wrote {}/policy.safetensors, config.yaml, curve.parquet", out.display());
+            let last: Vec<f64> = outcome
+                .records
+                .iter()
+                .rev()
+                .take(50)
+                .map(|r| -r.episode_return / cfg.params.n_slots as f64)
+                .collect();
+            println!(
+                "wrote {}/policy.safetensors, config.yaml, curve.parquet",
+                out.display()
+            );
             println!("train_mean_aoi_last50={:.4}", uav_isac::stats::mean(&last));
         }
-        Command::Trace { scheme, seed, out, p } => {
+        Command::Trace {
+            scheme,
+            seed,
+            out,
+            p,
+        } => {
             let params = p.resolve()?;
             let scheme: Scheme = scheme.parse()?;
             let mut policy = scheme.policy();
@@ -345,34 +402,64 @@ fn run(cli: Cli) -> Result<()> {
             io::write_parquet(&out, &mut df, &[("params", params.to_yaml())])?;
             println!("wrote {} rows to {}", df.height(), out.display());
         }
-        Command::Pendulum { algo, steps, seed, hp } => {
-            anyhow::ensure!((1..=100_000_000).contains(&steps), "invalid --steps {steps}: valid range 1..=100000000");
+        Command::Pendulum {
+            algo,
+            steps,
+            seed,
+            hp,
+        } => {
+            anyhow::ensure!(
+                (1..=100_000_000).contains(&steps),
+                "invalid --steps {steps}: valid range 1..=100000000"
+            );
             let algo: Algo = algo.parse()?;
             let mut env = Pendulum::default();
             let mut last = std::time::Instant::now();
             let mut log = |r: &EpisodeRecord| {
                 if last.elapsed().as_secs_f64() > 5.0 {
                     last = std::time::Instant::now();
-                    eprintln!("episode {} steps {} return {:.1} ({:.0} s)", r.episode, r.env_steps, r.episode_return, r.wall_s);
+                    eprintln!(
+                        "episode {} steps {} return {:.1} ({:.0} s)",
+                        r.episode, r.env_steps, r.episode_return, r.wall_s
+                    );
                 }
             };
             let returns = match algo {
                 Algo::Sac => {
                     let cfg: SacConfig = hyper::apply(SacConfig::default(), &hp, "sac")?;
                     let (mut agent, _) = train_sac(&mut env, cfg, steps, seed, &mut log)?;
-                    evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| agent.act(o, true, a))?
+                    evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| {
+                        agent.act(o, true, a)
+                    })?
                 }
                 Algo::A2c => {
                     let cfg: A2cConfig = hyper::apply(A2cConfig::default(), &hp, "a2c")?;
                     let (mut agent, _) = train_a2c(&env, cfg, steps, seed, &mut log)?;
-                    evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| agent.act(o, 1, true, a))?
+                    evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| {
+                        agent.act(o, 1, true, a)
+                    })?
                 }
             };
-            let (m, ci) = (uav_isac::stats::mean(&returns), uav_isac::stats::ci95_half_width(&returns));
-            println!("algo={} steps={steps} seed={seed} eval_episodes=10 ci95={ci:.3}", algo.name());
+            let (m, ci) = (
+                uav_isac::stats::mean(&returns),
+                uav_isac::stats::ci95_half_width(&returns),
+            );
+            println!(
+                "algo={} steps={steps} seed={seed} eval_episodes=10 ci95={ci:.3}",
+                algo.name()
+            );
             println!("mean_return={m:.3}");
         }
-        Command::Sweep { file, profile, jobs, results, force, dry_run, shard, progress } => {
+        Command::Sweep {
+            file,
+            profile,
+            jobs,
+            results,
+            force,
+            dry_run,
+            shard,
+            progress,
+        } => {
             let sweep = SweepFile::load(&file)?;
             let exp = sweep.expand(&profile, &file.display().to_string())?;
             let shard = shard.as_deref().map(parse_shard).transpose()?;
@@ -380,17 +467,31 @@ fn run(cli: Cli) -> Result<()> {
             let jobs = match jobs {
                 Some(0) => anyhow::bail!("invalid --jobs 0: must be >= 1"),
                 Some(n) => n,
-                None => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+                None => std::thread::available_parallelism()
+                    .map(|n| n.get())
+                    .unwrap_or(1),
             };
             let layout = Layout::new(&results);
             if dry_run {
                 for line in describe(&exp, &layout, shard) {
                     println!("{line}");
                 }
-                println!("jobs={} profile={profile}", shard_jobs(&exp.jobs, shard).len());
+                println!(
+                    "jobs={} profile={profile}",
+                    shard_jobs(&exp.jobs, shard).len()
+                );
                 return Ok(());
             }
-            let summary = run_sweep(&exp, &layout, &ExecOptions { jobs, force, shard, progress })?;
+            let summary = run_sweep(
+                &exp,
+                &layout,
+                &ExecOptions {
+                    jobs,
+                    force,
+                    shard,
+                    progress,
+                },
+            )?;
             let collected = collect(&exp, &layout)?;
             for p in &collected.written {
                 println!("wrote {}", p.display());
@@ -416,7 +517,11 @@ fn run(cli: Cli) -> Result<()> {
                 );
             }
         }
-        Command::Collect { file, profile, results } => {
+        Command::Collect {
+            file,
+            profile,
+            results,
+        } => {
             let sweep = SweepFile::load(&file)?;
             let exp = sweep.expand(&profile, &file.display().to_string())?;
             let collected = collect(&exp, &Layout::new(&results))?;
@@ -430,28 +535,62 @@ fn run(cli: Cli) -> Result<()> {
                 println!("wrote {}", f.display());
             }
         }
-        Command::Bench { what: BenchWhat::Train { runs, scale } } => {
-            anyhow::ensure!(runs >= 1 && scale > 0.0 && scale <= 1000.0, "--runs must be >= 1 and --scale in (0, 1000]");
+        Command::Bench {
+            what: BenchWhat::Train { runs, scale },
+        } => {
+            anyhow::ensure!(
+                runs >= 1 && scale > 0.0 && scale <= 1000.0,
+                "--runs must be >= 1 and --scale in (0, 1000]"
+            );
             let n = |x: f64| ((x * scale) as usize).max(1);
             let p = SystemParams::default();
             let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
             pool.install(|| -> Result<()> {
-                println!("env_steps_per_s {:.0}", bench::env_steps_per_s(&p, n(200_000.0), runs)?);
+                println!(
+                    "env_steps_per_s {:.0}",
+                    bench::env_steps_per_s(&p, n(200_000.0), runs)?
+                );
                 for h in [64, 256] {
-                    let u = bench::sac_updates_per_s(&p, h, n(if h == 64 { 2000.0 } else { 500.0 }), runs)?;
+                    let u = bench::sac_updates_per_s(
+                        &p,
+                        h,
+                        n(if h == 64 { 2000.0 } else { 500.0 }),
+                        runs,
+                    )?;
                     println!("sac_updates_per_s_h{h} {u:.1}");
-                    let s = bench::sac_env_steps_per_s(&p, h, n(if h == 64 { 3000.0 } else { 1000.0 }), runs)?;
+                    let s = bench::sac_env_steps_per_s(
+                        &p,
+                        h,
+                        n(if h == 64 { 3000.0 } else { 1000.0 }),
+                        runs,
+                    )?;
                     println!("sac_env_steps_per_s_h{h} {s:.1}");
                 }
-                println!("a2c_samples_per_s_h64 {:.0}", bench::a2c_samples_per_s(&p, 64, n(40_000.0), runs)?);
-                println!("policy_inference_us {:.2}", bench::policy_inference_us(&p, 256, n(20_000.0), runs)?);
+                println!(
+                    "a2c_samples_per_s_h64 {:.0}",
+                    bench::a2c_samples_per_s(&p, 64, n(40_000.0), runs)?
+                );
+                println!(
+                    "policy_inference_us {:.2}",
+                    bench::policy_inference_us(&p, 256, n(20_000.0), runs)?
+                );
                 Ok(())
             })?;
         }
-        Command::Bench { what: BenchWhat::Env { steps, runs } } => {
+        Command::Bench {
+            what: BenchWhat::Env { steps, runs },
+        } => {
             anyhow::ensure!(steps >= 1 && runs >= 1, "--steps and --runs must be >= 1");
-            for (name, k, m) in [("env_steps_per_s", 6, 4), ("env_steps_per_s_k15_m36", 15, 6)] {
-                let params = SystemParams { k_users: k, mx: m, my: m, ..SystemParams::default() };
+            for (name, k, m) in [
+                ("env_steps_per_s", 6, 4),
+                ("env_steps_per_s_k15_m36", 15, 6),
+            ] {
+                let params = SystemParams {
+                    k_users: k,
+                    mx: m,
+                    my: m,
+                    ..SystemParams::default()
+                };
                 let rate = bench::env_steps_per_s(&params, steps, runs)?;
                 println!("{name} {rate:.0}");
             }

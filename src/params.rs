@@ -148,7 +148,11 @@ pub const PARAM_DOCS: &[(&str, &str, &str)] = &[
     ("k_users", "-", "K, number of ground users (1..=64)"),
     ("n_slots", "slots", "N, time slots per episode (2..=100000)"),
     ("slot_s", "s", "δt, slot duration (> 0)"),
-    ("uav_speed_max_mps", "m/s", "v_max, UAV max horizontal speed (>= 0)"),
+    (
+        "uav_speed_max_mps",
+        "m/s",
+        "v_max, UAV max horizontal speed (>= 0)",
+    ),
     ("altitude_m", "m", "H, UAV altitude (> 0)"),
     ("mx", "-", "M_x, UPA elements along x (1..=32)"),
     ("my", "-", "M_y, UPA elements along y (1..=32)"),
@@ -157,28 +161,88 @@ pub const PARAM_DOCS: &[(&str, &str, &str)] = &[
     ("g_elem_dbi", "dBi", "G_elem, per-element gain (finite)"),
     ("g_user_dbi", "dBi", "G_user, user antenna gain (finite)"),
     ("noise_dbm", "dBm", "ξ², user receiver noise power (finite)"),
-    ("gamma_th_db", "dB", "Γ_th, SINR decoding threshold (finite)"),
+    (
+        "gamma_th_db",
+        "dB",
+        "Γ_th, SINR decoding threshold (finite)",
+    ),
     ("rcs_m2", "m²", "σ_T, target radar cross-section (> 0)"),
     ("temperature_k", "K", "T_0, system noise temperature (> 0)"),
     ("bandwidth_hz", "Hz", "B, matched-filter bandwidth (> 0)"),
-    ("noise_figure_db", "dB", "F, radar receiver noise figure (finite)"),
+    (
+        "noise_figure_db",
+        "dB",
+        "F, radar receiver noise figure (finite)",
+    ),
     ("n_pulses", "-", "N_p, pulses per slot (>= 1)"),
-    ("sigma_req_m", "m", "σ_req, required 1-σ position accuracy (> 0)"),
-    ("q0_sq", "m², (m/s)²", "q_0², process-noise variance, Q = q_0² I_4 (> 0)"),
-    ("target_speed_max_mps", "m/s", "V_max^T, target max speed (> 0)"),
+    (
+        "sigma_req_m",
+        "m",
+        "σ_req, required 1-σ position accuracy (> 0)",
+    ),
+    (
+        "q0_sq",
+        "m², (m/s)²",
+        "q_0², process-noise variance, Q = q_0² I_4 (> 0)",
+    ),
+    (
+        "target_speed_max_mps",
+        "m/s",
+        "V_max^T, target max speed (> 0)",
+    ),
     ("area_m", "m", "side of the square area [0, area_m]² (> 0)"),
-    ("target_start_m", "m", "p_0, target start [x, y] (inside the area)"),
-    ("target_end_m", "m", "p_N, target end [x, y] (inside the area)"),
-    ("uav_start_std_m", "m", "σ of the UAV start offset from p_0, per axis (>= 0)"),
-    ("users_m", "m", "fixed user positions [[x, y], ...] or null for uniform random (length K)"),
-    ("kf_init", "-", "KF start: locked (known state, small covariance) or cold (zero velocity)"),
-    ("kf_init_pos_std_m", "m", "locked KF start: 1-σ position error (> 0)"),
-    ("kf_init_vel_std_mps", "m/s", "locked KF start: 1-σ velocity error (> 0)"),
+    (
+        "target_start_m",
+        "m",
+        "p_0, target start [x, y] (inside the area)",
+    ),
+    (
+        "target_end_m",
+        "m",
+        "p_N, target end [x, y] (inside the area)",
+    ),
+    (
+        "uav_start_std_m",
+        "m",
+        "σ of the UAV start offset from p_0, per axis (>= 0)",
+    ),
+    (
+        "users_m",
+        "m",
+        "fixed user positions [[x, y], ...] or null for uniform random (length K)",
+    ),
+    (
+        "kf_init",
+        "-",
+        "KF start: locked (known state, small covariance) or cold (zero velocity)",
+    ),
+    (
+        "kf_init_pos_std_m",
+        "m",
+        "locked KF start: 1-σ position error (> 0)",
+    ),
+    (
+        "kf_init_vel_std_mps",
+        "m/s",
+        "locked KF start: 1-σ velocity error (> 0)",
+    ),
     ("snr_eps", "-", "ε of R = σ0²/(SNR_p + ε) I (> 0)"),
-    ("rzf_alpha_floor", "-", "floor of the adaptive RZF regulariser α (> 0)"),
+    (
+        "rzf_alpha_floor",
+        "-",
+        "floor of the adaptive RZF regulariser α (> 0)",
+    ),
     ("logit_scale", "-", "action → logit scale for ℓ and τ (> 0)"),
-    ("kf_rand_sigma_logit", "-", "KF-RAND σ_logit of the random logits (>= 0)"),
-    ("kf_rand_jitter_m", "m", "KF-RAND per-axis σ of the waypoint jitter (>= 0)"),
+    (
+        "kf_rand_sigma_logit",
+        "-",
+        "KF-RAND σ_logit of the random logits (>= 0)",
+    ),
+    (
+        "kf_rand_jitter_m",
+        "m",
+        "KF-RAND per-axis σ of the waypoint jitter (>= 0)",
+    ),
 ];
 
 /// Linear quantities derived from [`SystemParams`] once, so no equation converts units.
@@ -230,7 +294,11 @@ pub fn lin_to_db(lin: f64) -> f64 {
 impl SystemParams {
     /// Names of every parameter, comma-separated, for error messages.
     pub fn valid_names() -> String {
-        PARAM_DOCS.iter().map(|d| d.0).collect::<Vec<_>>().join(", ")
+        PARAM_DOCS
+            .iter()
+            .map(|d| d.0)
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 
     /// Parses a YAML document (all keys optional), then validates. `origin` names the source
@@ -257,14 +325,18 @@ impl SystemParams {
         let (name, value) = (name.trim(), value.trim());
         self.set_value(
             name,
-            yaml::parse_value(value).map_err(|e| Error::param(name, value, format!("not a YAML value: {e}")))?,
+            yaml::parse_value(value)
+                .map_err(|e| Error::param(name, value, format!("not a YAML value: {e}")))?,
         )
     }
 
     /// Sets one parameter from a YAML value (used by `--set` and by sweep files).
     pub fn set_value(&mut self, name: &str, value: yaml::Value) -> Result<()> {
         let Some(doc) = PARAM_DOCS.iter().find(|d| d.0 == name) else {
-            return Err(Error::UnknownParam { name: name.to_string(), valid: Self::valid_names() });
+            return Err(Error::UnknownParam {
+                name: name.to_string(),
+                valid: Self::valid_names(),
+            });
         };
         *self = yaml::with_field(&*self, name, value, "", doc.2)?;
         Ok(())
@@ -340,8 +412,14 @@ impl SystemParams {
         positive("logit_scale", self.logit_scale)?;
         non_negative("kf_rand_sigma_logit", self.kf_rand_sigma_logit)?;
         non_negative("kf_rand_jitter_m", self.kf_rand_jitter_m)?;
-        let inside = |p: &[f64; 2]| p.iter().all(|c| c.is_finite() && *c >= 0.0 && *c <= self.area_m);
-        for (name, p) in [("target_start_m", &self.target_start_m), ("target_end_m", &self.target_end_m)] {
+        let inside = |p: &[f64; 2]| {
+            p.iter()
+                .all(|c| c.is_finite() && *c >= 0.0 && *c <= self.area_m)
+        };
+        for (name, p) in [
+            ("target_start_m", &self.target_start_m),
+            ("target_end_m", &self.target_end_m),
+        ] {
             if !inside(p) {
                 return Err(Error::param(
                     name,
@@ -400,7 +478,10 @@ impl SystemParams {
         let mut out = String::new();
         for (name, unit, doc) in PARAM_DOCS {
             let v = yaml::field(self, name).expect("PARAM_DOCS names fields");
-            out.push_str(&format!("{name}: {}  # [{unit}] {doc}\n", yaml::to_inline(&v)));
+            out.push_str(&format!(
+                "{name}: {}  # [{unit}] {doc}\n",
+                yaml::to_inline(&v)
+            ));
         }
         out
     }

@@ -45,12 +45,18 @@ impl fmt::Display for Scheme {
 impl FromStr for Scheme {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self, Error> {
-        Scheme::ALL.into_iter().find(|x| x.name() == s).ok_or_else(|| {
-            Error::param(
-                "scheme",
-                s,
-                format!("valid schemes: {}", Scheme::ALL.map(|x| x.name()).join(", ")),
-            )
-        })
+        Scheme::ALL
+            .into_iter()
+            .find(|x| x.name() == s)
+            .ok_or_else(|| {
+                Error::param(
+                    "scheme",
+                    s,
+                    format!(
+                        "valid schemes: {}",
+                        Scheme::ALL.map(|x| x.name()).join(", ")
+                    ),
+                )
+            })
     }
 }

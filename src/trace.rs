@@ -13,20 +13,44 @@ use crate::params::SystemParams;
 
 /// Column names of a trace, in order.
 pub const TRACE_COLUMNS: [&str; 23] = [
-    "slot", "user", "uav_x", "uav_y", "user_x", "user_y", "target_x", "target_y", "beam_x",
-    "beam_y", "rho_target", "rho_user", "scheduled", "sinr", "snr_p", "sensed", "aoi", "kf_x",
-    "kf_y", "kf_vx", "kf_vy", "meas_x", "meas_y",
+    "slot",
+    "user",
+    "uav_x",
+    "uav_y",
+    "user_x",
+    "user_y",
+    "target_x",
+    "target_y",
+    "beam_x",
+    "beam_y",
+    "rho_target",
+    "rho_user",
+    "scheduled",
+    "sinr",
+    "snr_p",
+    "sensed",
+    "aoi",
+    "kf_x",
+    "kf_y",
+    "kf_vx",
+    "kf_vy",
+    "meas_x",
+    "meas_y",
 ];
 
 #[derive(Default)]
 struct Cols {
-    i: [Vec<i64>; 3],       // slot, user, aoi
-    f: [Vec<f64>; 18],      // reals in TRACE_COLUMNS order, skipping ints and bools
-    b: [Vec<bool>; 2],      // scheduled, sensed
+    i: [Vec<i64>; 3],  // slot, user, aoi
+    f: [Vec<f64>; 18], // reals in TRACE_COLUMNS order, skipping ints and bools
+    b: [Vec<bool>; 2], // scheduled, sensed
 }
 
 /// Runs episode `seed` of `policy` and returns its trace.
-pub fn trace_episode(params: &SystemParams, policy: &mut dyn Policy, seed: u64) -> Result<DataFrame> {
+pub fn trace_episode(
+    params: &SystemParams,
+    policy: &mut dyn Policy,
+    seed: u64,
+) -> Result<DataFrame> {
     let mut env = IsacEnv::new(params.clone())?;
     let mut c = Cols::default();
     run_episode(&mut env, policy, seed, |env| {
@@ -36,10 +60,24 @@ pub fn trace_episode(params: &SystemParams, policy: &mut dyn Policy, seed: u64) 
             c.i[1].push(k as i64);
             c.i[2].push(info.aoi[k] as i64);
             let reals = [
-                info.uav_m[0], info.uav_m[1], user[0], user[1], info.target_m[0], info.target_m[1],
-                info.beam_m[0], info.beam_m[1], info.rho_target, info.rho_users[k], info.sinr[k],
-                info.snr_p, info.kf_state[0], info.kf_state[1], info.kf_state[2], info.kf_state[3],
-                info.meas_m[0], info.meas_m[1],
+                info.uav_m[0],
+                info.uav_m[1],
+                user[0],
+                user[1],
+                info.target_m[0],
+                info.target_m[1],
+                info.beam_m[0],
+                info.beam_m[1],
+                info.rho_target,
+                info.rho_users[k],
+                info.sinr[k],
+                info.snr_p,
+                info.kf_state[0],
+                info.kf_state[1],
+                info.kf_state[2],
+                info.kf_state[3],
+                info.meas_m[0],
+                info.meas_m[1],
             ];
             for (col, v) in c.f.iter_mut().zip(reals) {
                 col.push(v);
@@ -78,5 +116,8 @@ pub fn trace_episode(params: &SystemParams, policy: &mut dyn Policy, seed: u64) 
         f("meas_x", meas_x),
         f("meas_y", meas_y),
     ])
-    .map_err(|e| Error::Table { path: "<trace>".into(), message: e.to_string() })
+    .map_err(|e| Error::Table {
+        path: "<trace>".into(),
+        message: e.to_string(),
+    })
 }

@@ -11,7 +11,10 @@ pub type Value = serde_yaml::Value;
 /// Parses `text` into `T`; errors name `origin` (a file path) and carry serde_yaml's line and
 /// column.
 pub fn parse<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T> {
-    serde_yaml::from_str(text).map_err(|e| Error::Yaml { path: origin.to_string(), message: e.to_string() })
+    serde_yaml::from_str(text).map_err(|e| Error::Yaml {
+        path: origin.to_string(),
+        message: e.to_string(),
+    })
 }
 
 /// Reads and parses a YAML file.
@@ -33,7 +36,10 @@ pub fn to_string<T: Serialize>(value: &T) -> String {
 /// Serialises to one line of YAML (flow style for sequences).
 pub fn to_inline(value: &Value) -> String {
     match value {
-        Value::Sequence(items) => format!("[{}]", items.iter().map(to_inline).collect::<Vec<_>>().join(", ")),
+        Value::Sequence(items) => format!(
+            "[{}]",
+            items.iter().map(to_inline).collect::<Vec<_>>().join(", ")
+        ),
         other => to_string(other).trim().to_string(),
     }
 }
@@ -41,7 +47,10 @@ pub fn to_inline(value: &Value) -> String {
 /// The fields of a struct that serialises to a mapping, by name.
 pub fn field_names<T: Serialize>(value: &T) -> Vec<String> {
     match serde_yaml::to_value(value) {
-        Ok(Value::Mapping(m)) => m.keys().filter_map(|k| k.as_str().map(String::from)).collect(),
+        Ok(Value::Mapping(m)) => m
+            .keys()
+            .filter_map(|k| k.as_str().map(String::from))
+            .collect(),
         _ => Vec::new(),
     }
 }
@@ -56,32 +65,63 @@ pub fn field<T: Serialize>(value: &T, name: &str) -> Option<Value> {
 
 /// `value` with field `name` replaced by `new`. Errors name `prefix` + `name`: unknown names list
 /// the valid ones, ill-typed values quote serde's complaint and `expected`.
-pub fn with_field<T: Serialize + DeserializeOwned>(value: &T, name: &str, new: Value, prefix: &str, expected: &str) -> Result<T> {
+pub fn with_field<T: Serialize + DeserializeOwned>(
+    value: &T,
+    name: &str,
+    new: Value,
+    prefix: &str,
+    expected: &str,
+) -> Result<T> {
     let mut map = match serde_yaml::to_value(value) {
         Ok(Value::Mapping(m)) => m,
         _ => unreachable!("with_field is used on structs"),
     };
     let key = Value::String(name.to_string());
     if !map.contains_key(&key) {
-        let valid: Vec<String> = map.keys().filter_map(|k| k.as_str().map(String::from)).collect();
-        return Err(Error::UnknownParam { name: format!("{prefix}{name}"), valid: valid.join(", ") });
+        let valid: Vec<String> = map
+            .keys()
+            .filter_map(|k| k.as_str().map(String::from))
+            .collect();
+        return Err(Error::UnknownParam {
+            name: format!("{prefix}{name}"),
+            valid: valid.join(", "),
+        });
     }
     let shown = to_inline(&new);
     map.insert(key, new);
     serde_yaml::from_value(Value::Mapping(map)).map_err(|e| {
-        let reason = if expected.is_empty() { e.to_string() } else { format!("{e}; expected {expected}") };
+        let reason = if expected.is_empty() {
+            e.to_string()
+        } else {
+            format!("{e}; expected {expected}")
+        };
         Error::param(&format!("{prefix}{name}"), shown, reason)
     })
 }
 
 /// Applies `name=value` assignments (YAML values) to a struct, in order.
-pub fn apply_assignments<T: Serialize + DeserializeOwned>(mut value: T, sets: &[String], prefix: &str, example: &str) -> Result<T> {
+pub fn apply_assignments<T: Serialize + DeserializeOwned>(
+    mut value: T,
+    sets: &[String],
+    prefix: &str,
+    example: &str,
+) -> Result<T> {
     for s in sets {
-        let (name, text) = s
-            .split_once('=')
-            .ok_or_else(|| Error::param(&format!("{prefix}{s}"), "", format!("expected name=value, e.g. {example}")))?;
+        let (name, text) = s.split_once('=').ok_or_else(|| {
+            Error::param(
+                &format!("{prefix}{s}"),
+                "",
+                format!("expected name=value, e.g. {example}"),
+            )
+        })?;
         let (name, text) = (name.trim(), text.trim());
-        let v = parse_value(text).map_err(|e| Error::param(&format!("{prefix}{name}"), text, format!("not a YAML value: {e}")))?;
+        let v = parse_value(text).map_err(|e| {
+            Error::param(
+                &format!("{prefix}{name}"),
+                text,
+                format!("not a YAML value: {e}"),
+            )
+        })?;
         value = with_field(&value, name, v, prefix, "")?;
     }
     Ok(value)

@@ -18,7 +18,12 @@ fn random_policy_return() -> f64 {
     use rand::{Rng, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
     let mut env = Pendulum::default();
-    mean(&evaluate_returns(&mut env, 10, EVAL_SEED, |_, a| a[0] = rng.random_range(-1.0..=1.0)).unwrap())
+    mean(
+        &evaluate_returns(&mut env, 10, EVAL_SEED, |_, a| {
+            a[0] = rng.random_range(-1.0..=1.0)
+        })
+        .unwrap(),
+    )
 }
 
 #[test]
@@ -34,17 +39,26 @@ fn sac_learns_pendulum_quickly() {
     let mut env = Pendulum::default();
     let (mut agent, records) = train_sac(&mut env, cfg, 8000, 0, &mut |_| {}).unwrap();
     assert_eq!(records.len(), 40);
-    let trained = mean(&evaluate_returns(&mut env, 10, EVAL_SEED, |o, a| agent.act(o, true, a)).unwrap());
+    let trained =
+        mean(&evaluate_returns(&mut env, 10, EVAL_SEED, |o, a| agent.act(o, true, a)).unwrap());
     let random = random_policy_return();
     eprintln!("SAC [64,64] 8k steps: {trained:.1}; random: {random:.1}");
     assert!(random < -900.0, "random policy scored {random}");
-    assert!(trained > -400.0, "SAC did not learn: mean return {trained} (random {random})");
+    assert!(
+        trained > -400.0,
+        "SAC did not learn: mean return {trained} (random {random})"
+    );
 }
 
 #[test]
 fn same_seed_gives_bit_identical_training() {
     let p = SystemParams::default();
-    let cfg = SacConfig { hidden: vec![32, 32], batch_size: 32, learning_starts: 60, ..SacConfig::default() };
+    let cfg = SacConfig {
+        hidden: vec![32, 32],
+        batch_size: 32,
+        learning_starts: 60,
+        ..SacConfig::default()
+    };
     let run = || {
         let mut env = uav_isac::env::IsacEnv::new(p.clone()).unwrap();
         train_sac(&mut env, cfg.clone(), 240, 5, &mut |_| {}).unwrap()
@@ -52,7 +66,17 @@ fn same_seed_gives_bit_identical_training() {
     let ((a, ra), (b, rb)) = (run(), run());
     assert_eq!(a.actor.params, b.actor.params);
     assert_eq!(a.qf1.params, b.qf1.params);
-    let strip = |r: &[uav_isac::agents::train::EpisodeRecord]| r.iter().map(|x| (x.episode_return.to_bits(), x.critic_loss.to_bits(), x.entropy.to_bits())).collect::<Vec<_>>();
+    let strip = |r: &[uav_isac::agents::train::EpisodeRecord]| {
+        r.iter()
+            .map(|x| {
+                (
+                    x.episode_return.to_bits(),
+                    x.critic_loss.to_bits(),
+                    x.entropy.to_bits(),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
     assert_eq!(strip(&ra), strip(&rb));
     let (c, _) = {
         let mut env = uav_isac::env::IsacEnv::new(p.clone()).unwrap();
@@ -60,7 +84,10 @@ fn same_seed_gives_bit_identical_training() {
     };
     assert_ne!(a.actor.params, c.actor.params);
 
-    let a2c = A2cConfig { n_envs: 2, ..A2cConfig::default() };
+    let a2c = A2cConfig {
+        n_envs: 2,
+        ..A2cConfig::default()
+    };
     let env = uav_isac::env::IsacEnv::new(p.clone()).unwrap();
     let (x, _) = train_a2c(&env, a2c.clone(), 300, 1, &mut |_| {}).unwrap();
     let (y, _) = train_a2c(&env, a2c, 300, 1, &mut |_| {}).unwrap();
@@ -98,21 +125,51 @@ impl Env for PoisonedPendulum {
 
 #[test]
 fn nan_in_training_stops_with_step_and_quantity() {
-    let cfg = SacConfig { hidden: vec![16], batch_size: 8, learning_starts: 10, ..SacConfig::default() };
-    let mut env = PoisonedPendulum { poison_at: 50, ..Default::default() };
-    let err = train_sac(&mut env, cfg, 500, 0, &mut |_| {}).unwrap_err().to_string();
-    assert!(err.contains("critic loss") && err.contains("environment step"), "{err}");
-    let env = PoisonedPendulum { poison_at: 30, ..Default::default() };
-    let a2c = A2cConfig { hidden: vec![16], n_envs: 1, ..A2cConfig::default() };
-    let err = train_a2c(&env, a2c, 500, 0, &mut |_| {}).unwrap_err().to_string();
-    assert!(err.contains("value loss") || err.contains("policy loss"), "{err}");
+    let cfg = SacConfig {
+        hidden: vec![16],
+        batch_size: 8,
+        learning_starts: 10,
+        ..SacConfig::default()
+    };
+    let mut env = PoisonedPendulum {
+        poison_at: 50,
+        ..Default::default()
+    };
+    let err = train_sac(&mut env, cfg, 500, 0, &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("critic loss") && err.contains("environment step"),
+        "{err}"
+    );
+    let env = PoisonedPendulum {
+        poison_at: 30,
+        ..Default::default()
+    };
+    let a2c = A2cConfig {
+        hidden: vec![16],
+        n_envs: 1,
+        ..A2cConfig::default()
+    };
+    let err = train_a2c(&env, a2c, 500, 0, &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("value loss") || err.contains("policy loss"),
+        "{err}"
+    );
 }
 
 #[test]
 fn run_directory_round_trip() {
     let dir = std::env::temp_dir().join(format!("uav-isac-run-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let sac = SacConfig { hidden: vec![32, 32], batch_size: 32, learning_starts: 60, ..SacConfig::default() };
+    let sac = SacConfig {
+        hidden: vec![32, 32],
+        batch_size: 32,
+        learning_starts: 60,
+        ..SacConfig::default()
+    };
     let cfg = run_config(Algo::Sac, SystemParams::default(), 4, 0, Some(sac), None).unwrap();
     let outcome = train_to_dir(&cfg, &dir, &mut |_| {}).unwrap();
     let (mut loaded, loaded_cfg) = LearnedPolicy::load(&dir).unwrap();
@@ -126,8 +183,25 @@ fn run_directory_round_trip() {
     let curve = uav_isac::io::read_parquet(&dir.join("curve.parquet")).unwrap();
     assert_eq!(curve.height(), 4);
     // No temporary files are left behind.
-    let names: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     assert!(names.iter().all(|n| !n.contains(".tmp")), "{names:?}");
-    assert!(SacConfig { batch_size: 0, ..SacConfig::default() }.validate().unwrap_err().to_string().contains("sac.batch_size"));
-    assert!(A2cConfig { gamma: 1.5, ..A2cConfig::default() }.validate().unwrap_err().to_string().contains("a2c.gamma"));
+    assert!(SacConfig {
+        batch_size: 0,
+        ..SacConfig::default()
+    }
+    .validate()
+    .unwrap_err()
+    .to_string()
+    .contains("sac.batch_size"));
+    assert!(A2cConfig {
+        gamma: 1.5,
+        ..A2cConfig::default()
+    }
+    .validate()
+    .unwrap_err()
+    .to_string()
+    .contains("a2c.gamma"));
 }

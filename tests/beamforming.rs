@@ -80,7 +80,10 @@ fn rzf_on_orthogonal_channels_is_matched_filtering() {
             assert!((vi - hi / hn).norm() < 1e-9, "user {k}: v ≠ h/‖h‖");
         }
     }
-    assert!(v[2 * m..3 * m].iter().all(|c| c.norm() == 0.0), "unscheduled beam must be zero");
+    assert!(
+        v[2 * m..3 * m].iter().all(|c| c.norm() == 0.0),
+        "unscheduled beam must be zero"
+    );
 }
 
 #[test]
@@ -108,7 +111,10 @@ fn rzf_matches_direct_formula_on_random_channels() {
             let n = c.norm();
             for r in 0..m {
                 let want = c[r] / n;
-                assert!((v[user * m + r] - want).norm() < 1e-8, "trial {trial} user {user} row {r}");
+                assert!(
+                    (v[user * m + r] - want).norm() < 1e-8,
+                    "trial {trial} user {user} row {r}"
+                );
             }
         }
     }

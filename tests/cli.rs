@@ -18,7 +18,14 @@ fn evaluate_prints_mean_and_ci_last_and_writes_parquet() {
     let dir = tmpdir("eval");
     let out = dir.join("e.parquet");
     let o = bin()
-        .args(["evaluate", "--scheme", "kf-rand", "--episodes", "8", "--out"])
+        .args([
+            "evaluate",
+            "--scheme",
+            "kf-rand",
+            "--episodes",
+            "8",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
@@ -33,8 +40,20 @@ fn evaluate_prints_mean_and_ci_last_and_writes_parquet() {
     assert!(m >= 1.0 && ci > 0.0);
     let df = uav_isac::io::read_parquet(&out).unwrap();
     assert_eq!(df.height(), 8);
-    let names: Vec<String> = df.get_column_names().iter().map(|s| s.to_string()).collect();
-    for c in ["scheme", "seed", "mean_aoi", "mean_sinr_db", "mean_snr_p_db", "frac_sensed", "frac_sinr_ok"] {
+    let names: Vec<String> = df
+        .get_column_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    for c in [
+        "scheme",
+        "seed",
+        "mean_aoi",
+        "mean_sinr_db",
+        "mean_snr_p_db",
+        "frac_sensed",
+        "frac_sinr_ok",
+    ] {
         assert!(names.iter().any(|n| n == c), "missing column {c}");
     }
     let aoi = df.column("mean_aoi").unwrap().f64().unwrap();
@@ -48,14 +67,30 @@ fn trace_has_exact_columns_types_and_params_metadata() {
     let dir = tmpdir("trace");
     let out = dir.join("t.parquet");
     let o = bin()
-        .args(["trace", "--scheme", "sags", "--seed", "5", "--set", "k_users=3", "--out"])
+        .args([
+            "trace",
+            "--scheme",
+            "sags",
+            "--seed",
+            "5",
+            "--set",
+            "k_users=3",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let df = uav_isac::io::read_parquet(&out).unwrap();
-    let names: Vec<String> = df.get_column_names().iter().map(|s| s.to_string()).collect();
-    assert_eq!(names, uav_isac::trace::TRACE_COLUMNS.map(String::from).to_vec());
+    let names: Vec<String> = df
+        .get_column_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    assert_eq!(
+        names,
+        uav_isac::trace::TRACE_COLUMNS.map(String::from).to_vec()
+    );
     assert_eq!(df.height(), 60 * 3);
     for c in df.columns() {
         let want = match c.name().as_str() {
@@ -65,7 +100,9 @@ fn trace_has_exact_columns_types_and_params_metadata() {
         };
         assert_eq!(c.dtype(), &want, "column {}", c.name());
     }
-    let yaml = uav_isac::io::read_parquet_metadata(&out, "params").unwrap().unwrap();
+    let yaml = uav_isac::io::read_parquet_metadata(&out, "params")
+        .unwrap()
+        .unwrap();
     let p = uav_isac::SystemParams::from_yaml_str(&yaml, "metadata").unwrap();
     assert_eq!(p.k_users, 3);
     // SAGS schedules exactly one user per slot.
@@ -82,7 +119,15 @@ fn bad_input_fails_cleanly_and_writes_nothing() {
         vec!["evaluate", "--scheme", "sags", "--set", "mx=0"],
         vec!["evaluate", "--scheme", "sags", "--set", "colour=blue"],
         vec!["evaluate", "--scheme", "sags", "--episodes", "0"],
-        vec!["trace", "--scheme", "sags", "--seed", "1", "--set", "sigma_req_m=-2"],
+        vec![
+            "trace",
+            "--scheme",
+            "sags",
+            "--seed",
+            "1",
+            "--set",
+            "sigma_req_m=-2",
+        ],
         vec!["params", "--params", "/nonexistent/p.yaml"],
     ] {
         let o = bin().args(&args).arg("--out").arg(&out).output().unwrap();
@@ -92,17 +137,30 @@ fn bad_input_fails_cleanly_and_writes_nothing() {
         assert!(err.contains("error"), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
     }
-    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "a failed command left files");
-    let o = bin().args(["evaluate", "--scheme", "sags", "--set", "mx=0"]).output().unwrap();
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        0,
+        "a failed command left files"
+    );
+    let o = bin()
+        .args(["evaluate", "--scheme", "sags", "--set", "mx=0"])
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("mx") && err.contains("1..=32"), "{err}");
-    let o = bin().args(["params", "--params", "/nonexistent/p.yaml"]).output().unwrap();
+    let o = bin()
+        .args(["params", "--params", "/nonexistent/p.yaml"])
+        .output()
+        .unwrap();
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/p.yaml"));
 }
 
 #[test]
 fn params_prints_yaml_with_units() {
-    let o = bin().args(["params", "--set", "gamma_th_db=15"]).output().unwrap();
+    let o = bin()
+        .args(["params", "--set", "gamma_th_db=15"])
+        .output()
+        .unwrap();
     assert!(o.status.success());
     let s = String::from_utf8(o.stdout).unwrap();
     assert!(s.contains("gamma_th_db: 15.0  # [dB]"), "{s}");
@@ -110,7 +168,13 @@ fn params_prints_yaml_with_units() {
 
 #[test]
 fn every_subcommand_has_help() {
-    for sub in [vec!["--help"], vec!["params", "--help"], vec!["evaluate", "--help"], vec!["trace", "--help"], vec!["bench", "env", "--help"]] {
+    for sub in [
+        vec!["--help"],
+        vec!["params", "--help"],
+        vec!["evaluate", "--help"],
+        vec!["trace", "--help"],
+        vec!["bench", "env", "--help"],
+    ] {
         let o = bin().args(&sub).output().unwrap();
         assert!(o.status.success() && !o.stdout.is_empty(), "{sub:?}");
     }

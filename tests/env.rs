@@ -6,7 +6,9 @@ use rand_chacha::ChaCha8Rng;
 use uav_isac::env::{Decision, Env, IsacEnv};
 use uav_isac::eval::{evaluate, run_episode, summarize};
 use uav_isac::physics::norm2;
-use uav_isac::physics::scenario::{episode_rng, target_path_feasible, target_trajectory, STREAM_TARGET};
+use uav_isac::physics::scenario::{
+    episode_rng, target_path_feasible, target_trajectory, STREAM_TARGET,
+};
 use uav_isac::schemes::Scheme;
 use uav_isac::SystemParams;
 
@@ -25,23 +27,37 @@ fn target_speed_capped_and_feasible_end_point_reached_on_1000_seeds() {
     let mut path = Vec::new();
     let mut max_dev: f64 = 0.0;
     for seed in 0..1000 {
-        target_trajectory(p.target_start_m, p.target_end_m, 60, 15.0, &mut episode_rng(seed, STREAM_TARGET), &mut path);
+        target_trajectory(
+            p.target_start_m,
+            p.target_end_m,
+            60,
+            15.0,
+            &mut episode_rng(seed, STREAM_TARGET),
+            &mut path,
+        );
         assert_eq!(path.len(), 60);
         for w in path.windows(2) {
             let v = norm2([w[1][0] - w[0][0], w[1][1] - w[0][1]]);
             assert!(v <= 15.0 + 1e-9, "seed {seed}: speed {v}");
         }
         let end = path[59];
-        assert!(norm2([end[0] - 900.0, end[1] - 1300.0]) < 1e-9, "seed {seed}: ends at {end:?}");
+        assert!(
+            norm2([end[0] - 900.0, end[1] - 1300.0]) < 1e-9,
+            "seed {seed}: ends at {end:?}"
+        );
         // Perturbed: the path leaves the straight line somewhere.
         for q in &path {
             // distance to the line through start and end
             let (dx, dy) = (600.0, 400.0);
-            let dev = ((q[0] - 300.0) * dy - (q[1] - 900.0) * dx).abs() / (dx * dx + dy * dy as f64).sqrt();
+            let dev = ((q[0] - 300.0) * dy - (q[1] - 900.0) * dx).abs()
+                / (dx * dx + dy * dy as f64).sqrt();
             max_dev = max_dev.max(dev);
         }
     }
-    assert!(max_dev > 1.0, "perturbation never moved the target off the line");
+    assert!(
+        max_dev > 1.0,
+        "perturbation never moved the target off the line"
+    );
 }
 
 #[test]
@@ -52,7 +68,14 @@ fn infeasible_default_path_keeps_the_speed_cap() {
     assert!(!target_path_feasible(&p));
     let mut path = Vec::new();
     for seed in 0..1000 {
-        target_trajectory(p.target_start_m, p.target_end_m, 60, 15.0, &mut episode_rng(seed, STREAM_TARGET), &mut path);
+        target_trajectory(
+            p.target_start_m,
+            p.target_end_m,
+            60,
+            15.0,
+            &mut episode_rng(seed, STREAM_TARGET),
+            &mut path,
+        );
         for w in path.windows(2) {
             let v = norm2([w[1][0] - w[0][0], w[1][1] - w[0][1]]);
             assert!(v <= 15.0 + 1e-9, "seed {seed}: speed {v}");
@@ -65,13 +88,20 @@ fn infeasible_default_path_keeps_the_speed_cap() {
 #[test]
 fn observation_and_action_dimensions_and_scales() {
     for k in [3, 6, 15] {
-        let mut env = IsacEnv::new(SystemParams { k_users: k, ..SystemParams::default() }).unwrap();
+        let mut env = IsacEnv::new(SystemParams {
+            k_users: k,
+            ..SystemParams::default()
+        })
+        .unwrap();
         assert_eq!(env.obs_dim(), 5 * k + 14);
         assert_eq!(env.act_dim(), k + 4);
         let mut rng = ChaCha8Rng::seed_from_u64(k as u64);
         let mut obs = env.reset_vec(1);
         loop {
-            assert!(obs.iter().all(|x| x.is_finite() && x.abs() <= 8.0), "obs out of scale: {obs:?}");
+            assert!(
+                obs.iter().all(|x| x.is_finite() && x.abs() <= 8.0),
+                "obs out of scale: {obs:?}"
+            );
             let a: Vec<f32> = (0..k + 4).map(|_| rng.random_range(-1.0..=1.0)).collect();
             let (o, r, term, trunc, info) = env.step_vec(&a).unwrap();
             assert!(r <= -1.0 + 1e-12 && !trunc);
@@ -82,7 +112,10 @@ fn observation_and_action_dimensions_and_scales() {
             }
         }
         assert_eq!(env.slots_done(), 60);
-        assert!(env.step(&vec![0.0; k + 4], &mut obs).is_err(), "step after the end must fail");
+        assert!(
+            env.step(&vec![0.0; k + 4], &mut obs).is_err(),
+            "step after the end must fail"
+        );
     }
 }
 
@@ -97,7 +130,15 @@ fn uav_step_never_exceeds_v_max_dt_and_stays_in_area() {
         let mut prev = env.uav();
         while !env.done() {
             // Extreme actions included: the corners of the box are √2 v_max δt away.
-            let a: Vec<f32> = (0..env.act_dim()).map(|_| if rng.random_bool(0.5) { 1.0 } else { rng.random_range(-1.0..=1.0) }).collect();
+            let a: Vec<f32> = (0..env.act_dim())
+                .map(|_| {
+                    if rng.random_bool(0.5) {
+                        1.0
+                    } else {
+                        rng.random_range(-1.0..=1.0)
+                    }
+                })
+                .collect();
             env.step(&a, &mut obs).unwrap();
             let now = env.uav();
             assert!(norm2([now[0] - prev[0], now[1] - prev[1]]) <= 20.0 + 1e-9);
@@ -132,7 +173,10 @@ fn same_seed_gives_bit_identical_traces() {
         let b = uav_isac::trace::trace_episode(&p, scheme.policy().as_mut(), 42).unwrap();
         assert!(a.equals_missing(&b), "{scheme}: traces differ");
         let c = uav_isac::trace::trace_episode(&p, scheme.policy().as_mut(), 43).unwrap();
-        assert!(!a.equals_missing(&c), "{scheme}: different seeds gave the same trace");
+        assert!(
+            !a.equals_missing(&c),
+            "{scheme}: different seeds gave the same trace"
+        );
     }
 }
 
@@ -140,17 +184,30 @@ fn same_seed_gives_bit_identical_traces() {
 fn evaluation_does_not_depend_on_thread_count() {
     let p = SystemParams::default();
     let seeds: Vec<u64> = (100..116).collect();
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-    let a = one.install(|| evaluate(&p, &seeds, || Scheme::KfRand.policy())).unwrap();
-    let b = two.install(|| evaluate(&p, &seeds, || Scheme::KfRand.policy())).unwrap();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let a = one
+        .install(|| evaluate(&p, &seeds, || Scheme::KfRand.policy()))
+        .unwrap();
+    let b = two
+        .install(|| evaluate(&p, &seeds, || Scheme::KfRand.policy()))
+        .unwrap();
     assert_eq!(a, b);
 }
 
 #[test]
 fn below_the_gate_the_filter_only_predicts() {
     // σ_req = 1 µm makes SNR_th ≈ 1.1e11: no slot is ever reliable.
-    let p = SystemParams { sigma_req_m: 1e-6, ..SystemParams::default() };
+    let p = SystemParams {
+        sigma_req_m: 1e-6,
+        ..SystemParams::default()
+    };
     let mut env = IsacEnv::new(p).unwrap();
     let mut policy = Scheme::KfFollow.policy();
     env.reset_episode(3);
@@ -161,7 +218,12 @@ fn below_the_gate_the_filter_only_predicts() {
         policy.decide(&env, &mut d);
         env.step_decision(&d).unwrap();
         if !first {
-            expected = nalgebra::Vector4::new(expected[0] + expected[2], expected[1] + expected[3], expected[2], expected[3]);
+            expected = nalgebra::Vector4::new(
+                expected[0] + expected[2],
+                expected[1] + expected[3],
+                expected[2],
+                expected[3],
+            );
         }
         first = false;
         assert!(!env.info().sensed);
@@ -180,11 +242,18 @@ fn above_the_gate_the_filter_tracks_the_target() {
     run_episode(&mut env, policy.as_mut(), 7, |env| {
         let i = env.info();
         if i.sensed {
-            errs.push(norm2([i.kf_state[0] - i.target_m[0], i.kf_state[1] - i.target_m[1]]));
+            errs.push(norm2([
+                i.kf_state[0] - i.target_m[0],
+                i.kf_state[1] - i.target_m[1],
+            ]));
         }
     })
     .unwrap();
-    assert!(errs.len() > 50, "KF-FOLLOW sensed only {} of 60 slots", errs.len());
+    assert!(
+        errs.len() > 50,
+        "KF-FOLLOW sensed only {} of 60 slots",
+        errs.len()
+    );
     let worst = errs.iter().cloned().fold(0.0, f64::max);
     assert!(worst < 1.0, "posterior error up to {worst} m with sensing");
 }
@@ -196,16 +265,24 @@ fn cold_kalman_start_loses_the_target_with_a_narrow_beam() {
     // recovered; a locked start keeps every track.
     let seeds: Vec<u64> = (100..200).collect();
     let lost = |init: &str| {
-        let p = SystemParams { mx: 6, my: 6, sigma_req_m: 0.5, ..SystemParams::default() }
-            .with_overrides(&[format!("kf_init={init}")])
-            .unwrap();
+        let p = SystemParams {
+            mx: 6,
+            my: 6,
+            sigma_req_m: 0.5,
+            ..SystemParams::default()
+        }
+        .with_overrides(&[format!("kf_init={init}")])
+        .unwrap();
         let stats = evaluate(&p, &seeds, || Scheme::KfRand.policy()).unwrap();
         stats.iter().filter(|s| s.frac_sensed < 0.5).count()
     };
     let (locked, cold) = (lost("locked"), lost("cold"));
     eprintln!("lost tracks: locked {locked}, cold {cold}");
     assert_eq!(locked, 0, "a locked start lost {locked} of 100 tracks");
-    assert!(cold >= 25, "only {cold} of 100 cold starts lost their track");
+    assert!(
+        cold >= 25,
+        "only {cold} of 100 cold starts lost their track"
+    );
 }
 
 #[test]
@@ -220,7 +297,13 @@ fn schemes_rank_as_expected_at_the_defaults() {
         let stats = evaluate(&p, &seeds, || scheme.policy()).unwrap();
         let (m, ci) = summarize(&stats);
         assert!(m >= 1.0 && m <= 30.5 && ci >= 0.0, "{scheme}: {m} ± {ci}");
-        sensed.insert(scheme, stats.iter().map(|s| s.frac_sensed).sum::<f64>() / 30.0);
+        sensed.insert(
+            scheme,
+            stats.iter().map(|s| s.frac_sensed).sum::<f64>() / 30.0,
+        );
     }
-    assert!(sensed[&Scheme::Sags] < sensed[&Scheme::KfFollow], "{sensed:?}");
+    assert!(
+        sensed[&Scheme::Sags] < sensed[&Scheme::KfFollow],
+        "{sensed:?}"
+    );
 }

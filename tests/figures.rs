@@ -30,11 +30,15 @@ fn evaluation_table(dir: &Path, sweep: &str, param: &str, values: &[f64]) {
             }
         }
     }
-    write(dir, &format!("{sweep}.parquet"), vec![
-        Column::new("scheme".into(), s),
-        Column::new(param.into(), x),
-        Column::new("mean_aoi".into(), aoi),
-    ]);
+    write(
+        dir,
+        &format!("{sweep}.parquet"),
+        vec![
+            Column::new("scheme".into(), s),
+            Column::new(param.into(), x),
+            Column::new("mean_aoi".into(), aoi),
+        ],
+    );
 }
 
 fn curves_table(dir: &Path, sweep: &str, param: &str, values: &[f64]) {
@@ -52,13 +56,17 @@ fn curves_table(dir: &Path, sweep: &str, param: &str, values: &[f64]) {
             }
         }
     }
-    write(dir, &format!("{sweep}_curves.parquet"), vec![
-        Column::new("scheme".into(), s),
-        Column::new(param.into(), x),
-        Column::new("env_steps".into(), steps),
-        Column::new("return".into(), ret),
-        Column::new("train_seed".into(), seed),
-    ]);
+    write(
+        dir,
+        &format!("{sweep}_curves.parquet"),
+        vec![
+            Column::new("scheme".into(), s),
+            Column::new(param.into(), x),
+            Column::new("env_steps".into(), steps),
+            Column::new("return".into(), ret),
+            Column::new("train_seed".into(), seed),
+        ],
+    );
 }
 
 fn traces_table(dir: &Path) {
@@ -69,24 +77,63 @@ fn traces_table(dir: &Path) {
             for user in 0..6 {
                 scheme.push("sac".to_string());
                 let t = slot as f64;
-                let row = [sigma, slot as f64, user as f64, 300.0 + 10.0 * t, 900.0 + 5.0 * t - sigma * t, 300.0 + 10.0 * t, 900.0 + 6.7 * t, 600.0 + 150.0 * user as f64, 100.0 + 150.0 * user as f64, 10.0 / sigma, 30.0 + sigma];
+                let row = [
+                    sigma,
+                    slot as f64,
+                    user as f64,
+                    300.0 + 10.0 * t,
+                    900.0 + 5.0 * t - sigma * t,
+                    300.0 + 10.0 * t,
+                    900.0 + 6.7 * t,
+                    600.0 + 150.0 * user as f64,
+                    100.0 + 150.0 * user as f64,
+                    10.0 / sigma,
+                    30.0 + sigma,
+                ];
                 for (col, v) in c.iter_mut().zip(row) {
                     col.push(v);
                 }
             }
         }
     }
-    let names = ["sigma_req_m", "slot", "user", "uav_x", "uav_y", "target_x", "target_y", "user_x", "user_y", "snr_p", "sinr"];
+    let names = [
+        "sigma_req_m",
+        "slot",
+        "user",
+        "uav_x",
+        "uav_y",
+        "target_x",
+        "target_y",
+        "user_x",
+        "user_y",
+        "snr_p",
+        "sinr",
+    ];
     let mut cols = vec![Column::new("scheme".into(), scheme)];
-    cols.extend(names.iter().zip(c).map(|(n, v)| Column::new((*n).into(), v)));
+    cols.extend(
+        names
+            .iter()
+            .zip(c)
+            .map(|(n, v)| Column::new((*n).into(), v)),
+    );
     write(dir, "trajectories_traces.parquet", cols);
 }
 
 #[test]
 fn every_figure_renders_to_png_and_svg() {
     let results = tmpdir("results");
-    evaluation_table(&results, "gamma_th", "gamma_th_db", &[0.0, 5.0, 10.0, 15.0, 20.0]);
-    evaluation_table(&results, "sigma_req", "sigma_req_m", &[0.1, 0.5, 1.0, 2.0, 4.0]);
+    evaluation_table(
+        &results,
+        "gamma_th",
+        "gamma_th_db",
+        &[0.0, 5.0, 10.0, 15.0, 20.0],
+    );
+    evaluation_table(
+        &results,
+        "sigma_req",
+        "sigma_req_m",
+        &[0.1, 0.5, 1.0, 2.0, 4.0],
+    );
     evaluation_table(&results, "upa", "mx", &[2.0, 3.0, 4.0, 5.0, 6.0]);
     evaluation_table(&results, "users", "k_users", &[3.0, 6.0, 9.0, 12.0, 15.0]);
     curves_table(&results, "gamma_th", "gamma_th_db", &[0.0, 10.0, 20.0]);
@@ -104,36 +151,84 @@ fn every_figure_renders_to_png_and_svg() {
         assert!(png.len() > 20_000, "{}: suspiciously small PNG", fig.name);
         let svg = std::fs::read_to_string(out.join(format!("{}.svg", fig.name))).unwrap();
         let expect: &[&str] = match fig.name {
-            "aoi_vs_gamma_th" => &["Average AoI (slots)", "SINR threshold", "SAC (proposed)", "KF-RAND", "SAGS", "A2C", "KF-FOLLOW"],
+            "aoi_vs_gamma_th" => &[
+                "Average AoI (slots)",
+                "SINR threshold",
+                "SAC (proposed)",
+                "KF-RAND",
+                "SAGS",
+                "A2C",
+                "KF-FOLLOW",
+            ],
             "aoi_vs_sigma_req" => &["Average AoI (slots)", "σ_req (m)", "SAC (proposed)"],
             "aoi_vs_upa" => &["UPA size", "KF-RAND"],
             "aoi_vs_users" => &["Number of users K", "SAGS"],
-            "training_gamma_th" => &["Training steps", "Mean episode return", "SAC, Γ_th = 10 dB", "A2C, Γ_th = 0 dB"],
+            "training_gamma_th" => &[
+                "Training steps",
+                "Mean episode return",
+                "SAC, Γ_th = 10 dB",
+                "A2C, Γ_th = 0 dB",
+            ],
             "training_upa" => &["Training steps", "SAC, 6×6"],
-            "trajectories" => &["x (m)", "y (m)", "Target path", "Users", "SAC, σ_req = 0.5 m"],
-            "snr_sinr_vs_sigma_req" => &["Radar SNR_p (dB)", "Average user SINR (dB)", "SNR_th (left)"],
+            "trajectories" => &[
+                "x (m)",
+                "y (m)",
+                "Target path",
+                "Users",
+                "SAC, σ_req = 0.5 m",
+            ],
+            "snr_sinr_vs_sigma_req" => &[
+                "Radar SNR_p (dB)",
+                "Average user SINR (dB)",
+                "SNR_th (left)",
+            ],
             other => panic!("untested figure {other}"),
         };
         for e in expect {
             assert!(svg.contains(e), "{}: SVG lacks {e:?}", fig.name);
         }
-        assert!(svg.contains("serif"), "{}: SVG text is not set in the serif font", fig.name);
+        assert!(
+            svg.contains("serif"),
+            "{}: SVG text is not set in the serif font",
+            fig.name
+        );
     }
     // Nothing half-written is left behind.
-    assert!(std::fs::read_dir(&out).unwrap().flatten().all(|e| !e.file_name().to_string_lossy().starts_with('.')));
+    assert!(std::fs::read_dir(&out)
+        .unwrap()
+        .flatten()
+        .all(|e| !e.file_name().to_string_lossy().starts_with('.')));
 }
 
 #[test]
 fn missing_or_malformed_tables_are_clear_errors() {
     let results = tmpdir("missing");
-    let e = render(&results, &results.join("f"), Some("aoi_vs_users")).unwrap_err().to_string();
-    assert!(e.contains("users.parquet") && e.contains("sweeps/users.yaml"), "{e}");
-    write(&results, "users.parquet", vec![Column::new("scheme".into(), vec!["sac"]), Column::new("mean_aoi".into(), vec![1.0])]);
-    let e = render(&results, &results.join("f"), Some("aoi_vs_users")).unwrap_err().to_string();
+    let e = render(&results, &results.join("f"), Some("aoi_vs_users"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("users.parquet") && e.contains("sweeps/users.yaml"),
+        "{e}"
+    );
+    write(
+        &results,
+        "users.parquet",
+        vec![
+            Column::new("scheme".into(), vec!["sac"]),
+            Column::new("mean_aoi".into(), vec![1.0]),
+        ],
+    );
+    let e = render(&results, &results.join("f"), Some("aoi_vs_users"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("k_users") && e.contains("users.parquet"), "{e}");
-    let e = render(&results, &results.join("f"), Some("nope")).unwrap_err().to_string();
+    let e = render(&results, &results.join("f"), Some("nope"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("valid figures"), "{e}");
     std::fs::write(results.join("upa.parquet"), b"not parquet").unwrap();
-    let e = render(&results, &results.join("f"), Some("aoi_vs_upa")).unwrap_err().to_string();
+    let e = render(&results, &results.join("f"), Some("aoi_vs_upa"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("upa.parquet"), "{e}");
 }

@@ -8,7 +8,12 @@ use uav_isac::agents::squashed_gaussian;
 use uav_isac::nn::{Mlp, MlpCache};
 
 fn rel_err(a: &[f32], b: &[f32]) -> f32 {
-    let num: f32 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt();
+    let num: f32 = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f32>()
+        .sqrt();
     let den: f32 = b.iter().map(|y| y * y).sum::<f32>().sqrt().max(1e-12);
     num / den
 }
@@ -21,7 +26,11 @@ fn random(rng: &mut ChaCha8Rng, n: usize, scale: f32) -> Vec<f32> {
 fn candle_mlp(mlp: &Mlp, x: &Tensor, vars: &[(Var, Var)]) -> Tensor {
     let mut h = x.clone();
     for (l, (w, b)) in vars.iter().enumerate() {
-        h = h.matmul(w.as_tensor()).unwrap().broadcast_add(b.as_tensor()).unwrap();
+        h = h
+            .matmul(w.as_tensor())
+            .unwrap()
+            .broadcast_add(b.as_tensor())
+            .unwrap();
         if l + 1 < mlp.n_layers() {
             h = h.relu().unwrap();
         }
@@ -34,7 +43,13 @@ fn mlp_backward_matches_candle_autograd() {
     let dev = Device::Cpu;
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     // Shapes of every network in both agents at the ISAC dimensions (K = 6: obs 44, act 10).
-    for sizes in [vec![44, 256, 256, 20], vec![54, 256, 256, 1], vec![44, 64, 64, 10], vec![44, 64, 64, 1], vec![3, 32, 1]] {
+    for sizes in [
+        vec![44, 256, 256, 20],
+        vec![54, 256, 256, 1],
+        vec![44, 64, 64, 10],
+        vec![44, 64, 64, 1],
+        vec![3, 32, 1],
+    ] {
         let mlp = Mlp::new(&sizes, &mut rng);
         let batch = 17;
         let x = random(&mut rng, batch * sizes[0], 1.0);
@@ -58,18 +73,39 @@ fn mlp_backward_matches_candle_autograd() {
         let out = candle_mlp(&mlp, xv.as_tensor(), &vars);
         let ours: Vec<f32> = cache.output().to_vec();
         let theirs: Vec<f32> = out.flatten_all().unwrap().to_vec1().unwrap();
-        assert!(rel_err(&ours, &theirs) < 1e-5, "forward differs for {sizes:?}");
+        assert!(
+            rel_err(&ours, &theirs) < 1e-5,
+            "forward differs for {sizes:?}"
+        );
         let g = Tensor::from_slice(&g_out, out.dims(), &dev).unwrap();
         let loss = (out * g).unwrap().sum_all().unwrap();
         let grads = loss.backward().unwrap();
         for (l, (w, b)) in vars.iter().enumerate() {
             let (wr, br) = mlp.layer_ranges(l);
-            let gw: Vec<f32> = grads.get(w.as_tensor()).unwrap().flatten_all().unwrap().to_vec1().unwrap();
+            let gw: Vec<f32> = grads
+                .get(w.as_tensor())
+                .unwrap()
+                .flatten_all()
+                .unwrap()
+                .to_vec1()
+                .unwrap();
             let gb: Vec<f32> = grads.get(b.as_tensor()).unwrap().to_vec1().unwrap();
-            assert!(rel_err(&g_params[wr], &gw) < 1e-4, "{sizes:?} layer {l} weight gradient");
-            assert!(rel_err(&g_params[br], &gb) < 1e-4, "{sizes:?} layer {l} bias gradient");
+            assert!(
+                rel_err(&g_params[wr], &gw) < 1e-4,
+                "{sizes:?} layer {l} weight gradient"
+            );
+            assert!(
+                rel_err(&g_params[br], &gb) < 1e-4,
+                "{sizes:?} layer {l} bias gradient"
+            );
         }
-        let gx: Vec<f32> = grads.get(xv.as_tensor()).unwrap().flatten_all().unwrap().to_vec1().unwrap();
+        let gx: Vec<f32> = grads
+            .get(xv.as_tensor())
+            .unwrap()
+            .flatten_all()
+            .unwrap()
+            .to_vec1()
+            .unwrap();
         assert!(rel_err(&g_in, &gx) < 1e-4, "{sizes:?} input gradient");
     }
 }
@@ -103,14 +139,35 @@ fn squashed_gaussian_backward_matches_candle_autograd() {
     let u = (mu + (ls.exp().unwrap() * &eps).unwrap()).unwrap();
     let act = u.tanh().unwrap();
     let corr = ((act.sqr().unwrap().affine(-1.0, 1.0 + 1e-6)).unwrap().log()).unwrap();
-    let lp_terms = ((eps.sqr().unwrap().affine(-0.5, -0.918_938_5).unwrap() - ls).unwrap() - corr).unwrap();
+    let lp_terms =
+        ((eps.sqr().unwrap().affine(-0.5, -0.918_938_5).unwrap() - ls).unwrap() - corr).unwrap();
     let lp = lp_terms.sum(1).unwrap();
     let ours_lp: Vec<f32> = lp.to_vec1().unwrap();
-    assert!(rel_err(&log_pi, &ours_lp) < 1e-5, "log π differs: {}", rel_err(&log_pi, &ours_lp));
-    let loss = ((act * Tensor::from_slice(&g_a, (batch, a), &dev).unwrap()).unwrap().sum_all().unwrap()
-        + (lp * Tensor::from_slice(&g_lp, batch, &dev).unwrap()).unwrap().sum_all().unwrap())
+    assert!(
+        rel_err(&log_pi, &ours_lp) < 1e-5,
+        "log π differs: {}",
+        rel_err(&log_pi, &ours_lp)
+    );
+    let loss = ((act * Tensor::from_slice(&g_a, (batch, a), &dev).unwrap())
+        .unwrap()
+        .sum_all()
+        .unwrap()
+        + (lp * Tensor::from_slice(&g_lp, batch, &dev).unwrap())
+            .unwrap()
+            .sum_all()
+            .unwrap())
     .unwrap();
     let grads = loss.backward().unwrap();
-    let gh: Vec<f32> = grads.get(hv.as_tensor()).unwrap().flatten_all().unwrap().to_vec1().unwrap();
-    assert!(rel_err(&d_head, &gh) < 1e-4, "head gradient: {}", rel_err(&d_head, &gh));
+    let gh: Vec<f32> = grads
+        .get(hv.as_tensor())
+        .unwrap()
+        .flatten_all()
+        .unwrap()
+        .to_vec1()
+        .unwrap();
+    assert!(
+        rel_err(&d_head, &gh) < 1e-4,
+        "head gradient: {}",
+        rel_err(&d_head, &gh)
+    );
 }

@@ -5,13 +5,31 @@ use uav_isac::{Error, SystemParams};
 #[test]
 fn defaults_are_table_one() {
     let p = SystemParams::default();
-    assert_eq!((p.k_users, p.n_slots, p.mx, p.my, p.n_pulses), (6, 60, 4, 4, 32));
-    assert_eq!((p.slot_s, p.uav_speed_max_mps, p.altitude_m), (1.0, 20.0, 50.0));
-    assert_eq!((p.carrier_hz, p.p_max_dbm, p.g_elem_dbi, p.g_user_dbi), (2e9, 20.0, 3.0, 0.0));
-    assert_eq!((p.noise_dbm, p.gamma_th_db, p.rcs_m2, p.temperature_k), (-90.0, 10.0, 1.0, 290.0));
-    assert_eq!((p.bandwidth_hz, p.noise_figure_db, p.sigma_req_m, p.q0_sq), (100e6, 20.0, 1.0, 0.25));
+    assert_eq!(
+        (p.k_users, p.n_slots, p.mx, p.my, p.n_pulses),
+        (6, 60, 4, 4, 32)
+    );
+    assert_eq!(
+        (p.slot_s, p.uav_speed_max_mps, p.altitude_m),
+        (1.0, 20.0, 50.0)
+    );
+    assert_eq!(
+        (p.carrier_hz, p.p_max_dbm, p.g_elem_dbi, p.g_user_dbi),
+        (2e9, 20.0, 3.0, 0.0)
+    );
+    assert_eq!(
+        (p.noise_dbm, p.gamma_th_db, p.rcs_m2, p.temperature_k),
+        (-90.0, 10.0, 1.0, 290.0)
+    );
+    assert_eq!(
+        (p.bandwidth_hz, p.noise_figure_db, p.sigma_req_m, p.q0_sq),
+        (100e6, 20.0, 1.0, 0.25)
+    );
     assert_eq!((p.target_speed_max_mps, p.area_m), (15.0, 1600.0));
-    assert_eq!((p.target_start_m, p.target_end_m, p.uav_start_std_m), ([350.0, 350.0], [1150.0, 1150.0], 10.0));
+    assert_eq!(
+        (p.target_start_m, p.target_end_m, p.uav_start_std_m),
+        ([350.0, 350.0], [1150.0, 1150.0], 10.0)
+    );
     let d = p.derived();
     assert!((d.p_max_w - 0.1).abs() < 1e-15 && (d.noise_w - 1e-12).abs() < 1e-25);
     assert_eq!(d.m_elems, 16);
@@ -19,8 +37,16 @@ fn defaults_are_table_one() {
 
 #[test]
 fn yaml_round_trip_and_partial_files() {
-    let p = SystemParams { k_users: 9, users_m: None, gamma_th_db: 5.0, ..SystemParams::default() };
-    assert_eq!(SystemParams::from_yaml_str(&p.to_yaml(), "x.yaml").unwrap(), p);
+    let p = SystemParams {
+        k_users: 9,
+        users_m: None,
+        gamma_th_db: 5.0,
+        ..SystemParams::default()
+    };
+    assert_eq!(
+        SystemParams::from_yaml_str(&p.to_yaml(), "x.yaml").unwrap(),
+        p
+    );
     let q = SystemParams::from_yaml_str("mx: 6\nmy: 6\n", "part.yaml").unwrap();
     assert_eq!((q.mx, q.my, q.k_users), (6, 6, 6));
 }
@@ -28,7 +54,12 @@ fn yaml_round_trip_and_partial_files() {
 #[test]
 fn set_overrides_and_lists() {
     let p = SystemParams::default()
-        .with_overrides(&["k_users=2", "users_m=[[1, 2], [3, 4]]", "sigma_req_m = 0.5", "kf_init=cold"])
+        .with_overrides(&[
+            "k_users=2",
+            "users_m=[[1, 2], [3, 4]]",
+            "sigma_req_m = 0.5",
+            "kf_init=cold",
+        ])
         .unwrap();
     assert_eq!(p.k_users, 2);
     assert_eq!(p.users_m, Some(vec![[1.0, 2.0], [3.0, 4.0]]));
@@ -36,7 +67,10 @@ fn set_overrides_and_lists() {
 }
 
 fn err_of(sets: &[&str]) -> String {
-    SystemParams::default().with_overrides(sets).unwrap_err().to_string()
+    SystemParams::default()
+        .with_overrides(sets)
+        .unwrap_err()
+        .to_string()
 }
 
 #[test]
@@ -60,7 +94,9 @@ fn invalid_values_name_the_parameter_and_range() {
 
 #[test]
 fn unknown_and_malformed_overrides() {
-    let e = SystemParams::default().with_overrides(&["k_user=3"]).unwrap_err();
+    let e = SystemParams::default()
+        .with_overrides(&["k_user=3"])
+        .unwrap_err();
     assert!(matches!(e, Error::UnknownParam { .. }));
     assert!(e.to_string().contains("k_user") && e.to_string().contains("k_users"));
     let e = err_of(&["k_users=abc"]);
@@ -73,9 +109,16 @@ fn unknown_and_malformed_overrides() {
 
 #[test]
 fn yaml_errors_name_file_and_line() {
-    let e = SystemParams::from_yaml_str("mx: 4\nbogus: 1\n", "my.yaml").unwrap_err().to_string();
-    assert!(e.contains("my.yaml") && e.contains("bogus") && e.contains("line 2"), "{e}");
-    let e = SystemParams::from_yaml_str("k_users: 0\n", "zero.yaml").unwrap_err().to_string();
+    let e = SystemParams::from_yaml_str("mx: 4\nbogus: 1\n", "my.yaml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("my.yaml") && e.contains("bogus") && e.contains("line 2"),
+        "{e}"
+    );
+    let e = SystemParams::from_yaml_str("k_users: 0\n", "zero.yaml")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("k_users") && e.contains("1..=64"), "{e}");
 }
 
@@ -83,9 +126,15 @@ fn yaml_errors_name_file_and_line() {
 fn annotated_yaml_lists_every_parameter_with_units() {
     let text = SystemParams::default().to_annotated_yaml();
     for (name, unit, _) in uav_isac::params::PARAM_DOCS {
-        let line = text.lines().find(|l| l.starts_with(&format!("{name}:"))).unwrap();
+        let line = text
+            .lines()
+            .find(|l| l.starts_with(&format!("{name}:")))
+            .unwrap();
         assert!(line.contains(&format!("[{unit}]")), "{line}");
     }
     // The annotated form parses back to the same parameters.
-    assert_eq!(SystemParams::from_yaml_str(&text, "-").unwrap(), SystemParams::default());
+    assert_eq!(
+        SystemParams::from_yaml_str(&text, "-").unwrap(),
+        SystemParams::default()
+    );
 }

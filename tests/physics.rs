@@ -30,7 +30,10 @@ fn snr_threshold_for_each_sigma_req() {
     let expected_db = [10.5625, -3.4169, -9.4375, -15.4581, -21.4787];
     for (sigma, want) in [0.1, 0.5, 1.0, 2.0, 4.0].into_iter().zip(expected_db) {
         let got = lin_to_db(snr_threshold(s0, sigma));
-        assert!((got - want).abs() < 1e-3, "σ_req {sigma}: {got} dB, want {want}");
+        assert!(
+            (got - want).abs() < 1e-3,
+            "σ_req {sigma}: {got} dB, want {want}"
+        );
     }
 }
 
@@ -43,7 +46,10 @@ fn steering_vector_has_norm_sqrt_m() {
             let theta = 0.07 * i as f64;
             steering_vector(psi, theta, mx, my, &mut a);
             let n = norm_sqr(&a);
-            assert!((n - (mx * my) as f64).abs() < 1e-9, "‖a‖² = {n} for {mx}×{my}");
+            assert!(
+                (n - (mx * my) as f64).abs() < 1e-9,
+                "‖a‖² = {n} for {mx}×{my}"
+            );
         }
     }
 }
@@ -57,7 +63,10 @@ fn steering_vector_is_kronecker_of_axes() {
     let (ux, uy) = (theta.sin() * psi.cos(), theta.sin() * psi.sin());
     for iy in 0..my {
         for ix in 0..mx {
-            let want = C64::from_polar(1.0, -std::f64::consts::PI * (ix as f64 * ux + iy as f64 * uy));
+            let want = C64::from_polar(
+                1.0,
+                -std::f64::consts::PI * (ix as f64 * ux + iy as f64 * uy),
+            );
             assert!((a[iy * mx + ix] - want).norm() < 1e-12);
         }
     }
@@ -96,7 +105,11 @@ fn friis_at_1_km() {
     // G_user = 0 dBi, β = 3 − 98.47 = −95.47 dB.
     let p = SystemParams::default().derived();
     let beta = friis_gain(p.g_elem, p.g_user, p.wavelength_m, 1000.0);
-    assert!((lin_to_db(beta) - (-95.47)).abs() < 0.01, "β = {} dB", lin_to_db(beta));
+    assert!(
+        (lin_to_db(beta) - (-95.47)).abs() < 0.01,
+        "β = {} dB",
+        lin_to_db(beta)
+    );
 }
 
 #[test]
@@ -106,11 +119,19 @@ fn radar_snr_directly_overhead_at_full_power() {
     // k T0 B F = −174 dBm/Hz + 80 + 20 = −73.98 dBm; N_p = 32 adds 15.05 dB: SNR_p = 21.69 dB.
     let d = SystemParams::default().derived();
     let pr = received_power_w(d.p_max_w, d.g_elem, 16.0, d.wavelength_m, 1.0, 50.0);
-    assert!((lin_to_db(pr) + 30.0 - (-67.337)).abs() < 0.01, "P_r = {} dBm", lin_to_db(pr) + 30.0);
+    assert!(
+        (lin_to_db(pr) + 30.0 - (-67.337)).abs() < 0.01,
+        "P_r = {} dBm",
+        lin_to_db(pr) + 30.0
+    );
     let noise = thermal_noise_w(290.0, 100e6, db_to_lin(20.0));
     assert!((lin_to_db(noise) + 30.0 - (-73.975)).abs() < 0.01);
     let snr = snr_p(pr, 32, noise);
-    assert!((lin_to_db(snr) - 21.69).abs() < 0.01, "SNR_p = {} dB", lin_to_db(snr));
+    assert!(
+        (lin_to_db(snr) - 21.69).abs() < 0.01,
+        "SNR_p = {} dB",
+        lin_to_db(snr)
+    );
 }
 
 #[test]
@@ -167,7 +188,9 @@ fn kalman_converges_on_a_straight_line_at_high_snr() {
     let mut rng_state = 1u64;
     let mut noise = || {
         // A fixed pseudo-random sequence in [−0.1, 0.1] (bounded noise, deterministic test).
-        rng_state = rng_state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        rng_state = rng_state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((rng_state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.2
     };
     for n in 1..=40 {
@@ -176,15 +199,30 @@ fn kalman_converges_on_a_straight_line_at_high_snr() {
         kf.update([12.0 * t + noise(), 5.0 * t + noise()], r);
     }
     let s = kf.state;
-    assert!((s[0] - 480.0).abs() < 0.3 && (s[1] - 200.0).abs() < 0.3, "position {s:?}");
-    assert!((s[2] - 12.0).abs() < 0.5 && (s[3] - 5.0).abs() < 0.5, "velocity {s:?}");
-    assert!(kf.cov[(0, 0)] < 0.02, "posterior variance {}", kf.cov[(0, 0)]);
+    assert!(
+        (s[0] - 480.0).abs() < 0.3 && (s[1] - 200.0).abs() < 0.3,
+        "position {s:?}"
+    );
+    assert!(
+        (s[2] - 12.0).abs() < 0.5 && (s[3] - 5.0).abs() < 0.5,
+        "velocity {s:?}"
+    );
+    assert!(
+        kf.cov[(0, 0)] < 0.02,
+        "posterior variance {}",
+        kf.cov[(0, 0)]
+    );
 }
 
 #[test]
 fn kalman_prediction_only_grows_covariance() {
     use nalgebra::{Matrix4, Vector4};
-    let mut kf = KalmanFilter::new(Vector4::new(1.0, 2.0, 3.0, -1.0), Matrix4::identity(), 1.0, 0.25);
+    let mut kf = KalmanFilter::new(
+        Vector4::new(1.0, 2.0, 3.0, -1.0),
+        Matrix4::identity(),
+        1.0,
+        0.25,
+    );
     kf.predict();
     assert_eq!(kf.position(), [4.0, 1.0]);
     // C⁻ = F I Fᵀ + 0.25 I: position variance 1 + δt² + 0.25 = 2.25, velocity 1.25.

@@ -24,7 +24,16 @@ fn sweep(text: &str) -> SweepFile {
 }
 
 fn count_results(dir: &Path) -> usize {
-    std::fs::read_dir(dir.join("jobs")).map(|r| r.flatten().filter(|e| e.file_name().to_string_lossy().ends_with(".parquet") && !e.file_name().to_string_lossy().starts_with('.')).count()).unwrap_or(0)
+    std::fs::read_dir(dir.join("jobs"))
+        .map(|r| {
+            r.flatten()
+                .filter(|e| {
+                    e.file_name().to_string_lossy().ends_with(".parquet")
+                        && !e.file_name().to_string_lossy().starts_with('.')
+                })
+                .count()
+        })
+        .unwrap_or(0)
 }
 
 #[test]
@@ -41,16 +50,39 @@ fn expansion_crosses_axes_and_zips_pairs() {
     }
     // The smoke profile runs one seed; a profile without `seeds` uses the file's two.
     let smoke = s.expand("smoke", "test.yaml").unwrap();
-    assert_eq!(smoke.jobs.iter().filter(|j| j.spec.kind == JobKind::Train).count(), 12);
+    assert_eq!(
+        smoke
+            .jobs
+            .iter()
+            .filter(|j| j.spec.kind == JobKind::Train)
+            .count(),
+        12
+    );
     let e = s.expand("tiny", "test.yaml").unwrap();
-    let count = |k: JobKind, scheme: &str| e.jobs.iter().filter(|j| j.spec.kind == k && j.spec.scheme == scheme).count();
+    let count = |k: JobKind, scheme: &str| {
+        e.jobs
+            .iter()
+            .filter(|j| j.spec.kind == k && j.spec.scheme == scheme)
+            .count()
+    };
     assert_eq!(count(JobKind::Eval, "sags"), 12);
     assert_eq!(count(JobKind::Train, "sac"), 24);
     assert_eq!(count(JobKind::Eval, "sac"), 24);
     // Every learned evaluation depends on a training job of the same point and seed.
-    for j in e.jobs.iter().filter(|j| j.spec.kind == JobKind::Eval && j.spec.scheme == "sac") {
-        let t = e.jobs.iter().find(|t| Some(&t.id) == j.spec.depends_on.as_ref()).unwrap();
-        assert_eq!((t.spec.params.clone(), t.spec.seed), (j.spec.params.clone(), j.spec.seed));
+    for j in e
+        .jobs
+        .iter()
+        .filter(|j| j.spec.kind == JobKind::Eval && j.spec.scheme == "sac")
+    {
+        let t = e
+            .jobs
+            .iter()
+            .find(|t| Some(&t.id) == j.spec.depends_on.as_ref())
+            .unwrap();
+        assert_eq!(
+            (t.spec.params.clone(), t.spec.seed),
+            (j.spec.params.clone(), j.spec.seed)
+        );
     }
     let mut ids: Vec<&String> = e.jobs.iter().map(|j| &j.id).collect();
     ids.sort();
@@ -63,12 +95,25 @@ fn identical_jobs_across_sweeps_share_ids() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps");
     let ids = |f: &str| -> Vec<String> {
         let s = SweepFile::load(&root.join(f)).unwrap();
-        s.expand("quick", f).unwrap().jobs.into_iter().map(|j| j.id).collect()
+        s.expand("quick", f)
+            .unwrap()
+            .jobs
+            .into_iter()
+            .map(|j| j.id)
+            .collect()
     };
-    let (g, s, u, k) = (ids("gamma_th.yaml"), ids("sigma_req.yaml"), ids("upa.yaml"), ids("users.yaml"));
+    let (g, s, u, k) = (
+        ids("gamma_th.yaml"),
+        ids("sigma_req.yaml"),
+        ids("upa.yaml"),
+        ids("users.yaml"),
+    );
     // The default point (Γ_th 10 dB, σ_req 1 m, 4×4, K 6) is in all four: 7 jobs (2 trainings,
     // 5 evaluations) common to every pair.
-    let common = g.iter().filter(|id| s.contains(id) && u.contains(id) && k.contains(id)).count();
+    let common = g
+        .iter()
+        .filter(|id| s.contains(id) && u.contains(id) && k.contains(id))
+        .count();
     assert_eq!(common, 7);
 }
 
@@ -81,7 +126,10 @@ fn shards_are_disjoint_cover_everything_and_keep_dependencies() {
         let part = shard_jobs(&e.jobs, Some((i, 3)));
         for j in &part {
             if let Some(dep) = &j.spec.depends_on {
-                assert!(part.iter().any(|t| &t.id == dep), "evaluation sharded away from its training");
+                assert!(
+                    part.iter().any(|t| &t.id == dep),
+                    "evaluation sharded away from its training"
+                );
             }
         }
         all.extend(part.into_iter().map(|j| j.id));
@@ -90,7 +138,9 @@ fn shards_are_disjoint_cover_everything_and_keep_dependencies() {
     let mut want: Vec<String> = e.jobs.iter().map(|j| j.id.clone()).collect();
     want.sort();
     assert_eq!(all, want);
-    assert!(parse_shard("3/3").is_err() && parse_shard("a/2").is_err() && parse_shard("0/0").is_err());
+    assert!(
+        parse_shard("3/3").is_err() && parse_shard("a/2").is_err() && parse_shard("0/0").is_err()
+    );
     assert_eq!(parse_shard("1/4").unwrap(), (1, 4));
 }
 
@@ -105,25 +155,53 @@ fn bad_sweep_files_are_rejected_with_file_key_and_choices() {
         ("name: t\naxes:\n  colour: [1]\nschemes: [sags]\n", "colour"),
         ("name: t\naxes:\n  mx: []\nschemes: [sags]\n", "empty axis"),
         ("name: t\naxes:\n  mx: [0, 2]\nschemes: [sags]\n", "1..=32"),
-        ("name: t\npaired:\n  - mx: [2, 3]\n    my: [2]\nschemes: [sags]\n", "equal length"),
-        ("name: t\nbase:\n  sigma_req_m: -1\nschemes: [sags]\n", "sigma_req_m"),
-        ("name: t\nschemes: [sac]\nsac:\n  batch_size: 0\n", "sac.batch_size"),
+        (
+            "name: t\npaired:\n  - mx: [2, 3]\n    my: [2]\nschemes: [sags]\n",
+            "equal length",
+        ),
+        (
+            "name: t\nbase:\n  sigma_req_m: -1\nschemes: [sags]\n",
+            "sigma_req_m",
+        ),
+        (
+            "name: t\nschemes: [sac]\nsac:\n  batch_size: 0\n",
+            "sac.batch_size",
+        ),
     ];
     for (i, (text, needle)) in cases.iter().enumerate() {
         let f = dir.join(format!("bad{i}.yaml"));
         std::fs::write(&f, text).unwrap();
         let results = dir.join(format!("results{i}"));
-        let o = bin().arg("sweep").arg(&f).args(["--profile", "smoke", "--results"]).arg(&results).output().unwrap();
+        let o = bin()
+            .arg("sweep")
+            .arg(&f)
+            .args(["--profile", "smoke", "--results"])
+            .arg(&results)
+            .output()
+            .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success(), "case {i} succeeded");
-        assert!(err.contains(needle) && err.contains(&format!("bad{i}.yaml")), "case {i}: {err}");
+        assert!(
+            err.contains(needle) && err.contains(&format!("bad{i}.yaml")),
+            "case {i}: {err}"
+        );
         assert!(!results.exists(), "case {i} wrote {}", results.display());
     }
     let f = dir.join("ok.yaml");
     std::fs::write(&f, "name: t\nschemes: [sags]\n").unwrap();
-    let o = bin().arg("sweep").arg(&f).args(["--profile", "huge"]).output().unwrap();
+    let o = bin()
+        .arg("sweep")
+        .arg(&f)
+        .args(["--profile", "huge"])
+        .output()
+        .unwrap();
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("valid profiles"));
-    let o = bin().arg("sweep").arg(&f).args(["--jobs", "0"]).output().unwrap();
+    let o = bin()
+        .arg("sweep")
+        .arg(&f)
+        .args(["--jobs", "0"])
+        .output()
+        .unwrap();
     assert!(!o.status.success());
 }
 
@@ -131,16 +209,36 @@ fn bad_sweep_files_are_rejected_with_file_key_and_choices() {
 fn every_shipped_sweep_runs_at_the_smoke_profile() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps");
     let results = tmpdir("shipped");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&root).unwrap().flatten().map(|e| e.path()).filter(|p| p.extension().is_some_and(|e| e == "yaml")).collect();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&root)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "yaml"))
+        .collect();
     files.sort();
     assert!(files.len() >= 7, "{files:?}");
     for f in files {
-        let o = bin().arg("sweep").arg(&f).args(["--profile", "smoke", "--progress", "never", "--results"]).arg(&results).output().unwrap();
-        assert!(o.status.success(), "{}: {}", f.display(), String::from_utf8_lossy(&o.stderr));
+        let o = bin()
+            .arg("sweep")
+            .arg(&f)
+            .args(["--profile", "smoke", "--progress", "never", "--results"])
+            .arg(&results)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{}: {}",
+            f.display(),
+            String::from_utf8_lossy(&o.stderr)
+        );
         let name = SweepFile::load(&f).unwrap().name;
         let table = uav_isac::io::read_parquet(&results.join(format!("{name}.parquet"))).unwrap();
         assert!(table.height() > 0);
-        let meta = uav_isac::io::read_parquet_metadata(&results.join(format!("{name}.parquet")), "sweep_spec").unwrap();
+        let meta = uav_isac::io::read_parquet_metadata(
+            &results.join(format!("{name}.parquet")),
+            "sweep_spec",
+        )
+        .unwrap();
         assert!(meta.unwrap().contains(&name));
     }
 }
@@ -154,34 +252,82 @@ fn a_killed_sweep_resumes_and_runs_every_job_exactly_once() {
     let f = dir.join("slow.yaml");
     std::fs::write(&f, SLOW).unwrap();
     let results = dir.join("results");
-    let mut child = bin().arg("sweep").arg(&f).args(["--profile", "slow", "--jobs", "2", "--progress", "never", "--results"]).arg(&results).stderr(std::process::Stdio::null()).stdout(std::process::Stdio::null()).spawn().unwrap();
+    let mut child = bin()
+        .arg("sweep")
+        .arg(&f)
+        .args([
+            "--profile",
+            "slow",
+            "--jobs",
+            "2",
+            "--progress",
+            "never",
+            "--results",
+        ])
+        .arg(&results)
+        .stderr(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
     let start = std::time::Instant::now();
     while count_results(&results) < 3 && start.elapsed().as_secs() < 120 {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
-    let before: Vec<(String, std::time::SystemTime)> = std::fs::read_dir(results.join("jobs")).unwrap().flatten()
+    let before: Vec<(String, std::time::SystemTime)> = std::fs::read_dir(results.join("jobs"))
+        .unwrap()
+        .flatten()
         .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
-        .map(|e| (e.file_name().to_string_lossy().into_owned(), e.metadata().unwrap().modified().unwrap()))
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                e.metadata().unwrap().modified().unwrap(),
+            )
+        })
         .collect();
-    assert!(before.len() >= 3 && before.len() < 24, "killed after {} of 24 jobs", before.len());
+    assert!(
+        before.len() >= 3 && before.len() < 24,
+        "killed after {} of 24 jobs",
+        before.len()
+    );
     // Every visible result is complete.
     for (name, _) in &before {
         uav_isac::io::read_parquet(&results.join("jobs").join(name)).unwrap();
     }
-    let o = bin().arg("sweep").arg(&f).args(["--profile", "slow", "--progress", "never", "--results"]).arg(&results).output().unwrap();
+    let o = bin()
+        .arg("sweep")
+        .arg(&f)
+        .args(["--profile", "slow", "--progress", "never", "--results"])
+        .arg(&results)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains(&format!("ran={} already_done={}", 24 - before.len(), before.len())), "{out}");
+    assert!(
+        out.contains(&format!(
+            "ran={} already_done={}",
+            24 - before.len(),
+            before.len()
+        )),
+        "{out}"
+    );
     for (name, mtime) in &before {
-        let now = std::fs::metadata(results.join("jobs").join(name)).unwrap().modified().unwrap();
+        let now = std::fs::metadata(results.join("jobs").join(name))
+            .unwrap()
+            .modified()
+            .unwrap();
         assert_eq!(&now, mtime, "{name} was run twice");
     }
     assert_eq!(count_results(&results), 24);
     let table = uav_isac::io::read_parquet(&results.join("slow.parquet")).unwrap();
     assert_eq!(table.height(), 24 * 400);
-    let leftovers: Vec<String> = std::fs::read_dir(results.join("jobs")).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).filter(|n| n.starts_with('.')).collect();
+    let leftovers: Vec<String> = std::fs::read_dir(results.join("jobs"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
 
@@ -191,7 +337,22 @@ fn two_concurrent_sweeps_share_the_work_without_corruption() {
     let f = dir.join("slow.yaml");
     std::fs::write(&f, SLOW.replace("eval_episodes: 400", "eval_episodes: 100")).unwrap();
     let results = dir.join("results");
-    let spawn = || bin().arg("sweep").arg(&f).args(["--profile", "slow", "--jobs", "1", "--progress", "never", "--results"]).arg(&results).output();
+    let spawn = || {
+        bin()
+            .arg("sweep")
+            .arg(&f)
+            .args([
+                "--profile",
+                "slow",
+                "--jobs",
+                "1",
+                "--progress",
+                "never",
+                "--results",
+            ])
+            .arg(&results)
+            .output()
+    };
     let (a, b) = std::thread::scope(|s| {
         let a = s.spawn(spawn);
         let b = s.spawn(spawn);
@@ -202,10 +363,27 @@ fn two_concurrent_sweeps_share_the_work_without_corruption() {
     }
     let ran = |o: &std::process::Output| {
         let s = String::from_utf8_lossy(&o.stdout).into_owned();
-        let line = s.lines().find(|l| l.starts_with("sweep=")).unwrap().to_string();
-        line.split("ran=").nth(1).unwrap().split(' ').next().unwrap().parse::<usize>().unwrap()
+        let line = s
+            .lines()
+            .find(|l| l.starts_with("sweep="))
+            .unwrap()
+            .to_string();
+        line.split("ran=")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse::<usize>()
+            .unwrap()
     };
-    assert_eq!(ran(&a) + ran(&b), 24, "jobs ran {} + {} times", ran(&a), ran(&b));
+    assert_eq!(
+        ran(&a) + ran(&b),
+        24,
+        "jobs ran {} + {} times",
+        ran(&a),
+        ran(&b)
+    );
     let table = uav_isac::io::read_parquet(&results.join("slow.parquet")).unwrap();
     assert_eq!(table.height(), 24 * 100);
 }
@@ -216,21 +394,44 @@ fn a_failed_job_is_recorded_and_the_rest_goes_on() {
     let f = dir.join("f.yaml");
     std::fs::write(&f, "name: f\naxes:\n  gamma_th_db: [0, 10]\nschemes: [sac, kf-rand]\nsac:\n  learning_starts: 20\n  batch_size: 16\n").unwrap();
     let results = dir.join("results");
-    let run = || bin().arg("sweep").arg(&f).args(["--profile", "smoke", "--progress", "never", "--results"]).arg(&results).output().unwrap();
+    let run = || {
+        bin()
+            .arg("sweep")
+            .arg(&f)
+            .args(["--profile", "smoke", "--progress", "never", "--results"])
+            .arg(&results)
+            .output()
+            .unwrap()
+    };
     assert!(run().status.success());
     // Break one trained policy and forget the evaluations that used it.
     let e = SweepFile::load(&f).unwrap().expand("smoke", "f").unwrap();
     let layout = Layout::new(&results);
-    let train = e.jobs.iter().find(|j| j.spec.kind == JobKind::Train).unwrap();
-    std::fs::write(layout.run_dir(&train.id).join("policy.safetensors"), b"garbage").unwrap();
+    let train = e
+        .jobs
+        .iter()
+        .find(|j| j.spec.kind == JobKind::Train)
+        .unwrap();
+    std::fs::write(
+        layout.run_dir(&train.id).join("policy.safetensors"),
+        b"garbage",
+    )
+    .unwrap();
     for j in e.jobs.iter().filter(|j| j.spec.kind == JobKind::Eval) {
         std::fs::remove_file(layout.result(&j.id)).unwrap();
     }
     let o = run();
-    assert!(!o.status.success(), "a sweep with a failed job must exit non-zero");
+    assert!(
+        !o.status.success(),
+        "a sweep with a failed job must exit non-zero"
+    );
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("ran=3") && out.contains("failed=1"), "{out}");
-    let broken = e.jobs.iter().find(|j| j.spec.depends_on.as_ref() == Some(&train.id)).unwrap();
+    let broken = e
+        .jobs
+        .iter()
+        .find(|j| j.spec.depends_on.as_ref() == Some(&train.id))
+        .unwrap();
     let msg = std::fs::read_to_string(layout.failed(&broken.id)).unwrap();
     assert!(msg.contains("policy.safetensors"), "{msg}");
     assert!(String::from_utf8_lossy(&o.stderr).contains(&broken.id));

@@ -72,7 +72,11 @@ impl A2cConfig {
     pub fn validate(&self) -> Result<()> {
         let e = |n: &str, v: &dyn std::fmt::Display, r: &str| Err(hyper_err("a2c", n, v, r));
         if self.hidden.is_empty() || self.hidden.iter().any(|&h| h == 0 || h > 8192) {
-            return e("hidden", &format!("{:?}", self.hidden), "one or more widths in 1..=8192");
+            return e(
+                "hidden",
+                &format!("{:?}", self.hidden),
+                "one or more widths in 1..=8192",
+            );
         }
         if !(self.lr > 0.0 && self.lr < 1.0) {
             return e("lr", &self.lr, "must lie in (0, 1)");
@@ -193,7 +197,11 @@ impl A2c {
         self.actor.forward(obs, batch, &mut self.actor_cache);
         let a = self.act_dim;
         for (i, (o, mu)) in out.iter_mut().zip(self.actor_cache.output()).enumerate() {
-            let e: f32 = if deterministic { 0.0 } else { StandardNormal.sample(&mut self.rng) };
+            let e: f32 = if deterministic {
+                0.0
+            } else {
+                StandardNormal.sample(&mut self.rng)
+            };
             *o = mu + self.log_std[i % a].exp() * e;
         }
     }
@@ -234,7 +242,11 @@ impl A2c {
             }
             policy_loss -= (adv[b] * log_pi) as f64 / n as f64;
         }
-        let entropy: f64 = self.log_std.iter().map(|&ls| ls as f64 + 0.5 + HALF_LN_2PI as f64).sum();
+        let entropy: f64 = self
+            .log_std
+            .iter()
+            .map(|&ls| ls as f64 + 0.5 + HALF_LN_2PI as f64)
+            .sum();
         let ent_coef = self.cfg.ent_coef as f32;
         self.g_log_std.iter_mut().for_each(|g| *g -= ent_coef);
 
@@ -249,10 +261,20 @@ impl A2c {
         }
         self.g_actor.clear();
         self.g_actor.resize(self.actor.n_params(), 0.0);
-        self.actor.backward(&mut self.actor_cache, &self.d_mu, Some(&mut self.g_actor), None);
+        self.actor.backward(
+            &mut self.actor_cache,
+            &self.d_mu,
+            Some(&mut self.g_actor),
+            None,
+        );
         self.g_value.clear();
         self.g_value.resize(self.value.n_params(), 0.0);
-        self.value.backward(&mut self.value_cache, &self.d_v, Some(&mut self.g_value), None);
+        self.value.backward(
+            &mut self.value_cache,
+            &self.d_v,
+            Some(&mut self.g_value),
+            None,
+        );
 
         let step = self.updates;
         check_finite(policy_loss, "policy loss", step)?;
@@ -268,6 +290,11 @@ impl A2c {
         check_all_finite(&self.actor.params, "policy parameters", step)?;
         check_all_finite(&self.log_std, "log-std parameters", step)?;
         check_all_finite(&self.value.params, "value parameters", step)?;
-        Ok(A2cMetrics { policy_loss, value_loss, entropy, grad_norm: grad_norm as f64 })
+        Ok(A2cMetrics {
+            policy_loss,
+            value_loss,
+            entropy,
+            grad_norm: grad_norm as f64,
+        })
     }
 }

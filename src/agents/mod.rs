@@ -7,8 +7,8 @@
 
 pub mod a2c;
 pub mod policy;
-pub mod run;
 pub mod replay;
+pub mod run;
 pub mod sac;
 pub mod squashed_gaussian;
 pub mod train;
@@ -16,7 +16,12 @@ pub mod train;
 use crate::error::{Error, Result};
 
 /// An `Error::InvalidParam` naming the algorithm and the hyperparameter.
-pub(crate) fn hyper_err(algo: &str, name: &str, value: impl std::fmt::Display, reason: &str) -> Error {
+pub(crate) fn hyper_err(
+    algo: &str,
+    name: &str,
+    value: impl std::fmt::Display,
+    reason: &str,
+) -> Error {
     Error::param(&format!("{algo}.{name}"), value, reason)
 }
 
@@ -25,7 +30,10 @@ pub(crate) fn check_finite(x: f64, quantity: &str, update: u64) -> Result<()> {
     if x.is_finite() {
         Ok(())
     } else {
-        Err(Error::NonFinite { quantity: quantity.to_string(), location: format!("update {update}") })
+        Err(Error::NonFinite {
+            quantity: quantity.to_string(),
+            location: format!("update {update}"),
+        })
     }
 }
 
@@ -75,7 +83,11 @@ pub mod hyper {
 
     use crate::error::Result;
 
-    pub fn apply<T: Serialize + DeserializeOwned>(cfg: T, sets: &[String], algo: &str) -> Result<T> {
+    pub fn apply<T: Serialize + DeserializeOwned>(
+        cfg: T,
+        sets: &[String],
+        algo: &str,
+    ) -> Result<T> {
         crate::yaml::apply_assignments(cfg, sets, &format!("{algo}."), "--hp batch_size=128")
     }
 }

@@ -38,8 +38,16 @@ pub struct RunConfig {
 impl RunConfig {
     pub fn hidden(&self) -> Vec<usize> {
         match self.algo {
-            Algo::Sac => self.sac.as_ref().map(|c| c.hidden.clone()).unwrap_or_default(),
-            Algo::A2c => self.a2c.as_ref().map(|c| c.hidden.clone()).unwrap_or_default(),
+            Algo::Sac => self
+                .sac
+                .as_ref()
+                .map(|c| c.hidden.clone())
+                .unwrap_or_default(),
+            Algo::A2c => self
+                .a2c
+                .as_ref()
+                .map(|c| c.hidden.clone())
+                .unwrap_or_default(),
         }
     }
 
@@ -62,7 +70,10 @@ fn scalar(x: f32) -> candle_core::Result<Tensor> {
 }
 
 fn wrap(path: &Path) -> impl Fn(candle_core::Error) -> Error + '_ {
-    move |e| Error::Table { path: path.to_path_buf(), message: e.to_string() }
+    move |e| Error::Table {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 /// Writes the SAC networks and temperature to `path`.
@@ -87,7 +98,10 @@ pub fn save_a2c(path: &Path, agent: &A2c) -> Result<()> {
     (|| {
         store::mlp_tensors("actor", &agent.actor, &mut t)?;
         store::mlp_tensors("value", &agent.value, &mut t)?;
-        t.insert("log_std".into(), Tensor::from_slice(&agent.log_std, agent.log_std.len(), &Device::Cpu)?);
+        t.insert(
+            "log_std".into(),
+            Tensor::from_slice(&agent.log_std, agent.log_std.len(), &Device::Cpu)?,
+        );
         Ok(())
     })()
     .map_err(wrap(path))?;
@@ -113,14 +127,24 @@ impl LearnedPolicy {
         let tensors = store::load(&path)?;
         let actor = store::mlp_from_tensors("actor", &cfg.actor_sizes(), &tensors, &path)?;
         if actor.params.iter().any(|p| !p.is_finite()) {
-            return Err(Error::NonFinite { quantity: "actor parameter".into(), location: path.display().to_string() });
+            return Err(Error::NonFinite {
+                quantity: "actor parameter".into(),
+                location: path.display().to_string(),
+            });
         }
         Ok((LearnedPolicy::new(cfg.algo, actor, cfg.act_dim), cfg))
     }
 
     pub fn new(algo: Algo, actor: Mlp, act_dim: usize) -> Self {
         let obs = vec![0.0; actor.input_dim()];
-        LearnedPolicy { algo, actor, act_dim, cache: MlpCache::default(), obs, action: vec![0.0; act_dim] }
+        LearnedPolicy {
+            algo,
+            actor,
+            act_dim,
+            cache: MlpCache::default(),
+            obs,
+            action: vec![0.0; act_dim],
+        }
     }
 
     /// The deterministic action for one observation (no allocation after the first call).
@@ -148,7 +172,8 @@ impl Policy for LearnedPolicy {
         env.observe(&mut obs);
         self.act(&obs, &mut action);
         // The action is finite and of the right length by construction.
-        env.action_to_decision(&action, out).expect("actor output is a valid action");
+        env.action_to_decision(&action, out)
+            .expect("actor output is a valid action");
         self.obs = obs;
         self.action = action;
     }

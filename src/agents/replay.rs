@@ -65,7 +65,14 @@ impl ReplayBuffer {
         self.len == 0
     }
 
-    pub fn push(&mut self, obs: &[f32], act: &[f32], reward: f64, next_obs: &[f32], terminated: bool) {
+    pub fn push(
+        &mut self,
+        obs: &[f32],
+        act: &[f32],
+        reward: f64,
+        next_obs: &[f32],
+        terminated: bool,
+    ) {
         let (o, a, i) = (self.obs_dim, self.act_dim, self.pos);
         self.obs[i * o..(i + 1) * o].copy_from_slice(obs);
         self.act[i * a..(i + 1) * a].copy_from_slice(act);

@@ -63,7 +63,11 @@ pub fn run_config(
         c.validate()?;
     }
     if !(1..=10_000_000).contains(&episodes) {
-        return Err(Error::param("episodes", episodes, "valid range 1..=10000000"));
+        return Err(Error::param(
+            "episodes",
+            episodes,
+            "valid range 1..=10000000",
+        ));
     }
     Ok(RunConfig {
         algo,
@@ -84,12 +88,30 @@ pub fn train(cfg: &RunConfig, on_episode: &mut dyn FnMut(&EpisodeRecord)) -> Res
     let steps = cfg.episodes * cfg.params.n_slots;
     match cfg.algo {
         Algo::Sac => {
-            let (agent, records) = train_sac(&mut env, cfg.sac.clone().unwrap_or_default(), steps, cfg.seed, on_episode)?;
-            Ok(TrainOutcome { records, agent: TrainedAgent::Sac(Box::new(agent)) })
+            let (agent, records) = train_sac(
+                &mut env,
+                cfg.sac.clone().unwrap_or_default(),
+                steps,
+                cfg.seed,
+                on_episode,
+            )?;
+            Ok(TrainOutcome {
+                records,
+                agent: TrainedAgent::Sac(Box::new(agent)),
+            })
         }
         Algo::A2c => {
-            let (agent, records) = train_a2c(&env, cfg.a2c.clone().unwrap_or_default(), steps, cfg.seed, on_episode)?;
-            Ok(TrainOutcome { records, agent: TrainedAgent::A2c(Box::new(agent)) })
+            let (agent, records) = train_a2c(
+                &env,
+                cfg.a2c.clone().unwrap_or_default(),
+                steps,
+                cfg.seed,
+                on_episode,
+            )?;
+            Ok(TrainOutcome {
+                records,
+                agent: TrainedAgent::A2c(Box::new(agent)),
+            })
         }
     }
 }
@@ -97,16 +119,27 @@ pub fn train(cfg: &RunConfig, on_episode: &mut dyn FnMut(&EpisodeRecord)) -> Res
 /// One row per episode: episode, env_steps, return, mean_aoi (= −return / N), wall_s, and the
 /// means over the episode's updates of the losses, temperature and entropy.
 pub fn curve_frame(records: &[EpisodeRecord], n_slots: usize) -> Result<DataFrame> {
-    let f = |name: &str, g: fn(&EpisodeRecord) -> f64| Column::new(name.into(), records.iter().map(g).collect::<Vec<f64>>());
+    let f = |name: &str, g: fn(&EpisodeRecord) -> f64| {
+        Column::new(name.into(), records.iter().map(g).collect::<Vec<f64>>())
+    };
     let i = |name: &str, g: fn(&EpisodeRecord) -> usize| {
-        Column::new(name.into(), records.iter().map(|r| g(r) as i64).collect::<Vec<i64>>())
+        Column::new(
+            name.into(),
+            records.iter().map(|r| g(r) as i64).collect::<Vec<i64>>(),
+        )
     };
     let n = n_slots as f64;
     DataFrame::new_infer_height(vec![
         i("episode", |r| r.episode),
         i("env_steps", |r| r.env_steps),
         f("return", |r| r.episode_return),
-        Column::new("mean_aoi".into(), records.iter().map(|r| -r.episode_return / n).collect::<Vec<f64>>()),
+        Column::new(
+            "mean_aoi".into(),
+            records
+                .iter()
+                .map(|r| -r.episode_return / n)
+                .collect::<Vec<f64>>(),
+        ),
         f("wall_s", |r| r.wall_s),
         f("critic_loss", |r| r.critic_loss),
         f("actor_loss", |r| r.actor_loss),
@@ -115,18 +148,26 @@ pub fn curve_frame(records: &[EpisodeRecord], n_slots: usize) -> Result<DataFram
         f("entropy", |r| r.entropy),
         i("updates", |r| r.updates),
     ])
-    .map_err(|e| Error::Table { path: "<curve>".into(), message: e.to_string() })
+    .map_err(|e| Error::Table {
+        path: "<curve>".into(),
+        message: e.to_string(),
+    })
 }
 
 /// Trains and writes the run directory: `config.yaml`, `curve.parquet`, `policy.safetensors`
 /// (last, so a directory with a policy is a finished run). Nothing is written if training
 /// fails.
-pub fn train_to_dir(cfg: &RunConfig, dir: &Path, on_episode: &mut dyn FnMut(&EpisodeRecord)) -> Result<TrainOutcome> {
+pub fn train_to_dir(
+    cfg: &RunConfig,
+    dir: &Path,
+    on_episode: &mut dyn FnMut(&EpisodeRecord),
+) -> Result<TrainOutcome> {
     let outcome = train(cfg, on_episode)?;
     let yaml = crate::yaml::to_string(cfg);
     crate::io::write_atomic(&dir.join("config.yaml"), |f| {
         use std::io::Write;
-        f.write_all(yaml.as_bytes()).map_err(|e| Error::io(dir.join("config.yaml"), e))
+        f.write_all(yaml.as_bytes())
+            .map_err(|e| Error::io(dir.join("config.yaml"), e))
     })?;
     let mut curve = curve_frame(&outcome.records, cfg.params.n_slots)?;
     crate::io::write_parquet(&dir.join("curve.parquet"), &mut curve, &[("config", yaml)])?;

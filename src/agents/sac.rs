@@ -84,12 +84,20 @@ impl SacConfig {
     pub fn validate(&self) -> Result<()> {
         let e = |n: &str, v: &dyn std::fmt::Display, r: &str| Err(hyper_err("sac", n, v, r));
         if self.hidden.is_empty() || self.hidden.iter().any(|&h| h == 0 || h > 8192) {
-            return e("hidden", &format!("{:?}", self.hidden), "one or more widths in 1..=8192");
+            return e(
+                "hidden",
+                &format!("{:?}", self.hidden),
+                "one or more widths in 1..=8192",
+            );
         }
         if !(self.gamma > 0.0 && self.gamma <= 1.0) {
             return e("gamma", &self.gamma, "must lie in (0, 1]");
         }
-        for (n, v) in [("lr_actor", self.lr_actor), ("lr_critic", self.lr_critic), ("lr_temperature", self.lr_temperature)] {
+        for (n, v) in [
+            ("lr_actor", self.lr_actor),
+            ("lr_critic", self.lr_critic),
+            ("lr_temperature", self.lr_temperature),
+        ] {
             if !(v > 0.0 && v < 1.0) {
                 return e(n, &v, "must lie in (0, 1)");
             }
@@ -110,7 +118,11 @@ impl SacConfig {
             return e("gradient_steps", &0, "must be >= 1");
         }
         if !(self.init_temperature > 0.0 && self.init_temperature.is_finite()) {
-            return e("init_temperature", &self.init_temperature, "must be finite and > 0");
+            return e(
+                "init_temperature",
+                &self.init_temperature,
+                "must be finite and > 0",
+            );
         }
         if !(self.log_std_min < self.log_std_max) {
             return e("log_std_min", &self.log_std_min, "must be < log_std_max");
@@ -232,10 +244,19 @@ impl Sac {
         let noise: Vec<f32> = if deterministic {
             vec![0.0; a]
         } else {
-            (0..a).map(|_| StandardNormal.sample(&mut self.rng)).collect()
+            (0..a)
+                .map(|_| StandardNormal.sample(&mut self.rng))
+                .collect()
         };
         let mut lp = [0.0];
-        squashed_gaussian::sample(self.act_cache.output(), a, self.log_std_bounds(), &noise, out, &mut lp);
+        squashed_gaussian::sample(
+            self.act_cache.output(),
+            a,
+            self.log_std_bounds(),
+            &noise,
+            out,
+            &mut lp,
+        );
     }
 
     /// Fresh actions a ~ π(·|s) for the batch `obs` into ws.action / ws.log_pi (ws.actor holds
@@ -250,7 +271,14 @@ impl Sac {
         self.ws.action.resize(batch * a, 0.0);
         self.ws.log_pi.resize(batch, 0.0);
         let bounds = self.log_std_bounds();
-        squashed_gaussian::sample(self.ws.actor.output(), a, bounds, &self.ws.noise, &mut self.ws.action, &mut self.ws.log_pi);
+        squashed_gaussian::sample(
+            self.ws.actor.output(),
+            a,
+            bounds,
+            &self.ws.noise,
+            &mut self.ws.action,
+            &mut self.ws.log_pi,
+        );
     }
 
     /// ws.sa = [obs, ws.action] row by row.
@@ -295,7 +323,8 @@ impl Sac {
         self.qf2_target.forward(&self.ws.sa, n, &mut self.ws.q2);
         self.ws.y.resize(n, 0.0);
         for b in 0..n {
-            let q_next = self.ws.q1.output()[b].min(self.ws.q2.output()[b]) - kappa * self.ws.log_pi[b];
+            let q_next =
+                self.ws.q1.output()[b].min(self.ws.q2.output()[b]) - kappa * self.ws.log_pi[b];
             self.ws.y[b] = batch.reward[b] + gamma * (1.0 - batch.done[b]) * q_next;
         }
 
@@ -303,7 +332,11 @@ impl Sac {
         let mut loss = 0.0f64;
         let mut q_mean = 0.0f64;
         for (critic, which) in [(&self.qf1, 0), (&self.qf2, 1)] {
-            let cache = if which == 0 { &mut self.ws.q1 } else { &mut self.ws.q2 };
+            let cache = if which == 0 {
+                &mut self.ws.q1
+            } else {
+                &mut self.ws.q2
+            };
             critic.forward(&self.ws.sa, n, cache);
             self.ws.d_q.resize(n, 0.0);
             for b in 0..n {
@@ -314,13 +347,21 @@ impl Sac {
                     q_mean += cache.output()[b] as f64 / n as f64;
                 }
             }
-            let g = if which == 0 { &mut self.ws.g_q1 } else { &mut self.ws.g_q2 };
+            let g = if which == 0 {
+                &mut self.ws.g_q1
+            } else {
+                &mut self.ws.g_q2
+            };
             g.clear();
             g.resize(critic.n_params(), 0.0);
             critic.backward(cache, &self.ws.d_q, Some(g), None);
         }
         check_finite(loss, "critic loss", self.updates)?;
-        check_finite(norm_sq(&self.ws.g_q1) + norm_sq(&self.ws.g_q2), "critic gradient", self.updates)?;
+        check_finite(
+            norm_sq(&self.ws.g_q1) + norm_sq(&self.ws.g_q2),
+            "critic gradient",
+            self.updates,
+        )?;
         self.qf1_opt.step(&mut self.qf1.params, &self.ws.g_q1);
         self.qf2_opt.step(&mut self.qf2.params, &self.ws.g_q2);
         check_all_finite(&self.qf1.params, "critic 1 parameters", self.updates)?;
@@ -389,10 +430,16 @@ impl Sac {
         );
         self.ws.g_actor.clear();
         self.ws.g_actor.resize(self.actor.n_params(), 0.0);
-        self.actor.backward(&mut self.ws.actor, &self.ws.d_head, Some(&mut self.ws.g_actor), None);
+        self.actor.backward(
+            &mut self.ws.actor,
+            &self.ws.d_head,
+            Some(&mut self.ws.g_actor),
+            None,
+        );
         check_finite(loss, "actor loss", self.updates)?;
         check_finite(norm_sq(&self.ws.g_actor), "actor gradient", self.updates)?;
-        self.actor_opt.step(&mut self.actor.params, &self.ws.g_actor);
+        self.actor_opt
+            .step(&mut self.actor.params, &self.ws.g_actor);
         check_all_finite(&self.actor.params, "actor parameters", self.updates)?;
         Ok((loss, entropy))
     }

@@ -52,10 +52,15 @@ pub fn backward(
             let a = action[b * act_dim + j];
             let one_m_a2 = 1.0 - a * a;
             // ∂/∂u of tanh is 1 − a²; of −log(1 − a² + δ) it is 2a(1 − a²)/(1 − a² + δ).
-            let d_u = d_action[b * act_dim + j] * one_m_a2 + g_lp * 2.0 * a * one_m_a2 / (one_m_a2 + SQUASH_EPS);
+            let d_u = d_action[b * act_dim + j] * one_m_a2
+                + g_lp * 2.0 * a * one_m_a2 / (one_m_a2 + SQUASH_EPS);
             d_row[j] = d_u;
             let inside = raw > log_std_bounds.0 && raw < log_std_bounds.1;
-            d_row[act_dim + j] = if inside { d_u * ls.exp() * noise[b * act_dim + j] - g_lp } else { 0.0 };
+            d_row[act_dim + j] = if inside {
+                d_u * ls.exp() * noise[b * act_dim + j] - g_lp
+            } else {
+                0.0
+            };
         }
     }
 }

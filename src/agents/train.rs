@@ -58,13 +58,22 @@ impl Window {
     }
     fn take(&mut self) -> ([f64; 5], usize) {
         let n = self.n;
-        let out = self.sums.map(|s| if n == 0 { f64::NAN } else { s / n as f64 });
+        let out = self
+            .sums
+            .map(|s| if n == 0 { f64::NAN } else { s / n as f64 });
         *self = Window::default();
         (out, n)
     }
 }
 
-fn record(episode: usize, env_steps: usize, ret: f64, length: usize, start: &Instant, w: &mut Window) -> EpisodeRecord {
+fn record(
+    episode: usize,
+    env_steps: usize,
+    ret: f64,
+    length: usize,
+    start: &Instant,
+    w: &mut Window,
+) -> EpisodeRecord {
     let ([critic_loss, actor_loss, temperature_loss, temperature, entropy], updates) = w.take();
     EpisodeRecord {
         episode,
@@ -84,9 +93,10 @@ fn record(episode: usize, env_steps: usize, ret: f64, length: usize, start: &Ins
 /// Adds the environment step to a non-finite error's location.
 fn at_step(e: Error, step: usize) -> Error {
     match e {
-        Error::NonFinite { quantity, location } => {
-            Error::NonFinite { quantity, location: format!("{location} (environment step {step})") }
-        }
+        Error::NonFinite { quantity, location } => Error::NonFinite {
+            quantity,
+            location: format!("{location} (environment step {step})"),
+        },
         other => other,
     }
 }
@@ -117,19 +127,32 @@ pub fn train_sac<E: Env>(
     env.reset(train_episode_seed(seed, 0), &mut obs);
     for step in 0..max_steps {
         if step < cfg.learning_starts {
-            action.iter_mut().for_each(|a| *a = explore.random_range(-1.0..=1.0));
+            action
+                .iter_mut()
+                .for_each(|a| *a = explore.random_range(-1.0..=1.0));
         } else {
             agent.act(&obs, false, &mut action);
         }
-        let out = env.step(&action, &mut next_obs).map_err(|e| at_step(e, step))?;
+        let out = env
+            .step(&action, &mut next_obs)
+            .map_err(|e| at_step(e, step))?;
         buffer.push(&obs, &action, out.reward, &next_obs, out.terminated);
         ep_ret += out.reward;
         ep_len += 1;
-        if step >= cfg.learning_starts && (step + 1) % cfg.update_every == 0 && buffer.len() >= cfg.batch_size {
+        if step >= cfg.learning_starts
+            && (step + 1) % cfg.update_every == 0
+            && buffer.len() >= cfg.batch_size
+        {
             for _ in 0..cfg.gradient_steps {
                 buffer.sample(&mut replay_rng, &mut batch);
                 let m: SacMetrics = agent.update(&batch).map_err(|e| at_step(e, step))?;
-                window.add([m.critic_loss, m.actor_loss, m.temperature_loss, m.temperature, m.entropy]);
+                window.add([
+                    m.critic_loss,
+                    m.actor_loss,
+                    m.temperature_loss,
+                    m.temperature,
+                    m.entropy,
+                ]);
             }
         }
         if out.terminated || out.truncated {
@@ -164,7 +187,10 @@ pub fn train_a2c<E: Env + Clone>(
     let mut obs = vec![0f32; ne * od];
     let mut next_seed = 0u64;
     for (e, env) in envs.iter_mut().enumerate() {
-        env.reset(train_episode_seed(seed, next_seed), &mut obs[e * od..(e + 1) * od]);
+        env.reset(
+            train_episode_seed(seed, next_seed),
+            &mut obs[e * od..(e + 1) * od],
+        );
         next_seed += 1;
     }
     let gamma = cfg.gamma as f32;
@@ -178,7 +204,8 @@ pub fn train_a2c<E: Env + Clone>(
         advantages: vec![0.0; n],
     };
     let (mut rewards, mut dones, mut values) = (vec![0f32; n], vec![0f32; n], vec![0f32; n]);
-    let (mut actions, mut clipped, mut next_obs) = (vec![0f32; ne * ad], vec![0f32; ad], vec![0f32; od]);
+    let (mut actions, mut clipped, mut next_obs) =
+        (vec![0f32; ne * ad], vec![0f32; ad], vec![0f32; od]);
     let mut v_one = [0f32];
     let mut last_values = vec![0f32; ne];
     let (mut ep_ret, mut ep_len) = (vec![0.0; ne], vec![0usize; ne]);
@@ -197,7 +224,9 @@ pub fn train_a2c<E: Env + Clone>(
                 for (c, a) in clipped.iter_mut().zip(&actions[e * ad..(e + 1) * ad]) {
                     *c = a.clamp(-1.0, 1.0);
                 }
-                let out = env.step(&clipped, &mut next_obs).map_err(|err| at_step(err, steps))?;
+                let out = env
+                    .step(&clipped, &mut next_obs)
+                    .map_err(|err| at_step(err, steps))?;
                 steps += 1;
                 let mut r = out.reward as f32;
                 ep_ret[e] += out.reward;
@@ -217,7 +246,10 @@ pub fn train_a2c<E: Env + Clone>(
                     episode += 1;
                     ep_ret[e] = 0.0;
                     ep_len[e] = 0;
-                    env.reset(train_episode_seed(seed, next_seed), &mut obs[e * od..(e + 1) * od]);
+                    env.reset(
+                        train_episode_seed(seed, next_seed),
+                        &mut obs[e * od..(e + 1) * od],
+                    );
                     next_seed += 1;
                 } else {
                     obs[e * od..(e + 1) * od].copy_from_slice(&next_obs);
@@ -230,7 +262,11 @@ pub fn train_a2c<E: Env + Clone>(
             for t in (0..ns).rev() {
                 let i = t * ne + e;
                 let not_done = 1.0 - dones[i];
-                let next_value = if t + 1 == ns { last_values[e] } else { values[i + ne] };
+                let next_value = if t + 1 == ns {
+                    last_values[e]
+                } else {
+                    values[i + ne]
+                };
                 let delta = rewards[i] + gamma * next_value * not_done - values[i];
                 gae = delta + gamma * lambda * not_done * gae;
                 rollout.advantages[i] = gae;
@@ -251,7 +287,11 @@ pub fn evaluate_returns<E: Env>(
     seed0: u64,
     mut act: impl FnMut(&[f32], &mut [f32]),
 ) -> Result<Vec<f64>> {
-    let (mut obs, mut next, mut action) = (vec![0f32; env.obs_dim()], vec![0f32; env.obs_dim()], vec![0f32; env.act_dim()]);
+    let (mut obs, mut next, mut action) = (
+        vec![0f32; env.obs_dim()],
+        vec![0f32; env.obs_dim()],
+        vec![0f32; env.act_dim()],
+    );
     let mut returns = Vec::with_capacity(episodes);
     for i in 0..episodes {
         env.reset(seed0 + i as u64, &mut obs);

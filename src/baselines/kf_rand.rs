@@ -21,7 +21,9 @@ pub struct KfRand {
 
 impl Default for KfRand {
     fn default() -> Self {
-        KfRand { rng: ChaCha8Rng::seed_from_u64(0) }
+        KfRand {
+            rng: ChaCha8Rng::seed_from_u64(0),
+        }
     }
 }
 

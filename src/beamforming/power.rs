@@ -24,7 +24,12 @@ pub fn schedule(logits: &[f64], tau: f64, scheduled: &mut [bool]) -> usize {
 /// Power shares, Eq. (rho_softmax): softmax of the logits over {T} ∪ U, zero elsewhere.
 /// Computed with the maximum subtracted so large logits do not overflow. Returns ρ_T and
 /// writes ρ_k into `rho_users`; ρ_T + Σ_k ρ_k = 1.
-pub fn power_shares(logit_target: f64, logits: &[f64], scheduled: &[bool], rho_users: &mut [f64]) -> f64 {
+pub fn power_shares(
+    logit_target: f64,
+    logits: &[f64],
+    scheduled: &[bool],
+    rho_users: &mut [f64],
+) -> f64 {
     let max = logits
         .iter()
         .zip(scheduled)

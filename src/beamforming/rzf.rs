@@ -42,7 +42,13 @@ impl RzfWorkspace {
     pub fn directions(&mut self, h: &[C64], scheduled: &[bool], alpha: f64, v: &mut [C64]) {
         let m = self.m;
         self.index.clear();
-        self.index.extend(scheduled.iter().enumerate().filter(|(_, &s)| s).map(|(k, _)| k));
+        self.index.extend(
+            scheduled
+                .iter()
+                .enumerate()
+                .filter(|(_, &s)| s)
+                .map(|(k, _)| k),
+        );
         let u = self.index.len();
         v.iter_mut().for_each(|x| *x = C64::new(0.0, 0.0));
         if u == 0 {

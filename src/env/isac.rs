@@ -39,7 +39,12 @@ pub struct Decision {
 
 impl Decision {
     pub fn new(k_users: usize) -> Self {
-        Decision { dp_m: [0.0, 0.0], logit_target: 0.0, logits: vec![0.0; k_users], tau: 0.0 }
+        Decision {
+            dp_m: [0.0, 0.0],
+            logit_target: 0.0,
+            logits: vec![0.0; k_users],
+            tau: 0.0,
+        }
     }
 }
 
@@ -132,7 +137,12 @@ impl IsacEnv {
         let (k, m) = (params.k_users, derived.m_elems);
         let mut scenario = Scenario::empty(&params);
         scenario.generate(&params, &derived, 0);
-        let kf = KalmanFilter::new(scenario.kf_state, scenario.kf_cov, params.slot_s, params.q0_sq);
+        let kf = KalmanFilter::new(
+            scenario.kf_state,
+            scenario.kf_cov,
+            params.slot_s,
+            params.q0_sq,
+        );
         let zero = C64::new(0.0, 0.0);
         let mut env = IsacEnv {
             meas_rng: episode_rng(0, STREAM_MEASUREMENT),
@@ -228,7 +238,11 @@ impl IsacEnv {
     pub fn action_to_decision(&self, action: &[f32], out: &mut Decision) -> Result<()> {
         let k = self.params.k_users;
         if action.len() != k + 4 {
-            return Err(Error::Shape { what: "ISAC action", expected: k + 4, got: action.len() });
+            return Err(Error::Shape {
+                what: "ISAC action",
+                expected: k + 4,
+                got: action.len(),
+            });
         }
         if let Some(i) = action.iter().position(|a| !a.is_finite()) {
             return Err(Error::NonFinite {
@@ -253,10 +267,18 @@ impl IsacEnv {
         let dv = &self.derived;
         let (k_users, m) = (p.k_users, dv.m_elems);
         if self.slot >= p.n_slots {
-            return Err(Error::param("step", self.slot, "episode has ended: call reset first"));
+            return Err(Error::param(
+                "step",
+                self.slot,
+                "episode has ended: call reset first",
+            ));
         }
         if d.logits.len() != k_users {
-            return Err(Error::Shape { what: "decision logits", expected: k_users, got: d.logits.len() });
+            return Err(Error::Shape {
+                what: "decision logits",
+                expected: k_users,
+                got: d.logits.len(),
+            });
         }
         let i = self.slot;
 
@@ -264,7 +286,10 @@ impl IsacEnv {
         let mut dp = d.dp_m;
         let len = norm2(dp);
         if len > dv.uav_step_max_m {
-            dp = [dp[0] * dv.uav_step_max_m / len, dp[1] * dv.uav_step_max_m / len];
+            dp = [
+                dp[0] * dv.uav_step_max_m / len,
+                dp[1] * dv.uav_step_max_m / len,
+            ];
         }
         self.uav = [
             (self.uav[0] + dp[0]).clamp(0.0, p.area_m),
@@ -278,7 +303,12 @@ impl IsacEnv {
 
         let info = &mut self.info;
         let n_sched = schedule(&d.logits, d.tau, &mut info.scheduled);
-        info.rho_target = power_shares(d.logit_target, &d.logits, &info.scheduled, &mut info.rho_users);
+        info.rho_target = power_shares(
+            d.logit_target,
+            &d.logits,
+            &info.scheduled,
+            &mut info.rho_users,
+        );
 
         // Channels at the new position (also the observation's user geometry).
         for (k, user) in self.scenario.users.iter().enumerate() {
@@ -286,7 +316,13 @@ impl IsacEnv {
             self.geometry[k] = [dist, psi, theta];
             steering_vector(psi, theta, p.mx, p.my, &mut self.steer);
             let beta = friis_gain(dv.g_elem, dv.g_user, dv.wavelength_m, dist);
-            channel_vector(beta, dist, dv.wavelength_m, &self.steer, &mut self.h[k * m..(k + 1) * m]);
+            channel_vector(
+                beta,
+                dist,
+                dv.wavelength_m,
+                &self.steer,
+                &mut self.h[k * m..(k + 1) * m],
+            );
         }
 
         // Eq. (v_target): unit-norm steering toward the KF prediction.
@@ -298,10 +334,14 @@ impl IsacEnv {
         // RZF directions and Eq. (beam_decompose).
         let p_sched_w: f64 = info.rho_users.iter().sum::<f64>() * dv.p_max_w;
         let alpha = rzf_alpha(n_sched, dv.noise_w, p_sched_w, p.rzf_alpha_floor);
-        self.rzf.directions(&self.h, &info.scheduled, alpha, &mut self.v);
+        self.rzf
+            .directions(&self.h, &info.scheduled, alpha, &mut self.v);
         for k in 0..k_users {
             let amp = (info.rho_users[k] * dv.p_max_w).sqrt();
-            for (w, v) in self.w[k * m..(k + 1) * m].iter_mut().zip(&self.v[k * m..(k + 1) * m]) {
+            for (w, v) in self.w[k * m..(k + 1) * m]
+                .iter_mut()
+                .zip(&self.v[k * m..(k + 1) * m])
+            {
                 *w = v * amp;
             }
         }
@@ -325,7 +365,10 @@ impl IsacEnv {
         // Eq. (meas_z) and the SNR gate. Both normals are drawn every slot so the noise of
         // slot i is the same whatever the policy did.
         let r = measurement_variance_m2(dv.sigma0_m, info.snr_p, p.snr_eps);
-        let (e0, e1): (f64, f64) = (self.meas_rng.sample(StandardNormal), self.meas_rng.sample(StandardNormal));
+        let (e0, e1): (f64, f64) = (
+            self.meas_rng.sample(StandardNormal),
+            self.meas_rng.sample(StandardNormal),
+        );
         let z = [target[0] + r.sqrt() * e0, target[1] + r.sqrt() * e1];
         info.sensed = info.snr_p >= dv.snr_th;
         if info.sensed {
@@ -334,7 +377,9 @@ impl IsacEnv {
 
         let gamma_th = dv.gamma_th;
         let sinr_now = &info.sinr;
-        info.mean_aoi = self.aoi.step(i + 1, info.sensed, |k| sinr_now[k] >= gamma_th);
+        info.mean_aoi = self
+            .aoi
+            .step(i + 1, info.sensed, |k| sinr_now[k] >= gamma_th);
         info.aoi.copy_from_slice(&self.aoi.aoi);
         info.slot = i;
         info.uav_m = self.uav;
@@ -383,7 +428,10 @@ impl IsacEnv {
         put(scale_coord(s[1], area));
         put(s[2] / p.target_speed_max_mps);
         put(s[3] / p.target_speed_max_mps);
-        put(scale_db_margin(self.info.snr_p, lin_to_db(self.derived.snr_th)));
+        put(scale_db_margin(
+            self.info.snr_p,
+            lin_to_db(self.derived.snr_th),
+        ));
         let diag = self.kf.cov_diag();
         for c in diag {
             put(scale_variance(c));
@@ -421,7 +469,9 @@ impl Env for IsacEnv {
     }
     fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome> {
         let mut d = std::mem::replace(&mut self.scratch, Decision::new(0));
-        let out = self.action_to_decision(action, &mut d).and_then(|_| self.step_decision(&d));
+        let out = self
+            .action_to_decision(action, &mut d)
+            .and_then(|_| self.step_decision(&d));
         self.scratch = d;
         let out = out?;
         self.observe(obs);

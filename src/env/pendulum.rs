@@ -35,7 +35,11 @@ pub struct Pendulum {
 
 impl Default for Pendulum {
     fn default() -> Self {
-        Pendulum { theta: 0.0, theta_dot: 0.0, steps: 0 }
+        Pendulum {
+            theta: 0.0,
+            theta_dot: 0.0,
+            steps: 0,
+        }
     }
 }
 
@@ -49,7 +53,8 @@ impl Pendulum {
     /// One step with torque `u` (N·m, clipped to ±2); returns the reward −cost.
     pub fn step_torque(&mut self, u: f64) -> f64 {
         let u = u.clamp(-MAX_TORQUE, MAX_TORQUE);
-        let cost = angle_normalize(self.theta).powi(2) + 0.1 * self.theta_dot.powi(2) + 0.001 * u * u;
+        let cost =
+            angle_normalize(self.theta).powi(2) + 0.1 * self.theta_dot.powi(2) + 0.001 * u * u;
         let acc = 3.0 * G / (2.0 * LENGTH) * self.theta.sin() + 3.0 / (MASS * LENGTH * LENGTH) * u;
         self.theta_dot = (self.theta_dot + acc * DT).clamp(-MAX_SPEED, MAX_SPEED);
         self.theta += self.theta_dot * DT;
@@ -74,13 +79,24 @@ impl Env for Pendulum {
     }
     fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome> {
         if action.len() != 1 {
-            return Err(Error::Shape { what: "Pendulum action", expected: 1, got: action.len() });
+            return Err(Error::Shape {
+                what: "Pendulum action",
+                expected: 1,
+                got: action.len(),
+            });
         }
         if !action[0].is_finite() {
-            return Err(Error::NonFinite { quantity: "action".into(), location: format!("pendulum step {}", self.steps) });
+            return Err(Error::NonFinite {
+                quantity: "action".into(),
+                location: format!("pendulum step {}", self.steps),
+            });
         }
         let reward = self.step_torque(action[0].clamp(-1.0, 1.0) as f64 * MAX_TORQUE);
         self.observe(obs);
-        Ok(StepOutcome { reward, terminated: false, truncated: self.steps >= TIME_LIMIT })
+        Ok(StepOutcome {
+            reward,
+            terminated: false,
+            truncated: self.steps >= TIME_LIMIT,
+        })
     }
 }

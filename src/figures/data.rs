@@ -23,26 +23,54 @@ impl Table {
     }
 
     fn err(&self, e: impl std::fmt::Display) -> Error {
-        Error::Table { path: self.path.clone(), message: e.to_string() }
+        Error::Table {
+            path: self.path.clone(),
+            message: e.to_string(),
+        }
     }
 
     fn column(&self, name: &str) -> Result<&Column> {
         self.df.column(name).map_err(|_| {
-            self.err(format!("no column `{name}` (columns: {})", self.df.get_column_names().iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", ")))
+            self.err(format!(
+                "no column `{name}` (columns: {})",
+                self.df
+                    .get_column_names()
+                    .iter()
+                    .map(|s| s.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
         })
     }
 
     /// A numeric column as f64 (nulls are an error).
     pub fn f64s(&self, name: &str) -> Result<Vec<f64>> {
-        let c = self.column(name)?.cast(&DataType::Float64).map_err(|e| self.err(format!("column `{name}`: {e}")))?;
+        let c = self
+            .column(name)?
+            .cast(&DataType::Float64)
+            .map_err(|e| self.err(format!("column `{name}`: {e}")))?;
         let ca = c.f64().map_err(|e| self.err(e))?;
-        (0..ca.len()).map(|i| ca.get(i).ok_or_else(|| self.err(format!("null in column `{name}`")))).collect()
+        (0..ca.len())
+            .map(|i| {
+                ca.get(i)
+                    .ok_or_else(|| self.err(format!("null in column `{name}`")))
+            })
+            .collect()
     }
 
     /// A string column.
     pub fn strs(&self, name: &str) -> Result<Vec<String>> {
-        let ca = self.column(name)?.str().map_err(|e| self.err(format!("column `{name}`: {e}")))?;
-        (0..ca.len()).map(|i| ca.get(i).map(String::from).ok_or_else(|| self.err(format!("null in column `{name}`")))).collect()
+        let ca = self
+            .column(name)?
+            .str()
+            .map_err(|e| self.err(format!("column `{name}`: {e}")))?;
+        (0..ca.len())
+            .map(|i| {
+                ca.get(i)
+                    .map(String::from)
+                    .ok_or_else(|| self.err(format!("null in column `{name}`")))
+            })
+            .collect()
     }
 
     pub fn height(&self) -> usize {
@@ -57,11 +85,16 @@ pub type SchemeSeries = BTreeMap<String, Vec<(f64, f64, f64)>>;
 pub fn mean_ci_by_scheme(schemes: &[String], x: &[f64], y: &[f64]) -> SchemeSeries {
     let mut groups: BTreeMap<(String, u64), Vec<f64>> = BTreeMap::new();
     for ((s, &xv), &yv) in schemes.iter().zip(x).zip(y) {
-        groups.entry((s.clone(), xv.to_bits())).or_default().push(yv);
+        groups
+            .entry((s.clone(), xv.to_bits()))
+            .or_default()
+            .push(yv);
     }
     let mut out: SchemeSeries = BTreeMap::new();
     for ((s, xb), ys) in groups {
-        out.entry(s).or_default().push((f64::from_bits(xb), mean(&ys), ci95_half_width(&ys)));
+        out.entry(s)
+            .or_default()
+            .push((f64::from_bits(xb), mean(&ys), ci95_half_width(&ys)));
     }
     for v in out.values_mut() {
         v.sort_by(|a, b| a.0.total_cmp(&b.0));

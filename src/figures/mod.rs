@@ -19,14 +19,46 @@ pub struct FigureDef {
 
 /// Every figure `uav-isac figures` renders, in the paper's order.
 pub const FIGURES: &[FigureDef] = &[
-    FigureDef { name: "training_gamma_th", paper: "Fig. 3: training curves under different Γ_th", sweep: "gamma_th" },
-    FigureDef { name: "training_upa", paper: "Fig. 4: training curves under different UPA sizes", sweep: "upa" },
-    FigureDef { name: "aoi_vs_gamma_th", paper: "Fig. 5: average AoI vs Γ_th", sweep: "gamma_th" },
-    FigureDef { name: "aoi_vs_sigma_req", paper: "Fig. 6: average AoI vs σ_req", sweep: "sigma_req" },
-    FigureDef { name: "trajectories", paper: "Fig. 7: UAV trajectories under different σ_req", sweep: "trajectories" },
-    FigureDef { name: "snr_sinr_vs_sigma_req", paper: "Fig. 8: radar SNR_p and user SINR vs σ_req", sweep: "trajectories" },
-    FigureDef { name: "aoi_vs_upa", paper: "Fig. 10: average AoI vs UPA size", sweep: "upa" },
-    FigureDef { name: "aoi_vs_users", paper: "Fig. 11: average AoI vs number of users K", sweep: "users" },
+    FigureDef {
+        name: "training_gamma_th",
+        paper: "Fig. 3: training curves under different Γ_th",
+        sweep: "gamma_th",
+    },
+    FigureDef {
+        name: "training_upa",
+        paper: "Fig. 4: training curves under different UPA sizes",
+        sweep: "upa",
+    },
+    FigureDef {
+        name: "aoi_vs_gamma_th",
+        paper: "Fig. 5: average AoI vs Γ_th",
+        sweep: "gamma_th",
+    },
+    FigureDef {
+        name: "aoi_vs_sigma_req",
+        paper: "Fig. 6: average AoI vs σ_req",
+        sweep: "sigma_req",
+    },
+    FigureDef {
+        name: "trajectories",
+        paper: "Fig. 7: UAV trajectories under different σ_req",
+        sweep: "trajectories",
+    },
+    FigureDef {
+        name: "snr_sinr_vs_sigma_req",
+        paper: "Fig. 8: radar SNR_p and user SINR vs σ_req",
+        sweep: "trajectories",
+    },
+    FigureDef {
+        name: "aoi_vs_upa",
+        paper: "Fig. 10: average AoI vs UPA size",
+        sweep: "upa",
+    },
+    FigureDef {
+        name: "aoi_vs_users",
+        paper: "Fig. 11: average AoI vs number of users K",
+        sweep: "users",
+    },
 ];
 
 /// The table a figure needs, with a message naming the sweep that produces it when missing.
@@ -47,7 +79,18 @@ pub fn table_path(results: &Path, file: &str, sweep: &str) -> Result<PathBuf> {
 pub fn render(results: &Path, out: &Path, only: Option<&str>) -> Result<Vec<PathBuf>> {
     if let Some(name) = only {
         if !FIGURES.iter().any(|f| f.name == name) {
-            return Err(Error::param("only", name, format!("valid figures: {}", FIGURES.iter().map(|f| f.name).collect::<Vec<_>>().join(", "))));
+            return Err(Error::param(
+                "only",
+                name,
+                format!(
+                    "valid figures: {}",
+                    FIGURES
+                        .iter()
+                        .map(|f| f.name)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ));
         }
     }
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;

@@ -9,12 +9,17 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::data::{mean_ci_by_scheme, smooth, SchemeSeries, Table};
-use super::style::{font, register_font, scheme_style, series_color, Marker, SCHEME_ORDER, SIZE_PX};
+use super::style::{
+    font, register_font, scheme_style, series_color, Marker, SCHEME_ORDER, SIZE_PX,
+};
 use super::FigureDef;
 use crate::error::{Error, Result};
 
 fn pe<E: std::fmt::Debug>(e: E) -> Error {
-    Error::Table { path: "<figure>".into(), message: format!("drawing failed: {e:?}") }
+    Error::Table {
+        path: "<figure>".into(),
+        message: format!("drawing failed: {e:?}"),
+    }
 }
 
 /// Renders `$draw` (a closure taking `&DrawingArea<_, Shift>`) to `<out>/<name>.png` and `.svg`,
@@ -50,14 +55,20 @@ macro_rules! both {
 const LEGEND_LINE_PX: i32 = 110;
 
 fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
     let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
     let span = (hi - lo).max(1e-9);
     (lo - pad * span, hi + pad * span)
 }
 
 /// Average AoI vs a swept parameter, every scheme, 95 % CI error bars.
-fn draw_aoi_vs<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &SchemeSeries, x_desc: &str) -> Result<()> {
+fn draw_aoi_vs<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    data: &SchemeSeries,
+    x_desc: &str,
+) -> Result<()> {
     let xs: Vec<f64> = {
         let mut v: Vec<f64> = data.values().flatten().map(|p| p.0).collect();
         v.sort_by(f64::total_cmp);
@@ -81,7 +92,13 @@ fn draw_aoi_vs<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &SchemeS
         .x_desc(x_desc)
         .y_desc("Average AoI (slots)")
         .x_labels(xs.len().max(2) * 2)
-        .x_label_formatter(&|x| if xs.iter().any(|v| (v - x).abs() < 1e-9) { format!("{x}") } else { String::new() })
+        .x_label_formatter(&|x| {
+            if xs.iter().any(|v| (v - x).abs() < 1e-9) {
+                format!("{x}")
+            } else {
+                String::new()
+            }
+        })
         .y_label_formatter(&|y| format!("{y:.0}"))
         .label_style(font(0.9))
         .axis_desc_style(font(1.0))
@@ -94,24 +111,45 @@ fn draw_aoi_vs<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &SchemeS
         let stroke = st.color.stroke_width(6);
         let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
         let anno = if st.dash.0 == 0 {
-            chart.draw_series(LineSeries::new(line.clone(), stroke)).map_err(pe)?
+            chart
+                .draw_series(LineSeries::new(line.clone(), stroke))
+                .map_err(pe)?
         } else {
-            chart.draw_series(DashedLineSeries::new(line.clone(), st.dash.0, st.dash.1, stroke)).map_err(pe)?
+            chart
+                .draw_series(DashedLineSeries::new(
+                    line.clone(),
+                    st.dash.0,
+                    st.dash.1,
+                    stroke,
+                ))
+                .map_err(pe)?
         };
         let (c, dash) = (st.color, st.dash);
-        anno.label(st.label).legend(move |(x, y)| legend_line(x, y, c, dash));
+        anno.label(st.label)
+            .legend(move |(x, y)| legend_line(x, y, c, dash));
         chart
-            .draw_series(pts.iter().map(|p| ErrorBar::new_vertical(p.0, p.1 - p.2, p.1, p.1 + p.2, st.color.stroke_width(4), 24)))
+            .draw_series(pts.iter().map(|p| {
+                ErrorBar::new_vertical(p.0, p.1 - p.2, p.1, p.1 + p.2, st.color.stroke_width(4), 24)
+            }))
             .map_err(pe)?;
         let (fill, r) = (st.color.filled(), 14);
         match st.marker {
             Marker::Circle => chart.draw_series(line.iter().map(|&p| Circle::new(p, r, fill))),
-            Marker::Square => chart.draw_series(line.iter().map(|&p| EmptyElement::at(p) + Rectangle::new([(-r, -r), (r, r)], fill))),
-            Marker::Triangle => chart.draw_series(line.iter().map(|&p| TriangleMarker::new(p, r + 4, fill))),
-            Marker::Diamond => chart.draw_series(
-                line.iter().map(|&p| EmptyElement::at(p) + Polygon::new(vec![(0, -r - 4), (r + 4, 0), (0, r + 4), (-r - 4, 0)], fill)),
+            Marker::Square => chart.draw_series(
+                line.iter()
+                    .map(|&p| EmptyElement::at(p) + Rectangle::new([(-r, -r), (r, r)], fill)),
             ),
-            Marker::Cross => chart.draw_series(line.iter().map(|&p| Cross::new(p, r + 2, st.color.stroke_width(5)))),
+            Marker::Triangle => {
+                chart.draw_series(line.iter().map(|&p| TriangleMarker::new(p, r + 4, fill)))
+            }
+            Marker::Diamond => chart.draw_series(line.iter().map(|&p| {
+                EmptyElement::at(p)
+                    + Polygon::new(vec![(0, -r - 4), (r + 4, 0), (0, r + 4), (-r - 4, 0)], fill)
+            })),
+            Marker::Cross => chart.draw_series(
+                line.iter()
+                    .map(|&p| Cross::new(p, r + 2, st.color.stroke_width(5))),
+            ),
         }
         .map_err(pe)?;
     }
@@ -129,9 +167,23 @@ fn draw_aoi_vs<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &SchemeS
 }
 
 /// A legend line, dashed like its series (dash = (0, _) is solid).
-fn legend_line(x: i32, y: i32, c: RGBColor, dash: (u32, u32)) -> DashedPathElement<std::vec::IntoIter<(i32, i32)>, u32> {
-    let (on, off) = if dash.0 == 0 { (100, 0) } else { (dash.0.min(40), dash.1.min(30)) };
-    DashedPathElement::new(vec![(x, y), (x + LEGEND_LINE_PX, y)], on, off, c.stroke_width(6))
+fn legend_line(
+    x: i32,
+    y: i32,
+    c: RGBColor,
+    dash: (u32, u32),
+) -> DashedPathElement<std::vec::IntoIter<(i32, i32)>, u32> {
+    let (on, off) = if dash.0 == 0 {
+        (100, 0)
+    } else {
+        (dash.0.min(40), dash.1.min(30))
+    };
+    DashedPathElement::new(
+        vec![(x, y), (x + LEGEND_LINE_PX, y)],
+        on,
+        off,
+        c.stroke_width(6),
+    )
 }
 
 /// One training-curve series: label, colour index, dashed?, points and band (lo, hi).
@@ -148,8 +200,17 @@ fn draw_curves<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, curves: &[Curv
     root.fill(&WHITE).map_err(pe)?;
     let xs = curves.iter().flat_map(|c| c.points.iter().map(|p| p.0));
     let (x0, x1) = xs.fold((f64::INFINITY, 0f64), |(a, b), x| (a.min(x), b.max(x)));
-    let (x0, x1) = if x0.is_finite() { (x0.max(1.0), x1.max(x0 * 10.0)) } else { (1.0, 10.0) };
-    let (y0, y1) = range(curves.iter().flat_map(|c| c.band.iter().flat_map(|b| [b.1, b.2])), 0.05);
+    let (x0, x1) = if x0.is_finite() {
+        (x0.max(1.0), x1.max(x0 * 10.0))
+    } else {
+        (1.0, 10.0)
+    };
+    let (y0, y1) = range(
+        curves
+            .iter()
+            .flat_map(|c| c.band.iter().flat_map(|b| [b.1, b.2])),
+        0.05,
+    );
     let mut chart = ChartBuilder::on(root)
         .margin(50)
         .x_label_area_size(150)
@@ -173,16 +234,26 @@ fn draw_curves<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, curves: &[Curv
         if c.band.iter().any(|b| b.2 > b.1) {
             let mut poly: Vec<(f64, f64)> = c.band.iter().map(|b| (b.0, b.2)).collect();
             poly.extend(c.band.iter().rev().map(|b| (b.0, b.1)));
-            chart.draw_series(std::iter::once(Polygon::new(poly, c.color.mix(0.18).filled()))).map_err(pe)?;
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    poly,
+                    c.color.mix(0.18).filled(),
+                )))
+                .map_err(pe)?;
         }
         let stroke = c.color.stroke_width(5);
         let anno = if c.dashed {
-            chart.draw_series(DashedLineSeries::new(c.points.clone(), 30, 18, stroke)).map_err(pe)?
+            chart
+                .draw_series(DashedLineSeries::new(c.points.clone(), 30, 18, stroke))
+                .map_err(pe)?
         } else {
-            chart.draw_series(LineSeries::new(c.points.clone(), stroke)).map_err(pe)?
+            chart
+                .draw_series(LineSeries::new(c.points.clone(), stroke))
+                .map_err(pe)?
         };
         let (col, dash) = (c.color, if c.dashed { (30, 18) } else { (0, 0) });
-        anno.label(c.label.clone()).legend(move |(x, y)| legend_line(x, y, col, dash));
+        anno.label(c.label.clone())
+            .legend(move |(x, y)| legend_line(x, y, col, dash));
     }
     chart
         .configure_series_labels()
@@ -199,11 +270,22 @@ fn draw_curves<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, curves: &[Curv
 
 /// The training curves of SAC and A2C at every value of `param` in a `_curves` table.
 fn training_curves(t: &Table, param: &str, label: impl Fn(f64) -> String) -> Result<Vec<Curve>> {
-    let (scheme, x, steps, ret, seed) = (t.strs("scheme")?, t.f64s(param)?, t.f64s("env_steps")?, t.f64s("return")?, t.f64s("train_seed")?);
+    let (scheme, x, steps, ret, seed) = (
+        t.strs("scheme")?,
+        t.f64s(param)?,
+        t.f64s("env_steps")?,
+        t.f64s("return")?,
+        t.f64s("train_seed")?,
+    );
     // (scheme, param) → seed → [(steps, return)] in file order (episode order).
     let mut groups: BTreeMap<(String, u64), BTreeMap<u64, Vec<(f64, f64)>>> = BTreeMap::new();
     for i in 0..t.height() {
-        groups.entry((scheme[i].clone(), x[i].to_bits())).or_default().entry(seed[i].to_bits()).or_default().push((steps[i], ret[i]));
+        groups
+            .entry((scheme[i].clone(), x[i].to_bits()))
+            .or_default()
+            .entry(seed[i].to_bits())
+            .or_default()
+            .push((steps[i], ret[i]));
     }
     let params: Vec<u64> = {
         let mut v: Vec<u64> = groups.keys().map(|k| k.1).collect();
@@ -218,21 +300,40 @@ fn training_curves(t: &Table, param: &str, label: impl Fn(f64) -> String) -> Res
             continue;
         }
         let w = (n / 40).max(1);
-        let smoothed: Vec<Vec<f64>> = seeds.values().map(|v| smooth(&v[..n].iter().map(|p| p.1).collect::<Vec<_>>(), w)).collect();
+        let smoothed: Vec<Vec<f64>> = seeds
+            .values()
+            .map(|v| smooth(&v[..n].iter().map(|p| p.1).collect::<Vec<_>>(), w))
+            .collect();
         let steps_of = &seeds.values().next().unwrap()[..n];
         let stride = (n / 400).max(1);
         let idx: Vec<usize> = (0..n).step_by(stride).collect();
-        let points = idx.iter().map(|&i| (steps_of[i].0, smoothed.iter().map(|s| s[i]).sum::<f64>() / smoothed.len() as f64)).collect();
+        let points = idx
+            .iter()
+            .map(|&i| {
+                (
+                    steps_of[i].0,
+                    smoothed.iter().map(|s| s[i]).sum::<f64>() / smoothed.len() as f64,
+                )
+            })
+            .collect();
         let band = idx
             .iter()
             .map(|&i| {
-                let (lo, hi) = smoothed.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| (a.min(s[i]), b.max(s[i])));
+                let (lo, hi) = smoothed
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+                        (a.min(s[i]), b.max(s[i]))
+                    });
                 (steps_of[i].0, lo, hi)
             })
             .collect();
         let ci = params.iter().position(|p| p == xb).unwrap_or(0);
         curves.push(Curve {
-            label: format!("{}, {}", scheme_style(s).label.split(' ').next().unwrap_or(s), label(f64::from_bits(*xb))),
+            label: format!(
+                "{}, {}",
+                scheme_style(s).label.split(' ').next().unwrap_or(s),
+                label(f64::from_bits(*xb))
+            ),
             color: series_color(ci),
             dashed: s != "sac",
             points,
@@ -249,7 +350,10 @@ struct Trajectories {
     users: Vec<(f64, f64)>,
 }
 
-fn draw_trajectories<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, t: &Trajectories) -> Result<()> {
+fn draw_trajectories<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    t: &Trajectories,
+) -> Result<()> {
     root.fill(&WHITE).map_err(pe)?;
     let mut chart = ChartBuilder::on(root)
         .margin(50)
@@ -271,15 +375,28 @@ fn draw_trajectories<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, t: &Traj
         .draw()
         .map_err(pe)?;
     chart
-        .draw_series(DashedLineSeries::new(t.target.clone(), 20, 14, RGBColor(110, 110, 110).stroke_width(5)))
+        .draw_series(DashedLineSeries::new(
+            t.target.clone(),
+            20,
+            14,
+            RGBColor(110, 110, 110).stroke_width(5),
+        ))
         .map_err(pe)?
         .label("Target path")
         .legend(|(x, y)| legend_line(x, y, RGBColor(110, 110, 110), (20, 14)));
     chart
-        .draw_series(t.users.iter().map(|&p| EmptyElement::at(p) + Rectangle::new([(-16, -16), (16, 16)], RGBColor(0, 140, 70).filled())))
+        .draw_series(t.users.iter().map(|&p| {
+            EmptyElement::at(p)
+                + Rectangle::new([(-16, -16), (16, 16)], RGBColor(0, 140, 70).filled())
+        }))
         .map_err(pe)?
         .label("Users")
-        .legend(|(x, y)| Rectangle::new([(x + 39, y - 16), (x + 71, y + 16)], RGBColor(0, 140, 70).filled()));
+        .legend(|(x, y)| {
+            Rectangle::new(
+                [(x + 39, y - 16), (x + 71, y + 16)],
+                RGBColor(0, 140, 70).filled(),
+            )
+        });
     for (i, (sigma, path)) in t.paths.iter().enumerate() {
         let c = series_color(i);
         chart
@@ -288,7 +405,9 @@ fn draw_trajectories<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, t: &Traj
             .label(format!("SAC, σ_req = {sigma} m"))
             .legend(move |(x, y)| legend_line(x, y, c, (0, 0)));
         if let Some(&start) = path.first() {
-            chart.draw_series(std::iter::once(Circle::new(start, 12, c.filled()))).map_err(pe)?;
+            chart
+                .draw_series(std::iter::once(Circle::new(start, 12, c.filled())))
+                .map_err(pe)?;
         }
     }
     chart
@@ -305,7 +424,10 @@ fn draw_trajectories<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, t: &Traj
 }
 
 /// (σ_req, mean SNR_p dB, SNR_th dB, mean SINR dB).
-fn draw_snr_sinr<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[(f64, f64, f64, f64)]) -> Result<()> {
+fn draw_snr_sinr<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    rows: &[(f64, f64, f64, f64)],
+) -> Result<()> {
     root.fill(&WHITE).map_err(pe)?;
     let (y0, y1) = range(rows.iter().flat_map(|r| [r.1, r.2]), 0.1);
     let y0 = y0 - 0.35 * (y1 - y0); // room for the legend below the data
@@ -324,7 +446,13 @@ fn draw_snr_sinr<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[(f64
         .bold_line_style(RGBColor(225, 225, 225).stroke_width(2))
         .x_desc("σ_req (m)")
         .y_desc("Radar SNR_p (dB)")
-        .x_label_formatter(&|v| if rows.iter().any(|r| (r.0 - v).abs() < 1e-9 * r.0.max(1.0)) { format!("{v}") } else { String::new() })
+        .x_label_formatter(&|v| {
+            if rows.iter().any(|r| (r.0 - v).abs() < 1e-9 * r.0.max(1.0)) {
+                format!("{v}")
+            } else {
+                String::new()
+            }
+        })
         .y_label_formatter(&|v| format!("{v:.0}"))
         .label_style(font(0.9))
         .axis_desc_style(font(1.0))
@@ -343,12 +471,35 @@ fn draw_snr_sinr<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[(f64
     let snr: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.1)).collect();
     let th: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.2)).collect();
     let sinr: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.3)).collect();
-    let (k, b, r) = (RGBColor(0, 0, 0), RGBColor(0, 90, 181), RGBColor(200, 30, 30));
-    chart.draw_series(LineSeries::new(snr.clone(), k.stroke_width(6))).map_err(pe)?.label("SNR_p (left)").legend(move |(x, y)| legend_line(x, y, k, (0, 0)));
-    chart.draw_series(snr.iter().map(|&p| Circle::new(p, 14, k.filled()))).map_err(pe)?;
-    chart.draw_series(DashedLineSeries::new(th, 20, 14, r.stroke_width(5))).map_err(pe)?.label("SNR_th (left)").legend(move |(x, y)| legend_line(x, y, r, (20, 14)));
-    chart.draw_secondary_series(LineSeries::new(sinr.clone(), b.stroke_width(6))).map_err(pe)?.label("SINR (right)").legend(move |(x, y)| legend_line(x, y, b, (0, 0)));
-    chart.draw_secondary_series(sinr.iter().map(|&p| EmptyElement::at(p) + Rectangle::new([(-14, -14), (14, 14)], b.filled()))).map_err(pe)?;
+    let (k, b, r) = (
+        RGBColor(0, 0, 0),
+        RGBColor(0, 90, 181),
+        RGBColor(200, 30, 30),
+    );
+    chart
+        .draw_series(LineSeries::new(snr.clone(), k.stroke_width(6)))
+        .map_err(pe)?
+        .label("SNR_p (left)")
+        .legend(move |(x, y)| legend_line(x, y, k, (0, 0)));
+    chart
+        .draw_series(snr.iter().map(|&p| Circle::new(p, 14, k.filled())))
+        .map_err(pe)?;
+    chart
+        .draw_series(DashedLineSeries::new(th, 20, 14, r.stroke_width(5)))
+        .map_err(pe)?
+        .label("SNR_th (left)")
+        .legend(move |(x, y)| legend_line(x, y, r, (20, 14)));
+    chart
+        .draw_secondary_series(LineSeries::new(sinr.clone(), b.stroke_width(6)))
+        .map_err(pe)?
+        .label("SINR (right)")
+        .legend(move |(x, y)| legend_line(x, y, b, (0, 0)));
+    chart
+        .draw_secondary_series(
+            sinr.iter()
+                .map(|&p| EmptyElement::at(p) + Rectangle::new([(-14, -14), (14, 14)], b.filled())),
+        )
+        .map_err(pe)?;
     chart
         .configure_series_labels()
         .legend_area_size(LEGEND_LINE_PX + 30)
@@ -386,44 +537,87 @@ pub fn render_figure(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<
         }
         "trajectories" | "snr_sinr_vs_sigma_req" => {
             let t = Table::load(results, "trajectories_traces.parquet", fig.sweep)?;
-            let (scheme, sigma, user, slot) = (t.strs("scheme")?, t.f64s("sigma_req_m")?, t.f64s("user")?, t.f64s("slot")?);
-            let (ux, uy, tx, ty, ax, ay) = (t.f64s("uav_x")?, t.f64s("uav_y")?, t.f64s("target_x")?, t.f64s("target_y")?, t.f64s("user_x")?, t.f64s("user_y")?);
+            let (scheme, sigma, user, slot) = (
+                t.strs("scheme")?,
+                t.f64s("sigma_req_m")?,
+                t.f64s("user")?,
+                t.f64s("slot")?,
+            );
+            let (ux, uy, tx, ty, ax, ay) = (
+                t.f64s("uav_x")?,
+                t.f64s("uav_y")?,
+                t.f64s("target_x")?,
+                t.f64s("target_y")?,
+                t.f64s("user_x")?,
+                t.f64s("user_y")?,
+            );
             let (snr, sinr) = (t.f64s("snr_p")?, t.f64s("sinr")?);
             let mut by_sigma: BTreeMap<u64, Vec<usize>> = BTreeMap::new();
             for i in (0..t.height()).filter(|&i| scheme[i] == "sac") {
                 by_sigma.entry(sigma[i].to_bits()).or_default().push(i);
             }
             if by_sigma.is_empty() {
-                return Err(Error::Table { path: t.path.clone(), message: "no SAC rows".into() });
+                return Err(Error::Table {
+                    path: t.path.clone(),
+                    message: "no SAC rows".into(),
+                });
             }
             let mut sigmas: Vec<f64> = by_sigma.keys().map(|b| f64::from_bits(*b)).collect();
             sigmas.sort_by(f64::total_cmp);
             if fig.name == "trajectories" {
                 let first = &by_sigma[&sigmas[0].to_bits()];
-                let mut target: Vec<(f64, f64, f64)> = first.iter().filter(|&&i| user[i] == 0.0).map(|&i| (slot[i], tx[i], ty[i])).collect();
+                let mut target: Vec<(f64, f64, f64)> = first
+                    .iter()
+                    .filter(|&&i| user[i] == 0.0)
+                    .map(|&i| (slot[i], tx[i], ty[i]))
+                    .collect();
                 target.sort_by(|a, b| a.0.total_cmp(&b.0));
                 let max_user = first.iter().map(|&i| user[i] as usize).max().unwrap_or(0);
-                let users: Vec<(f64, f64)> = (0..=max_user).filter_map(|k| first.iter().find(|&&i| user[i] as usize == k).map(|&i| (ax[i], ay[i]))).collect();
+                let users: Vec<(f64, f64)> = (0..=max_user)
+                    .filter_map(|k| {
+                        first
+                            .iter()
+                            .find(|&&i| user[i] as usize == k)
+                            .map(|&i| (ax[i], ay[i]))
+                    })
+                    .collect();
                 let paths = sigmas
                     .iter()
                     .map(|s| {
-                        let mut p: Vec<(f64, f64, f64)> = by_sigma[&s.to_bits()].iter().filter(|&&i| user[i] == 0.0).map(|&i| (slot[i], ux[i], uy[i])).collect();
+                        let mut p: Vec<(f64, f64, f64)> = by_sigma[&s.to_bits()]
+                            .iter()
+                            .filter(|&&i| user[i] == 0.0)
+                            .map(|&i| (slot[i], ux[i], uy[i]))
+                            .collect();
                         p.sort_by(|a, b| a.0.total_cmp(&b.0));
                         (*s, p.into_iter().map(|q| (q.1, q.2)).collect())
                     })
                     .collect();
-                let data = Trajectories { paths, target: target.into_iter().map(|q| (q.1, q.2)).collect(), users };
+                let data = Trajectories {
+                    paths,
+                    target: target.into_iter().map(|q| (q.1, q.2)).collect(),
+                    users,
+                };
                 both!(out, fig.name, |root| draw_trajectories(root, &data))
             } else {
-                let sigma0 = crate::physics::radar::sigma0_m(crate::SystemParams::default().bandwidth_hz);
+                let sigma0 =
+                    crate::physics::radar::sigma0_m(crate::SystemParams::default().bandwidth_hz);
                 let rows: Vec<(f64, f64, f64, f64)> = sigmas
                     .iter()
                     .map(|s| {
                         let idx = &by_sigma[&s.to_bits()];
-                        let per_slot: Vec<f64> = idx.iter().filter(|&&i| user[i] == 0.0).map(|&i| snr[i]).collect();
+                        let per_slot: Vec<f64> = idx
+                            .iter()
+                            .filter(|&&i| user[i] == 0.0)
+                            .map(|&i| snr[i])
+                            .collect();
                         let snr_db = crate::params::lin_to_db(crate::stats::mean(&per_slot));
-                        let sinr_db = crate::params::lin_to_db(idx.iter().map(|&i| sinr[i]).sum::<f64>() / idx.len() as f64);
-                        let th_db = crate::params::lin_to_db(crate::physics::radar::snr_threshold(sigma0, *s));
+                        let sinr_db = crate::params::lin_to_db(
+                            idx.iter().map(|&i| sinr[i]).sum::<f64>() / idx.len() as f64,
+                        );
+                        let th_db = crate::params::lin_to_db(crate::physics::radar::snr_threshold(
+                            sigma0, *s,
+                        ));
                         (*s, snr_db, th_db, sinr_db)
                     })
                     .collect();

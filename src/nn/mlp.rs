@@ -46,7 +46,11 @@ impl Mlp {
             let bound = 1.0 / (fan_in as f32).sqrt();
             params.extend((0..fan_in * fan_out + fan_out).map(|_| rng.random_range(-bound..bound)));
         }
-        Mlp { sizes: sizes.to_vec(), params, offsets }
+        Mlp {
+            sizes: sizes.to_vec(),
+            params,
+            offsets,
+        }
     }
 
     /// An MLP with the given sizes and parameters (length must match).
@@ -57,7 +61,11 @@ impl Mlp {
             offsets.push(n);
             n += w[0] * w[1] + w[1];
         }
-        (n == params.len()).then(|| Mlp { sizes: sizes.to_vec(), params, offsets })
+        (n == params.len()).then(|| Mlp {
+            sizes: sizes.to_vec(),
+            params,
+            offsets,
+        })
     }
 
     pub fn n_params(&self) -> usize {
@@ -83,7 +91,9 @@ impl Mlp {
     /// Scales the last layer's weights and biases (small initial outputs for policy heads).
     pub fn scale_last_layer(&mut self, factor: f32) {
         let (w, b) = self.layer_ranges(self.n_layers() - 1);
-        self.params[w.start..b.end].iter_mut().for_each(|p| *p *= factor);
+        self.params[w.start..b.end]
+            .iter_mut()
+            .for_each(|p| *p *= factor);
     }
 
     /// Forward pass on `batch` rows of `input` (batch × input_dim); the output is
@@ -126,7 +136,11 @@ impl Mlp {
     ) {
         let layers = self.n_layers();
         let batch = cache.batch;
-        assert_eq!(grad_output.len(), batch * self.output_dim(), "MLP grad_output shape");
+        assert_eq!(
+            grad_output.len(),
+            batch * self.output_dim(),
+            "MLP grad_output shape"
+        );
         let mut delta = std::mem::take(&mut cache.delta);
         let mut prev = std::mem::take(&mut cache.delta_prev);
         delta.clear();
@@ -136,7 +150,15 @@ impl Mlp {
             let (i, o) = (self.sizes[l], self.sizes[l + 1]);
             let (wr, br) = self.layer_ranges(l);
             if let Some(g) = grad_params.as_deref_mut() {
-                matmul_at_b(&cache.acts[l], &delta, &mut g[wr.clone()], batch, i, o, true);
+                matmul_at_b(
+                    &cache.acts[l],
+                    &delta,
+                    &mut g[wr.clone()],
+                    batch,
+                    i,
+                    o,
+                    true,
+                );
                 let gb = &mut g[br];
                 for row in delta.chunks_exact(o) {
                     for (b, d) in gb.iter_mut().zip(row) {

@@ -16,7 +16,15 @@ pub struct Adam {
 
 impl Adam {
     pub fn new(n_params: usize, lr: f32) -> Self {
-        Adam { lr, beta1: 0.9, beta2: 0.999, eps: 1e-8, m: vec![0.0; n_params], v: vec![0.0; n_params], t: 0 }
+        Adam {
+            lr,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-8,
+            m: vec![0.0; n_params],
+            v: vec![0.0; n_params],
+            t: 0,
+        }
     }
 
     /// One step θ ← θ − lr · m̂ / (√v̂ + ε).
@@ -28,7 +36,11 @@ impl Adam {
         let step = (self.lr as f64 / bc1) as f32;
         let bc2_sqrt = bc2.sqrt() as f32;
         let (b1, b2, eps) = (self.beta1, self.beta2, self.eps);
-        for ((p, g), (m, v)) in params.iter_mut().zip(grads).zip(self.m.iter_mut().zip(self.v.iter_mut())) {
+        for ((p, g), (m, v)) in params
+            .iter_mut()
+            .zip(grads)
+            .zip(self.m.iter_mut().zip(self.v.iter_mut()))
+        {
             *m = b1 * *m + (1.0 - b1) * g;
             *v = b2 * *v + (1.0 - b2) * g * g;
             *p -= step * *m / (v.sqrt() / bc2_sqrt + eps);
@@ -47,7 +59,12 @@ pub struct RmsProp {
 
 impl RmsProp {
     pub fn new(n_params: usize, lr: f32, alpha: f32, eps: f32) -> Self {
-        RmsProp { lr, alpha, eps, v: vec![0.0; n_params] }
+        RmsProp {
+            lr,
+            alpha,
+            eps,
+            v: vec![0.0; n_params],
+        }
     }
 
     pub fn step(&mut self, params: &mut [f32], grads: &[f32]) {

@@ -10,36 +10,68 @@ use super::Mlp;
 use crate::error::{Error, Result};
 
 fn table_err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Table { path: path.to_path_buf(), message: e.to_string() }
+    Error::Table {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 /// Adds `mlp`'s layers to `tensors` under `prefix`.
-pub fn mlp_tensors(prefix: &str, mlp: &Mlp, tensors: &mut HashMap<String, Tensor>) -> candle_core::Result<()> {
+pub fn mlp_tensors(
+    prefix: &str,
+    mlp: &Mlp,
+    tensors: &mut HashMap<String, Tensor>,
+) -> candle_core::Result<()> {
     for l in 0..mlp.n_layers() {
         let (i, o) = (mlp.sizes[l], mlp.sizes[l + 1]);
         let (w, b) = mlp.layer_ranges(l);
         // Our weight is in×out row-major; PyTorch stores out×in.
-        let wt = Tensor::from_slice(&mlp.params[w], (i, o), &Device::Cpu)?.t()?.contiguous()?;
+        let wt = Tensor::from_slice(&mlp.params[w], (i, o), &Device::Cpu)?
+            .t()?
+            .contiguous()?;
         tensors.insert(format!("{prefix}.{l}.weight"), wt);
-        tensors.insert(format!("{prefix}.{l}.bias"), Tensor::from_slice(&mlp.params[b], o, &Device::Cpu)?);
+        tensors.insert(
+            format!("{prefix}.{l}.bias"),
+            Tensor::from_slice(&mlp.params[b], o, &Device::Cpu)?,
+        );
     }
     Ok(())
 }
 
 /// Rebuilds an MLP of the given sizes from `tensors` under `prefix`.
-pub fn mlp_from_tensors(prefix: &str, sizes: &[usize], tensors: &HashMap<String, Tensor>, path: &Path) -> Result<Mlp> {
+pub fn mlp_from_tensors(
+    prefix: &str,
+    sizes: &[usize],
+    tensors: &HashMap<String, Tensor>,
+    path: &Path,
+) -> Result<Mlp> {
     let mut params = Vec::new();
     for l in 0..sizes.len() - 1 {
         let get = |name: String| {
-            tensors.get(&name).ok_or_else(|| table_err(path, format!("missing tensor `{name}`")))
+            tensors
+                .get(&name)
+                .ok_or_else(|| table_err(path, format!("missing tensor `{name}`")))
         };
         let w = get(format!("{prefix}.{l}.weight"))?;
         let b = get(format!("{prefix}.{l}.bias"))?;
         let shape_ok = w.dims() == [sizes[l + 1], sizes[l]] && b.dims() == [sizes[l + 1]];
         if !shape_ok {
-            return Err(table_err(path, format!("tensor `{prefix}.{l}` has shape {:?}, expected [{}, {}]", w.dims(), sizes[l + 1], sizes[l])));
+            return Err(table_err(
+                path,
+                format!(
+                    "tensor `{prefix}.{l}` has shape {:?}, expected [{}, {}]",
+                    w.dims(),
+                    sizes[l + 1],
+                    sizes[l]
+                ),
+            ));
         }
-        let wt: Vec<f32> = w.t().and_then(|t| t.contiguous()).and_then(|t| t.flatten_all()).and_then(|t| t.to_vec1()).map_err(|e| table_err(path, e))?;
+        let wt: Vec<f32> = w
+            .t()
+            .and_then(|t| t.contiguous())
+            .and_then(|t| t.flatten_all())
+            .and_then(|t| t.to_vec1())
+            .map_err(|e| table_err(path, e))?;
         params.extend(wt);
         params.extend(b.to_vec1::<f32>().map_err(|e| table_err(path, e))?);
     }
@@ -54,7 +86,11 @@ pub fn save(path: &Path, tensors: &HashMap<String, Tensor>) -> Result<()> {
     let tmp = crate::io::temp_sibling(path);
     let result = candle_core::safetensors::save(tensors, &tmp)
         .map_err(|e| table_err(path, e))
-        .and_then(|_| std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(|e| Error::io(&tmp, e)))
+        .and_then(|_| {
+            std::fs::File::open(&tmp)
+                .and_then(|f| f.sync_all())
+                .map_err(|e| Error::io(&tmp, e))
+        })
         .and_then(|_| std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e)));
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);

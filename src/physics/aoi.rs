@@ -43,7 +43,12 @@ pub struct AoiTracker {
 impl AoiTracker {
     /// State before slot 1.
     pub fn new(k_users: usize) -> Self {
-        AoiTracker { generation: 0, aoi: vec![0; k_users], sum_mean: 0.0, slots: 0 }
+        AoiTracker {
+            generation: 0,
+            aoi: vec![0; k_users],
+            sum_mean: 0.0,
+            slots: 0,
+        }
     }
 
     /// Resets to the state before slot 1.

@@ -11,8 +11,17 @@ pub fn friis_gain(g_elem: f64, g_user: f64, wavelength_m: f64, dist_m: f64) -> f
 
 /// Channel vector h_k from its Hermitian form, Eq. (channel):
 /// h_kᴴ = √β e^{−j2πd/λ} aᴴ, so h_k = √β e^{+j2πd/λ} a. Writes into `out`.
-pub fn channel_vector(beta: f64, dist_m: f64, wavelength_m: f64, steering: &[C64], out: &mut [C64]) {
-    let phase = C64::from_polar(beta.sqrt(), 2.0 * std::f64::consts::PI * dist_m / wavelength_m);
+pub fn channel_vector(
+    beta: f64,
+    dist_m: f64,
+    wavelength_m: f64,
+    steering: &[C64],
+    out: &mut [C64],
+) {
+    let phase = C64::from_polar(
+        beta.sqrt(),
+        2.0 * std::f64::consts::PI * dist_m / wavelength_m,
+    );
     for (o, a) in out.iter_mut().zip(steering) {
         *o = phase * a;
     }

@@ -36,7 +36,9 @@ pub fn steering_from_direction_cosines(ux: f64, uy: f64, mx: usize, my: usize, o
 
 /// Inner product xᴴy = Σ conj(x_m) y_m.
 pub fn inner(x: &[C64], y: &[C64]) -> C64 {
-    x.iter().zip(y).fold(C64::new(0.0, 0.0), |acc, (a, b)| acc + a.conj() * b)
+    x.iter()
+        .zip(y)
+        .fold(C64::new(0.0, 0.0), |acc, (a, b)| acc + a.conj() * b)
 }
 
 /// Squared Euclidean norm ‖x‖².

@@ -30,7 +30,12 @@ impl KalmanFilter {
             0.0, 0.0, 1.0, 0.0,
             0.0, 0.0, 0.0, 1.0,
         );
-        KalmanFilter { state, cov, f, q: Matrix4::identity() * q0_sq }
+        KalmanFilter {
+            state,
+            cov,
+            f,
+            q: Matrix4::identity() * q0_sq,
+        }
     }
 
     /// Prediction step: ŝ⁻[n] = F ŝ[n−1], C⁻[n] = F C[n−1] Fᵀ + Q.
@@ -46,7 +51,9 @@ impl KalmanFilter {
         let h = h_matrix();
         let s = h * self.cov * h.transpose() + Matrix2::identity() * r_m2;
         // S is symmetric positive definite (C⁻ is, and r > 0), so the inverse exists.
-        let s_inv = s.try_inverse().expect("innovation covariance is positive definite");
+        let s_inv = s
+            .try_inverse()
+            .expect("innovation covariance is positive definite");
         let gain = self.cov * h.transpose() * s_inv;
         let innovation = Vector2::new(z[0], z[1]) - h * self.state;
         self.state += gain * innovation;
@@ -68,6 +75,11 @@ impl KalmanFilter {
 
     /// diag(C).
     pub fn cov_diag(&self) -> [f64; 4] {
-        [self.cov[(0, 0)], self.cov[(1, 1)], self.cov[(2, 2)], self.cov[(3, 3)]]
+        [
+            self.cov[(0, 0)],
+            self.cov[(1, 1)],
+            self.cov[(2, 2)],
+            self.cov[(3, 3)],
+        ]
     }
 }

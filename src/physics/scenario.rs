@@ -103,15 +103,29 @@ pub fn kf_prior(
     match params.kf_init {
         KfInit::Locked => {
             let sv = params.kf_init_vel_std_mps;
-            let v = [(target[1][0] - p0[0]) / params.slot_s, (target[1][1] - p0[1]) / params.slot_s];
+            let v = [
+                (target[1][0] - p0[0]) / params.slot_s,
+                (target[1][1] - p0[1]) / params.slot_s,
+            ];
             let e: [f64; 4] = std::array::from_fn(|_| rng.sample(StandardNormal));
-            let state = Vector4::new(p0[0] + sp * e[0], p0[1] + sp * e[1], v[0] + sv * e[2], v[1] + sv * e[3]);
-            (state, Matrix4::from_diagonal(&Vector4::new(sp * sp, sp * sp, sv * sv, sv * sv)))
+            let state = Vector4::new(
+                p0[0] + sp * e[0],
+                p0[1] + sp * e[1],
+                v[0] + sv * e[2],
+                v[1] + sv * e[3],
+            );
+            (
+                state,
+                Matrix4::from_diagonal(&Vector4::new(sp * sp, sp * sp, sv * sv, sv * sv)),
+            )
         }
         KfInit::Cold => {
             let vv = params.target_speed_max_mps.powi(2);
             let state = Vector4::new(p0[0], p0[1], 0.0, 0.0);
-            (state, Matrix4::from_diagonal(&Vector4::new(sp * sp, sp * sp, vv, vv)))
+            (
+                state,
+                Matrix4::from_diagonal(&Vector4::new(sp * sp, sp * sp, vv, vv)),
+            )
         }
     }
 }

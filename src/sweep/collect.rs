@@ -21,13 +21,21 @@ pub struct Collected {
 }
 
 fn table(path: &std::path::Path, e: impl std::fmt::Display) -> Error {
-    Error::Table { path: path.to_path_buf(), message: e.to_string() }
+    Error::Table {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 /// The commit of the working directory's git checkout, when there is one.
 pub fn git_commit() -> Option<String> {
-    let out = std::process::Command::new("git").args(["rev-parse", "HEAD"]).output().ok()?;
-    out.status.success().then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
+    let out = std::process::Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .output()
+        .ok()?;
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
 }
 
 /// A grid value as a table cell: numbers as f64, everything else as its inline YAML.
@@ -46,13 +54,30 @@ fn cell(v: &Value) -> Cell {
 /// Adds constant columns (job id, scheme, seed, swept parameters) to one job's frame.
 fn annotate(df: &mut DataFrame, exp: &Expanded, id: &str, path: &std::path::Path) -> Result<()> {
     let h = df.height();
-    let job = exp.jobs.iter().find(|j| j.id == id).expect("job of this sweep");
+    let job = exp
+        .jobs
+        .iter()
+        .find(|j| j.id == id)
+        .expect("job of this sweep");
     let mut cols = vec![
         Column::new("job_id".into(), vec![id; h]),
-        Column::new("train_seed".into(), vec![if job.spec.depends_on.is_some() || job.spec.kind == JobKind::Train { job.spec.seed as i64 } else { -1 }; h]),
+        Column::new(
+            "train_seed".into(),
+            vec![
+                if job.spec.depends_on.is_some() || job.spec.kind == JobKind::Train {
+                    job.spec.seed as i64
+                } else {
+                    -1
+                };
+                h
+            ],
+        ),
     ];
     if job.spec.kind != JobKind::Eval {
-        cols.push(Column::new("scheme".into(), vec![job.spec.scheme.as_str(); h]));
+        cols.push(Column::new(
+            "scheme".into(),
+            vec![job.spec.scheme.as_str(); h],
+        ));
     }
     if let Some(point) = exp.points.get(id) {
         for (name, v) in point {
@@ -79,7 +104,11 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
     if let Some(c) = git_commit() {
         meta.push(("git_commit", c));
     }
-    for (kind, suffix) in [(JobKind::Eval, ""), (JobKind::Train, "_curves"), (JobKind::Trace, "_traces")] {
+    for (kind, suffix) in [
+        (JobKind::Eval, ""),
+        (JobKind::Train, "_curves"),
+        (JobKind::Trace, "_traces"),
+    ] {
         let mut merged: Option<DataFrame> = None;
         let mut any = false;
         for job in exp.jobs.iter().filter(|j| j.spec.kind == kind) {

@@ -32,7 +32,11 @@ impl std::str::FromStr for ProgressMode {
             "auto" => Ok(ProgressMode::Auto),
             "always" => Ok(ProgressMode::Always),
             "never" => Ok(ProgressMode::Never),
-            _ => Err(Error::param("progress", s, "valid values: auto, always, never")),
+            _ => Err(Error::param(
+                "progress",
+                s,
+                "valid values: auto, always, never",
+            )),
         }
     }
 }
@@ -69,7 +73,10 @@ impl Summary {
 pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
     let err = || Error::param("shard", s, "expected I/N with 0 <= I < N, e.g. --shard 0/4");
     let (i, n) = s.split_once('/').ok_or_else(err)?;
-    let (i, n): (usize, usize) = (i.trim().parse().map_err(|_| err())?, n.trim().parse().map_err(|_| err())?);
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| err())?,
+        n.trim().parse().map_err(|_| err())?,
+    );
     if n == 0 || i >= n {
         return Err(err());
     }
@@ -80,13 +87,19 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
 /// sorted by id and dealt round-robin, so a learned scheme's evaluation runs in the shard that
 /// trains it.
 pub fn shard_jobs(jobs: &[Job], shard: Option<(usize, usize)>) -> Vec<Job> {
-    let Some((i, n)) = shard else { return jobs.to_vec() };
+    let Some((i, n)) = shard else {
+        return jobs.to_vec();
+    };
     let group = |j: &Job| j.spec.depends_on.clone().unwrap_or_else(|| j.id.clone());
     let mut keys: Vec<String> = jobs.iter().map(group).collect();
     keys.sort();
     keys.dedup();
     jobs.iter()
-        .filter(|j| keys.binary_search(&group(j)).map(|k| k % n == i).unwrap_or(false))
+        .filter(|j| {
+            keys.binary_search(&group(j))
+                .map(|k| k % n == i)
+                .unwrap_or(false)
+        })
         .cloned()
         .collect()
 }
@@ -101,14 +114,20 @@ impl Drop for Claim {
 }
 
 fn hostname() -> String {
-    std::fs::read_to_string("/proc/sys/kernel/hostname").map(|s| s.trim().to_string()).unwrap_or_default()
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .map(|s| s.trim().to_string())
+        .unwrap_or_default()
 }
 
 /// Whether a claim file was left by a process that no longer runs on this host.
 fn claim_is_stale(path: &Path) -> bool {
-    let Ok(text) = std::fs::read_to_string(path) else { return false };
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return false;
+    };
     let mut it = text.split_whitespace();
-    let (Some(pid), Some(host)) = (it.next(), it.next()) else { return false };
+    let (Some(pid), Some(host)) = (it.next(), it.next()) else {
+        return false;
+    };
     host == hostname() && !Path::new(&format!("/proc/{pid}")).exists()
 }
 
@@ -121,7 +140,8 @@ fn try_claim(layout: &Layout, id: &str) -> Result<Option<Claim>> {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     }
     let tmp = crate::io::temp_sibling(&path);
-    std::fs::write(&tmp, format!("{} {}\n", std::process::id(), hostname())).map_err(|e| Error::io(&tmp, e))?;
+    std::fs::write(&tmp, format!("{} {}\n", std::process::id(), hostname()))
+        .map_err(|e| Error::io(&tmp, e))?;
     let mut claimed = None;
     for _ in 0..2 {
         match std::fs::hard_link(&tmp, &path) {
@@ -169,7 +189,9 @@ fn claim_or_wait(layout: &Layout, id: &str, force: bool) -> Result<Option<Claim>
 fn remove_stale_temporaries(layout: &Layout) {
     let pid = std::process::id();
     for dir in [layout.root.join("jobs")] {
-        let Ok(entries) = std::fs::read_dir(&dir) else { continue };
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            continue;
+        };
         for e in entries.flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
             // .<name>.tmp-<pid>-<n>: remove when <pid> is not alive on this host.
@@ -196,26 +218,41 @@ impl Reporter {
     fn new(mode: ProgressMode, total: usize, workers: usize) -> Self {
         let target = match mode {
             ProgressMode::Auto => ProgressDrawTarget::stderr(),
-            ProgressMode::Always => ProgressDrawTarget::term_like_with_hz(Box::new(console::Term::stderr()), 10),
+            ProgressMode::Always => {
+                ProgressDrawTarget::term_like_with_hz(Box::new(console::Term::stderr()), 10)
+            }
             ProgressMode::Never => ProgressDrawTarget::hidden(),
         };
         let bars = !target.is_hidden();
         let multi = bars.then(|| MultiProgress::with_draw_target(target));
         let overall = ProgressBar::new(total as u64);
-        overall.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} jobs  elapsed {elapsed}  ETA {eta}").expect("template"));
+        overall.set_style(
+            ProgressStyle::with_template("{bar:30} {pos}/{len} jobs  elapsed {elapsed}  ETA {eta}")
+                .expect("template"),
+        );
         let mut worker_bars = Vec::new();
         if let Some(m) = &multi {
             let overall = m.add(overall.clone());
             overall.tick();
             for _ in 0..workers {
                 let b = m.add(ProgressBar::new(1));
-                b.set_style(ProgressStyle::with_template("  {prefix:>3} {bar:20} {pos}/{len} {msg}").expect("template"));
+                b.set_style(
+                    ProgressStyle::with_template("  {prefix:>3} {bar:20} {pos}/{len} {msg}")
+                        .expect("template"),
+                );
                 worker_bars.push(b);
             }
         } else {
             overall.set_draw_target(ProgressDrawTarget::hidden());
         }
-        Reporter { multi, overall, workers: worker_bars, total, finished: AtomicUsize::new(0), start: Instant::now() }
+        Reporter {
+            multi,
+            overall,
+            workers: worker_bars,
+            total,
+            finished: AtomicUsize::new(0),
+            start: Instant::now(),
+        }
     }
 
     fn line(&self, text: String) {
@@ -264,11 +301,18 @@ impl Reporter {
 /// first; a job whose training failed is recorded as failed too. Errors here are about the
 /// results directory itself; job failures go into the summary and `failed/<id>.txt`.
 pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<Summary> {
-    std::fs::create_dir_all(layout.root.join("jobs")).map_err(|e| Error::io(layout.root.join("jobs"), e))?;
+    std::fs::create_dir_all(layout.root.join("jobs"))
+        .map_err(|e| Error::io(layout.root.join("jobs"), e))?;
     remove_stale_temporaries(layout);
     let jobs = shard_jobs(&exp.jobs, opts.shard);
-    let todo: Vec<&Job> = jobs.iter().filter(|j| opts.force || !layout.is_done(&j.id)).collect();
-    let summary = Mutex::new(Summary { already_done: jobs.len() - todo.len(), ..Summary::default() });
+    let todo: Vec<&Job> = jobs
+        .iter()
+        .filter(|j| opts.force || !layout.is_done(&j.id))
+        .collect();
+    let summary = Mutex::new(Summary {
+        already_done: jobs.len() - todo.len(),
+        ..Summary::default()
+    });
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs.max(1))
         .build()
@@ -277,10 +321,15 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
     let run_one = |job: &Job| {
         if let Some(dep) = &job.spec.depends_on {
             if !layout.is_done(dep) {
-                let msg = format!("its training job {dep} is not done (failed, or running elsewhere)");
+                let msg =
+                    format!("its training job {dep} is not done (failed, or running elsewhere)");
                 record_failure(layout, job, &msg);
                 reporter.finished(job, "FAILED");
-                summary.lock().unwrap().failed.push((job.id.clone(), job.label(), msg));
+                summary
+                    .lock()
+                    .unwrap()
+                    .failed
+                    .push((job.id.clone(), job.label(), msg));
                 return;
             }
         }
@@ -293,12 +342,20 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
             }
             Ok(None) => {
                 reporter.finished(job, "claimed elsewhere:");
-                summary.lock().unwrap().claimed_elsewhere.push(job.id.clone());
+                summary
+                    .lock()
+                    .unwrap()
+                    .claimed_elsewhere
+                    .push(job.id.clone());
                 return;
             }
             Err(e) => {
                 reporter.finished(job, "FAILED");
-                summary.lock().unwrap().failed.push((job.id.clone(), job.label(), e.to_string()));
+                summary
+                    .lock()
+                    .unwrap()
+                    .failed
+                    .push((job.id.clone(), job.label(), e.to_string()));
                 return;
             }
         };
@@ -311,7 +368,10 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
             Ok(Err(e)) => Err(e.to_string()),
             Err(p) => Err(format!(
                 "panicked: {}",
-                p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_default()
+                p.downcast_ref::<String>()
+                    .cloned()
+                    .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                    .unwrap_or_default()
             )),
         };
         match outcome {
@@ -323,7 +383,11 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
             Err(msg) => {
                 record_failure(layout, job, &msg);
                 reporter.finished(job, "FAILED");
-                summary.lock().unwrap().failed.push((job.id.clone(), job.label(), msg));
+                summary
+                    .lock()
+                    .unwrap()
+                    .failed
+                    .push((job.id.clone(), job.label(), msg));
             }
         }
         drop(claim);
@@ -348,8 +412,16 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
 
 fn record_failure(layout: &Layout, job: &Job, msg: &str) {
     let path = layout.failed(&job.id);
-    let text = format!("{}\n{}\n\n{}", job.label(), msg, crate::yaml::to_string(&job.spec));
-    let _ = crate::io::write_atomic(&path, |f| f.write_all(text.as_bytes()).map_err(|e| Error::io(&path, e)));
+    let text = format!(
+        "{}\n{}\n\n{}",
+        job.label(),
+        msg,
+        crate::yaml::to_string(&job.spec)
+    );
+    let _ = crate::io::write_atomic(&path, |f| {
+        f.write_all(text.as_bytes())
+            .map_err(|e| Error::io(&path, e))
+    });
 }
 
 /// One line per job for `--dry-run`: id, status, label, grid point.

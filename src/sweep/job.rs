@@ -58,7 +58,11 @@ impl Job {
     pub fn new(spec: JobSpec) -> Self {
         let canonical = crate::yaml::to_string(&spec);
         let digest = Sha256::digest(canonical.as_bytes());
-        let id = digest.iter().take(8).map(|b| format!("{b:02x}")).collect::<String>();
+        let id = digest
+            .iter()
+            .take(8)
+            .map(|b| format!("{b:02x}"))
+            .collect::<String>();
         Job { id, spec }
     }
 
@@ -103,7 +107,10 @@ impl Layout {
 }
 
 fn table(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Table { path: path.to_path_buf(), message: e.to_string() }
+    Error::Table {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 /// Runs `job` single-threaded and writes its result. `progress(done, total)` is called as the
@@ -119,14 +126,25 @@ pub fn run_job(job: &Job, layout: &Layout, progress: &mut dyn FnMut(usize, usize
     let mut df = match spec.kind {
         JobKind::Train => {
             let algo: Algo = spec.scheme.parse()?;
-            let cfg = crate::agents::run::run_config(algo, spec.params.clone(), spec.episodes, spec.seed, spec.sac.clone(), spec.a2c.clone())?;
+            let cfg = crate::agents::run::run_config(
+                algo,
+                spec.params.clone(),
+                spec.episodes,
+                spec.seed,
+                spec.sac.clone(),
+                spec.a2c.clone(),
+            )?;
             let total = spec.episodes;
-            let outcome = train_to_dir(&cfg, &layout.run_dir(&job.id), &mut |r| progress(r.episode + 1, total))?;
+            let outcome = train_to_dir(&cfg, &layout.run_dir(&job.id), &mut |r| {
+                progress(r.episode + 1, total)
+            })?;
             curve_frame(&outcome.records, spec.params.n_slots)?
         }
         JobKind::Eval => {
             let policy = PolicySource::for_job(spec, layout)?;
-            let stats = single_threaded(|| evaluate(&spec.params, &eval_seeds(spec.episodes), || policy.make()))??;
+            let stats = single_threaded(|| {
+                evaluate(&spec.params, &eval_seeds(spec.episodes), || policy.make())
+            })??;
             progress(spec.episodes, spec.episodes);
             episodes_frame(&spec.scheme, &stats)?
         }
@@ -151,11 +169,16 @@ impl PolicySource {
     fn for_job(spec: &JobSpec, layout: &Layout) -> Result<Self> {
         match spec.scheme.as_str() {
             "sac" | "a2c" => {
-                let dep = spec
-                    .depends_on
-                    .as_ref()
-                    .ok_or_else(|| Error::param("depends_on", "none", "a learned scheme needs its training job"))?;
-                Ok(PolicySource::Learned(LearnedPolicy::load(&layout.run_dir(dep))?.0))
+                let dep = spec.depends_on.as_ref().ok_or_else(|| {
+                    Error::param(
+                        "depends_on",
+                        "none",
+                        "a learned scheme needs its training job",
+                    )
+                })?;
+                Ok(PolicySource::Learned(
+                    LearnedPolicy::load(&layout.run_dir(dep))?.0,
+                ))
             }
             other => Ok(PolicySource::Baseline(other.parse::<Scheme>()?)),
         }
@@ -171,6 +194,9 @@ impl PolicySource {
 
 /// Runs `f` on a fresh one-thread pool: a job is single-threaded whatever pool it is run from.
 fn single_threaded<T: Send>(f: impl FnOnce() -> T + Send) -> Result<T> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().map_err(|e| table(Path::new("<thread pool>"), e))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| table(Path::new("<thread pool>"), e))?;
     Ok(pool.install(f))
 }

@@ -124,16 +124,41 @@ impl SweepFile {
     }
 
     fn check(&self, origin: &str) -> Result<()> {
-        let bad = |key: &str, msg: String| Err(Error::Yaml { path: origin.to_string(), message: format!("{key}: {msg}") });
-        if self.name.is_empty() || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
-            return bad("name", format!("{:?} must be non-empty letters, digits, '_' or '-'", self.name));
+        let bad = |key: &str, msg: String| {
+            Err(Error::Yaml {
+                path: origin.to_string(),
+                message: format!("{key}: {msg}"),
+            })
+        };
+        if self.name.is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        {
+            return bad(
+                "name",
+                format!(
+                    "{:?} must be non-empty letters, digits, '_' or '-'",
+                    self.name
+                ),
+            );
         }
         if self.schemes.is_empty() {
-            return bad("schemes", format!("empty; valid schemes: {}", SCHEMES.join(", ")));
+            return bad(
+                "schemes",
+                format!("empty; valid schemes: {}", SCHEMES.join(", ")),
+            );
         }
         for s in &self.schemes {
             if !SCHEMES.contains(&s.as_str()) {
-                return bad("schemes", format!("unknown scheme {s:?}; valid schemes: {}", SCHEMES.join(", ")));
+                return bad(
+                    "schemes",
+                    format!(
+                        "unknown scheme {s:?}; valid schemes: {}",
+                        SCHEMES.join(", ")
+                    ),
+                );
             }
         }
         if self.seeds.is_empty() {
@@ -147,17 +172,26 @@ impl SweepFile {
         for (g, group) in self.paired.iter().enumerate() {
             let lens: Vec<usize> = group.values().map(|v| v.len()).collect();
             if group.is_empty() || lens.contains(&0) || lens.windows(2).any(|w| w[0] != w[1]) {
-                return bad(&format!("paired[{g}]"), format!("lists must be non-empty and of equal length, got {lens:?}"));
+                return bad(
+                    &format!("paired[{g}]"),
+                    format!("lists must be non-empty and of equal length, got {lens:?}"),
+                );
             }
         }
         let mut seen = std::collections::BTreeSet::new();
-        let all_names = self.axes.keys().chain(self.paired.iter().flat_map(|g| g.keys()));
+        let all_names = self
+            .axes
+            .keys()
+            .chain(self.paired.iter().flat_map(|g| g.keys()));
         for name in all_names {
             if !seen.insert(name.clone()) {
                 return bad(name, "swept twice (in axes and/or paired)".into());
             }
             if crate::params::PARAM_DOCS.iter().all(|d| d.0 != name) {
-                return Err(Error::UnknownParam { name: format!("{origin}: {name}"), valid: SystemParams::valid_names() });
+                return Err(Error::UnknownParam {
+                    name: format!("{origin}: {name}"),
+                    valid: SystemParams::valid_names(),
+                });
             }
         }
         Ok(())
@@ -176,7 +210,11 @@ impl SweepFile {
         for (name, values) in &self.axes {
             points = points
                 .into_iter()
-                .flat_map(|p| values.iter().map(move |v| [p.clone(), vec![(name.clone(), v.clone())]].concat()))
+                .flat_map(|p| {
+                    values
+                        .iter()
+                        .map(move |v| [p.clone(), vec![(name.clone(), v.clone())]].concat())
+                })
                 .collect();
         }
         for group in &self.paired {
@@ -206,10 +244,14 @@ impl SweepFile {
                 profiles.keys().cloned().collect::<Vec<_>>().join(", ")
             ),
         })?;
-        let at = |key: String, e: Error| Error::Yaml { path: origin.to_string(), message: format!("{key}: {e}") };
+        let at = |key: String, e: Error| Error::Yaml {
+            path: origin.to_string(),
+            message: format!("{key}: {e}"),
+        };
         let mut base = SystemParams::default();
         for (name, v) in &self.base {
-            base.set_value(name, v.clone()).map_err(|e| at(format!("base.{name}"), e))?;
+            base.set_value(name, v.clone())
+                .map_err(|e| at(format!("base.{name}"), e))?;
         }
         let mut sac = SacConfig::default();
         let mut a2c = A2cConfig::default();
@@ -218,10 +260,12 @@ impl SweepFile {
             a2c.hidden = h.clone();
         }
         for (name, v) in &self.sac {
-            sac = yaml::with_field(&sac, name, v.clone(), "sac.", "").map_err(|e| at(format!("sac.{name}"), e))?;
+            sac = yaml::with_field(&sac, name, v.clone(), "sac.", "")
+                .map_err(|e| at(format!("sac.{name}"), e))?;
         }
         for (name, v) in &self.a2c {
-            a2c = yaml::with_field(&a2c, name, v.clone(), "a2c.", "").map_err(|e| at(format!("a2c.{name}"), e))?;
+            a2c = yaml::with_field(&a2c, name, v.clone(), "a2c.", "")
+                .map_err(|e| at(format!("a2c.{name}"), e))?;
         }
         sac.validate().map_err(|e| at("sac".into(), e))?;
         a2c.validate().map_err(|e| at("a2c".into(), e))?;
@@ -229,7 +273,11 @@ impl SweepFile {
             Some(n) => (0..n as u64).collect(),
             None => self.seeds.clone(),
         };
-        let swept: Vec<String> = self.points().first().map(|p| p.iter().map(|(n, _)| n.clone()).collect()).unwrap_or_default();
+        let swept: Vec<String> = self
+            .points()
+            .first()
+            .map(|p| p.iter().map(|(n, _)| n.clone()).collect())
+            .unwrap_or_default();
         let mut jobs: Vec<Job> = Vec::new();
         let mut points = BTreeMap::new();
         let mut push = |job: Job, point: &Point, jobs: &mut Vec<Job>| {
@@ -241,12 +289,20 @@ impl SweepFile {
         for point in self.points() {
             let mut params = base.clone();
             for (name, v) in &point {
-                params.set_value(name, v.clone()).map_err(|e| at(format!("axes.{name}"), e))?;
+                params
+                    .set_value(name, v.clone())
+                    .map_err(|e| at(format!("axes.{name}"), e))?;
             }
-            params.validate().map_err(|e| at(format!("point {}", show_point(&point)), e))?;
+            params
+                .validate()
+                .map_err(|e| at(format!("point {}", show_point(&point)), e))?;
             for scheme in &self.schemes {
                 let learned = scheme == "sac" || scheme == "a2c";
-                let run_seeds: Vec<Option<u64>> = if learned { seeds.iter().map(|&s| Some(s)).collect() } else { vec![None] };
+                let run_seeds: Vec<Option<u64>> = if learned {
+                    seeds.iter().map(|&s| Some(s)).collect()
+                } else {
+                    vec![None]
+                };
                 for seed in run_seeds {
                     let train = seed.map(|s| {
                         let (episodes, sac_cfg, a2c_cfg) = if scheme == "sac" {
@@ -296,11 +352,21 @@ impl SweepFile {
                 }
             }
         }
-        Ok(Expanded { name: self.name.clone(), jobs, swept, points, spec_yaml: yaml::to_string(self) })
+        Ok(Expanded {
+            name: self.name.clone(),
+            jobs,
+            swept,
+            points,
+            spec_yaml: yaml::to_string(self),
+        })
     }
 }
 
 /// `name=value, …` of a grid point.
 pub fn show_point(point: &Point) -> String {
-    point.iter().map(|(n, v)| format!("{n}={}", yaml::to_inline(v))).collect::<Vec<_>>().join(", ")
+    point
+        .iter()
+        .map(|(n, v)| format!("{n}={}", yaml::to_inline(v)))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
