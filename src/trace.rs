@@ -121,3 +121,72 @@ pub fn trace_episode(
         message: e.to_string(),
     })
 }
+
+/// The topology and EIRP footprint of slot `slot` (0-based) of episode `seed`, in long form:
+/// `kind` ∈ {eirp, user, uav, target}, `x`, `y`, `value` (EIRP in dBm on a 40 × 40 grid of the
+/// area; Γ_k in dB for users; P_r in dBm for the UAV; 0 for the target), `ok` (Γ_k ≥ Γ_th).
+pub fn snapshot(
+    params: &SystemParams,
+    policy: &mut dyn Policy,
+    seed: u64,
+    slot: usize,
+) -> Result<DataFrame> {
+    if slot >= params.n_slots {
+        return Err(Error::param(
+            "snapshot_slot",
+            slot,
+            format!("must be < n_slots = {}", params.n_slots),
+        ));
+    }
+    let mut env = IsacEnv::new(params.clone())?;
+    env.reset_episode(seed);
+    policy.reset(seed);
+    let mut d = crate::env::Decision::new(params.k_users);
+    while env.slots_done() <= slot {
+        policy.decide(&env, &mut d);
+        env.step_decision(&d)?;
+    }
+    let (mut kind, mut x, mut y, mut value, mut ok) = (vec![], vec![], vec![], vec![], vec![]);
+    let cells = 40;
+    let step = params.area_m / cells as f64;
+    for i in 0..cells {
+        for j in 0..cells {
+            let p = [(i as f64 + 0.5) * step, (j as f64 + 0.5) * step];
+            kind.push("eirp");
+            x.push(p[0]);
+            y.push(p[1]);
+            value.push(crate::params::lin_to_db(env.eirp_w(p)) + 30.0);
+            ok.push(false);
+        }
+    }
+    let info = env.info().clone();
+    let gamma_th = env.derived().gamma_th;
+    for (k, u) in env.users().iter().enumerate() {
+        kind.push("user");
+        x.push(u[0]);
+        y.push(u[1]);
+        value.push(crate::params::lin_to_db(info.sinr[k]));
+        ok.push(info.sinr[k] >= gamma_th);
+    }
+    kind.push("uav");
+    x.push(info.uav_m[0]);
+    y.push(info.uav_m[1]);
+    value.push(crate::params::lin_to_db(info.p_r_w) + 30.0);
+    ok.push(info.sensed);
+    kind.push("target");
+    x.push(info.target_m[0]);
+    y.push(info.target_m[1]);
+    value.push(0.0);
+    ok.push(info.sensed);
+    DataFrame::new_infer_height(vec![
+        Column::new("kind".into(), kind),
+        Column::new("x".into(), x),
+        Column::new("y".into(), y),
+        Column::new("value".into(), value),
+        Column::new("ok".into(), ok),
+    ])
+    .map_err(|e| Error::Table {
+        path: "<snapshot>".into(),
+        message: e.to_string(),
+    })
+}

@@ -13,3 +13,4 @@ trace_seeds: [100]
 sac:
   learning_starts: 20
   batch_size: 16
+snapshot_slot: 5

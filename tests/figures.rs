@@ -119,6 +119,43 @@ fn traces_table(dir: &Path) {
     write(dir, "trajectories_traces.parquet", cols);
 }
 
+fn snapshot_table(dir: &Path) {
+    let (mut kind, mut x, mut y, mut v, mut ok, mut mx) =
+        (vec![], vec![], vec![], vec![], vec![], vec![]);
+    for m in [3.0, 6.0] {
+        for i in 0..20 {
+            for j in 0..20 {
+                kind.push("eirp".to_string());
+                x.push(40.0 + 80.0 * i as f64);
+                y.push(40.0 + 80.0 * j as f64);
+                v.push(30.0 - 0.5 * (i as f64 - 10.0).abs() * m);
+                ok.push(false);
+                mx.push(m);
+            }
+        }
+        for (k, kd) in ["user", "user", "uav", "target"].iter().enumerate() {
+            kind.push(kd.to_string());
+            x.push(300.0 + 200.0 * k as f64);
+            y.push(500.0);
+            v.push(if k == 1 { f64::NEG_INFINITY } else { 12.0 });
+            ok.push(k == 0);
+            mx.push(m);
+        }
+    }
+    write(
+        dir,
+        "snapshot_snapshots.parquet",
+        vec![
+            Column::new("kind".into(), kind),
+            Column::new("x".into(), x),
+            Column::new("y".into(), y),
+            Column::new("value".into(), v),
+            Column::new("ok".into(), ok),
+            Column::new("mx".into(), mx),
+        ],
+    );
+}
+
 #[test]
 fn every_figure_renders_to_png_and_svg() {
     let results = tmpdir("results");
@@ -139,15 +176,21 @@ fn every_figure_renders_to_png_and_svg() {
     curves_table(&results, "gamma_th", "gamma_th_db", &[0.0, 10.0, 20.0]);
     curves_table(&results, "upa", "mx", &[2.0, 4.0, 6.0]);
     traces_table(&results);
+    snapshot_table(&results);
     let out = results.join("figs");
     let written = render(&results, &out, None).unwrap();
     assert_eq!(written.len(), 2 * FIGURES.len());
     for fig in FIGURES {
         let png = std::fs::read(out.join(format!("{}.png", fig.name))).unwrap();
         assert_eq!(&png[1..4], b"PNG", "{}", fig.name);
-        // 2100 × 1560 at IEEE single-column width, 600 dpi.
-        assert_eq!(u32::from_be_bytes(png[16..20].try_into().unwrap()), 2100);
-        assert_eq!(u32::from_be_bytes(png[20..24].try_into().unwrap()), 1560);
+        // 2100 × 1560 at IEEE single-column width, 600 dpi (the four-panel snapshot: 2 × 2 columns).
+        let (w, h) = if fig.name == "snapshots" {
+            (4200, 4200)
+        } else {
+            (2100, 1560)
+        };
+        assert_eq!(u32::from_be_bytes(png[16..20].try_into().unwrap()), w);
+        assert_eq!(u32::from_be_bytes(png[20..24].try_into().unwrap()), h);
         assert!(png.len() > 20_000, "{}: suspiciously small PNG", fig.name);
         let svg = std::fs::read_to_string(out.join(format!("{}.svg", fig.name))).unwrap();
         let expect: &[&str] = match fig.name {
@@ -181,6 +224,14 @@ fn every_figure_renders_to_png_and_svg() {
                 "Radar SNR_p (dB)",
                 "Average user SINR (dB)",
                 "SNR_th (left)",
+            ],
+            "snapshots" => &[
+                "(a) Topology, 3×3 UPA",
+                "(d) EIRP footprint, 6×6 UPA",
+                "EIRP (dBm)",
+                "12.0 dB",
+                "no beam",
+                "P_r = 12.0 dBm",
             ],
             other => panic!("untested figure {other}"),
         };

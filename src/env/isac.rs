@@ -395,6 +395,23 @@ impl IsacEnv {
         })
     }
 
+    /// EIRP toward ground point `p` from the last slot's beams (docs/MODEL.md, "EIRP"):
+    /// G_elem Σ_i |aᴴ(ψ_p, ϑ_p) w_i|² over the sensing beam and the user beams, in watts —
+    /// the waveforms are mutually orthogonal, so their powers add.
+    pub fn eirp_w(&self, p: Xy) -> f64 {
+        let (m, prm) = (self.derived.m_elems, &self.params);
+        let (psi, theta, _) = aod_angles(self.uav, prm.altitude_m, p);
+        let mut a = vec![C64::new(0.0, 0.0); m];
+        steering_vector(psi, theta, prm.mx, prm.my, &mut a);
+        let target = crate::physics::geometry::inner(&a, &self.v_target).norm_sqr()
+            * self.info.rho_target
+            * self.derived.p_max_w;
+        let users: f64 = (0..prm.k_users)
+            .map(|k| crate::physics::geometry::inner(&a, &self.w[k * m..(k + 1) * m]).norm_sqr())
+            .sum();
+        self.derived.g_elem * (target + users)
+    }
+
     fn update_geometry(&mut self) {
         for (k, user) in self.scenario.users.iter().enumerate() {
             let (psi, theta, dist) = aod_angles(self.uav, self.params.altitude_m, *user);

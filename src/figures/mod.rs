@@ -50,6 +50,11 @@ pub const FIGURES: &[FigureDef] = &[
         sweep: "trajectories",
     },
     FigureDef {
+        name: "snapshots",
+        paper: "Fig. 9: topology and EIRP footprints at slot 40, 3×3 and 6×6",
+        sweep: "snapshot",
+    },
+    FigureDef {
         name: "aoi_vs_upa",
         paper: "Fig. 10: average AoI vs UPA size",
         sweep: "upa",

@@ -25,14 +25,21 @@ fn pe<E: std::fmt::Debug>(e: E) -> Error {
 /// Renders `$draw` (a closure taking `&DrawingArea<_, Shift>`) to `<out>/<name>.png` and `.svg`,
 /// each through a temporary file and a rename. The closure text is expanded once per backend.
 macro_rules! both {
-    ($out:expr, $name:expr, $draw:expr) => {{
+    ($out:expr, $name:expr, $draw:expr) => {
+        both_sized!($out, $name, SIZE_PX, $draw)
+    };
+}
+
+/// [`both!`] at a given pixel size.
+macro_rules! both_sized {
+    ($out:expr, $name:expr, $size:expr, $draw:expr) => {{
         let (out, name): (&Path, &str) = ($out, $name);
         let mut files = Vec::new();
         let pid = std::process::id();
         let png = out.join(format!("{name}.png"));
         let tmp = out.join(format!(".{name}.tmp-{pid}.png"));
         {
-            let root = BitMapBackend::new(&tmp, SIZE_PX).into_drawing_area();
+            let root = BitMapBackend::new(&tmp, $size).into_drawing_area();
             ($draw)(&root)?;
             root.present().map_err(pe)?;
         }
@@ -41,7 +48,7 @@ macro_rules! both {
         let svg = out.join(format!("{name}.svg"));
         let tmp = out.join(format!(".{name}.tmp-{pid}.svg"));
         {
-            let root = SVGBackend::new(&tmp, SIZE_PX).into_drawing_area();
+            let root = SVGBackend::new(&tmp, $size).into_drawing_area();
             ($draw)(&root)?;
             root.present().map_err(pe)?;
         }
@@ -513,6 +520,193 @@ fn draw_snr_sinr<DB: DrawingBackend>(
     Ok(())
 }
 
+/// One UPA size's slot snapshot: users (x, y, Γ dB, ok), UAV (x, y, P_r dBm), target, EIRP grid.
+struct Snapshot {
+    m: f64,
+    users: Vec<(f64, f64, f64, bool)>,
+    uav: (f64, f64, f64),
+    target: (f64, f64),
+    eirp: Vec<(f64, f64, f64)>,
+}
+
+fn draw_topology<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    s: &Snapshot,
+    tag: &str,
+) -> Result<()> {
+    let mut chart = ChartBuilder::on(area)
+        .margin(40)
+        .caption(format!("({tag}) Topology, {0}×{0} UPA", s.m), font(1.0))
+        .x_label_area_size(120)
+        .y_label_area_size(150)
+        .build_cartesian_2d(0.0..1600.0, 0.0..1600.0)
+        .map_err(pe)?;
+    chart
+        .configure_mesh()
+        .light_line_style(WHITE)
+        .bold_line_style(RGBColor(225, 225, 225).stroke_width(2))
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .x_labels(5)
+        .y_labels(5)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(font(0.8))
+        .axis_desc_style(font(0.9))
+        .axis_style(BLACK.stroke_width(3))
+        .draw()
+        .map_err(pe)?;
+    let (green, red) = (RGBColor(0, 140, 70), RGBColor(200, 30, 30));
+    for &(x, y, g, ok) in &s.users {
+        let c = if ok { green } else { red };
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at((x, y))
+                    + Circle::new((0, 0), 18, c.filled())
+                    + Text::new(
+                        if g.is_finite() {
+                            format!("{g:.1} dB")
+                        } else {
+                            "no beam".to_string()
+                        },
+                        (22, -50),
+                        font(0.7).color(&c),
+                    ),
+            ))
+            .map_err(pe)?;
+    }
+    chart
+        .draw_series(std::iter::once(Cross::new(
+            s.target,
+            20,
+            RGBColor(110, 110, 110).stroke_width(6),
+        )))
+        .map_err(pe)?;
+    chart
+        .draw_series(std::iter::once(
+            EmptyElement::at((s.uav.0, s.uav.1))
+                + TriangleMarker::new((0, 0), 24, BLACK.filled())
+                + Text::new(format!("P_r = {:.1} dBm", s.uav.2), (26, 10), font(0.7)),
+        ))
+        .map_err(pe)?;
+    Ok(())
+}
+
+fn draw_eirp<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    s: &Snapshot,
+    tag: &str,
+    range_db: (f64, f64),
+) -> Result<()> {
+    let (main, bar) = area.split_horizontally(area.dim_in_pixel().0 as i32 - 230);
+    let cell = s
+        .eirp
+        .windows(2)
+        .map(|w| (w[1].1 - w[0].1).abs())
+        .find(|d| *d > 0.0)
+        .unwrap_or(40.0);
+    let mut chart = ChartBuilder::on(&main)
+        .margin(40)
+        .caption(
+            format!("({tag}) EIRP footprint, {0}×{0} UPA", s.m),
+            font(1.0),
+        )
+        .x_label_area_size(120)
+        .y_label_area_size(150)
+        .build_cartesian_2d(0.0..1600.0, 0.0..1600.0)
+        .map_err(pe)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .x_labels(5)
+        .y_labels(5)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(font(0.8))
+        .axis_desc_style(font(0.9))
+        .axis_style(BLACK.stroke_width(3))
+        .draw()
+        .map_err(pe)?;
+    let (lo, hi) = range_db;
+    let colour = |v: f64| ViridisRGB::get_color_normalized(v.clamp(lo, hi), lo, hi);
+    chart
+        .draw_series(s.eirp.iter().map(|&(x, y, v)| {
+            Rectangle::new(
+                [
+                    (x - cell / 2.0, y - cell / 2.0),
+                    (x + cell / 2.0, y + cell / 2.0),
+                ],
+                colour(v).filled(),
+            )
+        }))
+        .map_err(pe)?;
+    chart
+        .draw_series(
+            s.users
+                .iter()
+                .map(|&(x, y, _, _)| Circle::new((x, y), 12, WHITE.stroke_width(4))),
+        )
+        .map_err(pe)?;
+    chart
+        .draw_series(std::iter::once(TriangleMarker::new(
+            (s.uav.0, s.uav.1),
+            18,
+            WHITE.filled(),
+        )))
+        .map_err(pe)?;
+    // Colour bar with its scale in dBm.
+    let mut cb = ChartBuilder::on(&bar)
+        .margin_top(140)
+        .margin_bottom(160)
+        .margin_right(10)
+        .y_label_area_size(0)
+        .right_y_label_area_size(150)
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(pe)?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc("EIRP (dBm)")
+        .y_labels(5)
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(font(0.7))
+        .axis_desc_style(font(0.8))
+        .draw()
+        .map_err(pe)?;
+    let steps = 60;
+    cb.draw_series((0..steps).map(|i| {
+        let (a, b) = (
+            lo + (hi - lo) * i as f64 / steps as f64,
+            lo + (hi - lo) * (i + 1) as f64 / steps as f64,
+        );
+        Rectangle::new([(0.0, a), (1.0, b)], colour((a + b) / 2.0).filled())
+    }))
+    .map_err(pe)?;
+    Ok(())
+}
+
+fn draw_snapshots<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    snaps: &[Snapshot],
+) -> Result<()> {
+    root.fill(&WHITE).map_err(pe)?;
+    let all = snaps
+        .iter()
+        .flat_map(|s| s.eirp.iter().map(|e| e.2))
+        .filter(|v| v.is_finite());
+    let hi = all.fold(f64::NEG_INFINITY, f64::max);
+    let range_db = (hi - 40.0, hi);
+    let panels = root.split_evenly((snaps.len(), 2));
+    let tags = ["a", "b", "c", "d", "e", "f"];
+    for (i, s) in snaps.iter().enumerate() {
+        draw_topology(&panels[2 * i], s, tags[(2 * i) % 6])?;
+        draw_eirp(&panels[2 * i + 1], s, tags[(2 * i + 1) % 6], range_db)?;
+    }
+    Ok(())
+}
+
 /// Renders one figure into `out`; returns the PNG and SVG paths.
 pub fn render_figure(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     register_font();
@@ -623,6 +817,55 @@ pub fn render_figure(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<
                     .collect();
                 both!(out, fig.name, |root| draw_snr_sinr(root, &rows))
             }
+        }
+        "snapshots" => {
+            let t = Table::load(results, "snapshot_snapshots.parquet", fig.sweep)?;
+            let (kind, x, y, value, m) = (
+                t.strs("kind")?,
+                t.f64s("x")?,
+                t.f64s("y")?,
+                t.f64s("value")?,
+                t.f64s("mx")?,
+            );
+            let ok = t.f64s("ok")?;
+            let mut sizes: Vec<f64> = m.clone();
+            sizes.sort_by(f64::total_cmp);
+            sizes.dedup();
+            let snaps: Vec<Snapshot> = sizes
+                .iter()
+                .map(|&size| {
+                    let rows: Vec<usize> = (0..t.height()).filter(|&i| m[i] == size).collect();
+                    let kind = &kind;
+                    let of = |k: &'static str| {
+                        rows.iter()
+                            .copied()
+                            .filter(move |&i| kind[i] == k)
+                            .collect::<Vec<usize>>()
+                            .into_iter()
+                    };
+                    Snapshot {
+                        m: size,
+                        users: of("user")
+                            .map(|i| (x[i], y[i], value[i], ok[i] > 0.5))
+                            .collect(),
+                        uav: of("uav")
+                            .map(|i| (x[i], y[i], value[i]))
+                            .next()
+                            .unwrap_or_default(),
+                        target: of("target")
+                            .map(|i| (x[i], y[i]))
+                            .next()
+                            .unwrap_or_default(),
+                        eirp: of("eirp").map(|i| (x[i], y[i], value[i])).collect(),
+                    }
+                })
+                .collect();
+            both_sized!(
+                out,
+                fig.name,
+                (2 * SIZE_PX.0, snaps.len() as u32 * SIZE_PX.0),
+                |root| draw_snapshots(root, &snaps)
+            )
         }
         other => Err(Error::param("figure", other, "not implemented")),
     }

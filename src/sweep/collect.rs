@@ -108,6 +108,7 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
         (JobKind::Eval, ""),
         (JobKind::Train, "_curves"),
         (JobKind::Trace, "_traces"),
+        (JobKind::Snapshot, "_snapshots"),
     ] {
         let mut merged: Option<DataFrame> = None;
         let mut any = false;

@@ -27,6 +27,8 @@ pub enum JobKind {
     Eval,
     /// One episode's per-slot trace (evaluation seed `seed`).
     Trace,
+    /// Topology and EIRP footprint at slot `episodes` of evaluation episode `seed`.
+    Snapshot,
 }
 
 /// Everything that determines a job's result.
@@ -39,7 +41,7 @@ pub struct JobSpec {
     /// Train: the run seed. Eval: the training seed of a learned scheme (0 for baselines).
     /// Trace: the evaluation episode seed.
     pub seed: u64,
-    /// Train: training episodes. Eval: evaluation episodes. Trace: 1.
+    /// Train: training episodes. Eval: evaluation episodes. Trace: 1. Snapshot: the slot.
     pub episodes: usize,
     pub sac: Option<SacConfig>,
     pub a2c: Option<A2cConfig>,
@@ -72,6 +74,7 @@ impl Job {
             JobKind::Train => "train",
             JobKind::Eval => "eval",
             JobKind::Trace => "trace",
+            JobKind::Snapshot => "snapshot",
         };
         format!("{kind} {} seed {}", self.spec.scheme, self.spec.seed)
     }
@@ -151,6 +154,13 @@ pub fn run_job(job: &Job, layout: &Layout, progress: &mut dyn FnMut(usize, usize
         JobKind::Trace => {
             let mut policy = PolicySource::for_job(spec, layout)?.make();
             let df = crate::trace::trace_episode(&spec.params, policy.as_mut(), spec.seed)?;
+            progress(1, 1);
+            df
+        }
+        JobKind::Snapshot => {
+            let mut policy = PolicySource::for_job(spec, layout)?.make();
+            let df =
+                crate::trace::snapshot(&spec.params, policy.as_mut(), spec.seed, spec.episodes)?;
             progress(1, 1);
             df
         }

@@ -79,6 +79,9 @@ pub struct SweepFile {
     /// Also write a per-slot trace of these evaluation seeds for every point and scheme.
     #[serde(default)]
     pub trace_seeds: Vec<u64>,
+    /// Also write the topology and EIRP footprint of this slot (0-based) of each trace seed.
+    #[serde(default)]
+    pub snapshot_slot: Option<usize>,
     /// Profiles added to (or replacing) the built-in smoke, quick and paper.
     #[serde(default)]
     pub profiles: BTreeMap<String, Profile>,
@@ -160,6 +163,12 @@ impl SweepFile {
                     ),
                 );
             }
+        }
+        if self.snapshot_slot.is_some() && self.trace_seeds.is_empty() {
+            return bad(
+                "snapshot_slot",
+                "needs trace_seeds (the episodes to snapshot)".into(),
+            );
         }
         if self.seeds.is_empty() {
             return bad("seeds", "empty list".into());
@@ -296,6 +305,13 @@ impl SweepFile {
             params
                 .validate()
                 .map_err(|e| at(format!("point {}", show_point(&point)), e))?;
+            if let Some(slot) = self.snapshot_slot.filter(|&s| s >= params.n_slots) {
+                let reason = format!("must be < n_slots = {}", params.n_slots);
+                return Err(at(
+                    "snapshot_slot".into(),
+                    Error::param("snapshot_slot", slot, reason),
+                ));
+            }
             for scheme in &self.schemes {
                 let learned = scheme == "sac" || scheme == "a2c";
                 let run_seeds: Vec<Option<u64>> = if learned {
@@ -348,6 +364,19 @@ impl SweepFile {
                             depends_on: depends_on.clone(),
                         });
                         push(trace, &point, &mut jobs);
+                        if let Some(slot) = self.snapshot_slot {
+                            let snap = Job::new(JobSpec {
+                                kind: JobKind::Snapshot,
+                                scheme: scheme.clone(),
+                                params: params.clone(),
+                                seed: ts,
+                                episodes: slot,
+                                sac: None,
+                                a2c: None,
+                                depends_on: depends_on.clone(),
+                            });
+                            push(snap, &point, &mut jobs);
+                        }
                     }
                 }
             }
