@@ -58,6 +58,24 @@ macro_rules! both_sized {
     }};
 }
 
+/// The legend box every single-axis figure uses.
+fn draw_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    font_scale: f64,
+) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .legend_area_size(LEGEND_LINE_PX + 30)
+        .position(position)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK.stroke_width(2))
+        .label_font(font(font_scale))
+        .margin(15)
+        .draw()
+        .map_err(pe)
+}
+
 /// Length of a legend's sample line; the legend reserves a little more.
 const LEGEND_LINE_PX: i32 = 110;
 
@@ -160,16 +178,7 @@ fn draw_aoi_vs<DB: DrawingBackend>(
         }
         .map_err(pe)?;
     }
-    chart
-        .configure_series_labels()
-        .legend_area_size(LEGEND_LINE_PX + 30)
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK.stroke_width(2))
-        .label_font(font(0.8))
-        .margin(20)
-        .draw()
-        .map_err(pe)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 0.8)?;
     Ok(())
 }
 
@@ -262,16 +271,7 @@ fn draw_curves<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, curves: &[Curv
         anno.label(c.label.clone())
             .legend(move |(x, y)| legend_line(x, y, col, dash));
     }
-    chart
-        .configure_series_labels()
-        .legend_area_size(LEGEND_LINE_PX + 30)
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK.stroke_width(2))
-        .label_font(font(0.65))
-        .margin(15)
-        .draw()
-        .map_err(pe)?;
+    draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 0.65)?;
     Ok(())
 }
 
@@ -417,16 +417,7 @@ fn draw_trajectories<DB: DrawingBackend>(
                 .map_err(pe)?;
         }
     }
-    chart
-        .configure_series_labels()
-        .legend_area_size(LEGEND_LINE_PX + 30)
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK.stroke_width(2))
-        .label_font(font(0.7))
-        .margin(15)
-        .draw()
-        .map_err(pe)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 0.7)?;
     Ok(())
 }
 
@@ -507,16 +498,7 @@ fn draw_snr_sinr<DB: DrawingBackend>(
                 .map(|&p| EmptyElement::at(p) + Rectangle::new([(-14, -14), (14, 14)], b.filled())),
         )
         .map_err(pe)?;
-    chart
-        .configure_series_labels()
-        .legend_area_size(LEGEND_LINE_PX + 30)
-        .position(SeriesLabelPosition::LowerLeft)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK.stroke_width(2))
-        .label_font(font(0.8))
-        .margin(15)
-        .draw()
-        .map_err(pe)?;
+    draw_legend(&mut chart, SeriesLabelPosition::LowerLeft, 0.8)?;
     Ok(())
 }
 

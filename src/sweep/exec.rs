@@ -318,18 +318,22 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
         .build()
         .map_err(|e| Error::param("jobs", opts.jobs, e.to_string()))?;
     let reporter = Reporter::new(opts.progress, todo.len(), opts.jobs.max(1));
+    let fail = |job: &Job, msg: String| {
+        record_failure(layout, job, &msg);
+        reporter.finished(job, "FAILED");
+        summary
+            .lock()
+            .unwrap()
+            .failed
+            .push((job.id.clone(), job.label(), msg));
+    };
     let run_one = |job: &Job| {
         if let Some(dep) = &job.spec.depends_on {
             if !layout.is_done(dep) {
-                let msg =
-                    format!("its training job {dep} is not done (failed, or running elsewhere)");
-                record_failure(layout, job, &msg);
-                reporter.finished(job, "FAILED");
-                summary
-                    .lock()
-                    .unwrap()
-                    .failed
-                    .push((job.id.clone(), job.label(), msg));
+                fail(
+                    job,
+                    format!("its training job {dep} is not done (failed, or running elsewhere)"),
+                );
                 return;
             }
         }
@@ -350,12 +354,7 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
                 return;
             }
             Err(e) => {
-                reporter.finished(job, "FAILED");
-                summary
-                    .lock()
-                    .unwrap()
-                    .failed
-                    .push((job.id.clone(), job.label(), e.to_string()));
+                fail(job, e.to_string());
                 return;
             }
         };
@@ -380,15 +379,7 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
                 reporter.finished(job, "done");
                 summary.lock().unwrap().ran.push(job.id.clone());
             }
-            Err(msg) => {
-                record_failure(layout, job, &msg);
-                reporter.finished(job, "FAILED");
-                summary
-                    .lock()
-                    .unwrap()
-                    .failed
-                    .push((job.id.clone(), job.label(), msg));
-            }
+            Err(msg) => fail(job, msg),
         }
         drop(claim);
     };
