@@ -436,3 +436,48 @@ fn a_failed_job_is_recorded_and_the_rest_goes_on() {
     assert!(msg.contains("policy.safetensors"), "{msg}");
     assert!(String::from_utf8_lossy(&o.stderr).contains(&broken.id));
 }
+
+#[test]
+fn a_worker_runs_one_job_at_a_time() {
+    // With one worker there is never more than one claim: a job waiting on a rayon pool inside
+    // it (Parquet I/O, the evaluation pool) must not let its worker start another job.
+    let dir = tmpdir("one-at-a-time");
+    let f = dir.join("slow.yaml");
+    std::fs::write(&f, SLOW.replace("eval_episodes: 400", "eval_episodes: 100")).unwrap();
+    let results = dir.join("results");
+    let mut child = bin()
+        .arg("sweep")
+        .arg(&f)
+        .args([
+            "--profile",
+            "slow",
+            "--jobs",
+            "1",
+            "--progress",
+            "never",
+            "--results",
+        ])
+        .arg(&results)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut max_claims = 0;
+    while child.try_wait().unwrap().is_none() {
+        let claims = std::fs::read_dir(results.join("claims"))
+            .map(|r| {
+                r.flatten()
+                    .filter(|e| e.file_name().to_string_lossy().ends_with(".claim"))
+                    .count()
+            })
+            .unwrap_or(0);
+        max_claims = max_claims.max(claims);
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    assert!(child.wait().unwrap().success());
+    assert_eq!(count_results(&results), 24);
+    assert!(
+        max_claims <= 1,
+        "one worker held {max_claims} claims at once"
+    );
+}

@@ -277,8 +277,8 @@ impl Reporter {
         }
     }
 
-    fn advance(&self, done: usize, total: usize) {
-        if let Some(b) = self.worker() {
+    fn advance(&self, worker: Option<usize>, done: usize, total: usize) {
+        if let Some(b) = worker.and_then(|i| self.workers.get(i)) {
             b.set_length(total as u64);
             b.set_position(done as u64);
         }
@@ -359,9 +359,14 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
             }
         };
         reporter.started(job);
-        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            run_job(job, layout, &mut |d, t| reporter.advance(d, t))
-        }));
+        // The job runs on a plain thread of its own: rayon pools used inside it (polars' I/O
+        // pool, the evaluation's one-thread pool) then block that thread instead of letting
+        // this pool's worker steal and nest further jobs while it waits.
+        let worker = rayon::current_thread_index();
+        let result = std::thread::scope(|s| {
+            s.spawn(|| run_job(job, layout, &mut |d, t| reporter.advance(worker, d, t)))
+                .join()
+        });
         let outcome = match result {
             Ok(Ok(())) => Ok(()),
             Ok(Err(e)) => Err(e.to_string()),
