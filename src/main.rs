@@ -435,8 +435,10 @@ fn run(cli: Cli) -> Result<()> {
                 Algo::A2c => {
                     let cfg: A2cConfig = hyper::apply(A2cConfig::default(), &hp, "a2c")?;
                     let (mut agent, _) = train_a2c(&env, cfg, steps, seed, &mut log)?;
+                    let mut net = vec![0f32; 3];
                     evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| {
-                        agent.act(o, 1, true, a)
+                        agent.prepare(o, &mut net);
+                        agent.act(&net, 1, true, a)
                     })?
                 }
             };

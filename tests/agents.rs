@@ -205,3 +205,31 @@ fn run_directory_round_trip() {
     .to_string()
     .contains("a2c.gamma"));
 }
+
+#[test]
+fn a2c_with_observation_normalisation_round_trips() {
+    let dir = std::env::temp_dir().join(format!("uav-isac-a2c-norm-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let a2c = A2cConfig {
+        hidden: vec![16, 16],
+        n_envs: 2,
+        normalize_obs: true,
+        normalize_reward: true,
+        ..A2cConfig::default()
+    };
+    let cfg = run_config(Algo::A2c, SystemParams::default(), 6, 0, None, Some(a2c)).unwrap();
+    let outcome = train_to_dir(&cfg, &dir, &mut |_| {}).unwrap();
+    let (mut loaded, _) = LearnedPolicy::load(&dir).unwrap();
+    assert!(
+        loaded.obs_norm.is_some(),
+        "normalisation statistics were not saved"
+    );
+    let mut fresh = outcome.policy();
+    let obs: Vec<f32> = (0..cfg.obs_dim).map(|i| (i as f32 * 0.29).cos()).collect();
+    let (mut a, mut b) = (vec![0.0; cfg.act_dim], vec![0.0; cfg.act_dim]);
+    loaded.act(&obs, &mut a);
+    fresh.act(&obs, &mut b);
+    assert_eq!(a, b);
+    // Off-by-default options do not appear in the serialised config (job ids stay stable).
+    assert!(!uav_isac::yaml::to_string(&A2cConfig::default()).contains("normalize_obs"));
+}

@@ -45,6 +45,20 @@ pub struct A2cConfig {
     pub log_std_init: f64,
     /// Normalise advantages per update batch.
     pub normalize_advantage: bool,
+    /// Normalise observations by running mean and variance (Stable-Baselines3's VecNormalize),
+    /// clipped to ±10; the statistics are saved with the policy.
+    #[serde(skip_serializing_if = "is_false")]
+    pub normalize_obs: bool,
+    /// Scale rewards by the running standard deviation of the discounted return (VecNormalize's
+    /// `norm_reward`), clipped to ±10.
+    #[serde(skip_serializing_if = "is_false")]
+    pub normalize_reward: bool,
+}
+
+/// Off-by-default options are left out of the serialised form, so adding one does not change
+/// the job ids of existing sweeps.
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 impl Default for A2cConfig {
@@ -63,6 +77,8 @@ impl Default for A2cConfig {
             rms_eps: 1e-5,
             log_std_init: 0.0,
             normalize_advantage: false,
+            normalize_obs: false,
+            normalize_reward: false,
         }
     }
 }
@@ -132,6 +148,51 @@ pub struct A2cMetrics {
     pub grad_norm: f64,
 }
 
+/// Running mean and variance (parallel Welford), per feature.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunningNorm {
+    pub mean: Vec<f64>,
+    pub var: Vec<f64>,
+    pub count: f64,
+}
+
+impl RunningNorm {
+    pub fn new(dim: usize) -> Self {
+        RunningNorm {
+            mean: vec![0.0; dim],
+            var: vec![1.0; dim],
+            count: 1e-4,
+        }
+    }
+
+    /// Folds in `batch` rows of `x` (batch × dim).
+    pub fn update(&mut self, x: &[f32], batch: usize) {
+        let dim = self.mean.len();
+        let n = batch as f64;
+        for j in 0..dim {
+            let col = (0..batch).map(|b| x[b * dim + j] as f64);
+            let m = col.clone().sum::<f64>() / n;
+            let v = col.map(|c| (c - m) * (c - m)).sum::<f64>() / n;
+            let delta = m - self.mean[j];
+            let total = self.count + n;
+            self.mean[j] += delta * n / total;
+            let m2 = self.var[j] * self.count + v * n + delta * delta * self.count * n / total;
+            self.var[j] = m2 / total;
+        }
+        self.count += n;
+    }
+
+    /// (x − μ)/√(σ² + 1e-8), clipped to ±10.
+    pub fn apply(&self, x: &[f32], out: &mut [f32]) {
+        let dim = self.mean.len();
+        for (i, (o, v)) in out.iter_mut().zip(x).enumerate() {
+            let j = i % dim;
+            *o = (((*v as f64) - self.mean[j]) / (self.var[j] + 1e-8).sqrt()).clamp(-10.0, 10.0)
+                as f32;
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct A2c {
     pub cfg: A2cConfig,
@@ -154,6 +215,8 @@ pub struct A2c {
     g_value: Vec<f32>,
     d_mu: Vec<f32>,
     d_v: Vec<f32>,
+    /// Observation statistics when `normalize_obs`.
+    pub obs_norm: Option<RunningNorm>,
     pub updates: u64,
 }
 
@@ -184,6 +247,7 @@ impl A2c {
             g_value: vec![],
             d_mu: vec![],
             d_v: vec![],
+            obs_norm: cfg.normalize_obs.then(|| RunningNorm::new(obs_dim)),
             updates: 0,
             obs_dim,
             act_dim,
@@ -203,6 +267,14 @@ impl A2c {
                 StandardNormal.sample(&mut self.rng)
             };
             *o = mu + self.log_std[i % a].exp() * e;
+        }
+    }
+
+    /// Raw observations → the network's inputs (normalised when `normalize_obs`).
+    pub fn prepare(&self, raw: &[f32], out: &mut [f32]) {
+        match &self.obs_norm {
+            Some(n) => n.apply(raw, out),
+            None => out.copy_from_slice(raw),
         }
     }
 

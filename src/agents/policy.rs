@@ -98,6 +98,18 @@ pub fn save_a2c(path: &Path, agent: &A2c) -> Result<()> {
     (|| {
         store::mlp_tensors("actor", &agent.actor, &mut t)?;
         store::mlp_tensors("value", &agent.value, &mut t)?;
+        if let Some(n) = &agent.obs_norm {
+            let f = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
+            t.insert(
+                "obs_norm.mean".into(),
+                Tensor::from_slice(&f(&n.mean), n.mean.len(), &Device::Cpu)?,
+            );
+            let std: Vec<f64> = n.var.iter().map(|v| (v + 1e-8).sqrt()).collect();
+            t.insert(
+                "obs_norm.std".into(),
+                Tensor::from_slice(&f(&std), std.len(), &Device::Cpu)?,
+            );
+        }
         t.insert(
             "log_std".into(),
             Tensor::from_slice(&agent.log_std, agent.log_std.len(), &Device::Cpu)?,
@@ -113,6 +125,9 @@ pub fn save_a2c(path: &Path, agent: &A2c) -> Result<()> {
 pub struct LearnedPolicy {
     pub algo: Algo,
     pub actor: Mlp,
+    /// Observation mean and standard deviation when the agent normalised its inputs.
+    pub obs_norm: Option<(Vec<f32>, Vec<f32>)>,
+    net_obs: Vec<f32>,
     act_dim: usize,
     cache: MlpCache,
     obs: Vec<f32>,
@@ -132,7 +147,22 @@ impl LearnedPolicy {
                 location: path.display().to_string(),
             });
         }
-        Ok((LearnedPolicy::new(cfg.algo, actor, cfg.act_dim), cfg))
+        let mut policy = LearnedPolicy::new(cfg.algo, actor, cfg.act_dim);
+        if let (Some(m), Some(sd)) = (tensors.get("obs_norm.mean"), tensors.get("obs_norm.std")) {
+            let read = |t: &Tensor| t.to_vec1::<f32>().map_err(wrap(&path));
+            let (mean, std) = (read(m)?, read(sd)?);
+            let ok = mean.len() == cfg.obs_dim
+                && std.len() == cfg.obs_dim
+                && std.iter().all(|x| *x > 0.0);
+            if !ok || mean.iter().any(|x| !x.is_finite()) {
+                return Err(Error::Table {
+                    path: path.clone(),
+                    message: "malformed obs_norm tensors".into(),
+                });
+            }
+            policy.obs_norm = Some((mean, std));
+        }
+        Ok((policy, cfg))
     }
 
     pub fn new(algo: Algo, actor: Mlp, act_dim: usize) -> Self {
@@ -142,14 +172,24 @@ impl LearnedPolicy {
             actor,
             act_dim,
             cache: MlpCache::default(),
+            net_obs: obs.clone(),
             obs,
             action: vec![0.0; act_dim],
+            obs_norm: None,
         }
     }
 
     /// The deterministic action for one observation (no allocation after the first call).
     pub fn act(&mut self, obs: &[f32], out: &mut [f32]) {
-        self.actor.forward(obs, 1, &mut self.cache);
+        match &self.obs_norm {
+            Some((mean, std)) => {
+                for (((n, o), m), s) in self.net_obs.iter_mut().zip(obs).zip(mean).zip(std) {
+                    *n = ((o - m) / s).clamp(-10.0, 10.0);
+                }
+                self.actor.forward(&self.net_obs, 1, &mut self.cache);
+            }
+            None => self.actor.forward(obs, 1, &mut self.cache),
+        }
         let head = self.cache.output();
         for (j, o) in out.iter_mut().enumerate().take(self.act_dim) {
             *o = match self.algo {

@@ -29,7 +29,17 @@ impl TrainOutcome {
     pub fn policy(&self) -> LearnedPolicy {
         match &self.agent {
             TrainedAgent::Sac(a) => LearnedPolicy::new(Algo::Sac, a.actor.clone(), a.act_dim),
-            TrainedAgent::A2c(a) => LearnedPolicy::new(Algo::A2c, a.actor.clone(), a.act_dim),
+            TrainedAgent::A2c(a) => {
+                let mut p = LearnedPolicy::new(Algo::A2c, a.actor.clone(), a.act_dim);
+                p.obs_norm = a.obs_norm.as_ref().map(|n| {
+                    let f = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
+                    (
+                        f(&n.mean),
+                        f(&n.var.iter().map(|v| (v + 1e-8).sqrt()).collect::<Vec<_>>()),
+                    )
+                });
+                p
+            }
         }
     }
 

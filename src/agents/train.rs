@@ -207,6 +207,11 @@ pub fn train_a2c<E: Env + Clone>(
     let (mut actions, mut clipped, mut next_obs) =
         (vec![0f32; ne * ad], vec![0f32; ad], vec![0f32; od]);
     let mut v_one = [0f32];
+    let (mut net_obs, mut net_one) = (vec![0f32; ne * od], vec![0f32; od]);
+    let mut reward_norm = cfg
+        .normalize_reward
+        .then(|| super::a2c::RunningNorm::new(1));
+    let mut disc_ret = vec![0f64; ne];
     let mut last_values = vec![0f32; ne];
     let (mut ep_ret, mut ep_len) = (vec![0.0; ne], vec![0usize; ne]);
     let start = Instant::now();
@@ -216,9 +221,13 @@ pub fn train_a2c<E: Env + Clone>(
     while steps < max_steps {
         for t in 0..ns {
             let rows = t * ne..(t + 1) * ne;
-            rollout.obs[rows.start * od..rows.end * od].copy_from_slice(&obs);
-            agent.values(&obs, ne, &mut values[rows.clone()]);
-            agent.act(&obs, ne, false, &mut actions);
+            if let Some(n) = agent.obs_norm.as_mut() {
+                n.update(&obs, ne);
+            }
+            agent.prepare(&obs, &mut net_obs);
+            rollout.obs[rows.start * od..rows.end * od].copy_from_slice(&net_obs);
+            agent.values(&net_obs, ne, &mut values[rows.clone()]);
+            agent.act(&net_obs, ne, false, &mut actions);
             rollout.actions[rows.start * ad..rows.end * ad].copy_from_slice(&actions);
             for (e, env) in envs.iter_mut().enumerate() {
                 for (c, a) in clipped.iter_mut().zip(&actions[e * ad..(e + 1) * ad]) {
@@ -232,9 +241,18 @@ pub fn train_a2c<E: Env + Clone>(
                 ep_ret[e] += out.reward;
                 ep_len[e] += 1;
                 let done = out.terminated || out.truncated;
+                if let Some(rn) = reward_norm.as_mut() {
+                    disc_ret[e] = disc_ret[e] * gamma as f64 + out.reward;
+                    rn.update(&[disc_ret[e] as f32], 1);
+                    r = (r as f64 / (rn.var[0] + 1e-8).sqrt()).clamp(-10.0, 10.0) as f32;
+                    if done {
+                        disc_ret[e] = 0.0;
+                    }
+                }
                 if out.truncated && !out.terminated {
                     // Bootstrap through a time limit: r + γ V(s_final).
-                    agent.values(&next_obs, 1, &mut v_one);
+                    agent.prepare(&next_obs, &mut net_one);
+                    agent.values(&net_one, 1, &mut v_one);
                     r += gamma * v_one[0];
                 }
                 rewards[t * ne + e] = r;
@@ -256,7 +274,8 @@ pub fn train_a2c<E: Env + Clone>(
                 }
             }
         }
-        agent.values(&obs, ne, &mut last_values);
+        agent.prepare(&obs, &mut net_obs);
+        agent.values(&net_obs, ne, &mut last_values);
         for e in 0..ne {
             let mut gae = 0.0f32;
             for t in (0..ns).rev() {
