@@ -100,8 +100,20 @@ fn draw_aoi_vs<DB: DrawingBackend>(
         v.dedup();
         v
     };
+    // The swept values are categories, equally spaced as in the paper's figures.
+    let index = |x: f64| xs.iter().position(|v| *v == x).unwrap_or(0) as f64;
+    let data: SchemeSeries = data
+        .iter()
+        .map(|(k, v)| {
+            (
+                k.clone(),
+                v.iter().map(|p| (index(p.0), p.1, p.2)).collect(),
+            )
+        })
+        .collect();
+    let data = &data;
     root.fill(&WHITE).map_err(pe)?;
-    let (x0, x1) = range(data.values().flatten().map(|p| p.0), 0.06);
+    let (x0, x1) = (-0.4, xs.len() as f64 - 0.6);
     let (_, y1) = range(data.values().flatten().map(|p| p.1 + p.2), 0.08);
     let mut chart = ChartBuilder::on(root)
         .margin(50)
@@ -116,12 +128,12 @@ fn draw_aoi_vs<DB: DrawingBackend>(
         .bold_line_style(RGBColor(225, 225, 225).stroke_width(2))
         .x_desc(x_desc)
         .y_desc("Average AoI (slots)")
-        .x_labels(xs.len().max(2) * 2)
+        .x_labels(xs.len().max(2))
         .x_label_formatter(&|x| {
-            if xs.iter().any(|v| (v - x).abs() < 1e-9) {
-                format!("{x}")
-            } else {
-                String::new()
+            let i = x.round();
+            match xs.get(i as usize) {
+                Some(v) if (x - i).abs() < 1e-6 && i >= 0.0 => format!("{v}"),
+                _ => String::new(),
             }
         })
         .y_label_formatter(&|y| format!("{y:.0}"))
