@@ -197,6 +197,17 @@ enum Command {
         #[arg(long)]
         only: Option<String>,
     },
+    /// Print a sweep's mean AoI ± 95 % CI per scheme and value of a swept parameter (Markdown).
+    Summary {
+        /// Sweep name (reads RESULTS/<name>.parquet).
+        sweep: String,
+        /// The swept parameter to tabulate.
+        #[arg(long)]
+        param: String,
+        /// Results directory.
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+    },
     /// Benchmarks that print `<name> <value>` lines.
     Bench {
         #[command(subcommand)]
@@ -531,6 +542,18 @@ fn run(cli: Cli) -> Result<()> {
                 println!("wrote {}", p.display());
             }
             println!("missing_jobs={}", collected.missing);
+        }
+        Command::Summary {
+            sweep,
+            param,
+            results,
+        } => {
+            let t = uav_isac::figures::data::Table::load(
+                &results,
+                &format!("{sweep}.parquet"),
+                &sweep,
+            )?;
+            print!("{}", uav_isac::figures::data::aoi_markdown(&t, &param)?);
         }
         Command::Figures { results, out, only } => {
             for f in uav_isac::figures::render(&results, &out, only.as_deref())? {

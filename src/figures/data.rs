@@ -112,3 +112,33 @@ pub fn smooth(y: &[f64], w: usize) -> Vec<f64> {
         })
         .collect()
 }
+
+/// A Markdown table of mean AoI ± 95 % CI: one row per scheme, one column per value of `param`.
+pub fn aoi_markdown(t: &Table, param: &str) -> Result<String> {
+    let data = mean_ci_by_scheme(&t.strs("scheme")?, &t.f64s(param)?, &t.f64s("mean_aoi")?);
+    let mut xs: Vec<f64> = data.values().flatten().map(|p| p.0).collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    let mut out = format!(
+        "| scheme | {} |\n|---|{}\n",
+        xs.iter()
+            .map(|x| format!("{param} = {x}"))
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---|".repeat(xs.len())
+    );
+    for scheme in super::style::SCHEME_ORDER
+        .iter()
+        .filter(|s| data.contains_key(**s))
+    {
+        let cells: Vec<String> = xs
+            .iter()
+            .map(|x| match data[*scheme].iter().find(|p| p.0 == *x) {
+                Some(p) => format!("{:.2} ± {:.2}", p.1, p.2),
+                None => "–".into(),
+            })
+            .collect();
+        out.push_str(&format!("| {scheme} | {} |\n", cells.join(" | ")));
+    }
+    Ok(out)
+}
