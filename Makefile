@@ -3,8 +3,10 @@ CARGO ?= cargo
 export CARGO_TARGET_DIR ?= /var/tmp/uav-isac-target
 BIN := $(CARGO_TARGET_DIR)/release/uav-isac
 PROFILE ?= quick
-RESULTS ?= results
-FIGURES ?= figures
+# The quick profile's tables and figures are the committed record; other profiles go beside
+# them so a smoke run never overwrites it.
+RESULTS ?= $(if $(filter quick,$(PROFILE)),results,results/$(PROFILE))
+FIGURES ?= $(if $(filter quick,$(PROFILE)),figures,figures/$(PROFILE))
 SWEEPS := gamma_th sigma_req upa users trajectories snapshot
 
 .PHONY: build test figures sweeps bench
