@@ -4,6 +4,8 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use plotters::chart::MeshStyle;
+use plotters::coord::ranged1d::Ranged;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -56,6 +58,18 @@ macro_rules! both_sized {
         files.push(svg);
         Ok::<Vec<PathBuf>, Error>(files)
     }};
+}
+
+/// The axis and grid style every figure uses: white minor lines, light-grey major lines, the
+/// serif font at 0.9 (ticks) and 1.0 (axis titles), heavy axes.
+fn house_style<'m, 'a, 'b, X: Ranged, Y: Ranged, DB: DrawingBackend>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB> {
+    mesh.light_line_style(WHITE)
+        .bold_line_style(RGBColor(225, 225, 225).stroke_width(2))
+        .label_style(font(0.9))
+        .axis_desc_style(font(1.0))
+        .axis_style(BLACK.stroke_width(3))
 }
 
 /// The legend box every single-axis figure uses.
@@ -122,10 +136,7 @@ fn draw_aoi_vs<DB: DrawingBackend>(
         // Headroom above the data keeps the legend (upper left) off the curves.
         .build_cartesian_2d(x0..x1, 0.0..(y1 * 1.5).max(1.5))
         .map_err(pe)?;
-    chart
-        .configure_mesh()
-        .light_line_style(WHITE)
-        .bold_line_style(RGBColor(225, 225, 225).stroke_width(2))
+    house_style(&mut chart.configure_mesh())
         .x_desc(x_desc)
         .y_desc("Average AoI (slots)")
         .x_labels(xs.len().max(2))
@@ -137,9 +148,6 @@ fn draw_aoi_vs<DB: DrawingBackend>(
             }
         })
         .y_label_formatter(&|y| format!("{y:.0}"))
-        .label_style(font(0.9))
-        .axis_desc_style(font(1.0))
-        .axis_style(BLACK.stroke_width(3))
         .draw()
         .map_err(pe)?;
     for scheme in SCHEME_ORDER.iter().filter(|s| data.contains_key(**s)) {
@@ -245,17 +253,11 @@ fn draw_curves<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, curves: &[Curv
         .y_label_area_size(190)
         .build_cartesian_2d((x0..x1 * 1.05).log_scale(), y0..y1)
         .map_err(pe)?;
-    chart
-        .configure_mesh()
-        .light_line_style(WHITE)
-        .bold_line_style(RGBColor(225, 225, 225).stroke_width(2))
+    house_style(&mut chart.configure_mesh())
         .x_desc("Training steps")
         .y_desc("Mean episode return")
         .y_label_formatter(&|v| format!("{v:.0}"))
         .x_label_formatter(&|x| format!("{x:.0e}"))
-        .label_style(font(0.9))
-        .axis_desc_style(font(1.0))
-        .axis_style(BLACK.stroke_width(3))
         .draw()
         .map_err(pe)?;
     for c in curves {
@@ -380,17 +382,11 @@ fn draw_trajectories<DB: DrawingBackend>(
         .y_label_area_size(190)
         .build_cartesian_2d(0.0..1600.0, 0.0..1600.0)
         .map_err(pe)?;
-    chart
-        .configure_mesh()
-        .light_line_style(WHITE)
-        .bold_line_style(RGBColor(225, 225, 225).stroke_width(2))
+    house_style(&mut chart.configure_mesh())
         .x_desc("x (m)")
         .y_desc("y (m)")
         .x_label_formatter(&|v| format!("{v:.0}"))
         .y_label_formatter(&|v| format!("{v:.0}"))
-        .label_style(font(0.9))
-        .axis_desc_style(font(1.0))
-        .axis_style(BLACK.stroke_width(3))
         .draw()
         .map_err(pe)?;
     chart
@@ -450,10 +446,7 @@ fn draw_snr_sinr<DB: DrawingBackend>(
         .build_cartesian_2d((0.08..5.0).log_scale(), y0..y1)
         .map_err(pe)?
         .set_secondary_coord((0.08..5.0).log_scale(), s0..s1);
-    chart
-        .configure_mesh()
-        .light_line_style(WHITE)
-        .bold_line_style(RGBColor(225, 225, 225).stroke_width(2))
+    house_style(&mut chart.configure_mesh())
         .x_desc("σ_req (m)")
         .y_desc("Radar SNR_p (dB)")
         .x_label_formatter(&|v| {
@@ -464,9 +457,6 @@ fn draw_snr_sinr<DB: DrawingBackend>(
             }
         })
         .y_label_formatter(&|v| format!("{v:.0}"))
-        .label_style(font(0.9))
-        .axis_desc_style(font(1.0))
-        .axis_style(BLACK.stroke_width(3))
         .draw()
         .map_err(pe)?;
     chart
