@@ -102,7 +102,7 @@ pub fn sac_env_steps_per_s(
     let time = |n: usize| -> Result<f64> {
         let mut env = IsacEnv::new(params.clone())?;
         let start = Instant::now();
-        crate::agents::train::train_sac(&mut env, cfg.clone(), n, 0, &mut |_| {})?;
+        crate::agents::train::train_sac(&mut env, cfg.clone(), n, 0, &mut |_| {}, None)?;
         Ok(start.elapsed().as_secs_f64())
     };
     median_rate(runs, || {
@@ -127,8 +127,9 @@ pub fn a2c_samples_per_s(
     median_rate(runs, || {
         let env = IsacEnv::new(params.clone())?;
         let start = Instant::now();
-        let (_, records) =
-            crate::agents::train::train_a2c(&env, cfg.clone(), steps, 0, &mut |_| {})?;
+        let records =
+            crate::agents::train::train_a2c(&env, cfg.clone(), steps, 0, &mut |_| {}, None)?
+                .records;
         let done = records
             .last()
             .map(|r| r.env_steps)

@@ -34,6 +34,12 @@ pub enum Error {
     /// A non-finite value appeared where a finite one is required.
     #[error("non-finite {quantity} at {location}")]
     NonFinite { quantity: String, location: String },
+    /// A training checkpoint that cannot be written, read or used for this run.
+    #[error("checkpoint {path}: {message}")]
+    Checkpoint { path: PathBuf, message: String },
+    /// Training stopped on request (SIGTERM, SIGUSR1, SIGINT) after saving a checkpoint.
+    #[error("interrupted after episode {episode}; state saved in {checkpoint} (run the same command again to resume)")]
+    Interrupted { checkpoint: PathBuf, episode: usize },
     /// An action or observation buffer of the wrong length.
     #[error("{what}: expected length {expected}, got {got}")]
     Shape {

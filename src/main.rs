@@ -1,14 +1,17 @@
 //! The `uav-isac` command line: a thin layer over the library. Errors are printed with their
-//! full cause chain and exit non-zero.
+//! full cause chain and exit non-zero: 1 for an error, 75 ([`EXIT_INTERRUPTED`]) when a
+//! signal stopped training after a checkpoint — run the same command again to resume.
 
 use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 
 use uav_isac::agents::a2c::A2cConfig;
 use uav_isac::agents::policy::LearnedPolicy;
-use uav_isac::agents::run::{run_config, train_to_dir};
+use uav_isac::agents::run::{checkpoint_path, run_config, train_to_dir, CheckpointOptions};
 use uav_isac::agents::sac::SacConfig;
 use uav_isac::agents::train::{evaluate_returns, train_a2c, train_sac, EpisodeRecord};
 use uav_isac::agents::{hyper, Algo};
@@ -23,6 +26,112 @@ use uav_isac::sweep::exec::{
 use uav_isac::sweep::job::Layout;
 use uav_isac::sweep::SweepFile;
 use uav_isac::{bench, io, trace, yaml, SystemParams};
+
+/// Exit code of a run stopped by SIGTERM/SIGUSR1/SIGINT after saving its checkpoint
+/// (EX_TEMPFAIL: "try again"); the Slurm scripts requeue a task that exits with it.
+use uav_isac::sweep::slurm::EXIT_INTERRUPTED;
+
+/// The stop flag, set by SIGTERM, SIGUSR1 and SIGINT; a second SIGINT exits at once.
+fn stop_flag() -> Result<Arc<AtomicBool>> {
+    use signal_hook::consts::{SIGINT, SIGTERM, SIGUSR1};
+    let flag = Arc::new(AtomicBool::new(false));
+    signal_hook::flag::register_conditional_shutdown(SIGINT, 130, flag.clone())?;
+    for sig in [SIGINT, SIGTERM, SIGUSR1] {
+        signal_hook::flag::register(sig, flag.clone())?;
+    }
+    Ok(flag)
+}
+
+/// `--checkpoint-every SECONDS` as options with the process's stop flag.
+fn checkpoint_options(every_s: f64) -> Result<CheckpointOptions> {
+    anyhow::ensure!(
+        every_s.is_finite() && (0.0..=1e7).contains(&every_s),
+        "invalid --checkpoint-every {every_s}: valid range 0..=10000000 seconds (0: every episode)"
+    );
+    Ok(CheckpointOptions {
+        every: std::time::Duration::from_secs_f64(every_s),
+        stop: stop_flag()?,
+    })
+}
+
+/// A sweep that stopped on a signal with jobs left (exit code [`EXIT_INTERRUPTED`]).
+#[derive(Debug)]
+struct SweepInterrupted(String);
+
+impl std::fmt::Display for SweepInterrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for SweepInterrupted {}
+
+/// `sweep --slurm`: writes the scripts and submits them or prints the commands; with
+/// `--dry-run` only prints the scripts.
+fn submit_slurm(
+    exp: &uav_isac::sweep::spec::Expanded,
+    file: &std::path::Path,
+    profile: &str,
+    layout: &Layout,
+    a: &SlurmArgs,
+    checkpoint_every: f64,
+    dry_run: bool,
+) -> Result<()> {
+    use uav_isac::sweep::slurm;
+    checkpoint_options(checkpoint_every)?;
+    let opts = slurm::SlurmOptions {
+        partition: a.partition.clone(),
+        time: a.time.clone(),
+        cpus_per_task: a.cpus_per_task,
+        max_parallel: a.max_parallel,
+        shards: a.shards,
+        checkpoint_every_s: checkpoint_every,
+        signal_lead_s: a.signal_lead,
+        binary: std::env::current_exe().context("locating the uav-isac binary")?,
+        workdir: std::env::current_dir().context("reading the working directory")?,
+    };
+    let plan = slurm::plan(exp, file, profile, layout, &opts)?;
+    let summary = format!(
+        "sweep={} profile={profile} shards={} array_tasks={} pending_jobs={}",
+        exp.name,
+        plan.n_shards,
+        plan.tasks.len(),
+        plan.pending_jobs
+    );
+    if dry_run {
+        println!(
+            "# {}
+{}",
+            plan.array_path().display(),
+            plan.array_script
+        );
+        println!(
+            "# {}
+{}",
+            plan.collect_path().display(),
+            plan.collect_script
+        );
+        println!("{summary}");
+        return Ok(());
+    }
+    slurm::write(&plan)?;
+    println!("wrote {}", plan.array_path().display());
+    println!("wrote {}", plan.collect_path().display());
+    println!("{summary}");
+    if a.submit {
+        let (array, collect) = slurm::submit(&plan)?;
+        if let Some(id) = array {
+            println!("array_job={id}");
+        }
+        println!("collect_job={collect}");
+        println!("logs: {}", plan.logs().display());
+    } else {
+        for c in slurm::commands(&plan) {
+            println!("{c}");
+        }
+    }
+    Ok(())
+}
 
 /// Evaluation episodes of the Pendulum validation use seeds 1e9, 1e9 + 1, … (never trained on).
 const PENDULUM_EVAL_SEED: u64 = 1_000_000_000;
@@ -116,6 +225,11 @@ enum Command {
         /// Progress display: auto (a bar when stderr is a terminal), always, never.
         #[arg(long, default_value = "auto")]
         progress: String,
+        /// Seconds between checkpoints (DIR/checkpoint.safetensors; 0: every episode). A run
+        /// stopped by SIGTERM/SIGUSR1/SIGINT checkpoints, exits with code 75, and the same
+        /// command resumes it.
+        #[arg(long, default_value_t = 300.0, value_name = "SECONDS")]
+        checkpoint_every: f64,
         #[command(flatten)]
         p: ParamArgs,
     },
@@ -173,6 +287,12 @@ enum Command {
         /// Progress display: auto (bars on a terminal, log lines otherwise), always, never.
         #[arg(long, default_value = "auto")]
         progress: String,
+        /// Seconds between checkpoints of a training job (RESULTS/runs/<id>/; 0: every
+        /// episode). SIGTERM/SIGUSR1/SIGINT checkpoint and exit with code 75; rerun to resume.
+        #[arg(long, default_value_t = 300.0, value_name = "SECONDS")]
+        checkpoint_every: f64,
+        #[command(flatten)]
+        slurm: SlurmArgs,
     },
     /// Merge a sweep's finished job results into results/<name>.parquet (and _curves, _traces).
     Collect {
@@ -184,6 +304,9 @@ enum Command {
         /// Results directory.
         #[arg(long, default_value = "results")]
         results: PathBuf,
+        /// Exit non-zero when some jobs are not done (after writing what there is).
+        #[arg(long)]
+        require_complete: bool,
     },
     /// Render the paper's figures (PNG and SVG) from the sweep tables.
     Figures {
@@ -213,6 +336,35 @@ enum Command {
         #[command(subcommand)]
         what: BenchWhat,
     },
+}
+
+/// `sweep --slurm`: write (and with --submit, submit) an sbatch job array of shards.
+#[derive(Args)]
+struct SlurmArgs {
+    /// Write an sbatch job array under RESULTS/slurm/<sweep>/ instead of running here.
+    #[arg(long)]
+    slurm: bool,
+    /// Slurm partition.
+    #[arg(long, requires = "slurm")]
+    partition: Option<String>,
+    /// Time limit of each array task, HH:MM:SS or D-HH:MM:SS.
+    #[arg(long, default_value = "04:00:00", requires = "slurm")]
+    time: String,
+    /// CPUs per array task (the task runs that many jobs at once).
+    #[arg(long, default_value_t = 1, requires = "slurm")]
+    cpus_per_task: usize,
+    /// Most array tasks running at once.
+    #[arg(long, requires = "slurm")]
+    max_parallel: Option<usize>,
+    /// Number of shards (default: one per training or baseline job group, at most 1000).
+    #[arg(long, requires = "slurm")]
+    shards: Option<usize>,
+    /// Seconds before the time limit at which a task checkpoints and requeues itself.
+    #[arg(long, default_value_t = 300, requires = "slurm")]
+    signal_lead: u64,
+    /// Call sbatch and print the job ids (default: print the commands).
+    #[arg(long, requires = "slurm")]
+    submit: bool,
 }
 
 #[derive(Subcommand)]
@@ -257,6 +409,15 @@ fn progress_bar(mode: &str, len: u64) -> Result<indicatif::ProgressBar> {
 
 fn main() {
     if let Err(e) = run(Cli::parse()) {
+        let interrupted = e.downcast_ref::<SweepInterrupted>().is_some()
+            || matches!(
+                e.downcast_ref::<uav_isac::Error>(),
+                Some(uav_isac::Error::Interrupted { .. })
+            );
+        if interrupted {
+            eprintln!("stopped: {e:#}");
+            std::process::exit(EXIT_INTERRUPTED);
+        }
         eprintln!("error: {e:#}");
         std::process::exit(1);
     }
@@ -340,8 +501,10 @@ fn run(cli: Cli) -> Result<()> {
             hp,
             hp_file,
             progress,
+            checkpoint_every,
             p,
         } => {
+            let ckpt = checkpoint_options(checkpoint_every)?;
             let params = p.resolve()?;
             let algo: Algo = algo.parse()?;
             let (sac, a2c) = match algo {
@@ -364,6 +527,9 @@ fn run(cli: Cli) -> Result<()> {
             };
             let cfg = run_config(algo, params, episodes, seed, sac, a2c)?;
             let bar = progress_bar(&progress, episodes as u64)?;
+            if checkpoint_path(&out).exists() {
+                eprintln!("resuming from {}", checkpoint_path(&out).display());
+            }
             let mut recent = std::collections::VecDeque::new();
             let mut on_episode = |r: &EpisodeRecord| {
                 recent.push_back(r.episode_return);
@@ -385,8 +551,11 @@ fn run(cli: Cli) -> Result<()> {
                     );
                 }
             };
-            let outcome = train_to_dir(&cfg, &out, &mut on_episode)?;
+            let outcome = train_to_dir(&cfg, &out, &mut on_episode, &ckpt)?;
             bar.finish_and_clear();
+            if let Some(e) = outcome.resumed_at {
+                println!("resumed_at_episode={e}");
+            }
             let last: Vec<f64> = outcome
                 .records
                 .iter()
@@ -438,14 +607,14 @@ fn run(cli: Cli) -> Result<()> {
             let returns = match algo {
                 Algo::Sac => {
                     let cfg: SacConfig = hyper::apply(SacConfig::default(), &hp, "sac")?;
-                    let (mut agent, _) = train_sac(&mut env, cfg, steps, seed, &mut log)?;
+                    let mut agent = train_sac(&mut env, cfg, steps, seed, &mut log, None)?.agent;
                     evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| {
                         agent.act(o, true, a)
                     })?
                 }
                 Algo::A2c => {
                     let cfg: A2cConfig = hyper::apply(A2cConfig::default(), &hp, "a2c")?;
-                    let (mut agent, _) = train_a2c(&env, cfg, steps, seed, &mut log)?;
+                    let mut agent = train_a2c(&env, cfg, steps, seed, &mut log, None)?.agent;
                     let mut net = vec![0f32; 3];
                     evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| {
                         agent.prepare(o, &mut net);
@@ -472,9 +641,26 @@ fn run(cli: Cli) -> Result<()> {
             dry_run,
             shard,
             progress,
+            checkpoint_every,
+            slurm,
         } => {
             let sweep = SweepFile::load(&file)?;
             let exp = sweep.expand(&profile, &file.display().to_string())?;
+            if slurm.slurm {
+                anyhow::ensure!(
+                    shard.is_none(),
+                    "--slurm and --shard are exclusive: the array's tasks pick their shards"
+                );
+                return submit_slurm(
+                    &exp,
+                    &file,
+                    &profile,
+                    &Layout::new(&results),
+                    &slurm,
+                    checkpoint_every,
+                    dry_run,
+                );
+            }
             let shard = shard.as_deref().map(parse_shard).transpose()?;
             let progress: ProgressMode = progress.parse()?;
             let jobs = match jobs {
@@ -495,6 +681,7 @@ fn run(cli: Cli) -> Result<()> {
                 );
                 return Ok(());
             }
+            let checkpoint = checkpoint_options(checkpoint_every)?;
             let summary = run_sweep(
                 &exp,
                 &layout,
@@ -503,21 +690,35 @@ fn run(cli: Cli) -> Result<()> {
                     force,
                     shard,
                     progress,
+                    checkpoint,
                 },
             )?;
-            let collected = collect(&exp, &layout)?;
-            for p in &collected.written {
-                println!("wrote {}", p.display());
-            }
+            // A shard's tables would be partial: `collect` merges once every shard is done.
+            let not_done = if shard.is_none() {
+                let collected = collect(&exp, &layout)?;
+                for p in &collected.written {
+                    println!("wrote {}", p.display());
+                }
+                collected.missing.to_string()
+            } else {
+                "n/a".to_string()
+            };
             println!(
-                "sweep={} profile={profile} ran={} already_done={} failed={} claimed_elsewhere={} not_done={}",
+                "sweep={} profile={profile} ran={} already_done={} failed={} claimed_elsewhere={} interrupted={} not_done={not_done}",
                 exp.name,
                 summary.ran.len(),
                 summary.already_done,
                 summary.failed.len(),
                 summary.claimed_elsewhere.len(),
-                collected.missing
+                summary.interrupted.len(),
             );
+            if !summary.interrupted.is_empty() {
+                return Err(SweepInterrupted(format!(
+                    "{} job(s) left by a stop request (trainings checkpointed); run the same command again to resume",
+                    summary.interrupted.len()
+                ))
+                .into());
+            }
             if !summary.ok() {
                 for (id, label, msg) in &summary.failed {
                     eprintln!("failed: {label} {id}: {msg}");
@@ -534,6 +735,7 @@ fn run(cli: Cli) -> Result<()> {
             file,
             profile,
             results,
+            require_complete,
         } => {
             let sweep = SweepFile::load(&file)?;
             let exp = sweep.expand(&profile, &file.display().to_string())?;
@@ -542,6 +744,13 @@ fn run(cli: Cli) -> Result<()> {
                 println!("wrote {}", p.display());
             }
             println!("missing_jobs={}", collected.missing);
+            anyhow::ensure!(
+                !require_complete || collected.missing == 0,
+                "{} job(s) of sweep {} are not done; failures are in {}/failed/",
+                collected.missing,
+                exp.name,
+                results.display()
+            );
         }
         Command::Summary {
             sweep,

@@ -2,7 +2,7 @@
 
 use uav_isac::agents::a2c::A2cConfig;
 use uav_isac::agents::policy::LearnedPolicy;
-use uav_isac::agents::run::{run_config, train_to_dir};
+use uav_isac::agents::run::{run_config, train_to_dir, CheckpointOptions};
 use uav_isac::agents::sac::SacConfig;
 use uav_isac::agents::train::{evaluate_returns, train_a2c, train_sac};
 use uav_isac::agents::Algo;
@@ -37,7 +37,8 @@ fn sac_learns_pendulum_quickly() {
         ..SacConfig::default()
     };
     let mut env = Pendulum::default();
-    let (mut agent, records) = train_sac(&mut env, cfg, 8000, 0, &mut |_| {}).unwrap();
+    let t = train_sac(&mut env, cfg, 8000, 0, &mut |_| {}, None).unwrap();
+    let (mut agent, records) = (t.agent, t.records);
     assert_eq!(records.len(), 40);
     let trained =
         mean(&evaluate_returns(&mut env, 10, EVAL_SEED, |o, a| agent.act(o, true, a)).unwrap());
@@ -61,7 +62,8 @@ fn same_seed_gives_bit_identical_training() {
     };
     let run = || {
         let mut env = uav_isac::env::IsacEnv::new(p.clone()).unwrap();
-        train_sac(&mut env, cfg.clone(), 240, 5, &mut |_| {}).unwrap()
+        let t = train_sac(&mut env, cfg.clone(), 240, 5, &mut |_| {}, None).unwrap();
+        (t.agent, t.records)
     };
     let ((a, ra), (b, rb)) = (run(), run());
     assert_eq!(a.actor.params, b.actor.params);
@@ -78,9 +80,11 @@ fn same_seed_gives_bit_identical_training() {
             .collect::<Vec<_>>()
     };
     assert_eq!(strip(&ra), strip(&rb));
-    let (c, _) = {
+    let c = {
         let mut env = uav_isac::env::IsacEnv::new(p.clone()).unwrap();
-        train_sac(&mut env, cfg.clone(), 240, 6, &mut |_| {}).unwrap()
+        train_sac(&mut env, cfg.clone(), 240, 6, &mut |_| {}, None)
+            .unwrap()
+            .agent
     };
     assert_ne!(a.actor.params, c.actor.params);
 
@@ -89,8 +93,12 @@ fn same_seed_gives_bit_identical_training() {
         ..A2cConfig::default()
     };
     let env = uav_isac::env::IsacEnv::new(p.clone()).unwrap();
-    let (x, _) = train_a2c(&env, a2c.clone(), 300, 1, &mut |_| {}).unwrap();
-    let (y, _) = train_a2c(&env, a2c, 300, 1, &mut |_| {}).unwrap();
+    let x = train_a2c(&env, a2c.clone(), 300, 1, &mut |_| {}, None)
+        .unwrap()
+        .agent;
+    let y = train_a2c(&env, a2c, 300, 1, &mut |_| {}, None)
+        .unwrap()
+        .agent;
     assert_eq!(x.actor.params, y.actor.params);
     assert_eq!(x.log_std, y.log_std);
 }
@@ -135,7 +143,7 @@ fn nan_in_training_stops_with_step_and_quantity() {
         poison_at: 50,
         ..Default::default()
     };
-    let err = train_sac(&mut env, cfg, 500, 0, &mut |_| {})
+    let err = train_sac(&mut env, cfg, 500, 0, &mut |_| {}, None)
         .unwrap_err()
         .to_string();
     assert!(
@@ -151,7 +159,7 @@ fn nan_in_training_stops_with_step_and_quantity() {
         n_envs: 1,
         ..A2cConfig::default()
     };
-    let err = train_a2c(&env, a2c, 500, 0, &mut |_| {})
+    let err = train_a2c(&env, a2c, 500, 0, &mut |_| {}, None)
         .unwrap_err()
         .to_string();
     assert!(
@@ -171,7 +179,7 @@ fn run_directory_round_trip() {
         ..SacConfig::default()
     };
     let cfg = run_config(Algo::Sac, SystemParams::default(), 4, 0, Some(sac), None).unwrap();
-    let outcome = train_to_dir(&cfg, &dir, &mut |_| {}).unwrap();
+    let outcome = train_to_dir(&cfg, &dir, &mut |_| {}, &CheckpointOptions::default()).unwrap();
     let (mut loaded, loaded_cfg) = LearnedPolicy::load(&dir).unwrap();
     assert_eq!(loaded_cfg, cfg);
     let mut fresh = outcome.policy();
@@ -218,7 +226,7 @@ fn a2c_with_observation_normalisation_round_trips() {
         ..A2cConfig::default()
     };
     let cfg = run_config(Algo::A2c, SystemParams::default(), 6, 0, None, Some(a2c)).unwrap();
-    let outcome = train_to_dir(&cfg, &dir, &mut |_| {}).unwrap();
+    let outcome = train_to_dir(&cfg, &dir, &mut |_| {}, &CheckpointOptions::default()).unwrap();
     let (mut loaded, _) = LearnedPolicy::load(&dir).unwrap();
     assert!(
         loaded.obs_norm.is_some(),

@@ -370,3 +370,36 @@ impl A2c {
         })
     }
 }
+
+impl super::checkpoint::Persist for A2c {
+    fn save_to(&self, ck: &mut super::checkpoint::Checkpoint, p: &str) {
+        self.actor.save_to(ck, &format!("{p}.actor"));
+        ck.put_f32(&format!("{p}.log_std"), &self.log_std);
+        self.value.save_to(ck, &format!("{p}.value"));
+        self.actor_opt.save_to(ck, &format!("{p}.actor_opt"));
+        self.log_std_opt.save_to(ck, &format!("{p}.log_std_opt"));
+        self.value_opt.save_to(ck, &format!("{p}.value_opt"));
+        self.rng.save_to(ck, &format!("{p}.rng"));
+        if let Some(n) = &self.obs_norm {
+            n.save_to(ck, &format!("{p}.obs_norm"));
+        }
+        ck.put_u64(&format!("{p}.updates"), self.updates);
+    }
+    fn load_from(&mut self, ck: &super::checkpoint::Checkpoint, p: &str) -> Result<()> {
+        self.actor.load_from(ck, &format!("{p}.actor"))?;
+        let a = self.log_std.len();
+        self.log_std
+            .copy_from_slice(ck.f32(&format!("{p}.log_std"), Some(a))?);
+        self.value.load_from(ck, &format!("{p}.value"))?;
+        self.actor_opt.load_from(ck, &format!("{p}.actor_opt"))?;
+        self.log_std_opt
+            .load_from(ck, &format!("{p}.log_std_opt"))?;
+        self.value_opt.load_from(ck, &format!("{p}.value_opt"))?;
+        self.rng.load_from(ck, &format!("{p}.rng"))?;
+        if let Some(n) = self.obs_norm.as_mut() {
+            n.load_from(ck, &format!("{p}.obs_norm"))?;
+        }
+        self.updates = ck.u64(&format!("{p}.updates"))?;
+        Ok(())
+    }
+}

@@ -6,6 +6,7 @@
 //! [`Env`]: crate::env::Env
 
 pub mod a2c;
+pub mod checkpoint;
 pub mod policy;
 pub mod replay;
 pub mod run;

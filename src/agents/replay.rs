@@ -96,3 +96,42 @@ impl ReplayBuffer {
         }
     }
 }
+
+/// Only the filled rows are stored: a checkpoint early in a run stays small.
+impl super::checkpoint::Persist for ReplayBuffer {
+    fn save_to(&self, ck: &mut super::checkpoint::Checkpoint, prefix: &str) {
+        let (n, o, a) = (self.len, self.obs_dim, self.act_dim);
+        ck.put_f32(&format!("{prefix}.obs"), &self.obs[..n * o]);
+        ck.put_f32(&format!("{prefix}.act"), &self.act[..n * a]);
+        ck.put_f32(&format!("{prefix}.reward"), &self.reward[..n]);
+        ck.put_f32(&format!("{prefix}.next_obs"), &self.next_obs[..n * o]);
+        ck.put_f32(&format!("{prefix}.done"), &self.done[..n]);
+        ck.put_u64s(
+            &format!("{prefix}.len_pos_capacity"),
+            &[n as u64, self.pos as u64, self.capacity as u64],
+        );
+    }
+    fn load_from(
+        &mut self,
+        ck: &super::checkpoint::Checkpoint,
+        prefix: &str,
+    ) -> crate::error::Result<()> {
+        let lpc = ck.u64s(&format!("{prefix}.len_pos_capacity"), Some(3))?;
+        let (n, pos, cap) = (lpc[0] as usize, lpc[1] as usize, lpc[2] as usize);
+        if cap != self.capacity || n > cap || pos >= cap.max(1) {
+            return Err(ck.error(format!(
+                "replay buffer of capacity {cap} (len {n}, pos {pos}); this run needs capacity {}",
+                self.capacity
+            )));
+        }
+        let (o, a) = (self.obs_dim, self.act_dim);
+        self.obs[..n * o].copy_from_slice(ck.f32(&format!("{prefix}.obs"), Some(n * o))?);
+        self.act[..n * a].copy_from_slice(ck.f32(&format!("{prefix}.act"), Some(n * a))?);
+        self.reward[..n].copy_from_slice(ck.f32(&format!("{prefix}.reward"), Some(n))?);
+        self.next_obs[..n * o].copy_from_slice(ck.f32(&format!("{prefix}.next_obs"), Some(n * o))?);
+        self.done[..n].copy_from_slice(ck.f32(&format!("{prefix}.done"), Some(n))?);
+        self.len = n;
+        self.pos = pos;
+        Ok(())
+    }
+}

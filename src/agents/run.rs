@@ -1,13 +1,18 @@
 //! A training run on the ISAC environment, start to finish: build the environment and agent
 //! from a [`RunConfig`], train, and write `policy.safetensors`, `config.yaml` and
 //! `curve.parquet` into the run directory — only when training succeeded, each file atomically.
+//! While it trains, the run keeps `checkpoint.safetensors` there and resumes from it when
+//! started again; the checkpoint is removed once the run's files are written.
 
 use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::Duration;
 
 use polars::prelude::*;
 
 use super::policy::{save_a2c, save_sac, LearnedPolicy, RunConfig};
-use super::train::{train_a2c, train_sac, EpisodeRecord};
+use super::train::{train_a2c, train_sac, Checkpointing, EpisodeRecord};
 use super::Algo;
 use crate::env::{Env, IsacEnv};
 use crate::error::{Error, Result};
@@ -22,6 +27,32 @@ pub enum TrainedAgent {
 pub struct TrainOutcome {
     pub records: Vec<EpisodeRecord>,
     pub agent: TrainedAgent,
+    /// Finished episodes at the checkpoint the run resumed from (None: a fresh start).
+    pub resumed_at: Option<usize>,
+}
+
+/// How a run directory's training checkpoints itself. Execution settings only: the result is
+/// the same whatever they are.
+#[derive(Debug, Clone)]
+pub struct CheckpointOptions {
+    /// Least time between two checkpoints (zero: every episode boundary).
+    pub every: Duration,
+    /// Set to ask the run to checkpoint at its next episode boundary and stop.
+    pub stop: Arc<AtomicBool>,
+}
+
+impl Default for CheckpointOptions {
+    fn default() -> Self {
+        CheckpointOptions {
+            every: Duration::from_secs(300),
+            stop: Arc::new(AtomicBool::new(false)),
+        }
+    }
+}
+
+/// The checkpoint file of a run directory.
+pub fn checkpoint_path(dir: &Path) -> std::path::PathBuf {
+    dir.join("checkpoint.safetensors")
 }
 
 impl TrainOutcome {
@@ -93,34 +124,42 @@ pub fn run_config(
 }
 
 /// Trains as `cfg` says; `on_episode` sees each finished episode.
-pub fn train(cfg: &RunConfig, on_episode: &mut dyn FnMut(&EpisodeRecord)) -> Result<TrainOutcome> {
+pub fn train(
+    cfg: &RunConfig,
+    on_episode: &mut dyn FnMut(&EpisodeRecord),
+    checkpointing: Option<&Checkpointing>,
+) -> Result<TrainOutcome> {
     let mut env = IsacEnv::new(cfg.params.clone())?;
     let steps = cfg.episodes * cfg.params.n_slots;
     match cfg.algo {
         Algo::Sac => {
-            let (agent, records) = train_sac(
+            let t = train_sac(
                 &mut env,
                 cfg.sac.clone().unwrap_or_default(),
                 steps,
                 cfg.seed,
                 on_episode,
+                checkpointing,
             )?;
             Ok(TrainOutcome {
-                records,
-                agent: TrainedAgent::Sac(Box::new(agent)),
+                records: t.records,
+                agent: TrainedAgent::Sac(Box::new(t.agent)),
+                resumed_at: t.resumed_at,
             })
         }
         Algo::A2c => {
-            let (agent, records) = train_a2c(
+            let t = train_a2c(
                 &env,
                 cfg.a2c.clone().unwrap_or_default(),
                 steps,
                 cfg.seed,
                 on_episode,
+                checkpointing,
             )?;
             Ok(TrainOutcome {
-                records,
-                agent: TrainedAgent::A2c(Box::new(agent)),
+                records: t.records,
+                agent: TrainedAgent::A2c(Box::new(t.agent)),
+                resumed_at: t.resumed_at,
             })
         }
     }
@@ -165,15 +204,22 @@ pub fn curve_frame(records: &[EpisodeRecord], n_slots: usize) -> Result<DataFram
 }
 
 /// Trains and writes the run directory: `config.yaml`, `curve.parquet`, `policy.safetensors`
-/// (last, so a directory with a policy is a finished run). Nothing is written if training
-/// fails.
+/// (last, so a directory with a policy is a finished run). Resumes from the directory's
+/// checkpoint when there is one. If training fails nothing but the checkpoint is written.
 pub fn train_to_dir(
     cfg: &RunConfig,
     dir: &Path,
     on_episode: &mut dyn FnMut(&EpisodeRecord),
+    opts: &CheckpointOptions,
 ) -> Result<TrainOutcome> {
-    let outcome = train(cfg, on_episode)?;
     let yaml = crate::yaml::to_string(cfg);
+    let checkpointing = Checkpointing {
+        path: checkpoint_path(dir),
+        every: opts.every,
+        stop: opts.stop.clone(),
+        fingerprint: yaml.clone(),
+    };
+    let outcome = train(cfg, on_episode, Some(&checkpointing))?;
     crate::io::write_atomic(&dir.join("config.yaml"), |f| {
         use std::io::Write;
         f.write_all(yaml.as_bytes())
@@ -182,5 +228,11 @@ pub fn train_to_dir(
     let mut curve = curve_frame(&outcome.records, cfg.params.n_slots)?;
     crate::io::write_parquet(&dir.join("curve.parquet"), &mut curve, &[("config", yaml)])?;
     outcome.save_policy(&dir.join("policy.safetensors"))?;
+    match std::fs::remove_file(&checkpointing.path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(Error::io(&checkpointing.path, e))
+        }
+        _ => {}
+    }
     Ok(outcome)
 }

@@ -465,3 +465,37 @@ impl Sac {
         self.qf2_target.soft_update_from(&self.qf2, tau);
     }
 }
+
+impl super::checkpoint::Persist for Sac {
+    fn save_to(&self, ck: &mut super::checkpoint::Checkpoint, p: &str) {
+        self.actor.save_to(ck, &format!("{p}.actor"));
+        self.qf1.save_to(ck, &format!("{p}.qf1"));
+        self.qf2.save_to(ck, &format!("{p}.qf2"));
+        self.qf1_target.save_to(ck, &format!("{p}.qf1_target"));
+        self.qf2_target.save_to(ck, &format!("{p}.qf2_target"));
+        self.actor_opt.save_to(ck, &format!("{p}.actor_opt"));
+        self.qf1_opt.save_to(ck, &format!("{p}.qf1_opt"));
+        self.qf2_opt.save_to(ck, &format!("{p}.qf2_opt"));
+        self.temperature_opt
+            .save_to(ck, &format!("{p}.temperature_opt"));
+        ck.put_f32(&format!("{p}.log_temperature"), &[self.log_temperature]);
+        self.rng.save_to(ck, &format!("{p}.rng"));
+        ck.put_u64(&format!("{p}.updates"), self.updates);
+    }
+    fn load_from(&mut self, ck: &super::checkpoint::Checkpoint, p: &str) -> Result<()> {
+        self.actor.load_from(ck, &format!("{p}.actor"))?;
+        self.qf1.load_from(ck, &format!("{p}.qf1"))?;
+        self.qf2.load_from(ck, &format!("{p}.qf2"))?;
+        self.qf1_target.load_from(ck, &format!("{p}.qf1_target"))?;
+        self.qf2_target.load_from(ck, &format!("{p}.qf2_target"))?;
+        self.actor_opt.load_from(ck, &format!("{p}.actor_opt"))?;
+        self.qf1_opt.load_from(ck, &format!("{p}.qf1_opt"))?;
+        self.qf2_opt.load_from(ck, &format!("{p}.qf2_opt"))?;
+        self.temperature_opt
+            .load_from(ck, &format!("{p}.temperature_opt"))?;
+        self.log_temperature = ck.f32(&format!("{p}.log_temperature"), Some(1))?[0];
+        self.rng.load_from(ck, &format!("{p}.rng"))?;
+        self.updates = ck.u64(&format!("{p}.updates"))?;
+        Ok(())
+    }
+}

@@ -1,12 +1,16 @@
 //! Run loops: seeding, step budgets, warm-up, update schedule, per-episode records and error
 //! context. The algorithms ([`Sac`], [`A2c`]) only know how to update on a batch.
 
-use std::time::Instant;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::a2c::{A2c, A2cConfig, A2cMetrics, Rollout};
+use super::checkpoint::{Checkpoint, Persist};
 use super::replay::{Batch, ReplayBuffer};
 use super::sac::{Sac, SacConfig, SacMetrics};
 use crate::env::Env;
@@ -18,6 +22,44 @@ pub const TRAIN_SEED_BASE: u64 = 1 << 40;
 /// Seed of training episode `episode` of run `run_seed`: a fresh layout every episode.
 pub fn train_episode_seed(run_seed: u64, episode: u64) -> u64 {
     TRAIN_SEED_BASE + (run_seed << 24) + episode
+}
+
+/// Where and how often a run checkpoints itself, and the flag that asks it to stop.
+#[derive(Debug, Clone)]
+pub struct Checkpointing {
+    /// The checkpoint file; when it exists the run resumes from it.
+    pub path: PathBuf,
+    /// Least time between two checkpoints (zero: at every episode boundary).
+    pub every: Duration,
+    /// Set (by a signal handler) to ask the run to checkpoint at the next boundary and stop
+    /// with [`Error::Interrupted`].
+    pub stop: Arc<AtomicBool>,
+    /// Identifies the run (its resolved configuration); another run's checkpoint is refused.
+    pub fingerprint: String,
+}
+
+impl Checkpointing {
+    fn due(&self, last: &Instant) -> bool {
+        self.stopping() || last.elapsed() >= self.every
+    }
+    fn stopping(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+    fn interrupted(&self, episode: usize) -> Error {
+        Error::Interrupted {
+            checkpoint: self.path.clone(),
+            episode,
+        }
+    }
+}
+
+/// A finished training run.
+#[derive(Debug, Clone)]
+pub struct Trained<A> {
+    pub agent: A,
+    pub records: Vec<EpisodeRecord>,
+    /// Finished episodes at the checkpoint this run resumed from (None: a fresh start).
+    pub resumed_at: Option<usize>,
 }
 
 /// One row of a training curve.
@@ -66,6 +108,100 @@ impl Window {
     }
 }
 
+impl Persist for Window {
+    fn save_to(&self, ck: &mut Checkpoint, prefix: &str) {
+        ck.put_f64(&format!("{prefix}.sums"), &self.sums);
+        ck.put_u64(&format!("{prefix}.n"), self.n as u64);
+    }
+    fn load_from(&mut self, ck: &Checkpoint, prefix: &str) -> Result<()> {
+        self.sums
+            .copy_from_slice(ck.f64(&format!("{prefix}.sums"), Some(5))?);
+        self.n = ck.usize(&format!("{prefix}.n"))?;
+        Ok(())
+    }
+}
+
+type RecordField = (
+    &'static str,
+    fn(&EpisodeRecord) -> f64,
+    fn(&mut EpisodeRecord, f64),
+);
+
+/// The curve so far, one column per field (integers are exact in f64 far beyond any budget).
+const RECORD_FIELDS: [RecordField; 11] = [
+    (
+        "episode",
+        |r| r.episode as f64,
+        |r, v| r.episode = v as usize,
+    ),
+    (
+        "env_steps",
+        |r| r.env_steps as f64,
+        |r, v| r.env_steps = v as usize,
+    ),
+    ("return", |r| r.episode_return, |r, v| r.episode_return = v),
+    ("length", |r| r.length as f64, |r, v| r.length = v as usize),
+    ("wall_s", |r| r.wall_s, |r, v| r.wall_s = v),
+    ("critic_loss", |r| r.critic_loss, |r, v| r.critic_loss = v),
+    ("actor_loss", |r| r.actor_loss, |r, v| r.actor_loss = v),
+    (
+        "temperature_loss",
+        |r| r.temperature_loss,
+        |r, v| r.temperature_loss = v,
+    ),
+    ("temperature", |r| r.temperature, |r, v| r.temperature = v),
+    ("entropy", |r| r.entropy, |r, v| r.entropy = v),
+    (
+        "updates",
+        |r| r.updates as f64,
+        |r, v| r.updates = v as usize,
+    ),
+];
+
+fn save_records(ck: &mut Checkpoint, records: &[EpisodeRecord]) {
+    for (name, get, _) in RECORD_FIELDS {
+        let col: Vec<f64> = records.iter().map(get).collect();
+        ck.put_f64(&format!("records.{name}"), &col);
+    }
+}
+
+fn load_records(ck: &Checkpoint) -> Result<Vec<EpisodeRecord>> {
+    let n = ck.usize("episode")?;
+    let mut records = vec![
+        EpisodeRecord {
+            episode: 0,
+            env_steps: 0,
+            episode_return: 0.0,
+            length: 0,
+            wall_s: 0.0,
+            critic_loss: 0.0,
+            actor_loss: 0.0,
+            temperature_loss: 0.0,
+            temperature: 0.0,
+            entropy: 0.0,
+            updates: 0,
+        };
+        n
+    ];
+    for (name, _, set) in RECORD_FIELDS {
+        for (r, &v) in records
+            .iter_mut()
+            .zip(ck.f64(&format!("records.{name}"), Some(n))?)
+        {
+            set(r, v);
+        }
+    }
+    Ok(records)
+}
+
+/// A clock that continues the wall time of the records a run resumed with.
+fn resumed_clock(records: &[EpisodeRecord]) -> Instant {
+    let done = Duration::from_secs_f64(records.last().map_or(0.0, |r| r.wall_s.max(0.0)));
+    Instant::now()
+        .checked_sub(done)
+        .unwrap_or_else(Instant::now)
+}
+
 fn record(
     episode: usize,
     env_steps: usize,
@@ -109,7 +245,8 @@ pub fn train_sac<E: Env>(
     max_steps: usize,
     seed: u64,
     on_episode: &mut dyn FnMut(&EpisodeRecord),
-) -> Result<(Sac, Vec<EpisodeRecord>)> {
+    checkpointing: Option<&Checkpointing>,
+) -> Result<Trained<Sac>> {
     let (od, ad) = (env.obs_dim(), env.act_dim());
     let mut agent = Sac::new(cfg, od, ad, seed)?;
     let cfg = agent.cfg.clone();
@@ -120,12 +257,27 @@ pub fn train_sac<E: Env>(
     let mut replay_rng = ChaCha8Rng::seed_from_u64(seed);
     replay_rng.set_stream(3);
     let (mut obs, mut next_obs, mut action) = (vec![0f32; od], vec![0f32; od], vec![0f32; ad]);
-    let start = Instant::now();
     let mut records = Vec::new();
     let mut window = Window::default();
-    let (mut episode, mut ep_ret, mut ep_len) = (0usize, 0.0, 0usize);
-    env.reset(train_episode_seed(seed, 0), &mut obs);
-    for step in 0..max_steps {
+    let (mut first_step, mut episode, mut ep_ret, mut ep_len) = (0usize, 0usize, 0.0, 0usize);
+    let mut resumed_at = None;
+    if let Some(c) = checkpointing.filter(|c| c.path.exists()) {
+        let ck = Checkpoint::load(&c.path, &c.fingerprint)?;
+        agent.load_from(&ck, "sac")?;
+        buffer.load_from(&ck, "replay")?;
+        explore.load_from(&ck, "explore_rng")?;
+        replay_rng.load_from(&ck, "replay_rng")?;
+        window.load_from(&ck, "window")?;
+        records = load_records(&ck)?;
+        first_step = ck.usize("step")?;
+        episode = records.len();
+        resumed_at = Some(episode);
+    }
+    let start = resumed_clock(&records);
+    let mut last_save = Instant::now();
+    // Episode boundaries are the checkpoints: the environment is rebuilt from its seed here.
+    env.reset(train_episode_seed(seed, episode as u64), &mut obs);
+    for step in first_step..max_steps {
         if step < cfg.learning_starts {
             action
                 .iter_mut()
@@ -163,11 +315,31 @@ pub fn train_sac<E: Env>(
             ep_ret = 0.0;
             ep_len = 0;
             env.reset(train_episode_seed(seed, episode as u64), &mut obs);
+            if let Some(c) = checkpointing.filter(|c| step + 1 < max_steps && c.due(&last_save)) {
+                let mut ck = Checkpoint::new();
+                agent.save_to(&mut ck, "sac");
+                buffer.save_to(&mut ck, "replay");
+                explore.save_to(&mut ck, "explore_rng");
+                replay_rng.save_to(&mut ck, "replay_rng");
+                window.save_to(&mut ck, "window");
+                save_records(&mut ck, &records);
+                ck.put_u64("step", step as u64 + 1);
+                ck.put_u64("episode", episode as u64);
+                ck.save(&c.path, &c.fingerprint)?;
+                last_save = Instant::now();
+                if c.stopping() {
+                    return Err(c.interrupted(episode));
+                }
+            }
         } else {
             std::mem::swap(&mut obs, &mut next_obs);
         }
     }
-    Ok((agent, records))
+    Ok(Trained {
+        agent,
+        records,
+        resumed_at,
+    })
 }
 
 /// Trains A2C for at least `max_steps` environment steps (whole rollouts of
@@ -178,21 +350,17 @@ pub fn train_a2c<E: Env + Clone>(
     max_steps: usize,
     seed: u64,
     on_episode: &mut dyn FnMut(&EpisodeRecord),
-) -> Result<(A2c, Vec<EpisodeRecord>)> {
+    checkpointing: Option<&Checkpointing>,
+) -> Result<Trained<A2c>> {
     let (od, ad) = (env.obs_dim(), env.act_dim());
     let mut agent = A2c::new(cfg, od, ad, seed)?;
     let cfg = agent.cfg.clone();
     let (ne, ns) = (cfg.n_envs, cfg.n_steps);
     let mut envs: Vec<E> = (0..ne).map(|_| env.clone()).collect();
     let mut obs = vec![0f32; ne * od];
-    let mut next_seed = 0u64;
-    for (e, env) in envs.iter_mut().enumerate() {
-        env.reset(
-            train_episode_seed(seed, next_seed),
-            &mut obs[e * od..(e + 1) * od],
-        );
-        next_seed += 1;
-    }
+    // The episode seed each environment is on (checkpoints rebuild the environments from it).
+    let mut env_seed: Vec<u64> = (0..ne as u64).collect();
+    let mut next_seed = ne as u64;
     let gamma = cfg.gamma as f32;
     let lambda = cfg.gae_lambda as f32;
     let n = ns * ne;
@@ -214,10 +382,33 @@ pub fn train_a2c<E: Env + Clone>(
     let mut disc_ret = vec![0f64; ne];
     let mut last_values = vec![0f32; ne];
     let (mut ep_ret, mut ep_len) = (vec![0.0; ne], vec![0usize; ne]);
-    let start = Instant::now();
     let mut records = Vec::new();
     let mut window = Window::default();
     let (mut steps, mut episode) = (0usize, 0usize);
+    let mut resumed_at = None;
+    if let Some(c) = checkpointing.filter(|c| c.path.exists()) {
+        let ck = Checkpoint::load(&c.path, &c.fingerprint)?;
+        agent.load_from(&ck, "a2c")?;
+        if let Some(rn) = reward_norm.as_mut() {
+            rn.load_from(&ck, "reward_norm")?;
+        }
+        disc_ret.copy_from_slice(ck.f64("discounted_return", Some(ne))?);
+        env_seed.copy_from_slice(ck.u64s("env_seed", Some(ne))?);
+        next_seed = ck.u64("next_seed")?;
+        window.load_from(&ck, "window")?;
+        records = load_records(&ck)?;
+        steps = ck.usize("step")?;
+        episode = records.len();
+        resumed_at = Some(episode);
+    }
+    for (e, env) in envs.iter_mut().enumerate() {
+        env.reset(
+            train_episode_seed(seed, env_seed[e]),
+            &mut obs[e * od..(e + 1) * od],
+        );
+    }
+    let start = resumed_clock(&records);
+    let mut last_save = Instant::now();
     while steps < max_steps {
         for t in 0..ns {
             let rows = t * ne..(t + 1) * ne;
@@ -264,11 +455,12 @@ pub fn train_a2c<E: Env + Clone>(
                     episode += 1;
                     ep_ret[e] = 0.0;
                     ep_len[e] = 0;
+                    env_seed[e] = next_seed;
+                    next_seed += 1;
                     env.reset(
-                        train_episode_seed(seed, next_seed),
+                        train_episode_seed(seed, env_seed[e]),
                         &mut obs[e * od..(e + 1) * od],
                     );
-                    next_seed += 1;
                 } else {
                     obs[e * od..(e + 1) * od].copy_from_slice(&next_obs);
                 }
@@ -294,8 +486,36 @@ pub fn train_a2c<E: Env + Clone>(
         }
         let m: A2cMetrics = agent.update(&rollout).map_err(|e| at_step(e, steps))?;
         window.add([m.value_loss, m.policy_loss, f64::NAN, f64::NAN, m.entropy]);
+        // A checkpoint needs every environment at an episode start (fixed-length episodes in
+        // lockstep get there every lcm(n_steps, episode length) steps).
+        let quiescent = ep_len.iter().all(|&l| l == 0);
+        if let Some(c) =
+            checkpointing.filter(|c| quiescent && steps < max_steps && c.due(&last_save))
+        {
+            let mut ck = Checkpoint::new();
+            agent.save_to(&mut ck, "a2c");
+            if let Some(rn) = &reward_norm {
+                rn.save_to(&mut ck, "reward_norm");
+            }
+            ck.put_f64("discounted_return", &disc_ret);
+            ck.put_u64s("env_seed", &env_seed);
+            ck.put_u64("next_seed", next_seed);
+            window.save_to(&mut ck, "window");
+            save_records(&mut ck, &records);
+            ck.put_u64("step", steps as u64);
+            ck.put_u64("episode", episode as u64);
+            ck.save(&c.path, &c.fingerprint)?;
+            last_save = Instant::now();
+            if c.stopping() {
+                return Err(c.interrupted(episode));
+            }
+        }
     }
-    Ok((agent, records))
+    Ok(Trained {
+        agent,
+        records,
+        resumed_at,
+    })
 }
 
 /// Mean return of `episodes` episodes of a deterministic policy (`act(obs, action)`), seeds

@@ -1,19 +1,30 @@
 //! Running a sweep: shards, claim files, a rayon pool of single-threaded jobs, progress, and
 //! failure isolation. A job is done exactly when its result file exists; a killed sweep leaves
 //! only hidden temporary files and stale claims, both cleaned up by the next run.
+//!
+//! A stop request (the `stop` flag of [`ExecOptions::checkpoint`], set by SIGTERM/SIGUSR1)
+//! makes running trainings checkpoint and return, lets short jobs finish, starts nothing new,
+//! and is reported in [`Summary::interrupted`] so the binary can exit with its own code.
 
+use std::collections::HashSet;
 use std::io::Write;
-use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
-use std::time::Instant;
+use std::time::{Duration, Instant, SystemTime};
 
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
 use super::job::{run_job, Job, JobKind, Layout};
 use super::spec::{show_point, Expanded};
+use crate::agents::run::CheckpointOptions;
 use crate::error::{Error, Result};
+
+/// A live holder refreshes its claims' modification time this often…
+const CLAIM_HEARTBEAT: Duration = Duration::from_secs(30);
+/// …so a claim untouched this long was left by a dead process, on whatever host.
+const CLAIM_STALE_AFTER: Duration = Duration::from_secs(600);
 
 /// How progress is shown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -50,6 +61,8 @@ pub struct ExecOptions {
     /// `Some((i, n))`: run only the i-th of n disjoint slices.
     pub shard: Option<(usize, usize)>,
     pub progress: ProgressMode,
+    /// Checkpoint interval of training jobs and the stop flag.
+    pub checkpoint: CheckpointOptions,
 }
 
 /// What a sweep run did.
@@ -61,11 +74,14 @@ pub struct Summary {
     pub failed: Vec<(String, String, String)>,
     /// Jobs another live process was running.
     pub claimed_elsewhere: Vec<String>,
+    /// Jobs left for a later run by a stop request: trainings that checkpointed, and jobs not
+    /// started.
+    pub interrupted: Vec<String>,
 }
 
 impl Summary {
     pub fn ok(&self) -> bool {
-        self.failed.is_empty() && self.claimed_elsewhere.is_empty()
+        self.failed.is_empty() && self.claimed_elsewhere.is_empty() && self.interrupted.is_empty()
     }
 }
 
@@ -104,12 +120,53 @@ pub fn shard_jobs(jobs: &[Job], shard: Option<(usize, usize)>) -> Vec<Job> {
         .collect()
 }
 
+/// The claims this process holds, refreshed by [`heartbeat`].
+static HELD_CLAIMS: Mutex<Option<HashSet<PathBuf>>> = Mutex::new(None);
+
 /// A claim on a job by this process, removed when dropped.
-struct Claim(std::path::PathBuf);
+struct Claim(PathBuf);
+
+impl Claim {
+    fn new(path: PathBuf) -> Self {
+        HELD_CLAIMS
+            .lock()
+            .unwrap()
+            .get_or_insert_with(HashSet::new)
+            .insert(path.clone());
+        Claim(path)
+    }
+}
 
 impl Drop for Claim {
     fn drop(&mut self) {
+        if let Some(set) = HELD_CLAIMS.lock().unwrap().as_mut() {
+            set.remove(&self.0);
+        }
         let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+/// Refreshes the modification time of every held claim until `done`.
+fn heartbeat(done: &AtomicBool) {
+    let mut last = Instant::now();
+    while !done.load(Ordering::Relaxed) {
+        std::thread::sleep(Duration::from_millis(100));
+        if last.elapsed() < CLAIM_HEARTBEAT {
+            continue;
+        }
+        last = Instant::now();
+        let held: Vec<PathBuf> = HELD_CLAIMS
+            .lock()
+            .unwrap()
+            .iter()
+            .flatten()
+            .cloned()
+            .collect();
+        for p in held {
+            if let Ok(f) = std::fs::File::options().append(true).open(&p) {
+                let _ = f.set_modified(SystemTime::now());
+            }
+        }
     }
 }
 
@@ -119,8 +176,17 @@ fn hostname() -> String {
         .unwrap_or_default()
 }
 
-/// Whether a claim file was left by a process that no longer runs on this host.
+/// Whether a claim file was left by a dead process: its pid is gone from this host, or (any
+/// host, e.g. a requeued cluster task on another node) it has missed its heartbeats.
 fn claim_is_stale(path: &Path) -> bool {
+    let silent = std::fs::metadata(path)
+        .and_then(|m| m.modified())
+        .ok()
+        .and_then(|t| t.elapsed().ok())
+        .is_some_and(|age| age > CLAIM_STALE_AFTER);
+    if silent {
+        return true;
+    }
     let Ok(text) = std::fs::read_to_string(path) else {
         return false;
     };
@@ -146,7 +212,7 @@ fn try_claim(layout: &Layout, id: &str) -> Result<Option<Claim>> {
     for _ in 0..2 {
         match std::fs::hard_link(&tmp, &path) {
             Ok(()) => {
-                claimed = Some(Claim(path.clone()));
+                claimed = Some(Claim::new(path.clone()));
                 break;
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
@@ -327,7 +393,12 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
             .failed
             .push((job.id.clone(), job.label(), msg));
     };
+    let stop = &opts.checkpoint.stop;
     let run_one = |job: &Job| {
+        if stop.load(Ordering::Relaxed) {
+            summary.lock().unwrap().interrupted.push(job.id.clone());
+            return;
+        }
         if let Some(dep) = &job.spec.depends_on {
             if !layout.is_done(dep) {
                 fail(
@@ -364,11 +435,23 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
         // this pool's worker steal and nest further jobs while it waits.
         let worker = rayon::current_thread_index();
         let result = std::thread::scope(|s| {
-            s.spawn(|| run_job(job, layout, &mut |d, t| reporter.advance(worker, d, t)))
-                .join()
+            s.spawn(|| {
+                run_job(
+                    job,
+                    layout,
+                    &mut |d, t| reporter.advance(worker, d, t),
+                    &opts.checkpoint,
+                )
+            })
+            .join()
         });
         let outcome = match result {
             Ok(Ok(())) => Ok(()),
+            Ok(Err(e @ Error::Interrupted { .. })) => {
+                reporter.line(format!("interrupted {} {}: {e}", job.label(), job.id));
+                summary.lock().unwrap().interrupted.push(job.id.clone());
+                return;
+            }
             Ok(Err(e)) => Err(e.to_string()),
             Err(p) => Err(format!(
                 "panicked: {}",
@@ -388,14 +471,19 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
         }
         drop(claim);
     };
-    for phase in [JobKind::Train, JobKind::Eval] {
-        let batch: Vec<&Job> = todo
-            .iter()
-            .copied()
-            .filter(|j| (j.spec.kind == JobKind::Train) == (phase == JobKind::Train))
-            .collect();
-        pool.install(|| batch.par_iter().with_max_len(1).for_each(|j| run_one(j)));
-    }
+    let beat_done = AtomicBool::new(false);
+    std::thread::scope(|s| {
+        s.spawn(|| heartbeat(&beat_done));
+        for phase in [JobKind::Train, JobKind::Eval] {
+            let batch: Vec<&Job> = todo
+                .iter()
+                .copied()
+                .filter(|j| (j.spec.kind == JobKind::Train) == (phase == JobKind::Train))
+                .collect();
+            pool.install(|| batch.par_iter().with_max_len(1).for_each(|j| run_one(j)));
+        }
+        beat_done.store(true, Ordering::Relaxed);
+    });
     reporter.overall.finish_and_clear();
     for b in &reporter.workers {
         b.finish_and_clear();
@@ -403,6 +491,7 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
     let mut s = summary.into_inner().unwrap();
     s.ran.sort();
     s.failed.sort();
+    s.interrupted.sort();
     Ok(s)
 }
 

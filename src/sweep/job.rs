@@ -9,7 +9,7 @@ use sha2::{Digest, Sha256};
 
 use crate::agents::a2c::A2cConfig;
 use crate::agents::policy::LearnedPolicy;
-use crate::agents::run::{curve_frame, train_to_dir};
+use crate::agents::run::{curve_frame, train_to_dir, CheckpointOptions};
 use crate::agents::sac::SacConfig;
 use crate::agents::Algo;
 use crate::baselines::Policy;
@@ -117,8 +117,14 @@ fn table(path: &Path, e: impl std::fmt::Display) -> Error {
 }
 
 /// Runs `job` single-threaded and writes its result. `progress(done, total)` is called as the
-/// job advances (episodes).
-pub fn run_job(job: &Job, layout: &Layout, progress: &mut dyn FnMut(usize, usize)) -> Result<()> {
+/// job advances (episodes). A training job checkpoints into its run directory as `ckpt` says
+/// and resumes from a checkpoint it finds there.
+pub fn run_job(
+    job: &Job,
+    layout: &Layout,
+    progress: &mut dyn FnMut(usize, usize),
+    ckpt: &CheckpointOptions,
+) -> Result<()> {
     let spec = &job.spec;
     let out = layout.result(&job.id);
     let meta = vec![
@@ -138,10 +144,16 @@ pub fn run_job(job: &Job, layout: &Layout, progress: &mut dyn FnMut(usize, usize
                 spec.a2c.clone(),
             )?;
             let total = spec.episodes;
-            let outcome = train_to_dir(&cfg, &layout.run_dir(&job.id), &mut |r| {
-                progress(r.episode + 1, total)
-            })?;
+            let outcome = train_to_dir(
+                &cfg,
+                &layout.run_dir(&job.id),
+                &mut |r| progress(r.episode + 1, total),
+                ckpt,
+            )?;
+            // Wall time stays in the run directory's curve: a result is a function of its spec.
             curve_frame(&outcome.records, spec.params.n_slots)?
+                .drop("wall_s")
+                .map_err(|e| table(&out, e))?
         }
         JobKind::Eval => {
             let policy = PolicySource::for_job(spec, layout)?;

@@ -1,11 +1,13 @@
 //! The experiment-sweep orchestrator: a declarative sweep file (YAML) expands into a grid of
 //! fully resolved, content-addressed jobs ([`spec`], [`job`]); [`exec`] runs the ones not yet
 //! done on a rayon pool with claim files, atomic results and failure isolation; [`collect`]
-//! merges the per-job results into the tidy tables people read.
+//! merges the per-job results into the tidy tables people read; [`slurm`] turns a sweep into
+//! an sbatch job array of shards for a cluster.
 
 pub mod collect;
 pub mod exec;
 pub mod job;
+pub mod slurm;
 pub mod spec;
 
 pub use job::{Job, JobKind, JobSpec};
