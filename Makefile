@@ -9,14 +9,21 @@ RESULTS ?= $(if $(filter quick,$(PROFILE)),results,results/$(PROFILE))
 FIGURES ?= $(if $(filter quick,$(PROFILE)),figures,figures/$(PROFILE))
 SWEEPS := gamma_th sigma_req upa users trajectories snapshot
 
-.PHONY: build test figures sweeps bench
+.PHONY: build test test-unit test-slurm figures sweeps bench
 
 build:
 	$(CARGO) build --release --locked
 
 # Tests run in release: the physics and the agents are numeric code, 10-50x slower unoptimised.
-test:
+test: test-unit test-slurm
+
+test-unit:
 	$(CARGO) test --release --locked
+
+# Live single-node Slurm (installs slurm-wlm and munge when absent; skips, saying why, where it
+# cannot): array submission, byte-identical tables, scancel --signal=TERM and resume.
+test-slurm: build
+	tests/slurm/test.sh $(BIN)
 
 # Every figure family's sweep at $(PROFILE); resumable (rerun to continue after an interruption).
 sweeps: build

@@ -430,6 +430,15 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
             }
         };
         reporter.started(job);
+        if job.spec.kind == JobKind::Train
+            && crate::agents::run::checkpoint_path(&layout.run_dir(&job.id)).exists()
+        {
+            reporter.line(format!(
+                "resuming {} {} from its checkpoint",
+                job.label(),
+                job.id
+            ));
+        }
         // The job runs on a plain thread of its own: rayon pools used inside it (polars' I/O
         // pool, the evaluation's one-thread pool) then block that thread instead of letting
         // this pool's worker steal and nest further jobs while it waits.

@@ -144,6 +144,25 @@ fn sh_quote(s: &Path) -> String {
     format!("'{}'", s.display().to_string().replace('\'', r"'\''"))
 }
 
+/// `0-3,7,9-10` from sorted task ids.
+fn array_ranges(tasks: &[usize]) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < tasks.len() {
+        let mut j = i;
+        while j + 1 < tasks.len() && tasks[j + 1] == tasks[j] + 1 {
+            j += 1;
+        }
+        parts.push(if j > i {
+            format!("{}-{}", tasks[i], tasks[j])
+        } else {
+            tasks[i].to_string()
+        });
+        i = j + 1;
+    }
+    parts.join(",")
+}
+
 /// Job groups (a training with its dependants, or one baseline job), as [`shard_jobs`] forms
 /// them.
 fn n_groups(exp: &Expanded) -> usize {
@@ -182,11 +201,16 @@ pub fn plan(
             pending_jobs += left;
         }
     }
-    let array = tasks
-        .iter()
-        .map(|t| t.to_string())
-        .collect::<Vec<_>>()
-        .join(",");
+    let array = array_ranges(&tasks);
+    for (what, p) in [("results", &results), ("workdir", &opts.workdir)] {
+        if p.display().to_string().chars().any(char::is_whitespace) {
+            return Err(Error::param(
+                what,
+                p.display(),
+                "#SBATCH lines cannot hold a path with whitespace; use one without",
+            ));
+        }
+    }
     let throttle = opts
         .max_parallel
         .map(|p| format!("%{p}"))
@@ -221,11 +245,12 @@ pub fn plan(
          #SBATCH --signal=B:USR1@{lead}\n\
          #SBATCH --requeue\n\
          set -u\n\
-         BIN=\"${{UAV_ISAC_BIN:-{bin}}}\"\n\
+         BIN=${{UAV_ISAC_BIN:-{bin}}}\n\
          echo \"task ${{SLURM_ARRAY_TASK_ID}}/{n} job ${{SLURM_JOB_ID}} on $(hostname) restart ${{SLURM_RESTART_COUNT:-0}}\"\n\
-         # The sweep runs in the background so that this shell can forward the warning signal:\n\
-         # the sweep checkpoints its trainings and exits with {code}; then the task requeues.\n\
-         \"$BIN\" sweep {file_q} --profile {profile} --shard \"${{SLURM_ARRAY_TASK_ID}}/{n}\" \\\n\
+         # The sweep runs as a job step (so `scancel --signal` reaches it) in the background (so\n\
+         # this shell can forward the time-limit warning): it checkpoints its trainings and\n\
+         # exits with {code}, and the task requeues itself.\n\
+         srun --ntasks=1 --cpus-per-task={cpus} \"$BIN\" sweep {file_q} --profile {profile} --shard \"${{SLURM_ARRAY_TASK_ID}}/{n}\" \\\n\
          \x20 --results {results_q} --progress never --jobs {cpus} --checkpoint-every {every} &\n\
          child=$!\n\
          trap 'kill -USR1 \"$child\" 2>/dev/null' USR1\n\
@@ -250,7 +275,7 @@ pub fn plan(
          #SBATCH --cpus-per-task=1\n\
          #SBATCH --time=01:00:00\n\
          set -u\n\
-         BIN=\"${{UAV_ISAC_BIN:-{bin}}}\"\n\
+         BIN=${{UAV_ISAC_BIN:-{bin}}}\n\
          # Exits non-zero when jobs are missing: see {results}/failed/ and the task logs.\n\
          \"$BIN\" collect {file_q} --profile {profile} --results {results_q} --require-complete\n",
         header = header(&format!("uav-isac-{}-collect", exp.name), "collect_%j.out"),
@@ -336,4 +361,27 @@ pub fn submit(plan: &SlurmPlan) -> Result<(Option<String>, String)> {
     args.push(plan.collect_path().display().to_string());
     let collect = sbatch(&args)?;
     Ok((array, collect))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn array_ranges_compress_runs() {
+        assert_eq!(array_ranges(&[0, 1, 2, 3, 7, 9, 10]), "0-3,7,9-10");
+        assert_eq!(array_ranges(&[5]), "5");
+        assert_eq!(array_ranges(&[]), "");
+    }
+
+    #[test]
+    fn time_limits_are_checked() {
+        for ok in ["04:00:00", "1-12:30:00", "00:00:59"] {
+            assert!(parse_time(ok).is_ok(), "{ok}");
+        }
+        for bad in ["4h", "04:00", "04:60:00", "x-01:00:00", "1:00:00"] {
+            let e = parse_time(bad).unwrap_err().to_string();
+            assert!(e.contains("time") && e.contains("HH:MM:SS"), "{e}");
+        }
+    }
 }
