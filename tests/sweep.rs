@@ -481,3 +481,83 @@ fn a_worker_runs_one_job_at_a_time() {
         "one worker held {max_claims} claims at once"
     );
 }
+
+#[test]
+fn slurm_scripts_are_shown_checked_and_leave_done_shards_out() {
+    let dir = tmpdir("slurm");
+    let results = dir.join("results");
+    let slurm = |extra: &[&str]| {
+        bin()
+            .args([
+                "sweep",
+                "sweeps/smoke.yaml",
+                "--profile",
+                "smoke",
+                "--slurm",
+            ])
+            .arg("--results")
+            .arg(&results)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = slurm(&["--dry-run", "--shards", "4", "--max-parallel", "2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    for want in [
+        "#SBATCH --array=0-3%2",
+        "#SBATCH --signal=B:USR1@300",
+        "#SBATCH --requeue",
+        "srun --ntasks=1",
+        "--shard \"${SLURM_ARRAY_TASK_ID}/4\"",
+        "scontrol requeue",
+        "collect",
+        "--require-complete",
+        "array_tasks=4",
+    ] {
+        assert!(out.contains(want), "missing {want:?} in\n{out}");
+    }
+    assert!(!results.exists(), "--dry-run wrote files");
+    for (args, key) in [
+        (vec!["--time", "4h"], "time"),
+        (vec!["--cpus-per-task", "0"], "cpus-per-task"),
+        (vec!["--partition", "a b"], "partition"),
+        (vec!["--shard", "0/2"], "--shard"),
+    ] {
+        let o = slurm(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(key), "{args:?}: {err}");
+        assert!(!results.exists(), "{args:?} wrote files");
+    }
+    // Run shard 1 of 4 locally: the next submission leaves it out of the array.
+    let o = bin()
+        .args([
+            "sweep",
+            "sweeps/smoke.yaml",
+            "--profile",
+            "smoke",
+            "--shard",
+            "1/4",
+        ])
+        .args(["--progress", "never", "--results"])
+        .arg(&results)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("not_done=n/a"),
+        "a shard merged tables"
+    );
+    let o = slurm(&["--shards", "4"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("array_tasks=3"), "{out}");
+    let script = std::fs::read_to_string(results.join("slurm/smoke/array.sbatch")).unwrap();
+    assert!(script.contains("#SBATCH --array=0,2-3\n"), "{script}");
+    assert!(
+        out.contains("sbatch --parsable --dependency=afterany:ARRAY_JOB_ID"),
+        "{out}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
