@@ -4,6 +4,7 @@
 
 use rand::Rng;
 
+use super::kernels;
 use super::linalg::{matmul, matmul_a_bt, matmul_at_b};
 
 /// An MLP with layer sizes `sizes` = [input, hidden…, output].
@@ -112,13 +113,10 @@ impl Mlp {
             let (wr, br) = self.layer_ranges(l);
             let (head, tail) = cache.acts.split_at_mut(l + 1);
             let (x, y) = (&head[l], &mut tail[0]);
-            let bias = &self.params[br];
-            for row in y.chunks_exact_mut(o) {
-                row.copy_from_slice(bias);
-            }
+            kernels::fill_rows(y, &self.params[br]);
             matmul(x, &self.params[wr], y, batch, i, o, true);
             if l + 1 < layers {
-                y.iter_mut().for_each(|v| *v = v.max(0.0));
+                kernels::relu(y);
             }
         }
     }
@@ -159,12 +157,7 @@ impl Mlp {
                     o,
                     true,
                 );
-                let gb = &mut g[br];
-                for row in delta.chunks_exact(o) {
-                    for (b, d) in gb.iter_mut().zip(row) {
-                        *b += d;
-                    }
-                }
+                kernels::add_row_sums(&mut g[br], &delta);
             }
             if l == 0 && !want_input {
                 break;
@@ -173,11 +166,7 @@ impl Mlp {
             matmul_a_bt(&delta, &self.params[wr], &mut prev, batch, o, i);
             if l > 0 {
                 // ReLU': the layer's input is the previous layer's post-activation output.
-                for (d, a) in prev.iter_mut().zip(&cache.acts[l]) {
-                    if *a <= 0.0 {
-                        *d = 0.0;
-                    }
-                }
+                kernels::relu_mask(&mut prev, &cache.acts[l]);
             }
             std::mem::swap(&mut delta, &mut prev);
         }
@@ -190,8 +179,6 @@ impl Mlp {
 
     /// Polyak averaging, Eq. (soft): θ̄ ← η θ + (1 − η) θ̄ (self is θ̄).
     pub fn soft_update_from(&mut self, online: &Mlp, eta: f32) {
-        for (t, s) in self.params.iter_mut().zip(&online.params) {
-            *t = eta * s + (1.0 - eta) * *t;
-        }
+        kernels::polyak(&mut self.params, &online.params, eta);
     }
 }

@@ -5,6 +5,7 @@
 //! candle is the tensor and serialisation layer (safetensors) and the reference the gradients
 //! are tested against.
 
+pub mod kernels;
 pub mod linalg;
 pub mod mlp;
 pub mod optim;

@@ -35,16 +35,13 @@ impl Adam {
         let bc2 = 1.0 - (self.beta2 as f64).powi(self.t as i32);
         let step = (self.lr as f64 / bc1) as f32;
         let bc2_sqrt = bc2.sqrt() as f32;
-        let (b1, b2, eps) = (self.beta1, self.beta2, self.eps);
-        for ((p, g), (m, v)) in params
-            .iter_mut()
-            .zip(grads)
-            .zip(self.m.iter_mut().zip(self.v.iter_mut()))
-        {
-            *m = b1 * *m + (1.0 - b1) * g;
-            *v = b2 * *v + (1.0 - b2) * g * g;
-            *p -= step * *m / (v.sqrt() / bc2_sqrt + eps);
-        }
+        super::kernels::adam_update(
+            params,
+            grads,
+            &mut self.m,
+            &mut self.v,
+            [self.beta1, self.beta2, self.eps, step, bc2_sqrt],
+        );
     }
 }
 
@@ -69,11 +66,7 @@ impl RmsProp {
 
     pub fn step(&mut self, params: &mut [f32], grads: &[f32]) {
         assert_eq!(params.len(), self.v.len());
-        let (a, lr, eps) = (self.alpha, self.lr, self.eps);
-        for ((p, g), v) in params.iter_mut().zip(grads).zip(self.v.iter_mut()) {
-            *v = a * *v + (1.0 - a) * g * g;
-            *p -= lr * g / (v.sqrt() + eps);
-        }
+        super::kernels::rmsprop_update(params, grads, &mut self.v, [self.alpha, self.lr, self.eps]);
     }
 }
 

@@ -535,3 +535,35 @@ pub fn describe(exp: &Expanded, layout: &Layout, shard: Option<(usize, usize)>) 
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_claim_from_another_host_expires_without_heartbeat() {
+        let root = std::env::temp_dir().join(format!("uav-isac-claims-{}", std::process::id()));
+        let layout = Layout::new(&root);
+        let path = layout.claim("abc");
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, "1 some-other-node\n").unwrap();
+        assert!(
+            try_claim(&layout, "abc").unwrap().is_none(),
+            "a fresh claim of another host must be respected"
+        );
+        let old = SystemTime::now() - CLAIM_STALE_AFTER - Duration::from_secs(5);
+        std::fs::File::options()
+            .append(true)
+            .open(&path)
+            .unwrap()
+            .set_modified(old)
+            .unwrap();
+        let claim = try_claim(&layout, "abc").unwrap();
+        assert!(claim.is_some(), "a silent claim should be taken over");
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.starts_with(&std::process::id().to_string()), "{text}");
+        drop(claim);
+        assert!(!path.exists(), "dropping a claim removes it");
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+}
