@@ -45,8 +45,12 @@ fn median_rate(runs: usize, mut f: impl FnMut() -> Result<f64>) -> Result<f64> {
     for _ in 0..runs {
         rates.push(f()?);
     }
-    rates.sort_by(f64::total_cmp);
-    Ok(rates[rates.len() / 2])
+    Ok(median(rates))
+}
+
+fn median(mut xs: Vec<f64>) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    xs[xs.len() / 2]
 }
 
 /// SAC updates per second on random batches at the ISAC dimensions of `params`.
@@ -167,4 +171,56 @@ pub fn policy_inference_us(
         Ok(calls as f64 / start.elapsed().as_secs_f64())
     })?;
     Ok(1e6 / rate)
+}
+
+/// Writing and reading the checkpoint of a SAC run at the ISAC dimensions whose replay buffer
+/// holds `transitions` transitions (the paper's budget is 600,000): (file bytes, median write
+/// seconds, median read-and-restore seconds) over `runs` runs, in `dir`.
+pub fn checkpoint_io(
+    params: &SystemParams,
+    transitions: usize,
+    runs: usize,
+    dir: &std::path::Path,
+) -> Result<(u64, f64, f64)> {
+    use crate::agents::checkpoint::{Checkpoint, Persist};
+    use crate::agents::replay::ReplayBuffer;
+    use crate::agents::sac::{Sac, SacConfig};
+    let env = IsacEnv::new(params.clone())?;
+    let (od, ad) = (env.obs_dim(), env.act_dim());
+    let agent = Sac::new(SacConfig::default(), od, ad, 0)?;
+    let mut buffer = ReplayBuffer::new(transitions, od, ad);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let (mut obs, mut act) = (vec![0f32; od], vec![0f32; ad]);
+    for _ in 0..transitions {
+        obs.iter_mut()
+            .for_each(|x| *x = rng.random_range(-1.0..1.0));
+        act.iter_mut()
+            .for_each(|x| *x = rng.random_range(-1.0..1.0));
+        buffer.push(&obs, &act, -1.0, &obs, false);
+    }
+    let path = dir.join(format!(
+        ".uav-isac-bench-{}.safetensors",
+        std::process::id()
+    ));
+    let (mut write, mut read) = (Vec::new(), Vec::new());
+    for _ in 0..runs.max(1) {
+        let start = Instant::now();
+        let mut ck = Checkpoint::new();
+        agent.save_to(&mut ck, "sac");
+        buffer.save_to(&mut ck, "replay");
+        ck.save(&path, "bench")?;
+        write.push(start.elapsed().as_secs_f64());
+        let start = Instant::now();
+        let ck = Checkpoint::load(&path, "bench")?;
+        let mut a2 = agent.clone();
+        a2.load_from(&ck, "sac")?;
+        let mut b2 = ReplayBuffer::new(transitions, od, ad);
+        b2.load_from(&ck, "replay")?;
+        read.push(start.elapsed().as_secs_f64());
+    }
+    let bytes = std::fs::metadata(&path)
+        .map_err(|e| crate::error::Error::io(&path, e))?
+        .len();
+    let _ = std::fs::remove_file(&path);
+    Ok((bytes, median(write), median(read)))
 }

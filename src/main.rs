@@ -369,6 +369,19 @@ struct SlurmArgs {
 
 #[derive(Subcommand)]
 enum BenchWhat {
+    /// Size and write/read time of a SAC training checkpoint (networks, Adam state, replay
+    /// buffer) at the ISAC dimensions.
+    Checkpoint {
+        /// Transitions in the replay buffer (the paper's budget: 600000).
+        #[arg(long, default_value_t = 600_000)]
+        transitions: usize,
+        /// Timed runs (the median is printed).
+        #[arg(long, default_value_t = 3)]
+        runs: usize,
+        /// Directory for the temporary checkpoint.
+        #[arg(long, default_value = ".")]
+        dir: PathBuf,
+    },
     /// Environment steps per second with random actions, one thread, at K=6/M=16 and K=15/M=36.
     Env {
         /// Steps per timed run.
@@ -810,6 +823,24 @@ fn run(cli: Cli) -> Result<()> {
                 );
                 Ok(())
             })?;
+        }
+        Command::Bench {
+            what:
+                BenchWhat::Checkpoint {
+                    transitions,
+                    runs,
+                    dir,
+                },
+        } => {
+            anyhow::ensure!(
+                (1..=100_000_000).contains(&transitions) && runs >= 1,
+                "--transitions must be in 1..=100000000 and --runs >= 1"
+            );
+            let (bytes, write_s, read_s) =
+                bench::checkpoint_io(&SystemParams::default(), transitions, runs, &dir)?;
+            println!("checkpoint_bytes {bytes}");
+            println!("checkpoint_write_s {write_s:.3}");
+            println!("checkpoint_read_s {read_s:.3}");
         }
         Command::Bench {
             what: BenchWhat::Env { steps, runs },

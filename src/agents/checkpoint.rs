@@ -9,11 +9,16 @@
 //! The file carries the run's fingerprint (its resolved configuration); a checkpoint of another
 //! run is refused, never silently continued.
 
+use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
 use rand_chacha::ChaCha8Rng;
-use safetensors::tensor::{Dtype, SafeTensors, TensorView};
+use safetensors::tensor::{Dtype, SafeTensors, View};
+
+// Arrays are written as their in-memory bytes; safetensors is little-endian.
+#[cfg(target_endian = "big")]
+compile_error!("checkpoints assume a little-endian machine");
 
 use crate::error::{Error, Result};
 use crate::nn::{Adam, Mlp, RmsProp};
@@ -27,6 +32,43 @@ enum Array {
     F32(Vec<f32>),
     F64(Vec<f64>),
     U64(Vec<u64>),
+}
+
+/// An array's bytes as safetensors writes them, borrowed (no copy of a large replay buffer).
+struct Bytes<'a> {
+    dtype: Dtype,
+    shape: [usize; 1],
+    data: &'a [u8],
+}
+
+impl View for Bytes<'_> {
+    fn dtype(&self) -> Dtype {
+        self.dtype
+    }
+    fn shape(&self) -> &[usize] {
+        &self.shape
+    }
+    fn data(&self) -> Cow<'_, [u8]> {
+        Cow::Borrowed(self.data)
+    }
+    fn data_len(&self) -> usize {
+        self.data.len()
+    }
+}
+
+impl Array {
+    fn bytes(&self) -> Bytes<'_> {
+        let (dtype, len, data): (Dtype, usize, &[u8]) = match self {
+            Array::F32(x) => (Dtype::F32, x.len(), bytemuck::cast_slice(x)),
+            Array::F64(x) => (Dtype::F64, x.len(), bytemuck::cast_slice(x)),
+            Array::U64(x) => (Dtype::U64, x.len(), bytemuck::cast_slice(x)),
+        };
+        Bytes {
+            dtype,
+            shape: [len],
+            data,
+        }
+    }
 }
 
 /// Named arrays of a checkpoint being written or read.
@@ -105,51 +147,22 @@ impl Checkpoint {
         usize::try_from(v).map_err(|_| self.error(format!("`{name}` = {v} does not fit usize")))
     }
 
-    /// Writes the checkpoint atomically, tagged with `fingerprint`.
+    /// Writes the checkpoint atomically, tagged with `fingerprint`, streaming the arrays to
+    /// the file.
     pub fn save(&self, path: &Path, fingerprint: &str) -> Result<()> {
-        let bytes: Vec<(String, Dtype, Vec<u8>)> = self
+        let views = self
             .arrays
             .iter()
-            .map(|(name, a)| match a {
-                Array::F32(x) => (
-                    name.clone(),
-                    Dtype::F32,
-                    x.iter().flat_map(|v| v.to_le_bytes()).collect(),
-                ),
-                Array::F64(x) => (
-                    name.clone(),
-                    Dtype::F64,
-                    x.iter().flat_map(|v| v.to_le_bytes()).collect(),
-                ),
-                Array::U64(x) => (
-                    name.clone(),
-                    Dtype::U64,
-                    x.iter().flat_map(|v| v.to_le_bytes()).collect(),
-                ),
-            })
-            .collect();
-        let width = |d: Dtype| if d == Dtype::F32 { 4 } else { 8 };
-        let views = bytes
-            .iter()
-            .map(|(name, d, b)| {
-                TensorView::new(*d, vec![b.len() / width(*d)], b).map(|v| (name.as_str(), v))
-            })
-            .collect::<std::result::Result<Vec<_>, _>>()
-            .map_err(|e| Error::Checkpoint {
-                path: path.into(),
-                message: e.to_string(),
-            })?;
+            .map(|(name, a)| (name.as_str(), a.bytes()));
         let meta = HashMap::from([
             (FINGERPRINT_KEY.to_string(), fingerprint.to_string()),
             (FORMAT_KEY.to_string(), FORMAT_VERSION.to_string()),
         ]);
-        let data = safetensors::serialize(views, Some(meta)).map_err(|e| Error::Checkpoint {
-            path: path.into(),
-            message: e.to_string(),
-        })?;
-        crate::io::write_atomic(path, |f| {
-            use std::io::Write;
-            f.write_all(&data).map_err(|e| Error::io(path, e))
+        crate::io::write_atomic_path(path, |tmp| {
+            safetensors::serialize_to_file(views, Some(meta), tmp).map_err(|e| Error::Checkpoint {
+                path: path.into(),
+                message: e.to_string(),
+            })
         })
     }
 
@@ -178,21 +191,10 @@ impl Checkpoint {
         for (name, view) in st.tensors() {
             let b = view.data();
             let a = match view.dtype() {
-                Dtype::F32 => Array::F32(
-                    b.chunks_exact(4)
-                        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
-                        .collect(),
-                ),
-                Dtype::F64 => Array::F64(
-                    b.chunks_exact(8)
-                        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
-                        .collect(),
-                ),
-                Dtype::U64 => Array::U64(
-                    b.chunks_exact(8)
-                        .map(|c| u64::from_le_bytes(c.try_into().unwrap()))
-                        .collect(),
-                ),
+                // A copy, not a cast: the file's bytes need not be aligned.
+                Dtype::F32 => Array::F32(bytemuck::pod_collect_to_vec(b)),
+                Dtype::F64 => Array::F64(bytemuck::pod_collect_to_vec(b)),
+                Dtype::U64 => Array::U64(bytemuck::pod_collect_to_vec(b)),
                 other => return Err(err(format!("array `{name}` has unexpected dtype {other}"))),
             };
             arrays.insert(name, a);
