@@ -120,6 +120,11 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
                 continue;
             }
             let mut df = crate::io::read_parquet(&path)?;
+            if kind == JobKind::Train && df.column("wall_s").is_ok() {
+                // Training results of versions before 0.2.0 kept the wall clock; the merged
+                // tables hold only what the job's specification determines.
+                df = df.drop("wall_s").map_err(|e| table(&path, e))?;
+            }
             annotate(&mut df, exp, &job.id, &path)?;
             match &mut merged {
                 None => merged = Some(df),
