@@ -35,3 +35,4 @@ figures: sweeps
 bench: build
 	$(BIN) bench env
 	$(BIN) bench train
+	$(BIN) bench checkpoint --dir $(CARGO_TARGET_DIR)

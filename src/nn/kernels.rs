@@ -165,7 +165,7 @@ mod tests {
 
     fn adam_once() {
         let n = 1037;
-        let f = |i: usize, s: f32| ((i as f32 * s).sin() * 0.3) as f32;
+        let f = |i: usize, s: f32| (i as f32 * s).sin() * 0.3;
         let (mut p, g): (Vec<f32>, Vec<f32>) = (
             (0..n).map(|i| f(i, 0.7)).collect(),
             (0..n).map(|i| f(i, 1.3)).collect(),
