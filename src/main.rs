@@ -81,6 +81,8 @@ fn submit_slurm(
     checkpoint_options(checkpoint_every)?;
     let opts = slurm::SlurmOptions {
         partition: a.partition.clone(),
+        account: a.account.clone(),
+        extra: a.sbatch_arg.clone(),
         time: a.time.clone(),
         cpus_per_task: a.cpus_per_task,
         max_parallel: a.max_parallel,
@@ -347,6 +349,18 @@ struct SlurmArgs {
     /// Slurm partition.
     #[arg(long, requires = "slurm")]
     partition: Option<String>,
+    /// Slurm account to charge.
+    #[arg(long, requires = "slurm")]
+    account: Option<String>,
+    /// Any further sbatch option, written as an #SBATCH line in both scripts (repeatable),
+    /// e.g. `--sbatch-arg=--qos=long --sbatch-arg=--mem-per-cpu=2G`.
+    #[arg(
+        long = "sbatch-arg",
+        value_name = "--OPTION[=VALUE]",
+        requires = "slurm",
+        allow_hyphen_values = true
+    )]
+    sbatch_arg: Vec<String>,
     /// Time limit of each array task, HH:MM:SS or D-HH:MM:SS.
     #[arg(long, default_value = "04:00:00", requires = "slurm")]
     time: String,

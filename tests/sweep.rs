@@ -501,7 +501,16 @@ fn slurm_scripts_are_shown_checked_and_leave_done_shards_out() {
             .output()
             .unwrap()
     };
-    let o = slurm(&["--dry-run", "--shards", "4", "--max-parallel", "2"]);
+    let o = slurm(&[
+        "--dry-run",
+        "--shards",
+        "4",
+        "--max-parallel",
+        "2",
+        "--account",
+        "proj-1",
+        "--sbatch-arg=--qos=long",
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&o.stdout);
     for want in [
@@ -514,6 +523,7 @@ fn slurm_scripts_are_shown_checked_and_leave_done_shards_out() {
         "collect",
         "--require-complete",
         "array_tasks=4",
+        "#SBATCH --account=proj-1\n#SBATCH --qos=long\n",
     ] {
         assert!(out.contains(want), "missing {want:?} in\n{out}");
     }
@@ -522,6 +532,7 @@ fn slurm_scripts_are_shown_checked_and_leave_done_shards_out() {
         (vec!["--time", "4h"], "time"),
         (vec!["--cpus-per-task", "0"], "cpus-per-task"),
         (vec!["--partition", "a b"], "partition"),
+        (vec!["--sbatch-arg", "qos=long"], "sbatch-arg"),
         (vec!["--shard", "0/2"], "--shard"),
     ] {
         let o = slurm(&args);

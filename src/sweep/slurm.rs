@@ -23,6 +23,10 @@ pub const EXIT_INTERRUPTED: i32 = 75;
 #[derive(Debug, Clone)]
 pub struct SlurmOptions {
     pub partition: Option<String>,
+    /// Account to charge (`--account`), when the cluster asks for one.
+    pub account: Option<String>,
+    /// Further sbatch options, one `#SBATCH` line each in both scripts (e.g. `--qos=long`).
+    pub extra: Vec<String>,
     /// Time limit of each array task, `[D-]HH:MM:SS`.
     pub time: String,
     /// CPUs of each task; the task runs that many jobs at once (`--jobs`).
@@ -75,16 +79,27 @@ pub fn parse_time(s: &str) -> Result<String> {
 impl SlurmOptions {
     pub fn validate(&self) -> Result<()> {
         parse_time(&self.time)?;
-        if let Some(p) = &self.partition {
-            if p.is_empty()
-                || !p
-                    .chars()
-                    .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
-            {
+        for (key, v) in [("partition", &self.partition), ("account", &self.account)] {
+            if let Some(p) = v {
+                if p.is_empty()
+                    || !p
+                        .chars()
+                        .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+                {
+                    return Err(Error::param(
+                        key,
+                        p,
+                        "letters, digits, '-', '_' and '.' only",
+                    ));
+                }
+            }
+        }
+        for x in &self.extra {
+            if !x.starts_with("--") || x.contains(['\n', '\r']) {
                 return Err(Error::param(
-                    "partition",
-                    p,
-                    "letters, digits, '-', '_' and '.' only",
+                    "sbatch-arg",
+                    x,
+                    "one sbatch long option on one line, e.g. --sbatch-arg=--qos=long",
                 ));
             }
         }
@@ -215,11 +230,16 @@ pub fn plan(
         .max_parallel
         .map(|p| format!("%{p}"))
         .unwrap_or_default();
-    let partition = opts
+    let mut site_lines = String::new();
+    for line in opts
         .partition
-        .as_ref()
-        .map(|p| format!("#SBATCH --partition={p}\n"))
-        .unwrap_or_default();
+        .iter()
+        .map(|p| format!("--partition={p}"))
+        .chain(opts.account.iter().map(|a| format!("--account={a}")))
+        .chain(opts.extra.iter().cloned())
+    {
+        site_lines.push_str(&format!("#SBATCH {line}\n"));
+    }
     let logs = dir.join("logs");
     let bin = sh_quote(&opts.binary);
     let (file_q, results_q) = (sh_quote(&sweep_file), sh_quote(&results));
@@ -228,7 +248,7 @@ pub fn plan(
             "#!/bin/bash\n\
              # Written by `uav-isac sweep --slurm` for sweep {sweep} (profile {profile}).\n\
              #SBATCH --job-name={name}\n\
-             {partition}\
+             {site_lines}\
              #SBATCH --chdir={workdir}\n\
              #SBATCH --output={log}\n\
              #SBATCH --open-mode=append\n",
