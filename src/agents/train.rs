@@ -237,6 +237,43 @@ fn at_step(e: Error, step: usize) -> Error {
     }
 }
 
+/// What the SAC run loop carries from episode to episode besides the agent: exactly what its
+/// checkpoint holds (with the agent and the next step).
+struct SacProgress {
+    buffer: ReplayBuffer,
+    explore: ChaCha8Rng,
+    replay_rng: ChaCha8Rng,
+    window: Window,
+    records: Vec<EpisodeRecord>,
+}
+
+impl SacProgress {
+    fn save(&self, agent: &Sac, next_step: usize, c: &Checkpointing) -> Result<()> {
+        let mut ck = Checkpoint::new();
+        agent.save_to(&mut ck, "sac");
+        self.buffer.save_to(&mut ck, "replay");
+        self.explore.save_to(&mut ck, "explore_rng");
+        self.replay_rng.save_to(&mut ck, "replay_rng");
+        self.window.save_to(&mut ck, "window");
+        save_records(&mut ck, &self.records);
+        ck.put_u64("step", next_step as u64);
+        ck.put_u64("episode", self.records.len() as u64);
+        ck.save(&c.path, &c.fingerprint)
+    }
+
+    /// Restores agent and progress; returns the next step.
+    fn load(&mut self, agent: &mut Sac, c: &Checkpointing) -> Result<usize> {
+        let ck = Checkpoint::load(&c.path, &c.fingerprint)?;
+        agent.load_from(&ck, "sac")?;
+        self.buffer.load_from(&ck, "replay")?;
+        self.explore.load_from(&ck, "explore_rng")?;
+        self.replay_rng.load_from(&ck, "replay_rng")?;
+        self.window.load_from(&ck, "window")?;
+        self.records = load_records(&ck)?;
+        ck.usize("step")
+    }
+}
+
 /// Trains SAC for `max_steps` environment steps (Algorithm 1). `on_episode` sees every
 /// finished episode. Same seed → bit-identical agent and records.
 pub fn train_sac<E: Env>(
@@ -250,30 +287,28 @@ pub fn train_sac<E: Env>(
     let (od, ad) = (env.obs_dim(), env.act_dim());
     let mut agent = Sac::new(cfg, od, ad, seed)?;
     let cfg = agent.cfg.clone();
-    let mut buffer = ReplayBuffer::new(cfg.buffer_size.min(max_steps.max(cfg.batch_size)), od, ad);
+    let stream = |s: u64| {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(s);
+        rng
+    };
+    let mut p = SacProgress {
+        buffer: ReplayBuffer::new(cfg.buffer_size.min(max_steps.max(cfg.batch_size)), od, ad),
+        explore: stream(2),
+        replay_rng: stream(3),
+        window: Window::default(),
+        records: Vec::new(),
+    };
     let mut batch = Batch::new(cfg.batch_size, od, ad);
-    let mut explore = ChaCha8Rng::seed_from_u64(seed);
-    explore.set_stream(2);
-    let mut replay_rng = ChaCha8Rng::seed_from_u64(seed);
-    replay_rng.set_stream(3);
     let (mut obs, mut next_obs, mut action) = (vec![0f32; od], vec![0f32; od], vec![0f32; ad]);
-    let mut records = Vec::new();
-    let mut window = Window::default();
-    let (mut first_step, mut episode, mut ep_ret, mut ep_len) = (0usize, 0usize, 0.0, 0usize);
+    let (mut first_step, mut ep_ret, mut ep_len) = (0usize, 0.0, 0usize);
     let mut resumed_at = None;
     if let Some(c) = checkpointing.filter(|c| c.path.exists()) {
-        let ck = Checkpoint::load(&c.path, &c.fingerprint)?;
-        agent.load_from(&ck, "sac")?;
-        buffer.load_from(&ck, "replay")?;
-        explore.load_from(&ck, "explore_rng")?;
-        replay_rng.load_from(&ck, "replay_rng")?;
-        window.load_from(&ck, "window")?;
-        records = load_records(&ck)?;
-        first_step = ck.usize("step")?;
-        episode = records.len();
-        resumed_at = Some(episode);
+        first_step = p.load(&mut agent, c)?;
+        resumed_at = Some(p.records.len());
     }
-    let start = resumed_clock(&records);
+    let mut episode = p.records.len();
+    let start = resumed_clock(&p.records);
     let mut last_save = Instant::now();
     // Episode boundaries are the checkpoints: the environment is rebuilt from its seed here.
     env.reset(train_episode_seed(seed, episode as u64), &mut obs);
@@ -281,24 +316,25 @@ pub fn train_sac<E: Env>(
         if step < cfg.learning_starts {
             action
                 .iter_mut()
-                .for_each(|a| *a = explore.random_range(-1.0..=1.0));
+                .for_each(|a| *a = p.explore.random_range(-1.0..=1.0));
         } else {
             agent.act(&obs, false, &mut action);
         }
         let out = env
             .step(&action, &mut next_obs)
             .map_err(|e| at_step(e, step))?;
-        buffer.push(&obs, &action, out.reward, &next_obs, out.terminated);
+        p.buffer
+            .push(&obs, &action, out.reward, &next_obs, out.terminated);
         ep_ret += out.reward;
         ep_len += 1;
         if step >= cfg.learning_starts
             && (step + 1) % cfg.update_every == 0
-            && buffer.len() >= cfg.batch_size
+            && p.buffer.len() >= cfg.batch_size
         {
             for _ in 0..cfg.gradient_steps {
-                buffer.sample(&mut replay_rng, &mut batch);
+                p.buffer.sample(&mut p.replay_rng, &mut batch);
                 let m: SacMetrics = agent.update(&batch).map_err(|e| at_step(e, step))?;
-                window.add([
+                p.window.add([
                     m.critic_loss,
                     m.actor_loss,
                     m.temperature_loss,
@@ -308,24 +344,15 @@ pub fn train_sac<E: Env>(
             }
         }
         if out.terminated || out.truncated {
-            let r = record(episode, step + 1, ep_ret, ep_len, &start, &mut window);
+            let r = record(episode, step + 1, ep_ret, ep_len, &start, &mut p.window);
             on_episode(&r);
-            records.push(r);
+            p.records.push(r);
             episode += 1;
             ep_ret = 0.0;
             ep_len = 0;
             env.reset(train_episode_seed(seed, episode as u64), &mut obs);
             if let Some(c) = checkpointing.filter(|c| step + 1 < max_steps && c.due(&last_save)) {
-                let mut ck = Checkpoint::new();
-                agent.save_to(&mut ck, "sac");
-                buffer.save_to(&mut ck, "replay");
-                explore.save_to(&mut ck, "explore_rng");
-                replay_rng.save_to(&mut ck, "replay_rng");
-                window.save_to(&mut ck, "window");
-                save_records(&mut ck, &records);
-                ck.put_u64("step", step as u64 + 1);
-                ck.put_u64("episode", episode as u64);
-                ck.save(&c.path, &c.fingerprint)?;
+                p.save(&agent, step + 1, c)?;
                 last_save = Instant::now();
                 if c.stopping() {
                     return Err(c.interrupted(episode));
@@ -337,9 +364,86 @@ pub fn train_sac<E: Env>(
     }
     Ok(Trained {
         agent,
-        records,
+        records: p.records,
         resumed_at,
     })
+}
+
+/// What the A2C run loop carries across rollouts besides the agent: exactly what its
+/// checkpoint holds.
+struct A2cProgress {
+    reward_norm: Option<super::a2c::RunningNorm>,
+    /// Discounted returns of the running episodes (reward normalisation).
+    disc_ret: Vec<f64>,
+    /// The episode seed each environment is on (a checkpoint rebuilds the environments).
+    env_seed: Vec<u64>,
+    next_seed: u64,
+    window: Window,
+    records: Vec<EpisodeRecord>,
+    steps: usize,
+}
+
+impl A2cProgress {
+    fn save(&self, agent: &A2c, c: &Checkpointing) -> Result<()> {
+        let mut ck = Checkpoint::new();
+        agent.save_to(&mut ck, "a2c");
+        if let Some(rn) = &self.reward_norm {
+            rn.save_to(&mut ck, "reward_norm");
+        }
+        ck.put_f64("discounted_return", &self.disc_ret);
+        ck.put_u64s("env_seed", &self.env_seed);
+        ck.put_u64("next_seed", self.next_seed);
+        self.window.save_to(&mut ck, "window");
+        save_records(&mut ck, &self.records);
+        ck.put_u64("step", self.steps as u64);
+        ck.put_u64("episode", self.records.len() as u64);
+        ck.save(&c.path, &c.fingerprint)
+    }
+
+    fn load(&mut self, agent: &mut A2c, c: &Checkpointing) -> Result<()> {
+        let ck = Checkpoint::load(&c.path, &c.fingerprint)?;
+        let ne = self.env_seed.len();
+        agent.load_from(&ck, "a2c")?;
+        if let Some(rn) = self.reward_norm.as_mut() {
+            rn.load_from(&ck, "reward_norm")?;
+        }
+        self.disc_ret
+            .copy_from_slice(ck.f64("discounted_return", Some(ne))?);
+        self.env_seed
+            .copy_from_slice(ck.u64s("env_seed", Some(ne))?);
+        self.next_seed = ck.u64("next_seed")?;
+        self.window.load_from(&ck, "window")?;
+        self.records = load_records(&ck)?;
+        self.steps = ck.usize("step")?;
+        Ok(())
+    }
+}
+
+/// Generalised advantage estimation over a rollout of `ns` steps × `ne` environments (rows
+/// t·ne + e), bootstrapping from `last_values`; writes advantages and returns.
+#[allow(clippy::too_many_arguments)]
+fn compute_gae(
+    rewards: &[f32],
+    dones: &[f32],
+    values: &[f32],
+    last_values: &[f32],
+    (ne, ns): (usize, usize),
+    gamma: f32,
+    lambda: f32,
+    rollout: &mut Rollout,
+) {
+    for (e, &last) in last_values.iter().enumerate().take(ne) {
+        let mut gae = 0.0f32;
+        for t in (0..ns).rev() {
+            let i = t * ne + e;
+            let not_done = 1.0 - dones[i];
+            let next_value = if t + 1 == ns { last } else { values[i + ne] };
+            let delta = rewards[i] + gamma * next_value * not_done - values[i];
+            gae = delta + gamma * lambda * not_done * gae;
+            rollout.advantages[i] = gae;
+            rollout.returns[i] = gae + values[i];
+        }
+    }
 }
 
 /// Trains A2C for at least `max_steps` environment steps (whole rollouts of
@@ -358,9 +462,6 @@ pub fn train_a2c<E: Env + Clone>(
     let (ne, ns) = (cfg.n_envs, cfg.n_steps);
     let mut envs: Vec<E> = (0..ne).map(|_| env.clone()).collect();
     let mut obs = vec![0f32; ne * od];
-    // The episode seed each environment is on (checkpoints rebuild the environments from it).
-    let mut env_seed: Vec<u64> = (0..ne as u64).collect();
-    let mut next_seed = ne as u64;
     let gamma = cfg.gamma as f32;
     let lambda = cfg.gae_lambda as f32;
     let n = ns * ne;
@@ -376,40 +477,34 @@ pub fn train_a2c<E: Env + Clone>(
         (vec![0f32; ne * ad], vec![0f32; ad], vec![0f32; od]);
     let mut v_one = [0f32];
     let (mut net_obs, mut net_one) = (vec![0f32; ne * od], vec![0f32; od]);
-    let mut reward_norm = cfg
-        .normalize_reward
-        .then(|| super::a2c::RunningNorm::new(1));
-    let mut disc_ret = vec![0f64; ne];
     let mut last_values = vec![0f32; ne];
     let (mut ep_ret, mut ep_len) = (vec![0.0; ne], vec![0usize; ne]);
-    let mut records = Vec::new();
-    let mut window = Window::default();
-    let (mut steps, mut episode) = (0usize, 0usize);
+    let mut p = A2cProgress {
+        reward_norm: cfg
+            .normalize_reward
+            .then(|| super::a2c::RunningNorm::new(1)),
+        disc_ret: vec![0.0; ne],
+        env_seed: (0..ne as u64).collect(),
+        next_seed: ne as u64,
+        window: Window::default(),
+        records: Vec::new(),
+        steps: 0,
+    };
     let mut resumed_at = None;
     if let Some(c) = checkpointing.filter(|c| c.path.exists()) {
-        let ck = Checkpoint::load(&c.path, &c.fingerprint)?;
-        agent.load_from(&ck, "a2c")?;
-        if let Some(rn) = reward_norm.as_mut() {
-            rn.load_from(&ck, "reward_norm")?;
-        }
-        disc_ret.copy_from_slice(ck.f64("discounted_return", Some(ne))?);
-        env_seed.copy_from_slice(ck.u64s("env_seed", Some(ne))?);
-        next_seed = ck.u64("next_seed")?;
-        window.load_from(&ck, "window")?;
-        records = load_records(&ck)?;
-        steps = ck.usize("step")?;
-        episode = records.len();
-        resumed_at = Some(episode);
+        p.load(&mut agent, c)?;
+        resumed_at = Some(p.records.len());
     }
+    let mut episode = p.records.len();
     for (e, env) in envs.iter_mut().enumerate() {
         env.reset(
-            train_episode_seed(seed, env_seed[e]),
+            train_episode_seed(seed, p.env_seed[e]),
             &mut obs[e * od..(e + 1) * od],
         );
     }
-    let start = resumed_clock(&records);
+    let start = resumed_clock(&p.records);
     let mut last_save = Instant::now();
-    while steps < max_steps {
+    while p.steps < max_steps {
         for t in 0..ns {
             let rows = t * ne..(t + 1) * ne;
             if let Some(n) = agent.obs_norm.as_mut() {
@@ -426,18 +521,18 @@ pub fn train_a2c<E: Env + Clone>(
                 }
                 let out = env
                     .step(&clipped, &mut next_obs)
-                    .map_err(|err| at_step(err, steps))?;
-                steps += 1;
+                    .map_err(|err| at_step(err, p.steps))?;
+                p.steps += 1;
                 let mut r = out.reward as f32;
                 ep_ret[e] += out.reward;
                 ep_len[e] += 1;
                 let done = out.terminated || out.truncated;
-                if let Some(rn) = reward_norm.as_mut() {
-                    disc_ret[e] = disc_ret[e] * gamma as f64 + out.reward;
-                    rn.update(&[disc_ret[e] as f32], 1);
+                if let Some(rn) = p.reward_norm.as_mut() {
+                    p.disc_ret[e] = p.disc_ret[e] * gamma as f64 + out.reward;
+                    rn.update(&[p.disc_ret[e] as f32], 1);
                     r = (r as f64 / (rn.var[0] + 1e-8).sqrt()).clamp(-10.0, 10.0) as f32;
                     if done {
-                        disc_ret[e] = 0.0;
+                        p.disc_ret[e] = 0.0;
                     }
                 }
                 if out.truncated && !out.terminated {
@@ -449,16 +544,17 @@ pub fn train_a2c<E: Env + Clone>(
                 rewards[t * ne + e] = r;
                 dones[t * ne + e] = done as u8 as f32;
                 if done {
-                    let rec = record(episode, steps, ep_ret[e], ep_len[e], &start, &mut window);
+                    let w = &mut p.window;
+                    let rec = record(episode, p.steps, ep_ret[e], ep_len[e], &start, w);
                     on_episode(&rec);
-                    records.push(rec);
+                    p.records.push(rec);
                     episode += 1;
                     ep_ret[e] = 0.0;
                     ep_len[e] = 0;
-                    env_seed[e] = next_seed;
-                    next_seed += 1;
+                    p.env_seed[e] = p.next_seed;
+                    p.next_seed += 1;
                     env.reset(
-                        train_episode_seed(seed, env_seed[e]),
+                        train_episode_seed(seed, p.env_seed[e]),
                         &mut obs[e * od..(e + 1) * od],
                     );
                 } else {
@@ -468,43 +564,26 @@ pub fn train_a2c<E: Env + Clone>(
         }
         agent.prepare(&obs, &mut net_obs);
         agent.values(&net_obs, ne, &mut last_values);
-        for e in 0..ne {
-            let mut gae = 0.0f32;
-            for t in (0..ns).rev() {
-                let i = t * ne + e;
-                let not_done = 1.0 - dones[i];
-                let next_value = if t + 1 == ns {
-                    last_values[e]
-                } else {
-                    values[i + ne]
-                };
-                let delta = rewards[i] + gamma * next_value * not_done - values[i];
-                gae = delta + gamma * lambda * not_done * gae;
-                rollout.advantages[i] = gae;
-                rollout.returns[i] = gae + values[i];
-            }
-        }
-        let m: A2cMetrics = agent.update(&rollout).map_err(|e| at_step(e, steps))?;
-        window.add([m.value_loss, m.policy_loss, f64::NAN, f64::NAN, m.entropy]);
+        compute_gae(
+            &rewards,
+            &dones,
+            &values,
+            &last_values,
+            (ne, ns),
+            gamma,
+            lambda,
+            &mut rollout,
+        );
+        let m: A2cMetrics = agent.update(&rollout).map_err(|e| at_step(e, p.steps))?;
+        p.window
+            .add([m.value_loss, m.policy_loss, f64::NAN, f64::NAN, m.entropy]);
         // A checkpoint needs every environment at an episode start (fixed-length episodes in
         // lockstep get there every lcm(n_steps, episode length) steps).
         let quiescent = ep_len.iter().all(|&l| l == 0);
         if let Some(c) =
-            checkpointing.filter(|c| quiescent && steps < max_steps && c.due(&last_save))
+            checkpointing.filter(|c| quiescent && p.steps < max_steps && c.due(&last_save))
         {
-            let mut ck = Checkpoint::new();
-            agent.save_to(&mut ck, "a2c");
-            if let Some(rn) = &reward_norm {
-                rn.save_to(&mut ck, "reward_norm");
-            }
-            ck.put_f64("discounted_return", &disc_ret);
-            ck.put_u64s("env_seed", &env_seed);
-            ck.put_u64("next_seed", next_seed);
-            window.save_to(&mut ck, "window");
-            save_records(&mut ck, &records);
-            ck.put_u64("step", steps as u64);
-            ck.put_u64("episode", episode as u64);
-            ck.save(&c.path, &c.fingerprint)?;
+            p.save(&agent, c)?;
             last_save = Instant::now();
             if c.stopping() {
                 return Err(c.interrupted(episode));
@@ -513,7 +592,7 @@ pub fn train_a2c<E: Env + Clone>(
     }
     Ok(Trained {
         agent,
-        records,
+        records: p.records,
         resumed_at,
     })
 }
