@@ -283,3 +283,29 @@ fn missing_or_malformed_tables_are_clear_errors() {
         .to_string();
     assert!(e.contains("upa.parquet"), "{e}");
 }
+
+#[test]
+fn intervals_are_across_training_seeds_when_there_are_several() {
+    use uav_isac::figures::data::mean_ci_by_scheme;
+    // Three training seeds whose means are 2, 3, 4, each over 50 near-identical episodes.
+    let (mut schemes, mut x, mut y, mut seeds) = (vec![], vec![], vec![], vec![]);
+    for (seed, level) in [(0.0, 2.0), (1.0, 3.0), (2.0, 4.0)] {
+        for i in 0..50 {
+            schemes.push("sac".to_string());
+            x.push(1.0);
+            y.push(level + 1e-3 * (i as f64 - 24.5));
+            seeds.push(seed);
+        }
+    }
+    let by_seed = mean_ci_by_scheme(&schemes, &x, &y, Some(&seeds));
+    let (_, m, ci) = by_seed["sac"][0];
+    assert!((m - 3.0).abs() < 1e-9, "{m}");
+    // t(0.975, 2) · s / √3 with s = 1.
+    let want = 4.302653 / 3f64.sqrt();
+    assert!((ci - want).abs() < 1e-3, "ci {ci}, want {want}");
+    let pooled = mean_ci_by_scheme(&schemes, &x, &y, None)["sac"][0].2;
+    assert!(
+        pooled < ci / 5.0,
+        "pooling hides the seed spread: {pooled} vs {ci}"
+    );
+}

@@ -82,19 +82,36 @@ impl Table {
 pub type SchemeSeries = BTreeMap<String, Vec<(f64, f64, f64)>>;
 
 /// Groups y by (scheme, x) and returns means with 95 % confidence half-widths.
-pub fn mean_ci_by_scheme(schemes: &[String], x: &[f64], y: &[f64]) -> SchemeSeries {
-    let mut groups: BTreeMap<(String, u64), Vec<f64>> = BTreeMap::new();
-    for ((s, &xv), &yv) in schemes.iter().zip(x).zip(y) {
+///
+/// With `train_seeds` and more than one training seed in a group, the interval is across the
+/// seeds' means (the training run is the unit of replication: pooling every episode of every
+/// seed would hide the seed-to-seed spread); otherwise it is across episodes.
+pub fn mean_ci_by_scheme(
+    schemes: &[String],
+    x: &[f64],
+    y: &[f64],
+    train_seeds: Option<&[f64]>,
+) -> SchemeSeries {
+    let mut groups: BTreeMap<(String, u64), BTreeMap<u64, Vec<f64>>> = BTreeMap::new();
+    for (i, ((s, &xv), &yv)) in schemes.iter().zip(x).zip(y).enumerate() {
+        let seed = train_seeds.map_or(0, |t| t[i].to_bits());
         groups
             .entry((s.clone(), xv.to_bits()))
+            .or_default()
+            .entry(seed)
             .or_default()
             .push(yv);
     }
     let mut out: SchemeSeries = BTreeMap::new();
-    for ((s, xb), ys) in groups {
-        out.entry(s)
-            .or_default()
-            .push((f64::from_bits(xb), mean(&ys), ci95_half_width(&ys)));
+    for ((s, xb), by_seed) in groups {
+        let (m, ci) = if by_seed.len() > 1 {
+            let seed_means: Vec<f64> = by_seed.values().map(|ys| mean(ys)).collect();
+            (mean(&seed_means), ci95_half_width(&seed_means))
+        } else {
+            let ys: Vec<f64> = by_seed.into_values().flatten().collect();
+            (mean(&ys), ci95_half_width(&ys))
+        };
+        out.entry(s).or_default().push((f64::from_bits(xb), m, ci));
     }
     for v in out.values_mut() {
         v.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -114,8 +131,24 @@ pub fn smooth(y: &[f64], w: usize) -> Vec<f64> {
 }
 
 /// A Markdown table of mean AoI ± 95 % CI: one row per scheme, one column per value of `param`.
+/// Mean AoI ± 95 % CI per scheme and value of `param` (see [`mean_ci_by_scheme`]; training
+/// seeds from the `train_seed` column when the table has one).
+pub fn aoi_by_scheme(t: &Table, param: &str) -> Result<SchemeSeries> {
+    let seeds =
+        t.df.column("train_seed")
+            .is_ok()
+            .then(|| t.f64s("train_seed"))
+            .transpose()?;
+    Ok(mean_ci_by_scheme(
+        &t.strs("scheme")?,
+        &t.f64s(param)?,
+        &t.f64s("mean_aoi")?,
+        seeds.as_deref(),
+    ))
+}
+
 pub fn aoi_markdown(t: &Table, param: &str) -> Result<String> {
-    let data = mean_ci_by_scheme(&t.strs("scheme")?, &t.f64s(param)?, &t.f64s("mean_aoi")?);
+    let data = aoi_by_scheme(t, param)?;
     let mut xs: Vec<f64> = data.values().flatten().map(|p| p.0).collect();
     xs.sort_by(f64::total_cmp);
     xs.dedup();

@@ -10,7 +10,7 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use super::data::{mean_ci_by_scheme, smooth, SchemeSeries, Table};
+use super::data::{aoi_by_scheme, smooth, SchemeSeries, Table};
 use super::style::{
     font, register_font, scheme_style, series_color, Marker, SCHEME_ORDER, SIZE_PX,
 };
@@ -696,7 +696,7 @@ pub fn render_figure(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<
     register_font();
     let aoi_vs = |param: &str, x_desc: &str| -> Result<Vec<PathBuf>> {
         let t = Table::load(results, &format!("{}.parquet", fig.sweep), fig.sweep)?;
-        let data = mean_ci_by_scheme(&t.strs("scheme")?, &t.f64s(param)?, &t.f64s("mean_aoi")?);
+        let data = aoi_by_scheme(&t, param)?;
         both!(out, fig.name, |root| draw_aoi_vs(root, &data, x_desc))
     };
     match fig.name {
