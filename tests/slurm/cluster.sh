@@ -74,8 +74,9 @@ EOF
 }
 
 start() {
-  mkdir -p "$SLURM_TEST_DIR"
+  mkdir -p "$SLURM_TEST_DIR" 2>/dev/null || skip "cannot create $SLURM_TEST_DIR"
   install
+  [ "$(id -u)" = 0 ] || skip "starting munged, slurmctld and slurmd needs root"
   start_munge
   write_conf
   if [ -f "$SLURM_TEST_DIR/slurmctld.pid" ] && kill -0 "$(cat "$SLURM_TEST_DIR/slurmctld.pid")" 2>/dev/null; then
