@@ -42,14 +42,20 @@ fn stop_flag() -> Result<Arc<AtomicBool>> {
     Ok(flag)
 }
 
-/// `--checkpoint-every SECONDS` as options with the process's stop flag.
-fn checkpoint_options(every_s: f64) -> Result<CheckpointOptions> {
+/// `--checkpoint-every SECONDS`, checked.
+fn checkpoint_interval(every_s: f64) -> Result<std::time::Duration> {
     anyhow::ensure!(
         every_s.is_finite() && (0.0..=1e7).contains(&every_s),
         "invalid --checkpoint-every {every_s}: valid range 0..=10000000 seconds (0: every episode)"
     );
+    Ok(std::time::Duration::from_secs_f64(every_s))
+}
+
+/// `--checkpoint-every SECONDS` as options with the process's stop flag (installs the signal
+/// handlers).
+fn checkpoint_options(every_s: f64) -> Result<CheckpointOptions> {
     Ok(CheckpointOptions {
-        every: std::time::Duration::from_secs_f64(every_s),
+        every: checkpoint_interval(every_s)?,
         stop: stop_flag()?,
     })
 }
@@ -78,7 +84,7 @@ fn submit_slurm(
     dry_run: bool,
 ) -> Result<()> {
     use uav_isac::sweep::slurm;
-    checkpoint_options(checkpoint_every)?;
+    checkpoint_interval(checkpoint_every)?;
     let opts = slurm::SlurmOptions {
         partition: a.partition.clone(),
         account: a.account.clone(),

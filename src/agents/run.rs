@@ -12,7 +12,7 @@ use std::time::Duration;
 use polars::prelude::*;
 
 use super::policy::{save_a2c, save_sac, LearnedPolicy, RunConfig};
-use super::train::{train_a2c, train_sac, Checkpointing, EpisodeRecord};
+use super::train::{train_a2c, train_sac, Checkpointing, EpisodeRecord, Trained};
 use super::Algo;
 use crate::env::{Env, IsacEnv};
 use crate::error::{Error, Result};
@@ -131,38 +131,27 @@ pub fn train(
 ) -> Result<TrainOutcome> {
     let mut env = IsacEnv::new(cfg.params.clone())?;
     let steps = cfg.episodes * cfg.params.n_slots;
-    match cfg.algo {
-        Algo::Sac => {
-            let t = train_sac(
-                &mut env,
-                cfg.sac.clone().unwrap_or_default(),
-                steps,
-                cfg.seed,
-                on_episode,
-                checkpointing,
-            )?;
-            Ok(TrainOutcome {
-                records: t.records,
-                agent: TrainedAgent::Sac(Box::new(t.agent)),
-                resumed_at: t.resumed_at,
-            })
-        }
-        Algo::A2c => {
-            let t = train_a2c(
-                &env,
-                cfg.a2c.clone().unwrap_or_default(),
-                steps,
-                cfg.seed,
-                on_episode,
-                checkpointing,
-            )?;
-            Ok(TrainOutcome {
-                records: t.records,
-                agent: TrainedAgent::A2c(Box::new(t.agent)),
-                resumed_at: t.resumed_at,
-            })
+    fn outcome<A>(t: Trained<A>, wrap: fn(Box<A>) -> TrainedAgent) -> TrainOutcome {
+        TrainOutcome {
+            records: t.records,
+            agent: wrap(Box::new(t.agent)),
+            resumed_at: t.resumed_at,
         }
     }
+    let (sac, a2c) = (
+        cfg.sac.clone().unwrap_or_default(),
+        cfg.a2c.clone().unwrap_or_default(),
+    );
+    Ok(match cfg.algo {
+        Algo::Sac => outcome(
+            train_sac(&mut env, sac, steps, cfg.seed, on_episode, checkpointing)?,
+            TrainedAgent::Sac,
+        ),
+        Algo::A2c => outcome(
+            train_a2c(&env, a2c, steps, cfg.seed, on_episode, checkpointing)?,
+            TrainedAgent::A2c,
+        ),
+    })
 }
 
 /// One row per episode: episode, env_steps, return, mean_aoi (= −return / N), wall_s, and the

@@ -99,6 +99,19 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
     Ok((i, n))
 }
 
+/// A job's group: the training it depends on, or itself.
+fn group(j: &Job) -> &str {
+    j.spec.depends_on.as_deref().unwrap_or(&j.id)
+}
+
+/// The job groups that shards are dealt from, sorted.
+pub fn group_keys(jobs: &[Job]) -> Vec<String> {
+    let mut keys: Vec<String> = jobs.iter().map(|j| group(j).to_string()).collect();
+    keys.sort();
+    keys.dedup();
+    keys
+}
+
 /// The jobs of shard `(i, n)`: jobs are grouped with the training job they depend on, groups
 /// sorted by id and dealt round-robin, so a learned scheme's evaluation runs in the shard that
 /// trains it.
@@ -106,13 +119,10 @@ pub fn shard_jobs(jobs: &[Job], shard: Option<(usize, usize)>) -> Vec<Job> {
     let Some((i, n)) = shard else {
         return jobs.to_vec();
     };
-    let group = |j: &Job| j.spec.depends_on.clone().unwrap_or_else(|| j.id.clone());
-    let mut keys: Vec<String> = jobs.iter().map(group).collect();
-    keys.sort();
-    keys.dedup();
+    let keys = group_keys(jobs);
     jobs.iter()
         .filter(|j| {
-            keys.binary_search(&group(j))
+            keys.binary_search_by(|k| k.as_str().cmp(group(j)))
                 .map(|k| k % n == i)
                 .unwrap_or(false)
         })

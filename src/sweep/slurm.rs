@@ -11,7 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::exec::shard_jobs;
+use super::exec::{group_keys, shard_jobs};
 use super::job::Layout;
 use super::spec::Expanded;
 use crate::error::{Error, Result};
@@ -178,19 +178,6 @@ fn array_ranges(tasks: &[usize]) -> String {
     parts.join(",")
 }
 
-/// Job groups (a training with its dependants, or one baseline job), as [`shard_jobs`] forms
-/// them.
-fn n_groups(exp: &Expanded) -> usize {
-    let mut keys: Vec<&String> = exp
-        .jobs
-        .iter()
-        .map(|j| j.spec.depends_on.as_ref().unwrap_or(&j.id))
-        .collect();
-    keys.sort();
-    keys.dedup();
-    keys.len()
-}
-
 /// The scripts and task list for `exp` at `profile` (nothing is written).
 pub fn plan(
     exp: &Expanded,
@@ -203,7 +190,9 @@ pub fn plan(
     let results = absolute(&layout.root)?;
     let sweep_file = absolute(sweep_file)?;
     let dir = results.join("slurm").join(&exp.name);
-    let n = opts.shards.unwrap_or_else(|| n_groups(exp).clamp(1, 1000));
+    let n = opts
+        .shards
+        .unwrap_or_else(|| group_keys(&exp.jobs).len().clamp(1, 1000));
     let mut tasks = Vec::new();
     let mut pending_jobs = 0;
     for i in 0..n {
