@@ -106,7 +106,7 @@ pub fn sac_env_steps_per_s(
     let time = |n: usize| -> Result<f64> {
         let mut env = IsacEnv::new(params.clone())?;
         let start = Instant::now();
-        crate::agents::train::train_sac(&mut env, cfg.clone(), n, 0, &mut |_| {}, None)?;
+        crate::agents::train::train_sac(&mut env, cfg.clone(), n, 0, &mut |_| {}, None, None)?;
         Ok(start.elapsed().as_secs_f64())
     };
     median_rate(runs, || {
@@ -132,7 +132,7 @@ pub fn a2c_samples_per_s(
         let env = IsacEnv::new(params.clone())?;
         let start = Instant::now();
         let records =
-            crate::agents::train::train_a2c(&env, cfg.clone(), steps, 0, &mut |_| {}, None)?
+            crate::agents::train::train_a2c(&env, cfg.clone(), steps, 0, &mut |_| {}, None, None)?
                 .records;
         let done = records
             .last()
@@ -196,7 +196,7 @@ pub fn checkpoint_io(
             .for_each(|x| *x = rng.random_range(-1.0..1.0));
         act.iter_mut()
             .for_each(|x| *x = rng.random_range(-1.0..1.0));
-        buffer.push(&obs, &act, -1.0, &obs, false);
+        buffer.push(&obs, &act, -1.0, &obs, false, 0.99);
     }
     let path = dir.join(format!(
         ".uav-isac-bench-{}.safetensors",

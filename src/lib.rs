@@ -15,6 +15,7 @@ pub mod error;
 pub mod eval;
 pub mod figures;
 pub mod io;
+pub mod learn_bench;
 pub mod nn;
 pub mod params;
 pub mod physics;

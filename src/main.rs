@@ -389,6 +389,44 @@ struct SlurmArgs {
 
 #[derive(Subcommand)]
 enum BenchWhat {
+    /// Time to quality: evaluation AoI (seeds 100..199) of the policy a training run returns
+    /// after budgets of one core, over training seeds, at the default point, sigma_req = 0.1 m
+    /// and K = 15, beside KF-RAND. Runs validate periodically (on validation episodes, never
+    /// the evaluation seeds); each validation point's policy is scored on the evaluation seeds.
+    Learn {
+        /// Algorithm: sac or a2c.
+        #[arg(long, default_value = "sac")]
+        algo: String,
+        /// Training seeds 0..N per point.
+        #[arg(long, default_value_t = 3)]
+        seeds: usize,
+        /// Budgets in core-seconds (comma-separated); runs stop after the largest.
+        #[arg(long, value_delimiter = ',', default_value = "60,180,300,480")]
+        budgets: Vec<f64>,
+        /// A grid point: `default` or comma-separated `name=value` parameter overrides
+        /// (repeatable; default: default, sigma_req_m=0.1, k_users=15).
+        #[arg(long = "point", value_name = "default|NAME=VALUE,...")]
+        points: Vec<String>,
+        /// Hyperparameter overrides as in `train` (repeatable).
+        #[arg(long = "hp", value_name = "NAME=VALUE")]
+        hp: Vec<String>,
+        /// YAML file of hyperparameters (applied before --hp).
+        #[arg(long, value_name = "FILE")]
+        hp_file: Option<PathBuf>,
+        /// Most training episodes of a run (a run also stops at the largest budget).
+        #[arg(long, default_value_t = 100_000)]
+        max_episodes: usize,
+        /// Evaluation episodes per scored point (seeds 100, 101, ...); 0 records validation
+        /// scores only (for tuning, which must not look at the evaluation seeds).
+        #[arg(long, default_value_t = 100)]
+        test_episodes: usize,
+        /// Runs at once, one thread each (default: all cores; budgets are per-thread CPU time).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Also write every scored point (point, train_seed, episode, cpu_s, val_aoi, test_aoi).
+        #[arg(long, value_name = "FILE.parquet")]
+        out: Option<PathBuf>,
+    },
     /// Size and write/read time of a SAC training checkpoint (networks, Adam state, replay
     /// buffer) at the ISAC dimensions.
     Checkpoint {
@@ -640,14 +678,15 @@ fn run(cli: Cli) -> Result<()> {
             let returns = match algo {
                 Algo::Sac => {
                     let cfg: SacConfig = hyper::apply(SacConfig::default(), &hp, "sac")?;
-                    let mut agent = train_sac(&mut env, cfg, steps, seed, &mut log, None)?.agent;
+                    let mut agent =
+                        train_sac(&mut env, cfg, steps, seed, &mut log, None, None)?.agent;
                     evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| {
                         agent.act(o, true, a)
                     })?
                 }
                 Algo::A2c => {
                     let cfg: A2cConfig = hyper::apply(A2cConfig::default(), &hp, "a2c")?;
-                    let mut agent = train_a2c(&env, cfg, steps, seed, &mut log, None)?.agent;
+                    let mut agent = train_a2c(&env, cfg, steps, seed, &mut log, None, None)?.agent;
                     let mut net = vec![0f32; 3];
                     evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| {
                         agent.prepare(o, &mut net);
@@ -803,6 +842,32 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
         Command::Bench {
+            what:
+                BenchWhat::Learn {
+                    algo,
+                    seeds,
+                    budgets,
+                    points,
+                    hp,
+                    hp_file,
+                    max_episodes,
+                    test_episodes,
+                    jobs,
+                    out,
+                },
+        } => bench_learn(BenchLearn {
+            algo: algo.parse()?,
+            seeds,
+            budgets,
+            points,
+            hp,
+            hp_file,
+            max_episodes,
+            test_episodes,
+            jobs,
+            out,
+        })?,
+        Command::Bench {
             what: BenchWhat::Train { runs, scale },
         } => {
             anyhow::ensure!(
@@ -881,5 +946,123 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
     }
+    Ok(())
+}
+
+/// The resolved arguments of `bench learn`.
+struct BenchLearn {
+    algo: Algo,
+    seeds: usize,
+    budgets: Vec<f64>,
+    points: Vec<String>,
+    hp: Vec<String>,
+    hp_file: Option<PathBuf>,
+    max_episodes: usize,
+    test_episodes: usize,
+    jobs: Option<usize>,
+    out: Option<PathBuf>,
+}
+
+/// `bench learn`: every (point, seed) run on its own thread, then the Markdown table.
+fn bench_learn(a: BenchLearn) -> Result<()> {
+    use uav_isac::learn_bench::{frame, kf_rand_level, run_all, table, BenchPoint};
+    anyhow::ensure!(
+        (1..=1000).contains(&a.seeds),
+        "invalid --seeds {}: valid range 1..=1000",
+        a.seeds
+    );
+    anyhow::ensure!(
+        !a.budgets.is_empty() && a.budgets.iter().all(|b| *b > 0.0 && b.is_finite()),
+        "invalid --budgets: one or more finite core-second values > 0"
+    );
+    anyhow::ensure!(
+        a.test_episodes <= 100_000,
+        "invalid --test-episodes {}: valid range 0..=100000",
+        a.test_episodes
+    );
+    let labels = if a.points.is_empty() {
+        vec![
+            "default".into(),
+            "sigma_req_m=0.1".into(),
+            "k_users=15".into(),
+        ]
+    } else {
+        a.points.clone()
+    };
+    let mut points = Vec::new();
+    for label in &labels {
+        let sets: Vec<&str> = if label == "default" {
+            vec![]
+        } else {
+            label.split(',').map(str::trim).collect()
+        };
+        let params = SystemParams::default()
+            .with_overrides(&sets)
+            .with_context(|| format!("--point {label}"))?;
+        points.push(BenchPoint {
+            label: label.clone(),
+            params,
+        });
+    }
+    let mut runs = Vec::new();
+    for bp in &points {
+        for seed in 0..a.seeds as u64 {
+            let (mut sac, mut a2c) = (None, None);
+            match a.algo {
+                Algo::Sac => {
+                    let base: SacConfig = a
+                        .hp_file
+                        .as_deref()
+                        .map(yaml::parse_file)
+                        .transpose()?
+                        .unwrap_or_default();
+                    let mut c = hyper::apply(base, &a.hp, "sac")?;
+                    if !c.validation.enabled() {
+                        c.validation.every_episodes = 10;
+                    }
+                    sac = Some(c);
+                }
+                Algo::A2c => {
+                    let base: A2cConfig = a
+                        .hp_file
+                        .as_deref()
+                        .map(yaml::parse_file)
+                        .transpose()?
+                        .unwrap_or_default();
+                    let mut c = hyper::apply(base, &a.hp, "a2c")?;
+                    if !c.validation.enabled() {
+                        c.validation.every_episodes = 200;
+                    }
+                    a2c = Some(c);
+                }
+            }
+            let cfg = run_config(a.algo, bp.params.clone(), a.max_episodes, seed, sac, a2c)?;
+            runs.push((bp.label.clone(), cfg));
+        }
+    }
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    anyhow::ensure!(jobs >= 1, "invalid --jobs 0: must be >= 1");
+    let budget = a.budgets.iter().cloned().fold(0.0, f64::max);
+    eprintln!(
+        "bench learn: {} runs of {} on {jobs} threads, up to {budget:.0} core-s each",
+        runs.len(),
+        a.algo.name()
+    );
+    let results = run_all(&runs, budget, a.test_episodes, jobs)?;
+    if let Some(path) = &a.out {
+        io::write_parquet(path, &mut frame(&results)?, &[])?;
+    }
+    if a.test_episodes == 0 {
+        println!("validation scores only: see --out");
+        return Ok(());
+    }
+    let kf: Vec<(f64, f64)> = points
+        .iter()
+        .map(|bp| kf_rand_level(&bp.params, a.test_episodes))
+        .collect::<uav_isac::Result<_>>()?;
+    let seeds: Vec<u64> = (0..a.seeds as u64).collect();
+    print!("{}", table(&points, &seeds, &a.budgets, &results, &kf));
     Ok(())
 }

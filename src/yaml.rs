@@ -77,23 +77,31 @@ pub fn with_field<T: Serialize + DeserializeOwned>(
         _ => unreachable!("with_field is used on structs"),
     };
     let key = Value::String(name.to_string());
-    if !map.contains_key(&key) {
-        let valid: Vec<String> = map
-            .keys()
-            .filter_map(|k| k.as_str().map(String::from))
-            .collect();
-        return Err(Error::UnknownParam {
-            name: format!("{prefix}{name}"),
-            valid: valid.join(", "),
-        });
-    }
+    let known = map.contains_key(&key);
+    let valid: Vec<String> = map
+        .keys()
+        .filter_map(|k| k.as_str().map(String::from))
+        .collect();
     let shown = to_inline(&new);
     map.insert(key, new);
     serde_yaml::from_value(Value::Mapping(map)).map_err(|e| {
+        // A field left out of the serialised form at its default is still known to the
+        // deserialiser (deny_unknown_fields names every field it accepts).
+        let msg = e.to_string();
+        if !known && msg.contains("unknown field") {
+            let listed = msg
+                .split_once("expected one of ")
+                .map(|(_, l)| l.replace('`', ""))
+                .map(|l| l.split(" at line").next().unwrap_or(&l).trim().to_string());
+            return Error::UnknownParam {
+                name: format!("{prefix}{name}"),
+                valid: listed.unwrap_or_else(|| valid.join(", ")),
+            };
+        }
         let reason = if expected.is_empty() {
-            e.to_string()
+            msg
         } else {
-            format!("{e}; expected {expected}")
+            format!("{msg}; expected {expected}")
         };
         Error::param(&format!("{prefix}{name}"), shown, reason)
     })

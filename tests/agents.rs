@@ -37,7 +37,7 @@ fn sac_learns_pendulum_quickly() {
         ..SacConfig::default()
     };
     let mut env = Pendulum::default();
-    let t = train_sac(&mut env, cfg, 8000, 0, &mut |_| {}, None).unwrap();
+    let t = train_sac(&mut env, cfg, 8000, 0, &mut |_| {}, None, None).unwrap();
     let (mut agent, records) = (t.agent, t.records);
     assert_eq!(records.len(), 40);
     let trained =
@@ -62,7 +62,7 @@ fn same_seed_gives_bit_identical_training() {
     };
     let run = || {
         let mut env = uav_isac::env::IsacEnv::new(p.clone()).unwrap();
-        let t = train_sac(&mut env, cfg.clone(), 240, 5, &mut |_| {}, None).unwrap();
+        let t = train_sac(&mut env, cfg.clone(), 240, 5, &mut |_| {}, None, None).unwrap();
         (t.agent, t.records)
     };
     let ((a, ra), (b, rb)) = (run(), run());
@@ -82,7 +82,7 @@ fn same_seed_gives_bit_identical_training() {
     assert_eq!(strip(&ra), strip(&rb));
     let c = {
         let mut env = uav_isac::env::IsacEnv::new(p.clone()).unwrap();
-        train_sac(&mut env, cfg.clone(), 240, 6, &mut |_| {}, None)
+        train_sac(&mut env, cfg.clone(), 240, 6, &mut |_| {}, None, None)
             .unwrap()
             .agent
     };
@@ -93,10 +93,10 @@ fn same_seed_gives_bit_identical_training() {
         ..A2cConfig::default()
     };
     let env = uav_isac::env::IsacEnv::new(p.clone()).unwrap();
-    let x = train_a2c(&env, a2c.clone(), 300, 1, &mut |_| {}, None)
+    let x = train_a2c(&env, a2c.clone(), 300, 1, &mut |_| {}, None, None)
         .unwrap()
         .agent;
-    let y = train_a2c(&env, a2c, 300, 1, &mut |_| {}, None)
+    let y = train_a2c(&env, a2c, 300, 1, &mut |_| {}, None, None)
         .unwrap()
         .agent;
     assert_eq!(x.actor.params, y.actor.params);
@@ -143,7 +143,7 @@ fn nan_in_training_stops_with_step_and_quantity() {
         poison_at: 50,
         ..Default::default()
     };
-    let err = train_sac(&mut env, cfg, 500, 0, &mut |_| {}, None)
+    let err = train_sac(&mut env, cfg, 500, 0, &mut |_| {}, None, None)
         .unwrap_err()
         .to_string();
     assert!(
@@ -159,7 +159,7 @@ fn nan_in_training_stops_with_step_and_quantity() {
         n_envs: 1,
         ..A2cConfig::default()
     };
-    let err = train_a2c(&env, a2c, 500, 0, &mut |_| {}, None)
+    let err = train_a2c(&env, a2c, 500, 0, &mut |_| {}, None, None)
         .unwrap_err()
         .to_string();
     assert!(

@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 use uav_isac::agents::a2c::A2cConfig;
 use uav_isac::agents::sac::SacConfig;
 use uav_isac::agents::train::{train_a2c, train_sac, Checkpointing, EpisodeRecord};
+use uav_isac::agents::validation::Validation;
 use uav_isac::env::IsacEnv;
 use uav_isac::{Error, SystemParams};
 
@@ -25,7 +26,7 @@ fn bin() -> Command {
 }
 
 /// Everything of a curve but the wall clock, as bits.
-fn curve_bits(r: &[EpisodeRecord]) -> Vec<[u64; 10]> {
+fn curve_bits(r: &[EpisodeRecord]) -> Vec<[u64; 11]> {
     r.iter()
         .map(|x| {
             [
@@ -39,6 +40,7 @@ fn curve_bits(r: &[EpisodeRecord]) -> Vec<[u64; 10]> {
                 x.temperature.to_bits(),
                 x.entropy.to_bits(),
                 x.updates as u64,
+                x.eval_return.to_bits(),
             ]
         })
         .collect()
@@ -57,15 +59,23 @@ fn checkpointing(path: &Path, stop: &Arc<AtomicBool>) -> Checkpointing {
 fn sac_stopped_and_resumed_equals_uninterrupted() {
     let dir = tmpdir("sac");
     let p = SystemParams::default();
+    // Every option that carries state across episodes: n-step window, best-validated actor.
     let cfg = SacConfig {
         hidden: vec![32, 32],
         batch_size: 32,
         learning_starts: 100,
+        n_step: 3,
+        reward_scale: 0.5,
+        validation: Validation {
+            every_episodes: 3,
+            episodes: 2,
+            keep_best: true,
+        },
         ..SacConfig::default()
     };
     let steps = 12 * p.n_slots;
     let mut env = IsacEnv::new(p.clone()).unwrap();
-    let reference = train_sac(&mut env, cfg.clone(), steps, 3, &mut |_| {}, None).unwrap();
+    let reference = train_sac(&mut env, cfg.clone(), steps, 3, &mut |_| {}, None, None).unwrap();
 
     let path = dir.join("ck.safetensors");
     let stop = Arc::new(AtomicBool::new(false));
@@ -83,6 +93,7 @@ fn sac_stopped_and_resumed_equals_uninterrupted() {
             }
         },
         Some(&ck),
+        None,
     )
     .unwrap_err();
     assert!(
@@ -93,7 +104,16 @@ fn sac_stopped_and_resumed_equals_uninterrupted() {
     stop.store(false, Ordering::Relaxed);
     // A fresh environment: nothing but the checkpoint carries over.
     let mut env = IsacEnv::new(p.clone()).unwrap();
-    let resumed = train_sac(&mut env, cfg.clone(), steps, 3, &mut |_| {}, Some(&ck)).unwrap();
+    let resumed = train_sac(
+        &mut env,
+        cfg.clone(),
+        steps,
+        3,
+        &mut |_| {},
+        Some(&ck),
+        None,
+    )
+    .unwrap();
     assert_eq!(resumed.resumed_at, Some(5));
     let (a, b) = (&reference.agent, &resumed.agent);
     assert_eq!(a.actor.params, b.actor.params);
@@ -111,7 +131,7 @@ fn sac_stopped_and_resumed_equals_uninterrupted() {
         ..ck.clone()
     };
     let mut env = IsacEnv::new(p).unwrap();
-    let e = train_sac(&mut env, cfg, steps, 3, &mut |_| {}, Some(&other))
+    let e = train_sac(&mut env, cfg, steps, 3, &mut |_| {}, Some(&other), None)
         .unwrap_err()
         .to_string();
     assert!(
@@ -133,11 +153,16 @@ fn a2c_stopped_and_resumed_equals_uninterrupted() {
         n_envs: 2,
         normalize_obs: true,
         normalize_reward: true,
+        validation: Validation {
+            every_episodes: 4,
+            episodes: 2,
+            keep_best: true,
+        },
         ..A2cConfig::default()
     };
     let steps = 16 * p.n_slots;
     let env = IsacEnv::new(p.clone()).unwrap();
-    let reference = train_a2c(&env, cfg.clone(), steps, 2, &mut |_| {}, None).unwrap();
+    let reference = train_a2c(&env, cfg.clone(), steps, 2, &mut |_| {}, None, None).unwrap();
 
     let path = dir.join("ck.safetensors");
     let stop = Arc::new(AtomicBool::new(false));
@@ -154,6 +179,7 @@ fn a2c_stopped_and_resumed_equals_uninterrupted() {
             }
         },
         Some(&ck),
+        None,
     )
     .unwrap_err();
     // Both environments end their episodes together: the stop lands after episode 6.
@@ -163,7 +189,7 @@ fn a2c_stopped_and_resumed_equals_uninterrupted() {
     );
     stop.store(false, Ordering::Relaxed);
     let env = IsacEnv::new(p).unwrap();
-    let resumed = train_a2c(&env, cfg, steps, 2, &mut |_| {}, Some(&ck)).unwrap();
+    let resumed = train_a2c(&env, cfg, steps, 2, &mut |_| {}, Some(&ck), None).unwrap();
     assert_eq!(resumed.resumed_at, Some(6));
     let (a, b) = (&reference.agent, &resumed.agent);
     assert_eq!(a.actor.params, b.actor.params);

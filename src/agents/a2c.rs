@@ -8,6 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
+use super::validation::Validation;
 use super::{check_all_finite, check_finite, hyper_err};
 use crate::error::Result;
 use crate::nn::{GradClip, Mlp, MlpCache, RmsProp};
@@ -53,6 +54,9 @@ pub struct A2cConfig {
     /// `norm_reward`), clipped to ±10.
     #[serde(skip_serializing_if = "is_false")]
     pub normalize_reward: bool,
+    /// Periodic evaluation on validation episodes and best-policy selection (off by default).
+    #[serde(skip_serializing_if = "Validation::is_off")]
+    pub validation: Validation,
 }
 
 /// Off-by-default options are left out of the serialised form, so adding one does not change
@@ -79,6 +83,7 @@ impl Default for A2cConfig {
             normalize_advantage: false,
             normalize_obs: false,
             normalize_reward: false,
+            validation: Validation::OFF,
         }
     }
 }
@@ -123,7 +128,7 @@ impl A2cConfig {
         if !self.log_std_init.is_finite() {
             return e("log_std_init", &self.log_std_init, "must be finite");
         }
-        Ok(())
+        self.validation.validate("a2c")
     }
 }
 

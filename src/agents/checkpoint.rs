@@ -105,6 +105,11 @@ impl Checkpoint {
         }
     }
 
+    /// Whether the checkpoint holds an array `name` (optional parts of a run's state).
+    pub fn has(&self, name: &str) -> bool {
+        self.arrays.contains_key(name)
+    }
+
     fn get(&self, name: &str) -> Result<&Array> {
         self.arrays
             .get(name)

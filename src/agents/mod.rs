@@ -13,6 +13,7 @@ pub mod run;
 pub mod sac;
 pub mod squashed_gaussian;
 pub mod train;
+pub mod validation;
 
 use crate::error::{Error, Result};
 

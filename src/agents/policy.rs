@@ -120,6 +120,19 @@ pub fn save_a2c(path: &Path, agent: &A2c) -> Result<()> {
     store::save(path, &t)
 }
 
+/// The deterministic policy of an A2C agent: its actor and observation statistics.
+pub fn a2c_policy(a: &A2c) -> LearnedPolicy {
+    let mut p = LearnedPolicy::new(Algo::A2c, a.actor.clone(), a.act_dim);
+    p.obs_norm = a.obs_norm.as_ref().map(|n| {
+        let f = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
+        (
+            f(&n.mean),
+            f(&n.var.iter().map(|v| (v + 1e-8).sqrt()).collect::<Vec<_>>()),
+        )
+    });
+    p
+}
+
 /// A trained actor acting deterministically: tanh(μ) for SAC, clip(μ) for A2C.
 #[derive(Debug, Clone)]
 pub struct LearnedPolicy {

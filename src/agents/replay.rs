@@ -1,5 +1,8 @@
 //! Uniform experience replay (Section III-D, "Replay Buffer"): a ring of transitions
-//! (s, a, r, s′, terminated) and sampling into a preallocated batch.
+//! (s, a, r, s′, terminated, γ^m) and sampling into a preallocated batch, and the n-step
+//! accumulator that turns m ≤ n consecutive slots into one transition.
+
+use std::collections::VecDeque;
 
 use rand::Rng;
 
@@ -13,6 +16,8 @@ pub struct Batch {
     pub next_obs: Vec<f32>,
     /// 1 for a terminal s′ (no bootstrap), 0 otherwise — truncation is not terminal.
     pub done: Vec<f32>,
+    /// γ^m, the discount of the bootstrap term of a transition spanning m steps.
+    pub discount: Vec<f32>,
 }
 
 impl Batch {
@@ -24,6 +29,7 @@ impl Batch {
             reward: vec![0.0; size],
             next_obs: vec![0.0; size * obs_dim],
             done: vec![0.0; size],
+            discount: vec![0.0; size],
         }
     }
 }
@@ -40,6 +46,7 @@ pub struct ReplayBuffer {
     reward: Vec<f32>,
     next_obs: Vec<f32>,
     done: Vec<f32>,
+    discount: Vec<f32>,
 }
 
 impl ReplayBuffer {
@@ -55,6 +62,7 @@ impl ReplayBuffer {
             reward: vec![0.0; capacity],
             next_obs: vec![0.0; capacity * obs_dim],
             done: vec![0.0; capacity],
+            discount: vec![0.0; capacity],
         }
     }
 
@@ -65,6 +73,8 @@ impl ReplayBuffer {
         self.len == 0
     }
 
+    /// Stores one transition whose bootstrap term is discounted by `discount` (γ for a
+    /// one-step transition, γ^m for m steps).
     pub fn push(
         &mut self,
         obs: &[f32],
@@ -72,8 +82,10 @@ impl ReplayBuffer {
         reward: f64,
         next_obs: &[f32],
         terminated: bool,
+        discount: f32,
     ) {
         let (o, a, i) = (self.obs_dim, self.act_dim, self.pos);
+        self.discount[i] = discount;
         self.obs[i * o..(i + 1) * o].copy_from_slice(obs);
         self.act[i * a..(i + 1) * a].copy_from_slice(act);
         self.reward[i] = reward as f32;
@@ -93,6 +105,7 @@ impl ReplayBuffer {
             batch.reward[b] = self.reward[i];
             batch.next_obs[b * o..(b + 1) * o].copy_from_slice(&self.next_obs[i * o..(i + 1) * o]);
             batch.done[b] = self.done[i];
+            batch.discount[b] = self.discount[i];
         }
     }
 }
@@ -106,6 +119,7 @@ impl super::checkpoint::Persist for ReplayBuffer {
         ck.put_f32(&format!("{prefix}.reward"), &self.reward[..n]);
         ck.put_f32(&format!("{prefix}.next_obs"), &self.next_obs[..n * o]);
         ck.put_f32(&format!("{prefix}.done"), &self.done[..n]);
+        ck.put_f32(&format!("{prefix}.discount"), &self.discount[..n]);
         ck.put_u64s(
             &format!("{prefix}.len_pos_capacity"),
             &[n as u64, self.pos as u64, self.capacity as u64],
@@ -130,8 +144,71 @@ impl super::checkpoint::Persist for ReplayBuffer {
         self.reward[..n].copy_from_slice(ck.f32(&format!("{prefix}.reward"), Some(n))?);
         self.next_obs[..n * o].copy_from_slice(ck.f32(&format!("{prefix}.next_obs"), Some(n * o))?);
         self.done[..n].copy_from_slice(ck.f32(&format!("{prefix}.done"), Some(n))?);
+        self.discount[..n].copy_from_slice(ck.f32(&format!("{prefix}.discount"), Some(n))?);
         self.len = n;
         self.pos = pos;
         Ok(())
+    }
+}
+
+/// Turns consecutive steps of one episode into n-step transitions
+/// (s_t, a_t, Σ_{j<m} γ^j r_{t+j}, s_{t+m}, terminated_{t+m−1}, γ^m) with m = n, or fewer at
+/// the episode's end (every step still starts one transition). With n = 1 it passes each
+/// step through unchanged, with discount γ.
+#[derive(Debug, Clone)]
+pub struct NStep {
+    n: usize,
+    gamma: f64,
+    /// (s, a, r) of the steps whose transition is not yet complete, oldest first.
+    pending: VecDeque<(Vec<f32>, Vec<f32>, f64)>,
+    /// Spare (s, a) buffers, so a step allocates nothing once the window is full.
+    spare: Vec<(Vec<f32>, Vec<f32>)>,
+}
+
+impl NStep {
+    pub fn new(n: usize, gamma: f64) -> Self {
+        NStep {
+            n: n.max(1),
+            gamma,
+            pending: VecDeque::with_capacity(n + 1),
+            spare: Vec::new(),
+        }
+    }
+
+    /// Steps waiting for their transition (zero at every episode boundary).
+    pub fn pending(&self) -> usize {
+        self.pending.len()
+    }
+
+    /// Adds one step; pushes every transition it completes into `buffer`. `episode_end`
+    /// (terminated or truncated) flushes the window with shorter transitions.
+    #[allow(clippy::too_many_arguments)]
+    pub fn push(
+        &mut self,
+        buffer: &mut ReplayBuffer,
+        obs: &[f32],
+        act: &[f32],
+        reward: f64,
+        next_obs: &[f32],
+        terminated: bool,
+        episode_end: bool,
+    ) {
+        let (mut o, mut a) = self.spare.pop().unwrap_or_default();
+        o.clear();
+        o.extend_from_slice(obs);
+        a.clear();
+        a.extend_from_slice(act);
+        self.pending.push_back((o, a, reward));
+        while self.pending.len() == self.n || (episode_end && !self.pending.is_empty()) {
+            let (mut ret, mut discount) = (0.0f64, 1.0f64);
+            for (_, _, r) in &self.pending {
+                ret += discount * r;
+                discount *= self.gamma;
+            }
+            let (o, a, _) = self.pending.pop_front().expect("non-empty window");
+            // For m = 1 this is exactly r and γ: the one-step target bit for bit.
+            buffer.push(&o, &a, ret, next_obs, terminated, discount as f32);
+            self.spare.push((o, a));
+        }
     }
 }

@@ -12,7 +12,7 @@ use std::time::Duration;
 use polars::prelude::*;
 
 use super::policy::{save_a2c, save_sac, LearnedPolicy, RunConfig};
-use super::train::{train_a2c, train_sac, Checkpointing, EpisodeRecord, Trained};
+use super::train::{train_a2c, train_sac, Checkpointing, EpisodeRecord, Probe, Trained};
 use super::Algo;
 use crate::env::{Env, IsacEnv};
 use crate::error::{Error, Result};
@@ -60,17 +60,7 @@ impl TrainOutcome {
     pub fn policy(&self) -> LearnedPolicy {
         match &self.agent {
             TrainedAgent::Sac(a) => LearnedPolicy::new(Algo::Sac, a.actor.clone(), a.act_dim),
-            TrainedAgent::A2c(a) => {
-                let mut p = LearnedPolicy::new(Algo::A2c, a.actor.clone(), a.act_dim);
-                p.obs_norm = a.obs_norm.as_ref().map(|n| {
-                    let f = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
-                    (
-                        f(&n.mean),
-                        f(&n.var.iter().map(|v| (v + 1e-8).sqrt()).collect::<Vec<_>>()),
-                    )
-                });
-                p
-            }
+            TrainedAgent::A2c(a) => super::policy::a2c_policy(a),
         }
     }
 
@@ -123,11 +113,13 @@ pub fn run_config(
     })
 }
 
-/// Trains as `cfg` says; `on_episode` sees each finished episode.
+/// Trains as `cfg` says; `on_episode` sees each finished episode, `probe` each validation
+/// point.
 pub fn train(
     cfg: &RunConfig,
     on_episode: &mut dyn FnMut(&EpisodeRecord),
     checkpointing: Option<&Checkpointing>,
+    probe: Option<&mut Probe>,
 ) -> Result<TrainOutcome> {
     let mut env = IsacEnv::new(cfg.params.clone())?;
     let steps = cfg.episodes * cfg.params.n_slots;
@@ -144,18 +136,32 @@ pub fn train(
     );
     Ok(match cfg.algo {
         Algo::Sac => outcome(
-            train_sac(&mut env, sac, steps, cfg.seed, on_episode, checkpointing)?,
+            train_sac(
+                &mut env,
+                sac,
+                steps,
+                cfg.seed,
+                on_episode,
+                checkpointing,
+                probe,
+            )?,
             TrainedAgent::Sac,
         ),
         Algo::A2c => outcome(
-            train_a2c(&env, a2c, steps, cfg.seed, on_episode, checkpointing)?,
+            train_a2c(&env, a2c, steps, cfg.seed, on_episode, checkpointing, probe)?,
             TrainedAgent::A2c,
         ),
     })
 }
 
-/// One row per episode: episode, env_steps, return, mean_aoi (= −return / N), wall_s, and the
-/// means over the episode's updates of the losses, temperature and entropy.
+/// Columns of a curve that depend on the machine, not only on the run's specification: kept in
+/// the run directory, left out of the sweep tables.
+pub const MACHINE_DEPENDENT_CURVE_COLUMNS: [&str; 2] = ["wall_s", "cpu_s"];
+
+/// One row per episode: episode, env_steps, return, mean_aoi (= −return / N), wall_s, the
+/// means over the episode's updates of the losses, temperature and entropy, updates, cpu_s and
+/// eval_mean_aoi (the validation AoI where the episode was followed by a validation, else NaN;
+/// last, so that curves of older versions extended by a NaN column line up).
 pub fn curve_frame(records: &[EpisodeRecord], n_slots: usize) -> Result<DataFrame> {
     let f = |name: &str, g: fn(&EpisodeRecord) -> f64| {
         Column::new(name.into(), records.iter().map(g).collect::<Vec<f64>>())
@@ -185,6 +191,14 @@ pub fn curve_frame(records: &[EpisodeRecord], n_slots: usize) -> Result<DataFram
         f("temperature", |r| r.temperature),
         f("entropy", |r| r.entropy),
         i("updates", |r| r.updates),
+        f("cpu_s", |r| r.cpu_s),
+        Column::new(
+            "eval_mean_aoi".into(),
+            records
+                .iter()
+                .map(|r| -r.eval_return / n)
+                .collect::<Vec<f64>>(),
+        ),
     ])
     .map_err(|e| Error::Table {
         path: "<curve>".into(),
@@ -208,7 +222,7 @@ pub fn train_to_dir(
         stop: opts.stop.clone(),
         fingerprint: yaml.clone(),
     };
-    let outcome = train(cfg, on_episode, Some(&checkpointing))?;
+    let outcome = train(cfg, on_episode, Some(&checkpointing), None)?;
     crate::io::write_atomic(&dir.join("config.yaml"), |f| {
         use std::io::Write;
         f.write_all(yaml.as_bytes())

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::replay::Batch;
 use super::squashed_gaussian;
+use super::validation::Validation;
 use super::{check_all_finite, check_finite, hyper_err, norm_sq};
 use crate::error::Result;
 use crate::nn::{Adam, Mlp, MlpCache};
@@ -54,10 +55,45 @@ pub struct SacConfig {
     pub log_std_max: f64,
     /// Use min(Q1, Q2) in the actor loss (standard SAC); false uses Q1 alone, as Eq. (actor_loss).
     pub actor_uses_min_q: bool,
+    /// n of the n-step TD target (1: Eq. (td_target_time) as written); see docs/MODEL.md.
+    #[serde(skip_serializing_if = "is_one")]
+    pub n_step: usize,
+    /// Rewards are multiplied by this before they enter the replay buffer (1: as written).
+    #[serde(skip_serializing_if = "is_unit")]
+    pub reward_scale: f64,
+    /// Periodic evaluation on validation episodes and best-policy selection (off: as written).
+    #[serde(skip_serializing_if = "Validation::is_off")]
+    pub validation: Validation,
+}
+
+/// Options at their Algorithm 1 value are left out of the serialised form, so adding one does
+/// not change the job ids of existing runs.
+fn is_one(n: &usize) -> bool {
+    *n == 1
+}
+fn is_unit(x: &f64) -> bool {
+    *x == 1.0
 }
 
 impl Default for SacConfig {
+    /// The measured defaults (docs/MODEL.md, "Learning-speed options"): Algorithm 1 with
+    /// the options that made it learn faster per core-second.
     fn default() -> Self {
+        SacConfig {
+            validation: Validation {
+                every_episodes: 10,
+                episodes: 20,
+                keep_best: true,
+            },
+            ..SacConfig::paper()
+        }
+    }
+}
+
+impl SacConfig {
+    /// Algorithm 1 as written, with Table I's values and Stable-Baselines3's where the paper
+    /// gives none (docs/MODEL.md, "SAC details"); `--hp-file` of `configs/sac_paper.yaml`.
+    pub fn paper() -> Self {
         SacConfig {
             hidden: vec![256, 256],
             gamma: 0.99,
@@ -75,11 +111,12 @@ impl Default for SacConfig {
             log_std_min: -20.0,
             log_std_max: 2.0,
             actor_uses_min_q: true,
+            n_step: 1,
+            reward_scale: 1.0,
+            validation: Validation::OFF,
         }
     }
-}
 
-impl SacConfig {
     /// Checks every value; the error names `sac.<parameter>` and the valid range.
     pub fn validate(&self) -> Result<()> {
         let e = |n: &str, v: &dyn std::fmt::Display, r: &str| Err(hyper_err("sac", n, v, r));
@@ -130,7 +167,13 @@ impl SacConfig {
         if let Some(h) = self.target_entropy.filter(|h| !h.is_finite()) {
             return e("target_entropy", &h, "must be finite or null");
         }
-        Ok(())
+        if !(1..=100).contains(&self.n_step) {
+            return e("n_step", &self.n_step, "valid range 1..=100");
+        }
+        if !(self.reward_scale > 0.0 && self.reward_scale.is_finite()) {
+            return e("reward_scale", &self.reward_scale, "must be finite and > 0");
+        }
+        self.validation.validate("sac")
     }
 }
 
@@ -309,12 +352,12 @@ impl Sac {
         })
     }
 
-    /// Eqs. (td_target_time), (critic_loss_time): y = r + γ(1 − done)[min_j Q̄_j(s′, a′) − κ log π(a′|s′)],
+    /// Eqs. (td_target_time), (critic_loss_time): y = r + γ(1 − done)[min_j Q̄_j(s′, a′) − κ log π(a′|s′)]
+    /// (γ is the transition's own discount: γ^m for an m-step transition),
     /// L_Q = ½ Σ_i E[(Q_i(s, a) − y)²]; one Adam step for each critic. Returns (L_Q, mean Q1).
     pub fn critic_loss(&mut self, batch: &Batch) -> Result<(f64, f64)> {
         let n = batch.size;
         let kappa = self.temperature();
-        let gamma = self.cfg.gamma as f32;
         self.sample_actions(&batch.next_obs, n);
         let next_action = std::mem::take(&mut self.ws.action);
         self.concat_obs_action(&batch.next_obs, &next_action, n);
@@ -325,7 +368,7 @@ impl Sac {
         for b in 0..n {
             let q_next =
                 self.ws.q1.output()[b].min(self.ws.q2.output()[b]) - kappa * self.ws.log_pi[b];
-            self.ws.y[b] = batch.reward[b] + gamma * (1.0 - batch.done[b]) * q_next;
+            self.ws.y[b] = batch.reward[b] + batch.discount[b] * (1.0 - batch.done[b]) * q_next;
         }
 
         self.concat_obs_action(&batch.obs, &batch.act, n);

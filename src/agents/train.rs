@@ -11,10 +11,14 @@ use rand_chacha::ChaCha8Rng;
 
 use super::a2c::{A2c, A2cConfig, A2cMetrics, Rollout};
 use super::checkpoint::{Checkpoint, Persist};
-use super::replay::{Batch, ReplayBuffer};
+use super::policy::{a2c_policy, LearnedPolicy};
+use super::replay::{Batch, NStep, ReplayBuffer};
 use super::sac::{Sac, SacConfig, SacMetrics};
+use super::validation::{CpuClock, Validation, VALIDATION_SEED_BASE};
+use super::Algo;
 use crate::env::Env;
 use crate::error::{Error, Result};
+use crate::nn::Mlp;
 
 /// Training episode seeds start here, far from the evaluation seeds 100…199.
 pub const TRAIN_SEED_BASE: u64 = 1 << 40;
@@ -62,8 +66,13 @@ pub struct Trained<A> {
     pub resumed_at: Option<usize>,
 }
 
+/// Sees each validation point: the record (its `eval_return` set) and the policy the run would
+/// return if it stopped there; returning `true` ends the run there (a budget reached, not an
+/// error). The time it takes is not counted in the records' `cpu_s`.
+pub type Probe<'a> = dyn FnMut(&EpisodeRecord, &mut LearnedPolicy) -> Result<bool> + 'a;
+
 /// One row of a training curve.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EpisodeRecord {
     pub episode: usize,
     /// Environment steps done when the episode ended.
@@ -71,6 +80,11 @@ pub struct EpisodeRecord {
     pub episode_return: f64,
     pub length: usize,
     pub wall_s: f64,
+    /// Core-seconds the run's thread had spent when the episode ended (validation included).
+    pub cpu_s: f64,
+    /// Mean return of the deterministic policy on the validation episodes, when this episode
+    /// was followed by a validation (NaN otherwise).
+    pub eval_return: f64,
     /// Means over the updates since the previous record (NaN when there were none).
     /// SAC: L_Q; A2C: value loss.
     pub critic_loss: f64,
@@ -128,7 +142,7 @@ type RecordField = (
 );
 
 /// The curve so far, one column per field (integers are exact in f64 far beyond any budget).
-const RECORD_FIELDS: [RecordField; 11] = [
+const RECORD_FIELDS: [RecordField; 13] = [
     (
         "episode",
         |r| r.episode as f64,
@@ -142,6 +156,8 @@ const RECORD_FIELDS: [RecordField; 11] = [
     ("return", |r| r.episode_return, |r, v| r.episode_return = v),
     ("length", |r| r.length as f64, |r, v| r.length = v as usize),
     ("wall_s", |r| r.wall_s, |r, v| r.wall_s = v),
+    ("cpu_s", |r| r.cpu_s, |r, v| r.cpu_s = v),
+    ("eval_return", |r| r.eval_return, |r, v| r.eval_return = v),
     ("critic_loss", |r| r.critic_loss, |r, v| r.critic_loss = v),
     ("actor_loss", |r| r.actor_loss, |r, v| r.actor_loss = v),
     (
@@ -167,22 +183,7 @@ fn save_records(ck: &mut Checkpoint, records: &[EpisodeRecord]) {
 
 fn load_records(ck: &Checkpoint) -> Result<Vec<EpisodeRecord>> {
     let n = ck.usize("episode")?;
-    let mut records = vec![
-        EpisodeRecord {
-            episode: 0,
-            env_steps: 0,
-            episode_return: 0.0,
-            length: 0,
-            wall_s: 0.0,
-            critic_loss: 0.0,
-            actor_loss: 0.0,
-            temperature_loss: 0.0,
-            temperature: 0.0,
-            entropy: 0.0,
-            updates: 0,
-        };
-        n
-    ];
+    let mut records = vec![EpisodeRecord::default(); n];
     for (name, _, set) in RECORD_FIELDS {
         for (r, &v) in records
             .iter_mut()
@@ -202,12 +203,27 @@ fn resumed_clock(records: &[EpisodeRecord]) -> Instant {
         .unwrap_or_else(Instant::now)
 }
 
+/// The clocks of a run: wall time and core-seconds, both continuing a resumed run's records.
+struct Clocks {
+    wall: Instant,
+    cpu: CpuClock,
+}
+
+impl Clocks {
+    fn resumed(records: &[EpisodeRecord]) -> Self {
+        Clocks {
+            wall: resumed_clock(records),
+            cpu: CpuClock::resumed_at(records.last().map_or(0.0, |r| r.cpu_s)),
+        }
+    }
+}
+
 fn record(
     episode: usize,
     env_steps: usize,
     ret: f64,
     length: usize,
-    start: &Instant,
+    clocks: &Clocks,
     w: &mut Window,
 ) -> EpisodeRecord {
     let ([critic_loss, actor_loss, temperature_loss, temperature, entropy], updates) = w.take();
@@ -216,7 +232,9 @@ fn record(
         env_steps,
         episode_return: ret,
         length,
-        wall_s: start.elapsed().as_secs_f64(),
+        wall_s: clocks.wall.elapsed().as_secs_f64(),
+        cpu_s: clocks.cpu.elapsed_s(),
+        eval_return: f64::NAN,
         critic_loss,
         actor_loss,
         temperature_loss,
@@ -237,6 +255,58 @@ fn at_step(e: Error, step: usize) -> Error {
     }
 }
 
+/// The best-validated policy so far: its validation return and what it takes to rebuild it.
+#[derive(Debug, Clone)]
+struct Best<T> {
+    eval_return: f64,
+    snapshot: T,
+}
+
+impl<T: Persist> Best<T> {
+    /// Replaces the snapshot when `eval_return` is higher (the first validation always wins).
+    fn offer(best: &mut Option<Self>, eval_return: f64, snapshot: impl FnOnce() -> T) {
+        if best.as_ref().is_none_or(|b| eval_return > b.eval_return) {
+            *best = Some(Best {
+                eval_return,
+                snapshot: snapshot(),
+            });
+        }
+    }
+    fn save(best: &Option<Self>, ck: &mut Checkpoint) {
+        if let Some(b) = best {
+            ck.put_f64("best.eval_return", &[b.eval_return]);
+            b.snapshot.save_to(ck, "best.snapshot");
+        }
+    }
+    /// Loads the checkpoint's best snapshot, if it has one, into a copy of `template`.
+    fn load(ck: &Checkpoint, template: &T) -> Result<Option<Self>>
+    where
+        T: Clone,
+    {
+        if !ck.has("best.eval_return") {
+            return Ok(None);
+        }
+        let mut snapshot = template.clone();
+        snapshot.load_from(ck, "best.snapshot")?;
+        Ok(Some(Best {
+            eval_return: ck.f64("best.eval_return", Some(1))?[0],
+            snapshot,
+        }))
+    }
+}
+
+/// Mean return of `policy` on the validation episodes.
+fn validation_return<E: Env>(
+    env: &mut E,
+    v: &Validation,
+    policy: &mut LearnedPolicy,
+) -> Result<f64> {
+    let returns = evaluate_returns(env, v.episodes, VALIDATION_SEED_BASE, |o, a| {
+        policy.act(o, a)
+    })?;
+    Ok(crate::stats::mean(&returns))
+}
+
 /// What the SAC run loop carries from episode to episode besides the agent: exactly what its
 /// checkpoint holds (with the agent and the next step).
 struct SacProgress {
@@ -245,6 +315,8 @@ struct SacProgress {
     replay_rng: ChaCha8Rng,
     window: Window,
     records: Vec<EpisodeRecord>,
+    /// The best-validated actor (with `validation.keep_best`).
+    best: Option<Best<Mlp>>,
 }
 
 impl SacProgress {
@@ -256,6 +328,7 @@ impl SacProgress {
         self.replay_rng.save_to(&mut ck, "replay_rng");
         self.window.save_to(&mut ck, "window");
         save_records(&mut ck, &self.records);
+        Best::save(&self.best, &mut ck);
         ck.put_u64("step", next_step as u64);
         ck.put_u64("episode", self.records.len() as u64);
         ck.save(&c.path, &c.fingerprint)
@@ -270,19 +343,23 @@ impl SacProgress {
         self.replay_rng.load_from(&ck, "replay_rng")?;
         self.window.load_from(&ck, "window")?;
         self.records = load_records(&ck)?;
+        self.best = Best::load(&ck, &agent.actor)?;
         ck.usize("step")
     }
 }
 
-/// Trains SAC for `max_steps` environment steps (Algorithm 1). `on_episode` sees every
-/// finished episode. Same seed → bit-identical agent and records.
-pub fn train_sac<E: Env>(
+/// Trains SAC for `max_steps` environment steps (Algorithm 1, with the documented options of
+/// [`SacConfig`]). `on_episode` sees every finished episode, `probe` every validation point.
+/// Same seed → bit-identical agent and records. With `validation.keep_best` the returned
+/// agent's actor is the best-validated one.
+pub fn train_sac<E: Env + Clone>(
     env: &mut E,
     cfg: SacConfig,
     max_steps: usize,
     seed: u64,
     on_episode: &mut dyn FnMut(&EpisodeRecord),
     checkpointing: Option<&Checkpointing>,
+    mut probe: Option<&mut Probe>,
 ) -> Result<Trained<Sac>> {
     let (od, ad) = (env.obs_dim(), env.act_dim());
     let mut agent = Sac::new(cfg, od, ad, seed)?;
@@ -298,7 +375,10 @@ pub fn train_sac<E: Env>(
         replay_rng: stream(3),
         window: Window::default(),
         records: Vec::new(),
+        best: None,
     };
+    let mut n_step = NStep::new(cfg.n_step, cfg.gamma);
+    let mut val_env = env.clone();
     let mut batch = Batch::new(cfg.batch_size, od, ad);
     let (mut obs, mut next_obs, mut action) = (vec![0f32; od], vec![0f32; od], vec![0f32; ad]);
     let (mut first_step, mut ep_ret, mut ep_len) = (0usize, 0.0, 0usize);
@@ -308,8 +388,9 @@ pub fn train_sac<E: Env>(
         resumed_at = Some(p.records.len());
     }
     let mut episode = p.records.len();
-    let start = resumed_clock(&p.records);
+    let mut clocks = Clocks::resumed(&p.records);
     let mut last_save = Instant::now();
+    let mut stop = false;
     // Episode boundaries are the checkpoints: the environment is rebuilt from its seed here.
     env.reset(train_episode_seed(seed, episode as u64), &mut obs);
     for step in first_step..max_steps {
@@ -323,8 +404,16 @@ pub fn train_sac<E: Env>(
         let out = env
             .step(&action, &mut next_obs)
             .map_err(|e| at_step(e, step))?;
-        p.buffer
-            .push(&obs, &action, out.reward, &next_obs, out.terminated);
+        let episode_end = out.terminated || out.truncated;
+        n_step.push(
+            &mut p.buffer,
+            &obs,
+            &action,
+            out.reward * cfg.reward_scale,
+            &next_obs,
+            out.terminated,
+            episode_end,
+        );
         ep_ret += out.reward;
         ep_len += 1;
         if step >= cfg.learning_starts
@@ -343,10 +432,29 @@ pub fn train_sac<E: Env>(
                 ]);
             }
         }
-        if out.terminated || out.truncated {
-            let r = record(episode, step + 1, ep_ret, ep_len, &start, &mut p.window);
+        if episode_end {
+            let mut r = record(episode, step + 1, ep_ret, ep_len, &clocks, &mut p.window);
+            let v = &cfg.validation;
+            if v.due(episode + 1, step + 1 >= max_steps) {
+                let mut current = LearnedPolicy::new(Algo::Sac, agent.actor.clone(), ad);
+                r.eval_return = validation_return(&mut val_env, v, &mut current)?;
+                if v.keep_best {
+                    Best::offer(&mut p.best, r.eval_return, || agent.actor.clone());
+                }
+                r.cpu_s = clocks.cpu.elapsed_s();
+                if let Some(probe) = probe.as_deref_mut() {
+                    let mut returned = match &p.best {
+                        Some(b) => LearnedPolicy::new(Algo::Sac, b.snapshot.clone(), ad),
+                        None => current,
+                    };
+                    stop = clocks.cpu.exclude(|| probe(&r, &mut returned))?;
+                }
+            }
             on_episode(&r);
             p.records.push(r);
+            if stop {
+                break;
+            }
             episode += 1;
             ep_ret = 0.0;
             ep_len = 0;
@@ -361,6 +469,9 @@ pub fn train_sac<E: Env>(
         } else {
             std::mem::swap(&mut obs, &mut next_obs);
         }
+    }
+    if let Some(b) = p.best {
+        agent.actor = b.snapshot;
     }
     Ok(Trained {
         agent,
@@ -381,6 +492,8 @@ struct A2cProgress {
     window: Window,
     records: Vec<EpisodeRecord>,
     steps: usize,
+    /// The best-validated agent (with `validation.keep_best`).
+    best: Option<Best<A2c>>,
 }
 
 impl A2cProgress {
@@ -395,6 +508,7 @@ impl A2cProgress {
         ck.put_u64("next_seed", self.next_seed);
         self.window.save_to(&mut ck, "window");
         save_records(&mut ck, &self.records);
+        Best::save(&self.best, &mut ck);
         ck.put_u64("step", self.steps as u64);
         ck.put_u64("episode", self.records.len() as u64);
         ck.save(&c.path, &c.fingerprint)
@@ -414,6 +528,7 @@ impl A2cProgress {
         self.next_seed = ck.u64("next_seed")?;
         self.window.load_from(&ck, "window")?;
         self.records = load_records(&ck)?;
+        self.best = Best::load(&ck, agent)?;
         self.steps = ck.usize("step")?;
         Ok(())
     }
@@ -447,7 +562,9 @@ fn compute_gae(
 }
 
 /// Trains A2C for at least `max_steps` environment steps (whole rollouts of
-/// n_steps × n_envs), with `n_envs` clones of `env` stepping in lockstep.
+/// n_steps × n_envs), with `n_envs` clones of `env` stepping in lockstep. Validation (and
+/// `probe`) run after the first update at which another `validation.every_episodes` episodes
+/// have finished; the validation return is stored in the latest record.
 pub fn train_a2c<E: Env + Clone>(
     env: &E,
     cfg: A2cConfig,
@@ -455,6 +572,7 @@ pub fn train_a2c<E: Env + Clone>(
     seed: u64,
     on_episode: &mut dyn FnMut(&EpisodeRecord),
     checkpointing: Option<&Checkpointing>,
+    mut probe: Option<&mut Probe>,
 ) -> Result<Trained<A2c>> {
     let (od, ad) = (env.obs_dim(), env.act_dim());
     let mut agent = A2c::new(cfg, od, ad, seed)?;
@@ -489,7 +607,9 @@ pub fn train_a2c<E: Env + Clone>(
         window: Window::default(),
         records: Vec::new(),
         steps: 0,
+        best: None,
     };
+    let mut val_env = env.clone();
     let mut resumed_at = None;
     if let Some(c) = checkpointing.filter(|c| c.path.exists()) {
         p.load(&mut agent, c)?;
@@ -502,7 +622,10 @@ pub fn train_a2c<E: Env + Clone>(
             &mut obs[e * od..(e + 1) * od],
         );
     }
-    let start = resumed_clock(&p.records);
+    let mut clocks = Clocks::resumed(&p.records);
+    let v = cfg.validation.clone();
+    // Validation blocks done; a checkpoint is taken after the block check of its rollout.
+    let mut val_blocks = p.records.len() / v.every_episodes.max(1);
     let mut last_save = Instant::now();
     while p.steps < max_steps {
         for t in 0..ns {
@@ -545,7 +668,7 @@ pub fn train_a2c<E: Env + Clone>(
                 dones[t * ne + e] = done as u8 as f32;
                 if done {
                     let w = &mut p.window;
-                    let rec = record(episode, p.steps, ep_ret[e], ep_len[e], &start, w);
+                    let rec = record(episode, p.steps, ep_ret[e], ep_len[e], &clocks, w);
                     on_episode(&rec);
                     p.records.push(rec);
                     episode += 1;
@@ -577,6 +700,29 @@ pub fn train_a2c<E: Env + Clone>(
         let m: A2cMetrics = agent.update(&rollout).map_err(|e| at_step(e, p.steps))?;
         p.window
             .add([m.value_loss, m.policy_loss, f64::NAN, f64::NAN, m.entropy]);
+        let blocks = p.records.len() / v.every_episodes.max(1);
+        let is_last = p.steps >= max_steps && !p.records.is_empty();
+        if v.enabled() && (blocks > val_blocks || is_last) {
+            val_blocks = blocks;
+            let mut current = a2c_policy(&agent);
+            let eval_return = validation_return(&mut val_env, &v, &mut current)?;
+            if v.keep_best {
+                Best::offer(&mut p.best, eval_return, || agent.clone());
+            }
+            if let Some(r) = p.records.last_mut() {
+                r.eval_return = eval_return;
+                r.cpu_s = clocks.cpu.elapsed_s();
+            }
+            if let (Some(probe), Some(r)) = (probe.as_deref_mut(), p.records.last()) {
+                let mut returned = match &p.best {
+                    Some(b) => a2c_policy(&b.snapshot),
+                    None => current,
+                };
+                if clocks.cpu.exclude(|| probe(r, &mut returned))? {
+                    break;
+                }
+            }
+        }
         // A checkpoint needs every environment at an episode start (fixed-length episodes in
         // lockstep get there every lcm(n_steps, episode length) steps).
         let quiescent = ep_len.iter().all(|&l| l == 0);
@@ -589,6 +735,9 @@ pub fn train_a2c<E: Env + Clone>(
                 return Err(c.interrupted(episode));
             }
         }
+    }
+    if let Some(b) = p.best {
+        agent = b.snapshot;
     }
     Ok(Trained {
         agent,

@@ -10,6 +10,7 @@ use polars::prelude::*;
 
 use super::job::{JobKind, Layout};
 use super::spec::Expanded;
+use crate::agents::run::MACHINE_DEPENDENT_CURVE_COLUMNS;
 use crate::error::{Error, Result};
 use crate::yaml::Value;
 
@@ -120,10 +121,15 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
                 continue;
             }
             let mut df = crate::io::read_parquet(&path)?;
-            if kind == JobKind::Train && df.column("wall_s").is_ok() {
+            if kind == JobKind::Train {
                 // Training results of versions before 0.2.0 kept the wall clock; the merged
                 // tables hold only what the job's specification determines.
-                df = df.drop("wall_s").map_err(|e| table(&path, e))?;
+                df = df.drop_many(MACHINE_DEPENDENT_CURVE_COLUMNS);
+                if df.column("eval_mean_aoi").is_err() {
+                    // Curves of versions before 0.3.0 had no validation column.
+                    let nan = Column::new("eval_mean_aoi".into(), vec![f64::NAN; df.height()]);
+                    df.with_column(nan).map_err(|e| table(&path, e))?;
+                }
             }
             annotate(&mut df, exp, &job.id, &path)?;
             match &mut merged {

@@ -9,7 +9,9 @@ use sha2::{Digest, Sha256};
 
 use crate::agents::a2c::A2cConfig;
 use crate::agents::policy::LearnedPolicy;
-use crate::agents::run::{curve_frame, train_to_dir, CheckpointOptions};
+use crate::agents::run::{
+    curve_frame, train_to_dir, CheckpointOptions, MACHINE_DEPENDENT_CURVE_COLUMNS,
+};
 use crate::agents::sac::SacConfig;
 use crate::agents::Algo;
 use crate::baselines::Policy;
@@ -152,8 +154,7 @@ pub fn run_job(
             )?;
             // Wall time stays in the run directory's curve: a result is a function of its spec.
             curve_frame(&outcome.records, spec.params.n_slots)?
-                .drop("wall_s")
-                .map_err(|e| table(&out, e))?
+                .drop_many(MACHINE_DEPENDENT_CURVE_COLUMNS)
         }
         JobKind::Eval => {
             let policy = PolicySource::for_job(spec, layout)?;

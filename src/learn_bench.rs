@@ -1,0 +1,196 @@
+//! The time-to-quality benchmark (`uav-isac bench learn`): how good a learned policy is after a
+//! given number of core-seconds of training. Each run validates periodically (its
+//! configuration's `validation`, on the validation episodes) and, at each validation point,
+//! the policy the run would return if stopped there is scored on the evaluation episodes
+//! 100…199. For each budget the score of the last validation point within the budget is
+//! reported, as a mean over training seeds with the 95 % interval across them, beside KF-RAND
+//! on the same episodes. Test scores never feed back into training.
+
+use polars::prelude::*;
+use rayon::prelude::*;
+
+use crate::agents::policy::{LearnedPolicy, RunConfig};
+use crate::agents::run::train;
+use crate::agents::train::EpisodeRecord;
+use crate::baselines::Policy;
+use crate::env::IsacEnv;
+use crate::error::{Error, Result};
+use crate::eval::{eval_seeds, run_episode};
+use crate::params::SystemParams;
+use crate::schemes::Scheme;
+use crate::stats::{ci95_half_width, mean};
+
+/// One scored validation point of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LearnPoint {
+    /// The grid point's label (e.g. `default`, `sigma_req_m=0.1`).
+    pub point: String,
+    pub train_seed: u64,
+    pub episode: usize,
+    /// Core-seconds of training (validation included) at this point.
+    pub cpu_s: f64,
+    /// Validation AoI of the current policy.
+    pub val_aoi: f64,
+    /// Mean AoI on the evaluation episodes of the policy the run returns from here.
+    pub test_aoi: f64,
+}
+
+/// A grid point to benchmark: a label and its system parameters.
+#[derive(Debug, Clone)]
+pub struct BenchPoint {
+    pub label: String,
+    pub params: SystemParams,
+}
+
+/// Mean AoI of `policy` on evaluation episodes 100, 101, … on the calling thread.
+fn test_aoi(env: &mut IsacEnv, policy: &mut dyn Policy, episodes: usize) -> Result<f64> {
+    let mut aoi = Vec::with_capacity(episodes);
+    for seed in eval_seeds(episodes) {
+        aoi.push(run_episode(env, policy, seed, |_| {})?.mean_aoi);
+    }
+    Ok(mean(&aoi))
+}
+
+/// Trains the run `cfg` until its core-seconds exceed `budget_s` (or its episodes end),
+/// scoring every validation point on `test_episodes` evaluation episodes (0: validation
+/// scores only, for tuning).
+pub fn run_one(
+    label: &str,
+    cfg: &RunConfig,
+    budget_s: f64,
+    test_episodes: usize,
+) -> Result<Vec<LearnPoint>> {
+    let mut env = IsacEnv::new(cfg.params.clone())?;
+    let n = cfg.params.n_slots as f64;
+    let mut points = Vec::new();
+    let mut probe = |r: &EpisodeRecord, policy: &mut LearnedPolicy| -> Result<bool> {
+        points.push(LearnPoint {
+            point: label.to_string(),
+            train_seed: cfg.seed,
+            episode: r.episode + 1,
+            cpu_s: r.cpu_s,
+            val_aoi: -r.eval_return / n,
+            test_aoi: if test_episodes == 0 {
+                f64::NAN
+            } else {
+                test_aoi(&mut env, policy, test_episodes)?
+            },
+        });
+        Ok(r.cpu_s >= budget_s)
+    };
+    train(cfg, &mut |_| {}, None, Some(&mut probe))?;
+    Ok(points)
+}
+
+/// Runs every (point, seed) pair on `jobs` threads, one run per thread.
+pub fn run_all(
+    runs: &[(String, RunConfig)],
+    budget_s: f64,
+    test_episodes: usize,
+    jobs: usize,
+) -> Result<Vec<LearnPoint>> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| Error::Table {
+            path: "<thread pool>".into(),
+            message: e.to_string(),
+        })?;
+    let per_run: Vec<Result<Vec<LearnPoint>>> = pool.install(|| {
+        runs.par_iter()
+            .with_max_len(1)
+            .map(|(label, cfg)| run_one(label, cfg, budget_s, test_episodes))
+            .collect()
+    });
+    let mut all = Vec::new();
+    for r in per_run {
+        all.extend(r?);
+    }
+    Ok(all)
+}
+
+/// The score of a run at `budget_s`: the last point within the budget (None if the run's
+/// first validation came later).
+pub fn at_budget(points: &[LearnPoint], budget_s: f64) -> Option<&LearnPoint> {
+    points.iter().filter(|p| p.cpu_s <= budget_s).last()
+}
+
+/// KF-RAND's mean AoI and 95 % half-width over the evaluation episodes at `params`.
+pub fn kf_rand_level(params: &SystemParams, episodes: usize) -> Result<(f64, f64)> {
+    let mut env = IsacEnv::new(params.clone())?;
+    let mut policy = Scheme::KfRand.policy();
+    let mut aoi = Vec::with_capacity(episodes);
+    for seed in eval_seeds(episodes) {
+        aoi.push(run_episode(&mut env, policy.as_mut(), seed, |_| {})?.mean_aoi);
+    }
+    Ok((mean(&aoi), ci95_half_width(&aoi)))
+}
+
+/// A Markdown table: per point and budget, the mean test AoI over training seeds ± the 95 %
+/// interval across them (n = seeds that had validated within the budget), and KF-RAND's level.
+pub fn table(
+    points: &[BenchPoint],
+    seeds: &[u64],
+    budgets_s: &[f64],
+    results: &[LearnPoint],
+    kf_rand: &[(f64, f64)],
+) -> String {
+    let mut out = String::from("| point | budget (core-s) | SAC AoI (mean ± 95 % CI over seeds) | n | KF-RAND AoI |\n|---|---|---|---|---|\n");
+    for (bp, kr) in points.iter().zip(kf_rand) {
+        for &b in budgets_s {
+            let scores: Vec<f64> = seeds
+                .iter()
+                .filter_map(|&s| {
+                    let run: Vec<LearnPoint> = results
+                        .iter()
+                        .filter(|r| r.point == bp.label && r.train_seed == s)
+                        .cloned()
+                        .collect();
+                    at_budget(&run, b).map(|p| p.test_aoi)
+                })
+                .collect();
+            let cell = if scores.is_empty() {
+                "–".to_string()
+            } else {
+                format!("{:.2} ± {:.2}", mean(&scores), ci95_half_width(&scores))
+            };
+            out.push_str(&format!(
+                "| {} | {b:.0} | {cell} | {} | {:.2} ± {:.2} |\n",
+                bp.label,
+                scores.len(),
+                kr.0,
+                kr.1
+            ));
+        }
+    }
+    out
+}
+
+/// Every scored point as a table (for plots of AoI against core-seconds).
+pub fn frame(results: &[LearnPoint]) -> Result<DataFrame> {
+    let f = |g: fn(&LearnPoint) -> f64| results.iter().map(g).collect::<Vec<f64>>();
+    DataFrame::new_infer_height(vec![
+        Column::new(
+            "point".into(),
+            results.iter().map(|r| r.point.clone()).collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "train_seed".into(),
+            results
+                .iter()
+                .map(|r| r.train_seed as i64)
+                .collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "episode".into(),
+            results.iter().map(|r| r.episode as i64).collect::<Vec<_>>(),
+        ),
+        Column::new("cpu_s".into(), f(|r| r.cpu_s)),
+        Column::new("val_aoi".into(), f(|r| r.val_aoi)),
+        Column::new("test_aoi".into(), f(|r| r.test_aoi)),
+    ])
+    .map_err(|e| Error::Table {
+        path: "<bench learn>".into(),
+        message: e.to_string(),
+    })
+}
