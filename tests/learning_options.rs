@@ -265,3 +265,36 @@ fn algorithm_1_serialises_without_the_new_options() {
     assert_ne!(SacConfig::default(), SacConfig::paper());
     assert!(yaml.contains("validation"), "{yaml}");
 }
+
+#[test]
+fn shipped_paper_configuration_is_algorithm_1() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/sac_paper.yaml");
+    let cfg: SacConfig = uav_isac::yaml::parse_file(&path).unwrap();
+    assert_eq!(cfg, SacConfig::paper());
+}
+
+#[test]
+fn a2c_learning_rate_annealing_is_deterministic_and_changes_the_run() {
+    let p = SystemParams::default();
+    let env = IsacEnv::new(p.clone()).unwrap();
+    let run = |lr_anneal: bool| {
+        let cfg = A2cConfig {
+            hidden: vec![8, 8],
+            n_envs: 2,
+            lr_anneal,
+            ..A2cConfig::default()
+        };
+        train_a2c(&env, cfg, 6 * p.n_slots, 3, &mut |_| {}, None, None)
+            .unwrap()
+            .agent
+    };
+    let (a, b, c) = (run(true), run(true), run(false));
+    assert_eq!(a.actor.params, b.actor.params);
+    assert_ne!(a.actor.params, c.actor.params);
+    // Off by default, and then left out of the serialised form (job ids unchanged).
+    let yaml = serde_yaml::to_string(&A2cConfig::default()).unwrap();
+    assert!(
+        !yaml.contains("lr_anneal") && !yaml.contains("validation"),
+        "{yaml}"
+    );
+}

@@ -54,6 +54,10 @@ pub struct A2cConfig {
     /// `norm_reward`), clipped to ±10.
     #[serde(skip_serializing_if = "is_false")]
     pub normalize_reward: bool,
+    /// Anneal the learning rate linearly from `lr` to 0 over the run (Stable-Baselines3's
+    /// linear schedule), so late updates cannot undo a learned policy.
+    #[serde(skip_serializing_if = "is_false")]
+    pub lr_anneal: bool,
     /// Periodic evaluation on validation episodes and best-policy selection (off by default).
     #[serde(skip_serializing_if = "Validation::is_off")]
     pub validation: Validation,
@@ -83,6 +87,7 @@ impl Default for A2cConfig {
             normalize_advantage: false,
             normalize_obs: false,
             normalize_reward: false,
+            lr_anneal: false,
             validation: Validation::OFF,
         }
     }
@@ -226,6 +231,18 @@ pub struct A2c {
 }
 
 impl A2c {
+    /// Sets the learning rate of every optimiser to `cfg.lr · fraction` (annealing).
+    pub fn set_lr_fraction(&mut self, fraction: f64) {
+        let lr = (self.cfg.lr * fraction) as f32;
+        for opt in [
+            &mut self.actor_opt,
+            &mut self.log_std_opt,
+            &mut self.value_opt,
+        ] {
+            opt.lr = lr;
+        }
+    }
+
     pub fn new(cfg: A2cConfig, obs_dim: usize, act_dim: usize, seed: u64) -> Result<Self> {
         cfg.validate()?;
         let mut init = ChaCha8Rng::seed_from_u64(seed);

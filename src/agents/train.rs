@@ -697,6 +697,11 @@ pub fn train_a2c<E: Env + Clone>(
             lambda,
             &mut rollout,
         );
+        if cfg.lr_anneal {
+            // The fraction left at the rollout's start, so the first update uses `lr`.
+            let start = p.steps - n;
+            agent.set_lr_fraction(1.0 - start as f64 / max_steps as f64);
+        }
         let m: A2cMetrics = agent.update(&rollout).map_err(|e| at_step(e, p.steps))?;
         p.window
             .add([m.value_loss, m.policy_loss, f64::NAN, f64::NAN, m.entropy]);
