@@ -42,13 +42,12 @@ pub struct BenchPoint {
     pub params: SystemParams,
 }
 
-/// Mean AoI of `policy` on evaluation episodes 100, 101, … on the calling thread.
-fn test_aoi(env: &mut IsacEnv, policy: &mut dyn Policy, episodes: usize) -> Result<f64> {
-    let mut aoi = Vec::with_capacity(episodes);
-    for seed in eval_seeds(episodes) {
-        aoi.push(run_episode(env, policy, seed, |_| {})?.mean_aoi);
-    }
-    Ok(mean(&aoi))
+/// The AoI of `policy` on each evaluation episode 100, 101, …, on the calling thread.
+fn episode_aoi(env: &mut IsacEnv, policy: &mut dyn Policy, episodes: usize) -> Result<Vec<f64>> {
+    eval_seeds(episodes)
+        .into_iter()
+        .map(|seed| Ok(run_episode(env, policy, seed, |_| {})?.mean_aoi))
+        .collect()
 }
 
 /// Trains the run `cfg` until its core-seconds exceed `budget_s` (or its episodes end),
@@ -73,7 +72,7 @@ pub fn run_one(
             test_aoi: if test_episodes == 0 {
                 f64::NAN
             } else {
-                test_aoi(&mut env, policy, test_episodes)?
+                mean(&episode_aoi(&mut env, policy, test_episodes)?)
             },
         });
         Ok(r.cpu_s >= budget_s)
@@ -118,24 +117,23 @@ pub fn at_budget(points: &[LearnPoint], budget_s: f64) -> Option<&LearnPoint> {
 /// KF-RAND's mean AoI and 95 % half-width over the evaluation episodes at `params`.
 pub fn kf_rand_level(params: &SystemParams, episodes: usize) -> Result<(f64, f64)> {
     let mut env = IsacEnv::new(params.clone())?;
-    let mut policy = Scheme::KfRand.policy();
-    let mut aoi = Vec::with_capacity(episodes);
-    for seed in eval_seeds(episodes) {
-        aoi.push(run_episode(&mut env, policy.as_mut(), seed, |_| {})?.mean_aoi);
-    }
+    let aoi = episode_aoi(&mut env, Scheme::KfRand.policy().as_mut(), episodes)?;
     Ok((mean(&aoi), ci95_half_width(&aoi)))
 }
 
 /// A Markdown table: per point and budget, the mean test AoI over training seeds ± the 95 %
 /// interval across them (n = seeds that had validated within the budget), and KF-RAND's level.
 pub fn table(
+    algo: &str,
     points: &[BenchPoint],
     seeds: &[u64],
     budgets_s: &[f64],
     results: &[LearnPoint],
     kf_rand: &[(f64, f64)],
 ) -> String {
-    let mut out = String::from("| point | budget (core-s) | SAC AoI (mean ± 95 % CI over seeds) | n | KF-RAND AoI |\n|---|---|---|---|---|\n");
+    let mut out = format!(
+        "| point | budget (core-s) | {algo} AoI (mean ± 95 % CI over seeds) | n | KF-RAND AoI |\n|---|---|---|---|---|\n"
+    );
     for (bp, kr) in points.iter().zip(kf_rand) {
         for &b in budgets_s {
             let scores: Vec<f64> = seeds
@@ -193,4 +191,45 @@ pub fn frame(results: &[LearnPoint]) -> Result<DataFrame> {
         path: "<bench learn>".into(),
         message: e.to_string(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(seed: u64, cpu_s: f64, test_aoi: f64) -> LearnPoint {
+        LearnPoint {
+            point: "p".into(),
+            train_seed: seed,
+            episode: 0,
+            cpu_s,
+            val_aoi: f64::NAN,
+            test_aoi,
+        }
+    }
+
+    #[test]
+    fn a_budget_takes_the_last_point_within_it() {
+        let run = [point(0, 1.0, 5.0), point(0, 2.0, 4.0), point(0, 3.5, 3.0)];
+        assert_eq!(at_budget(&run, 0.5), None);
+        assert_eq!(at_budget(&run, 2.0).unwrap().test_aoi, 4.0);
+        assert_eq!(at_budget(&run, 3.0).unwrap().test_aoi, 4.0);
+        assert_eq!(at_budget(&run, 9.0).unwrap().test_aoi, 3.0);
+    }
+
+    #[test]
+    fn the_table_averages_over_seeds_with_their_interval() {
+        let bp = BenchPoint {
+            label: "p".into(),
+            params: SystemParams::default(),
+        };
+        let results = [point(0, 1.0, 2.0), point(1, 1.0, 4.0), point(1, 5.0, 1.0)];
+        let t = table("sac", &[bp], &[0, 1], &[2.0, 0.5], &results, &[(2.5, 0.1)]);
+        // Budget 2: seeds score 2 and 4 → mean 3, t(1) · sd / √2 = 12.706 · 1.414 / 1.414.
+        assert!(
+            t.contains("| p | 2 | 3.00 ± 12.71 | 2 | 2.50 ± 0.10 |"),
+            "{t}"
+        );
+        assert!(t.contains("| p | 0 | – | 0 |"), "{t}");
+    }
 }

@@ -579,22 +579,8 @@ fn run(cli: Cli) -> Result<()> {
             let params = p.resolve()?;
             let algo: Algo = algo.parse()?;
             let (sac, a2c) = match algo {
-                Algo::Sac => {
-                    let base: SacConfig = hp_file
-                        .as_deref()
-                        .map(yaml::parse_file)
-                        .transpose()?
-                        .unwrap_or_default();
-                    (Some(hyper::apply(base, &hp, "sac")?), None)
-                }
-                Algo::A2c => {
-                    let base: A2cConfig = hp_file
-                        .as_deref()
-                        .map(yaml::parse_file)
-                        .transpose()?
-                        .unwrap_or_default();
-                    (None, Some(hyper::apply(base, &hp, "a2c")?))
-                }
+                Algo::Sac => (Some(hyper_config(hp_file.as_deref(), &hp, algo)?), None),
+                Algo::A2c => (None, Some(hyper_config(hp_file.as_deref(), &hp, algo)?)),
             };
             let cfg = run_config(algo, params, episodes, seed, sac, a2c)?;
             let bar = progress_bar(&progress, episodes as u64)?;
@@ -1007,31 +993,23 @@ fn bench_learn(a: BenchLearn) -> Result<()> {
     let mut runs = Vec::new();
     for bp in &points {
         for seed in 0..a.seeds as u64 {
+            // A configuration without validation (Algorithm 1) is scored at the defaults'
+            // validation points, which do not change its training.
             let (mut sac, mut a2c) = (None, None);
             match a.algo {
                 Algo::Sac => {
-                    let base: SacConfig = a
-                        .hp_file
-                        .as_deref()
-                        .map(yaml::parse_file)
-                        .transpose()?
-                        .unwrap_or_default();
-                    let mut c = hyper::apply(base, &a.hp, "sac")?;
+                    let mut c: SacConfig = hyper_config(a.hp_file.as_deref(), &a.hp, a.algo)?;
                     if !c.validation.enabled() {
-                        c.validation.every_episodes = 10;
+                        c.validation.every_episodes =
+                            SacConfig::default().validation.every_episodes;
                     }
                     sac = Some(c);
                 }
                 Algo::A2c => {
-                    let base: A2cConfig = a
-                        .hp_file
-                        .as_deref()
-                        .map(yaml::parse_file)
-                        .transpose()?
-                        .unwrap_or_default();
-                    let mut c = hyper::apply(base, &a.hp, "a2c")?;
+                    let mut c: A2cConfig = hyper_config(a.hp_file.as_deref(), &a.hp, a.algo)?;
                     if !c.validation.enabled() {
-                        c.validation.every_episodes = 200;
+                        c.validation.every_episodes =
+                            A2cConfig::default().validation.every_episodes;
                     }
                     a2c = Some(c);
                 }
@@ -1063,6 +1041,22 @@ fn bench_learn(a: BenchLearn) -> Result<()> {
         .map(|bp| kf_rand_level(&bp.params, a.test_episodes))
         .collect::<uav_isac::Result<_>>()?;
     let seeds: Vec<u64> = (0..a.seeds as u64).collect();
-    print!("{}", table(&points, &seeds, &a.budgets, &results, &kf));
+    print!(
+        "{}",
+        table(a.algo.name(), &points, &seeds, &a.budgets, &results, &kf)
+    );
     Ok(())
+}
+
+/// A hyperparameter struct: its defaults, then `--hp-file`, then the `--hp` assignments.
+fn hyper_config<T: serde::Serialize + serde::de::DeserializeOwned + Default>(
+    hp_file: Option<&std::path::Path>,
+    hp: &[String],
+    algo: Algo,
+) -> Result<T> {
+    let base: T = hp_file
+        .map(yaml::parse_file)
+        .transpose()?
+        .unwrap_or_default();
+    Ok(hyper::apply(base, hp, algo.name())?)
 }

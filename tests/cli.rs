@@ -174,8 +174,81 @@ fn every_subcommand_has_help() {
         vec!["evaluate", "--help"],
         vec!["trace", "--help"],
         vec!["bench", "env", "--help"],
+        vec!["bench", "learn", "--help"],
     ] {
         let o = bin().args(&sub).output().unwrap();
         assert!(o.status.success() && !o.stdout.is_empty(), "{sub:?}");
     }
+}
+
+#[test]
+fn bench_learn_prints_a_table_per_point_and_budget_and_writes_the_points() {
+    let dir = tmpdir("learn");
+    let out = dir.join("learn.parquet");
+    let o = bin()
+        .args([
+            "bench",
+            "learn",
+            "--seeds",
+            "2",
+            "--budgets",
+            "0.2,0.4",
+            "--point",
+            "default",
+            "--point",
+            "k_users=3,sigma_req_m=2",
+            "--hp",
+            "hidden=[8,8]",
+            "--hp",
+            "batch_size=16",
+            "--hp",
+            "learning_starts=60",
+            "--hp",
+            "validation={every_episodes: 1, episodes: 2}",
+            "--test-episodes",
+            "3",
+            "--max-episodes",
+            "30",
+            "--jobs",
+            "2",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    let rows: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("| default") || l.starts_with("| k_users"))
+        .collect();
+    assert_eq!(rows.len(), 4, "{stdout}");
+    assert!(stdout.contains("sac AoI"), "{stdout}");
+    let df = uav_isac::io::read_parquet(&out).unwrap();
+    assert!(df.height() >= 4, "{df}");
+    for c in [
+        "point",
+        "train_seed",
+        "episode",
+        "cpu_s",
+        "val_aoi",
+        "test_aoi",
+    ] {
+        assert!(df.column(c).is_ok(), "{c}");
+    }
+
+    // Bad values are refused before any work, naming the option.
+    for (args, needle) in [
+        (vec!["--budgets", "0"], "--budgets"),
+        (vec!["--point", "k_users=0"], "k_users"),
+        (vec!["--hp", "n_step=0"], "sac.n_step"),
+    ] {
+        let o = bin().args(["bench", "learn"]).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && err.contains(needle),
+            "{args:?}: {err}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -291,10 +291,12 @@ fn a2c_learning_rate_annealing_is_deterministic_and_changes_the_run() {
     let (a, b, c) = (run(true), run(true), run(false));
     assert_eq!(a.actor.params, b.actor.params);
     assert_ne!(a.actor.params, c.actor.params);
-    // Off by default, and then left out of the serialised form (job ids unchanged).
-    let yaml = serde_yaml::to_string(&A2cConfig::default()).unwrap();
+    // Off in Stable-Baselines3's recipe, and then left out of the serialised form (its job
+    // ids unchanged); on in the defaults.
+    let yaml = serde_yaml::to_string(&A2cConfig::sb3()).unwrap();
     assert!(
         !yaml.contains("lr_anneal") && !yaml.contains("validation"),
         "{yaml}"
     );
+    assert!(A2cConfig::default().lr_anneal && A2cConfig::default().validation.keep_best);
 }

@@ -70,7 +70,28 @@ fn is_false(b: &bool) -> bool {
 }
 
 impl Default for A2cConfig {
+    /// The measured defaults (docs/MODEL.md, "A2C details"): Stable-Baselines3's recipe with
+    /// 16 environments, γ = 0.95, a linearly annealed learning rate and the best-validated
+    /// policy.
     fn default() -> Self {
+        A2cConfig {
+            n_envs: 16,
+            gamma: 0.95,
+            lr_anneal: true,
+            validation: Validation {
+                every_episodes: 1000,
+                episodes: 20,
+                keep_best: true,
+            },
+            ..A2cConfig::sb3()
+        }
+    }
+}
+
+impl A2cConfig {
+    /// Stable-Baselines3's A2C with no entropy bonus, as the paper's A2C was run before the
+    /// learning-speed work (the defaults of versions before 0.3.0).
+    pub fn sb3() -> Self {
         A2cConfig {
             hidden: vec![64, 64],
             lr: 7e-4,
@@ -91,9 +112,7 @@ impl Default for A2cConfig {
             validation: Validation::OFF,
         }
     }
-}
 
-impl A2cConfig {
     /// Checks every value; the error names `a2c.<parameter>` and the valid range.
     pub fn validate(&self) -> Result<()> {
         let e = |n: &str, v: &dyn std::fmt::Display, r: &str| Err(hyper_err("a2c", n, v, r));

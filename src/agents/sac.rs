@@ -80,6 +80,12 @@ impl Default for SacConfig {
     /// the options that made it learn faster per core-second.
     fn default() -> Self {
         SacConfig {
+            hidden: vec![128, 128],
+            gamma: 0.95,
+            lr_actor: 1e-3,
+            lr_critic: 1e-3,
+            lr_temperature: 1e-3,
+            update_every: 2,
             validation: Validation {
                 every_episodes: 10,
                 episodes: 20,

@@ -48,7 +48,7 @@ pub fn builtin_profiles() -> BTreeMap<String, Profile> {
     // file's seeds.
     BTreeMap::from([
         ("smoke".to_string(), p(4, 8, 3, Some(1), Some(vec![16, 16]))),
-        ("quick".to_string(), p(600, 20_000, 100, None, None)),
+        ("quick".to_string(), p(5_000, 100_000, 100, None, None)),
         ("paper".to_string(), p(10_000, 10_000, 100, None, None)),
     ])
 }
