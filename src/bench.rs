@@ -66,7 +66,7 @@ pub fn sac_updates_per_s(
     let (od, ad) = (env.obs_dim(), env.act_dim());
     let cfg = SacConfig {
         hidden: vec![hidden, hidden],
-        ..SacConfig::default()
+        ..SacConfig::paper()
     };
     let mut agent = Sac::new(cfg.clone(), od, ad, 0)?;
     let mut rng = ChaCha8Rng::seed_from_u64(1);
@@ -87,9 +87,10 @@ pub fn sac_updates_per_s(
     })
 }
 
-/// Steady-state training throughput of SAC on the ISAC environment (one update per step),
-/// environment steps per second: the warm-up before learning starts is timed separately and
-/// taken out.
+/// Steady-state training throughput of SAC on the ISAC environment with Algorithm 1's
+/// schedule (one update per step, no validation), environment steps per second: the warm-up
+/// before learning starts is timed separately and taken out. (The defaults update every
+/// second step, so they run about twice as many environment steps per second.)
 pub fn sac_env_steps_per_s(
     params: &SystemParams,
     hidden: usize,
@@ -101,7 +102,7 @@ pub fn sac_env_steps_per_s(
     let cfg = SacConfig {
         hidden: vec![hidden, hidden],
         learning_starts: warmup,
-        ..SacConfig::default()
+        ..SacConfig::paper()
     };
     let time = |n: usize| -> Result<f64> {
         let mut env = IsacEnv::new(params.clone())?;
@@ -124,9 +125,10 @@ pub fn a2c_samples_per_s(
     runs: usize,
 ) -> Result<f64> {
     use crate::agents::a2c::A2cConfig;
+    // Stable-Baselines3's schedule (8 environments, no validation), comparable across versions.
     let cfg = A2cConfig {
         hidden: vec![hidden, hidden],
-        ..A2cConfig::default()
+        ..A2cConfig::sb3()
     };
     median_rate(runs, || {
         let env = IsacEnv::new(params.clone())?;
@@ -187,7 +189,7 @@ pub fn checkpoint_io(
     use crate::agents::sac::{Sac, SacConfig};
     let env = IsacEnv::new(params.clone())?;
     let (od, ad) = (env.obs_dim(), env.act_dim());
-    let agent = Sac::new(SacConfig::default(), od, ad, 0)?;
+    let agent = Sac::new(SacConfig::paper(), od, ad, 0)?;
     let mut buffer = ReplayBuffer::new(transitions, od, ad);
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let (mut obs, mut act) = (vec![0f32; od], vec![0f32; ad]);

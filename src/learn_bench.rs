@@ -111,7 +111,7 @@ pub fn run_all(
 /// The score of a run at `budget_s`: the last point within the budget (None if the run's
 /// first validation came later).
 pub fn at_budget(points: &[LearnPoint], budget_s: f64) -> Option<&LearnPoint> {
-    points.iter().filter(|p| p.cpu_s <= budget_s).last()
+    points.iter().rfind(|p| p.cpu_s <= budget_s)
 }
 
 /// KF-RAND's mean AoI and 95 % half-width over the evaluation episodes at `params`.

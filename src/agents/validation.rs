@@ -53,7 +53,7 @@ impl Validation {
 
     /// Whether to validate after `finished` episodes when the run ends at `last`.
     pub fn due(&self, finished: usize, is_last: bool) -> bool {
-        self.enabled() && (finished % self.every_episodes == 0 || is_last)
+        self.enabled() && (finished.is_multiple_of(self.every_episodes) || is_last)
     }
 
     /// Checks the values; errors name `<algo>.validation.<field>`.
