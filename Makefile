@@ -9,7 +9,7 @@ RESULTS ?= $(if $(filter quick,$(PROFILE)),results,results/$(PROFILE))
 FIGURES ?= $(if $(filter quick,$(PROFILE)),figures,figures/$(PROFILE))
 SWEEPS := gamma_th sigma_req upa users trajectories snapshot seeds
 
-.PHONY: build test test-unit test-slurm figures sweeps bench
+.PHONY: build test test-unit test-slurm figures sweeps bench seeds-hard
 
 build:
 	$(CARGO) build --release --locked
@@ -31,6 +31,11 @@ sweeps: build
 
 figures: sweeps
 	$(BIN) figures --results $(RESULTS) --out $(FIGURES)
+
+# Five training seeds at sigma_req = 0.1 m and K = 15 (about 40 minutes on 2 cores at quick);
+# kept out of `make figures` for time, its tables go beside the others.
+seeds-hard: build
+	$(BIN) sweep sweeps/seeds_hard.yaml --profile $(PROFILE) --results $(RESULTS)
 
 bench: build
 	$(BIN) bench env
