@@ -387,46 +387,50 @@ struct SlurmArgs {
     submit: bool,
 }
 
+/// `bench learn`'s options.
+#[derive(Args)]
+struct LearnArgs {
+    /// Algorithm: sac or a2c.
+    #[arg(long, default_value = "sac")]
+    algo: String,
+    /// Training seeds 0..N per point.
+    #[arg(long, default_value_t = 3)]
+    seeds: usize,
+    /// Budgets in core-seconds (comma-separated); runs stop after the largest.
+    #[arg(long, value_delimiter = ',', default_value = "60,180,300,480")]
+    budgets: Vec<f64>,
+    /// A grid point: `default` or comma-separated `name=value` parameter overrides
+    /// (repeatable; default: default, sigma_req_m=0.1, k_users=15).
+    #[arg(long = "point", value_name = "default|NAME=VALUE,...")]
+    points: Vec<String>,
+    /// Hyperparameter overrides as in `train` (repeatable).
+    #[arg(long = "hp", value_name = "NAME=VALUE")]
+    hp: Vec<String>,
+    /// YAML file of hyperparameters (applied before --hp).
+    #[arg(long, value_name = "FILE")]
+    hp_file: Option<PathBuf>,
+    /// Most training episodes of a run (a run also stops at the largest budget).
+    #[arg(long, default_value_t = 100_000)]
+    max_episodes: usize,
+    /// Evaluation episodes per scored point (seeds 100, 101, ...); 0 records validation
+    /// scores only (for tuning, which must not look at the evaluation seeds).
+    #[arg(long, default_value_t = 100)]
+    test_episodes: usize,
+    /// Runs at once, one thread each (default: all cores; budgets are per-thread CPU time).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Also write every scored point (point, train_seed, episode, cpu_s, val_aoi, test_aoi).
+    #[arg(long, value_name = "FILE.parquet")]
+    out: Option<PathBuf>,
+}
+
 #[derive(Subcommand)]
 enum BenchWhat {
     /// Time to quality: evaluation AoI (seeds 100..199) of the policy a training run returns
     /// after budgets of one core, over training seeds, at the default point, sigma_req = 0.1 m
     /// and K = 15, beside KF-RAND. Runs validate periodically (on validation episodes, never
     /// the evaluation seeds); each validation point's policy is scored on the evaluation seeds.
-    Learn {
-        /// Algorithm: sac or a2c.
-        #[arg(long, default_value = "sac")]
-        algo: String,
-        /// Training seeds 0..N per point.
-        #[arg(long, default_value_t = 3)]
-        seeds: usize,
-        /// Budgets in core-seconds (comma-separated); runs stop after the largest.
-        #[arg(long, value_delimiter = ',', default_value = "60,180,300,480")]
-        budgets: Vec<f64>,
-        /// A grid point: `default` or comma-separated `name=value` parameter overrides
-        /// (repeatable; default: default, sigma_req_m=0.1, k_users=15).
-        #[arg(long = "point", value_name = "default|NAME=VALUE,...")]
-        points: Vec<String>,
-        /// Hyperparameter overrides as in `train` (repeatable).
-        #[arg(long = "hp", value_name = "NAME=VALUE")]
-        hp: Vec<String>,
-        /// YAML file of hyperparameters (applied before --hp).
-        #[arg(long, value_name = "FILE")]
-        hp_file: Option<PathBuf>,
-        /// Most training episodes of a run (a run also stops at the largest budget).
-        #[arg(long, default_value_t = 100_000)]
-        max_episodes: usize,
-        /// Evaluation episodes per scored point (seeds 100, 101, ...); 0 records validation
-        /// scores only (for tuning, which must not look at the evaluation seeds).
-        #[arg(long, default_value_t = 100)]
-        test_episodes: usize,
-        /// Runs at once, one thread each (default: all cores; budgets are per-thread CPU time).
-        #[arg(long)]
-        jobs: Option<usize>,
-        /// Also write every scored point (point, train_seed, episode, cpu_s, val_aoi, test_aoi).
-        #[arg(long, value_name = "FILE.parquet")]
-        out: Option<PathBuf>,
-    },
+    Learn(LearnArgs),
     /// Size and write/read time of a SAC training checkpoint (networks, Adam state, replay
     /// buffer) at the ISAC dimensions.
     Checkpoint {
@@ -828,31 +832,8 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
         Command::Bench {
-            what:
-                BenchWhat::Learn {
-                    algo,
-                    seeds,
-                    budgets,
-                    points,
-                    hp,
-                    hp_file,
-                    max_episodes,
-                    test_episodes,
-                    jobs,
-                    out,
-                },
-        } => bench_learn(BenchLearn {
-            algo: algo.parse()?,
-            seeds,
-            budgets,
-            points,
-            hp,
-            hp_file,
-            max_episodes,
-            test_episodes,
-            jobs,
-            out,
-        })?,
+            what: BenchWhat::Learn(args),
+        } => bench_learn(args)?,
         Command::Bench {
             what: BenchWhat::Train { runs, scale },
         } => {
@@ -935,23 +916,10 @@ fn run(cli: Cli) -> Result<()> {
     Ok(())
 }
 
-/// The resolved arguments of `bench learn`.
-struct BenchLearn {
-    algo: Algo,
-    seeds: usize,
-    budgets: Vec<f64>,
-    points: Vec<String>,
-    hp: Vec<String>,
-    hp_file: Option<PathBuf>,
-    max_episodes: usize,
-    test_episodes: usize,
-    jobs: Option<usize>,
-    out: Option<PathBuf>,
-}
-
 /// `bench learn`: every (point, seed) run on its own thread, then the Markdown table.
-fn bench_learn(a: BenchLearn) -> Result<()> {
+fn bench_learn(a: LearnArgs) -> Result<()> {
     use uav_isac::learn_bench::{frame, kf_rand_level, run_all, table, BenchPoint};
+    let algo: Algo = a.algo.parse()?;
     anyhow::ensure!(
         (1..=1000).contains(&a.seeds),
         "invalid --seeds {}: valid range 1..=1000",
@@ -996,9 +964,9 @@ fn bench_learn(a: BenchLearn) -> Result<()> {
             // A configuration without validation (Algorithm 1) is scored at the defaults'
             // validation points, which do not change its training.
             let (mut sac, mut a2c) = (None, None);
-            match a.algo {
+            match algo {
                 Algo::Sac => {
-                    let mut c: SacConfig = hyper_config(a.hp_file.as_deref(), &a.hp, a.algo)?;
+                    let mut c: SacConfig = hyper_config(a.hp_file.as_deref(), &a.hp, algo)?;
                     if !c.validation.enabled() {
                         c.validation.every_episodes =
                             SacConfig::default().validation.every_episodes;
@@ -1006,7 +974,7 @@ fn bench_learn(a: BenchLearn) -> Result<()> {
                     sac = Some(c);
                 }
                 Algo::A2c => {
-                    let mut c: A2cConfig = hyper_config(a.hp_file.as_deref(), &a.hp, a.algo)?;
+                    let mut c: A2cConfig = hyper_config(a.hp_file.as_deref(), &a.hp, algo)?;
                     if !c.validation.enabled() {
                         c.validation.every_episodes =
                             A2cConfig::default().validation.every_episodes;
@@ -1014,7 +982,7 @@ fn bench_learn(a: BenchLearn) -> Result<()> {
                     a2c = Some(c);
                 }
             }
-            let cfg = run_config(a.algo, bp.params.clone(), a.max_episodes, seed, sac, a2c)?;
+            let cfg = run_config(algo, bp.params.clone(), a.max_episodes, seed, sac, a2c)?;
             runs.push((bp.label.clone(), cfg));
         }
     }
@@ -1026,7 +994,7 @@ fn bench_learn(a: BenchLearn) -> Result<()> {
     eprintln!(
         "bench learn: {} runs of {} on {jobs} threads, up to {budget:.0} core-s each",
         runs.len(),
-        a.algo.name()
+        algo.name()
     );
     let results = run_all(&runs, budget, a.test_episodes, jobs)?;
     if let Some(path) = &a.out {
@@ -1043,7 +1011,7 @@ fn bench_learn(a: BenchLearn) -> Result<()> {
     let seeds: Vec<u64> = (0..a.seeds as u64).collect();
     print!(
         "{}",
-        table(a.algo.name(), &points, &seeds, &a.budgets, &results, &kf)
+        table(algo.name(), &points, &seeds, &a.budgets, &results, &kf)
     );
     Ok(())
 }
