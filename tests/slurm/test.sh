@@ -90,7 +90,7 @@ cat >"$WORK/train.yaml" <<'EOF'
 name: slurmresume
 schemes: [sac]
 profiles:
-  test: {sac_episodes: 300, a2c_episodes: 10, eval_episodes: 5, seeds: 1, hidden: [64, 64]}
+  test: {sac_episodes: 600, a2c_episodes: 10, eval_episodes: 5, seeds: 1, hidden: [64, 64]}
 EOF
 "$BIN" sweep "$WORK/train.yaml" --profile test --results "$WORK/train-local" --progress never \
   >"$WORK/train-local.log" 2>&1 || { cat "$WORK/train-local.log"; fail "local training sweep failed"; }
@@ -133,5 +133,5 @@ for t in "$WORK"/train-local/jobs/*.parquet "$WORK"/train-local/slurmresume*.par
   rel="${t#"$WORK"/train-local/}"
   cmp "$t" "$WORK/train-slurm/$rel" || fail "$rel differs from the uninterrupted local run"
 done
-ok "(c) stopped at $(grep -o 'interrupted after episode [0-9]*' "$LOGS"/task_*.out | head -1 | grep -o '[0-9]*$') of 300 episodes, requeued, resumed, result byte-identical"
+ok "(c) stopped at $(grep -o 'interrupted after episode [0-9]*' "$LOGS"/task_*.out | head -1 | grep -o '[0-9]*$') of 600 episodes, requeued, resumed, result byte-identical"
 echo "slurm test passed"
