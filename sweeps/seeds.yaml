@@ -8,6 +8,8 @@ axes:
 schemes: [sac, a2c, sags, kf-rand, kf-follow]
 seeds: [0, 1, 2, 3, 4]
 profiles:
-  # The budget at which one SAC run beat KF-RAND clearly (README, "Learning results"), now
-  # over five training seeds. About an hour on 2 cores.
+  # The budget at which one SAC run of Algorithm 1 beat KF-RAND clearly (README, "Learning
+  # results"), over five training seeds; results/long holds it for commit 806cb97's defaults
+  # (Algorithm 1, [256, 256]: about an hour on 2 cores). With the current defaults this is
+  # less than the quick profile's 5,000 episodes.
   long: {sac_episodes: 3000, a2c_episodes: 100000, eval_episodes: 100}
