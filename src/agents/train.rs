@@ -307,6 +307,39 @@ fn validation_return<E: Env>(
     Ok(crate::stats::mean(&returns))
 }
 
+/// One validation point of either run loop: scores `current` on the validation episodes into
+/// `record` (with the core-seconds so far), offers the snapshot as the best when `keep_best`,
+/// and shows the probe the policy the run would return from here (`policy_of` the best
+/// snapshot, else `current`), outside the counted core-seconds. Returns whether the probe
+/// ends the run.
+fn validation_point<E: Env, T: Persist>(
+    val_env: &mut E,
+    v: &Validation,
+    mut current: LearnedPolicy,
+    (best, snapshot, policy_of): (
+        &mut Option<Best<T>>,
+        impl FnOnce() -> T,
+        impl Fn(&T) -> LearnedPolicy,
+    ),
+    clocks: &mut Clocks,
+    probe: Option<&mut Probe>,
+    record: &mut EpisodeRecord,
+) -> Result<bool> {
+    record.eval_return = validation_return(val_env, v, &mut current)?;
+    if v.keep_best {
+        Best::offer(best, record.eval_return, snapshot);
+    }
+    record.cpu_s = clocks.cpu.elapsed_s();
+    let Some(probe) = probe else {
+        return Ok(false);
+    };
+    let mut returned = match best {
+        Some(b) => policy_of(&b.snapshot),
+        None => current,
+    };
+    clocks.cpu.exclude(|| probe(record, &mut returned))
+}
+
 /// What the SAC run loop carries from episode to episode besides the agent: exactly what its
 /// checkpoint holds (with the agent and the next step).
 struct SacProgress {
@@ -436,19 +469,16 @@ pub fn train_sac<E: Env + Clone>(
             let mut r = record(episode, step + 1, ep_ret, ep_len, &clocks, &mut p.window);
             let v = &cfg.validation;
             if v.due(episode + 1, step + 1 >= max_steps) {
-                let mut current = LearnedPolicy::new(Algo::Sac, agent.actor.clone(), ad);
-                r.eval_return = validation_return(&mut val_env, v, &mut current)?;
-                if v.keep_best {
-                    Best::offer(&mut p.best, r.eval_return, || agent.actor.clone());
-                }
-                r.cpu_s = clocks.cpu.elapsed_s();
-                if let Some(probe) = probe.as_deref_mut() {
-                    let mut returned = match &p.best {
-                        Some(b) => LearnedPolicy::new(Algo::Sac, b.snapshot.clone(), ad),
-                        None => current,
-                    };
-                    stop = clocks.cpu.exclude(|| probe(&r, &mut returned))?;
-                }
+                let sac_policy = |actor: &Mlp| LearnedPolicy::new(Algo::Sac, actor.clone(), ad);
+                stop = validation_point(
+                    &mut val_env,
+                    v,
+                    sac_policy(&agent.actor),
+                    (&mut p.best, || agent.actor.clone(), sac_policy),
+                    &mut clocks,
+                    probe.as_deref_mut(),
+                    &mut r,
+                )?;
             }
             on_episode(&r);
             p.records.push(r);
@@ -709,21 +739,17 @@ pub fn train_a2c<E: Env + Clone>(
         let is_last = p.steps >= max_steps && !p.records.is_empty();
         if v.enabled() && (blocks > val_blocks || is_last) {
             val_blocks = blocks;
-            let mut current = a2c_policy(&agent);
-            let eval_return = validation_return(&mut val_env, &v, &mut current)?;
-            if v.keep_best {
-                Best::offer(&mut p.best, eval_return, || agent.clone());
-            }
             if let Some(r) = p.records.last_mut() {
-                r.eval_return = eval_return;
-                r.cpu_s = clocks.cpu.elapsed_s();
-            }
-            if let (Some(probe), Some(r)) = (probe.as_deref_mut(), p.records.last()) {
-                let mut returned = match &p.best {
-                    Some(b) => a2c_policy(&b.snapshot),
-                    None => current,
-                };
-                if clocks.cpu.exclude(|| probe(r, &mut returned))? {
+                let stop = validation_point(
+                    &mut val_env,
+                    &v,
+                    a2c_policy(&agent),
+                    (&mut p.best, || agent.clone(), a2c_policy),
+                    &mut clocks,
+                    probe.as_deref_mut(),
+                    r,
+                )?;
+                if stop {
                     break;
                 }
             }
