@@ -9,7 +9,7 @@ RESULTS ?= $(if $(filter quick,$(PROFILE)),results,results/$(PROFILE))
 FIGURES ?= $(if $(filter quick,$(PROFILE)),figures,figures/$(PROFILE))
 SWEEPS := gamma_th sigma_req upa users trajectories snapshot seeds
 
-.PHONY: build test test-unit test-slurm figures sweeps bench seeds-hard
+.PHONY: build test test-unit test-slurm figures sweeps bench seeds-hard docs
 
 build:
 	$(CARGO) build --release --locked
@@ -31,6 +31,12 @@ sweeps: build
 
 figures: sweeps
 	$(BIN) figures --results $(RESULTS) --out $(FIGURES)
+	$(if $(filter quick,$(PROFILE)),$(BIN) docs --results $(RESULTS))
+
+# The generated tables of README.md and docs/REPRODUCTION.md, from the committed results
+# (tests/docs.rs fails when they disagree).
+docs: build
+	$(BIN) docs --results results
 
 # Five training seeds at sigma_req = 0.1 m and K = 15 (about 40 minutes on 2 cores at quick);
 # kept out of `make figures` for time, its tables go beside the others.

@@ -31,6 +31,9 @@ pub enum Error {
     /// A Parquet/DataFrame failure on a named file.
     #[error("{path}: {message}")]
     Table { path: PathBuf, message: String },
+    /// A generated-table marker in a Markdown file that cannot be used (`FILE:LINE`).
+    #[error("{location}: {message}")]
+    DocTable { location: String, message: String },
     /// A non-finite value appeared where a finite one is required.
     #[error("non-finite {quantity} at {location}")]
     NonFinite { quantity: String, location: String },

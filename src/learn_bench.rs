@@ -42,6 +42,21 @@ pub struct BenchPoint {
     pub params: SystemParams,
 }
 
+impl BenchPoint {
+    /// `default`, or `name=value` assignments separated by commas, over the default parameters.
+    pub fn parse(label: &str) -> Result<Self> {
+        let sets: Vec<&str> = if label == "default" {
+            vec![]
+        } else {
+            label.split(',').map(str::trim).collect()
+        };
+        Ok(BenchPoint {
+            label: label.to_string(),
+            params: SystemParams::default().with_overrides(&sets)?,
+        })
+    }
+}
+
 /// The AoI of `policy` on each evaluation episode 100, 101, …, on the calling thread.
 fn episode_aoi(env: &mut IsacEnv, policy: &mut dyn Policy, episodes: usize) -> Result<Vec<f64>> {
     eval_seeds(episodes)
@@ -121,6 +136,30 @@ pub fn kf_rand_level(params: &SystemParams, episodes: usize) -> Result<(f64, f64
     Ok((mean(&aoi), ci95_half_width(&aoi)))
 }
 
+/// The scores of the runs of `seeds` at `point` within `budget_s` (seeds whose first
+/// validation came later are left out).
+fn budget_scores(results: &[LearnPoint], point: &str, seeds: &[u64], budget_s: f64) -> Vec<f64> {
+    seeds
+        .iter()
+        .filter_map(|&s| {
+            let run: Vec<LearnPoint> = results
+                .iter()
+                .filter(|r| r.point == point && r.train_seed == s)
+                .cloned()
+                .collect();
+            at_budget(&run, budget_s).map(|p| p.test_aoi)
+        })
+        .collect()
+}
+
+fn mean_ci_cell(scores: &[f64]) -> String {
+    if scores.is_empty() {
+        "–".to_string()
+    } else {
+        format!("{:.2} ± {:.2}", mean(scores), ci95_half_width(scores))
+    }
+}
+
 /// A Markdown table: per point and budget, the mean test AoI over training seeds ± the 95 %
 /// interval across them (n = seeds that had validated within the budget), and KF-RAND's level.
 pub fn table(
@@ -136,22 +175,8 @@ pub fn table(
     );
     for (bp, kr) in points.iter().zip(kf_rand) {
         for &b in budgets_s {
-            let scores: Vec<f64> = seeds
-                .iter()
-                .filter_map(|&s| {
-                    let run: Vec<LearnPoint> = results
-                        .iter()
-                        .filter(|r| r.point == bp.label && r.train_seed == s)
-                        .cloned()
-                        .collect();
-                    at_budget(&run, b).map(|p| p.test_aoi)
-                })
-                .collect();
-            let cell = if scores.is_empty() {
-                "–".to_string()
-            } else {
-                format!("{:.2} ± {:.2}", mean(&scores), ci95_half_width(&scores))
-            };
+            let scores = budget_scores(results, &bp.label, seeds, b);
+            let cell = mean_ci_cell(&scores);
             out.push_str(&format!(
                 "| {} | {b:.0} | {cell} | {} | {:.2} ± {:.2} |\n",
                 bp.label,
@@ -162,6 +187,80 @@ pub fn table(
         }
     }
     out
+}
+
+/// The README's form of the result: one row per point (in order of first appearance, with its
+/// number of training seeds), one column per budget, and KF-RAND's level from `kf_rand`.
+pub fn budget_table(results: &[LearnPoint], budgets_s: &[f64], kf_rand: &[(f64, f64)]) -> String {
+    let labels = point_labels(results);
+    let budget_label = |b: f64| {
+        if b % 60.0 == 0.0 {
+            format!("{:.0} min", b / 60.0)
+        } else {
+            format!("{b:.0} s")
+        }
+    };
+    let mut out = format!(
+        "| point | {} | KF-RAND |\n|---|{}---|\n",
+        budgets_s.iter().map(|&b| budget_label(b)).collect::<Vec<_>>().join(" | "),
+        "---|".repeat(budgets_s.len())
+    );
+    for (label, kr) in labels.iter().zip(kf_rand) {
+        let mut seeds: Vec<u64> = results
+            .iter()
+            .filter(|r| &r.point == label)
+            .map(|r| r.train_seed)
+            .collect();
+        seeds.sort_unstable();
+        seeds.dedup();
+        let cells: Vec<String> = budgets_s
+            .iter()
+            .map(|&b| mean_ci_cell(&budget_scores(results, label, &seeds, b)))
+            .collect();
+        out.push_str(&format!(
+            "| {label} ({} seeds) | {} | {:.2} ± {:.2} |\n",
+            seeds.len(),
+            cells.join(" | "),
+            kr.0,
+            kr.1
+        ));
+    }
+    out
+}
+
+/// The distinct point labels of `results`, in order of first appearance.
+pub fn point_labels(results: &[LearnPoint]) -> Vec<String> {
+    let mut labels: Vec<String> = Vec::new();
+    for r in results {
+        if !labels.contains(&r.point) {
+            labels.push(r.point.clone());
+        }
+    }
+    labels
+}
+
+/// Reads back a table written by [`frame`] (`bench learn --out`).
+pub fn read_points(path: &std::path::Path) -> Result<Vec<LearnPoint>> {
+    let t = crate::figures::data::Table {
+        df: crate::io::read_parquet(path)?,
+        path: path.to_path_buf(),
+    };
+    let point = t.strs("point")?;
+    let seed = t.f64s("train_seed")?;
+    let episode = t.f64s("episode")?;
+    let cpu_s = t.f64s("cpu_s")?;
+    let val_aoi = t.f64s("val_aoi")?;
+    let test_aoi = t.f64s("test_aoi")?;
+    Ok((0..t.height())
+        .map(|i| LearnPoint {
+            point: point[i].clone(),
+            train_seed: seed[i] as u64,
+            episode: episode[i] as usize,
+            cpu_s: cpu_s[i],
+            val_aoi: val_aoi[i],
+            test_aoi: test_aoi[i],
+        })
+        .collect())
 }
 
 /// Every scored point as a table (for plots of AoI against core-seconds).

@@ -10,6 +10,7 @@ pub mod agents;
 pub mod baselines;
 pub mod beamforming;
 pub mod bench;
+pub mod docs;
 pub mod env;
 pub mod error;
 pub mod eval;

@@ -339,6 +339,19 @@ enum Command {
         #[arg(long, default_value = "results")]
         results: PathBuf,
     },
+    /// Rewrite the generated tables of Markdown files (between `<!-- table: ... -->` and
+    /// `<!-- /table -->` markers) from the results; with --check, fail if any is out of date.
+    Docs {
+        /// Markdown files.
+        #[arg(default_values = ["README.md", "docs/REPRODUCTION.md"])]
+        files: Vec<PathBuf>,
+        /// Results directory.
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+        /// Change nothing; exit non-zero when a table differs from what the results give.
+        #[arg(long)]
+        check: bool,
+    },
     /// Benchmarks that print `<name> <value>` lines.
     Bench {
         #[command(subcommand)]
@@ -826,6 +839,26 @@ fn run(cli: Cli) -> Result<()> {
             )?;
             print!("{}", uav_isac::figures::data::aoi_markdown(&t, &param)?);
         }
+        Command::Docs {
+            files,
+            results,
+            check,
+        } => {
+            let mut stale = Vec::new();
+            for f in &files {
+                for line in uav_isac::docs::refresh_file(f, &results, check)? {
+                    stale.push(format!("{}:{line}", f.display()));
+                }
+            }
+            match (check, stale.is_empty()) {
+                (_, true) => println!("generated tables up to date"),
+                (false, false) => println!("rewrote tables at {}", stale.join(", ")),
+                (true, false) => anyhow::bail!(
+                    "generated tables out of date at {} (run `uav-isac docs`)",
+                    stale.join(", ")
+                ),
+            }
+        }
         Command::Figures { results, out, only } => {
             for f in uav_isac::figures::render(&results, &out, only.as_deref())? {
                 println!("wrote {}", f.display());
@@ -945,18 +978,7 @@ fn bench_learn(a: LearnArgs) -> Result<()> {
     };
     let mut points = Vec::new();
     for label in &labels {
-        let sets: Vec<&str> = if label == "default" {
-            vec![]
-        } else {
-            label.split(',').map(str::trim).collect()
-        };
-        let params = SystemParams::default()
-            .with_overrides(&sets)
-            .with_context(|| format!("--point {label}"))?;
-        points.push(BenchPoint {
-            label: label.clone(),
-            params,
-        });
+        points.push(BenchPoint::parse(label).with_context(|| format!("--point {label}"))?);
     }
     let mut runs = Vec::new();
     for bp in &points {

@@ -166,19 +166,69 @@ fn params_prints_yaml_with_units() {
     assert!(s.contains("gamma_th_db: 15.0  # [dB]"), "{s}");
 }
 
+/// The subcommand names listed under "Commands:" in a help text (without `help`).
+fn listed_subcommands(help: &str) -> Vec<String> {
+    help.lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next().map(String::from))
+        .filter(|n| n != "help")
+        .collect()
+}
+
 #[test]
 fn every_subcommand_has_help() {
-    for sub in [
-        vec!["--help"],
-        vec!["params", "--help"],
-        vec!["evaluate", "--help"],
-        vec!["trace", "--help"],
-        vec!["bench", "env", "--help"],
-        vec!["bench", "learn", "--help"],
-    ] {
-        let o = bin().args(&sub).output().unwrap();
-        assert!(o.status.success() && !o.stdout.is_empty(), "{sub:?}");
+    let top = bin().arg("--help").output().unwrap();
+    assert!(top.status.success());
+    let subs = listed_subcommands(&String::from_utf8(top.stdout).unwrap());
+    assert!(subs.len() >= 11, "{subs:?}");
+    let mut checked = 0;
+    for sub in &subs {
+        let o = bin().args([sub.as_str(), "--help"]).output().unwrap();
+        let text = String::from_utf8(o.stdout).unwrap();
+        assert!(o.status.success(), "{sub} --help failed");
+        assert!(text.contains(&format!("Usage: uav-isac {sub}")), "{sub}: {text}");
+        checked += 1;
+        for nested in listed_subcommands(&text) {
+            let o = bin().args([sub.as_str(), &nested, "--help"]).output().unwrap();
+            let t = String::from_utf8(o.stdout).unwrap();
+            assert!(
+                o.status.success() && t.contains(&format!("Usage: uav-isac {sub} {nested}")),
+                "{sub} {nested}: {t}"
+            );
+            checked += 1;
+        }
     }
+    assert!(checked >= 14, "{checked} help texts");
+}
+
+#[test]
+fn docs_check_names_a_stale_table_and_docs_rewrites_it() {
+    let dir = tmpdir("docs");
+    let md = dir.join("page.md");
+    let stale = "# Page\n\n<!-- table: aoi sigma_req sigma_req_m -->\n| typed | by hand |\n<!-- /table -->\n";
+    std::fs::write(&md, stale).unwrap();
+    let results = concat!(env!("CARGO_MANIFEST_DIR"), "/results");
+    let o = bin()
+        .args(["docs", "--check", "--results", results])
+        .arg(&md)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8(o.stderr).unwrap();
+    assert!(err.contains("page.md:3"), "{err}");
+    assert_eq!(std::fs::read_to_string(&md).unwrap(), stale, "--check changed the file");
+    let o = bin().args(["docs", "--results", results]).arg(&md).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let new = std::fs::read_to_string(&md).unwrap();
+    assert!(new.contains("| SAC (proposed) |") && !new.contains("typed"), "{new}");
+    let o = bin()
+        .args(["docs", "--check", "--results", results])
+        .arg(&md)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
 }
 
 #[test]

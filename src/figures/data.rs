@@ -130,7 +130,6 @@ pub fn smooth(y: &[f64], w: usize) -> Vec<f64> {
         .collect()
 }
 
-/// A Markdown table of mean AoI ± 95 % CI: one row per scheme, one column per value of `param`.
 /// Mean AoI ± 95 % CI per scheme and value of `param` (see [`mean_ci_by_scheme`]; training
 /// seeds from the `train_seed` column when the table has one).
 pub fn aoi_by_scheme(t: &Table, param: &str) -> Result<SchemeSeries> {
@@ -147,6 +146,8 @@ pub fn aoi_by_scheme(t: &Table, param: &str) -> Result<SchemeSeries> {
     ))
 }
 
+/// A Markdown table of mean AoI ± 95 % CI: one row per scheme (by its label), one column per
+/// value of `param`.
 pub fn aoi_markdown(t: &Table, param: &str) -> Result<String> {
     let data = aoi_by_scheme(t, param)?;
     let mut xs: Vec<f64> = data.values().flatten().map(|p| p.0).collect();
@@ -171,7 +172,56 @@ pub fn aoi_markdown(t: &Table, param: &str) -> Result<String> {
                 None => "–".into(),
             })
             .collect();
-        out.push_str(&format!("| {scheme} | {} |\n", cells.join(" | ")));
+        out.push_str(&format!(
+            "| {} | {} |\n",
+            super::style::scheme_style(scheme).label,
+            cells.join(" | ")
+        ));
+    }
+    Ok(out)
+}
+
+/// A Markdown table of a training-seed replication at the point where `param` = `value`: per
+/// scheme (by its label), the mean AoI ± 95 % CI (across the training seeds' means for a
+/// scheme with several seeds, across episodes otherwise) and each seed's mean.
+pub fn seeds_markdown(t: &Table, param: &str, value: f64) -> Result<String> {
+    let schemes = t.strs("scheme")?;
+    let x = t.f64s(param)?;
+    let y = t.f64s("mean_aoi")?;
+    let seeds = t.f64s("train_seed")?;
+    if !x.contains(&value) {
+        return Err(t.err(format!("no rows with {param} = {value}")));
+    }
+    let mut by_scheme: BTreeMap<&str, BTreeMap<u64, Vec<f64>>> = BTreeMap::new();
+    for i in (0..y.len()).filter(|&i| x[i] == value) {
+        by_scheme
+            .entry(schemes[i].as_str())
+            .or_default()
+            .entry(seeds[i] as u64)
+            .or_default()
+            .push(y[i]);
+    }
+    let mut out = String::from("| scheme | mean AoI | per training seed |\n|---|---|---|\n");
+    for scheme in super::style::SCHEME_ORDER {
+        let Some(runs) = by_scheme.get(scheme) else {
+            continue;
+        };
+        let means: Vec<f64> = runs.values().map(|v| mean(v)).collect();
+        let (m, ci, per_seed) = if means.len() > 1 {
+            let list: Vec<String> = runs
+                .iter()
+                .zip(&means)
+                .map(|((s, _), m)| format!("{s}: {m:.2}"))
+                .collect();
+            (mean(&means), ci95_half_width(&means), list.join(", "))
+        } else {
+            let ys: Vec<f64> = runs.values().flatten().copied().collect();
+            (mean(&ys), ci95_half_width(&ys), "–".to_string())
+        };
+        out.push_str(&format!(
+            "| {} | {m:.2} ± {ci:.2} | {per_seed} |\n",
+            super::style::scheme_style(scheme).label
+        ));
     }
     Ok(out)
 }
