@@ -57,7 +57,7 @@ pub fn run_episode(
         if !out.reward.is_finite() {
             return Err(Error::NonFinite {
                 quantity: "reward".into(),
-                location: format!("{} seed {seed} slot {}", policy.name(), info.slot),
+                location: format!("seed {seed} slot {}", info.slot),
             });
         }
         sinr_sum += info.sinr.iter().sum::<f64>();

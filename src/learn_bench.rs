@@ -132,7 +132,8 @@ pub fn at_budget(points: &[LearnPoint], budget_s: f64) -> Option<&LearnPoint> {
 /// KF-RAND's mean AoI and 95 % half-width over the evaluation episodes at `params`.
 pub fn kf_rand_level(params: &SystemParams, episodes: usize) -> Result<(f64, f64)> {
     let mut env = IsacEnv::new(params.clone())?;
-    let aoi = episode_aoi(&mut env, Scheme::KfRand.policy().as_mut(), episodes)?;
+    let kf_rand: Scheme = "kf-rand".parse()?;
+    let aoi = episode_aoi(&mut env, kf_rand.baseline()?.as_mut(), episodes)?;
     Ok((mean(&aoi), ci95_half_width(&aoi)))
 }
 

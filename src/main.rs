@@ -539,13 +539,14 @@ fn run(cli: Cli) -> Result<()> {
                 .num_threads(threads.unwrap_or(0))
                 .build()
                 .context("building the thread pool")?;
-            let (name, params, stats) = if scheme == "sac" || scheme == "a2c" {
+            let scheme: Scheme = scheme.parse()?;
+            let (name, params, stats) = if scheme.is_learned() {
                 let dir = policy
                     .as_ref()
                     .with_context(|| format!("--scheme {scheme} needs --policy DIR"))?;
                 let (learned, cfg) = LearnedPolicy::load(dir)?;
                 anyhow::ensure!(
-                    learned.algo.name() == scheme,
+                    scheme.algo() == Some(learned.algo),
                     "{}: a {} policy, not {scheme}",
                     dir.display(),
                     learned.algo.name()
@@ -563,13 +564,16 @@ fn run(cli: Cli) -> Result<()> {
                         Box::new(learned.clone()) as Box<dyn Policy>
                     })
                 })?;
-                (scheme.clone(), params, stats)
+                (scheme.name().to_string(), params, stats)
             } else {
                 anyhow::ensure!(policy.is_none(), "--policy is only for --scheme sac|a2c");
                 let params = p.resolve()?;
-                let scheme: Scheme = scheme.parse()?;
-                let stats =
-                    pool.install(|| evaluate(&params, &eval_seeds(episodes), || scheme.policy()))?;
+                scheme.baseline()?;
+                let stats = pool.install(|| {
+                    evaluate(&params, &eval_seeds(episodes), || {
+                        scheme.baseline().expect("checked above")
+                    })
+                })?;
                 (scheme.name().to_string(), params, stats)
             };
             let (mean, ci) = summarize(&stats);
@@ -651,7 +655,7 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             let params = p.resolve()?;
             let scheme: Scheme = scheme.parse()?;
-            let mut policy = scheme.policy();
+            let mut policy = scheme.baseline()?;
             let mut df = trace::trace_episode(&params, policy.as_mut(), seed)?;
             io::write_parquet(&out, &mut df, &[("params", params.to_yaml())])?;
             println!("wrote {} rows to {}", df.height(), out.display());

@@ -26,6 +26,19 @@ pub enum KfInit {
     Cold,
 }
 
+/// KF-RAND's sensing-beam logit ℓ_T (docs/MODEL.md, "KF-RAND"): the paper says the power
+/// split is random and leaves the sensing beam's part open.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum KfRandSensing {
+    /// ℓ_T ~ N(0, σ_logit²), drawn like the users' logits: the sensing share is as random as
+    /// theirs. The default.
+    Drawn,
+    /// ℓ_T = 0, at the scheduling threshold: a steadier sensing share (the reading before
+    /// version 0.3.0).
+    Threshold,
+}
+
 /// Every parameter of the system model. Defaults are Table I of the paper.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -99,6 +112,8 @@ pub struct SystemParams {
     pub kf_rand_sigma_logit: f64,
     /// KF-RAND: per-axis standard deviation of the Gaussian jitter added to the waypoint.
     pub kf_rand_jitter_m: f64,
+    /// KF-RAND: how the sensing beam's logit is set, `drawn` (default) or `threshold`.
+    pub kf_rand_sensing: KfRandSensing,
 }
 
 impl Default for SystemParams {
@@ -138,6 +153,7 @@ impl Default for SystemParams {
             logit_scale: 4.0,
             kf_rand_sigma_logit: 1.0,
             kf_rand_jitter_m: 5.0,
+            kf_rand_sensing: KfRandSensing::Drawn,
         }
     }
 }
@@ -242,6 +258,11 @@ pub const PARAM_DOCS: &[(&str, &str, &str)] = &[
         "kf_rand_jitter_m",
         "m",
         "KF-RAND per-axis σ of the waypoint jitter (>= 0)",
+    ),
+    (
+        "kf_rand_sensing",
+        "-",
+        "KF-RAND sensing logit: drawn (like the users') or threshold (fixed at τ = 0)",
     ),
 ];
 

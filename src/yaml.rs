@@ -44,6 +44,15 @@ pub fn to_inline(value: &Value) -> String {
     }
 }
 
+/// `value` as a YAML value, with the fields for which `omit(name, field)` holds left out.
+pub fn to_value_without<T: Serialize>(value: &T, omit: impl Fn(&str, &Value) -> bool) -> Value {
+    let mut v = serde_yaml::to_value(value).expect("our types serialise to YAML");
+    if let Value::Mapping(m) = &mut v {
+        m.retain(|k, f| !k.as_str().is_some_and(|k| omit(k, f)));
+    }
+    v
+}
+
 /// The fields of a struct that serialises to a mapping, by name.
 pub fn field_names<T: Serialize>(value: &T) -> Vec<String> {
     match serde_yaml::to_value(value) {

@@ -5,7 +5,7 @@ name: seeds
 description: Five training seeds of SAC and A2C at the default point, beside the baselines.
 axes:
   sigma_req_m: [1]
-schemes: [sac, a2c, sags, kf-rand, kf-follow]
+schemes: [sac, a2c, sags, kf-rand, kf-follow, kf-greedy]
 seeds: [0, 1, 2, 3, 4]
 profiles:
   # The budget at which one SAC run of Algorithm 1 beat KF-RAND clearly (README, "Learning

@@ -7,5 +7,5 @@ description: Five training seeds of SAC and A2C at sigma_req = 0.1 m (K = 6) and
 paired:
   - sigma_req_m: [0.1, 1]
     k_users: [6, 15]
-schemes: [sac, a2c, sags, kf-rand, kf-follow]
+schemes: [sac, a2c, sags, kf-rand, kf-follow, kf-greedy]
 seeds: [0, 1, 2, 3, 4]

@@ -168,11 +168,11 @@ fn non_finite_action_is_an_error() {
 #[test]
 fn same_seed_gives_bit_identical_traces() {
     let p = SystemParams::default();
-    for scheme in Scheme::ALL {
-        let a = uav_isac::trace::trace_episode(&p, scheme.policy().as_mut(), 42).unwrap();
-        let b = uav_isac::trace::trace_episode(&p, scheme.policy().as_mut(), 42).unwrap();
+    for scheme in Scheme::all().filter(|s| !s.is_learned()) {
+        let a = uav_isac::trace::trace_episode(&p, scheme.baseline().unwrap().as_mut(), 42).unwrap();
+        let b = uav_isac::trace::trace_episode(&p, scheme.baseline().unwrap().as_mut(), 42).unwrap();
         assert!(a.equals_missing(&b), "{scheme}: traces differ");
-        let c = uav_isac::trace::trace_episode(&p, scheme.policy().as_mut(), 43).unwrap();
+        let c = uav_isac::trace::trace_episode(&p, scheme.baseline().unwrap().as_mut(), 43).unwrap();
         assert!(
             !a.equals_missing(&c),
             "{scheme}: different seeds gave the same trace"
@@ -193,10 +193,10 @@ fn evaluation_does_not_depend_on_thread_count() {
         .build()
         .unwrap();
     let a = one
-        .install(|| evaluate(&p, &seeds, || Scheme::KfRand.policy()))
+        .install(|| evaluate(&p, &seeds, || sch("kf-rand").baseline().unwrap()))
         .unwrap();
     let b = two
-        .install(|| evaluate(&p, &seeds, || Scheme::KfRand.policy()))
+        .install(|| evaluate(&p, &seeds, || sch("kf-rand").baseline().unwrap()))
         .unwrap();
     assert_eq!(a, b);
 }
@@ -209,7 +209,7 @@ fn below_the_gate_the_filter_only_predicts() {
         ..SystemParams::default()
     };
     let mut env = IsacEnv::new(p).unwrap();
-    let mut policy = Scheme::KfFollow.policy();
+    let mut policy = sch("kf-follow").baseline().unwrap();
     env.reset_episode(3);
     let mut expected = env.kf().state;
     let mut first = true;
@@ -237,7 +237,7 @@ fn below_the_gate_the_filter_only_predicts() {
 fn above_the_gate_the_filter_tracks_the_target() {
     let p = SystemParams::default();
     let mut env = IsacEnv::new(p).unwrap();
-    let mut policy = Scheme::KfFollow.policy();
+    let mut policy = sch("kf-follow").baseline().unwrap();
     let mut errs = vec![];
     run_episode(&mut env, policy.as_mut(), 7, |env| {
         let i = env.info();
@@ -273,7 +273,7 @@ fn cold_kalman_start_loses_the_target_with_a_narrow_beam() {
         }
         .with_overrides(&[format!("kf_init={init}")])
         .unwrap();
-        let stats = evaluate(&p, &seeds, || Scheme::KfRand.policy()).unwrap();
+        let stats = evaluate(&p, &seeds, || sch("kf-rand").baseline().unwrap()).unwrap();
         stats.iter().filter(|s| s.frac_sensed < 0.5).count()
     };
     let (locked, cold) = (lost("locked"), lost("cold"));
@@ -293,8 +293,8 @@ fn schemes_rank_as_expected_at_the_defaults() {
     let p = SystemParams::default();
     let seeds: Vec<u64> = (100..130).collect();
     let mut sensed = std::collections::HashMap::new();
-    for scheme in Scheme::ALL {
-        let stats = evaluate(&p, &seeds, || scheme.policy()).unwrap();
+    for scheme in Scheme::all().filter(|s| !s.is_learned()) {
+        let stats = evaluate(&p, &seeds, || scheme.baseline().unwrap()).unwrap();
         let (m, ci) = summarize(&stats);
         assert!(m >= 1.0 && m <= 30.5 && ci >= 0.0, "{scheme}: {m} ± {ci}");
         sensed.insert(
@@ -303,7 +303,11 @@ fn schemes_rank_as_expected_at_the_defaults() {
         );
     }
     assert!(
-        sensed[&Scheme::Sags] < sensed[&Scheme::KfFollow],
+        sensed[&sch("sags")] < sensed[&sch("kf-follow")],
         "{sensed:?}"
     );
+}
+
+fn sch(name: &str) -> Scheme {
+    name.parse().unwrap()
 }

@@ -108,13 +108,38 @@ fn identical_jobs_across_sweeps_share_ids() {
         ids("upa.yaml"),
         ids("users.yaml"),
     );
-    // The default point (Γ_th 10 dB, σ_req 1 m, 4×4, K 6) is in all four: 7 jobs (2 trainings,
-    // 5 evaluations) common to every pair.
+    // The default point (Γ_th 10 dB, σ_req 1 m, 4×4, K 6) is in all four: 8 jobs (2 trainings,
+    // 6 evaluations) common to every pair.
     let common = g
         .iter()
         .filter(|id| s.contains(id) && u.contains(id) && k.contains(id))
         .count();
-    assert_eq!(common, 7);
+    assert_eq!(common, 8);
+}
+
+#[test]
+fn kf_rand_readings_have_their_own_ids_and_leave_other_jobs_alone() {
+    let text = |base: &str| {
+        format!("name: r\n{base}axes:\n  sigma_req_m: [1]\nschemes: [sac, sags, kf-rand]\n")
+    };
+    let ids = |t: &str| -> Vec<(String, String)> {
+        sweep(t)
+            .expand("quick", "test.yaml")
+            .unwrap()
+            .jobs
+            .into_iter()
+            .map(|j| (format!("{:?} {}", j.spec.kind, j.spec.scheme), j.id))
+            .collect()
+    };
+    let drawn = ids(&text(""));
+    let threshold = ids(&text("base:\n  kf_rand_sensing: threshold\n"));
+    for ((what, a), (_, b)) in drawn.iter().zip(&threshold) {
+        assert_eq!(a == b, !what.contains("kf-rand"), "{what}: {a} vs {b}");
+    }
+    // The threshold reading is the one every job had before the parameter existed: its
+    // evaluation at the default point keeps the id it had then.
+    let kf = threshold.iter().find(|(w, _)| w == "Eval kf-rand").unwrap();
+    assert_eq!(kf.1, "53c420383f3a84fc");
 }
 
 #[test]

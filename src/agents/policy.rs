@@ -214,9 +214,6 @@ impl LearnedPolicy {
 }
 
 impl Policy for LearnedPolicy {
-    fn name(&self) -> &'static str {
-        self.algo.name()
-    }
     fn reset(&mut self, _seed: u64) {}
     fn decide(&mut self, env: &IsacEnv, out: &mut Decision) {
         let mut obs = std::mem::take(&mut self.obs);

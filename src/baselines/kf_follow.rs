@@ -9,9 +9,6 @@ use crate::env::{Decision, IsacEnv};
 pub struct KfFollow;
 
 impl Policy for KfFollow {
-    fn name(&self) -> &'static str {
-        "kf-follow"
-    }
     fn reset(&mut self, _seed: u64) {}
     fn decide(&mut self, env: &IsacEnv, out: &mut Decision) {
         out.dp_m = toward(env.uav(), env.next_beam_position());

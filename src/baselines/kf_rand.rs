@@ -1,8 +1,9 @@
 //! Kalman-forecast random (KF-RAND, Section IV-A): a random waypoint in the disc of radius
 //! v_max δt around the KF-predicted target plus Gaussian jitter; random user logits
 //! ℓ_k ~ N(0, σ_logit²) with beams of negative logit off; softmax power over the rest and the
-//! target (whose logit is 0, the threshold). σ_logit and the jitter are parameters
-//! (`kf_rand_sigma_logit`, `kf_rand_jitter_m`; docs/MODEL.md).
+//! target, whose logit is drawn the same way (`kf_rand_sensing: drawn`) or fixed at the
+//! threshold 0 (`threshold`). σ_logit and the jitter are parameters (`kf_rand_sigma_logit`,
+//! `kf_rand_jitter_m`; docs/MODEL.md).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -10,6 +11,7 @@ use rand_distr::StandardNormal;
 
 use super::{toward, Policy};
 use crate::env::{Decision, IsacEnv};
+use crate::params::KfRandSensing;
 
 /// Stream of the episode seed reserved for KF-RAND's own draws.
 const STREAM_POLICY: u64 = 16;
@@ -28,9 +30,6 @@ impl Default for KfRand {
 }
 
 impl Policy for KfRand {
-    fn name(&self) -> &'static str {
-        "kf-rand"
-    }
     fn reset(&mut self, seed: u64) {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
         self.rng.set_stream(STREAM_POLICY);
@@ -51,7 +50,13 @@ impl Policy for KfRand {
         for l in out.logits.iter_mut() {
             *l = p.kf_rand_sigma_logit * self.rng.sample::<f64, _>(StandardNormal);
         }
-        out.logit_target = 0.0;
+        // Drawn after the users' logits, so the threshold reading's draws are unchanged.
+        out.logit_target = match p.kf_rand_sensing {
+            KfRandSensing::Drawn => {
+                p.kf_rand_sigma_logit * self.rng.sample::<f64, _>(StandardNormal)
+            }
+            KfRandSensing::Threshold => 0.0,
+        };
         out.tau = 0.0;
     }
 }

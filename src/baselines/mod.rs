@@ -1,7 +1,8 @@
 //! Policies that need no training: the paper's SAGS and KF-RAND (Section IV-A) and our
-//! KF-FOLLOW. Each maps the environment's state to a [`Decision`] for the next slot.
+//! KF-FOLLOW and KF-GREEDY. Their names, labels and styles are in `crate::schemes`. Each maps the environment's state to a [`Decision`] for the next slot.
 
 pub mod kf_follow;
+pub mod kf_greedy;
 pub mod kf_rand;
 pub mod sags;
 
@@ -9,8 +10,6 @@ use crate::env::{Decision, IsacEnv};
 
 /// A policy acting on the ISAC environment through physical-unit decisions.
 pub trait Policy: Send {
-    /// Scheme name as used on the command line and in result tables.
-    fn name(&self) -> &'static str;
     /// Called at the start of episode `seed` (seeds the policy's own randomness).
     fn reset(&mut self, seed: u64);
     /// The decision for the environment's next slot.

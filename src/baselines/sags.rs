@@ -19,9 +19,6 @@ pub fn oldest_user(aoi: &[u32]) -> usize {
 }
 
 impl Policy for Sags {
-    fn name(&self) -> &'static str {
-        "sags"
-    }
     fn reset(&mut self, _seed: u64) {}
     fn decide(&mut self, env: &IsacEnv, out: &mut Decision) {
         let k = oldest_user(env.aoi());

@@ -10,14 +10,13 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
+use super::links::UserLinks;
 use super::observation::{obs_dim, scale_aoi, scale_coord, scale_db_margin, scale_variance};
 use super::{Env, StepOutcome};
 use crate::beamforming::power::{power_shares, schedule};
-use crate::beamforming::rzf::{rzf_alpha, RzfWorkspace};
 use crate::error::{Error, Result};
 use crate::params::{lin_to_db, Derived, SystemParams};
 use crate::physics::aoi::AoiTracker;
-use crate::physics::channel::{channel_vector, friis_gain, sinr};
 use crate::physics::geometry::{aod_angles, steering_vector};
 use crate::physics::kalman::KalmanFilter;
 use crate::physics::radar::{array_factor_gain, measurement_variance_m2, received_power_w, snr_p};
@@ -115,15 +114,10 @@ pub struct IsacEnv {
     aoi: AoiTracker,
     /// Slots completed in this episode.
     slot: usize,
-    /// Per user: (distance_m, ψ, ϑ) from the UAV's current position.
-    geometry: Vec<[f64; 3]>,
-    steer: Vec<C64>,
-    h: Vec<C64>,
-    v: Vec<C64>,
-    w: Vec<C64>,
+    /// Channels, user beams and (distance, ψ, ϑ) per user from the UAV's current position.
+    links: UserLinks,
     v_target: Vec<C64>,
     a_target: Vec<C64>,
-    rzf: RzfWorkspace,
     scratch: Decision,
     info: SlotInfo,
 }
@@ -150,14 +144,9 @@ impl IsacEnv {
             kf,
             aoi: AoiTracker::new(k),
             slot: 0,
-            geometry: vec![[0.0; 3]; k],
-            steer: vec![zero; m],
-            h: vec![zero; k * m],
-            v: vec![zero; k * m],
-            w: vec![zero; k * m],
+            links: UserLinks::new(k, m),
             v_target: vec![zero; m],
             a_target: vec![zero; m],
-            rzf: RzfWorkspace::new(k, m),
             scratch: Decision::new(k),
             info: SlotInfo::new(k),
             scenario,
@@ -209,6 +198,11 @@ impl IsacEnv {
     }
     pub fn aoi(&self) -> &[u32] {
         &self.aoi.aoi
+    }
+    /// g, the slot (1-based) of the last reliable measurement: what a user decoding in the
+    /// next slot receives is that old (Eq. aoi_update).
+    pub fn generation(&self) -> usize {
+        self.aoi.generation
     }
     /// Time-averaged AoI Δ̄ of the slots so far.
     pub fn time_average_aoi(&self) -> f64 {
@@ -311,19 +305,8 @@ impl IsacEnv {
         );
 
         // Channels at the new position (also the observation's user geometry).
-        for (k, user) in self.scenario.users.iter().enumerate() {
-            let (psi, theta, dist) = aod_angles(self.uav, p.altitude_m, *user);
-            self.geometry[k] = [dist, psi, theta];
-            steering_vector(psi, theta, p.mx, p.my, &mut self.steer);
-            let beta = friis_gain(dv.g_elem, dv.g_user, dv.wavelength_m, dist);
-            channel_vector(
-                beta,
-                dist,
-                dv.wavelength_m,
-                &self.steer,
-                &mut self.h[k * m..(k + 1) * m],
-            );
-        }
+        self.links
+            .channels(p, dv, &self.scenario.users, self.uav);
 
         // Eq. (v_target): unit-norm steering toward the KF prediction.
         let (psi, theta, _) = aod_angles(self.uav, p.altitude_m, beam);
@@ -332,20 +315,10 @@ impl IsacEnv {
         self.v_target.iter_mut().for_each(|x| *x *= inv_sqrt_m);
 
         // RZF directions and Eq. (beam_decompose).
-        let p_sched_w: f64 = info.rho_users.iter().sum::<f64>() * dv.p_max_w;
-        let alpha = rzf_alpha(n_sched, dv.noise_w, p_sched_w, p.rzf_alpha_floor);
-        self.rzf
-            .directions(&self.h, &info.scheduled, alpha, &mut self.v);
-        for k in 0..k_users {
-            let amp = (info.rho_users[k] * dv.p_max_w).sqrt();
-            for (w, v) in self.w[k * m..(k + 1) * m]
-                .iter_mut()
-                .zip(&self.v[k * m..(k + 1) * m])
-            {
-                *w = v * amp;
-            }
-        }
-        sinr(&self.h, &self.w, m, dv.noise_w, &mut info.sinr);
+        self.links
+            .directions(p, dv, &info.scheduled, n_sched, &info.rho_users);
+        self.links
+            .beams_and_sinr(dv, &info.rho_users, &mut info.sinr);
 
         // Radar toward the true target.
         let target = self.scenario.target[i];
@@ -407,7 +380,9 @@ impl IsacEnv {
             * self.info.rho_target
             * self.derived.p_max_w;
         let users: f64 = (0..prm.k_users)
-            .map(|k| crate::physics::geometry::inner(&a, &self.w[k * m..(k + 1) * m]).norm_sqr())
+            .map(|k| {
+                crate::physics::geometry::inner(&a, &self.links.w[k * m..(k + 1) * m]).norm_sqr()
+            })
             .sum();
         self.derived.g_elem * (target + users)
     }
@@ -415,7 +390,7 @@ impl IsacEnv {
     fn update_geometry(&mut self) {
         for (k, user) in self.scenario.users.iter().enumerate() {
             let (psi, theta, dist) = aod_angles(self.uav, self.params.altitude_m, *user);
-            self.geometry[k] = [dist, psi, theta];
+            self.links.geometry[k] = [dist, psi, theta];
         }
     }
 
@@ -433,7 +408,7 @@ impl IsacEnv {
         put(scale_coord(self.uav[0], area));
         put(scale_coord(self.uav[1], area));
         for k in 0..p.k_users {
-            let [dist, psi, theta] = self.geometry[k];
+            let [dist, psi, theta] = self.links.geometry[k];
             put(dist / area);
             put(psi / pi);
             put(theta / (pi / 2.0));

@@ -2,6 +2,7 @@
 //! agents' validation, other tasks later), behind one allocation-free trait.
 
 pub mod isac;
+pub mod links;
 pub mod observation;
 pub mod pendulum;
 

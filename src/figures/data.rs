@@ -58,6 +58,22 @@ impl Table {
             .collect()
     }
 
+    /// The `scheme` column, every entry a registered scheme (an unknown one is an error, so
+    /// no scheme silently drops out of a figure or a summary).
+    pub fn schemes(&self) -> Result<Vec<String>> {
+        let names = self.strs("scheme")?;
+        if let Some(bad) = names
+            .iter()
+            .find(|n| n.parse::<crate::schemes::Scheme>().is_err())
+        {
+            return Err(self.err(format!(
+                "unknown scheme `{bad}` (registered: {})",
+                crate::schemes::Scheme::valid_names()
+            )));
+        }
+        Ok(names)
+    }
+
     /// A string column.
     pub fn strs(&self, name: &str) -> Result<Vec<String>> {
         let ca = self
@@ -139,7 +155,7 @@ pub fn aoi_by_scheme(t: &Table, param: &str) -> Result<SchemeSeries> {
             .then(|| t.f64s("train_seed"))
             .transpose()?;
     Ok(mean_ci_by_scheme(
-        &t.strs("scheme")?,
+        &t.schemes()?,
         &t.f64s(param)?,
         &t.f64s("mean_aoi")?,
         seeds.as_deref(),
@@ -161,22 +177,15 @@ pub fn aoi_markdown(t: &Table, param: &str) -> Result<String> {
             .join(" | "),
         "---|".repeat(xs.len())
     );
-    for scheme in super::style::SCHEME_ORDER
-        .iter()
-        .filter(|s| data.contains_key(**s))
-    {
+    for scheme in crate::schemes::Scheme::all().filter(|s| data.contains_key(s.name())) {
         let cells: Vec<String> = xs
             .iter()
-            .map(|x| match data[*scheme].iter().find(|p| p.0 == *x) {
+            .map(|x| match data[scheme.name()].iter().find(|p| p.0 == *x) {
                 Some(p) => format!("{:.2} ± {:.2}", p.1, p.2),
                 None => "–".into(),
             })
             .collect();
-        out.push_str(&format!(
-            "| {} | {} |\n",
-            super::style::scheme_style(scheme).label,
-            cells.join(" | ")
-        ));
+        out.push_str(&format!("| {} | {} |\n", scheme.label(), cells.join(" | ")));
     }
     Ok(out)
 }
@@ -185,7 +194,7 @@ pub fn aoi_markdown(t: &Table, param: &str) -> Result<String> {
 /// scheme (by its label), the mean AoI ± 95 % CI (across the training seeds' means for a
 /// scheme with several seeds, across episodes otherwise) and each seed's mean.
 pub fn seeds_markdown(t: &Table, param: &str, value: f64) -> Result<String> {
-    let schemes = t.strs("scheme")?;
+    let schemes = t.schemes()?;
     let x = t.f64s(param)?;
     let y = t.f64s("mean_aoi")?;
     let seeds = t.f64s("train_seed")?;
@@ -202,8 +211,8 @@ pub fn seeds_markdown(t: &Table, param: &str, value: f64) -> Result<String> {
             .push(y[i]);
     }
     let mut out = String::from("| scheme | mean AoI | per training seed |\n|---|---|---|\n");
-    for scheme in super::style::SCHEME_ORDER {
-        let Some(runs) = by_scheme.get(scheme) else {
+    for scheme in crate::schemes::Scheme::all() {
+        let Some(runs) = by_scheme.get(scheme.name()) else {
             continue;
         };
         let means: Vec<f64> = runs.values().map(|v| mean(v)).collect();
@@ -220,7 +229,7 @@ pub fn seeds_markdown(t: &Table, param: &str, value: f64) -> Result<String> {
         };
         out.push_str(&format!(
             "| {} | {m:.2} ± {ci:.2} | {per_seed} |\n",
-            super::style::scheme_style(scheme).label
+            scheme.label()
         ));
     }
     Ok(out)

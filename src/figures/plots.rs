@@ -12,9 +12,10 @@ use plotters::prelude::*;
 
 use super::data::{aoi_by_scheme, smooth, SchemeSeries, Table};
 use super::style::{
-    font, register_font, scheme_style, series_color, Marker, SCHEME_ORDER, SIZE_PX,
+    font, register_font, series_color, Marker, SIZE_PX,
 };
 use super::FigureDef;
+use crate::schemes::Scheme;
 use crate::error::{Error, Result};
 
 fn pe<E: std::fmt::Debug>(e: E) -> Error {
@@ -150,9 +151,9 @@ fn draw_aoi_vs<DB: DrawingBackend>(
         .y_label_formatter(&|y| format!("{y:.0}"))
         .draw()
         .map_err(pe)?;
-    for scheme in SCHEME_ORDER.iter().filter(|s| data.contains_key(**s)) {
-        let st = scheme_style(scheme);
-        let pts = &data[*scheme];
+    for scheme in Scheme::all().filter(|s| data.contains_key(s.name())) {
+        let st = scheme.style();
+        let pts = &data[scheme.name()];
         let stroke = st.color.stroke_width(6);
         let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
         let anno = if st.dash.0 == 0 {
@@ -170,7 +171,7 @@ fn draw_aoi_vs<DB: DrawingBackend>(
                 .map_err(pe)?
         };
         let (c, dash) = (st.color, st.dash);
-        anno.label(st.label)
+        anno.label(scheme.label())
             .legend(move |(x, y)| legend_line(x, y, c, dash));
         chart
             .draw_series(pts.iter().map(|p| {
@@ -187,6 +188,10 @@ fn draw_aoi_vs<DB: DrawingBackend>(
             Marker::Triangle => {
                 chart.draw_series(line.iter().map(|&p| TriangleMarker::new(p, r + 4, fill)))
             }
+            Marker::TriangleDown => chart.draw_series(line.iter().map(|&p| {
+                EmptyElement::at(p)
+                    + Polygon::new(vec![(0, r + 4), (r + 4, -r), (-r - 4, -r)], fill)
+            })),
             Marker::Diamond => chart.draw_series(line.iter().map(|&p| {
                 EmptyElement::at(p)
                     + Polygon::new(vec![(0, -r - 4), (r + 4, 0), (0, r + 4), (-r - 4, 0)], fill)
@@ -292,7 +297,7 @@ fn draw_curves<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, curves: &[Curv
 /// The training curves of SAC and A2C at every value of `param` in a `_curves` table.
 fn training_curves(t: &Table, param: &str, label: impl Fn(f64) -> String) -> Result<Vec<Curve>> {
     let (scheme, x, steps, ret, seed) = (
-        t.strs("scheme")?,
+        t.schemes()?,
         t.f64s(param)?,
         t.f64s("env_steps")?,
         t.f64s("return")?,
@@ -352,7 +357,11 @@ fn training_curves(t: &Table, param: &str, label: impl Fn(f64) -> String) -> Res
         curves.push(Curve {
             label: format!(
                 "{}, {}",
-                scheme_style(s).label.split(' ').next().unwrap_or(s),
+                s.parse::<Scheme>()?
+                    .label()
+                    .split(' ')
+                    .next()
+                    .unwrap_or(s),
                 label(f64::from_bits(*xb))
             ),
             color: series_color(ci),
@@ -716,7 +725,7 @@ pub fn render_figure(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<
         "trajectories" | "snr_sinr_vs_sigma_req" => {
             let t = Table::load(results, "trajectories_traces.parquet", fig.sweep)?;
             let (scheme, sigma, user, slot) = (
-                t.strs("scheme")?,
+                t.schemes()?,
                 t.f64s("sigma_req_m")?,
                 t.f64s("user")?,
                 t.f64s("slot")?,

@@ -21,69 +21,24 @@ pub fn register_font() {
 }
 
 /// Marker shapes.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Marker {
     Circle,
     Square,
     Triangle,
+    TriangleDown,
     Diamond,
     Cross,
 }
 
-/// How one scheme is drawn.
+/// How one scheme is drawn (each scheme's is in `crate::schemes::REGISTRY`).
 #[derive(Debug, Clone, Copy)]
 pub struct SchemeStyle {
-    pub label: &'static str,
     pub color: RGBColor,
     pub marker: Marker,
     /// Dash length and gap in px (0 = solid).
     pub dash: (u32, u32),
 }
-
-/// The style of a scheme (unknown names get a neutral grey).
-pub fn scheme_style(scheme: &str) -> SchemeStyle {
-    match scheme {
-        "sac" => SchemeStyle {
-            label: "SAC (proposed)",
-            color: RGBColor(0, 0, 0),
-            marker: Marker::Circle,
-            dash: (0, 0),
-        },
-        "a2c" => SchemeStyle {
-            label: "A2C",
-            color: RGBColor(0, 90, 181),
-            marker: Marker::Square,
-            dash: (40, 20),
-        },
-        "sags" => SchemeStyle {
-            label: "SAGS",
-            color: RGBColor(200, 30, 30),
-            marker: Marker::Triangle,
-            dash: (12, 12),
-        },
-        "kf-rand" => SchemeStyle {
-            label: "KF-RAND",
-            color: RGBColor(0, 140, 70),
-            marker: Marker::Diamond,
-            dash: (40, 12),
-        },
-        "kf-follow" => SchemeStyle {
-            label: "KF-FOLLOW (ours)",
-            color: RGBColor(150, 90, 0),
-            marker: Marker::Cross,
-            dash: (6, 18),
-        },
-        _ => SchemeStyle {
-            label: "other",
-            color: RGBColor(120, 120, 120),
-            marker: Marker::Circle,
-            dash: (0, 0),
-        },
-    }
-}
-
-/// Scheme order in legends.
-pub const SCHEME_ORDER: [&str; 5] = ["sac", "a2c", "sags", "kf-rand", "kf-follow"];
 
 /// A sequence of distinct colours for series that are not schemes (parameter values).
 pub fn series_color(i: usize) -> RGBColor {

@@ -39,6 +39,7 @@ pub enum JobKind {
 pub struct JobSpec {
     pub kind: JobKind,
     pub scheme: String,
+    #[serde(serialize_with = "params_form")]
     pub params: SystemParams,
     /// Train: the run seed. Eval: the training seed of a learned scheme (0 for baselines).
     /// Trace: the evaluation episode seed.
@@ -49,6 +50,14 @@ pub struct JobSpec {
     pub a2c: Option<A2cConfig>,
     /// The training job a learned scheme's evaluation or trace needs.
     pub depends_on: Option<String>,
+}
+
+/// The parameters as a job specifies them: `kf_rand_sensing: threshold`, the reading of every
+/// job that predates the parameter, is left out, so those jobs keep their ids (and
+/// `Scheme::job_params` gives every scheme but KF-RAND that reading).
+fn params_form<S: serde::Serializer>(p: &SystemParams, s: S) -> std::result::Result<S::Ok, S::Error> {
+    let threshold = p.kf_rand_sensing == crate::params::KfRandSensing::Threshold;
+    crate::yaml::to_value_without(p, |name, _| threshold && name == "kf_rand_sensing").serialize(s)
 }
 
 /// A job with its id.
@@ -190,8 +199,9 @@ enum PolicySource {
 
 impl PolicySource {
     fn for_job(spec: &JobSpec, layout: &Layout) -> Result<Self> {
-        match spec.scheme.as_str() {
-            "sac" | "a2c" => {
+        let scheme: Scheme = spec.scheme.parse()?;
+        match scheme.is_learned() {
+            true => {
                 let dep = spec.depends_on.as_ref().ok_or_else(|| {
                     Error::param(
                         "depends_on",
@@ -203,13 +213,13 @@ impl PolicySource {
                     LearnedPolicy::load(&layout.run_dir(dep))?.0,
                 ))
             }
-            other => Ok(PolicySource::Baseline(other.parse::<Scheme>()?)),
+            false => Ok(PolicySource::Baseline(scheme)),
         }
     }
 
     fn make(&self) -> Box<dyn Policy> {
         match self {
-            PolicySource::Baseline(s) => s.policy(),
+            PolicySource::Baseline(s) => s.baseline().expect("a baseline scheme"),
             PolicySource::Learned(p) => Box::new(p.clone()),
         }
     }

@@ -10,12 +10,11 @@ use serde::{Deserialize, Serialize};
 use super::job::{Job, JobKind, JobSpec};
 use crate::agents::a2c::A2cConfig;
 use crate::agents::sac::SacConfig;
+use crate::agents::Algo;
 use crate::error::{Error, Result};
+use crate::schemes::Scheme;
 use crate::params::SystemParams;
 use crate::yaml::{self, Value};
-
-/// Valid scheme names in sweep files.
-pub const SCHEMES: [&str; 5] = ["sac", "a2c", "sags", "kf-rand", "kf-follow"];
 
 /// Training and evaluation budget of a profile.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -150,16 +149,16 @@ impl SweepFile {
         if self.schemes.is_empty() {
             return bad(
                 "schemes",
-                format!("empty; valid schemes: {}", SCHEMES.join(", ")),
+                format!("empty; valid schemes: {}", Scheme::valid_names()),
             );
         }
         for s in &self.schemes {
-            if !SCHEMES.contains(&s.as_str()) {
+            if s.parse::<Scheme>().is_err() {
                 return bad(
                     "schemes",
                     format!(
                         "unknown scheme {s:?}; valid schemes: {}",
-                        SCHEMES.join(", ")
+                        Scheme::valid_names()
                     ),
                 );
             }
@@ -313,7 +312,10 @@ impl SweepFile {
                 ));
             }
             for scheme in &self.schemes {
-                let learned = scheme == "sac" || scheme == "a2c";
+                let parsed: Scheme = scheme.parse()?;
+                let params = parsed.job_params(&params);
+                let algo = parsed.algo();
+                let learned = algo.is_some();
                 let run_seeds: Vec<Option<u64>> = if learned {
                     seeds.iter().map(|&s| Some(s)).collect()
                 } else {
@@ -321,10 +323,9 @@ impl SweepFile {
                 };
                 for seed in run_seeds {
                     let train = seed.map(|s| {
-                        let (episodes, sac_cfg, a2c_cfg) = if scheme == "sac" {
-                            (profile.sac_episodes, Some(sac.clone()), None)
-                        } else {
-                            (profile.a2c_episodes, None, Some(a2c.clone()))
+                        let (episodes, sac_cfg, a2c_cfg) = match algo {
+                            Some(Algo::Sac) => (profile.sac_episodes, Some(sac.clone()), None),
+                            _ => (profile.a2c_episodes, None, Some(a2c.clone())),
                         };
                         Job::new(JobSpec {
                             kind: JobKind::Train,
