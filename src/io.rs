@@ -15,7 +15,12 @@ fn table_err(path: &Path, e: impl std::fmt::Display) -> Error {
     }
 }
 
-/// A temporary sibling of `path`, unique to this process and call.
+/// The marker of a temporary file's name: `.<name>.tmp-<pid>-<n>[.<ext>]`.
+pub const TEMP_MARKER: &str = ".tmp-";
+
+/// A temporary sibling of `path`, unique to this process and call: hidden, named after the
+/// writer's pid (so a later run can tell a dead writer's leftovers), and with `path`'s
+/// extension (writers that pick a format by extension, such as image encoders, still work).
 pub fn temp_sibling(path: &Path) -> PathBuf {
     use std::sync::atomic::{AtomicU64, Ordering};
     static COUNTER: AtomicU64 = AtomicU64::new(0);
@@ -24,7 +29,22 @@ pub fn temp_sibling(path: &Path) -> PathBuf {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let unique = COUNTER.fetch_add(1, Ordering::Relaxed);
-    path.with_file_name(format!(".{name}.tmp-{}-{unique}", std::process::id()))
+    let ext = path
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    path.with_file_name(format!(
+        ".{name}{TEMP_MARKER}{}-{unique}{ext}",
+        std::process::id()
+    ))
+}
+
+/// The pid of the process that made temporary file `name`, if it is one of [`temp_sibling`]'s.
+pub fn temp_owner(name: &str) -> Option<u32> {
+    if !name.starts_with('.') {
+        return None;
+    }
+    name.rsplit_once(TEMP_MARKER)?.1.split('-').next()?.parse().ok()
 }
 
 /// Writes `bytes` to `path` atomically (temporary file, fsync, rename).
@@ -65,18 +85,23 @@ pub fn write_atomic_path(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -
     result
 }
 
-/// Writes `df` as Parquet at `path` atomically, with string key-value metadata.
+/// Writes `df` as Parquet at `path` atomically, with string key-value metadata. The table is
+/// encoded in memory first, so a failing disk reports its own error ("No space left on
+/// device") rather than the encoder's.
 pub fn write_parquet(path: &Path, df: &mut DataFrame, metadata: &[(&str, String)]) -> Result<()> {
     let kv: Vec<(String, String)> = metadata
         .iter()
         .map(|(k, v)| (k.to_string(), v.clone()))
         .collect();
+    let mut bytes = Vec::new();
+    let mut w = ParquetWriter::new(&mut bytes);
+    if !kv.is_empty() {
+        w = w.with_key_value_metadata(Some(KeyValueMetadata::from_static(kv)));
+    }
+    w.finish(df).map_err(|e| table_err(path, e))?;
     write_atomic(path, |f| {
-        let mut w = ParquetWriter::new(f);
-        if !kv.is_empty() {
-            w = w.with_key_value_metadata(Some(KeyValueMetadata::from_static(kv)));
-        }
-        w.finish(df).map(|_| ()).map_err(|e| table_err(path, e))
+        use std::io::Write;
+        f.write_all(&bytes).map_err(|e| Error::io(path, e))
     })
 }
 

@@ -8,12 +8,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::physics::constants::SPEED_OF_LIGHT_MPS;
 use crate::yaml;
-
-/// Speed of light in vacuum, m/s.
-pub const SPEED_OF_LIGHT_MPS: f64 = 299_792_458.0;
-/// Boltzmann's constant, J/K.
-pub const BOLTZMANN_J_PER_K: f64 = 1.380_649e-23;
 
 /// How the Kalman filter is started (see docs/MODEL.md, "KF initial state").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

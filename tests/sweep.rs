@@ -597,3 +597,31 @@ fn slurm_scripts_are_shown_checked_and_leave_done_shards_out() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn stale_temporaries_are_removed_everywhere_under_results_and_live_ones_kept() {
+    use uav_isac::sweep::exec::remove_stale_temporaries;
+    let root = tmpdir("stale_tmp");
+    // A pid that has just exited: its leftovers are stale.
+    let mut child = Command::new("true").spawn().unwrap();
+    let dead = child.id();
+    child.wait().unwrap();
+    let live = std::process::id();
+    let files = [
+        (format!("runs/abc/.policy.safetensors.tmp-{dead}-0.safetensors"), false),
+        (format!("claims/.x.claim.tmp-{dead}-1.claim"), false),
+        (format!(".sigma_req.parquet.tmp-{dead}-2.parquet"), false),
+        (format!("jobs/.j.parquet.tmp-{dead}-3.parquet"), false),
+        (format!("jobs/.k.parquet.tmp-{live}-4.parquet"), true),
+        ("jobs/visible.parquet".to_string(), true),
+    ];
+    for (f, _) in &files {
+        let p = root.join(f);
+        std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+        std::fs::write(&p, "x").unwrap();
+    }
+    remove_stale_temporaries(&root);
+    for (f, kept) in &files {
+        assert_eq!(root.join(f).exists(), *kept, "{f}");
+    }
+}

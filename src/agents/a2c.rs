@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::validation::Validation;
 use super::{check_all_finite, check_finite, hyper_err};
 use crate::error::Result;
+use crate::nn::norm::RunningNorm;
 use crate::nn::{GradClip, Mlp, MlpCache, RmsProp};
 
 const HALF_LN_2PI: f32 = 0.918_938_5;
@@ -175,51 +176,6 @@ pub struct A2cMetrics {
     /// Entropy of the Gaussian policy (per action vector).
     pub entropy: f64,
     pub grad_norm: f64,
-}
-
-/// Running mean and variance (parallel Welford), per feature.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RunningNorm {
-    pub mean: Vec<f64>,
-    pub var: Vec<f64>,
-    pub count: f64,
-}
-
-impl RunningNorm {
-    pub fn new(dim: usize) -> Self {
-        RunningNorm {
-            mean: vec![0.0; dim],
-            var: vec![1.0; dim],
-            count: 1e-4,
-        }
-    }
-
-    /// Folds in `batch` rows of `x` (batch × dim).
-    pub fn update(&mut self, x: &[f32], batch: usize) {
-        let dim = self.mean.len();
-        let n = batch as f64;
-        for j in 0..dim {
-            let col = (0..batch).map(|b| x[b * dim + j] as f64);
-            let m = col.clone().sum::<f64>() / n;
-            let v = col.map(|c| (c - m) * (c - m)).sum::<f64>() / n;
-            let delta = m - self.mean[j];
-            let total = self.count + n;
-            self.mean[j] += delta * n / total;
-            let m2 = self.var[j] * self.count + v * n + delta * delta * self.count * n / total;
-            self.var[j] = m2 / total;
-        }
-        self.count += n;
-    }
-
-    /// (x − μ)/√(σ² + 1e-8), clipped to ±10.
-    pub fn apply(&self, x: &[f32], out: &mut [f32]) {
-        let dim = self.mean.len();
-        for (i, (o, v)) in out.iter_mut().zip(x).enumerate() {
-            let j = i % dim;
-            *o = (((*v as f64) - self.mean[j]) / (self.var[j] + 1e-8).sqrt()).clamp(-10.0, 10.0)
-                as f32;
-        }
-    }
 }
 
 #[derive(Debug, Clone)]

@@ -284,7 +284,7 @@ impl Persist for ChaCha8Rng {
     }
 }
 
-impl Persist for super::a2c::RunningNorm {
+impl Persist for crate::nn::norm::RunningNorm {
     fn save_to(&self, ck: &mut Checkpoint, prefix: &str) {
         ck.put_f64(&format!("{prefix}.mean"), &self.mean);
         ck.put_f64(&format!("{prefix}.var"), &self.var);

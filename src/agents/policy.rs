@@ -14,6 +14,7 @@ use super::Algo;
 use crate::baselines::Policy;
 use crate::env::{Decision, Env, IsacEnv};
 use crate::error::{Error, Result};
+use crate::nn::norm::FrozenNorm;
 use crate::nn::{store, Mlp, MlpCache};
 use crate::params::SystemParams;
 
@@ -99,15 +100,14 @@ pub fn save_a2c(path: &Path, agent: &A2c) -> Result<()> {
         store::mlp_tensors("actor", &agent.actor, &mut t)?;
         store::mlp_tensors("value", &agent.value, &mut t)?;
         if let Some(n) = &agent.obs_norm {
-            let f = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
+            let frozen = n.frozen();
             t.insert(
                 "obs_norm.mean".into(),
-                Tensor::from_slice(&f(&n.mean), n.mean.len(), &Device::Cpu)?,
+                Tensor::from_slice(&frozen.mean, frozen.mean.len(), &Device::Cpu)?,
             );
-            let std: Vec<f64> = n.var.iter().map(|v| (v + 1e-8).sqrt()).collect();
             t.insert(
                 "obs_norm.std".into(),
-                Tensor::from_slice(&f(&std), std.len(), &Device::Cpu)?,
+                Tensor::from_slice(&frozen.std, frozen.std.len(), &Device::Cpu)?,
             );
         }
         t.insert(
@@ -123,13 +123,7 @@ pub fn save_a2c(path: &Path, agent: &A2c) -> Result<()> {
 /// The deterministic policy of an A2C agent: its actor and observation statistics.
 pub fn a2c_policy(a: &A2c) -> LearnedPolicy {
     let mut p = LearnedPolicy::new(Algo::A2c, a.actor.clone(), a.act_dim);
-    p.obs_norm = a.obs_norm.as_ref().map(|n| {
-        let f = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
-        (
-            f(&n.mean),
-            f(&n.var.iter().map(|v| (v + 1e-8).sqrt()).collect::<Vec<_>>()),
-        )
-    });
+    p.obs_norm = a.obs_norm.as_ref().map(|n| n.frozen());
     p
 }
 
@@ -139,7 +133,7 @@ pub struct LearnedPolicy {
     pub algo: Algo,
     pub actor: Mlp,
     /// Observation mean and standard deviation when the agent normalised its inputs.
-    pub obs_norm: Option<(Vec<f32>, Vec<f32>)>,
+    pub obs_norm: Option<FrozenNorm>,
     net_obs: Vec<f32>,
     act_dim: usize,
     cache: MlpCache,
@@ -173,7 +167,7 @@ impl LearnedPolicy {
                     message: "malformed obs_norm tensors".into(),
                 });
             }
-            policy.obs_norm = Some((mean, std));
+            policy.obs_norm = Some(FrozenNorm { mean, std });
         }
         Ok((policy, cfg))
     }
@@ -195,10 +189,8 @@ impl LearnedPolicy {
     /// The deterministic action for one observation (no allocation after the first call).
     pub fn act(&mut self, obs: &[f32], out: &mut [f32]) {
         match &self.obs_norm {
-            Some((mean, std)) => {
-                for (((n, o), m), s) in self.net_obs.iter_mut().zip(obs).zip(mean).zip(std) {
-                    *n = ((o - m) / s).clamp(-10.0, 10.0);
-                }
+            Some(norm) => {
+                norm.apply(obs, &mut self.net_obs);
                 self.actor.forward(&self.net_obs, 1, &mut self.cache);
             }
             None => self.actor.forward(obs, 1, &mut self.cache),

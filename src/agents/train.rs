@@ -513,7 +513,7 @@ pub fn train_sac<E: Env + Clone>(
 /// What the A2C run loop carries across rollouts besides the agent: exactly what its
 /// checkpoint holds.
 struct A2cProgress {
-    reward_norm: Option<super::a2c::RunningNorm>,
+    reward_norm: Option<crate::nn::norm::RunningNorm>,
     /// Discounted returns of the running episodes (reward normalisation).
     disc_ret: Vec<f64>,
     /// The episode seed each environment is on (a checkpoint rebuilds the environments).
@@ -630,7 +630,7 @@ pub fn train_a2c<E: Env + Clone>(
     let mut p = A2cProgress {
         reward_norm: cfg
             .normalize_reward
-            .then(|| super::a2c::RunningNorm::new(1)),
+            .then(|| crate::nn::norm::RunningNorm::new(1)),
         disc_ret: vec![0.0; ne],
         env_seed: (0..ne as u64).collect(),
         next_seed: ne as u64,
@@ -683,7 +683,7 @@ pub fn train_a2c<E: Env + Clone>(
                 if let Some(rn) = p.reward_norm.as_mut() {
                     p.disc_ret[e] = p.disc_ret[e] * gamma as f64 + out.reward;
                     rn.update(&[p.disc_ret[e] as f32], 1);
-                    r = (r as f64 / (rn.var[0] + 1e-8).sqrt()).clamp(-10.0, 10.0) as f32;
+                    r = rn.scale(r, 0);
                     if done {
                         p.disc_ret[e] = 0.0;
                     }

@@ -33,31 +33,23 @@ macro_rules! both {
     };
 }
 
-/// [`both!`] at a given pixel size.
+/// [`both!`] at a given pixel size; each file is written atomically (`io::write_atomic_path`).
 macro_rules! both_sized {
     ($out:expr, $name:expr, $size:expr, $draw:expr) => {{
         let (out, name): (&Path, &str) = ($out, $name);
-        let mut files = Vec::new();
-        let pid = std::process::id();
         let png = out.join(format!("{name}.png"));
-        let tmp = out.join(format!(".{name}.tmp-{pid}.png"));
-        {
-            let root = BitMapBackend::new(&tmp, $size).into_drawing_area();
+        crate::io::write_atomic_path(&png, |tmp| {
+            let root = BitMapBackend::new(tmp, $size).into_drawing_area();
             ($draw)(&root)?;
-            root.present().map_err(pe)?;
-        }
-        std::fs::rename(&tmp, &png).map_err(|e| Error::io(&png, e))?;
-        files.push(png);
+            root.present().map_err(pe)
+        })?;
         let svg = out.join(format!("{name}.svg"));
-        let tmp = out.join(format!(".{name}.tmp-{pid}.svg"));
-        {
-            let root = SVGBackend::new(&tmp, $size).into_drawing_area();
+        crate::io::write_atomic_path(&svg, |tmp| {
+            let root = SVGBackend::new(tmp, $size).into_drawing_area();
             ($draw)(&root)?;
-            root.present().map_err(pe)?;
-        }
-        std::fs::rename(&tmp, &svg).map_err(|e| Error::io(&svg, e))?;
-        files.push(svg);
-        Ok::<Vec<PathBuf>, Error>(files)
+            root.present().map_err(pe)
+        })?;
+        Ok::<Vec<PathBuf>, Error>(vec![png, svg])
     }};
 }
 

@@ -8,6 +8,7 @@
 pub mod kernels;
 pub mod linalg;
 pub mod mlp;
+pub mod norm;
 pub mod optim;
 pub mod store;
 

@@ -80,22 +80,9 @@ pub fn mlp_from_tensors(
 
 /// Saves `tensors` to `path` atomically (temporary file, fsync, rename).
 pub fn save(path: &Path, tensors: &HashMap<String, Tensor>) -> Result<()> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    }
-    let tmp = crate::io::temp_sibling(path);
-    let result = candle_core::safetensors::save(tensors, &tmp)
-        .map_err(|e| table_err(path, e))
-        .and_then(|_| {
-            std::fs::File::open(&tmp)
-                .and_then(|f| f.sync_all())
-                .map_err(|e| Error::io(&tmp, e))
-        })
-        .and_then(|_| std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e)));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    crate::io::write_atomic_path(path, |tmp| {
+        candle_core::safetensors::save(tensors, tmp).map_err(|e| table_err(path, e))
+    })
 }
 
 /// Loads every tensor of a safetensors file.

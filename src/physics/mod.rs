@@ -7,6 +7,7 @@
 
 pub mod aoi;
 pub mod channel;
+pub mod constants;
 pub mod geometry;
 pub mod kalman;
 pub mod radar;

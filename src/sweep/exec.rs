@@ -216,8 +216,11 @@ fn try_claim(layout: &Layout, id: &str) -> Result<Option<Claim>> {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     }
     let tmp = crate::io::temp_sibling(&path);
-    std::fs::write(&tmp, format!("{} {}\n", std::process::id(), hostname()))
-        .map_err(|e| Error::io(&tmp, e))?;
+    if let Err(e) = std::fs::write(&tmp, format!("{} {}\n", std::process::id(), hostname())) {
+        // A full disk can leave a partial file: nothing of a failed claim stays behind.
+        let _ = std::fs::remove_file(&tmp);
+        return Err(Error::io(&tmp, e));
+    }
     let mut claimed = None;
     for _ in 0..2 {
         match std::fs::hard_link(&tmp, &path) {
@@ -261,20 +264,26 @@ fn claim_or_wait(layout: &Layout, id: &str, force: bool) -> Result<Option<Claim>
     }
 }
 
-/// Hidden temporary files left by killed writers (never visible as results).
-fn remove_stale_temporaries(layout: &Layout) {
+/// Removes the hidden temporary files that killed writers left anywhere under the results
+/// directory (tables, job results, run directories, claims; never visible as results).
+/// A file is removed only when the process that made it is no longer alive on this host.
+pub fn remove_stale_temporaries(root: &Path) {
     let pid = std::process::id();
-    for dir in [layout.root.join("jobs")] {
+    let mut dirs = vec![root.to_path_buf()];
+    while let Some(dir) = dirs.pop() {
         let Ok(entries) = std::fs::read_dir(&dir) else {
             continue;
         };
         for e in entries.flatten() {
+            let path = e.path();
+            if e.file_type().is_ok_and(|t| t.is_dir()) {
+                dirs.push(path);
+                continue;
+            }
             let name = e.file_name().to_string_lossy().into_owned();
-            // .<name>.tmp-<pid>-<n>: remove when <pid> is not alive on this host.
-            if let Some(rest) = name.split(".tmp-").nth(1) {
-                let owner = rest.split('-').next().unwrap_or("");
-                if owner != pid.to_string() && !Path::new(&format!("/proc/{owner}")).exists() {
-                    let _ = std::fs::remove_file(e.path());
+            if let Some(owner) = crate::io::temp_owner(&name) {
+                if owner != pid && !Path::new(&format!("/proc/{owner}")).exists() {
+                    let _ = std::fs::remove_file(&path);
                 }
             }
         }
@@ -379,7 +388,7 @@ impl Reporter {
 pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<Summary> {
     std::fs::create_dir_all(layout.root.join("jobs"))
         .map_err(|e| Error::io(layout.root.join("jobs"), e))?;
-    remove_stale_temporaries(layout);
+    remove_stale_temporaries(&layout.root);
     let jobs = shard_jobs(&exp.jobs, opts.shard);
     let todo: Vec<&Job> = jobs
         .iter()
