@@ -58,7 +58,12 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
         ["learn", budgets, files @ ..] if !files.is_empty() => {
             let budgets_s: Vec<f64> = budgets
                 .split(',')
-                .map(|b| b.trim().parse::<f64>().ok().filter(|v| *v > 0.0 && v.is_finite()))
+                .map(|b| {
+                    b.trim()
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|v| *v > 0.0 && v.is_finite())
+                })
                 .collect::<Option<_>>()
                 .ok_or_else(|| format!("budgets `{budgets}`: comma-separated core-seconds > 0"))?;
             let mut points = Vec::new();
@@ -149,7 +154,9 @@ mod tests {
     #[test]
     fn a_marker_without_end_names_its_line() {
         let t = "a\n<!-- table: aoi s p -->\n| x |\n";
-        let e = refresh(t, "x.md", Path::new("nowhere")).unwrap_err().to_string();
+        let e = refresh(t, "x.md", Path::new("nowhere"))
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("x.md:2:"), "{e}");
         assert!(e.contains("<!-- /table -->"), "{e}");
     }
@@ -157,7 +164,12 @@ mod tests {
     #[test]
     fn an_unknown_table_kind_names_the_valid_forms() {
         let t = "<!-- table: pie chart -->\n<!-- /table -->\n";
-        let e = refresh(t, "x.md", Path::new("nowhere")).unwrap_err().to_string();
-        assert!(e.contains("x.md:1:") && e.contains("aoi SWEEP PARAM"), "{e}");
+        let e = refresh(t, "x.md", Path::new("nowhere"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("x.md:1:") && e.contains("aoi SWEEP PARAM"),
+            "{e}"
+        );
     }
 }

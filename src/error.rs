@@ -21,13 +21,10 @@ pub enum Error {
     /// A YAML document that does not parse or does not match the expected shape.
     #[error("{path}: {message}")]
     Yaml { path: String, message: String },
-    /// An I/O failure on a named file.
-    #[error("{path}: {source}")]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    /// An I/O failure on a named file. The OS error is part of the message (not a separate
+    /// cause), so a printed cause chain says it once.
+    #[error("{path}: {err}")]
+    Io { path: PathBuf, err: std::io::Error },
     /// A Parquet/DataFrame failure on a named file.
     #[error("{path}: {message}")]
     Table { path: PathBuf, message: String },
@@ -71,7 +68,7 @@ impl Error {
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
-            source,
+            err: source,
         }
     }
 }

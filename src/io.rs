@@ -44,7 +44,12 @@ pub fn temp_owner(name: &str) -> Option<u32> {
     if !name.starts_with('.') {
         return None;
     }
-    name.rsplit_once(TEMP_MARKER)?.1.split('-').next()?.parse().ok()
+    name.rsplit_once(TEMP_MARKER)?
+        .1
+        .split('-')
+        .next()?
+        .parse()
+        .ok()
 }
 
 /// Writes `bytes` to `path` atomically (temporary file, fsync, rename).

@@ -203,7 +203,11 @@ pub fn budget_table(results: &[LearnPoint], budgets_s: &[f64], kf_rand: &[(f64, 
     };
     let mut out = format!(
         "| point | {} | KF-RAND |\n|---|{}---|\n",
-        budgets_s.iter().map(|&b| budget_label(b)).collect::<Vec<_>>().join(" | "),
+        budgets_s
+            .iter()
+            .map(|&b| budget_label(b))
+            .collect::<Vec<_>>()
+            .join(" | "),
         "---|".repeat(budgets_s.len())
     );
     for (label, kr) in labels.iter().zip(kf_rand) {

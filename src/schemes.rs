@@ -9,8 +9,8 @@ use std::str::FromStr;
 use plotters::style::RGBColor;
 
 use crate::agents::Algo;
-use crate::baselines::{kf_follow::KfFollow, kf_greedy::KfGreedy, kf_rand::KfRand, sags::Sags};
 use crate::baselines::Policy;
+use crate::baselines::{kf_follow::KfFollow, kf_greedy::KfGreedy, kf_rand::KfRand, sags::Sags};
 use crate::error::{Error, Result};
 use crate::figures::style::{Marker, SchemeStyle};
 use crate::params::{KfRandSensing, SystemParams};
@@ -143,7 +143,10 @@ impl Scheme {
     }
     /// The names of every scheme, comma separated (for error messages).
     pub fn valid_names() -> String {
-        Scheme::all().map(|s| s.name()).collect::<Vec<_>>().join(", ")
+        Scheme::all()
+            .map(|s| s.name())
+            .collect::<Vec<_>>()
+            .join(", ")
     }
     /// The parameters that a job of this scheme is specified by: a reading that only KF-RAND
     /// has (`kf_rand_sensing`) is reset, for every other scheme, to the value left out of the

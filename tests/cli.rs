@@ -188,10 +188,16 @@ fn every_subcommand_has_help() {
         let o = bin().args([sub.as_str(), "--help"]).output().unwrap();
         let text = String::from_utf8(o.stdout).unwrap();
         assert!(o.status.success(), "{sub} --help failed");
-        assert!(text.contains(&format!("Usage: uav-isac {sub}")), "{sub}: {text}");
+        assert!(
+            text.contains(&format!("Usage: uav-isac {sub}")),
+            "{sub}: {text}"
+        );
         checked += 1;
         for nested in listed_subcommands(&text) {
-            let o = bin().args([sub.as_str(), &nested, "--help"]).output().unwrap();
+            let o = bin()
+                .args([sub.as_str(), &nested, "--help"])
+                .output()
+                .unwrap();
             let t = String::from_utf8(o.stdout).unwrap();
             assert!(
                 o.status.success() && t.contains(&format!("Usage: uav-isac {sub} {nested}")),
@@ -218,11 +224,22 @@ fn docs_check_names_a_stale_table_and_docs_rewrites_it() {
     assert!(!o.status.success());
     let err = String::from_utf8(o.stderr).unwrap();
     assert!(err.contains("page.md:3"), "{err}");
-    assert_eq!(std::fs::read_to_string(&md).unwrap(), stale, "--check changed the file");
-    let o = bin().args(["docs", "--results", results]).arg(&md).output().unwrap();
+    assert_eq!(
+        std::fs::read_to_string(&md).unwrap(),
+        stale,
+        "--check changed the file"
+    );
+    let o = bin()
+        .args(["docs", "--results", results])
+        .arg(&md)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let new = std::fs::read_to_string(&md).unwrap();
-    assert!(new.contains("| SAC (proposed) |") && !new.contains("typed"), "{new}");
+    assert!(
+        new.contains("| SAC (proposed) |") && !new.contains("typed"),
+        "{new}"
+    );
     let o = bin()
         .args(["docs", "--check", "--results", results])
         .arg(&md)

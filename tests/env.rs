@@ -169,10 +169,13 @@ fn non_finite_action_is_an_error() {
 fn same_seed_gives_bit_identical_traces() {
     let p = SystemParams::default();
     for scheme in Scheme::all().filter(|s| !s.is_learned()) {
-        let a = uav_isac::trace::trace_episode(&p, scheme.baseline().unwrap().as_mut(), 42).unwrap();
-        let b = uav_isac::trace::trace_episode(&p, scheme.baseline().unwrap().as_mut(), 42).unwrap();
+        let a =
+            uav_isac::trace::trace_episode(&p, scheme.baseline().unwrap().as_mut(), 42).unwrap();
+        let b =
+            uav_isac::trace::trace_episode(&p, scheme.baseline().unwrap().as_mut(), 42).unwrap();
         assert!(a.equals_missing(&b), "{scheme}: traces differ");
-        let c = uav_isac::trace::trace_episode(&p, scheme.baseline().unwrap().as_mut(), 43).unwrap();
+        let c =
+            uav_isac::trace::trace_episode(&p, scheme.baseline().unwrap().as_mut(), 43).unwrap();
         assert!(
             !a.equals_missing(&c),
             "{scheme}: different seeds gave the same trace"

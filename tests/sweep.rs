@@ -608,7 +608,10 @@ fn stale_temporaries_are_removed_everywhere_under_results_and_live_ones_kept() {
     child.wait().unwrap();
     let live = std::process::id();
     let files = [
-        (format!("runs/abc/.policy.safetensors.tmp-{dead}-0.safetensors"), false),
+        (
+            format!("runs/abc/.policy.safetensors.tmp-{dead}-0.safetensors"),
+            false,
+        ),
         (format!("claims/.x.claim.tmp-{dead}-1.claim"), false),
         (format!(".sigma_req.parquet.tmp-{dead}-2.parquet"), false),
         (format!("jobs/.j.parquet.tmp-{dead}-3.parquet"), false),

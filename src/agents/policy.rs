@@ -62,7 +62,15 @@ impl RunConfig {
     }
 
     pub fn load(dir: &Path) -> Result<Self> {
-        crate::yaml::parse_file(&dir.join("config.yaml"))
+        let path = dir.join("config.yaml");
+        if !path.is_file() {
+            return Err(Error::param(
+                "policy",
+                dir.display(),
+                "not a run directory (no config.yaml; `uav-isac train --out DIR` writes one)",
+            ));
+        }
+        crate::yaml::parse_file(&path)
     }
 }
 

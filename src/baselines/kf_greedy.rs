@@ -109,7 +109,10 @@ impl KfGreedy {
             let mut change = 0.0f64;
             for k in (0..k_users).filter(|&k| self.scheduled[k]) {
                 let g = &self.gain[k * k_users..(k + 1) * k_users];
-                let interference: f64 = (0..k_users).filter(|&j| j != k).map(|j| rho[j] * g[j]).sum();
+                let interference: f64 = (0..k_users)
+                    .filter(|&j| j != k)
+                    .map(|j| rho[j] * g[j])
+                    .sum();
                 next[k] = target * (interference + dv.noise_w) / g[k];
                 change = change.max((next[k] - rho[k]).abs() / next[k]);
             }
@@ -194,10 +197,17 @@ impl Policy for KfGreedy {
         let reduction: Vec<u64> = env
             .aoi()
             .iter()
-            .map(|&a| if n == 1 { 0 } else { (a as u64 + 1).saturating_sub(fresh) })
+            .map(|&a| {
+                if n == 1 {
+                    0
+                } else {
+                    (a as u64 + 1).saturating_sub(fresh)
+                }
+            })
             .collect();
         let uav = env.uav();
-        let candidates = Self::candidates(uav, env.next_beam_position(), dv.uav_step_max_m, p.area_m);
+        let candidates =
+            Self::candidates(uav, env.next_beam_position(), dv.uav_step_max_m, p.area_m);
         let mut chosen: Option<Plan> = None;
         for q in candidates {
             // Users by reduction, then nearest first (cheaper to serve); index breaks ties.
@@ -224,7 +234,11 @@ impl Policy for KfGreedy {
         if served > 0.0 {
             let scale = (1.0 - plan.rho_target) / served;
             for (l, r) in out.logits.iter_mut().zip(&plan.rho_users) {
-                *l = if *r > 0.0 { (r * scale).ln() } else { f64::NEG_INFINITY };
+                *l = if *r > 0.0 {
+                    (r * scale).ln()
+                } else {
+                    f64::NEG_INFINITY
+                };
             }
             out.tau = out
                 .logits

@@ -305,8 +305,7 @@ impl IsacEnv {
         );
 
         // Channels at the new position (also the observation's user geometry).
-        self.links
-            .channels(p, dv, &self.scenario.users, self.uav);
+        self.links.channels(p, dv, &self.scenario.users, self.uav);
 
         // Eq. (v_target): unit-norm steering toward the KF prediction.
         let (psi, theta, _) = aod_angles(self.uav, p.altitude_m, beam);

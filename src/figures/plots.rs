@@ -11,12 +11,10 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::data::{aoi_by_scheme, smooth, SchemeSeries, Table};
-use super::style::{
-    font, register_font, series_color, Marker, SIZE_PX,
-};
+use super::style::{font, register_font, series_color, Marker, SIZE_PX};
 use super::FigureDef;
-use crate::schemes::Scheme;
 use crate::error::{Error, Result};
+use crate::schemes::Scheme;
 
 fn pe<E: std::fmt::Debug>(e: E) -> Error {
     Error::Table {
@@ -349,11 +347,7 @@ fn training_curves(t: &Table, param: &str, label: impl Fn(f64) -> String) -> Res
         curves.push(Curve {
             label: format!(
                 "{}, {}",
-                s.parse::<Scheme>()?
-                    .label()
-                    .split(' ')
-                    .next()
-                    .unwrap_or(s),
+                s.parse::<Scheme>()?.label().split(' ').next().unwrap_or(s),
                 label(f64::from_bits(*xb))
             ),
             color: series_color(ci),

@@ -102,7 +102,11 @@ mod tests {
         n.update(&[1.0, 10.0, 3.0, 14.0], 2);
         n.update(&[5.0, 6.0, 7.0, 2.0, 9.0, 8.0], 3);
         assert!((n.mean[0] - 5.0).abs() < 1e-3 && (n.mean[1] - 8.0).abs() < 1e-3);
-        assert!((n.var[0] - 8.0).abs() < 1e-3 && (n.var[1] - 16.0).abs() < 1e-3, "{:?}", n.var);
+        assert!(
+            (n.var[0] - 8.0).abs() < 1e-3 && (n.var[1] - 16.0).abs() < 1e-3,
+            "{:?}",
+            n.var
+        );
         let mut out = [0.0; 2];
         n.apply(&[9.0, 0.0], &mut out);
         assert!((out[0] - 4.0 / 8f32.sqrt()).abs() < 1e-3 && (out[1] + 2.0).abs() < 1e-3);

@@ -1,9 +1,9 @@
 //! Radar sensing: array gain, radar equation, SNR, measurement covariance and the reliability
 //! test (Section II-C).
 
+use super::constants::{BOLTZMANN_J_PER_K, SPEED_OF_LIGHT_MPS};
 use super::geometry::inner;
 use super::C64;
-use super::constants::{BOLTZMANN_J_PER_K, SPEED_OF_LIGHT_MPS};
 
 /// One-way array-factor gain toward the target, Eq. (G_AF): G_AF = |aᴴ(ψ_T, ϑ_T) v_T|².
 pub fn array_factor_gain(a_target: &[C64], v_target: &[C64]) -> f64 {

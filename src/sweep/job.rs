@@ -8,15 +8,13 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::agents::a2c::A2cConfig;
-use crate::agents::policy::LearnedPolicy;
 use crate::agents::run::{
     curve_frame, train_to_dir, CheckpointOptions, MACHINE_DEPENDENT_CURVE_COLUMNS,
 };
 use crate::agents::sac::SacConfig;
 use crate::agents::Algo;
-use crate::baselines::Policy;
 use crate::error::{Error, Result};
-use crate::eval::{episodes_frame, eval_seeds, evaluate};
+use crate::eval::{episodes_frame, Actor};
 use crate::params::SystemParams;
 use crate::schemes::Scheme;
 
@@ -55,7 +53,10 @@ pub struct JobSpec {
 /// The parameters as a job specifies them: `kf_rand_sensing: threshold`, the reading of every
 /// job that predates the parameter, is left out, so those jobs keep their ids (and
 /// `Scheme::job_params` gives every scheme but KF-RAND that reading).
-fn params_form<S: serde::Serializer>(p: &SystemParams, s: S) -> std::result::Result<S::Ok, S::Error> {
+fn params_form<S: serde::Serializer>(
+    p: &SystemParams,
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
     let threshold = p.kf_rand_sensing == crate::params::KfRandSensing::Threshold;
     crate::yaml::to_value_without(p, |name, _| threshold && name == "kf_rand_sensing").serialize(s)
 }
@@ -166,21 +167,19 @@ pub fn run_job(
                 .drop_many(MACHINE_DEPENDENT_CURVE_COLUMNS)
         }
         JobKind::Eval => {
-            let policy = PolicySource::for_job(spec, layout)?;
-            let stats = single_threaded(|| {
-                evaluate(&spec.params, &eval_seeds(spec.episodes), || policy.make())
-            })??;
+            let actor = actor_for(spec, layout)?;
+            let stats = single_threaded(|| actor.evaluate(&spec.params, spec.episodes))??;
             progress(spec.episodes, spec.episodes);
             episodes_frame(&spec.scheme, &stats)?
         }
         JobKind::Trace => {
-            let mut policy = PolicySource::for_job(spec, layout)?.make();
+            let mut policy = actor_for(spec, layout)?.make();
             let df = crate::trace::trace_episode(&spec.params, policy.as_mut(), spec.seed)?;
             progress(1, 1);
             df
         }
         JobKind::Snapshot => {
-            let mut policy = PolicySource::for_job(spec, layout)?.make();
+            let mut policy = actor_for(spec, layout)?.make();
             let df =
                 crate::trace::snapshot(&spec.params, policy.as_mut(), spec.seed, spec.episodes)?;
             progress(1, 1);
@@ -191,38 +190,21 @@ pub fn run_job(
     crate::io::write_parquet(&out, &mut df, &meta)
 }
 
-/// Where a job's policy comes from: a baseline, or the trained actor of the job it depends on.
-enum PolicySource {
-    Baseline(Scheme),
-    Learned(LearnedPolicy),
-}
-
-impl PolicySource {
-    fn for_job(spec: &JobSpec, layout: &Layout) -> Result<Self> {
-        let scheme: Scheme = spec.scheme.parse()?;
-        match scheme.is_learned() {
-            true => {
-                let dep = spec.depends_on.as_ref().ok_or_else(|| {
-                    Error::param(
-                        "depends_on",
-                        "none",
-                        "a learned scheme needs its training job",
-                    )
-                })?;
-                Ok(PolicySource::Learned(
-                    LearnedPolicy::load(&layout.run_dir(dep))?.0,
-                ))
-            }
-            false => Ok(PolicySource::Baseline(scheme)),
+/// A job's actor: a baseline, or the trained actor of the job it depends on.
+fn actor_for(spec: &JobSpec, layout: &Layout) -> Result<Actor> {
+    let scheme: Scheme = spec.scheme.parse()?;
+    let dir = match (scheme.is_learned(), &spec.depends_on) {
+        (true, Some(dep)) => Some(layout.run_dir(dep)),
+        (true, None) => {
+            return Err(Error::param(
+                "depends_on",
+                "none",
+                "a learned scheme needs its training job",
+            ))
         }
-    }
-
-    fn make(&self) -> Box<dyn Policy> {
-        match self {
-            PolicySource::Baseline(s) => s.baseline().expect("a baseline scheme"),
-            PolicySource::Learned(p) => Box::new(p.clone()),
-        }
-    }
+        (false, _) => None,
+    };
+    Actor::load(scheme, dir.as_deref())
 }
 
 /// Runs `f` on a fresh one-thread pool: a job is single-threaded whatever pool it is run from.

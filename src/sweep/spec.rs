@@ -12,8 +12,8 @@ use crate::agents::a2c::A2cConfig;
 use crate::agents::sac::SacConfig;
 use crate::agents::Algo;
 use crate::error::{Error, Result};
-use crate::schemes::Scheme;
 use crate::params::SystemParams;
+use crate::schemes::Scheme;
 use crate::yaml::{self, Value};
 
 /// Training and evaluation budget of a profile.

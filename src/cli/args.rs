@@ -1,0 +1,454 @@
+//! The command line's types (clap): subcommands with their typed arguments, the parameter
+//! and Slurm option groups, and the progress, checkpoint and stop-signal options they share.
+
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use anyhow::Result;
+use clap::{Args, Parser, Subcommand};
+
+use uav_isac::agents::run::CheckpointOptions;
+use uav_isac::agents::Algo;
+use uav_isac::schemes::Scheme;
+use uav_isac::sweep::exec::ProgressMode;
+use uav_isac::SystemParams;
+
+#[derive(Parser)]
+#[command(
+    name = "uav-isac",
+    version,
+    about = "AoI minimisation in UAV-enabled ISAC systems: simulator, baselines, evaluation"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// System parameters: defaults of Table I, then a YAML file, then `--set` overrides.
+#[derive(Args, Clone)]
+pub struct ParamArgs {
+    /// YAML file of parameter values (any subset; see `uav-isac params`).
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
+    /// Override one parameter, e.g. `--set k_users=9` (repeatable; YAML values).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub sets: Vec<String>,
+}
+
+impl ParamArgs {
+    pub fn resolve(&self) -> Result<SystemParams> {
+        self.resolve_over(SystemParams::default())
+    }
+
+    /// `default`, then the YAML file, then the overrides.
+    pub fn resolve_over(&self, default: SystemParams) -> Result<SystemParams> {
+        let base = match &self.params {
+            Some(path) => SystemParams::from_yaml_file(path)?,
+            None => default,
+        };
+        Ok(base.with_overrides(&self.sets)?)
+    }
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Print the resolved parameters as YAML, with units.
+    Params(ParamsArgs),
+    /// Evaluate a scheme on the standard episodes (layout seeds 100, 101, ...).
+    Evaluate(EvaluateArgs),
+    /// Train SAC or A2C on the ISAC environment; writes DIR/policy.safetensors, DIR/config.yaml
+    /// and DIR/curve.parquet.
+    Train(TrainArgs),
+    /// Write the per-slot, per-user trace of one episode to Parquet.
+    Trace(TraceArgs),
+    /// Validate an agent on Gymnasium's Pendulum-v1: train, then 10 deterministic episodes.
+    Pendulum(PendulumArgs),
+    /// Run a sweep file: expand it into jobs, run those not done, merge the tables.
+    Sweep(SweepArgs),
+    /// Merge a sweep's finished job results into results/<name>.parquet (and _curves, _traces).
+    Collect(CollectArgs),
+    /// Render the paper's figures (PNG and SVG) from the sweep tables.
+    Figures(FiguresArgs),
+    /// Print a sweep's mean AoI ± 95 % CI per scheme and value of a swept parameter (Markdown).
+    Summary(SummaryArgs),
+    /// Rewrite the generated tables of Markdown files (between `<!-- table: ... -->` and
+    /// `<!-- /table -->` markers) from the results; with --check, fail if any is out of date.
+    Docs(DocsArgs),
+    /// Benchmarks that print `<name> <value>` lines.
+    Bench {
+        #[command(subcommand)]
+        what: BenchWhat,
+    },
+}
+
+/// Print the resolved parameters as YAML, with units.
+#[derive(Args)]
+pub struct ParamsArgs {
+    #[command(flatten)]
+    pub p: ParamArgs,
+}
+
+/// Evaluate a scheme on the standard episodes (layout seeds 100, 101, ...).
+#[derive(Args)]
+pub struct EvaluateArgs {
+    /// Scheme: sags, kf-rand, kf-follow, or sac / a2c with --policy.
+    #[arg(long)]
+    pub scheme: Scheme,
+    /// Run directory of a trained policy (for --scheme sac|a2c). Its training parameters
+    /// are the base; --params/--set apply on top.
+    #[arg(long, value_name = "DIR")]
+    pub policy: Option<PathBuf>,
+    /// Number of episodes (seeds 100 .. 100 + episodes - 1), 1..=100000.
+    #[arg(long, default_value_t = 100)]
+    pub episodes: usize,
+    /// Write one row per episode to this Parquet file.
+    #[arg(long, value_name = "FILE.parquet")]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    #[command(flatten)]
+    pub p: ParamArgs,
+}
+
+/// Train SAC or A2C on the ISAC environment; writes DIR/policy.safetensors, DIR/config.yaml
+/// and DIR/curve.parquet.
+#[derive(Args)]
+pub struct TrainArgs {
+    /// Algorithm: sac or a2c.
+    #[arg(long)]
+    pub algo: Algo,
+    /// Training episodes (each N slots; a fresh random layout per episode).
+    #[arg(long)]
+    pub episodes: usize,
+    /// Run seed (initialisation, exploration, training layouts).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output run directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Hyperparameter overrides, e.g. `--hp batch_size=128` (repeatable; YAML values).
+    #[arg(long = "hp", value_name = "NAME=VALUE")]
+    pub hp: Vec<String>,
+    /// YAML file of hyperparameters (any subset of the algorithm's fields).
+    #[arg(long, value_name = "FILE")]
+    pub hp_file: Option<PathBuf>,
+    /// Progress display: auto (a bar when stderr is a terminal), always, never.
+    #[arg(long, default_value = "auto")]
+    pub progress: ProgressMode,
+    /// Seconds between checkpoints (DIR/checkpoint.safetensors; 0: every episode). A run
+    /// stopped by SIGTERM/SIGUSR1/SIGINT checkpoints, exits with code 75, and the same
+    /// command resumes it.
+    #[arg(long, default_value_t = 300.0, value_name = "SECONDS")]
+    pub checkpoint_every: f64,
+    #[command(flatten)]
+    pub p: ParamArgs,
+}
+
+/// Write the per-slot, per-user trace of one episode to Parquet.
+#[derive(Args)]
+pub struct TraceArgs {
+    /// Scheme: a baseline (sags, kf-rand, kf-follow, kf-greedy), or sac / a2c with --policy.
+    #[arg(long)]
+    pub scheme: Scheme,
+    /// Run directory of a trained policy (for --scheme sac|a2c). Its training parameters
+    /// are the base; --params/--set apply on top.
+    #[arg(long, value_name = "DIR")]
+    pub policy: Option<PathBuf>,
+    /// Episode seed (layout, target path, noise).
+    #[arg(long)]
+    pub seed: u64,
+    /// Output Parquet file.
+    #[arg(long, value_name = "FILE.parquet")]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub p: ParamArgs,
+}
+
+/// Validate an agent on Gymnasium's Pendulum-v1: train, then 10 deterministic episodes.
+#[derive(Args)]
+pub struct PendulumArgs {
+    /// Algorithm: sac or a2c.
+    #[arg(long)]
+    pub algo: Algo,
+    /// Training environment steps.
+    #[arg(long, default_value_t = 20_000)]
+    pub steps: usize,
+    /// Run seed (network initialisation, exploration, episode seeds).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Hyperparameter overrides, e.g. `--hp hidden=[64,64]` (repeatable; see docs).
+    #[arg(long = "hp", value_name = "NAME=VALUE")]
+    pub hp: Vec<String>,
+}
+
+/// Run a sweep file: expand it into jobs, run those not done, merge the tables.
+#[derive(Args)]
+pub struct SweepArgs {
+    /// Sweep file (YAML; see README "Sweep files").
+    pub file: PathBuf,
+    /// Budget profile: smoke, quick, paper, or one the file defines.
+    #[arg(long, default_value = "quick")]
+    pub profile: String,
+    /// Parallel jobs (default: the number of cores); each job is single-threaded.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Results directory.
+    #[arg(long, default_value = "results")]
+    pub results: PathBuf,
+    /// Rerun jobs that are already done.
+    #[arg(long)]
+    pub force: bool,
+    /// List the jobs, their ids and status; run nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+    /// Run only slice I of N (0-based), e.g. `--shard 3/8`, for job arrays.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Progress display: auto (bars on a terminal, log lines otherwise), always, never.
+    #[arg(long, default_value = "auto")]
+    pub progress: ProgressMode,
+    /// Seconds between checkpoints of a training job (RESULTS/runs/<id>/; 0: every
+    /// episode). SIGTERM/SIGUSR1/SIGINT checkpoint and exit with code 75; rerun to resume.
+    #[arg(long, default_value_t = 300.0, value_name = "SECONDS")]
+    pub checkpoint_every: f64,
+    #[command(flatten)]
+    pub slurm: SlurmArgs,
+}
+
+/// Merge a sweep's finished job results into results/<name>.parquet (and _curves, _traces).
+#[derive(Args)]
+pub struct CollectArgs {
+    /// Sweep file.
+    pub file: PathBuf,
+    /// Budget profile the jobs were run at.
+    #[arg(long, default_value = "quick")]
+    pub profile: String,
+    /// Results directory.
+    #[arg(long, default_value = "results")]
+    pub results: PathBuf,
+    /// Exit non-zero when some jobs are not done (after writing what there is).
+    #[arg(long)]
+    pub require_complete: bool,
+}
+
+/// Render the paper's figures (PNG and SVG) from the sweep tables.
+#[derive(Args)]
+pub struct FiguresArgs {
+    /// Results directory holding the merged sweep tables.
+    #[arg(long, default_value = "results")]
+    pub results: PathBuf,
+    /// Output directory.
+    #[arg(long, default_value = "figures")]
+    pub out: PathBuf,
+    /// Render only this figure (see README "Figures").
+    #[arg(long)]
+    pub only: Option<String>,
+}
+
+/// Print a sweep's mean AoI ± 95 % CI per scheme and value of a swept parameter (Markdown).
+#[derive(Args)]
+pub struct SummaryArgs {
+    /// Sweep name (reads RESULTS/<name>.parquet).
+    pub sweep: String,
+    /// The swept parameter to tabulate.
+    #[arg(long)]
+    pub param: String,
+    /// Results directory.
+    #[arg(long, default_value = "results")]
+    pub results: PathBuf,
+}
+
+/// Rewrite the generated tables of Markdown files (between `<!-- table: ... -->` and
+/// `<!-- /table -->` markers) from the results; with --check, fail if any is out of date.
+#[derive(Args)]
+pub struct DocsArgs {
+    /// Markdown files.
+    #[arg(default_values = ["README.md", "docs/REPRODUCTION.md"])]
+    pub files: Vec<PathBuf>,
+    /// Results directory.
+    #[arg(long, default_value = "results")]
+    pub results: PathBuf,
+    /// Change nothing; exit non-zero when a table differs from what the results give.
+    #[arg(long)]
+    pub check: bool,
+}
+
+/// `sweep --slurm`: write (and with --submit, submit) an sbatch job array of shards.
+#[derive(Args)]
+pub struct SlurmArgs {
+    /// Write an sbatch job array under RESULTS/slurm/<sweep>/ instead of running here.
+    #[arg(long)]
+    pub slurm: bool,
+    /// Slurm partition.
+    #[arg(long, requires = "slurm")]
+    pub partition: Option<String>,
+    /// Slurm account to charge.
+    #[arg(long, requires = "slurm")]
+    pub account: Option<String>,
+    /// Any further sbatch option, written as an #SBATCH line in both scripts (repeatable),
+    /// e.g. `--sbatch-arg=--qos=long --sbatch-arg=--mem-per-cpu=2G`.
+    #[arg(
+        long = "sbatch-arg",
+        value_name = "--OPTION[=VALUE]",
+        requires = "slurm",
+        allow_hyphen_values = true
+    )]
+    pub sbatch_arg: Vec<String>,
+    /// Time limit of each array task, HH:MM:SS or D-HH:MM:SS.
+    #[arg(long, default_value = "04:00:00", requires = "slurm")]
+    pub time: String,
+    /// CPUs per array task (the task runs that many jobs at once).
+    #[arg(long, default_value_t = 1, requires = "slurm")]
+    pub cpus_per_task: usize,
+    /// Most array tasks running at once.
+    #[arg(long, requires = "slurm")]
+    pub max_parallel: Option<usize>,
+    /// Number of shards (default: one per training or baseline job group, at most 1000).
+    #[arg(long, requires = "slurm")]
+    pub shards: Option<usize>,
+    /// Seconds before the time limit at which a task checkpoints and requeues itself.
+    #[arg(long, default_value_t = 300, requires = "slurm")]
+    pub signal_lead: u64,
+    /// Call sbatch and print the job ids (default: print the commands).
+    #[arg(long, requires = "slurm")]
+    pub submit: bool,
+}
+
+/// `bench learn`'s options.
+#[derive(Args)]
+pub struct LearnArgs {
+    /// Algorithm: sac or a2c.
+    #[arg(long, default_value = "sac")]
+    pub algo: Algo,
+    /// Training seeds 0..N per point.
+    #[arg(long, default_value_t = 3)]
+    pub seeds: usize,
+    /// Budgets in core-seconds (comma-separated); runs stop after the largest.
+    #[arg(long, value_delimiter = ',', default_value = "60,180,300,480")]
+    pub budgets: Vec<f64>,
+    /// A grid point: `default` or comma-separated `name=value` parameter overrides
+    /// (repeatable; default: default, sigma_req_m=0.1, k_users=15).
+    #[arg(long = "point", value_name = "default|NAME=VALUE,...")]
+    pub points: Vec<String>,
+    /// Hyperparameter overrides as in `train` (repeatable).
+    #[arg(long = "hp", value_name = "NAME=VALUE")]
+    pub hp: Vec<String>,
+    /// YAML file of hyperparameters (applied before --hp).
+    #[arg(long, value_name = "FILE")]
+    pub hp_file: Option<PathBuf>,
+    /// Most training episodes of a run (a run also stops at the largest budget).
+    #[arg(long, default_value_t = 100_000)]
+    pub max_episodes: usize,
+    /// Evaluation episodes per scored point (seeds 100, 101, ...); 0 records validation
+    /// scores only (for tuning, which must not look at the evaluation seeds).
+    #[arg(long, default_value_t = 100)]
+    pub test_episodes: usize,
+    /// Runs at once, one thread each (default: all cores; budgets are per-thread CPU time).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Also write every scored point (point, train_seed, episode, cpu_s, val_aoi, test_aoi).
+    #[arg(long, value_name = "FILE.parquet")]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Subcommand)]
+pub enum BenchWhat {
+    /// Time to quality: evaluation AoI (seeds 100..199) of the policy a training run returns
+    /// after budgets of one core, over training seeds, at the default point, sigma_req = 0.1 m
+    /// and K = 15, beside KF-RAND. Runs validate periodically (on validation episodes, never
+    /// the evaluation seeds); each validation point's policy is scored on the evaluation seeds.
+    Learn(LearnArgs),
+    /// Size and write/read time of a SAC training checkpoint (networks, Adam state, replay
+    /// buffer) at the ISAC dimensions.
+    Checkpoint {
+        /// Transitions in the replay buffer (the paper's budget: 600000).
+        #[arg(long, default_value_t = 600_000)]
+        transitions: usize,
+        /// Timed runs (the median is printed).
+        #[arg(long, default_value_t = 3)]
+        runs: usize,
+        /// Directory for the temporary checkpoint.
+        #[arg(long, default_value = ".")]
+        dir: PathBuf,
+    },
+    /// Environment steps per second with random actions, one thread, at K=6/M=16 and K=15/M=36.
+    Env {
+        /// Steps per timed run.
+        #[arg(long, default_value_t = 200_000)]
+        steps: usize,
+        /// Timed runs (the median is printed).
+        #[arg(long, default_value_t = 5)]
+        runs: usize,
+    },
+    /// Training throughput at the ISAC dimensions (K=6, M=16), one thread: SAC updates/s and
+    /// env-steps/s at [64,64] and [256,256], A2C samples/s, policy inference latency.
+    Train {
+        /// Timed runs per figure (the median is printed).
+        #[arg(long, default_value_t = 3)]
+        runs: usize,
+        /// Scale of every workload (1 = about a minute in all).
+        #[arg(long, default_value_t = 1.0)]
+        scale: f64,
+    },
+}
+
+/// An indicatif bar per `--progress auto|always|never` (auto: only when stderr is a terminal).
+pub fn progress_bar(mode: ProgressMode, len: u64) -> indicatif::ProgressBar {
+    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    let target = match mode {
+        ProgressMode::Auto => ProgressDrawTarget::stderr(),
+        ProgressMode::Always => {
+            ProgressDrawTarget::term_like_with_hz(Box::new(console::Term::stderr()), 10)
+        }
+        ProgressMode::Never => ProgressDrawTarget::hidden(),
+    };
+    let bar = ProgressBar::with_draw_target(Some(len), target);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} episodes  {per_sec}  ETA {eta}  {msg}")
+            .expect("valid template"),
+    );
+    bar
+}
+
+/// The stop flag, set by SIGTERM, SIGUSR1 and SIGINT; a second SIGINT exits at once.
+pub fn stop_flag() -> Result<Arc<AtomicBool>> {
+    use signal_hook::consts::{SIGINT, SIGTERM, SIGUSR1};
+    let flag = Arc::new(AtomicBool::new(false));
+    signal_hook::flag::register_conditional_shutdown(SIGINT, 130, flag.clone())?;
+    for sig in [SIGINT, SIGTERM, SIGUSR1] {
+        signal_hook::flag::register(sig, flag.clone())?;
+    }
+    Ok(flag)
+}
+
+/// `--checkpoint-every SECONDS`, checked.
+pub fn checkpoint_interval(every_s: f64) -> Result<std::time::Duration> {
+    anyhow::ensure!(
+        every_s.is_finite() && (0.0..=1e7).contains(&every_s),
+        "invalid --checkpoint-every {every_s}: valid range 0..=10000000 seconds (0: every episode)"
+    );
+    Ok(std::time::Duration::from_secs_f64(every_s))
+}
+
+/// `--checkpoint-every SECONDS` as options with the process's stop flag (installs the signal
+/// handlers).
+pub fn checkpoint_options(every_s: f64) -> Result<CheckpointOptions> {
+    Ok(CheckpointOptions {
+        every: checkpoint_interval(every_s)?,
+        stop: stop_flag()?,
+    })
+}
+
+/// A sweep that stopped on a signal with jobs left (exit code [`EXIT_INTERRUPTED`]).
+#[derive(Debug)]
+pub struct SweepInterrupted(pub String);
+
+impl std::fmt::Display for SweepInterrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for SweepInterrupted {}

@@ -1,0 +1,567 @@
+//! One function per subcommand: each takes its typed arguments, resolves them once and calls
+//! the library; printing is the only thing done here.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+
+use super::args::*;
+use super::slurm::submit_slurm;
+use uav_isac::agents::a2c::A2cConfig;
+use uav_isac::agents::run::{checkpoint_path, run_config, train_to_dir};
+use uav_isac::agents::sac::SacConfig;
+use uav_isac::agents::train::{evaluate_returns, train_a2c, train_sac, EpisodeRecord};
+use uav_isac::agents::{hyper, Algo};
+use uav_isac::env::pendulum::Pendulum;
+use uav_isac::eval::{episodes_frame, summarize, Actor};
+use uav_isac::sweep::collect::collect as collect_sweep;
+use uav_isac::sweep::exec::{describe, parse_shard, run_sweep, shard_jobs, ExecOptions};
+use uav_isac::sweep::job::Layout;
+use uav_isac::sweep::SweepFile;
+use uav_isac::{bench as benches, io, trace as traces, yaml, SystemParams};
+
+/// Evaluation episodes of the Pendulum validation use seeds 1e9, 1e9 + 1, … (never trained on).
+const PENDULUM_EVAL_SEED: u64 = 1_000_000_000;
+
+/// `uav-isac params`.
+pub fn params(a: ParamsArgs) -> Result<()> {
+    let ParamsArgs { p } = a;
+    print!("{}", p.resolve()?.to_annotated_yaml());
+    Ok(())
+}
+
+/// `uav-isac evaluate`.
+pub fn evaluate(a: EvaluateArgs) -> Result<()> {
+    let EvaluateArgs {
+        scheme,
+        policy,
+        episodes,
+        out,
+        threads,
+        p,
+    } = a;
+    anyhow::ensure!(
+        (1..=100_000).contains(&episodes),
+        "invalid --episodes {episodes}: valid range 1..=100000"
+    );
+    if let Some(path) = &out {
+        anyhow::ensure!(
+            path.extension().is_some_and(|e| e == "parquet"),
+            "--out {}: expected a .parquet file name",
+            path.display()
+        );
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .context("building the thread pool")?;
+    let actor = Actor::load(scheme, policy.as_deref())?;
+    let params = p.resolve_over(actor.base_params())?;
+    let stats = pool.install(|| actor.evaluate(&params, episodes))?;
+    let name = scheme.name();
+    let (mean, ci) = summarize(&stats);
+    if let Some(path) = out {
+        let mut df = episodes_frame(name, &stats)?;
+        io::write_parquet(&path, &mut df, &[("params", params.to_yaml())])?;
+        println!("wrote {} episodes to {}", stats.len(), path.display());
+    }
+    println!("scheme={name} episodes={}", stats.len());
+    println!("mean_aoi={mean:.6} ci95={ci:.6}");
+    Ok(())
+}
+
+/// `uav-isac train`.
+pub fn train(a: TrainArgs) -> Result<()> {
+    let TrainArgs {
+        algo,
+        episodes,
+        seed,
+        out,
+        hp,
+        hp_file,
+        progress,
+        checkpoint_every,
+        p,
+    } = a;
+    let ckpt = checkpoint_options(checkpoint_every)?;
+    let params = p.resolve()?;
+    let (sac, a2c) = match algo {
+        Algo::Sac => (Some(hyper_config(hp_file.as_deref(), &hp, algo)?), None),
+        Algo::A2c => (None, Some(hyper_config(hp_file.as_deref(), &hp, algo)?)),
+    };
+    let cfg = run_config(algo, params, episodes, seed, sac, a2c)?;
+    let bar = progress_bar(progress, episodes as u64);
+    if checkpoint_path(&out).exists() {
+        eprintln!("resuming from {}", checkpoint_path(&out).display());
+    }
+    let mut recent = std::collections::VecDeque::new();
+    let mut on_episode = |r: &EpisodeRecord| {
+        recent.push_back(r.episode_return);
+        if recent.len() > 20 {
+            recent.pop_front();
+        }
+        let m = recent.iter().sum::<f64>() / recent.len() as f64;
+        bar.set_message(format!(
+            "return(20) {m:.1}  AoI {:.2}",
+            -m / cfg.params.n_slots as f64
+        ));
+        bar.inc(1);
+        if bar.is_hidden() && (r.episode + 1) % 50 == 0 {
+            eprintln!(
+                "episode {} steps {} mean return(20) {m:.2} ({:.0} s)",
+                r.episode + 1,
+                r.env_steps,
+                r.wall_s
+            );
+        }
+    };
+    let outcome = train_to_dir(&cfg, &out, &mut on_episode, &ckpt)?;
+    bar.finish_and_clear();
+    if let Some(e) = outcome.resumed_at {
+        println!("resumed_at_episode={e}");
+    }
+    let last: Vec<f64> = outcome
+        .records
+        .iter()
+        .rev()
+        .take(50)
+        .map(|r| -r.episode_return / cfg.params.n_slots as f64)
+        .collect();
+    println!(
+        "wrote {}/policy.safetensors, config.yaml, curve.parquet",
+        out.display()
+    );
+    println!("train_mean_aoi_last50={:.4}", uav_isac::stats::mean(&last));
+    Ok(())
+}
+
+/// `uav-isac trace`.
+pub fn trace(a: TraceArgs) -> Result<()> {
+    let TraceArgs {
+        scheme,
+        policy,
+        seed,
+        out,
+        p,
+    } = a;
+    let actor = Actor::load(scheme, policy.as_deref())?;
+    let params = p.resolve_over(actor.base_params())?;
+    actor.check_params(&params)?;
+    let mut df = traces::trace_episode(&params, actor.make().as_mut(), seed)?;
+    io::write_parquet(&out, &mut df, &[("params", params.to_yaml())])?;
+    println!("wrote {} rows to {}", df.height(), out.display());
+    Ok(())
+}
+
+/// `uav-isac pendulum`.
+pub fn pendulum(a: PendulumArgs) -> Result<()> {
+    let PendulumArgs {
+        algo,
+        steps,
+        seed,
+        hp,
+    } = a;
+    anyhow::ensure!(
+        (1..=100_000_000).contains(&steps),
+        "invalid --steps {steps}: valid range 1..=100000000"
+    );
+    let mut env = Pendulum::default();
+    let mut last = std::time::Instant::now();
+    let mut log = |r: &EpisodeRecord| {
+        if last.elapsed().as_secs_f64() > 5.0 {
+            last = std::time::Instant::now();
+            eprintln!(
+                "episode {} steps {} return {:.1} ({:.0} s)",
+                r.episode, r.env_steps, r.episode_return, r.wall_s
+            );
+        }
+    };
+    let returns = match algo {
+        Algo::Sac => {
+            let cfg: SacConfig = hyper::apply(SacConfig::default(), &hp, "sac")?;
+            let mut agent = train_sac(&mut env, cfg, steps, seed, &mut log, None, None)?.agent;
+            evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| {
+                agent.act(o, true, a)
+            })?
+        }
+        Algo::A2c => {
+            let cfg: A2cConfig = hyper::apply(A2cConfig::default(), &hp, "a2c")?;
+            let mut agent = train_a2c(&env, cfg, steps, seed, &mut log, None, None)?.agent;
+            let mut net = vec![0f32; 3];
+            evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| {
+                agent.prepare(o, &mut net);
+                agent.act(&net, 1, true, a)
+            })?
+        }
+    };
+    let (m, ci) = (
+        uav_isac::stats::mean(&returns),
+        uav_isac::stats::ci95_half_width(&returns),
+    );
+    println!(
+        "algo={} steps={steps} seed={seed} eval_episodes=10 ci95={ci:.3}",
+        algo.name()
+    );
+    println!("mean_return={m:.3}");
+    Ok(())
+}
+
+/// `uav-isac sweep`.
+pub fn sweep(a: SweepArgs) -> Result<()> {
+    let SweepArgs {
+        file,
+        profile,
+        jobs,
+        results,
+        force,
+        dry_run,
+        shard,
+        progress,
+        checkpoint_every,
+        slurm,
+    } = a;
+    let sweep = SweepFile::load(&file)?;
+    let exp = sweep.expand(&profile, &file.display().to_string())?;
+    if slurm.slurm {
+        anyhow::ensure!(
+            shard.is_none(),
+            "--slurm and --shard are exclusive: the array's tasks pick their shards"
+        );
+        return submit_slurm(
+            &exp,
+            &file,
+            &profile,
+            &Layout::new(&results),
+            &slurm,
+            checkpoint_every,
+            dry_run,
+        );
+    }
+    let shard = shard.as_deref().map(parse_shard).transpose()?;
+    let jobs = match jobs {
+        Some(0) => anyhow::bail!("invalid --jobs 0: must be >= 1"),
+        Some(n) => n,
+        None => std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1),
+    };
+    let layout = Layout::new(&results);
+    if dry_run {
+        for line in describe(&exp, &layout, shard) {
+            println!("{line}");
+        }
+        println!(
+            "jobs={} profile={profile}",
+            shard_jobs(&exp.jobs, shard).len()
+        );
+        return Ok(());
+    }
+    let checkpoint = checkpoint_options(checkpoint_every)?;
+    let summary = run_sweep(
+        &exp,
+        &layout,
+        &ExecOptions {
+            jobs,
+            force,
+            shard,
+            progress,
+            checkpoint,
+        },
+    )?;
+    // A shard's tables would be partial: `collect` merges once every shard is done.
+    let not_done = if shard.is_none() {
+        let collected = collect_sweep(&exp, &layout)?;
+        for p in &collected.written {
+            println!("wrote {}", p.display());
+        }
+        collected.missing.to_string()
+    } else {
+        "n/a".to_string()
+    };
+    println!(
+        "sweep={} profile={profile} ran={} already_done={} failed={} claimed_elsewhere={} interrupted={} not_done={not_done}",
+        exp.name,
+        summary.ran.len(),
+        summary.already_done,
+        summary.failed.len(),
+        summary.claimed_elsewhere.len(),
+        summary.interrupted.len(),
+    );
+    if !summary.interrupted.is_empty() {
+        return Err(SweepInterrupted(format!(
+            "{} job(s) left by a stop request (trainings checkpointed); run the same command again to resume",
+            summary.interrupted.len()
+        ))
+        .into());
+    }
+    if !summary.ok() {
+        for (id, label, msg) in &summary.failed {
+            eprintln!("failed: {label} {id}: {msg}");
+        }
+        anyhow::bail!(
+            "{} job(s) failed and {} were running elsewhere; see {}/failed/",
+            summary.failed.len(),
+            summary.claimed_elsewhere.len(),
+            results.display()
+        );
+    }
+    Ok(())
+}
+
+/// `uav-isac collect`.
+pub fn collect(a: CollectArgs) -> Result<()> {
+    let CollectArgs {
+        file,
+        profile,
+        results,
+        require_complete,
+    } = a;
+    let sweep = SweepFile::load(&file)?;
+    let exp = sweep.expand(&profile, &file.display().to_string())?;
+    let collected = collect_sweep(&exp, &Layout::new(&results))?;
+    for p in &collected.written {
+        println!("wrote {}", p.display());
+    }
+    println!("missing_jobs={}", collected.missing);
+    anyhow::ensure!(
+        !require_complete || collected.missing == 0,
+        "{} job(s) of sweep {} are not done; failures are in {}/failed/",
+        collected.missing,
+        exp.name,
+        results.display()
+    );
+    Ok(())
+}
+
+/// `uav-isac summary`.
+pub fn summary(a: SummaryArgs) -> Result<()> {
+    let SummaryArgs {
+        sweep,
+        param,
+        results,
+    } = a;
+    let t = uav_isac::figures::data::Table::load(&results, &format!("{sweep}.parquet"), &sweep)?;
+    print!("{}", uav_isac::figures::data::aoi_markdown(&t, &param)?);
+    Ok(())
+}
+
+/// `uav-isac docs`.
+pub fn docs(a: DocsArgs) -> Result<()> {
+    let DocsArgs {
+        files,
+        results,
+        check,
+    } = a;
+    let mut stale = Vec::new();
+    for f in &files {
+        for line in uav_isac::docs::refresh_file(f, &results, check)? {
+            stale.push(format!("{}:{line}", f.display()));
+        }
+    }
+    match (check, stale.is_empty()) {
+        (_, true) => println!("generated tables up to date"),
+        (false, false) => println!("rewrote tables at {}", stale.join(", ")),
+        (true, false) => anyhow::bail!(
+            "generated tables out of date at {} (run `uav-isac docs`)",
+            stale.join(", ")
+        ),
+    }
+    Ok(())
+}
+
+/// `uav-isac figures`.
+pub fn figures(a: FiguresArgs) -> Result<()> {
+    let FiguresArgs { results, out, only } = a;
+    for f in uav_isac::figures::render(&results, &out, only.as_deref())? {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}
+
+/// `uav-isac bench ...`.
+pub fn bench(what: BenchWhat) -> Result<()> {
+    match what {
+        BenchWhat::Learn(args) => bench_learn(args),
+        BenchWhat::Train { runs, scale } => bench_train(runs, scale),
+        BenchWhat::Checkpoint {
+            transitions,
+            runs,
+            dir,
+        } => bench_checkpoint(transitions, runs, dir),
+        BenchWhat::Env { steps, runs } => bench_env(steps, runs),
+    }
+}
+
+/// `uav-isac bench train`.
+fn bench_train(runs: usize, scale: f64) -> Result<()> {
+    anyhow::ensure!(
+        runs >= 1 && scale > 0.0 && scale <= 1000.0,
+        "--runs must be >= 1 and --scale in (0, 1000]"
+    );
+    let n = |x: f64| ((x * scale) as usize).max(1);
+    let p = SystemParams::default();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    pool.install(|| -> Result<()> {
+        println!(
+            "env_steps_per_s {:.0}",
+            benches::env_steps_per_s(&p, n(200_000.0), runs)?
+        );
+        for h in [64, 256] {
+            let u =
+                benches::sac_updates_per_s(&p, h, n(if h == 64 { 2000.0 } else { 500.0 }), runs)?;
+            println!("sac_updates_per_s_h{h} {u:.1}");
+            let s = benches::sac_env_steps_per_s(
+                &p,
+                h,
+                n(if h == 64 { 3000.0 } else { 1000.0 }),
+                runs,
+            )?;
+            println!("sac_env_steps_per_s_h{h} {s:.1}");
+        }
+        println!(
+            "a2c_samples_per_s_h64 {:.0}",
+            benches::a2c_samples_per_s(&p, 64, n(40_000.0), runs)?
+        );
+        println!(
+            "policy_inference_us {:.2}",
+            benches::policy_inference_us(&p, 256, n(20_000.0), runs)?
+        );
+        Ok(())
+    })?;
+    Ok(())
+}
+
+/// `uav-isac bench checkpoint`.
+fn bench_checkpoint(transitions: usize, runs: usize, dir: PathBuf) -> Result<()> {
+    anyhow::ensure!(
+        (1..=100_000_000).contains(&transitions) && runs >= 1,
+        "--transitions must be in 1..=100000000 and --runs >= 1"
+    );
+    let (bytes, write_s, read_s) =
+        benches::checkpoint_io(&SystemParams::default(), transitions, runs, &dir)?;
+    println!("checkpoint_bytes {bytes}");
+    println!("checkpoint_write_s {write_s:.3}");
+    println!("checkpoint_read_s {read_s:.3}");
+    Ok(())
+}
+
+/// `uav-isac bench env`.
+fn bench_env(steps: usize, runs: usize) -> Result<()> {
+    anyhow::ensure!(steps >= 1 && runs >= 1, "--steps and --runs must be >= 1");
+    for (name, k, m) in [
+        ("env_steps_per_s", 6, 4),
+        ("env_steps_per_s_k15_m36", 15, 6),
+    ] {
+        let params = SystemParams {
+            k_users: k,
+            mx: m,
+            my: m,
+            ..SystemParams::default()
+        };
+        let rate = benches::env_steps_per_s(&params, steps, runs)?;
+        println!("{name} {rate:.0}");
+    }
+    Ok(())
+}
+
+/// `bench learn`: every (point, seed) run on its own thread, then the Markdown table.
+fn bench_learn(a: LearnArgs) -> Result<()> {
+    use uav_isac::learn_bench::{frame, kf_rand_level, run_all, table, BenchPoint};
+    let algo = a.algo;
+    anyhow::ensure!(
+        (1..=1000).contains(&a.seeds),
+        "invalid --seeds {}: valid range 1..=1000",
+        a.seeds
+    );
+    anyhow::ensure!(
+        !a.budgets.is_empty() && a.budgets.iter().all(|b| *b > 0.0 && b.is_finite()),
+        "invalid --budgets: one or more finite core-second values > 0"
+    );
+    anyhow::ensure!(
+        a.test_episodes <= 100_000,
+        "invalid --test-episodes {}: valid range 0..=100000",
+        a.test_episodes
+    );
+    let labels = if a.points.is_empty() {
+        vec![
+            "default".into(),
+            "sigma_req_m=0.1".into(),
+            "k_users=15".into(),
+        ]
+    } else {
+        a.points.clone()
+    };
+    let mut points = Vec::new();
+    for label in &labels {
+        points.push(BenchPoint::parse(label).with_context(|| format!("--point {label}"))?);
+    }
+    let mut runs = Vec::new();
+    for bp in &points {
+        for seed in 0..a.seeds as u64 {
+            // A configuration without validation (Algorithm 1) is scored at the defaults'
+            // validation points, which do not change its training.
+            let (mut sac, mut a2c) = (None, None);
+            match algo {
+                Algo::Sac => {
+                    let mut c: SacConfig = hyper_config(a.hp_file.as_deref(), &a.hp, algo)?;
+                    if !c.validation.enabled() {
+                        c.validation.every_episodes =
+                            SacConfig::default().validation.every_episodes;
+                    }
+                    sac = Some(c);
+                }
+                Algo::A2c => {
+                    let mut c: A2cConfig = hyper_config(a.hp_file.as_deref(), &a.hp, algo)?;
+                    if !c.validation.enabled() {
+                        c.validation.every_episodes =
+                            A2cConfig::default().validation.every_episodes;
+                    }
+                    a2c = Some(c);
+                }
+            }
+            let cfg = run_config(algo, bp.params.clone(), a.max_episodes, seed, sac, a2c)?;
+            runs.push((bp.label.clone(), cfg));
+        }
+    }
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    anyhow::ensure!(jobs >= 1, "invalid --jobs 0: must be >= 1");
+    let budget = a.budgets.iter().cloned().fold(0.0, f64::max);
+    eprintln!(
+        "bench learn: {} runs of {} on {jobs} threads, up to {budget:.0} core-s each",
+        runs.len(),
+        algo.name()
+    );
+    let results = run_all(&runs, budget, a.test_episodes, jobs)?;
+    if let Some(path) = &a.out {
+        io::write_parquet(path, &mut frame(&results)?, &[])?;
+    }
+    if a.test_episodes == 0 {
+        println!("validation scores only: see --out");
+        return Ok(());
+    }
+    let kf: Vec<(f64, f64)> = points
+        .iter()
+        .map(|bp| kf_rand_level(&bp.params, a.test_episodes))
+        .collect::<uav_isac::Result<_>>()?;
+    let seeds: Vec<u64> = (0..a.seeds as u64).collect();
+    print!(
+        "{}",
+        table(algo.name(), &points, &seeds, &a.budgets, &results, &kf)
+    );
+    Ok(())
+}
+
+/// A hyperparameter struct: its defaults, then `--hp-file`, then the `--hp` assignments.
+fn hyper_config<T: serde::Serialize + serde::de::DeserializeOwned + Default>(
+    hp_file: Option<&std::path::Path>,
+    hp: &[String],
+    algo: Algo,
+) -> Result<T> {
+    let base: T = hp_file
+        .map(yaml::parse_file)
+        .transpose()?
+        .unwrap_or_default();
+    Ok(hyper::apply(base, hp, algo.name())?)
+}
