@@ -43,16 +43,24 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
     let words: Vec<&str> = spec.split_whitespace().collect();
     match words.as_slice() {
         ["aoi", sweep, param] => {
-            let t = crate::figures::data::Table::load(results, &format!("{sweep}.parquet"), sweep)
-                .map_err(|e| e.to_string())?;
+            let t = crate::figures::data::Table::load(
+                results,
+                &format!("{sweep}{}", crate::sweep::collect::suffix::EVAL),
+                sweep,
+            )
+            .map_err(|e| e.to_string())?;
             crate::figures::data::aoi_markdown(&t, param).map_err(|e| e.to_string())
         }
         ["seeds", sweep, param, value] => {
             let value: f64 = value
                 .parse()
                 .map_err(|_| format!("`{value}` is not a number ({param}'s value)"))?;
-            let t = crate::figures::data::Table::load(results, &format!("{sweep}.parquet"), sweep)
-                .map_err(|e| e.to_string())?;
+            let t = crate::figures::data::Table::load(
+                results,
+                &format!("{sweep}{}", crate::sweep::collect::suffix::EVAL),
+                sweep,
+            )
+            .map_err(|e| e.to_string())?;
             crate::figures::data::seeds_markdown(&t, param, value).map_err(|e| e.to_string())
         }
         ["learn", budgets, files @ ..] if !files.is_empty() => {

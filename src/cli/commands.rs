@@ -340,7 +340,11 @@ pub fn summary(a: SummaryArgs) -> Result<()> {
         param,
         results,
     } = a;
-    let t = uav_isac::figures::data::Table::load(&results, &format!("{sweep}.parquet"), &sweep)?;
+    let t = uav_isac::figures::data::Table::load(
+        &results,
+        &format!("{sweep}{}", uav_isac::sweep::collect::suffix::EVAL),
+        &sweep,
+    )?;
     print!("{}", uav_isac::figures::data::aoi_markdown(&t, &param)?);
     Ok(())
 }

@@ -89,6 +89,17 @@ impl Table {
             .collect()
     }
 
+    /// The base parameters of the sweep that wrote this table (its `sweep_spec` metadata):
+    /// values derived for a figure come from the sweep's own parameters, not the defaults.
+    pub fn sweep_base_params(&self) -> Result<crate::SystemParams> {
+        let spec = crate::io::read_parquet_metadata(&self.path, "sweep_spec")?
+            .ok_or_else(|| self.err("no `sweep_spec` metadata (not a sweep table)"))?;
+        let file: crate::sweep::SweepFile =
+            crate::yaml::parse(&spec, &format!("{} (sweep_spec)", self.path.display()))?;
+        file.base_params()
+            .map_err(|(name, e)| self.err(format!("base.{name}: {e}")))
+    }
+
     pub fn height(&self) -> usize {
         self.df.height()
     }

@@ -10,11 +10,13 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 
-/// A figure: its file stem, the paper figure it reproduces, and the sweep that feeds it.
+/// A figure: its file stem, the paper figure it reproduces, the sweep that feeds it, and the
+/// function that draws it (so a registered figure cannot lack one).
 pub struct FigureDef {
     pub name: &'static str,
     pub paper: &'static str,
     pub sweep: &'static str,
+    pub render: plots::Render,
 }
 
 /// Every figure `uav-isac figures` renders, in the paper's order.
@@ -22,46 +24,55 @@ pub const FIGURES: &[FigureDef] = &[
     FigureDef {
         name: "training_gamma_th",
         paper: "Fig. 3: training curves under different Γ_th",
+        render: plots::training_gamma_th,
         sweep: "gamma_th",
     },
     FigureDef {
         name: "training_upa",
         paper: "Fig. 4: training curves under different UPA sizes",
+        render: plots::training_upa,
         sweep: "upa",
     },
     FigureDef {
         name: "aoi_vs_gamma_th",
         paper: "Fig. 5: average AoI vs Γ_th",
+        render: plots::aoi_vs_gamma_th,
         sweep: "gamma_th",
     },
     FigureDef {
         name: "aoi_vs_sigma_req",
         paper: "Fig. 6: average AoI vs σ_req",
+        render: plots::aoi_vs_sigma_req,
         sweep: "sigma_req",
     },
     FigureDef {
         name: "trajectories",
         paper: "Fig. 7: UAV trajectories under different σ_req",
+        render: plots::trajectories,
         sweep: "trajectories",
     },
     FigureDef {
         name: "snr_sinr_vs_sigma_req",
         paper: "Fig. 8: radar SNR_p and user SINR vs σ_req",
+        render: plots::snr_sinr_vs_sigma_req,
         sweep: "trajectories",
     },
     FigureDef {
         name: "snapshots",
         paper: "Fig. 9: topology and EIRP footprints at slot 40, 3×3 and 6×6",
+        render: plots::snapshots,
         sweep: "snapshot",
     },
     FigureDef {
         name: "aoi_vs_upa",
         paper: "Fig. 10: average AoI vs UPA size",
+        render: plots::aoi_vs_upa,
         sweep: "upa",
     },
     FigureDef {
         name: "aoi_vs_users",
         paper: "Fig. 11: average AoI vs number of users K",
+        render: plots::aoi_vs_users,
         sweep: "users",
     },
 ];
@@ -101,7 +112,7 @@ pub fn render(results: &Path, out: &Path, only: Option<&str>) -> Result<Vec<Path
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let mut written = Vec::new();
     for fig in FIGURES.iter().filter(|f| only.is_none_or(|o| o == f.name)) {
-        written.extend(plots::render_figure(fig, results, out)?);
+        written.extend((fig.render)(fig, results, out)?);
     }
     Ok(written)
 }

@@ -15,6 +15,7 @@ use super::style::{font, register_font, series_color, Marker, SIZE_PX};
 use super::FigureDef;
 use crate::error::{Error, Result};
 use crate::schemes::Scheme;
+use crate::sweep::collect::suffix;
 
 fn pe<E: std::fmt::Debug>(e: E) -> Error {
     Error::Table {
@@ -686,166 +687,247 @@ fn draw_snapshots<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Renders one figure into `out`; returns the PNG and SVG paths.
-pub fn render_figure(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+/// A figure's rendering: (figure, results directory, output directory) → files written.
+pub type Render = fn(&FigureDef, &Path, &Path) -> Result<Vec<PathBuf>>;
+
+/// An "average AoI versus a swept parameter" figure from the sweep's table.
+fn aoi_vs(
+    fig: &FigureDef,
+    results: &Path,
+    out: &Path,
+    param: &str,
+    x_desc: &str,
+) -> Result<Vec<PathBuf>> {
     register_font();
-    let aoi_vs = |param: &str, x_desc: &str| -> Result<Vec<PathBuf>> {
-        let t = Table::load(results, &format!("{}.parquet", fig.sweep), fig.sweep)?;
-        let data = aoi_by_scheme(&t, param)?;
-        both!(out, fig.name, |root| draw_aoi_vs(root, &data, x_desc))
-    };
-    match fig.name {
-        "aoi_vs_gamma_th" => aoi_vs("gamma_th_db", "SINR threshold Γ_th (dB)"),
-        "aoi_vs_sigma_req" => aoi_vs("sigma_req_m", "Position accuracy threshold σ_req (m)"),
-        "aoi_vs_upa" => aoi_vs("mx", "UPA size M_x = M_y"),
-        "aoi_vs_users" => aoi_vs("k_users", "Number of users K"),
-        "training_gamma_th" | "training_upa" => {
-            let t = Table::load(results, &format!("{}_curves.parquet", fig.sweep), fig.sweep)?;
-            let curves = if fig.name == "training_upa" {
-                training_curves(&t, "mx", |v| format!("{v}×{v}"))?
-            } else {
-                training_curves(&t, "gamma_th_db", |v| format!("Γ_th = {v} dB"))?
-            };
-            both!(out, fig.name, |root| draw_curves(root, &curves))
-        }
-        "trajectories" | "snr_sinr_vs_sigma_req" => {
-            let t = Table::load(results, "trajectories_traces.parquet", fig.sweep)?;
-            let (scheme, sigma, user, slot) = (
-                t.schemes()?,
-                t.f64s("sigma_req_m")?,
-                t.f64s("user")?,
-                t.f64s("slot")?,
-            );
-            let (ux, uy, tx, ty, ax, ay) = (
-                t.f64s("uav_x")?,
-                t.f64s("uav_y")?,
-                t.f64s("target_x")?,
-                t.f64s("target_y")?,
-                t.f64s("user_x")?,
-                t.f64s("user_y")?,
-            );
-            let (snr, sinr) = (t.f64s("snr_p")?, t.f64s("sinr")?);
-            let mut by_sigma: BTreeMap<u64, Vec<usize>> = BTreeMap::new();
-            for i in (0..t.height()).filter(|&i| scheme[i] == "sac") {
-                by_sigma.entry(sigma[i].to_bits()).or_default().push(i);
-            }
-            if by_sigma.is_empty() {
-                return Err(Error::Table {
-                    path: t.path.clone(),
-                    message: "no SAC rows".into(),
-                });
-            }
-            let mut sigmas: Vec<f64> = by_sigma.keys().map(|b| f64::from_bits(*b)).collect();
-            sigmas.sort_by(f64::total_cmp);
-            if fig.name == "trajectories" {
-                let first = &by_sigma[&sigmas[0].to_bits()];
-                let mut target: Vec<(f64, f64, f64)> = first
-                    .iter()
-                    .filter(|&&i| user[i] == 0.0)
-                    .map(|&i| (slot[i], tx[i], ty[i]))
-                    .collect();
-                target.sort_by(|a, b| a.0.total_cmp(&b.0));
-                let max_user = first.iter().map(|&i| user[i] as usize).max().unwrap_or(0);
-                let users: Vec<(f64, f64)> = (0..=max_user)
-                    .filter_map(|k| {
-                        first
-                            .iter()
-                            .find(|&&i| user[i] as usize == k)
-                            .map(|&i| (ax[i], ay[i]))
-                    })
-                    .collect();
-                let paths = sigmas
-                    .iter()
-                    .map(|s| {
-                        let mut p: Vec<(f64, f64, f64)> = by_sigma[&s.to_bits()]
-                            .iter()
-                            .filter(|&&i| user[i] == 0.0)
-                            .map(|&i| (slot[i], ux[i], uy[i]))
-                            .collect();
-                        p.sort_by(|a, b| a.0.total_cmp(&b.0));
-                        (*s, p.into_iter().map(|q| (q.1, q.2)).collect())
-                    })
-                    .collect();
-                let data = Trajectories {
-                    paths,
-                    target: target.into_iter().map(|q| (q.1, q.2)).collect(),
-                    users,
-                };
-                both!(out, fig.name, |root| draw_trajectories(root, &data))
-            } else {
-                let sigma0 =
-                    crate::physics::radar::sigma0_m(crate::SystemParams::default().bandwidth_hz);
-                let rows: Vec<(f64, f64, f64, f64)> = sigmas
-                    .iter()
-                    .map(|s| {
-                        let idx = &by_sigma[&s.to_bits()];
-                        let per_slot: Vec<f64> = idx
-                            .iter()
-                            .filter(|&&i| user[i] == 0.0)
-                            .map(|&i| snr[i])
-                            .collect();
-                        let snr_db = crate::params::lin_to_db(crate::stats::mean(&per_slot));
-                        let sinr_db = crate::params::lin_to_db(
-                            idx.iter().map(|&i| sinr[i]).sum::<f64>() / idx.len() as f64,
-                        );
-                        let th_db = crate::params::lin_to_db(crate::physics::radar::snr_threshold(
-                            sigma0, *s,
-                        ));
-                        (*s, snr_db, th_db, sinr_db)
-                    })
-                    .collect();
-                both!(out, fig.name, |root| draw_snr_sinr(root, &rows))
-            }
-        }
-        "snapshots" => {
-            let t = Table::load(results, "snapshot_snapshots.parquet", fig.sweep)?;
-            let (kind, x, y, value, m) = (
-                t.strs("kind")?,
-                t.f64s("x")?,
-                t.f64s("y")?,
-                t.f64s("value")?,
-                t.f64s("mx")?,
-            );
-            let ok = t.f64s("ok")?;
-            let mut sizes: Vec<f64> = m.clone();
-            sizes.sort_by(f64::total_cmp);
-            sizes.dedup();
-            let snaps: Vec<Snapshot> = sizes
-                .iter()
-                .map(|&size| {
-                    let rows: Vec<usize> = (0..t.height()).filter(|&i| m[i] == size).collect();
-                    let kind = &kind;
-                    let of = |k: &'static str| {
-                        rows.iter()
-                            .copied()
-                            .filter(move |&i| kind[i] == k)
-                            .collect::<Vec<usize>>()
-                            .into_iter()
-                    };
-                    Snapshot {
-                        m: size,
-                        users: of("user")
-                            .map(|i| (x[i], y[i], value[i], ok[i] > 0.5))
-                            .collect(),
-                        uav: of("uav")
-                            .map(|i| (x[i], y[i], value[i]))
-                            .next()
-                            .unwrap_or_default(),
-                        target: of("target")
-                            .map(|i| (x[i], y[i]))
-                            .next()
-                            .unwrap_or_default(),
-                        eirp: of("eirp").map(|i| (x[i], y[i], value[i])).collect(),
-                    }
-                })
-                .collect();
-            both_sized!(
-                out,
-                fig.name,
-                (2 * SIZE_PX.0, snaps.len() as u32 * SIZE_PX.0),
-                |root| draw_snapshots(root, &snaps)
-            )
-        }
-        other => Err(Error::param("figure", other, "not implemented")),
+    let t = Table::load(
+        results,
+        &format!("{}{}", fig.sweep, suffix::EVAL),
+        fig.sweep,
+    )?;
+    let data = aoi_by_scheme(&t, param)?;
+    both!(out, fig.name, |root| draw_aoi_vs(root, &data, x_desc))
+}
+
+pub fn aoi_vs_gamma_th(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+    aoi_vs(fig, results, out, "gamma_th_db", "SINR threshold Γ_th (dB)")
+}
+pub fn aoi_vs_sigma_req(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+    aoi_vs(
+        fig,
+        results,
+        out,
+        "sigma_req_m",
+        "Position accuracy threshold σ_req (m)",
+    )
+}
+pub fn aoi_vs_upa(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+    aoi_vs(fig, results, out, "mx", "UPA size M_x = M_y")
+}
+pub fn aoi_vs_users(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+    aoi_vs(fig, results, out, "k_users", "Number of users K")
+}
+
+/// Training curves of a sweep, one per value of `param`.
+fn training(
+    fig: &FigureDef,
+    results: &Path,
+    out: &Path,
+    param: &str,
+    label: fn(f64) -> String,
+) -> Result<Vec<PathBuf>> {
+    register_font();
+    let t = Table::load(
+        results,
+        &format!("{}{}", fig.sweep, suffix::CURVES),
+        fig.sweep,
+    )?;
+    let curves = training_curves(&t, param, label)?;
+    both!(out, fig.name, |root| draw_curves(root, &curves))
+}
+
+pub fn training_gamma_th(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+    training(fig, results, out, "gamma_th_db", |v| {
+        format!("Γ_th = {v} dB")
+    })
+}
+pub fn training_upa(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+    training(fig, results, out, "mx", |v| format!("{v}×{v}"))
+}
+
+/// The SAC rows of the trajectories sweep's traces, by σ_req.
+struct SacTraces {
+    t: Table,
+    user: Vec<f64>,
+    slot: Vec<f64>,
+    by_sigma: BTreeMap<u64, Vec<usize>>,
+    sigmas: Vec<f64>,
+}
+
+fn sac_traces(fig: &FigureDef, results: &Path) -> Result<SacTraces> {
+    let t = Table::load(
+        results,
+        &format!("{}{}", fig.sweep, suffix::TRACES),
+        fig.sweep,
+    )?;
+    let (scheme, sigma) = (t.schemes()?, t.f64s("sigma_req_m")?);
+    let mut by_sigma: BTreeMap<u64, Vec<usize>> = BTreeMap::new();
+    for i in (0..t.height()).filter(|&i| scheme[i] == "sac") {
+        by_sigma.entry(sigma[i].to_bits()).or_default().push(i);
     }
+    if by_sigma.is_empty() {
+        return Err(Error::Table {
+            path: t.path.clone(),
+            message: "no SAC rows".into(),
+        });
+    }
+    let mut sigmas: Vec<f64> = by_sigma.keys().map(|b| f64::from_bits(*b)).collect();
+    sigmas.sort_by(f64::total_cmp);
+    Ok(SacTraces {
+        user: t.f64s("user")?,
+        slot: t.f64s("slot")?,
+        t,
+        by_sigma,
+        sigmas,
+    })
+}
+
+pub fn trajectories(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+    register_font();
+    let SacTraces {
+        t,
+        user,
+        slot,
+        by_sigma,
+        sigmas,
+    } = sac_traces(fig, results)?;
+    let (ux, uy, tx, ty, ax, ay) = (
+        t.f64s("uav_x")?,
+        t.f64s("uav_y")?,
+        t.f64s("target_x")?,
+        t.f64s("target_y")?,
+        t.f64s("user_x")?,
+        t.f64s("user_y")?,
+    );
+    let first = &by_sigma[&sigmas[0].to_bits()];
+    let mut target: Vec<(f64, f64, f64)> = first
+        .iter()
+        .filter(|&&i| user[i] == 0.0)
+        .map(|&i| (slot[i], tx[i], ty[i]))
+        .collect();
+    target.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let max_user = first.iter().map(|&i| user[i] as usize).max().unwrap_or(0);
+    let users: Vec<(f64, f64)> = (0..=max_user)
+        .filter_map(|k| {
+            first
+                .iter()
+                .find(|&&i| user[i] as usize == k)
+                .map(|&i| (ax[i], ay[i]))
+        })
+        .collect();
+    let paths = sigmas
+        .iter()
+        .map(|s| {
+            let mut p: Vec<(f64, f64, f64)> = by_sigma[&s.to_bits()]
+                .iter()
+                .filter(|&&i| user[i] == 0.0)
+                .map(|&i| (slot[i], ux[i], uy[i]))
+                .collect();
+            p.sort_by(|a, b| a.0.total_cmp(&b.0));
+            (*s, p.into_iter().map(|q| (q.1, q.2)).collect())
+        })
+        .collect();
+    let data = Trajectories {
+        paths,
+        target: target.into_iter().map(|q| (q.1, q.2)).collect(),
+        users,
+    };
+    both!(out, fig.name, |root| draw_trajectories(root, &data))
+}
+
+/// Radar SNR_p and user SINR per σ_req; the SNR_th line comes from the sweep's own
+/// parameters (the bandwidth sets σ0).
+pub fn snr_sinr_vs_sigma_req(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+    register_font();
+    let SacTraces {
+        t,
+        user,
+        by_sigma,
+        sigmas,
+        ..
+    } = sac_traces(fig, results)?;
+    let (snr, sinr) = (t.f64s("snr_p")?, t.f64s("sinr")?);
+    let sigma0 = crate::physics::radar::sigma0_m(t.sweep_base_params()?.bandwidth_hz);
+    let rows: Vec<(f64, f64, f64, f64)> = sigmas
+        .iter()
+        .map(|s| {
+            let idx = &by_sigma[&s.to_bits()];
+            let per_slot: Vec<f64> = idx
+                .iter()
+                .filter(|&&i| user[i] == 0.0)
+                .map(|&i| snr[i])
+                .collect();
+            let snr_db = crate::params::lin_to_db(crate::stats::mean(&per_slot));
+            let sinr_db = crate::params::lin_to_db(
+                idx.iter().map(|&i| sinr[i]).sum::<f64>() / idx.len() as f64,
+            );
+            let th_db = crate::params::lin_to_db(crate::physics::radar::snr_threshold(sigma0, *s));
+            (*s, snr_db, th_db, sinr_db)
+        })
+        .collect();
+    both!(out, fig.name, |root| draw_snr_sinr(root, &rows))
+}
+
+pub fn snapshots(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+    register_font();
+    let t = Table::load(
+        results,
+        &format!("{}{}", fig.sweep, suffix::SNAPSHOTS),
+        fig.sweep,
+    )?;
+    let (kind, x, y, value, m) = (
+        t.strs("kind")?,
+        t.f64s("x")?,
+        t.f64s("y")?,
+        t.f64s("value")?,
+        t.f64s("mx")?,
+    );
+    let ok = t.f64s("ok")?;
+    let mut sizes: Vec<f64> = m.clone();
+    sizes.sort_by(f64::total_cmp);
+    sizes.dedup();
+    let snaps: Vec<Snapshot> = sizes
+        .iter()
+        .map(|&size| {
+            let rows: Vec<usize> = (0..t.height()).filter(|&i| m[i] == size).collect();
+            let kind = &kind;
+            let of = |k: &'static str| {
+                rows.iter()
+                    .copied()
+                    .filter(move |&i| kind[i] == k)
+                    .collect::<Vec<usize>>()
+                    .into_iter()
+            };
+            Snapshot {
+                m: size,
+                users: of("user")
+                    .map(|i| (x[i], y[i], value[i], ok[i] > 0.5))
+                    .collect(),
+                uav: of("uav")
+                    .map(|i| (x[i], y[i], value[i]))
+                    .next()
+                    .unwrap_or_default(),
+                target: of("target")
+                    .map(|i| (x[i], y[i]))
+                    .next()
+                    .unwrap_or_default(),
+                eirp: of("eirp").map(|i| (x[i], y[i], value[i])).collect(),
+            }
+        })
+        .collect();
+    both_sized!(
+        out,
+        fig.name,
+        (2 * SIZE_PX.0, snaps.len() as u32 * SIZE_PX.0),
+        |root| draw_snapshots(root, &snaps)
+    )
 }

@@ -94,6 +94,18 @@ fn annotate(df: &mut DataFrame, exp: &Expanded, id: &str, path: &std::path::Path
     Ok(())
 }
 
+/// File names of a sweep's merged tables, `<sweep><suffix>`, by the kind of job they merge.
+pub mod suffix {
+    /// Evaluations: one row per episode.
+    pub const EVAL: &str = ".parquet";
+    /// Trainings: one row per training episode.
+    pub const CURVES: &str = "_curves.parquet";
+    /// Traces: one row per slot and user.
+    pub const TRACES: &str = "_traces.parquet";
+    /// Snapshots: topology and EIRP at one slot.
+    pub const SNAPSHOTS: &str = "_snapshots.parquet";
+}
+
 /// Merges the done jobs of `exp` into `<root>/<name>*.parquet`.
 pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
     let mut out = Collected::default();
@@ -106,10 +118,10 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
         meta.push(("git_commit", c));
     }
     for (kind, suffix) in [
-        (JobKind::Eval, ""),
-        (JobKind::Train, "_curves"),
-        (JobKind::Trace, "_traces"),
-        (JobKind::Snapshot, "_snapshots"),
+        (JobKind::Eval, suffix::EVAL),
+        (JobKind::Train, suffix::CURVES),
+        (JobKind::Trace, suffix::TRACES),
+        (JobKind::Snapshot, suffix::SNAPSHOTS),
     ] {
         let mut merged: Option<DataFrame> = None;
         let mut any = false;
@@ -141,7 +153,7 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
         }
         if let (true, Some(mut df)) = (any, merged) {
             df.rechunk_mut();
-            let path = layout.root.join(format!("{}{suffix}.parquet", exp.name));
+            let path = layout.root.join(format!("{}{suffix}", exp.name));
             crate::io::write_parquet(&path, &mut df, &meta)?;
             out.written.push(path);
         }

@@ -92,6 +92,18 @@ pub struct SweepFile {
     pub a2c: BTreeMap<String, Value>,
 }
 
+impl SweepFile {
+    /// The defaults with the file's `base:` overrides (the parameter that failed, if one did).
+    pub fn base_params(&self) -> std::result::Result<SystemParams, (String, Error)> {
+        let mut base = SystemParams::default();
+        for (name, v) in &self.base {
+            base.set_value(name, v.clone())
+                .map_err(|e| (name.clone(), e))?;
+        }
+        Ok(base)
+    }
+}
+
 fn default_seeds() -> Vec<u64> {
     vec![0]
 }
@@ -256,11 +268,9 @@ impl SweepFile {
             path: origin.to_string(),
             message: format!("{key}: {e}"),
         };
-        let mut base = SystemParams::default();
-        for (name, v) in &self.base {
-            base.set_value(name, v.clone())
-                .map_err(|e| at(format!("base.{name}"), e))?;
-        }
+        let base = self
+            .base_params()
+            .map_err(|(name, e)| at(format!("base.{name}"), e))?;
         let mut sac = SacConfig::default();
         let mut a2c = A2cConfig::default();
         if let Some(h) = &profile.hidden {
