@@ -73,8 +73,8 @@ fn same_seed_gives_bit_identical_training() {
             .map(|x| {
                 (
                     x.episode_return.to_bits(),
-                    x.critic_loss.to_bits(),
-                    x.entropy.to_bits(),
+                    x.updates_mean.critic_loss.to_bits(),
+                    x.updates_mean.entropy.to_bits(),
                 )
             })
             .collect::<Vec<_>>()

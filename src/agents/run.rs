@@ -163,44 +163,27 @@ pub const MACHINE_DEPENDENT_CURVE_COLUMNS: [&str; 2] = ["wall_s", "cpu_s"];
 /// eval_mean_aoi (the validation AoI where the episode was followed by a validation, else NaN;
 /// last, so that curves of older versions extended by a NaN column line up).
 pub fn curve_frame(records: &[EpisodeRecord], n_slots: usize) -> Result<DataFrame> {
-    let f = |name: &str, g: fn(&EpisodeRecord) -> f64| {
-        Column::new(name.into(), records.iter().map(g).collect::<Vec<f64>>())
-    };
-    let i = |name: &str, g: fn(&EpisodeRecord) -> usize| {
-        Column::new(
-            name.into(),
-            records.iter().map(|r| g(r) as i64).collect::<Vec<i64>>(),
-        )
-    };
+    use crate::agents::train::{CurveColumn, CURVE_FIELDS};
     let n = n_slots as f64;
-    DataFrame::new_infer_height(vec![
-        i("episode", |r| r.episode),
-        i("env_steps", |r| r.env_steps),
-        f("return", |r| r.episode_return),
-        Column::new(
-            "mean_aoi".into(),
-            records
-                .iter()
-                .map(|r| -r.episode_return / n)
-                .collect::<Vec<f64>>(),
-        ),
-        f("wall_s", |r| r.wall_s),
-        f("critic_loss", |r| r.critic_loss),
-        f("actor_loss", |r| r.actor_loss),
-        f("temperature_loss", |r| r.temperature_loss),
-        f("temperature", |r| r.temperature),
-        f("entropy", |r| r.entropy),
-        i("updates", |r| r.updates),
-        f("cpu_s", |r| r.cpu_s),
-        Column::new(
-            "eval_mean_aoi".into(),
-            records
-                .iter()
-                .map(|r| -r.eval_return / n)
-                .collect::<Vec<f64>>(),
-        ),
-    ])
-    .map_err(|e| Error::Table {
+    let mut columns = Vec::new();
+    for f in &CURVE_FIELDS {
+        let values = || records.iter().map(f.get);
+        for c in f.columns {
+            columns.push(match *c {
+                CurveColumn::Int(name) => Column::new(
+                    name.into(),
+                    values().map(|v| v as i64).collect::<Vec<i64>>(),
+                ),
+                CurveColumn::Float(name) => {
+                    Column::new(name.into(), values().collect::<Vec<f64>>())
+                }
+                CurveColumn::AoiOfReturn(name) => {
+                    Column::new(name.into(), values().map(|v| -v / n).collect::<Vec<f64>>())
+                }
+            });
+        }
+    }
+    DataFrame::new_infer_height(columns).map_err(|e| Error::Table {
         path: "<curve>".into(),
         message: e.to_string(),
     })

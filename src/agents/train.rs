@@ -71,7 +71,7 @@ pub struct Trained<A> {
 /// error). The time it takes is not counted in the records' `cpu_s`.
 pub type Probe<'a> = dyn FnMut(&EpisodeRecord, &mut LearnedPolicy) -> Result<bool> + 'a;
 
-/// One row of a training curve.
+/// One row of a training curve (its fields and columns: [`CURVE_FIELDS`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EpisodeRecord {
     pub episode: usize,
@@ -86,6 +86,13 @@ pub struct EpisodeRecord {
     /// was followed by a validation (NaN otherwise).
     pub eval_return: f64,
     /// Means over the updates since the previous record (NaN when there were none).
+    pub updates_mean: UpdateMeans,
+    pub updates: usize,
+}
+
+/// The update metrics a record averages, by name.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct UpdateMeans {
     /// SAC: L_Q; A2C: value loss.
     pub critic_loss: f64,
     /// SAC: L_π; A2C: policy loss.
@@ -96,100 +103,196 @@ pub struct EpisodeRecord {
     pub temperature: f64,
     /// SAC: −E log π; A2C: Gaussian entropy.
     pub entropy: f64,
-    pub updates: usize,
 }
 
+impl UpdateMeans {
+    /// In the order of the checkpoint's `window.sums`.
+    fn to_array(self) -> [f64; 5] {
+        [
+            self.critic_loss,
+            self.actor_loss,
+            self.temperature_loss,
+            self.temperature,
+            self.entropy,
+        ]
+    }
+    fn from_array(a: [f64; 5]) -> Self {
+        let [critic_loss, actor_loss, temperature_loss, temperature, entropy] = a;
+        UpdateMeans {
+            critic_loss,
+            actor_loss,
+            temperature_loss,
+            temperature,
+            entropy,
+        }
+    }
+}
+
+/// Sums of the update metrics since the last record.
 #[derive(Default)]
 struct Window {
-    sums: [f64; 5],
+    sums: UpdateMeans,
     n: usize,
 }
 
 impl Window {
-    fn add(&mut self, v: [f64; 5]) {
-        for (s, x) in self.sums.iter_mut().zip(v) {
+    fn add(&mut self, m: UpdateMeans) {
+        let mut sums = self.sums.to_array();
+        for (s, x) in sums.iter_mut().zip(m.to_array()) {
             *s += x;
         }
+        self.sums = UpdateMeans::from_array(sums);
         self.n += 1;
     }
-    fn take(&mut self) -> ([f64; 5], usize) {
+    /// The means (NaN when no update happened) and the number of updates; resets the window.
+    fn take(&mut self) -> (UpdateMeans, usize) {
         let n = self.n;
         let out = self
             .sums
+            .to_array()
             .map(|s| if n == 0 { f64::NAN } else { s / n as f64 });
         *self = Window::default();
-        (out, n)
+        (UpdateMeans::from_array(out), n)
     }
 }
 
 impl Persist for Window {
     fn save_to(&self, ck: &mut Checkpoint, prefix: &str) {
-        ck.put_f64(&format!("{prefix}.sums"), &self.sums);
+        ck.put_f64(&format!("{prefix}.sums"), &self.sums.to_array());
         ck.put_u64(&format!("{prefix}.n"), self.n as u64);
     }
     fn load_from(&mut self, ck: &Checkpoint, prefix: &str) -> Result<()> {
-        self.sums
-            .copy_from_slice(ck.f64(&format!("{prefix}.sums"), Some(5))?);
+        let mut sums = [0.0; 5];
+        sums.copy_from_slice(ck.f64(&format!("{prefix}.sums"), Some(5))?);
+        self.sums = UpdateMeans::from_array(sums);
         self.n = ck.usize(&format!("{prefix}.n"))?;
         Ok(())
     }
 }
 
-type RecordField = (
-    &'static str,
-    fn(&EpisodeRecord) -> f64,
-    fn(&mut EpisodeRecord, f64),
-);
+/// How a curve field appears in the curve table.
+#[derive(Debug, Clone, Copy)]
+pub enum CurveColumn {
+    /// An integer column of this name.
+    Int(&'static str),
+    /// A float column of this name.
+    Float(&'static str),
+    /// A return as the mean AoI per slot, −value / N, in a float column of this name.
+    AoiOfReturn(&'static str),
+}
 
-/// The curve so far, one column per field (integers are exact in f64 far beyond any budget).
-const RECORD_FIELDS: [RecordField; 13] = [
-    (
-        "episode",
-        |r| r.episode as f64,
-        |r, v| r.episode = v as usize,
-    ),
-    (
-        "env_steps",
-        |r| r.env_steps as f64,
-        |r, v| r.env_steps = v as usize,
-    ),
-    ("return", |r| r.episode_return, |r, v| r.episode_return = v),
-    ("length", |r| r.length as f64, |r, v| r.length = v as usize),
-    ("wall_s", |r| r.wall_s, |r, v| r.wall_s = v),
-    ("cpu_s", |r| r.cpu_s, |r, v| r.cpu_s = v),
-    ("eval_return", |r| r.eval_return, |r, v| r.eval_return = v),
-    ("critic_loss", |r| r.critic_loss, |r, v| r.critic_loss = v),
-    ("actor_loss", |r| r.actor_loss, |r, v| r.actor_loss = v),
-    (
-        "temperature_loss",
-        |r| r.temperature_loss,
-        |r, v| r.temperature_loss = v,
-    ),
-    ("temperature", |r| r.temperature, |r, v| r.temperature = v),
-    ("entropy", |r| r.entropy, |r, v| r.entropy = v),
-    (
-        "updates",
-        |r| r.updates as f64,
-        |r, v| r.updates = v as usize,
-    ),
-];
+/// One field of [`EpisodeRecord`]: its name in checkpoints (`records.<name>`), how to read and
+/// write it, and its columns in the curve table (`curve.parquet`, the sweeps' `_curves`).
+pub struct CurveField {
+    pub name: &'static str,
+    pub get: fn(&EpisodeRecord) -> f64,
+    pub set: fn(&mut EpisodeRecord, f64),
+    pub columns: &'static [CurveColumn],
+}
+
+/// Every field of a training record, in the curve table's column order. The one place that
+/// lists them: the checkpoint and the curve table both follow it (integers are exact in f64
+/// far beyond any budget).
+pub const CURVE_FIELDS: [CurveField; 13] = {
+    use CurveColumn::*;
+    [
+        CurveField {
+            name: "episode",
+            get: |r| r.episode as f64,
+            set: |r, v| r.episode = v as usize,
+            columns: &[Int("episode")],
+        },
+        CurveField {
+            name: "env_steps",
+            get: |r| r.env_steps as f64,
+            set: |r, v| r.env_steps = v as usize,
+            columns: &[Int("env_steps")],
+        },
+        CurveField {
+            name: "return",
+            get: |r| r.episode_return,
+            set: |r, v| r.episode_return = v,
+            columns: &[Float("return"), AoiOfReturn("mean_aoi")],
+        },
+        CurveField {
+            name: "wall_s",
+            get: |r| r.wall_s,
+            set: |r, v| r.wall_s = v,
+            columns: &[Float("wall_s")],
+        },
+        CurveField {
+            name: "critic_loss",
+            get: |r| r.updates_mean.critic_loss,
+            set: |r, v| r.updates_mean.critic_loss = v,
+            columns: &[Float("critic_loss")],
+        },
+        CurveField {
+            name: "actor_loss",
+            get: |r| r.updates_mean.actor_loss,
+            set: |r, v| r.updates_mean.actor_loss = v,
+            columns: &[Float("actor_loss")],
+        },
+        CurveField {
+            name: "temperature_loss",
+            get: |r| r.updates_mean.temperature_loss,
+            set: |r, v| r.updates_mean.temperature_loss = v,
+            columns: &[Float("temperature_loss")],
+        },
+        CurveField {
+            name: "temperature",
+            get: |r| r.updates_mean.temperature,
+            set: |r, v| r.updates_mean.temperature = v,
+            columns: &[Float("temperature")],
+        },
+        CurveField {
+            name: "entropy",
+            get: |r| r.updates_mean.entropy,
+            set: |r, v| r.updates_mean.entropy = v,
+            columns: &[Float("entropy")],
+        },
+        CurveField {
+            name: "updates",
+            get: |r| r.updates as f64,
+            set: |r, v| r.updates = v as usize,
+            columns: &[Int("updates")],
+        },
+        CurveField {
+            name: "cpu_s",
+            get: |r| r.cpu_s,
+            set: |r, v| r.cpu_s = v,
+            columns: &[Float("cpu_s")],
+        },
+        CurveField {
+            name: "eval_return",
+            get: |r| r.eval_return,
+            set: |r, v| r.eval_return = v,
+            columns: &[AoiOfReturn("eval_mean_aoi")],
+        },
+        CurveField {
+            name: "length",
+            get: |r| r.length as f64,
+            set: |r, v| r.length = v as usize,
+            columns: &[],
+        },
+    ]
+};
 
 fn save_records(ck: &mut Checkpoint, records: &[EpisodeRecord]) {
-    for (name, get, _) in RECORD_FIELDS {
-        let col: Vec<f64> = records.iter().map(get).collect();
-        ck.put_f64(&format!("records.{name}"), &col);
+    for f in &CURVE_FIELDS {
+        let col: Vec<f64> = records.iter().map(f.get).collect();
+        ck.put_f64(&format!("records.{}", f.name), &col);
     }
 }
 
 fn load_records(ck: &Checkpoint) -> Result<Vec<EpisodeRecord>> {
     let n = ck.usize("episode")?;
     let mut records = vec![EpisodeRecord::default(); n];
-    for (name, _, set) in RECORD_FIELDS {
+    for f in &CURVE_FIELDS {
         for (r, &v) in records
             .iter_mut()
-            .zip(ck.f64(&format!("records.{name}"), Some(n))?)
+            .zip(ck.f64(&format!("records.{}", f.name), Some(n))?)
         {
-            set(r, v);
+            (f.set)(r, v);
         }
     }
     Ok(records)
@@ -226,7 +329,7 @@ fn record(
     clocks: &Clocks,
     w: &mut Window,
 ) -> EpisodeRecord {
-    let ([critic_loss, actor_loss, temperature_loss, temperature, entropy], updates) = w.take();
+    let (updates_mean, updates) = w.take();
     EpisodeRecord {
         episode,
         env_steps,
@@ -235,11 +338,7 @@ fn record(
         wall_s: clocks.wall.elapsed().as_secs_f64(),
         cpu_s: clocks.cpu.elapsed_s(),
         eval_return: f64::NAN,
-        critic_loss,
-        actor_loss,
-        temperature_loss,
-        temperature,
-        entropy,
+        updates_mean,
         updates,
     }
 }
@@ -456,13 +555,13 @@ pub fn train_sac<E: Env + Clone>(
             for _ in 0..cfg.gradient_steps {
                 p.buffer.sample(&mut p.replay_rng, &mut batch);
                 let m: SacMetrics = agent.update(&batch).map_err(|e| at_step(e, step))?;
-                p.window.add([
-                    m.critic_loss,
-                    m.actor_loss,
-                    m.temperature_loss,
-                    m.temperature,
-                    m.entropy,
-                ]);
+                p.window.add(UpdateMeans {
+                    critic_loss: m.critic_loss,
+                    actor_loss: m.actor_loss,
+                    temperature_loss: m.temperature_loss,
+                    temperature: m.temperature,
+                    entropy: m.entropy,
+                });
             }
         }
         if episode_end {
@@ -733,8 +832,13 @@ pub fn train_a2c<E: Env + Clone>(
             agent.set_lr_fraction(1.0 - start as f64 / max_steps as f64);
         }
         let m: A2cMetrics = agent.update(&rollout).map_err(|e| at_step(e, p.steps))?;
-        p.window
-            .add([m.value_loss, m.policy_loss, f64::NAN, f64::NAN, m.entropy]);
+        p.window.add(UpdateMeans {
+            critic_loss: m.value_loss,
+            actor_loss: m.policy_loss,
+            temperature_loss: f64::NAN,
+            temperature: f64::NAN,
+            entropy: m.entropy,
+        });
         let blocks = p.records.len() / v.every_episodes.max(1);
         let is_last = p.steps >= max_steps && !p.records.is_empty();
         if v.enabled() && (blocks > val_blocks || is_last) {
