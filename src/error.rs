@@ -25,9 +25,18 @@ pub enum Error {
     /// cause), so a printed cause chain says it once.
     #[error("{path}: {err}")]
     Io { path: PathBuf, err: std::io::Error },
-    /// A Parquet/DataFrame failure on a named file.
+    /// A Parquet/DataFrame failure on a named file (or `<what>` for a table being built).
     #[error("{path}: {message}")]
     Table { path: PathBuf, message: String },
+    /// A tensor (safetensors) that cannot be written, read or used.
+    #[error("{path}: {message}")]
+    Tensor { path: PathBuf, message: String },
+    /// A figure that cannot be drawn.
+    #[error("figure {figure}: drawing failed: {message}")]
+    Plot { figure: String, message: String },
+    /// A thread pool that cannot be built.
+    #[error("thread pool: {message}")]
+    Pool { message: String },
     /// A generated-table marker in a Markdown file that cannot be used (`FILE:LINE`).
     #[error("{location}: {message}")]
     DocTable { location: String, message: String },
@@ -62,6 +71,33 @@ impl Error {
             name: name.to_string(),
             value: value.to_string(),
             reason: reason.into(),
+        }
+    }
+
+    pub(crate) fn table(path: impl Into<PathBuf>, e: impl std::fmt::Display) -> Self {
+        Error::Table {
+            path: path.into(),
+            message: e.to_string(),
+        }
+    }
+
+    pub(crate) fn tensor(path: impl Into<PathBuf>, e: impl std::fmt::Display) -> Self {
+        Error::Tensor {
+            path: path.into(),
+            message: e.to_string(),
+        }
+    }
+
+    pub(crate) fn plot(figure: &str, e: impl std::fmt::Debug) -> Self {
+        Error::Plot {
+            figure: figure.to_string(),
+            message: format!("{e:?}"),
+        }
+    }
+
+    pub(crate) fn pool(e: impl std::fmt::Display) -> Self {
+        Error::Pool {
+            message: e.to_string(),
         }
     }
 

@@ -123,10 +123,7 @@ pub fn episodes_frame(scheme: &str, stats: &[EpisodeStats]) -> Result<DataFrame>
         Column::new("frac_sinr_ok".into(), col(|s| s.frac_sinr_ok)),
         Column::new("episode_return".into(), col(|s| s.episode_return)),
     ])
-    .map_err(|e| Error::Table {
-        path: "<episodes>".into(),
-        message: e.to_string(),
-    })
+    .map_err(|e| Error::table("<episodes>", e))
 }
 
 /// What acts for a scheme: a baseline, or the trained actor of a run directory. The command

@@ -8,13 +8,6 @@ use polars::prelude::*;
 
 use crate::error::{Error, Result};
 
-fn table_err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Table {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
-}
-
 /// The marker of a temporary file's name: `.<name>.tmp-<pid>-<n>[.<ext>]`.
 pub const TEMP_MARKER: &str = ".tmp-";
 
@@ -103,7 +96,7 @@ pub fn write_parquet(path: &Path, df: &mut DataFrame, metadata: &[(&str, String)
     if !kv.is_empty() {
         w = w.with_key_value_metadata(Some(KeyValueMetadata::from_static(kv)));
     }
-    w.finish(df).map_err(|e| table_err(path, e))?;
+    w.finish(df).map_err(|e| Error::table(path, e))?;
     write_atomic(path, |f| {
         use std::io::Write;
         f.write_all(&bytes).map_err(|e| Error::io(path, e))
@@ -115,14 +108,14 @@ pub fn read_parquet(path: &Path) -> Result<DataFrame> {
     let f = File::open(path).map_err(|e| Error::io(path, e))?;
     ParquetReader::new(f)
         .finish()
-        .map_err(|e| table_err(path, e))
+        .map_err(|e| Error::table(path, e))
 }
 
 /// Reads the value of key-value metadata entry `key` of a Parquet file.
 pub fn read_parquet_metadata(path: &Path, key: &str) -> Result<Option<String>> {
     let f = File::open(path).map_err(|e| Error::io(path, e))?;
     let mut reader = ParquetReader::new(f);
-    let md = reader.get_metadata().map_err(|e| table_err(path, e))?;
+    let md = reader.get_metadata().map_err(|e| Error::table(path, e))?;
     Ok(md
         .key_value_metadata()
         .as_ref()

@@ -106,10 +106,7 @@ pub fn run_all(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()
-        .map_err(|e| Error::Table {
-            path: "<thread pool>".into(),
-            message: e.to_string(),
-        })?;
+        .map_err(Error::pool)?;
     let per_run: Vec<Result<Vec<LearnPoint>>> = pool.install(|| {
         runs.par_iter()
             .with_max_len(1)
@@ -291,10 +288,7 @@ pub fn frame(results: &[LearnPoint]) -> Result<DataFrame> {
         Column::new("val_aoi".into(), f(|r| r.val_aoi)),
         Column::new("test_aoi".into(), f(|r| r.test_aoi)),
     ])
-    .map_err(|e| Error::Table {
-        path: "<bench learn>".into(),
-        message: e.to_string(),
-    })
+    .map_err(|e| Error::table("<bench learn>", e))
 }
 
 #[cfg(test)]

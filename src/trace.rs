@@ -116,10 +116,7 @@ pub fn trace_episode(
         f("meas_x", meas_x),
         f("meas_y", meas_y),
     ])
-    .map_err(|e| Error::Table {
-        path: "<trace>".into(),
-        message: e.to_string(),
-    })
+    .map_err(|e| Error::table("<trace>", e))
 }
 
 /// The topology and EIRP footprint of slot `slot` (0-based) of episode `seed`, in long form:
@@ -185,8 +182,5 @@ pub fn snapshot(
         Column::new("value".into(), value),
         Column::new("ok".into(), ok),
     ])
-    .map_err(|e| Error::Table {
-        path: "<snapshot>".into(),
-        message: e.to_string(),
-    })
+    .map_err(|e| Error::table("<snapshot>", e))
 }

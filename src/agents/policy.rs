@@ -79,10 +79,7 @@ fn scalar(x: f32) -> candle_core::Result<Tensor> {
 }
 
 fn wrap(path: &Path) -> impl Fn(candle_core::Error) -> Error + '_ {
-    move |e| Error::Table {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
+    move |e| Error::tensor(path, e)
 }
 
 /// Writes the SAC networks and temperature to `path`.
@@ -170,10 +167,7 @@ impl LearnedPolicy {
                 && std.len() == cfg.obs_dim
                 && std.iter().all(|x| *x > 0.0);
             if !ok || mean.iter().any(|x| !x.is_finite()) {
-                return Err(Error::Table {
-                    path: path.clone(),
-                    message: "malformed obs_norm tensors".into(),
-                });
+                return Err(Error::tensor(&path, "malformed obs_norm tensors"));
             }
             policy.obs_norm = Some(FrozenNorm { mean, std });
         }

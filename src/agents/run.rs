@@ -183,10 +183,7 @@ pub fn curve_frame(records: &[EpisodeRecord], n_slots: usize) -> Result<DataFram
             });
         }
     }
-    DataFrame::new_infer_height(columns).map_err(|e| Error::Table {
-        path: "<curve>".into(),
-        message: e.to_string(),
-    })
+    DataFrame::new_infer_height(columns).map_err(|e| Error::table("<curve>", e))
 }
 
 /// Trains and writes the run directory: `config.yaml`, `curve.parquet`, `policy.safetensors`

@@ -23,10 +23,7 @@ impl Table {
     }
 
     fn err(&self, e: impl std::fmt::Display) -> Error {
-        Error::Table {
-            path: self.path.clone(),
-            message: e.to_string(),
-        }
+        Error::table(&self.path, e)
     }
 
     fn column(&self, name: &str) -> Result<&Column> {

@@ -83,10 +83,10 @@ pub fn table_path(results: &Path, file: &str, sweep: &str) -> Result<PathBuf> {
     if p.exists() {
         Ok(p)
     } else {
-        Err(Error::Table {
-            path: p,
-            message: format!("missing; it is produced by `uav-isac sweep sweeps/{sweep}.yaml` (or `make figures`)"),
-        })
+        Err(Error::table(
+            p,
+            format!("missing; it is produced by `uav-isac sweep sweeps/{sweep}.yaml` (or `make figures`)"),
+        ))
     }
 }
 
@@ -112,7 +112,15 @@ pub fn render(results: &Path, out: &Path, only: Option<&str>) -> Result<Vec<Path
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let mut written = Vec::new();
     for fig in FIGURES.iter().filter(|f| only.is_none_or(|o| o == f.name)) {
-        written.extend((fig.render)(fig, results, out)?);
+        // Drawing code does not know which figure it draws; the error is named here.
+        let files = (fig.render)(fig, results, out).map_err(|e| match e {
+            Error::Plot { message, .. } => Error::Plot {
+                figure: fig.name.to_string(),
+                message,
+            },
+            other => other,
+        })?;
+        written.extend(files);
     }
     Ok(written)
 }

@@ -17,11 +17,9 @@ use crate::error::{Error, Result};
 use crate::schemes::Scheme;
 use crate::sweep::collect::suffix;
 
+/// A drawing error (`figures::render` names the figure).
 fn pe<E: std::fmt::Debug>(e: E) -> Error {
-    Error::Table {
-        path: "<figure>".into(),
-        message: format!("drawing failed: {e:?}"),
-    }
+    Error::plot("", e)
 }
 
 /// Renders `$draw` (a closure taking `&DrawingArea<_, Shift>`) to `<out>/<name>.png` and `.svg`,
@@ -775,10 +773,7 @@ fn sac_traces(fig: &FigureDef, results: &Path) -> Result<SacTraces> {
         by_sigma.entry(sigma[i].to_bits()).or_default().push(i);
     }
     if by_sigma.is_empty() {
-        return Err(Error::Table {
-            path: t.path.clone(),
-            message: "no SAC rows".into(),
-        });
+        return Err(Error::table(&t.path, "no SAC rows"));
     }
     let mut sigmas: Vec<f64> = by_sigma.keys().map(|b| f64::from_bits(*b)).collect();
     sigmas.sort_by(f64::total_cmp);

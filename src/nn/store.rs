@@ -9,13 +9,6 @@ use candle_core::{Device, Tensor};
 use super::Mlp;
 use crate::error::{Error, Result};
 
-fn table_err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Table {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
-}
-
 /// Adds `mlp`'s layers to `tensors` under `prefix`.
 pub fn mlp_tensors(
     prefix: &str,
@@ -50,13 +43,13 @@ pub fn mlp_from_tensors(
         let get = |name: String| {
             tensors
                 .get(&name)
-                .ok_or_else(|| table_err(path, format!("missing tensor `{name}`")))
+                .ok_or_else(|| Error::tensor(path, format!("missing tensor `{name}`")))
         };
         let w = get(format!("{prefix}.{l}.weight"))?;
         let b = get(format!("{prefix}.{l}.bias"))?;
         let shape_ok = w.dims() == [sizes[l + 1], sizes[l]] && b.dims() == [sizes[l + 1]];
         if !shape_ok {
-            return Err(table_err(
+            return Err(Error::tensor(
                 path,
                 format!(
                     "tensor `{prefix}.{l}` has shape {:?}, expected [{}, {}]",
@@ -71,21 +64,21 @@ pub fn mlp_from_tensors(
             .and_then(|t| t.contiguous())
             .and_then(|t| t.flatten_all())
             .and_then(|t| t.to_vec1())
-            .map_err(|e| table_err(path, e))?;
+            .map_err(|e| Error::tensor(path, e))?;
         params.extend(wt);
-        params.extend(b.to_vec1::<f32>().map_err(|e| table_err(path, e))?);
+        params.extend(b.to_vec1::<f32>().map_err(|e| Error::tensor(path, e))?);
     }
-    Mlp::from_params(sizes, params).ok_or_else(|| table_err(path, "parameter count mismatch"))
+    Mlp::from_params(sizes, params).ok_or_else(|| Error::tensor(path, "parameter count mismatch"))
 }
 
 /// Saves `tensors` to `path` atomically (temporary file, fsync, rename).
 pub fn save(path: &Path, tensors: &HashMap<String, Tensor>) -> Result<()> {
     crate::io::write_atomic_path(path, |tmp| {
-        candle_core::safetensors::save(tensors, tmp).map_err(|e| table_err(path, e))
+        candle_core::safetensors::save(tensors, tmp).map_err(|e| Error::tensor(path, e))
     })
 }
 
 /// Loads every tensor of a safetensors file.
 pub fn load(path: &Path) -> Result<HashMap<String, Tensor>> {
-    candle_core::safetensors::load(path, &Device::Cpu).map_err(|e| table_err(path, e))
+    candle_core::safetensors::load(path, &Device::Cpu).map_err(|e| Error::tensor(path, e))
 }

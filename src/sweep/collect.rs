@@ -21,13 +21,6 @@ pub struct Collected {
     pub missing: usize,
 }
 
-fn table(path: &std::path::Path, e: impl std::fmt::Display) -> Error {
-    Error::Table {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
-}
-
 /// The commit of the working directory's git checkout, when there is one.
 pub fn git_commit() -> Option<String> {
     let out = std::process::Command::new("git")
@@ -89,7 +82,7 @@ fn annotate(df: &mut DataFrame, exp: &Expanded, id: &str, path: &std::path::Path
         }
     }
     for c in cols {
-        df.with_column(c).map_err(|e| table(path, e))?;
+        df.with_column(c).map_err(|e| Error::table(path, e))?;
     }
     Ok(())
 }
@@ -140,14 +133,14 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
                 if df.column("eval_mean_aoi").is_err() {
                     // Curves of versions before 0.3.0 had no validation column.
                     let nan = Column::new("eval_mean_aoi".into(), vec![f64::NAN; df.height()]);
-                    df.with_column(nan).map_err(|e| table(&path, e))?;
+                    df.with_column(nan).map_err(|e| Error::table(&path, e))?;
                 }
             }
             annotate(&mut df, exp, &job.id, &path)?;
             match &mut merged {
                 None => merged = Some(df),
                 Some(m) => {
-                    m.vstack_mut(&df).map_err(|e| table(&path, e))?;
+                    m.vstack_mut(&df).map_err(|e| Error::table(&path, e))?;
                 }
             }
         }

@@ -2,7 +2,7 @@
 //! its canonical YAML form, so identical jobs from different sweeps are one job. Running a job
 //! writes `jobs/<id>.parquet` last, by rename: a job is done exactly when that file exists.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -121,13 +121,6 @@ impl Layout {
     }
 }
 
-fn table(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Table {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
-}
-
 /// Runs `job` single-threaded and writes its result. `progress(done, total)` is called as the
 /// job advances (episodes). A training job checkpoints into its run directory as `ckpt` says
 /// and resumes from a checkpoint it finds there.
@@ -212,6 +205,6 @@ fn single_threaded<T: Send>(f: impl FnOnce() -> T + Send) -> Result<T> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
-        .map_err(|e| table(Path::new("<thread pool>"), e))?;
+        .map_err(Error::pool)?;
     Ok(pool.install(f))
 }
