@@ -50,6 +50,26 @@ macro_rules! both_sized {
     }};
 }
 
+/// Axes of a map panel (ground coordinates in metres) of the snapshot figure.
+fn map_axes<'m, 'a, 'b, X, Y, DB>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+    DB: DrawingBackend,
+{
+    mesh.x_desc("x (m)")
+        .y_desc("y (m)")
+        .x_labels(5)
+        .y_labels(5)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(font(0.8))
+        .axis_desc_style(font(0.9))
+        .axis_style(BLACK.stroke_width(3))
+}
+
 /// The axis and grid style every figure uses: white minor lines, light-grey major lines, the
 /// serif font at 0.9 (ticks) and 1.0 (axis titles), heavy axes.
 fn house_style<'m, 'a, 'b, X: Ranged, Y: Ranged, DB: DrawingBackend>(
@@ -519,21 +539,14 @@ fn draw_topology<DB: DrawingBackend>(
         .y_label_area_size(150)
         .build_cartesian_2d(0.0..1600.0, 0.0..1600.0)
         .map_err(pe)?;
-    chart
-        .configure_mesh()
-        .light_line_style(WHITE)
-        .bold_line_style(RGBColor(225, 225, 225).stroke_width(2))
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .x_labels(5)
-        .y_labels(5)
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.0}"))
-        .label_style(font(0.8))
-        .axis_desc_style(font(0.9))
-        .axis_style(BLACK.stroke_width(3))
-        .draw()
-        .map_err(pe)?;
+    map_axes(
+        chart
+            .configure_mesh()
+            .light_line_style(WHITE)
+            .bold_line_style(RGBColor(225, 225, 225).stroke_width(2)),
+    )
+    .draw()
+    .map_err(pe)?;
     let (green, red) = (RGBColor(0, 140, 70), RGBColor(200, 30, 30));
     for &(x, y, g, ok) in &s.users {
         let c = if ok { green } else { red };
@@ -593,18 +606,7 @@ fn draw_eirp<DB: DrawingBackend>(
         .y_label_area_size(150)
         .build_cartesian_2d(0.0..1600.0, 0.0..1600.0)
         .map_err(pe)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .x_labels(5)
-        .y_labels(5)
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.0}"))
-        .label_style(font(0.8))
-        .axis_desc_style(font(0.9))
-        .axis_style(BLACK.stroke_width(3))
+    map_axes(chart.configure_mesh().disable_mesh())
         .draw()
         .map_err(pe)?;
     let (lo, hi) = range_db;
