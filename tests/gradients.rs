@@ -1,5 +1,7 @@
 //! The hand-written backward passes against candle's autograd on random inputs and weights
-//! (relative error ≤ 1e-4 on every gradient).
+//! (relative error ≤ 1e-4 on every gradient). The reference network is built from
+//! `candle_nn::Linear` in PyTorch's weight layout (out × in, as our safetensors files store
+//! it), so our layers are checked against the library's, not against a second hand-built copy.
 
 use candle_core::{Device, Tensor, Var};
 use rand::{Rng, SeedableRng};
@@ -22,17 +24,16 @@ fn random(rng: &mut ChaCha8Rng, n: usize, scale: f32) -> Vec<f32> {
     (0..n).map(|_| rng.random_range(-scale..scale)).collect()
 }
 
-/// candle reference of Mlp::forward: x·W_l + b_l, ReLU between layers.
+/// candle_nn reference of Mlp::forward: Linear layers (y = x Wᵀ + b with W out × in), ReLU
+/// between them.
 fn candle_mlp(mlp: &Mlp, x: &Tensor, vars: &[(Var, Var)]) -> Tensor {
+    use candle_nn::Module;
     let mut h = x.clone();
     for (l, (w, b)) in vars.iter().enumerate() {
-        h = h
-            .matmul(w.as_tensor())
-            .unwrap()
-            .broadcast_add(b.as_tensor())
-            .unwrap();
+        let layer = candle_nn::Linear::new(w.as_tensor().clone(), Some(b.as_tensor().clone()));
+        h = layer.forward(&h).unwrap();
         if l + 1 < mlp.n_layers() {
-            h = h.relu().unwrap();
+            h = candle_nn::Activation::Relu.forward(&h).unwrap();
         }
     }
     h
@@ -64,8 +65,11 @@ fn mlp_backward_matches_candle_autograd() {
         let vars: Vec<(Var, Var)> = (0..mlp.n_layers())
             .map(|l| {
                 let (w, b) = mlp.layer_ranges(l);
+                // Our weight is in × out row-major; candle_nn's Linear takes out × in.
+                let w_in_out = Tensor::from_slice(&mlp.params[w], (sizes[l], sizes[l + 1]), &dev)
+                    .unwrap();
                 (
-                    Var::from_slice(&mlp.params[w], (sizes[l], sizes[l + 1]), &dev).unwrap(),
+                    Var::from_tensor(&w_in_out.t().unwrap().contiguous().unwrap()).unwrap(),
                     Var::from_slice(&mlp.params[b], sizes[l + 1], &dev).unwrap(),
                 )
             })
@@ -84,6 +88,10 @@ fn mlp_backward_matches_candle_autograd() {
             let (wr, br) = mlp.layer_ranges(l);
             let gw: Vec<f32> = grads
                 .get(w.as_tensor())
+                .unwrap()
+                .t()
+                .unwrap()
+                .contiguous()
                 .unwrap()
                 .flatten_all()
                 .unwrap()
