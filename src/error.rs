@@ -15,9 +15,14 @@ pub enum Error {
         value: String,
         reason: String,
     },
-    /// A `--set` name or YAML key that no parameter has.
-    #[error("unknown parameter `{name}`; valid names: {valid}")]
-    UnknownParam { name: String, valid: String },
+    /// A `--set` name or YAML key that no parameter has (`hint`: " (did you mean …?)" when a
+    /// valid name is close).
+    #[error("unknown parameter `{name}`{hint}; valid names: {valid}")]
+    UnknownParam {
+        name: String,
+        hint: String,
+        valid: String,
+    },
     /// A YAML document that does not parse or does not match the expected shape.
     #[error("{path}: {message}")]
     Yaml { path: String, message: String },
@@ -101,10 +106,62 @@ impl Error {
         }
     }
 
+    /// An unknown name among `valid` (comma separated), with the closest valid one as a hint.
+    pub(crate) fn unknown(name: &str, valid: &str) -> Self {
+        let bare = name.rsplit('.').next().unwrap_or(name);
+        let prefix = &name[..name.len() - bare.len()];
+        let hint = valid
+            .split(',')
+            .map(str::trim)
+            .filter(|v| !v.is_empty())
+            .map(|v| (edit_distance(bare, v), v))
+            .filter(|&(d, v)| d <= 3.max(bare.len() / 3) || v.starts_with(bare))
+            .min()
+            .map(|(_, v)| format!(" (did you mean `{prefix}{v}`?)"))
+            .unwrap_or_default();
+        Error::UnknownParam {
+            name: name.to_string(),
+            hint,
+            valid: valid.to_string(),
+        }
+    }
+
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
             err: source,
         }
+    }
+}
+
+/// Levenshtein distance between two names (for "did you mean" hints).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + (ca != cb) as usize).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_names_suggest_the_closest_valid_one() {
+        let e = Error::unknown("sigma_req", "k_users, sigma_req_m, gamma_th_db").to_string();
+        assert!(e.contains("did you mean `sigma_req_m`?"), "{e}");
+        let e = Error::unknown("sac.batchsize", "hidden, batch_size, tau").to_string();
+        assert!(e.contains("did you mean `sac.batch_size`?"), "{e}");
+        let e = Error::unknown("zzzzzz", "k_users, mx").to_string();
+        assert!(!e.contains("did you mean"), "{e}");
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
     }
 }

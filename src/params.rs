@@ -350,10 +350,7 @@ impl SystemParams {
     /// Sets one parameter from a YAML value (used by `--set` and by sweep files).
     pub fn set_value(&mut self, name: &str, value: yaml::Value) -> Result<()> {
         let Some(doc) = PARAM_DOCS.iter().find(|d| d.0 == name) else {
-            return Err(Error::UnknownParam {
-                name: name.to_string(),
-                valid: Self::valid_names(),
-            });
+            return Err(Error::unknown(name, &Self::valid_names()));
         };
         *self = yaml::with_field(&*self, name, value, "", doc.2)?;
         Ok(())

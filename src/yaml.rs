@@ -102,10 +102,10 @@ pub fn with_field<T: Serialize + DeserializeOwned>(
                 .split_once("expected one of ")
                 .map(|(_, l)| l.replace('`', ""))
                 .map(|l| l.split(" at line").next().unwrap_or(&l).trim().to_string());
-            return Error::UnknownParam {
-                name: format!("{prefix}{name}"),
-                valid: listed.unwrap_or_else(|| valid.join(", ")),
-            };
+            return Error::unknown(
+                &format!("{prefix}{name}"),
+                &listed.unwrap_or_else(|| valid.join(", ")),
+            );
         }
         let reason = if expected.is_empty() {
             msg

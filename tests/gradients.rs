@@ -66,8 +66,8 @@ fn mlp_backward_matches_candle_autograd() {
             .map(|l| {
                 let (w, b) = mlp.layer_ranges(l);
                 // Our weight is in × out row-major; candle_nn's Linear takes out × in.
-                let w_in_out = Tensor::from_slice(&mlp.params[w], (sizes[l], sizes[l + 1]), &dev)
-                    .unwrap();
+                let w_in_out =
+                    Tensor::from_slice(&mlp.params[w], (sizes[l], sizes[l + 1]), &dev).unwrap();
                 (
                     Var::from_tensor(&w_in_out.t().unwrap().contiguous().unwrap()).unwrap(),
                     Var::from_slice(&mlp.params[b], sizes[l + 1], &dev).unwrap(),

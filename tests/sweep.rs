@@ -628,3 +628,24 @@ fn stale_temporaries_are_removed_everywhere_under_results_and_live_ones_kept() {
         assert_eq!(root.join(f).exists(), *kept, "{f}");
     }
 }
+
+#[test]
+fn semantic_errors_name_the_line_of_the_key_and_suggest_a_name() {
+    let err = |text: &str| {
+        SweepFile::from_str(text, "f.yaml")
+            .and_then(|s| s.expand("quick", "f.yaml").map(|_| ()))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = err("name: t\naxes:\n  sigma_req: [0.1]\nschemes: [sags]\n");
+    assert!(e.starts_with("f.yaml:3: axes.sigma_req:"), "{e}");
+    assert!(e.contains("did you mean `sigma_req_m`?"), "{e}");
+    let e = err(
+        "name: t\nbase:\n  n_slots: 5\n  users_m: [[1, 2]]\naxes:\n  mx: [2]\nschemes: [sags]\n",
+    );
+    assert!(e.starts_with("f.yaml:4: base.users_m: at mx=2:"), "{e}");
+    let e = err("name: t\npaired:\n  - mx: [2, 3]\n    my: [2, 0]\nschemes: [sags]\n");
+    assert!(e.starts_with("f.yaml:4: paired.my: at mx=3, my=0:"), "{e}");
+    let e = err("name: t\naxes:\n  mx: [2]\nschemes: [sags, ppo]\n");
+    assert!(e.starts_with("f.yaml:4: schemes:"), "{e}");
+}

@@ -58,6 +58,9 @@ pub fn builtin_profiles() -> BTreeMap<String, Profile> {
 pub struct SweepFile {
     /// Name of the sweep: names its tables `results/<name>.parquet`.
     pub name: String,
+    /// The file's text (for the line of a key in error messages).
+    #[serde(skip)]
+    pub source: String,
     /// What the sweep is for (free text).
     #[serde(default)]
     pub description: String,
@@ -126,24 +129,47 @@ pub struct Expanded {
 impl SweepFile {
     /// Reads a sweep file; errors name the file, line and column.
     pub fn load(path: &Path) -> Result<Self> {
-        let s: SweepFile = yaml::parse_file(path)?;
-        s.check(&path.display().to_string())?;
-        Ok(s)
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::from_str(&text, &path.display().to_string())
     }
 
     pub fn from_str(text: &str, origin: &str) -> Result<Self> {
-        let s: SweepFile = yaml::parse(text, origin)?;
+        let mut s: SweepFile = yaml::parse(text, origin)?;
+        s.source = text.to_string();
         s.check(origin)?;
         Ok(s)
     }
 
-    fn check(&self, origin: &str) -> Result<()> {
-        let bad = |key: &str, msg: String| {
-            Err(Error::Yaml {
-                path: origin.to_string(),
-                message: format!("{key}: {msg}"),
-            })
+    /// Where parameter `name` is set in the file: `axes`, `paired` or `base`.
+    fn section_of(&self, name: &str) -> &'static str {
+        if self.axes.contains_key(name) {
+            "axes"
+        } else if self.paired.iter().any(|g| g.contains_key(name)) {
+            "paired"
+        } else {
+            "base"
+        }
+    }
+
+    /// An error about `key` (`section.name`, or a top-level key) at its line of the file.
+    fn located(&self, origin: &str, key: &str, message: String) -> Error {
+        let key = key.split(' ').next().unwrap_or(key);
+        let (section, name) = match key.split_once('.') {
+            Some((s, n)) => (Some(s), n),
+            None => (None, key.split('[').next().unwrap_or(key)),
         };
+        let line = key_line(&self.source, section, name);
+        Error::Yaml {
+            path: match line {
+                Some(l) => format!("{origin}:{l}"),
+                None => origin.to_string(),
+            },
+            message: format!("{key}: {message}"),
+        }
+    }
+
+    fn check(&self, origin: &str) -> Result<()> {
+        let bad = |key: &str, msg: String| Err(self.located(origin, key, msg));
         if self.name.is_empty()
             || !self
                 .name
@@ -208,10 +234,9 @@ impl SweepFile {
                 return bad(name, "swept twice (in axes and/or paired)".into());
             }
             if crate::params::PARAM_DOCS.iter().all(|d| d.0 != name) {
-                return Err(Error::UnknownParam {
-                    name: format!("{origin}: {name}"),
-                    valid: SystemParams::valid_names(),
-                });
+                let e = Error::unknown(name, &SystemParams::valid_names());
+                let key = format!("{}.{name}", self.section_of(name));
+                return Err(self.located(origin, &key, e.to_string()));
             }
         }
         Ok(())
@@ -264,10 +289,7 @@ impl SweepFile {
                 profiles.keys().cloned().collect::<Vec<_>>().join(", ")
             ),
         })?;
-        let at = |key: String, e: Error| Error::Yaml {
-            path: origin.to_string(),
-            message: format!("{key}: {e}"),
-        };
+        let at = |key: String, e: Error| self.located(origin, &key, e.to_string());
         let base = self
             .base_params()
             .map_err(|(name, e)| at(format!("base.{name}"), e))?;
@@ -309,11 +331,22 @@ impl SweepFile {
             for (name, v) in &point {
                 params
                     .set_value(name, v.clone())
-                    .map_err(|e| at(format!("axes.{name}"), e))?;
+                    .map_err(|e| at(format!("{}.{name}", self.section_of(name)), e))?;
             }
-            params
-                .validate()
-                .map_err(|e| at(format!("point {}", show_point(&point)), e))?;
+            params.validate().map_err(|e| match &e {
+                // The offending key is the parameter the error names, in `base:` or an axis.
+                Error::InvalidParam { name, .. } => {
+                    let key = format!("{}.{name}", self.section_of(name));
+                    let label = show_point(&point);
+                    let label = if label.is_empty() {
+                        "the base point".into()
+                    } else {
+                        label
+                    };
+                    self.located(origin, &key, format!("at {label}: {e}"))
+                }
+                _ => at(format!("point {}", show_point(&point)), e),
+            })?;
             if let Some(slot) = self.snapshot_slot.filter(|&s| s >= params.n_slots) {
                 let reason = format!("must be < n_slots = {}", params.n_slots);
                 return Err(at(
@@ -403,6 +436,38 @@ impl SweepFile {
 }
 
 /// `name=value, …` of a grid point.
+/// The 1-based line of key `name` in `text`: under top-level `section:` when given (a deeper
+/// indented line, or a `- name:` item of a list such as `paired`), else a top-level key.
+fn key_line(text: &str, section: Option<&str>, name: &str) -> Option<usize> {
+    let is_key = |l: &str, k: &str| {
+        let t = l.trim_start().trim_start_matches("- ");
+        t.strip_prefix(k)
+            .is_some_and(|r| r.trim_start().starts_with(':'))
+    };
+    let lines: Vec<&str> = text.lines().collect();
+    match section {
+        None => lines
+            .iter()
+            .position(|l| is_key(l, name) && !l.starts_with(' ')),
+        Some(sec) => {
+            let start = lines
+                .iter()
+                .position(|l| !l.starts_with(' ') && is_key(l, sec))?;
+            lines[start + 1..]
+                .iter()
+                .take_while(|l| {
+                    l.starts_with(' ')
+                        || l.starts_with('-')
+                        || l.trim().is_empty()
+                        || l.trim_start().starts_with('#')
+                })
+                .position(|l| is_key(l, name))
+                .map(|i| start + 1 + i)
+        }
+    }
+    .map(|i| i + 1)
+}
+
 pub fn show_point(point: &Point) -> String {
     point
         .iter()
