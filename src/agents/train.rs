@@ -484,6 +484,10 @@ impl SacProgress {
 /// [`SacConfig`]). `on_episode` sees every finished episode, `probe` every validation point.
 /// Same seed → bit-identical agent and records. With `validation.keep_best` the returned
 /// agent's actor is the best-validated one.
+///
+/// Longer than a screen on purpose: the loop is Algorithm 1's, step by step (act, store,
+/// update, record, validate, checkpoint), and cutting it would scatter the state it threads
+/// through every phase; each phase's work is a call into `Sac`, `ReplayBuffer` or a helper.
 pub fn train_sac<E: Env + Clone>(
     env: &mut E,
     cfg: SacConfig,
@@ -694,6 +698,10 @@ fn compute_gae(
 /// n_steps × n_envs), with `n_envs` clones of `env` stepping in lockstep. Validation (and
 /// `probe`) run after the first update at which another `validation.every_episodes` episodes
 /// have finished; the validation return is stored in the latest record.
+///
+/// Longer than a screen on purpose, like [`train_sac`]: one synchronous-rollout loop (collect
+/// n_steps × n_envs with normalisation, anneal, update, record, validate, checkpoint) whose
+/// state every phase shares.
 pub fn train_a2c<E: Env + Clone>(
     env: &E,
     cfg: A2cConfig,

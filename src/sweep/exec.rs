@@ -385,6 +385,9 @@ impl Reporter {
 /// Runs the jobs of `exp` that are not done (all of them with `force`). Training jobs run
 /// first; a job whose training failed is recorded as failed too. Errors here are about the
 /// results directory itself; job failures go into the summary and `failed/<id>.txt`.
+///
+/// Longer than a screen: the per-job closure (claim, dependency check, run on its own thread,
+/// record) shares the summary, reporter and stop flag with the scheduling loop around it.
 pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<Summary> {
     std::fs::create_dir_all(layout.root.join("jobs"))
         .map_err(|e| Error::io(layout.root.join("jobs"), e))?;

@@ -280,6 +280,10 @@ impl SweepFile {
 
     /// Expands into jobs at `profile`; every parameter and hyperparameter is resolved and
     /// validated here, so a bad value fails before anything runs.
+    ///
+    /// Longer than a screen: resolution (profile, base, hyperparameters) and the nested
+    /// point × scheme × seed expansion with their job kinds are kept in one reading order,
+    /// the order in which job ids are made.
     pub fn expand(&self, profile_name: &str, origin: &str) -> Result<Expanded> {
         let profiles = self.profiles();
         let profile = profiles.get(profile_name).ok_or_else(|| Error::Yaml {
