@@ -9,8 +9,11 @@
 //! <!-- /table -->
 //! ```
 //!
-//! Kinds: `aoi SWEEP PARAM` is `uav-isac summary SWEEP --param PARAM` (mean AoI ± 95 % CI
-//! per scheme and value of PARAM, from `results/SWEEP.parquet`); `seeds SWEEP PARAM VALUE` is a
+//! Kinds: `aoi SWEEP PARAM [NAME=VALUE,...]` is `uav-isac summary SWEEP --param PARAM` (mean
+//! AoI ± 95 % CI per scheme and value of PARAM, from `results/SWEEP.parquet`), optionally on the
+//! rows where every NAME equals VALUE; `aoi-by SWEEP PARAM COL,... NAME=VALUE,...` is the
+//! same with a row per combination of the COL values (e.g. a baseline's readings) instead of
+//! per scheme; `seeds SWEEP PARAM VALUE` is a
 //! training-seed replication at the point PARAM = VALUE (mean over seeds and each seed's); `learn BUDGETS FILE...` is the
 //! time-to-quality table of `bench learn --out` files (`BUDGETS` in core-seconds, comma
 //! separated; paths relative to the results directory), with KF-RAND's level at each point.
@@ -42,14 +45,29 @@ fn marker_err(file: &str, line: usize, message: impl Into<String>) -> Error {
 pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String> {
     let words: Vec<&str> = spec.split_whitespace().collect();
     match words.as_slice() {
-        ["aoi", sweep, param] => {
+        ["aoi", sweep, param, rest @ ..] if rest.len() <= 1 => {
             let t = crate::figures::data::Table::load(
                 results,
                 &format!("{sweep}{}", crate::sweep::collect::suffix::EVAL),
                 sweep,
             )
             .map_err(|e| e.to_string())?;
+            let t = match rest.first() {
+                Some(filter) => t.filtered(filter).map_err(|e| e.to_string())?,
+                None => t,
+            };
             crate::figures::data::aoi_markdown(&t, param).map_err(|e| e.to_string())
+        }
+        ["aoi-by", sweep, param, by, filter] => {
+            let t = crate::figures::data::Table::load(
+                results,
+                &format!("{sweep}{}", crate::sweep::collect::suffix::EVAL),
+                sweep,
+            )
+            .and_then(|t| t.filtered(filter))
+            .map_err(|e| e.to_string())?;
+            let by: Vec<&str> = by.split(',').collect();
+            crate::figures::data::aoi_markdown_by(&t, param, &by).map_err(|e| e.to_string())
         }
         ["seeds", sweep, param, value] => {
             let value: f64 = value
@@ -89,7 +107,8 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
             Ok(budget_table(&points, &budgets_s, &kf_rand))
         }
         _ => Err(format!(
-            "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM`, \
+            "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM [NAME=VALUE,...]`, \
+             `aoi-by SWEEP PARAM COL,... NAME=VALUE,...`, \
              `seeds SWEEP PARAM VALUE` and `learn BUDGETS FILE...`"
         )),
     }

@@ -86,6 +86,33 @@ impl Table {
             .collect()
     }
 
+    /// The rows where every `name=value` of the comma-separated `filter` holds (numbers compared
+    /// as numbers, anything else as text).
+    pub fn filtered(&self, filter: &str) -> Result<Table> {
+        let mut keep = vec![true; self.height()];
+        for cond in filter.split(',') {
+            let (name, value) = cond
+                .split_once('=')
+                .ok_or_else(|| self.err(format!("filter `{cond}`: expected NAME=VALUE")))?;
+            let column = self.column(name)?;
+            let hits: Vec<bool> =
+                match (column.dtype().is_primitive_numeric(), value.parse::<f64>()) {
+                    (true, Ok(v)) => self.f64s(name)?.iter().map(|x| *x == v).collect(),
+                    _ => self.strs(name)?.iter().map(|x| x == value).collect(),
+                };
+            keep.iter_mut().zip(hits).for_each(|(k, h)| *k &= h);
+        }
+        let mask = BooleanChunked::from_slice("keep".into(), &keep);
+        let df = self.df.filter(&mask).map_err(|e| self.err(e))?;
+        if df.height() == 0 {
+            return Err(self.err(format!("no rows where {filter}")));
+        }
+        Ok(Table {
+            df,
+            path: self.path.clone(),
+        })
+    }
+
     /// The base parameters of the sweep that wrote this table (its `sweep_spec` metadata):
     /// values derived for a figure come from the sweep's own parameters, not the defaults.
     pub fn sweep_base_params(&self) -> Result<crate::SystemParams> {
@@ -174,28 +201,66 @@ pub fn aoi_by_scheme(t: &Table, param: &str) -> Result<SchemeSeries> {
 /// value of `param`.
 pub fn aoi_markdown(t: &Table, param: &str) -> Result<String> {
     let data = aoi_by_scheme(t, param)?;
+    let rows: Vec<(String, String)> = crate::schemes::Scheme::all()
+        .filter(|s| data.contains_key(s.name()))
+        .map(|s| (s.name().to_string(), s.label().to_string()))
+        .collect();
+    Ok(series_markdown(&data, param, "scheme", &rows))
+}
+
+/// Like [`aoi_markdown`], with one row per combination of the values of the `by` columns
+/// (e.g. the readings of a baseline) instead of per scheme, in sorted order.
+pub fn aoi_markdown_by(t: &Table, param: &str, by: &[&str]) -> Result<String> {
+    let cols: Vec<Vec<String>> = by
+        .iter()
+        .map(|c| match t.f64s(c) {
+            Ok(v) => Ok(v.iter().map(|x| x.to_string()).collect()),
+            Err(_) => t.strs(c),
+        })
+        .collect::<Result<_>>()?;
+    let labels: Vec<String> = (0..t.height())
+        .map(|i| {
+            by.iter()
+                .zip(&cols)
+                .map(|(c, v)| format!("{c} = {}", v[i]))
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+        .collect();
+    let data = mean_ci_by_scheme(&labels, &t.f64s(param)?, &t.f64s("mean_aoi")?, None);
+    let rows: Vec<(String, String)> = data.keys().map(|k| (k.clone(), k.clone())).collect();
+    Ok(series_markdown(&data, param, "reading", &rows))
+}
+
+/// The Markdown of `data`: a column per value of `param`, a row per (key, label) of `rows`.
+fn series_markdown(
+    data: &SchemeSeries,
+    param: &str,
+    head: &str,
+    rows: &[(String, String)],
+) -> String {
     let mut xs: Vec<f64> = data.values().flatten().map(|p| p.0).collect();
     xs.sort_by(f64::total_cmp);
     xs.dedup();
     let mut out = format!(
-        "| scheme | {} |\n|---|{}\n",
+        "| {head} | {} |\n|---|{}\n",
         xs.iter()
             .map(|x| format!("{param} = {x}"))
             .collect::<Vec<_>>()
             .join(" | "),
         "---|".repeat(xs.len())
     );
-    for scheme in crate::schemes::Scheme::all().filter(|s| data.contains_key(s.name())) {
+    for (key, label) in rows {
         let cells: Vec<String> = xs
             .iter()
-            .map(|x| match data[scheme.name()].iter().find(|p| p.0 == *x) {
+            .map(|x| match data[key].iter().find(|p| p.0 == *x) {
                 Some(p) => format!("{:.2} ± {:.2}", p.1, p.2),
                 None => "–".into(),
             })
             .collect();
-        out.push_str(&format!("| {} | {} |\n", scheme.label(), cells.join(" | ")));
+        out.push_str(&format!("| {label} | {} |\n", cells.join(" | ")));
     }
-    Ok(out)
+    out
 }
 
 /// A Markdown table of a training-seed replication at the point where `param` = `value`: per
