@@ -226,3 +226,55 @@ pub fn checkpoint_io(
     let _ = std::fs::remove_file(&path);
     Ok((bytes, median(write), median(read)))
 }
+
+/// The environment benchmark's points: the defaults (K = 6, 4×4) and the largest sweep point
+/// (K = 15, 6×6).
+pub fn env_points() -> Vec<(&'static str, SystemParams)> {
+    [
+        ("env_steps_per_s", 6, 4),
+        ("env_steps_per_s_k15_m36", 15, 6),
+    ]
+    .into_iter()
+    .map(|(name, k, m)| {
+        let params = SystemParams {
+            k_users: k,
+            mx: m,
+            my: m,
+            ..SystemParams::default()
+        };
+        (name, params)
+    })
+    .collect()
+}
+
+/// `bench train`'s figures at `params`, as (name, formatted value): the workloads (about a
+/// minute in all at `scale` = 1) are sized here, once.
+pub fn train_report(
+    params: &SystemParams,
+    scale: f64,
+    runs: usize,
+) -> Result<Vec<(String, String)>> {
+    let n = |x: f64| ((x * scale) as usize).max(1);
+    let mut out = vec![(
+        "env_steps_per_s".to_string(),
+        format!("{:.0}", env_steps_per_s(params, n(200_000.0), runs)?),
+    )];
+    for (h, updates, steps) in [(64, 2000.0, 3000.0), (256, 500.0, 1000.0)] {
+        let u = sac_updates_per_s(params, h, n(updates), runs)?;
+        out.push((format!("sac_updates_per_s_h{h}"), format!("{u:.1}")));
+        let s = sac_env_steps_per_s(params, h, n(steps), runs)?;
+        out.push((format!("sac_env_steps_per_s_h{h}"), format!("{s:.1}")));
+    }
+    out.push((
+        "a2c_samples_per_s_h64".into(),
+        format!("{:.0}", a2c_samples_per_s(params, 64, n(40_000.0), runs)?),
+    ));
+    out.push((
+        "policy_inference_us".into(),
+        format!(
+            "{:.2}",
+            policy_inference_us(params, 256, n(20_000.0), runs)?
+        ),
+    ));
+    Ok(out)
+}

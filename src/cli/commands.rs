@@ -187,7 +187,7 @@ pub fn pendulum(a: PendulumArgs) -> Result<()> {
         Algo::A2c => {
             let cfg: A2cConfig = hyper::apply(A2cConfig::default(), &hp, "a2c")?;
             let mut agent = train_a2c(&env, cfg, steps, seed, &mut log, None, None)?.agent;
-            let mut net = vec![0f32; 3];
+            let mut net = vec![0f32; uav_isac::env::Env::obs_dim(&env)];
             evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| {
                 agent.prepare(o, &mut net);
                 agent.act(&net, 1, true, a)
@@ -402,37 +402,13 @@ fn bench_train(runs: usize, scale: f64) -> Result<()> {
         runs >= 1 && scale > 0.0 && scale <= 1000.0,
         "--runs must be >= 1 and --scale in (0, 1000]"
     );
-    let n = |x: f64| ((x * scale) as usize).max(1);
-    let p = SystemParams::default();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     pool.install(|| -> Result<()> {
-        println!(
-            "env_steps_per_s {:.0}",
-            benches::env_steps_per_s(&p, n(200_000.0), runs)?
-        );
-        for h in [64, 256] {
-            let u =
-                benches::sac_updates_per_s(&p, h, n(if h == 64 { 2000.0 } else { 500.0 }), runs)?;
-            println!("sac_updates_per_s_h{h} {u:.1}");
-            let s = benches::sac_env_steps_per_s(
-                &p,
-                h,
-                n(if h == 64 { 3000.0 } else { 1000.0 }),
-                runs,
-            )?;
-            println!("sac_env_steps_per_s_h{h} {s:.1}");
+        for (name, value) in benches::train_report(&SystemParams::default(), scale, runs)? {
+            println!("{name} {value}");
         }
-        println!(
-            "a2c_samples_per_s_h64 {:.0}",
-            benches::a2c_samples_per_s(&p, 64, n(40_000.0), runs)?
-        );
-        println!(
-            "policy_inference_us {:.2}",
-            benches::policy_inference_us(&p, 256, n(20_000.0), runs)?
-        );
         Ok(())
-    })?;
-    Ok(())
+    })
 }
 
 /// `uav-isac bench checkpoint`.
@@ -452,16 +428,7 @@ fn bench_checkpoint(transitions: usize, runs: usize, dir: PathBuf) -> Result<()>
 /// `uav-isac bench env`.
 fn bench_env(steps: usize, runs: usize) -> Result<()> {
     anyhow::ensure!(steps >= 1 && runs >= 1, "--steps and --runs must be >= 1");
-    for (name, k, m) in [
-        ("env_steps_per_s", 6, 4),
-        ("env_steps_per_s_k15_m36", 15, 6),
-    ] {
-        let params = SystemParams {
-            k_users: k,
-            mx: m,
-            my: m,
-            ..SystemParams::default()
-        };
+    for (name, params) in benches::env_points() {
         let rate = benches::env_steps_per_s(&params, steps, runs)?;
         println!("{name} {rate:.0}");
     }
