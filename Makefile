@@ -9,16 +9,25 @@ RESULTS ?= $(if $(filter quick,$(PROFILE)),results,results/$(PROFILE))
 FIGURES ?= $(if $(filter quick,$(PROFILE)),figures,figures/$(PROFILE))
 SWEEPS := gamma_th sigma_req upa users trajectories snapshot seeds kf_rand_readings
 
-.PHONY: build test test-unit test-slurm figures sweeps bench seeds-hard docs
+.PHONY: build test test-unit test-slurm test-python figures sweeps bench seeds-hard docs
 
 build:
 	$(CARGO) build --release --locked
 
 # Tests run in release: the physics and the agents are numeric code, 10-50x slower unoptimised.
-test: test-unit test-slurm
+test: test-unit test-python test-slurm
 
 test-unit:
 	$(CARGO) test --release --locked
+
+# The Python package (python/): its own virtual environment, the package built by maturin into
+# it (sharing this build directory), then pytest with Gymnasium's checker and the CLI replays.
+VENV ?= /var/tmp/uav-isac-venv
+test-python: build
+	test -x $(VENV)/bin/python || python3 -m venv $(VENV)
+	$(VENV)/bin/pip install -q --disable-pip-version-check maturin gymnasium numpy polars pytest
+	$(VENV)/bin/pip install -q --disable-pip-version-check ./python
+	UAV_ISAC_BIN=$(BIN) $(VENV)/bin/python -m pytest -q python/tests
 
 # Live single-node Slurm (installs slurm-wlm and munge when absent; skips, saying why, where it
 # cannot): array submission, byte-identical tables, scancel --signal=TERM and resume.

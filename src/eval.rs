@@ -106,24 +106,34 @@ pub fn summarize(stats: &[EpisodeStats]) -> (f64, f64) {
     (mean(&aoi), ci95_half_width(&aoi))
 }
 
+/// The per-episode statistics after `scheme` and `seed`, as (column name, values): the one
+/// list of the evaluation table's columns.
+pub fn episode_columns(stats: &[EpisodeStats]) -> Vec<(&'static str, Vec<f64>)> {
+    let col = |f: fn(&EpisodeStats) -> f64| stats.iter().map(f).collect::<Vec<f64>>();
+    vec![
+        ("mean_aoi", col(|s| s.mean_aoi)),
+        ("mean_sinr_db", col(|s| s.mean_sinr_db)),
+        ("mean_snr_p_db", col(|s| s.mean_snr_p_db)),
+        ("frac_sensed", col(|s| s.frac_sensed)),
+        ("frac_sinr_ok", col(|s| s.frac_sinr_ok)),
+        ("episode_return", col(|s| s.episode_return)),
+    ]
+}
+
 /// One row per episode: scheme, seed, mean_aoi, mean_sinr_db, mean_snr_p_db, frac_sensed,
 /// frac_sinr_ok, episode_return.
 pub fn episodes_frame(scheme: &str, stats: &[EpisodeStats]) -> Result<DataFrame> {
-    let col = |f: fn(&EpisodeStats) -> f64| stats.iter().map(f).collect::<Vec<f64>>();
-    DataFrame::new_infer_height(vec![
+    let mut columns = vec![
         Column::new("scheme".into(), vec![scheme; stats.len()]),
         Column::new(
             "seed".into(),
             stats.iter().map(|s| s.seed as i64).collect::<Vec<i64>>(),
         ),
-        Column::new("mean_aoi".into(), col(|s| s.mean_aoi)),
-        Column::new("mean_sinr_db".into(), col(|s| s.mean_sinr_db)),
-        Column::new("mean_snr_p_db".into(), col(|s| s.mean_snr_p_db)),
-        Column::new("frac_sensed".into(), col(|s| s.frac_sensed)),
-        Column::new("frac_sinr_ok".into(), col(|s| s.frac_sinr_ok)),
-        Column::new("episode_return".into(), col(|s| s.episode_return)),
-    ])
-    .map_err(|e| Error::table("<episodes>", e))
+    ];
+    for (name, values) in episode_columns(stats) {
+        columns.push(Column::new(name.into(), values));
+    }
+    DataFrame::new_infer_height(columns).map_err(|e| Error::table("<episodes>", e))
 }
 
 /// What acts for a scheme: a baseline, or the trained actor of a run directory. The command

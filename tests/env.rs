@@ -314,3 +314,40 @@ fn schemes_rank_as_expected_at_the_defaults() {
 fn sch(name: &str) -> Scheme {
     name.parse().unwrap()
 }
+
+#[test]
+fn observations_stay_within_their_stated_bounds() {
+    use uav_isac::env::Env;
+    for (k, m) in [(3, 2), (6, 4), (15, 6)] {
+        let p = SystemParams {
+            k_users: k,
+            mx: m,
+            my: m,
+            ..SystemParams::default()
+        };
+        let mut env = uav_isac::env::IsacEnv::new(p).unwrap();
+        let (lo, hi) = env.observation_bounds();
+        assert_eq!(lo.len(), env.obs_dim());
+        let mut obs = vec![0.0; env.obs_dim()];
+        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(3);
+        for seed in 100..110 {
+            env.reset(seed, &mut obs);
+            loop {
+                for (i, o) in obs.iter().enumerate() {
+                    assert!(
+                        lo[i] <= *o && *o <= hi[i],
+                        "K={k} feature {i}: {o} not in [{}, {}]",
+                        lo[i],
+                        hi[i]
+                    );
+                }
+                let a: Vec<f32> = (0..env.act_dim())
+                    .map(|_| rand::Rng::random_range(&mut rng, -1.0f32..1.0))
+                    .collect();
+                if env.step(&a, &mut obs).unwrap().terminated {
+                    break;
+                }
+            }
+        }
+    }
+}

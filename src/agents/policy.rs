@@ -188,6 +188,11 @@ impl LearnedPolicy {
         }
     }
 
+    /// Length of an action.
+    pub fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+
     /// The deterministic action for one observation (no allocation after the first call).
     pub fn act(&mut self, obs: &[f32], out: &mut [f32]) {
         match &self.obs_norm {

@@ -432,6 +432,31 @@ impl IsacEnv {
         put(self.slot as f64 / p.n_slots as f64);
     }
 
+    /// The bounds of each observation feature, in [`IsacEnv::observe`]'s order: exact where
+    /// the scaling bounds a feature; for the KF's estimate, which is not confined to the area,
+    /// ±3 (a position up to one area-width outside it) and ±10 × the target's top speed.
+    pub fn observation_bounds(&self) -> (Vec<f32>, Vec<f32>) {
+        let p = &self.params;
+        let clip = super::observation::LOG_FEATURE_CLIP;
+        let aoi_max = scale_aoi(p.n_slots as f64);
+        let dist_max = (2.0 + (p.altitude_m / p.area_m).powi(2)).sqrt();
+        let mut b: Vec<(f64, f64)> = vec![(-1.0, 1.0), (-1.0, 1.0)];
+        for _ in 0..p.k_users {
+            b.extend([
+                (0.0, dist_max),
+                (-1.0, 1.0),
+                (-1.0, 1.0),
+                (-clip, clip),
+                (0.0, aoi_max),
+            ]);
+        }
+        b.extend([(-3.0, 3.0), (-3.0, 3.0), (-10.0, 10.0), (-10.0, 10.0)]);
+        b.extend(std::iter::repeat_n((-clip, clip), 6));
+        b.extend([(0.0, aoi_max), (0.0, 1.0)]);
+        debug_assert_eq!(b.len(), self.obs_dim());
+        b.iter().map(|&(lo, hi)| (lo as f32, hi as f32)).unzip()
+    }
+
     /// Gymnasium-style `reset(seed) -> obs`.
     pub fn reset_vec(&mut self, seed: u64) -> Vec<f32> {
         let mut obs = vec![0.0; self.obs_dim()];

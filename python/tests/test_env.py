@@ -1,0 +1,136 @@
+"""The Python package checked by Gymnasium's own checker and against the command line:
+same seed, same actions -> the same per-slot physics as `uav-isac trace`."""
+
+import os
+import subprocess
+import warnings
+
+import gymnasium
+import numpy as np
+import polars as pl
+import pytest
+
+import uav_isac
+
+BIN = os.environ.get("UAV_ISAC_BIN", "uav-isac")
+
+
+def run(*args):
+    return subprocess.run([BIN, *args], check=True, capture_output=True, text=True)
+
+
+def test_registered_env_passes_gymnasium_check_env_without_warnings():
+    from gymnasium.utils.env_checker import check_env
+
+    env = gymnasium.make("uav_isac/Isac-v0", k_users=9, sigma_req_m=0.5)
+    assert env.observation_space.shape == (5 * 9 + 14,)
+    assert env.action_space.shape == (9 + 4,)
+    assert env.observation_space.dtype == np.float32
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env.unwrapped, skip_render_check=True)
+    assert not caught, [str(w.message) for w in caught]
+
+
+def test_invalid_values_raise_value_error_with_the_cli_message():
+    with pytest.raises(ValueError) as e:
+        uav_isac.IsacEnv(k_users=0)
+    cli = subprocess.run([BIN, "params", "--set", "k_users=0"], capture_output=True, text=True)
+    assert cli.returncode != 0
+    assert str(e.value) in cli.stderr
+    with pytest.raises(ValueError, match="did you mean `sigma_req_m`"):
+        uav_isac.IsacEnv(sigma_req=1.0)
+
+
+def compare_with_trace(trace_path, slots):
+    t = pl.read_parquet(trace_path).sort(["slot", "user"])
+    k = t["user"].max() + 1
+    assert len(slots) == t["slot"].max() + 1
+    for n, info in enumerate(slots):
+        rows = t.filter(pl.col("slot") == n).sort("user")
+        with np.errstate(divide="ignore"):
+            sinr_db = 10 * np.log10(rows["sinr"].to_numpy())
+        assert np.allclose(info["sinr_db"], sinr_db, rtol=0, atol=1e-9), n
+        assert np.array_equal(info["aoi"], rows["aoi"].to_numpy()), n
+        assert info["sensed"] == bool(rows["sensed"][0]), n
+        assert abs(info["snr_p_db"] - 10 * np.log10(rows["snr_p"][0])) < 1e-9, n
+        assert np.array_equal(info["scheduled"], rows["scheduled"].to_numpy().astype(bool)), n
+        assert len(info["aoi"]) == k
+
+
+def test_a_baseline_episode_replays_the_cli_trace(tmp_path):
+    out = tmp_path / "trace.parquet"
+    run("trace", "--scheme", "kf-greedy", "--seed", "123", "--set", "k_users=5", "--out", str(out))
+    env = uav_isac.IsacEnv(k_users=5)
+    policy = uav_isac.Policy("kf-greedy")
+    env.reset(seed=123)
+    policy.reset(123)
+    slots, done = [], False
+    while not done:
+        _, _, done, _, info = env.step_policy(policy)
+        slots.append(info)
+    compare_with_trace(out, slots)
+
+
+def test_a_trained_policy_acts_through_step_as_the_cli_traces_it(tmp_path):
+    run_dir = tmp_path / "run"
+    run("train", "--algo", "sac", "--episodes", "3", "--seed", "1", "--set", "n_slots=10",
+        "--hp", "hidden=[16,16]", "--hp", "learning_starts=10", "--hp", "batch_size=8",
+        "--progress", "never", "--out", str(run_dir))
+    out = tmp_path / "trace.parquet"
+    run("trace", "--scheme", "sac", "--policy", str(run_dir), "--seed", "7", "--out", str(out))
+    policy = uav_isac.Policy("sac", str(run_dir))
+    env = uav_isac.IsacEnv(n_slots=10)
+    obs, _ = env.reset(seed=7)
+    slots, done = [], False
+    while not done:
+        obs, _, done, _, info = env.step(policy.act(obs))
+        slots.append(info)
+    compare_with_trace(out, slots)
+
+
+def test_evaluate_returns_the_cli_table(tmp_path):
+    out = tmp_path / "eval.parquet"
+    run("evaluate", "--scheme", "kf-rand", "--episodes", "7", "--set", "k_users=4", "--out", str(out))
+    ours = uav_isac.evaluate("kf-rand", episodes=7, k_users=4)
+    theirs = pl.read_parquet(out)
+    assert ours.columns == theirs.columns
+    for c in ours.columns:
+        if c == "scheme":
+            assert ours[c].to_list() == theirs[c].to_list()
+        else:
+            assert np.array_equal(ours[c].to_numpy(), theirs[c].to_numpy()), c
+
+
+def test_vector_env_matches_single_envs_and_autoresets_on_the_next_step():
+    n, slots = 3, 4
+    venv = uav_isac.IsacVectorEnv(n, n_slots=slots, k_users=3)
+    singles = [uav_isac.IsacEnv(n_slots=slots, k_users=3) for _ in range(n)]
+    obs, _ = venv.reset(seed=50)
+    for i, e in enumerate(singles):
+        o, _ = e.reset(seed=50 + i)
+        assert np.array_equal(obs[i], o)
+    rng = np.random.default_rng(0)
+    for t in range(slots):
+        a = rng.uniform(-1, 1, size=(n, 3 + 4)).astype(np.float32)
+        obs, rew, term, trunc, _ = venv.step(a)
+        for i, e in enumerate(singles):
+            o, r, d, _, _ = e.step(a[i])
+            assert np.array_equal(obs[i], o) and r == rew[i] and d == term[i]
+    assert term.all() and not trunc.any()
+    # Next step: every sub-environment starts its next episode (seed + n), reward 0.
+    obs, rew, term, trunc, _ = venv.step(np.zeros((n, 7), np.float32))
+    assert (rew == 0).all() and not term.any()
+    for i in range(n):
+        o, _ = singles[i].reset(seed=50 + i + n)
+        assert np.array_equal(obs[i], o)
+
+
+def test_the_vector_env_is_a_gymnasium_vector_env():
+    venv = uav_isac.IsacVectorEnv(2)
+    assert isinstance(venv, gymnasium.vector.VectorEnv)
+    obs, _ = venv.reset(seed=1)
+    assert venv.observation_space.contains(obs)
+    a = venv.action_space.sample()
+    obs, *_ = venv.step(a)
+    assert obs.shape == venv.observation_space.shape and obs.dtype == np.float32
