@@ -15,7 +15,10 @@ fn tmpdir(name: &str) -> PathBuf {
 
 fn write(dir: &Path, file: &str, cols: Vec<Column>) {
     let mut df = DataFrame::new_infer_height(cols).unwrap();
-    uav_isac::io::write_parquet(&dir.join(file), &mut df, &[]).unwrap();
+    // As `collect` writes them: the sweep's specification rides along (figures derive values
+    // such as the SNR_th line from its base parameters).
+    let spec = "name: test\nbase:\n  bandwidth_hz: 1.0e8\nschemes: [sac]\n".to_string();
+    uav_isac::io::write_parquet(&dir.join(file), &mut df, &[("sweep_spec", spec)]).unwrap();
 }
 
 fn evaluation_table(dir: &Path, sweep: &str, param: &str, values: &[f64]) {
