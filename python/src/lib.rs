@@ -102,6 +102,15 @@ fn info_dict<'py>(py: Python<'py>, env: &IsacEnv, info: &SlotInfo) -> PyResult<B
     Ok(d)
 }
 
+/// What `step` returns: (obs, reward, terminated, truncated, info).
+type Step<'py> = PyResult<(
+    Bound<'py, PyArray1<f32>>,
+    f64,
+    bool,
+    bool,
+    Bound<'py, PyDict>,
+)>;
+
 /// One ISAC environment: `reset(seed)` and `step(action)` of Section III-B, or
 /// `step_policy(policy)` for a baseline or trained policy acting on the same state.
 #[pyclass(module = "uav_isac._core")]
@@ -109,6 +118,20 @@ struct Env {
     env: IsacEnv,
     obs: Vec<f32>,
     decision: Decision,
+}
+
+impl Env {
+    /// The step's tuple from the environment's state after the slot.
+    fn finish<'py>(&self, py: Python<'py>, out: uav_isac::env::StepOutcome) -> Step<'py> {
+        let info = info_dict(py, &self.env, self.env.info())?;
+        Ok((
+            self.obs.clone().into_pyarray(py),
+            out.reward,
+            out.terminated,
+            out.truncated,
+            info,
+        ))
+    }
 }
 
 #[pymethods]
@@ -163,55 +186,19 @@ impl Env {
     }
 
     /// One slot under `action`: (obs, reward, terminated, truncated, info).
-    #[allow(clippy::type_complexity)]
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        action: PyReadonlyArray1<'py, f32>,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<f32>>,
-        f64,
-        bool,
-        bool,
-        Bound<'py, PyDict>,
-    )> {
+    fn step<'py>(&mut self, py: Python<'py>, action: PyReadonlyArray1<'py, f32>) -> Step<'py> {
         let a = action.as_slice()?;
         let out = self.env.step(a, &mut self.obs).map_err(py_err)?;
-        let info = info_dict(py, &self.env, self.env.info())?;
-        Ok((
-            self.obs.clone().into_pyarray(py),
-            out.reward,
-            out.terminated,
-            out.truncated,
-            info,
-        ))
+        self.finish(py, out)
     }
 
     /// One slot decided by `policy` from the environment's state (a baseline acts on the
     /// KF prediction and the users' AoI, a trained policy on the observation).
-    #[allow(clippy::type_complexity)]
-    fn step_policy<'py>(
-        &mut self,
-        py: Python<'py>,
-        policy: &mut PolicyHandle,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<f32>>,
-        f64,
-        bool,
-        bool,
-        Bound<'py, PyDict>,
-    )> {
+    fn step_policy<'py>(&mut self, py: Python<'py>, policy: &mut PolicyHandle) -> Step<'py> {
         policy.lock().decide(&self.env, &mut self.decision);
         let out = self.env.step_decision(&self.decision).map_err(py_err)?;
         self.env.observe(&mut self.obs);
-        let info = info_dict(py, &self.env, self.env.info())?;
-        Ok((
-            self.obs.clone().into_pyarray(py),
-            out.reward,
-            out.terminated,
-            out.truncated,
-            info,
-        ))
+        self.finish(py, out)
     }
 
     /// Time-averaged AoI Δ̄ of the episode so far.
