@@ -31,7 +31,7 @@ pub enum KfRandSensing {
     /// theirs. The default.
     Drawn,
     /// ℓ_T = 0, at the scheduling threshold: a steadier sensing share (the reading before
-    /// version 0.3.0).
+    /// commit 5ba68e9).
     Threshold,
 }
 

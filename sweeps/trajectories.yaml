@@ -8,5 +8,5 @@ base:
   target_end_m: [900, 1300]
 axes:
   sigma_req_m: [0.1, 0.5, 1, 2, 4]
-schemes: [sac, kf-follow]
+schemes: [sac, kf-follow, kf-greedy]
 trace_seeds: [100]

@@ -91,7 +91,7 @@ impl Default for A2cConfig {
 
 impl A2cConfig {
     /// Stable-Baselines3's A2C with no entropy bonus, as the paper's A2C was run before the
-    /// learning-speed work (the defaults of versions before 0.3.0).
+    /// learning-speed work (the defaults before commit 933126b).
     pub fn sb3() -> Self {
         A2cConfig {
             hidden: vec![64, 64],

@@ -131,7 +131,7 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
                 // tables hold only what the job's specification determines.
                 df = df.drop_many(MACHINE_DEPENDENT_CURVE_COLUMNS);
                 if df.column("eval_mean_aoi").is_err() {
-                    // Curves of versions before 0.3.0 had no validation column.
+                    // Curves written before commit 933126b had no validation column.
                     let nan = Column::new("eval_mean_aoi".into(), vec![f64::NAN; df.height()]);
                     df.with_column(nan).map_err(|e| Error::table(&path, e))?;
                 }
