@@ -13,8 +13,8 @@
 //! AoI ± 95 % CI per scheme and value of PARAM, from `results/SWEEP.parquet`), optionally on the
 //! rows where every NAME equals VALUE; `aoi-by SWEEP PARAM COL,... NAME=VALUE,...` is the
 //! same with a row per combination of the COL values (e.g. a baseline's readings) instead of
-//! per scheme; `seeds SWEEP PARAM VALUE` is a
-//! training-seed replication at the point PARAM = VALUE (mean over seeds and each seed's); `learn BUDGETS FILE...` is the
+//! per scheme; `seeds SWEEP PARAM VALUE` is a training-seed replication at the point
+//! PARAM = VALUE (mean over seeds and each seed's); `learn BUDGETS FILE...` is the
 //! time-to-quality table of `bench learn --out` files (`BUDGETS` in core-seconds, comma
 //! separated; paths relative to the results directory), with KF-RAND's level at each point.
 //! `uav-isac docs` rewrites the lines between the markers; `--check` and the docs-drift test
@@ -46,12 +46,8 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
     let words: Vec<&str> = spec.split_whitespace().collect();
     match words.as_slice() {
         ["aoi", sweep, param, rest @ ..] if rest.len() <= 1 => {
-            let t = crate::figures::data::Table::load(
-                results,
-                &format!("{sweep}{}", crate::sweep::collect::suffix::EVAL),
-                sweep,
-            )
-            .map_err(|e| e.to_string())?;
+            let t = crate::figures::data::Table::sweep_eval(results, sweep)
+                .map_err(|e| e.to_string())?;
             let t = match rest.first() {
                 Some(filter) => t.filtered(filter).map_err(|e| e.to_string())?,
                 None => t,
@@ -59,13 +55,9 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
             crate::figures::data::aoi_markdown(&t, param).map_err(|e| e.to_string())
         }
         ["aoi-by", sweep, param, by, filter] => {
-            let t = crate::figures::data::Table::load(
-                results,
-                &format!("{sweep}{}", crate::sweep::collect::suffix::EVAL),
-                sweep,
-            )
-            .and_then(|t| t.filtered(filter))
-            .map_err(|e| e.to_string())?;
+            let t = crate::figures::data::Table::sweep_eval(results, sweep)
+                .and_then(|t| t.filtered(filter))
+                .map_err(|e| e.to_string())?;
             let by: Vec<&str> = by.split(',').collect();
             crate::figures::data::aoi_markdown_by(&t, param, &by).map_err(|e| e.to_string())
         }
@@ -73,12 +65,8 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
             let value: f64 = value
                 .parse()
                 .map_err(|_| format!("`{value}` is not a number ({param}'s value)"))?;
-            let t = crate::figures::data::Table::load(
-                results,
-                &format!("{sweep}{}", crate::sweep::collect::suffix::EVAL),
-                sweep,
-            )
-            .map_err(|e| e.to_string())?;
+            let t = crate::figures::data::Table::sweep_eval(results, sweep)
+                .map_err(|e| e.to_string())?;
             crate::figures::data::seeds_markdown(&t, param, value).map_err(|e| e.to_string())
         }
         ["learn", budgets, files @ ..] if !files.is_empty() => {

@@ -104,8 +104,8 @@ impl KfGreedy {
         }
         let target = dv.gamma_th * SINR_MARGIN;
         let mut rho = vec![0.0; k_users];
+        let mut next = vec![0.0; k_users];
         for _ in 0..POWER_ITERS {
-            let mut next = vec![0.0; k_users];
             let mut change = 0.0f64;
             for k in (0..k_users).filter(|&k| self.scheduled[k]) {
                 let g = &self.gain[k * k_users..(k + 1) * k_users];
@@ -116,7 +116,7 @@ impl KfGreedy {
                 next[k] = target * (interference + dv.noise_w) / g[k];
                 change = change.max((next[k] - rho[k]).abs() / next[k]);
             }
-            rho = next;
+            std::mem::swap(&mut rho, &mut next);
             if rho.iter().sum::<f64>() > budget || !rho.iter().all(|r| r.is_finite()) {
                 return None;
             }

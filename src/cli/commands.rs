@@ -340,11 +340,7 @@ pub fn summary(a: SummaryArgs) -> Result<()> {
         param,
         results,
     } = a;
-    let t = uav_isac::figures::data::Table::load(
-        &results,
-        &format!("{sweep}{}", uav_isac::sweep::collect::suffix::EVAL),
-        &sweep,
-    )?;
+    let t = uav_isac::figures::data::Table::sweep_eval(&results, &sweep)?;
     print!("{}", uav_isac::figures::data::aoi_markdown(&t, &param)?);
     Ok(())
 }

@@ -15,6 +15,15 @@ pub struct Table {
 }
 
 impl Table {
+    /// Loads the evaluation table of `sweep` (`results/<sweep>.parquet`, one row per episode).
+    pub fn sweep_eval(results: &Path, sweep: &str) -> Result<Self> {
+        Self::load(
+            results,
+            &format!("{sweep}{}", crate::sweep::collect::suffix::EVAL),
+            sweep,
+        )
+    }
+
     /// Loads `results/<file>`; a missing file names the sweep that produces it.
     pub fn load(results: &Path, file: &str, sweep: &str) -> Result<Self> {
         let path = super::table_path(results, file, sweep)?;

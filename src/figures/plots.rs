@@ -699,11 +699,7 @@ fn aoi_vs(
     x_desc: &str,
 ) -> Result<Vec<PathBuf>> {
     register_font();
-    let t = Table::load(
-        results,
-        &format!("{}{}", fig.sweep, suffix::EVAL),
-        fig.sweep,
-    )?;
+    let t = Table::sweep_eval(results, fig.sweep)?;
     let data = aoi_by_scheme(&t, param)?;
     both!(out, fig.name, |root| draw_aoi_vs(root, &data, x_desc))
 }
