@@ -8,6 +8,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::env::{Env, IsacEnv};
 use crate::error::Result;
+use crate::nn::Precision;
 use crate::params::SystemParams;
 
 /// Environment steps per second with uniform-random actions, median of `runs` runs of
@@ -57,6 +58,7 @@ fn median(mut xs: Vec<f64>) -> f64 {
 pub fn sac_updates_per_s(
     params: &SystemParams,
     hidden: usize,
+    precision: Precision,
     updates: usize,
     runs: usize,
 ) -> Result<f64> {
@@ -66,6 +68,7 @@ pub fn sac_updates_per_s(
     let (od, ad) = (env.obs_dim(), env.act_dim());
     let cfg = SacConfig {
         hidden: vec![hidden, hidden],
+        precision,
         ..SacConfig::paper()
     };
     let mut agent = Sac::new(cfg.clone(), od, ad, 0)?;
@@ -94,6 +97,7 @@ pub fn sac_updates_per_s(
 pub fn sac_env_steps_per_s(
     params: &SystemParams,
     hidden: usize,
+    precision: Precision,
     steps: usize,
     runs: usize,
 ) -> Result<f64> {
@@ -102,6 +106,7 @@ pub fn sac_env_steps_per_s(
     let cfg = SacConfig {
         hidden: vec![hidden, hidden],
         learning_starts: warmup,
+        precision,
         ..SacConfig::paper()
     };
     let time = |n: usize| -> Result<f64> {
@@ -259,11 +264,23 @@ pub fn train_report(
         "env_steps_per_s".to_string(),
         format!("{:.0}", env_steps_per_s(params, n(200_000.0), runs)?),
     )];
-    for (h, updates, steps) in [(64, 2000.0, 3000.0), (256, 500.0, 1000.0)] {
-        let u = sac_updates_per_s(params, h, n(updates), runs)?;
-        out.push((format!("sac_updates_per_s_h{h}"), format!("{u:.1}")));
-        let s = sac_env_steps_per_s(params, h, n(steps), runs)?;
-        out.push((format!("sac_env_steps_per_s_h{h}"), format!("{s:.1}")));
+    // bf16 figures beside the f32 ones where the CPU has the tile unit; a line saying why not
+    // elsewhere.
+    let mut precisions = vec![(Precision::F32, "")];
+    match Precision::Bf16.check() {
+        Ok(()) => precisions.push((Precision::Bf16, "_bf16")),
+        Err(why) => out.push(("bf16".into(), format!("unavailable: {why}"))),
+    }
+    for (precision, suffix) in precisions {
+        for (h, updates, steps) in [(64, 2000.0, 3000.0), (256, 500.0, 1000.0)] {
+            let u = sac_updates_per_s(params, h, precision, n(updates), runs)?;
+            out.push((format!("sac_updates_per_s_h{h}{suffix}"), format!("{u:.1}")));
+            let s = sac_env_steps_per_s(params, h, precision, n(steps), runs)?;
+            out.push((
+                format!("sac_env_steps_per_s_h{h}{suffix}"),
+                format!("{s:.1}"),
+            ));
+        }
     }
     out.push((
         "a2c_samples_per_s_h64".into(),

@@ -8,6 +8,7 @@ use uav_isac::agents::train::{evaluate_returns, train_a2c, train_sac};
 use uav_isac::agents::Algo;
 use uav_isac::env::pendulum::Pendulum;
 use uav_isac::env::{Env, StepOutcome};
+use uav_isac::nn::Precision;
 use uav_isac::stats::mean;
 use uav_isac::SystemParams;
 
@@ -28,12 +29,26 @@ fn random_policy_return() -> f64 {
 
 #[test]
 fn sac_learns_pendulum_quickly() {
+    sac_learns_pendulum(Precision::F32);
+}
+
+#[test]
+fn sac_learns_pendulum_quickly_in_bf16() {
+    if let Err(why) = Precision::Bf16.check() {
+        eprintln!("skipped: {why}");
+        return;
+    }
+    sac_learns_pendulum(Precision::Bf16);
+}
+
+fn sac_learns_pendulum(precision: Precision) {
     // Shortened validation: [64, 64], lr 1e-3 (rl-zoo's Pendulum setting), 8000 steps.
     let cfg = SacConfig {
         hidden: vec![64, 64],
         lr_actor: 1e-3,
         lr_critic: 1e-3,
         lr_temperature: 1e-3,
+        precision,
         ..SacConfig::default()
     };
     let mut env = Pendulum::default();
@@ -43,11 +58,11 @@ fn sac_learns_pendulum_quickly() {
     let trained =
         mean(&evaluate_returns(&mut env, 10, EVAL_SEED, |o, a| agent.act(o, true, a)).unwrap());
     let random = random_policy_return();
-    eprintln!("SAC [64,64] 8k steps: {trained:.1}; random: {random:.1}");
+    eprintln!("SAC [64,64] {precision} 8k steps: {trained:.1}; random: {random:.1}");
     assert!(random < -900.0, "random policy scored {random}");
     assert!(
         trained > -400.0,
-        "SAC did not learn: mean return {trained} (random {random})"
+        "SAC ({precision}) did not learn: mean return {trained} (random {random})"
     );
 }
 
@@ -240,4 +255,47 @@ fn a2c_with_observation_normalisation_round_trips() {
     assert_eq!(a, b);
     // Off-by-default options do not appear in the serialised config (job ids stay stable).
     assert!(!uav_isac::yaml::to_string(&A2cConfig::default()).contains("normalize_obs"));
+}
+
+/// bf16 training is deterministic too (the tile unit sums in a fixed order), and it is a
+/// different computation from f32 (the products really run on the tile unit).
+#[test]
+fn bf16_training_is_bit_identical_across_runs() {
+    if let Err(why) = Precision::Bf16.check() {
+        eprintln!("skipped: {why}");
+        return;
+    }
+    let p = SystemParams::default();
+    let sac = |precision| {
+        let cfg = SacConfig {
+            hidden: vec![32, 32],
+            batch_size: 32,
+            learning_starts: 60,
+            precision,
+            ..SacConfig::default()
+        };
+        let mut env = uav_isac::env::IsacEnv::new(p.clone()).unwrap();
+        train_sac(&mut env, cfg, 240, 5, &mut |_| {}, None, None)
+            .unwrap()
+            .agent
+    };
+    let (a, b) = (sac(Precision::Bf16), sac(Precision::Bf16));
+    assert_eq!(a.actor.params, b.actor.params);
+    assert_eq!(a.qf2.params, b.qf2.params);
+    assert_ne!(a.actor.params, sac(Precision::F32).actor.params);
+
+    let env = uav_isac::env::IsacEnv::new(p.clone()).unwrap();
+    let a2c = |precision| {
+        let cfg = A2cConfig {
+            n_envs: 4,
+            precision,
+            ..A2cConfig::default()
+        };
+        train_a2c(&env, cfg, 400, 1, &mut |_| {}, None, None)
+            .unwrap()
+            .agent
+    };
+    let (x, y) = (a2c(Precision::Bf16), a2c(Precision::Bf16));
+    assert_eq!(x.actor.params, y.actor.params);
+    assert_ne!(x.actor.params, a2c(Precision::F32).actor.params);
 }

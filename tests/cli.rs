@@ -319,3 +319,40 @@ fn bench_learn_prints_a_table_per_point_and_budget_and_writes_the_points() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `precision: bf16` on a machine without the tile unit (simulated by UAV_ISAC_DISABLE_AMX) and
+/// an unknown precision are refused before any work, naming the key and what is missing.
+#[test]
+fn bf16_without_amx_is_a_clear_error_that_writes_nothing() {
+    let dir = tmpdir("bf16");
+    for (algo, value, env, needle) in [
+        (
+            "sac",
+            "bf16",
+            true,
+            "sac.precision` = bf16: bf16 needs AMX: disabled by",
+        ),
+        ("a2c", "bf16", true, "a2c.precision` = bf16: bf16 needs AMX"),
+        ("sac", "bf32", false, "expected `f32` or `bf16`"),
+    ] {
+        let out = dir.join(format!("{algo}-{value}"));
+        let mut cmd = bin();
+        if env {
+            cmd.env("UAV_ISAC_DISABLE_AMX", "1");
+        }
+        let o = cmd
+            .args(["train", "--algo", algo, "--episodes", "2", "--hp"])
+            .arg(format!("precision={value}"))
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && err.contains(needle),
+            "{algo} {value}: {err}"
+        );
+        assert!(!out.exists(), "{} was created", out.display());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,13 +1,14 @@
 //! The hand-written backward passes against candle's autograd on random inputs and weights
-//! (relative error ≤ 1e-4 on every gradient). The reference network is built from
-//! `candle_nn::Linear` in PyTorch's weight layout (out × in, as our safetensors files store
-//! it), so our layers are checked against the library's, not against a second hand-built copy.
+//! (relative error ≤ 1e-4 on every gradient; bf16 products within bf16's rounding). The
+//! reference network is built from `candle_nn::Linear` in PyTorch's weight layout (out × in, as
+//! our safetensors files store it), so our layers are checked against the library's, not
+//! against a second hand-built copy.
 
 use candle_core::{Device, Tensor, Var};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use uav_isac::agents::squashed_gaussian;
-use uav_isac::nn::{Mlp, MlpCache};
+use uav_isac::nn::{Mlp, MlpCache, Precision};
 
 fn rel_err(a: &[f32], b: &[f32]) -> f32 {
     let num: f32 = a
@@ -41,6 +42,26 @@ fn candle_mlp(mlp: &Mlp, x: &Tensor, vars: &[(Var, Var)]) -> Tensor {
 
 #[test]
 fn mlp_backward_matches_candle_autograd() {
+    check_against_candle(Precision::F32, 17, 1e-5, 1e-4);
+}
+
+/// bf16 operands (8 significant bits) with f32 sums: each product's relative error is of the
+/// order of 2⁻⁹ (the products themselves are checked to f32 accuracy on rounded operands in
+/// `nn::amx`'s tests). Below the top layer the gradient error is dominated by ReLU units whose
+/// pre-activation lies within bf16 rounding of 0 and so switch on or off: measured 4–6 % at
+/// [256, 256] with a batch of 256 (0.3 % for the outputs and the top layer's gradients).
+#[test]
+fn bf16_backward_matches_candle_autograd_within_bf16_rounding() {
+    if let Err(why) = Precision::Bf16.check() {
+        eprintln!("skipped: {why}");
+        return;
+    }
+    check_against_candle(Precision::Bf16, 256, 1e-2, 1e-1);
+}
+
+/// Our forward and backward at `precision` against candle's f32 autograd on the same weights;
+/// relative errors at most `tol_forward` (outputs) and `tol_grad` (every gradient).
+fn check_against_candle(precision: Precision, batch: usize, tol_forward: f32, tol_grad: f32) {
     let dev = Device::Cpu;
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     // Shapes of every network in both agents at the ISAC dimensions (K = 6: obs 44, act 10).
@@ -51,8 +72,7 @@ fn mlp_backward_matches_candle_autograd() {
         vec![44, 64, 64, 1],
         vec![3, 32, 1],
     ] {
-        let mlp = Mlp::new(&sizes, &mut rng);
-        let batch = 17;
+        let mlp = Mlp::new(&sizes, &mut rng).with_precision(precision);
         let x = random(&mut rng, batch * sizes[0], 1.0);
         let g_out = random(&mut rng, batch * sizes[sizes.len() - 1], 1.0);
         let mut cache = MlpCache::default();
@@ -78,8 +98,9 @@ fn mlp_backward_matches_candle_autograd() {
         let ours: Vec<f32> = cache.output().to_vec();
         let theirs: Vec<f32> = out.flatten_all().unwrap().to_vec1().unwrap();
         assert!(
-            rel_err(&ours, &theirs) < 1e-5,
-            "forward differs for {sizes:?}"
+            rel_err(&ours, &theirs) < tol_forward,
+            "{precision}: forward differs for {sizes:?}: {}",
+            rel_err(&ours, &theirs)
         );
         let g = Tensor::from_slice(&g_out, out.dims(), &dev).unwrap();
         let loss = (out * g).unwrap().sum_all().unwrap();
@@ -98,13 +119,14 @@ fn mlp_backward_matches_candle_autograd() {
                 .to_vec1()
                 .unwrap();
             let gb: Vec<f32> = grads.get(b.as_tensor()).unwrap().to_vec1().unwrap();
+            let (ew, eb) = (rel_err(&g_params[wr], &gw), rel_err(&g_params[br], &gb));
             assert!(
-                rel_err(&g_params[wr], &gw) < 1e-4,
-                "{sizes:?} layer {l} weight gradient"
+                ew < tol_grad,
+                "{precision}: {sizes:?} layer {l} weight gradient: {ew}"
             );
             assert!(
-                rel_err(&g_params[br], &gb) < 1e-4,
-                "{sizes:?} layer {l} bias gradient"
+                eb < tol_grad,
+                "{precision}: {sizes:?} layer {l} bias gradient: {eb}"
             );
         }
         let gx: Vec<f32> = grads
@@ -114,7 +136,11 @@ fn mlp_backward_matches_candle_autograd() {
             .unwrap()
             .to_vec1()
             .unwrap();
-        assert!(rel_err(&g_in, &gx) < 1e-4, "{sizes:?} input gradient");
+        assert!(
+            rel_err(&g_in, &gx) < tol_grad,
+            "{precision}: {sizes:?} input gradient: {}",
+            rel_err(&g_in, &gx)
+        );
     }
 }
 

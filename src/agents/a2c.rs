@@ -12,7 +12,7 @@ use super::validation::Validation;
 use super::{check_all_finite, check_finite, hyper_err};
 use crate::error::Result;
 use crate::nn::norm::RunningNorm;
-use crate::nn::{GradClip, Mlp, MlpCache, RmsProp};
+use crate::nn::{GradClip, Mlp, MlpCache, Precision, RmsProp};
 
 const HALF_LN_2PI: f32 = 0.918_938_5;
 
@@ -62,6 +62,10 @@ pub struct A2cConfig {
     /// Periodic evaluation on validation episodes and best-policy selection (off by default).
     #[serde(skip_serializing_if = "Validation::is_off")]
     pub validation: Validation,
+    /// Matrix products of the training updates: `f32`, or `bf16` operands with f32 sums on
+    /// the CPU's AMX unit (an error where the CPU has none); see docs/MODEL.md.
+    #[serde(skip_serializing_if = "Precision::is_f32")]
+    pub precision: Precision,
 }
 
 /// Off-by-default options are left out of the serialised form, so adding one does not change
@@ -111,6 +115,7 @@ impl A2cConfig {
             normalize_reward: false,
             lr_anneal: false,
             validation: Validation::OFF,
+            precision: Precision::F32,
         }
     }
 
@@ -152,6 +157,13 @@ impl A2cConfig {
         }
         if !self.log_std_init.is_finite() {
             return e("log_std_init", &self.log_std_init, "must be finite");
+        }
+        if let Err(missing) = self.precision.check() {
+            return e(
+                "precision",
+                &self.precision,
+                &format!("bf16 needs AMX: {missing}"),
+            );
         }
         self.validation.validate("a2c")
     }
@@ -225,7 +237,8 @@ impl A2c {
         let mut actor = Mlp::new(&sizes(obs_dim, act_dim), &mut init);
         // Small initial means, as SB3's orthogonal init with gain 0.01 on the policy head.
         actor.scale_last_layer(0.01);
-        let value = Mlp::new(&sizes(obs_dim, 1), &mut init);
+        let actor = actor.with_precision(cfg.precision);
+        let value = Mlp::new(&sizes(obs_dim, 1), &mut init).with_precision(cfg.precision);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(1);
         let (lr, a, eps) = (cfg.lr as f32, cfg.rms_alpha as f32, cfg.rms_eps as f32);

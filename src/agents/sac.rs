@@ -16,7 +16,7 @@ use super::squashed_gaussian;
 use super::validation::Validation;
 use super::{check_all_finite, check_finite, hyper_err, norm_sq};
 use crate::error::Result;
-use crate::nn::{Adam, Mlp, MlpCache};
+use crate::nn::{Adam, Mlp, MlpCache, Precision};
 
 /// Every SAC hyperparameter. Defaults: the paper's where it gives them (γ, learning rates, η_s),
 /// Stable-Baselines3's otherwise.
@@ -64,6 +64,10 @@ pub struct SacConfig {
     /// Periodic evaluation on validation episodes and best-policy selection (off: as written).
     #[serde(skip_serializing_if = "Validation::is_off")]
     pub validation: Validation,
+    /// Matrix products of the training updates: `f32`, or `bf16` operands with f32 sums on
+    /// the CPU's AMX unit (an error where the CPU has none); see docs/MODEL.md.
+    #[serde(skip_serializing_if = "Precision::is_f32")]
+    pub precision: Precision,
 }
 
 /// Options at their Algorithm 1 value are left out of the serialised form, so adding one does
@@ -120,6 +124,7 @@ impl SacConfig {
             n_step: 1,
             reward_scale: 1.0,
             validation: Validation::OFF,
+            precision: Precision::F32,
         }
     }
 
@@ -178,6 +183,13 @@ impl SacConfig {
         }
         if !(self.reward_scale > 0.0 && self.reward_scale.is_finite()) {
             return e("reward_scale", &self.reward_scale, "must be finite and > 0");
+        }
+        if let Err(missing) = self.precision.check() {
+            return e(
+                "precision",
+                &self.precision,
+                &format!("bf16 needs AMX: {missing}"),
+            );
         }
         self.validation.validate("sac")
     }
@@ -250,9 +262,11 @@ impl Sac {
         cfg.validate()?;
         let mut init = ChaCha8Rng::seed_from_u64(seed);
         let sizes = |i: usize, o: usize| [vec![i], cfg.hidden.clone(), vec![o]].concat();
-        let actor = Mlp::new(&sizes(obs_dim, 2 * act_dim), &mut init);
-        let qf1 = Mlp::new(&sizes(obs_dim + act_dim, 1), &mut init);
-        let qf2 = Mlp::new(&sizes(obs_dim + act_dim, 1), &mut init);
+        let net =
+            |o: &[usize], init: &mut ChaCha8Rng| Mlp::new(o, init).with_precision(cfg.precision);
+        let actor = net(&sizes(obs_dim, 2 * act_dim), &mut init);
+        let qf1 = net(&sizes(obs_dim + act_dim, 1), &mut init);
+        let qf2 = net(&sizes(obs_dim + act_dim, 1), &mut init);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(1);
         Ok(Sac {

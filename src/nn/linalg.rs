@@ -1,7 +1,29 @@
-//! Row-major single-precision matrix products on one thread (gemm's microkernels, AVX-512
-//! where the CPU has it, chosen at run time).
+//! Row-major matrix products on one thread: f32 through gemm's microkernels (AVX-512 where the
+//! CPU has it, chosen at run time), or bf16 operands with f32 sums on AMX tiles.
 
 use gemm::{gemm, Parallelism};
+
+use super::Precision;
+
+/// Below this size in any dimension a product stays f32 even at `Precision::Bf16`: the tile
+/// unit pads every dimension to 32, so a thin product (a critic's one output) costs more in
+/// bf16 than gemm takes in f32, and gains nothing.
+const BF16_MIN_DIM: usize = 16;
+
+/// Whether this product goes to the tile unit.
+fn on_tiles(precision: Precision, rows: usize, cols: usize, inner: usize) -> bool {
+    precision == Precision::Bf16 && rows.min(cols).min(inner) >= BF16_MIN_DIM
+}
+
+/// The same operands for the tile kernel.
+#[cfg(target_arch = "x86_64")]
+fn layout(s: Strides) -> super::amx::Layout {
+    if s.col == 1 {
+        super::amx::Layout::Rows(s.row as usize)
+    } else {
+        super::amx::Layout::Cols(s.col as usize)
+    }
+}
 
 /// How a row-major operand is walked: its column stride and row stride (a transpose swaps
 /// them).
@@ -16,6 +38,7 @@ struct Strides {
 /// # Safety
 /// A must hold every element `rows`×`inner` addresses with its strides, B every element of
 /// `inner`×`cols`, and C `rows`×`cols` elements; the public wrappers assert these lengths.
+/// One of each operand's strides is 1.
 #[allow(clippy::too_many_arguments)]
 unsafe fn product(
     rows: usize,
@@ -27,7 +50,15 @@ unsafe fn product(
     b: &[f32],
     sb: Strides,
     accumulate: bool,
+    precision: Precision,
 ) {
+    #[cfg(target_arch = "x86_64")]
+    if on_tiles(precision, rows, cols, inner) {
+        let (la, lb) = (layout(sa), layout(sb));
+        return super::amx::product(rows, cols, inner, c, a, la, b, lb, accumulate);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = on_tiles(precision, rows, cols, inner);
     gemm(
         rows,
         cols,
@@ -52,7 +83,17 @@ unsafe fn product(
 }
 
 /// C (m×n) = A (m×k) · B (k×n), or C += A·B when `accumulate`.
-pub fn matmul(a: &[f32], b: &[f32], c: &mut [f32], m: usize, k: usize, n: usize, accumulate: bool) {
+#[allow(clippy::too_many_arguments)]
+pub fn matmul(
+    a: &[f32],
+    b: &[f32],
+    c: &mut [f32],
+    m: usize,
+    k: usize,
+    n: usize,
+    accumulate: bool,
+    precision: Precision,
+) {
     assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n);
     let (sa, sb) = (
         Strides {
@@ -65,10 +106,11 @@ pub fn matmul(a: &[f32], b: &[f32], c: &mut [f32], m: usize, k: usize, n: usize,
         },
     );
     // SAFETY: the asserted lengths cover every element these strides address.
-    unsafe { product(m, n, k, c, a, sa, b, sb, accumulate) }
+    unsafe { product(m, n, k, c, a, sa, b, sb, accumulate, precision) }
 }
 
 /// C (k×n) = Aᵀ · B with A (m×k) and B (m×n), or C += Aᵀ·B when `accumulate`.
+#[allow(clippy::too_many_arguments)]
 pub fn matmul_at_b(
     a: &[f32],
     b: &[f32],
@@ -77,6 +119,7 @@ pub fn matmul_at_b(
     k: usize,
     n: usize,
     accumulate: bool,
+    precision: Precision,
 ) {
     assert!(a.len() >= m * k && b.len() >= m * n && c.len() >= k * n);
     // Aᵀ is addressed with column stride k and row stride 1.
@@ -91,11 +134,20 @@ pub fn matmul_at_b(
         },
     );
     // SAFETY: as above.
-    unsafe { product(k, n, m, c, a, sa, b, sb, accumulate) }
+    unsafe { product(k, n, m, c, a, sa, b, sb, accumulate, precision) }
 }
 
 /// C (m×k) = A (m×n) · Bᵀ with B (k×n).
-pub fn matmul_a_bt(a: &[f32], b: &[f32], c: &mut [f32], m: usize, n: usize, k: usize) {
+#[allow(clippy::too_many_arguments)]
+pub fn matmul_a_bt(
+    a: &[f32],
+    b: &[f32],
+    c: &mut [f32],
+    m: usize,
+    n: usize,
+    k: usize,
+    precision: Precision,
+) {
     assert!(a.len() >= m * n && b.len() >= k * n && c.len() >= m * k);
     // Bᵀ is addressed with column stride n and row stride 1.
     let (sa, sb) = (
@@ -109,5 +161,5 @@ pub fn matmul_a_bt(a: &[f32], b: &[f32], c: &mut [f32], m: usize, n: usize, k: u
         },
     );
     // SAFETY: as above.
-    unsafe { product(m, k, n, c, a, sa, b, sb, false) }
+    unsafe { product(m, k, n, c, a, sa, b, sb, false, precision) }
 }

@@ -6,6 +6,7 @@ use rand::Rng;
 
 use super::kernels;
 use super::linalg::{matmul, matmul_a_bt, matmul_at_b};
+use super::Precision;
 
 /// An MLP with layer sizes `sizes` = [input, hidden…, output].
 #[derive(Debug, Clone, PartialEq)]
@@ -15,6 +16,8 @@ pub struct Mlp {
     pub params: Vec<f32>,
     /// Offset of each layer's weight in `params` (its bias follows the weight).
     offsets: Vec<usize>,
+    /// Precision of the matrix products (parameters stay f32).
+    pub precision: Precision,
 }
 
 /// Activations of one forward pass, kept for the backward pass; reused across calls.
@@ -51,6 +54,7 @@ impl Mlp {
             sizes: sizes.to_vec(),
             params,
             offsets,
+            precision: Precision::F32,
         }
     }
 
@@ -66,7 +70,13 @@ impl Mlp {
             sizes: sizes.to_vec(),
             params,
             offsets,
+            precision: Precision::F32,
         })
+    }
+
+    /// The same network computing its products at `precision`.
+    pub fn with_precision(self, precision: Precision) -> Self {
+        Mlp { precision, ..self }
     }
 
     pub fn n_params(&self) -> usize {
@@ -114,7 +124,7 @@ impl Mlp {
             let (head, tail) = cache.acts.split_at_mut(l + 1);
             let (x, y) = (&head[l], &mut tail[0]);
             kernels::fill_rows(y, &self.params[br]);
-            matmul(x, &self.params[wr], y, batch, i, o, true);
+            matmul(x, &self.params[wr], y, batch, i, o, true, self.precision);
             if l + 1 < layers {
                 kernels::relu(y);
             }
@@ -156,6 +166,7 @@ impl Mlp {
                     i,
                     o,
                     true,
+                    self.precision,
                 );
                 kernels::add_row_sums(&mut g[br], &delta);
             }
@@ -163,7 +174,15 @@ impl Mlp {
                 break;
             }
             prev.resize(batch * i, 0.0);
-            matmul_a_bt(&delta, &self.params[wr], &mut prev, batch, o, i);
+            matmul_a_bt(
+                &delta,
+                &self.params[wr],
+                &mut prev,
+                batch,
+                o,
+                i,
+                self.precision,
+            );
             if l > 0 {
                 // ReLU': the layer's input is the previous layer's post-activation output.
                 kernels::relu_mask(&mut prev, &cache.acts[l]);
