@@ -126,6 +126,7 @@ pub fn sac_env_steps_per_s(
 pub fn a2c_samples_per_s(
     params: &SystemParams,
     hidden: usize,
+    precision: Precision,
     steps: usize,
     runs: usize,
 ) -> Result<f64> {
@@ -133,6 +134,7 @@ pub fn a2c_samples_per_s(
     // Stable-Baselines3's schedule (8 environments, no validation), comparable across versions.
     let cfg = A2cConfig {
         hidden: vec![hidden, hidden],
+        precision,
         ..A2cConfig::sb3()
     };
     median_rate(runs, || {
@@ -271,8 +273,12 @@ pub fn train_report(
         Ok(()) => precisions.push((Precision::Bf16, "_bf16")),
         Err(why) => out.push(("bf16".into(), format!("unavailable: {why}"))),
     }
-    for (precision, suffix) in precisions {
-        for (h, updates, steps) in [(64, 2000.0, 3000.0), (256, 500.0, 1000.0)] {
+    for &(precision, suffix) in &precisions {
+        for (h, updates, steps) in [
+            (64, 2000.0, 3000.0),
+            (128, 1000.0, 2000.0),
+            (256, 500.0, 1000.0),
+        ] {
             let u = sac_updates_per_s(params, h, precision, n(updates), runs)?;
             out.push((format!("sac_updates_per_s_h{h}{suffix}"), format!("{u:.1}")));
             let s = sac_env_steps_per_s(params, h, precision, n(steps), runs)?;
@@ -282,10 +288,10 @@ pub fn train_report(
             ));
         }
     }
-    out.push((
-        "a2c_samples_per_s_h64".into(),
-        format!("{:.0}", a2c_samples_per_s(params, 64, n(40_000.0), runs)?),
-    ));
+    for &(precision, suffix) in &precisions {
+        let a = a2c_samples_per_s(params, 64, precision, n(40_000.0), runs)?;
+        out.push((format!("a2c_samples_per_s_h64{suffix}"), format!("{a:.0}")));
+    }
     out.push((
         "policy_inference_us".into(),
         format!(

@@ -126,7 +126,18 @@ struct Packed {
     b: Aligned,
     tmp: Aligned,
     /// One 32×32 f32 block for the edges of C.
-    edge: Vec<f32>,
+    edge: Box<Edge>,
+    /// The bias of an `Output::Bias` product, zero-padded to whole blocks.
+    bias: Vec<f32>,
+}
+
+#[repr(C, align(64))]
+struct Edge([f32; 32 * 32]);
+
+impl Default for Edge {
+    fn default() -> Self {
+        Edge([0.0; 32 * 32])
+    }
 }
 
 thread_local! {
@@ -323,13 +334,25 @@ unsafe fn pack_b(
     }
 }
 
-/// C[32×32] (+)= A[32×k] · B[k×32] on tiles.
+/// What the accumulator tiles start from.
+#[derive(Clone, Copy)]
+enum Start {
+    Zero,
+    /// The block of C itself (C += A·B).
+    C,
+    /// 32 bias values, the same for every row: a tile load with row stride 0 repeats them.
+    Bias(*const f32),
+}
+
+/// C[32×32] = start + A[32×k] · B[k×32] on tiles.
 ///
 /// # Safety
 /// Tiles configured with [`CONFIG`] on this thread; `a` addresses 32 rows of `lda` bytes with
 /// `kb`·64 readable bytes each; `b` addresses `kb`·16 rows of `ldb` bytes with 128 readable
-/// bytes each; `c` addresses 32 rows of `ldc` bytes with 128 readable and writable bytes each.
+/// bytes each; `c` addresses 32 rows of `ldc` bytes with 128 readable and writable bytes each;
+/// a `Start::Bias` pointer has 32 readable f32.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 unsafe fn block(
     a: *const u16,
     lda: usize,
@@ -338,11 +361,20 @@ unsafe fn block(
     kb: usize,
     c: *mut f32,
     ldc: usize,
-    load_c: bool,
+    start: Start,
 ) {
     use core::arch::asm;
     let c16 = (c as *mut u8).add(16 * ldc);
-    if load_c {
+    if let Start::Bias(bias) = start {
+        asm!(
+            "tileloadd tmm0, [{b} + {zero}*1]",
+            "tileloadd tmm1, [{b} + {zero}*1 + 64]",
+            "tileloadd tmm2, [{b} + {zero}*1]",
+            "tileloadd tmm3, [{b} + {zero}*1 + 64]",
+            b = in(reg) bias, zero = in(reg) 0usize,
+            options(nostack, readonly),
+        );
+    } else if let Start::C = start {
         asm!(
             "tileloadd tmm0, [{c} + {ldc}*1]",
             "tileloadd tmm1, [{c} + {ldc}*1 + 64]",
@@ -392,9 +424,21 @@ unsafe fn block(
     );
 }
 
-/// C (m×n, row-major, row stride n) = A·B, or += when `accumulate`; A is m×k, B is k×n, each
-/// rounded to bf16, the sums in f32. Panics unless [`available`] is Ok (the agents check it
-/// when their configuration is validated).
+/// What a product does with C.
+#[derive(Clone, Copy)]
+pub enum Output<'a> {
+    /// C = A·B.
+    Overwrite,
+    /// C += A·B.
+    Accumulate,
+    /// C = A·B + bias (one per column): the accumulator tiles start from the bias, so a
+    /// layer's forward pass writes C once.
+    Bias(&'a [f32]),
+}
+
+/// C (m×n, row-major, row stride n) from A·B as `out` says; A is m×k, B is k×n, each rounded
+/// to bf16, the sums in f32. Panics unless [`available`] is Ok (the agents check it when
+/// their configuration is validated).
 #[allow(clippy::too_many_arguments)]
 pub fn product(
     m: usize,
@@ -405,24 +449,33 @@ pub fn product(
     la: Layout,
     b: &[f32],
     lb: Layout,
-    accumulate: bool,
+    out: Output,
 ) {
     if let Err(why) = available() {
         panic!("bf16 product without AMX: {why}");
     }
     assert!(c.len() >= m * n);
+    if let Output::Bias(bias) = out {
+        assert!(bias.len() >= n);
+    }
     if m == 0 || n == 0 {
         return;
     }
+    let accumulate = matches!(out, Output::Accumulate);
     let (mp, np, kp) = (round_up(m, 32), round_up(n, 32), round_up(k.max(1), 32));
     PACKED.with(|p| {
         let p = &mut *p.borrow_mut();
-        // SAFETY: `available` checked the CPU's AMX (whose CPUs all have AVX-512 F/BW).
+        if let Output::Bias(bias) = out {
+            // Padded to whole blocks, so the last block's tile load stays in bounds.
+            p.bias.clear();
+            p.bias.extend_from_slice(&bias[..n]);
+            p.bias.resize(np, 0.0);
+        }
+        // SAFETY: `available` checked the CPU's AMX and AVX-512 BW/BF16.
         unsafe {
             pack_a(a, la, m, k, mp, kp, &mut p.a, &mut p.tmp);
             pack_b(b, lb, k, n, kp, np, &mut p.b, &mut p.tmp);
         }
-        p.edge.resize(32 * 32, 0.0);
         let (lda, ldb, ldc) = (kp * 2, np * 4, n * 4);
         let kb = kp / 32;
         // SAFETY: `available` granted the tile state; CONFIG is a valid palette-1 layout.
@@ -431,34 +484,29 @@ pub fn product(
             for j0 in (0..n).step_by(32) {
                 let ap = p.a[i0 * kp / 2..].as_ptr() as *const u16;
                 let bp = p.b[j0..].as_ptr() as *const u16;
-                if i0 + 32 <= m && j0 + 32 <= n {
+                let (rm, rn) = ((m - i0).min(32), (n - j0).min(32));
+                let (cb, e) = (&mut c[i0 * n + j0..], &mut p.edge.0);
+                let start = match out {
+                    Output::Overwrite => Start::Zero,
+                    Output::Accumulate => Start::C,
+                    Output::Bias(_) => Start::Bias(p.bias[j0..].as_ptr()),
+                };
+                if rm == 32 && rn == 32 {
                     // SAFETY: packed A has 32 rows of kp from i0, packed B kp/2 rows of np
-                    // pairs with 32 columns from j0, and C 32 rows of n with 32 columns from j0.
-                    unsafe {
-                        block(
-                            ap,
-                            lda,
-                            bp,
-                            ldb,
-                            kb,
-                            c[i0 * n + j0..].as_mut_ptr(),
-                            ldc,
-                            accumulate,
-                        )
-                    };
+                    // pairs with 32 columns from j0, C 32 rows of n with 32 columns from j0,
+                    // and the padded bias np values.
+                    unsafe { block(ap, lda, bp, ldb, kb, cb.as_mut_ptr(), ldc, start) };
                 } else {
-                    let (rm, rn) = ((m - i0).min(32), (n - j0).min(32));
-                    let e = &mut p.edge;
                     e.fill(0.0);
                     if accumulate {
                         for r in 0..rm {
-                            e[r * 32..r * 32 + rn].copy_from_slice(&c[(i0 + r) * n + j0..][..rn]);
+                            e[r * 32..r * 32 + rn].copy_from_slice(&cb[r * n..r * n + rn]);
                         }
                     }
                     // SAFETY: as above, with the 32×32 edge block as C.
-                    unsafe { block(ap, lda, bp, ldb, kb, e.as_mut_ptr(), 128, accumulate) };
+                    unsafe { block(ap, lda, bp, ldb, kb, e.as_mut_ptr(), 128, start) };
                     for r in 0..rm {
-                        c[(i0 + r) * n + j0..][..rn].copy_from_slice(&e[r * 32..r * 32 + rn]);
+                        cb[r * n..r * n + rn].copy_from_slice(&e[r * 32..r * 32 + rn]);
                     }
                 }
             }
@@ -566,10 +614,26 @@ mod tests {
                 let want = want(acc);
                 for (x, lx, y, ly) in operands {
                     let mut c = c0.clone();
-                    product(m, n, k, &mut c, x, lx, y, ly, acc);
+                    let out = if acc {
+                        Output::Accumulate
+                    } else {
+                        Output::Overwrite
+                    };
+                    product(m, n, k, &mut c, x, lx, y, ly, out);
                     for (got, w) in c.iter().zip(&want) {
                         let tol = 1e-5 * (k as f64).sqrt() * (1.0 + w.abs());
                         assert!((*got as f64 - w).abs() <= tol, "{m}x{n}x{k}: {got} vs {w}");
+                    }
+                    if !acc && matches!(lx, Layout::Rows(_)) {
+                        // The accumulators started from a bias: the same sums, plus the bias.
+                        let bias = f(n, 0.29);
+                        let mut cb = c0.clone();
+                        product(m, n, k, &mut cb, x, lx, y, ly, Output::Bias(&bias));
+                        for (ij, got) in cb.iter().enumerate() {
+                            let w = want[ij] + bias[ij % n] as f64;
+                            let tol = 1e-5 * (k as f64).sqrt() * (1.0 + w.abs());
+                            assert!((*got as f64 - w).abs() <= tol, "bias {m}x{n}x{k}");
+                        }
                     }
                     if !acc {
                         // Packing transposed operands changes nothing: same bits.

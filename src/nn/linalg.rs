@@ -54,8 +54,14 @@ unsafe fn product(
 ) {
     #[cfg(target_arch = "x86_64")]
     if on_tiles(precision, rows, cols, inner) {
+        use super::amx::Output;
+        let out = if accumulate {
+            Output::Accumulate
+        } else {
+            Output::Overwrite
+        };
         let (la, lb) = (layout(sa), layout(sb));
-        return super::amx::product(rows, cols, inner, c, a, la, b, lb, accumulate);
+        return super::amx::product(rows, cols, inner, c, a, la, b, lb, out);
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = on_tiles(precision, rows, cols, inner);
@@ -162,4 +168,39 @@ pub fn matmul_a_bt(
     );
     // SAFETY: as above.
     unsafe { product(m, k, n, c, a, sa, b, sb, false, precision) }
+}
+
+/// One dense layer's forward pass: Y (m×n) = X (m×k) · W (k×n) + bias, then ReLU when `relu`.
+/// f32 fills Y with the bias and lets gemm accumulate onto it; on tiles the accumulators start
+/// from the bias, which saves the pass that fills Y.
+#[allow(clippy::too_many_arguments)]
+pub fn dense_forward(
+    x: &[f32],
+    w: &[f32],
+    bias: &[f32],
+    y: &mut [f32],
+    m: usize,
+    k: usize,
+    n: usize,
+    relu: bool,
+    precision: Precision,
+) {
+    assert!(x.len() >= m * k && w.len() >= k * n && y.len() >= m * n && bias.len() == n);
+    #[cfg(target_arch = "x86_64")]
+    if on_tiles(precision, m, n, k) {
+        let out = super::amx::Output::Bias(bias);
+        let (la, lb) = (super::amx::Layout::Rows(k), super::amx::Layout::Rows(n));
+        super::amx::product(m, n, k, y, x, la, w, lb, out);
+    } else {
+        super::kernels::fill_rows(&mut y[..m * n], bias);
+        matmul(x, w, y, m, k, n, true, precision);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        super::kernels::fill_rows(&mut y[..m * n], bias);
+        matmul(x, w, y, m, k, n, true, precision);
+    }
+    if relu {
+        super::kernels::relu(&mut y[..m * n]);
+    }
 }

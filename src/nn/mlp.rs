@@ -5,7 +5,7 @@
 use rand::Rng;
 
 use super::kernels;
-use super::linalg::{matmul, matmul_a_bt, matmul_at_b};
+use super::linalg::{dense_forward, matmul_a_bt, matmul_at_b};
 use super::Precision;
 
 /// An MLP with layer sizes `sizes` = [input, hidden…, output].
@@ -123,11 +123,9 @@ impl Mlp {
             let (wr, br) = self.layer_ranges(l);
             let (head, tail) = cache.acts.split_at_mut(l + 1);
             let (x, y) = (&head[l], &mut tail[0]);
-            kernels::fill_rows(y, &self.params[br]);
-            matmul(x, &self.params[wr], y, batch, i, o, true, self.precision);
-            if l + 1 < layers {
-                kernels::relu(y);
-            }
+            let relu = l + 1 < layers;
+            let (w, b) = (&self.params[wr], &self.params[br]);
+            dense_forward(x, w, b, y, batch, i, o, relu, self.precision);
         }
     }
 

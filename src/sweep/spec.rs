@@ -12,6 +12,7 @@ use crate::agents::a2c::A2cConfig;
 use crate::agents::sac::SacConfig;
 use crate::agents::Algo;
 use crate::error::{Error, Result};
+use crate::nn::Precision;
 use crate::params::SystemParams;
 use crate::schemes::Scheme;
 use crate::yaml::{self, Value};
@@ -32,6 +33,9 @@ pub struct Profile {
     /// Hidden widths of both agents' networks (default: each algorithm's own).
     #[serde(default)]
     pub hidden: Option<Vec<usize>>,
+    /// Precision of both agents' training products (default: each algorithm's own, f32).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub precision: Option<Precision>,
 }
 
 /// The built-in profiles; a sweep file may override them or add its own.
@@ -42,12 +46,21 @@ pub fn builtin_profiles() -> BTreeMap<String, Profile> {
         eval_episodes: eval,
         seeds,
         hidden,
+        precision: None,
     };
     // smoke: one seed and tiny networks, every code path in seconds. quick and paper use the
     // file's seeds.
     BTreeMap::from([
         ("smoke".to_string(), p(4, 8, 3, Some(1), Some(vec![16, 16]))),
         ("quick".to_string(), p(5_000, 100_000, 100, None, None)),
+        // quick with bf16 products on the AMX unit (an error on CPUs without it).
+        (
+            "quick-bf16".to_string(),
+            Profile {
+                precision: Some(Precision::Bf16),
+                ..p(5_000, 100_000, 100, None, None)
+            },
+        ),
         ("paper".to_string(), p(10_000, 10_000, 100, None, None)),
     ])
 }
@@ -302,6 +315,10 @@ impl SweepFile {
         if let Some(h) = &profile.hidden {
             sac.hidden = h.clone();
             a2c.hidden = h.clone();
+        }
+        if let Some(precision) = profile.precision {
+            sac.precision = precision;
+            a2c.precision = precision;
         }
         for (name, v) in &self.sac {
             sac = yaml::with_field(&sac, name, v.clone(), "sac.", "")
