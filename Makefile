@@ -9,7 +9,7 @@ RESULTS ?= $(if $(filter quick,$(PROFILE)),results,results/$(PROFILE))
 FIGURES ?= $(if $(filter quick,$(PROFILE)),figures,figures/$(PROFILE))
 SWEEPS := gamma_th sigma_req upa users trajectories snapshot seeds kf_rand_readings
 
-.PHONY: build test test-unit test-slurm test-python figures sweeps bench seeds-hard docs
+.PHONY: build test test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard docs
 
 build:
 	$(CARGO) build --release --locked
@@ -28,6 +28,15 @@ test-python: build
 	$(VENV)/bin/pip install -q --disable-pip-version-check maturin gymnasium numpy polars pytest
 	$(VENV)/bin/pip install -q --disable-pip-version-check ./python
 	UAV_ISAC_BIN=$(BIN) $(VENV)/bin/python -m pytest -q python/tests
+
+# Stable-Baselines3 (PPO and SAC) training on the environment, in a virtual environment of its
+# own: SB3 pulls in PyTorch (several GB from the package index), so `make test` leaves it out.
+VENV_SB3 ?= /var/tmp/uav-isac-sb3-venv
+test-sb3: build
+	test -x $(VENV_SB3)/bin/python || python3 -m venv $(VENV_SB3)
+	$(VENV_SB3)/bin/pip install -q --disable-pip-version-check maturin gymnasium numpy polars pytest stable-baselines3
+	$(VENV_SB3)/bin/pip install -q --disable-pip-version-check ./python
+	UAV_ISAC_BIN=$(BIN) $(VENV_SB3)/bin/python -m pytest -q python/tests/test_sb3.py
 
 # Live single-node Slurm (installs slurm-wlm and munge when absent; skips, saying why, where it
 # cannot): array submission, byte-identical tables, scancel --signal=TERM and resume.
@@ -56,3 +65,10 @@ bench: build
 	$(BIN) bench env
 	$(BIN) bench train
 	$(BIN) bench checkpoint --dir $(CARGO_TARGET_DIR)
+
+# The same SAC update in PyTorch, f32 and bf16 autocast, one thread (the README's comparison;
+# uses the SB3 environment's PyTorch).
+bench-pytorch:
+	test -x $(VENV_SB3)/bin/python || $(MAKE) test-sb3
+	$(VENV_SB3)/bin/python bench/pytorch_sac_update.py --hidden 256
+	$(VENV_SB3)/bin/python bench/pytorch_sac_update.py --hidden 256 --bf16

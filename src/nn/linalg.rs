@@ -33,6 +33,23 @@ struct Strides {
     row: isize,
 }
 
+impl Strides {
+    /// A row-major matrix with rows of `n`.
+    fn rows(n: usize) -> Self {
+        Strides {
+            col: 1,
+            row: n as isize,
+        }
+    }
+    /// The transpose of a row-major matrix with rows of `n`.
+    fn transposed(n: usize) -> Self {
+        Strides {
+            col: n as isize,
+            row: 1,
+        }
+    }
+}
+
 /// C (rows×cols, row-major) = A·B over `inner`, or C += A·B when `accumulate`.
 ///
 /// # Safety
@@ -101,16 +118,7 @@ pub fn matmul(
     precision: Precision,
 ) {
     assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n);
-    let (sa, sb) = (
-        Strides {
-            col: 1,
-            row: k as isize,
-        },
-        Strides {
-            col: 1,
-            row: n as isize,
-        },
-    );
+    let (sa, sb) = (Strides::rows(k), Strides::rows(n));
     // SAFETY: the asserted lengths cover every element these strides address.
     unsafe { product(m, n, k, c, a, sa, b, sb, accumulate, precision) }
 }
@@ -128,17 +136,7 @@ pub fn matmul_at_b(
     precision: Precision,
 ) {
     assert!(a.len() >= m * k && b.len() >= m * n && c.len() >= k * n);
-    // Aᵀ is addressed with column stride k and row stride 1.
-    let (sa, sb) = (
-        Strides {
-            col: k as isize,
-            row: 1,
-        },
-        Strides {
-            col: 1,
-            row: n as isize,
-        },
-    );
+    let (sa, sb) = (Strides::transposed(k), Strides::rows(n));
     // SAFETY: as above.
     unsafe { product(k, n, m, c, a, sa, b, sb, accumulate, precision) }
 }
@@ -155,17 +153,7 @@ pub fn matmul_a_bt(
     precision: Precision,
 ) {
     assert!(a.len() >= m * n && b.len() >= k * n && c.len() >= m * k);
-    // Bᵀ is addressed with column stride n and row stride 1.
-    let (sa, sb) = (
-        Strides {
-            col: 1,
-            row: n as isize,
-        },
-        Strides {
-            col: n as isize,
-            row: 1,
-        },
-    );
+    let (sa, sb) = (Strides::rows(n), Strides::transposed(n));
     // SAFETY: as above.
     unsafe { product(m, k, n, c, a, sa, b, sb, false, precision) }
 }
