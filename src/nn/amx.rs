@@ -120,10 +120,14 @@ impl std::ops::DerefMut for Aligned {
     }
 }
 
+/// A thread's packing buffers, kept between products so that an update allocates nothing.
 #[derive(Default)]
 struct Packed {
+    /// A in bf16 rows of k.
     a: Aligned,
+    /// B in rows of bf16 k-pairs.
     b: Aligned,
+    /// A transposed operand on its way to `a` or `b`.
     tmp: Aligned,
     /// One 32×32 f32 block for the edges of C.
     edge: Box<Edge>,
@@ -149,6 +153,9 @@ fn round_up(x: usize, to: usize) -> usize {
 }
 
 /// 16 f32 from `p` (only the first `n` ≤ 16; zeros after).
+///
+/// # Safety
+/// `p` addresses min(n, 16) readable f32, 1 ≤ n; the CPU has AVX-512F.
 #[inline(always)]
 unsafe fn load16(p: *const f32, n: usize) -> core::arch::x86_64::__m512 {
     use core::arch::x86_64::*;
