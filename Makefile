@@ -56,7 +56,7 @@ figures: sweeps
 docs: build
 	$(BIN) docs --results results
 
-# Five training seeds at sigma_req = 0.1 m and K = 15 (about 40 minutes on 2 cores at quick);
+# Five training seeds at sigma_req = 0.1 m and K = 15 (about 80 minutes on one core at quick);
 # kept out of `make figures` for time, its tables go beside the others.
 seeds-hard: build
 	$(BIN) sweep sweeps/seeds_hard.yaml --profile $(PROFILE) --results $(RESULTS)

@@ -12,7 +12,10 @@
 //!
 //! Stable Rust has no tile intrinsics, so the tile instructions are `asm!`; the compiler neither
 //! uses nor knows the tile registers, which therefore keep their values between `asm!` blocks
-//! of one [`product`] call (configured at its start, released at its end).
+//! of one [`product`] call (configured at its start, released at its end). Of the crates with
+//! AMX kernels, tract-linalg's sits inside an inference engine's packing framework and
+//! hydroplane is a new one-author crate; neither gives the three row-major/transposed products
+//! of a training step, so the kernel is ours and small.
 
 use std::cell::RefCell;
 use std::sync::OnceLock;
