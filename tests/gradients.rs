@@ -205,3 +205,34 @@ fn squashed_gaussian_backward_matches_candle_autograd() {
         rel_err(&d_head, &gh)
     );
 }
+
+/// bf16 against our own f32 path on the same weights and inputs, at the agents' [256, 256]
+/// shapes and a batch of 256 (tolerances as against candle).
+#[test]
+fn bf16_backward_matches_the_f32_path() {
+    if let Err(why) = Precision::Bf16.check() {
+        eprintln!("skipped: {why}");
+        return;
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    for sizes in [vec![44, 256, 256, 20], vec![54, 256, 256, 1]] {
+        let f32_net = Mlp::new(&sizes, &mut rng);
+        let bf16_net = f32_net.clone().with_precision(Precision::Bf16);
+        let batch = 256;
+        let x = random(&mut rng, batch * sizes[0], 1.0);
+        let g_out = random(&mut rng, batch * sizes[sizes.len() - 1], 1.0);
+        let run = |net: &Mlp| {
+            let mut cache = MlpCache::default();
+            net.forward(&x, batch, &mut cache);
+            let out = cache.output().to_vec();
+            let (mut g_params, mut g_in) = (vec![0.0; net.n_params()], vec![0.0; x.len()]);
+            net.backward(&mut cache, &g_out, Some(&mut g_params), Some(&mut g_in));
+            (out, g_params, g_in)
+        };
+        let ((o32, p32, i32), (o16, p16, i16)) = (run(&f32_net), run(&bf16_net));
+        assert!(rel_err(&o16, &o32) < 1e-2, "{sizes:?} outputs");
+        assert!(rel_err(&p16, &p32) < 1e-1, "{sizes:?} parameter gradients");
+        assert!(rel_err(&i16, &i32) < 1e-1, "{sizes:?} input gradients");
+        assert_ne!(p16, p32, "{sizes:?}: the bf16 path was not taken");
+    }
+}
