@@ -9,7 +9,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use super::validation::Validation;
-use super::{check_all_finite, check_finite, hyper_err};
+use super::{check_all_finite, check_finite, check_precision, hyper_err};
 use crate::error::Result;
 use crate::nn::norm::RunningNorm;
 use crate::nn::{GradClip, Mlp, MlpCache, Precision, RmsProp};
@@ -158,13 +158,7 @@ impl A2cConfig {
         if !self.log_std_init.is_finite() {
             return e("log_std_init", &self.log_std_init, "must be finite");
         }
-        if let Err(missing) = self.precision.check() {
-            return e(
-                "precision",
-                &self.precision,
-                &format!("bf16 needs AMX: {missing}"),
-            );
-        }
+        check_precision("a2c", self.precision)?;
         self.validation.validate("a2c")
     }
 }

@@ -27,6 +27,19 @@ pub(crate) fn hyper_err(
     Error::param(&format!("{algo}.{name}"), value, reason)
 }
 
+/// Fails, naming `<algo>.precision` and what the CPU lacks, when this machine cannot train at
+/// `precision`.
+pub(crate) fn check_precision(algo: &str, precision: crate::nn::Precision) -> Result<()> {
+    precision.check().map_err(|missing| {
+        hyper_err(
+            algo,
+            "precision",
+            precision,
+            &format!("bf16 needs AMX: {missing}"),
+        )
+    })
+}
+
 /// Fails with the step and the quantity when `x` is not finite.
 pub(crate) fn check_finite(x: f64, quantity: &str, update: u64) -> Result<()> {
     if x.is_finite() {

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use super::replay::Batch;
 use super::squashed_gaussian;
 use super::validation::Validation;
-use super::{check_all_finite, check_finite, hyper_err, norm_sq};
+use super::{check_all_finite, check_finite, check_precision, hyper_err, norm_sq};
 use crate::error::Result;
 use crate::nn::{Adam, Mlp, MlpCache, Precision};
 
@@ -184,13 +184,7 @@ impl SacConfig {
         if !(self.reward_scale > 0.0 && self.reward_scale.is_finite()) {
             return e("reward_scale", &self.reward_scale, "must be finite and > 0");
         }
-        if let Err(missing) = self.precision.check() {
-            return e(
-                "precision",
-                &self.precision,
-                &format!("bf16 needs AMX: {missing}"),
-            );
-        }
+        check_precision("sac", self.precision)?;
         self.validation.validate("sac")
     }
 }

@@ -20,6 +20,8 @@
 use std::cell::RefCell;
 use std::sync::OnceLock;
 
+use super::linalg::Output;
+
 /// Linux's `arch_prctl` request for permission to use an extended state component, and AMX's
 /// tile-data component number (arch/x86/include/uapi/asm/prctl.h, asm/fpu/types.h).
 const ARCH_REQ_XCOMP_PERM: libc::c_long = 0x1023;
@@ -134,7 +136,8 @@ struct Packed {
     tmp: Aligned,
     /// One 32×32 f32 block for the edges of C.
     edge: Box<Edge>,
-    /// The bias of an `Output::Bias` product, zero-padded to whole blocks.
+    /// The bias of an `Output::Bias` product (the accumulator tiles start from it, so a
+    /// layer's forward pass writes C once), zero-padded to whole blocks.
     bias: Vec<f32>,
 }
 
@@ -432,18 +435,6 @@ unsafe fn block(
         c = in(reg) c, c16 = in(reg) c16, ldc = in(reg) ldc,
         options(nostack),
     );
-}
-
-/// What a product does with C.
-#[derive(Clone, Copy)]
-pub enum Output<'a> {
-    /// C = A·B.
-    Overwrite,
-    /// C += A·B.
-    Accumulate,
-    /// C = A·B + bias (one per column): the accumulator tiles start from the bias, so a
-    /// layer's forward pass writes C once.
-    Bias(&'a [f32]),
 }
 
 /// C (m×n, row-major, row stride n) from A·B as `out` says; A is m×k, B is k×n, each rounded

@@ -10,6 +10,26 @@ use super::Precision;
 /// bf16 than gemm takes in f32, and gains nothing.
 const BF16_MIN_DIM: usize = 16;
 
+/// What a product does with C.
+#[derive(Clone, Copy)]
+pub enum Output<'a> {
+    /// C = A·B.
+    Overwrite,
+    /// C += A·B.
+    Accumulate,
+    /// C = A·B + bias (one value per column of C).
+    Bias(&'a [f32]),
+}
+
+/// C += A·B when `accumulate`, else C = A·B.
+fn sum_into(accumulate: bool) -> Output<'static> {
+    if accumulate {
+        Output::Accumulate
+    } else {
+        Output::Overwrite
+    }
+}
+
 /// Whether this product goes to the tile unit.
 fn on_tiles(precision: Precision, rows: usize, cols: usize, inner: usize) -> bool {
     precision == Precision::Bf16 && rows.min(cols).min(inner) >= BF16_MIN_DIM
@@ -50,7 +70,8 @@ impl Strides {
     }
 }
 
-/// C (rows×cols, row-major) = A·B over `inner`, or C += A·B when `accumulate`.
+/// C (rows×cols, row-major) from A·B over `inner` as `out` says. f32 computes a bias as C
+/// filled with it and gemm accumulating onto it; on tiles the accumulators start from it.
 ///
 /// # Safety
 /// A must hold every element `rows`×`inner` addresses with its strides, B every element of
@@ -66,22 +87,24 @@ unsafe fn product(
     sa: Strides,
     b: &[f32],
     sb: Strides,
-    accumulate: bool,
+    out: Output,
     precision: Precision,
 ) {
     #[cfg(target_arch = "x86_64")]
     if on_tiles(precision, rows, cols, inner) {
-        use super::amx::Output;
-        let out = if accumulate {
-            Output::Accumulate
-        } else {
-            Output::Overwrite
-        };
         let (la, lb) = (layout(sa), layout(sb));
         return super::amx::product(rows, cols, inner, c, a, la, b, lb, out);
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = on_tiles(precision, rows, cols, inner);
+    let accumulate = match out {
+        Output::Overwrite => false,
+        Output::Accumulate => true,
+        Output::Bias(bias) => {
+            super::kernels::fill_rows(&mut c[..rows * cols], bias);
+            true
+        }
+    };
     gemm(
         rows,
         cols,
@@ -105,24 +128,6 @@ unsafe fn product(
     )
 }
 
-/// C (m×n) = A (m×k) · B (k×n), or C += A·B when `accumulate`.
-#[allow(clippy::too_many_arguments)]
-pub fn matmul(
-    a: &[f32],
-    b: &[f32],
-    c: &mut [f32],
-    m: usize,
-    k: usize,
-    n: usize,
-    accumulate: bool,
-    precision: Precision,
-) {
-    assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n);
-    let (sa, sb) = (Strides::rows(k), Strides::rows(n));
-    // SAFETY: the asserted lengths cover every element these strides address.
-    unsafe { product(m, n, k, c, a, sa, b, sb, accumulate, precision) }
-}
-
 /// C (k×n) = Aᵀ · B with A (m×k) and B (m×n), or C += Aᵀ·B when `accumulate`.
 #[allow(clippy::too_many_arguments)]
 pub fn matmul_at_b(
@@ -137,8 +142,8 @@ pub fn matmul_at_b(
 ) {
     assert!(a.len() >= m * k && b.len() >= m * n && c.len() >= k * n);
     let (sa, sb) = (Strides::transposed(k), Strides::rows(n));
-    // SAFETY: as above.
-    unsafe { product(k, n, m, c, a, sa, b, sb, accumulate, precision) }
+    // SAFETY: the asserted lengths cover every element these strides address.
+    unsafe { product(k, n, m, c, a, sa, b, sb, sum_into(accumulate), precision) }
 }
 
 /// C (m×k) = A (m×n) · Bᵀ with B (k×n).
@@ -155,12 +160,10 @@ pub fn matmul_a_bt(
     assert!(a.len() >= m * n && b.len() >= k * n && c.len() >= m * k);
     let (sa, sb) = (Strides::rows(n), Strides::transposed(n));
     // SAFETY: as above.
-    unsafe { product(m, k, n, c, a, sa, b, sb, false, precision) }
+    unsafe { product(m, k, n, c, a, sa, b, sb, Output::Overwrite, precision) }
 }
 
 /// One dense layer's forward pass: Y (m×n) = X (m×k) · W (k×n) + bias, then ReLU when `relu`.
-/// f32 fills Y with the bias and lets gemm accumulate onto it; on tiles the accumulators start
-/// from the bias, which saves the pass that fills Y.
 #[allow(clippy::too_many_arguments)]
 pub fn dense_forward(
     x: &[f32],
@@ -174,20 +177,9 @@ pub fn dense_forward(
     precision: Precision,
 ) {
     assert!(x.len() >= m * k && w.len() >= k * n && y.len() >= m * n && bias.len() == n);
-    #[cfg(target_arch = "x86_64")]
-    if on_tiles(precision, m, n, k) {
-        let out = super::amx::Output::Bias(bias);
-        let (la, lb) = (super::amx::Layout::Rows(k), super::amx::Layout::Rows(n));
-        super::amx::product(m, n, k, y, x, la, w, lb, out);
-    } else {
-        super::kernels::fill_rows(&mut y[..m * n], bias);
-        matmul(x, w, y, m, k, n, true, precision);
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        super::kernels::fill_rows(&mut y[..m * n], bias);
-        matmul(x, w, y, m, k, n, true, precision);
-    }
+    let (sx, sw) = (Strides::rows(k), Strides::rows(n));
+    // SAFETY: the asserted lengths cover every element these strides address.
+    unsafe { product(m, n, k, y, x, sx, w, sw, Output::Bias(bias), precision) };
     if relu {
         super::kernels::relu(&mut y[..m * n]);
     }
