@@ -5,7 +5,7 @@ use uav_isac::agents::policy::LearnedPolicy;
 use uav_isac::agents::run::{run_config, train_to_dir, CheckpointOptions};
 use uav_isac::agents::sac::SacConfig;
 use uav_isac::agents::train::{evaluate_returns, train_a2c, train_sac};
-use uav_isac::agents::Algo;
+use uav_isac::agents::AlgoConfig;
 use uav_isac::env::pendulum::Pendulum;
 use uav_isac::env::{Env, StepOutcome};
 use uav_isac::nn::Precision;
@@ -193,11 +193,11 @@ fn run_directory_round_trip() {
         learning_starts: 60,
         ..SacConfig::default()
     };
-    let cfg = run_config(Algo::Sac, SystemParams::default(), 4, 0, Some(sac), None).unwrap();
+    let cfg = run_config(AlgoConfig::Sac(sac), SystemParams::default(), 4, 0).unwrap();
     let outcome = train_to_dir(&cfg, &dir, &mut |_| {}, &CheckpointOptions::default()).unwrap();
     let (mut loaded, loaded_cfg) = LearnedPolicy::load(&dir).unwrap();
     assert_eq!(loaded_cfg, cfg);
-    let mut fresh = outcome.policy();
+    let mut fresh = outcome.agent.policy();
     let obs: Vec<f32> = (0..cfg.obs_dim).map(|i| (i as f32 * 0.37).sin()).collect();
     let (mut a, mut b) = (vec![0.0; cfg.act_dim], vec![0.0; cfg.act_dim]);
     loaded.act(&obs, &mut a);
@@ -240,14 +240,14 @@ fn a2c_with_observation_normalisation_round_trips() {
         normalize_reward: true,
         ..A2cConfig::default()
     };
-    let cfg = run_config(Algo::A2c, SystemParams::default(), 6, 0, None, Some(a2c)).unwrap();
+    let cfg = run_config(AlgoConfig::A2c(a2c), SystemParams::default(), 6, 0).unwrap();
     let outcome = train_to_dir(&cfg, &dir, &mut |_| {}, &CheckpointOptions::default()).unwrap();
     let (mut loaded, _) = LearnedPolicy::load(&dir).unwrap();
     assert!(
         loaded.obs_norm.is_some(),
         "normalisation statistics were not saved"
     );
-    let mut fresh = outcome.policy();
+    let mut fresh = outcome.agent.policy();
     let obs: Vec<f32> = (0..cfg.obs_dim).map(|i| (i as f32 * 0.29).cos()).collect();
     let (mut a, mut b) = (vec![0.0; cfg.act_dim], vec![0.0; cfg.act_dim]);
     loaded.act(&obs, &mut a);

@@ -8,6 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
+use super::curve::UpdateMeans;
 use super::validation::Validation;
 use super::{check_all_finite, check_finite, check_precision, hyper_err};
 use crate::error::Result;
@@ -175,15 +176,6 @@ pub struct Rollout {
     pub advantages: Vec<f32>,
 }
 
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct A2cMetrics {
-    pub policy_loss: f64,
-    pub value_loss: f64,
-    /// Entropy of the Gaussian policy (per action vector).
-    pub entropy: f64,
-    pub grad_norm: f64,
-}
-
 #[derive(Debug, Clone)]
 pub struct A2c {
     pub cfg: A2cConfig,
@@ -290,7 +282,7 @@ impl A2c {
 
     /// One update: L = −E[A log π(a|s)] + c_v E[(V(s) − R)²] − c_e H[π]; gradients clipped to a
     /// global norm, one RMSprop step.
-    pub fn update(&mut self, r: &Rollout) -> Result<A2cMetrics> {
+    pub fn update(&mut self, r: &Rollout) -> Result<UpdateMeans> {
         self.updates += 1;
         let (n, a) = (r.size, self.act_dim);
         let nf = n as f32;
@@ -366,11 +358,12 @@ impl A2c {
         check_all_finite(&self.actor.params, "policy parameters", step)?;
         check_all_finite(&self.log_std, "log-std parameters", step)?;
         check_all_finite(&self.value.params, "value parameters", step)?;
-        Ok(A2cMetrics {
-            policy_loss,
-            value_loss,
+        Ok(UpdateMeans {
+            critic_loss: value_loss,
+            actor_loss: policy_loss,
+            temperature_loss: f64::NAN,
+            temperature: f64::NAN,
             entropy,
-            grad_norm: grad_norm as f64,
         })
     }
 }

@@ -1,12 +1,18 @@
 //! Learning agents (Section III-D, Algorithm 1; A2C of Section IV-A), generic over [`Env`].
 //!
 //! Each algorithm is separate from its run loop: `agent.update(batch) -> Result<Metrics>` does
-//! one update; [`train`] owns seeding, budgets, warm-up, progress and NaN checks.
+//! one update; [`driver`] owns the run loop (budgets, curve, validation, checkpoints, NaN
+//! context) and each algorithm brings its collection ([`off_policy`], [`on_policy`]).
 //!
 //! [`Env`]: crate::env::Env
 
 pub mod a2c;
+pub mod algo;
 pub mod checkpoint;
+pub mod curve;
+pub mod driver;
+pub mod off_policy;
+pub mod on_policy;
 pub mod policy;
 pub mod replay;
 pub mod run;
@@ -63,46 +69,4 @@ pub(crate) fn norm_sq(xs: &[f32]) -> f64 {
     xs.iter().map(|&x| (x as f64) * (x as f64)).sum()
 }
 
-/// The learning algorithms, by their command-line names.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Algo {
-    Sac,
-    A2c,
-}
-
-impl Algo {
-    pub fn name(self) -> &'static str {
-        match self {
-            Algo::Sac => "sac",
-            Algo::A2c => "a2c",
-        }
-    }
-}
-
-impl std::str::FromStr for Algo {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "sac" => Ok(Algo::Sac),
-            "a2c" => Ok(Algo::A2c),
-            _ => Err(Error::param("algo", s, "valid algorithms: sac, a2c")),
-        }
-    }
-}
-
-/// `name=value` overrides of a hyperparameter struct (values in YAML syntax), the same way
-/// `--set` works for system parameters; unknown names and bad values name the algorithm.
-pub mod hyper {
-    use serde::{de::DeserializeOwned, Serialize};
-
-    use crate::error::Result;
-
-    pub fn apply<T: Serialize + DeserializeOwned>(
-        cfg: T,
-        sets: &[String],
-        algo: &str,
-    ) -> Result<T> {
-        crate::yaml::apply_assignments(cfg, sets, &format!("{algo}."), "--hp batch_size=128")
-    }
-}
+pub use algo::{Algo, AlgoConfig, TrainedAgent};

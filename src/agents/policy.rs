@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::a2c::{A2c, A2cConfig};
 use super::sac::{Sac, SacConfig};
-use super::Algo;
+use super::{Algo, AlgoConfig};
 use crate::baselines::Policy;
 use crate::env::{Decision, Env, IsacEnv};
 use crate::error::{Error, Result};
@@ -20,45 +20,84 @@ use crate::params::SystemParams;
 
 /// Everything needed to rebuild a trained agent and its environment (`config.yaml`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(from = "RunConfigFile", into = "RunConfigFile")]
 pub struct RunConfig {
-    pub algo: Algo,
     pub seed: u64,
     pub episodes: usize,
     pub obs_dim: usize,
     pub act_dim: usize,
     pub params: SystemParams,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sac: Option<SacConfig>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub a2c: Option<A2cConfig>,
+    pub learner: AlgoConfig,
     /// Crate version that trained it.
     pub version: String,
 }
 
-impl RunConfig {
-    pub fn hidden(&self) -> Vec<usize> {
-        match self.algo {
-            Algo::Sac => self
-                .sac
-                .as_ref()
-                .map(|c| c.hidden.clone())
-                .unwrap_or_default(),
-            Algo::A2c => self
-                .a2c
-                .as_ref()
-                .map(|c| c.hidden.clone())
-                .unwrap_or_default(),
+/// `config.yaml` as written: the algorithm's name, then its hyperparameters under its own key
+/// (the form every run directory and job fingerprint has).
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RunConfigFile {
+    algo: Algo,
+    seed: u64,
+    episodes: usize,
+    obs_dim: usize,
+    act_dim: usize,
+    params: SystemParams,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    sac: Option<SacConfig>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    a2c: Option<A2cConfig>,
+    version: String,
+}
+
+impl From<RunConfigFile> for RunConfig {
+    fn from(f: RunConfigFile) -> Self {
+        // A missing section means the algorithm's defaults (as training reads it).
+        let learner = match f.algo {
+            Algo::Sac => AlgoConfig::Sac(f.sac.unwrap_or_default()),
+            Algo::A2c => AlgoConfig::A2c(f.a2c.unwrap_or_default()),
+        };
+        RunConfig {
+            seed: f.seed,
+            episodes: f.episodes,
+            obs_dim: f.obs_dim,
+            act_dim: f.act_dim,
+            params: f.params,
+            learner,
+            version: f.version,
         }
+    }
+}
+
+impl From<RunConfig> for RunConfigFile {
+    fn from(c: RunConfig) -> Self {
+        let (sac, a2c) = match c.learner.clone() {
+            AlgoConfig::Sac(s) => (Some(s), None),
+            AlgoConfig::A2c(a) => (None, Some(a)),
+        };
+        RunConfigFile {
+            algo: c.learner.algo(),
+            seed: c.seed,
+            episodes: c.episodes,
+            obs_dim: c.obs_dim,
+            act_dim: c.act_dim,
+            params: c.params,
+            sac,
+            a2c,
+            version: c.version,
+        }
+    }
+}
+
+impl RunConfig {
+    pub fn algo(&self) -> Algo {
+        self.learner.algo()
     }
 
     /// Layer sizes of the actor.
     pub fn actor_sizes(&self) -> Vec<usize> {
-        let out = match self.algo {
-            Algo::Sac => 2 * self.act_dim,
-            Algo::A2c => self.act_dim,
-        };
-        [vec![self.obs_dim], self.hidden(), vec![out]].concat()
+        let out = self.learner.actor_outputs(self.act_dim);
+        [vec![self.obs_dim], self.learner.hidden().to_vec(), vec![out]].concat()
     }
 
     pub fn load(dir: &Path) -> Result<Self> {
@@ -159,7 +198,7 @@ impl LearnedPolicy {
                 location: path.display().to_string(),
             });
         }
-        let mut policy = LearnedPolicy::new(cfg.algo, actor, cfg.act_dim);
+        let mut policy = LearnedPolicy::new(cfg.algo(), actor, cfg.act_dim);
         if let (Some(m), Some(sd)) = (tensors.get("obs_norm.mean"), tensors.get("obs_norm.std")) {
             let read = |t: &Tensor| t.to_vec1::<f32>().map_err(wrap(&path));
             let (mean, std) = (read(m)?, read(sd)?);
@@ -204,10 +243,7 @@ impl LearnedPolicy {
         }
         let head = self.cache.output();
         for (j, o) in out.iter_mut().enumerate().take(self.act_dim) {
-            *o = match self.algo {
-                Algo::Sac => head[j].tanh(),
-                Algo::A2c => head[j].clamp(-1.0, 1.0),
-            };
+            *o = self.algo.deterministic(head[j]);
         }
     }
 }

@@ -11,25 +11,15 @@ use std::time::Duration;
 
 use polars::prelude::*;
 
-use super::policy::{save_a2c, save_sac, LearnedPolicy, RunConfig};
-use super::train::{train_a2c, train_sac, Checkpointing, EpisodeRecord, Probe, Trained};
-use super::Algo;
+use super::curve::EpisodeRecord;
+use super::driver::{Checkpointing, Hooks, Probe, Trained};
+use super::policy::RunConfig;
+use super::{AlgoConfig, TrainedAgent};
 use crate::env::{Env, IsacEnv};
 use crate::error::{Error, Result};
 
-/// The trained agent of either algorithm.
-pub enum TrainedAgent {
-    Sac(Box<super::sac::Sac>),
-    A2c(Box<super::a2c::A2c>),
-}
-
 /// A finished run: its curve and its agent.
-pub struct TrainOutcome {
-    pub records: Vec<EpisodeRecord>,
-    pub agent: TrainedAgent,
-    /// Finished episodes at the checkpoint the run resumed from (None: a fresh start).
-    pub resumed_at: Option<usize>,
-}
+pub type TrainOutcome = Trained<TrainedAgent>;
 
 /// How a run directory's training checkpoints itself. Execution settings only: the result is
 /// the same whatever they are.
@@ -55,44 +45,15 @@ pub fn checkpoint_path(dir: &Path) -> std::path::PathBuf {
     dir.join("checkpoint.safetensors")
 }
 
-impl TrainOutcome {
-    /// The deterministic policy of the trained actor.
-    pub fn policy(&self) -> LearnedPolicy {
-        match &self.agent {
-            TrainedAgent::Sac(a) => LearnedPolicy::new(Algo::Sac, a.actor.clone(), a.act_dim),
-            TrainedAgent::A2c(a) => super::policy::a2c_policy(a),
-        }
-    }
-
-    /// Writes the agent's networks to `path` (safetensors).
-    pub fn save_policy(&self, path: &Path) -> Result<()> {
-        match &self.agent {
-            TrainedAgent::Sac(a) => save_sac(path, a),
-            TrainedAgent::A2c(a) => save_a2c(path, a),
-        }
-    }
-}
-
 /// Builds the [`RunConfig`] of a run (dimensions from the environment).
 pub fn run_config(
-    algo: Algo,
+    learner: AlgoConfig,
     params: crate::SystemParams,
     episodes: usize,
     seed: u64,
-    sac: Option<super::sac::SacConfig>,
-    a2c: Option<super::a2c::A2cConfig>,
 ) -> Result<RunConfig> {
     let env = IsacEnv::new(params.clone())?;
-    let (sac, a2c) = match algo {
-        Algo::Sac => (Some(sac.unwrap_or_default()), None),
-        Algo::A2c => (None, Some(a2c.unwrap_or_default())),
-    };
-    if let Some(c) = &sac {
-        c.validate()?;
-    }
-    if let Some(c) = &a2c {
-        c.validate()?;
-    }
+    learner.validate()?;
     if !(1..=10_000_000).contains(&episodes) {
         return Err(Error::param(
             "episodes",
@@ -101,14 +62,12 @@ pub fn run_config(
         ));
     }
     Ok(RunConfig {
-        algo,
         seed,
         episodes,
         obs_dim: env.obs_dim(),
         act_dim: env.act_dim(),
         params,
-        sac,
-        a2c,
+        learner,
         version: env!("CARGO_PKG_VERSION").to_string(),
     })
 }
@@ -121,37 +80,14 @@ pub fn train(
     checkpointing: Option<&Checkpointing>,
     probe: Option<&mut Probe>,
 ) -> Result<TrainOutcome> {
-    let mut env = IsacEnv::new(cfg.params.clone())?;
+    let env = IsacEnv::new(cfg.params.clone())?;
     let steps = cfg.episodes * cfg.params.n_slots;
-    fn outcome<A>(t: Trained<A>, wrap: fn(Box<A>) -> TrainedAgent) -> TrainOutcome {
-        TrainOutcome {
-            records: t.records,
-            agent: wrap(Box::new(t.agent)),
-            resumed_at: t.resumed_at,
-        }
-    }
-    let (sac, a2c) = (
-        cfg.sac.clone().unwrap_or_default(),
-        cfg.a2c.clone().unwrap_or_default(),
-    );
-    Ok(match cfg.algo {
-        Algo::Sac => outcome(
-            train_sac(
-                &mut env,
-                sac,
-                steps,
-                cfg.seed,
-                on_episode,
-                checkpointing,
-                probe,
-            )?,
-            TrainedAgent::Sac,
-        ),
-        Algo::A2c => outcome(
-            train_a2c(&env, a2c, steps, cfg.seed, on_episode, checkpointing, probe)?,
-            TrainedAgent::A2c,
-        ),
-    })
+    let hooks = Hooks {
+        on_episode,
+        checkpointing,
+        probe,
+    };
+    cfg.learner.train(&env, steps, cfg.seed, hooks)
 }
 
 /// Columns of a curve that depend on the machine, not only on the run's specification: kept in
@@ -163,7 +99,7 @@ pub const MACHINE_DEPENDENT_CURVE_COLUMNS: [&str; 2] = ["wall_s", "cpu_s"];
 /// eval_mean_aoi (the validation AoI where the episode was followed by a validation, else NaN;
 /// last, so that curves of older versions extended by a NaN column line up).
 pub fn curve_frame(records: &[EpisodeRecord], n_slots: usize) -> Result<DataFrame> {
-    use crate::agents::train::{CurveColumn, CURVE_FIELDS};
+    use super::curve::{CurveColumn, CURVE_FIELDS};
     let n = n_slots as f64;
     let mut columns = Vec::new();
     for f in &CURVE_FIELDS {
@@ -210,7 +146,7 @@ pub fn train_to_dir(
     })?;
     let mut curve = curve_frame(&outcome.records, cfg.params.n_slots)?;
     crate::io::write_parquet(&dir.join("curve.parquet"), &mut curve, &[("config", yaml)])?;
-    outcome.save_policy(&dir.join("policy.safetensors"))?;
+    outcome.agent.save_policy(&dir.join("policy.safetensors"))?;
     match std::fs::remove_file(&checkpointing.path) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
             return Err(Error::io(&checkpointing.path, e))

@@ -11,6 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
+use super::curve::UpdateMeans;
 use super::replay::Batch;
 use super::squashed_gaussian;
 use super::validation::Validation;
@@ -189,19 +190,6 @@ impl SacConfig {
     }
 }
 
-/// What one update measured.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct SacMetrics {
-    pub critic_loss: f64,
-    pub actor_loss: f64,
-    pub temperature_loss: f64,
-    /// κ after the update.
-    pub temperature: f64,
-    /// −mean log π of the actor's fresh actions.
-    pub entropy: f64,
-    pub q_mean: f64,
-}
-
 /// Preallocated buffers of one update.
 #[derive(Debug, Clone, Default)]
 struct Workspace {
@@ -350,19 +338,18 @@ impl Sac {
     }
 
     /// One update on `batch`: critics, actor, temperature, targets.
-    pub fn update(&mut self, batch: &Batch) -> Result<SacMetrics> {
+    pub fn update(&mut self, batch: &Batch) -> Result<UpdateMeans> {
         self.updates += 1;
-        let (critic_loss, q_mean) = self.critic_loss(batch)?;
+        let (critic_loss, _q_mean) = self.critic_loss(batch)?;
         let (actor_loss, entropy) = self.actor_loss(batch)?;
         let temperature_loss = self.temperature_loss(entropy)?;
         self.soft_update();
-        Ok(SacMetrics {
+        Ok(UpdateMeans {
             critic_loss,
             actor_loss,
             temperature_loss,
             temperature: self.temperature() as f64,
             entropy,
-            q_mean,
         })
     }
 

@@ -7,18 +7,17 @@ use anyhow::{Context, Result};
 
 use super::args::*;
 use super::slurm::submit_slurm;
-use uav_isac::agents::a2c::A2cConfig;
+use uav_isac::agents::driver::{evaluate_returns, Hooks};
 use uav_isac::agents::run::{checkpoint_path, run_config, train_to_dir};
-use uav_isac::agents::sac::SacConfig;
-use uav_isac::agents::train::{evaluate_returns, train_a2c, train_sac, EpisodeRecord};
-use uav_isac::agents::{hyper, Algo};
+use uav_isac::agents::train::EpisodeRecord;
+use uav_isac::agents::{Algo, AlgoConfig, TrainedAgent};
 use uav_isac::env::pendulum::Pendulum;
 use uav_isac::eval::{episodes_frame, summarize, Actor};
 use uav_isac::sweep::collect::collect as collect_sweep;
 use uav_isac::sweep::exec::{describe, parse_shard, run_sweep, shard_jobs, ExecOptions};
 use uav_isac::sweep::job::Layout;
 use uav_isac::sweep::SweepFile;
-use uav_isac::{bench as benches, io, trace as traces, yaml, SystemParams};
+use uav_isac::{bench as benches, io, trace as traces, SystemParams};
 
 /// Evaluation episodes of the Pendulum validation use seeds 1e9, 1e9 + 1, … (never trained on).
 const PENDULUM_EVAL_SEED: u64 = 1_000_000_000;
@@ -85,11 +84,8 @@ pub fn train(a: TrainArgs) -> Result<()> {
     } = a;
     let ckpt = checkpoint_options(checkpoint_every)?;
     let params = p.resolve()?;
-    let (sac, a2c) = match algo {
-        Algo::Sac => (Some(hyper_config(hp_file.as_deref(), &hp, algo)?), None),
-        Algo::A2c => (None, Some(hyper_config(hp_file.as_deref(), &hp, algo)?)),
-    };
-    let cfg = run_config(algo, params, episodes, seed, sac, a2c)?;
+    let learner = hyper_config(hp_file.as_deref(), &hp, algo)?;
+    let cfg = run_config(learner, params, episodes, seed)?;
     let bar = progress_bar(progress, episodes as u64);
     if checkpoint_path(&out).exists() {
         eprintln!("resuming from {}", checkpoint_path(&out).display());
@@ -176,17 +172,20 @@ pub fn pendulum(a: PendulumArgs) -> Result<()> {
             );
         }
     };
-    let returns = match algo {
-        Algo::Sac => {
-            let cfg: SacConfig = hyper::apply(SacConfig::default(), &hp, "sac")?;
-            let mut agent = train_sac(&mut env, cfg, steps, seed, &mut log, None, None)?.agent;
+    let learner = algo.default_config().with_assignments(&hp)?;
+    let hooks = Hooks {
+        on_episode: &mut log,
+        checkpointing: None,
+        probe: None,
+    };
+    let returns = match learner.train(&env, steps, seed, hooks)?.agent {
+        TrainedAgent::Sac(mut agent) => {
             evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| {
                 agent.act(o, true, a)
             })?
         }
-        Algo::A2c => {
-            let cfg: A2cConfig = hyper::apply(A2cConfig::default(), &hp, "a2c")?;
-            let mut agent = train_a2c(&env, cfg, steps, seed, &mut log, None, None)?.agent;
+        TrainedAgent::A2c(mut agent) => {
+            // The agent's own running statistics, as in training.
             let mut net = vec![0f32; uav_isac::env::Env::obs_dim(&env)];
             evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| {
                 agent.prepare(o, &mut net);
@@ -467,26 +466,12 @@ fn bench_learn(a: LearnArgs) -> Result<()> {
         for seed in 0..a.seeds as u64 {
             // A configuration without validation (Algorithm 1) is scored at the defaults'
             // validation points, which do not change its training.
-            let (mut sac, mut a2c) = (None, None);
-            match algo {
-                Algo::Sac => {
-                    let mut c: SacConfig = hyper_config(a.hp_file.as_deref(), &a.hp, algo)?;
-                    if !c.validation.enabled() {
-                        c.validation.every_episodes =
-                            SacConfig::default().validation.every_episodes;
-                    }
-                    sac = Some(c);
-                }
-                Algo::A2c => {
-                    let mut c: A2cConfig = hyper_config(a.hp_file.as_deref(), &a.hp, algo)?;
-                    if !c.validation.enabled() {
-                        c.validation.every_episodes =
-                            A2cConfig::default().validation.every_episodes;
-                    }
-                    a2c = Some(c);
-                }
+            let mut learner = hyper_config(a.hp_file.as_deref(), &a.hp, algo)?;
+            if !learner.validation().enabled() {
+                learner.validation_mut().every_episodes =
+                    algo.default_config().validation().every_episodes;
             }
-            let cfg = run_config(algo, bp.params.clone(), a.max_episodes, seed, sac, a2c)?;
+            let cfg = run_config(learner, bp.params.clone(), a.max_episodes, seed)?;
             runs.push((bp.label.clone(), cfg));
         }
     }
@@ -520,15 +505,12 @@ fn bench_learn(a: LearnArgs) -> Result<()> {
     Ok(())
 }
 
-/// A hyperparameter struct: its defaults, then `--hp-file`, then the `--hp` assignments.
-fn hyper_config<T: serde::Serialize + serde::de::DeserializeOwned + Default>(
-    hp_file: Option<&std::path::Path>,
-    hp: &[String],
-    algo: Algo,
-) -> Result<T> {
-    let base: T = hp_file
-        .map(yaml::parse_file)
-        .transpose()?
-        .unwrap_or_default();
-    Ok(hyper::apply(base, hp, algo.name())?)
+/// An algorithm's hyperparameters: its defaults, then `--hp-file`, then the `--hp`
+/// assignments.
+fn hyper_config(hp_file: Option<&std::path::Path>, hp: &[String], algo: Algo) -> Result<AlgoConfig> {
+    let base = match hp_file {
+        Some(path) => AlgoConfig::from_file(algo, path)?,
+        None => algo.default_config(),
+    };
+    Ok(base.with_assignments(hp)?)
 }

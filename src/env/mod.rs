@@ -5,8 +5,10 @@ pub mod isac;
 pub mod links;
 pub mod observation;
 pub mod pendulum;
+pub mod vector;
 
 pub use isac::{Decision, IsacEnv, SlotInfo};
+pub use vector::VecEnv;
 
 use crate::error::Result;
 

@@ -12,7 +12,7 @@ use crate::agents::run::{
     curve_frame, train_to_dir, CheckpointOptions, MACHINE_DEPENDENT_CURVE_COLUMNS,
 };
 use crate::agents::sac::SacConfig;
-use crate::agents::Algo;
+use crate::agents::{Algo, AlgoConfig};
 use crate::error::{Error, Result};
 use crate::eval::{episodes_frame, Actor};
 use crate::params::SystemParams;
@@ -33,21 +33,75 @@ pub enum JobKind {
 
 /// Everything that determines a job's result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(from = "JobSpecForm", into = "JobSpecForm")]
 pub struct JobSpec {
     pub kind: JobKind,
     pub scheme: String,
-    #[serde(serialize_with = "params_form")]
     pub params: SystemParams,
     /// Train: the run seed. Eval: the training seed of a learned scheme (0 for baselines).
     /// Trace: the evaluation episode seed.
     pub seed: u64,
     /// Train: training episodes. Eval: evaluation episodes. Trace: 1. Snapshot: the slot.
     pub episodes: usize,
-    pub sac: Option<SacConfig>,
-    pub a2c: Option<A2cConfig>,
+    /// Train: the algorithm and its hyperparameters.
+    pub learner: Option<AlgoConfig>,
     /// The training job a learned scheme's evaluation or trace needs.
     pub depends_on: Option<String>,
+}
+
+/// A job specification in its canonical form, the text its id hashes: one key per algorithm's
+/// hyperparameters (null unless the job trains it).
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JobSpecForm {
+    kind: JobKind,
+    scheme: String,
+    #[serde(serialize_with = "params_form")]
+    params: SystemParams,
+    seed: u64,
+    episodes: usize,
+    sac: Option<SacConfig>,
+    a2c: Option<A2cConfig>,
+    depends_on: Option<String>,
+}
+
+impl From<JobSpecForm> for JobSpec {
+    fn from(f: JobSpecForm) -> Self {
+        let learner = match (f.sac, f.a2c) {
+            (Some(c), _) => Some(AlgoConfig::Sac(c)),
+            (None, Some(c)) => Some(AlgoConfig::A2c(c)),
+            (None, None) => None,
+        };
+        JobSpec {
+            kind: f.kind,
+            scheme: f.scheme,
+            params: f.params,
+            seed: f.seed,
+            episodes: f.episodes,
+            learner,
+            depends_on: f.depends_on,
+        }
+    }
+}
+
+impl From<JobSpec> for JobSpecForm {
+    fn from(j: JobSpec) -> Self {
+        let (sac, a2c) = match j.learner {
+            Some(AlgoConfig::Sac(c)) => (Some(c), None),
+            Some(AlgoConfig::A2c(c)) => (None, Some(c)),
+            None => (None, None),
+        };
+        JobSpecForm {
+            kind: j.kind,
+            scheme: j.scheme,
+            params: j.params,
+            seed: j.seed,
+            episodes: j.episodes,
+            sac,
+            a2c,
+            depends_on: j.depends_on,
+        }
+    }
 }
 
 /// The parameters as a job specifies them: `kf_rand_sensing: threshold`, the reading of every
@@ -140,13 +194,19 @@ pub fn run_job(
     let mut df = match spec.kind {
         JobKind::Train => {
             let algo: Algo = spec.scheme.parse()?;
+            let learner = spec.learner.clone().unwrap_or(algo.default_config());
+            if learner.algo() != algo {
+                return Err(Error::param(
+                    "job_spec",
+                    learner.algo().name(),
+                    &format!("scheme {} trains {}", spec.scheme, algo.name()),
+                ));
+            }
             let cfg = crate::agents::run::run_config(
-                algo,
+                learner,
                 spec.params.clone(),
                 spec.episodes,
                 spec.seed,
-                spec.sac.clone(),
-                spec.a2c.clone(),
             )?;
             let total = spec.episodes;
             let outcome = train_to_dir(

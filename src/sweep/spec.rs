@@ -8,8 +8,6 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::job::{Job, JobKind, JobSpec};
-use crate::agents::a2c::A2cConfig;
-use crate::agents::sac::SacConfig;
 use crate::agents::Algo;
 use crate::error::{Error, Result};
 use crate::nn::Precision;
@@ -36,6 +34,16 @@ pub struct Profile {
     /// Precision of both agents' training products (default: each algorithm's own, f32).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub precision: Option<Precision>,
+}
+
+impl Profile {
+    /// Training episodes of `algo`'s jobs.
+    pub fn episodes(&self, algo: Algo) -> usize {
+        match algo {
+            Algo::Sac => self.sac_episodes,
+            Algo::A2c => self.a2c_episodes,
+        }
+    }
 }
 
 /// The built-in profiles; a sweep file may override them or add its own.
@@ -137,6 +145,16 @@ pub struct Expanded {
     /// Grid point of every job id.
     pub points: BTreeMap<String, Point>,
     pub spec_yaml: String,
+}
+
+impl SweepFile {
+    /// The file's hyperparameter overrides of `algo` (its `sac:` or `a2c:` section).
+    pub fn overrides(&self, algo: Algo) -> &BTreeMap<String, Value> {
+        match algo {
+            Algo::Sac => &self.sac,
+            Algo::A2c => &self.a2c,
+        }
+    }
 }
 
 impl SweepFile {
@@ -310,26 +328,19 @@ impl SweepFile {
         let base = self
             .base_params()
             .map_err(|(name, e)| at(format!("base.{name}"), e))?;
-        let mut sac = SacConfig::default();
-        let mut a2c = A2cConfig::default();
-        if let Some(h) = &profile.hidden {
-            sac.hidden = h.clone();
-            a2c.hidden = h.clone();
+        let mut learners = Vec::new();
+        for algo in Algo::ALL {
+            let mut c = algo
+                .default_config()
+                .with_profile(profile.hidden.as_deref(), profile.precision);
+            for (name, v) in self.overrides(algo) {
+                c = c
+                    .with_field(name, v.clone())
+                    .map_err(|e| at(format!("{}.{name}", algo.name()), e))?;
+            }
+            c.validate().map_err(|e| at(algo.name().into(), e))?;
+            learners.push(c);
         }
-        if let Some(precision) = profile.precision {
-            sac.precision = precision;
-            a2c.precision = precision;
-        }
-        for (name, v) in &self.sac {
-            sac = yaml::with_field(&sac, name, v.clone(), "sac.", "")
-                .map_err(|e| at(format!("sac.{name}"), e))?;
-        }
-        for (name, v) in &self.a2c {
-            a2c = yaml::with_field(&a2c, name, v.clone(), "a2c.", "")
-                .map_err(|e| at(format!("a2c.{name}"), e))?;
-        }
-        sac.validate().map_err(|e| at("sac".into(), e))?;
-        a2c.validate().map_err(|e| at("a2c".into(), e))?;
         let seeds: Vec<u64> = match profile.seeds {
             Some(n) => (0..n as u64).collect(),
             None => self.seeds.clone(),
@@ -386,19 +397,15 @@ impl SweepFile {
                     vec![None]
                 };
                 for seed in run_seeds {
-                    let train = seed.map(|s| {
-                        let (episodes, sac_cfg, a2c_cfg) = match algo {
-                            Some(Algo::Sac) => (profile.sac_episodes, Some(sac.clone()), None),
-                            _ => (profile.a2c_episodes, None, Some(a2c.clone())),
-                        };
+                    let train = algo.zip(seed).map(|(algo, s)| {
+                        let learner = learners.iter().find(|c| c.algo() == algo).cloned();
                         Job::new(JobSpec {
                             kind: JobKind::Train,
                             scheme: scheme.clone(),
                             params: params.clone(),
                             seed: s,
-                            episodes,
-                            sac: sac_cfg,
-                            a2c: a2c_cfg,
+                            episodes: profile.episodes(algo),
+                            learner,
                             depends_on: None,
                         })
                     });
@@ -412,8 +419,7 @@ impl SweepFile {
                         params: params.clone(),
                         seed: seed.unwrap_or(0),
                         episodes: profile.eval_episodes,
-                        sac: None,
-                        a2c: None,
+                        learner: None,
                         depends_on: depends_on.clone(),
                     });
                     push(eval, &point, &mut jobs);
@@ -424,8 +430,7 @@ impl SweepFile {
                             params: params.clone(),
                             seed: ts,
                             episodes: 1,
-                            sac: None,
-                            a2c: None,
+                            learner: None,
                             depends_on: depends_on.clone(),
                         });
                         push(trace, &point, &mut jobs);
@@ -436,8 +441,7 @@ impl SweepFile {
                                 params: params.clone(),
                                 seed: ts,
                                 episodes: slot,
-                                sac: None,
-                                a2c: None,
+                                learner: None,
                                 depends_on: depends_on.clone(),
                             });
                             push(snap, &point, &mut jobs);
