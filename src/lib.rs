@@ -1,30 +1,17 @@
 //! uav-isac: Age-of-Information minimisation in UAV-enabled integrated sensing and
 //! communication (ISAC) systems.
 //!
-//! The layout mirrors the paper: [`physics`] is Section II (geometry, channel, radar, Kalman
-//! filter, AoI, scenario), [`beamforming`] is the post-processing of Section III-C, [`env`] is
-//! the MDP of Section III-B, [`baselines`] the compared schemes of Section IV-A, [`eval`] the
-//! evaluation protocol. Modelling choices where the paper is silent are in docs/MODEL.md.
+//! This crate is the `uav-isac` binary and one door to the three library crates, whose
+//! modules it re-exports under one name: the simulator ([`uav_isac_sim`]: [`params`],
+//! [`physics`], [`beamforming`], [`env`], [`baselines`], [`episode`]), the learning layer
+//! ([`uav_isac_rl`]: [`nn`], [`agents`]) and the experiment layer ([`uav_isac_lab`]:
+//! [`schemes`], [`eval`], [`runs`], [`results`], [`sweep`], [`figures`], …).
 
-pub mod agents;
-pub mod baselines;
-pub mod beamforming;
-pub mod bench;
-pub mod docs;
-pub mod env;
-pub mod error;
-pub mod eval;
-pub mod figures;
-pub mod io;
-pub mod learn_bench;
-pub mod nn;
-pub mod params;
-pub mod physics;
-pub mod schemes;
-pub mod stats;
-pub mod sweep;
-pub mod trace;
-pub mod yaml;
-
-pub use error::{Error, Result};
-pub use params::SystemParams;
+pub use uav_isac_lab::{
+    bench, docs, eval, figures, learn_bench, results, runs, schemes, sweep, trace,
+};
+pub use uav_isac_rl::{agents, nn};
+pub use uav_isac_sim::{
+    baselines, beamforming, env, episode, error, io, params, physics, stats, yaml, Error, Result,
+    SystemParams,
+};

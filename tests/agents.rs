@@ -2,13 +2,14 @@
 
 use uav_isac::agents::a2c::A2cConfig;
 use uav_isac::agents::policy::LearnedPolicy;
-use uav_isac::agents::run::{run_config, train_to_dir, CheckpointOptions};
+use uav_isac::agents::run::run_config;
 use uav_isac::agents::sac::SacConfig;
 use uav_isac::agents::train::{evaluate_returns, train_a2c, train_sac};
 use uav_isac::agents::AlgoConfig;
 use uav_isac::env::pendulum::Pendulum;
 use uav_isac::env::{Env, StepOutcome};
 use uav_isac::nn::Precision;
+use uav_isac::runs::{train_to_dir, CheckpointOptions};
 use uav_isac::stats::mean;
 use uav_isac::SystemParams;
 
@@ -203,7 +204,7 @@ fn run_directory_round_trip() {
     loaded.act(&obs, &mut a);
     fresh.act(&obs, &mut b);
     assert_eq!(a, b, "the saved policy acts differently");
-    let curve = uav_isac::io::read_parquet(&dir.join("curve.parquet")).unwrap();
+    let curve = uav_isac::results::parquet::read_parquet(&dir.join("curve.parquet")).unwrap();
     assert_eq!(curve.height(), 4);
     // No temporary files are left behind.
     let names: Vec<String> = std::fs::read_dir(&dir)

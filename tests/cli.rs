@@ -38,7 +38,7 @@ fn evaluate_prints_mean_and_ci_last_and_writes_parquet() {
         .unwrap_or_else(|| panic!("last line {last:?}"));
     let (m, ci): (f64, f64) = (m.parse().unwrap(), ci.parse().unwrap());
     assert!(m >= 1.0 && ci > 0.0);
-    let df = uav_isac::io::read_parquet(&out).unwrap();
+    let df = uav_isac::results::parquet::read_parquet(&out).unwrap();
     assert_eq!(df.height(), 8);
     let names: Vec<String> = df
         .get_column_names()
@@ -81,7 +81,7 @@ fn trace_has_exact_columns_types_and_params_metadata() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let df = uav_isac::io::read_parquet(&out).unwrap();
+    let df = uav_isac::results::parquet::read_parquet(&out).unwrap();
     let names: Vec<String> = df
         .get_column_names()
         .iter()
@@ -100,7 +100,7 @@ fn trace_has_exact_columns_types_and_params_metadata() {
         };
         assert_eq!(c.dtype(), &want, "column {}", c.name());
     }
-    let yaml = uav_isac::io::read_parquet_metadata(&out, "params")
+    let yaml = uav_isac::results::parquet::read_parquet_metadata(&out, "params")
         .unwrap()
         .unwrap();
     let p = uav_isac::SystemParams::from_yaml_str(&yaml, "metadata").unwrap();
@@ -291,7 +291,7 @@ fn bench_learn_prints_a_table_per_point_and_budget_and_writes_the_points() {
         .collect();
     assert_eq!(rows.len(), 4, "{stdout}");
     assert!(stdout.contains("sac AoI"), "{stdout}");
-    let df = uav_isac::io::read_parquet(&out).unwrap();
+    let df = uav_isac::results::parquet::read_parquet(&out).unwrap();
     assert!(df.height() >= 4, "{df}");
     for c in [
         "point",

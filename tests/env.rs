@@ -3,12 +3,12 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use uav_isac::env::{Decision, Env, IsacEnv};
-use uav_isac::eval::{evaluate, run_episode, summarize};
-use uav_isac::physics::norm2;
-use uav_isac::physics::scenario::{
+use uav_isac::env::scenario::{
     episode_rng, target_path_feasible, target_trajectory, STREAM_TARGET,
 };
+use uav_isac::env::{Decision, Env, IsacEnv};
+use uav_isac::episode::{evaluate, run_episode, summarize};
+use uav_isac::physics::norm2;
 use uav_isac::schemes::Scheme;
 use uav_isac::SystemParams;
 

@@ -18,7 +18,8 @@ fn write(dir: &Path, file: &str, cols: Vec<Column>) {
     // As `collect` writes them: the sweep's specification rides along (figures derive values
     // such as the SNR_th line from its base parameters).
     let spec = "name: test\nbase:\n  bandwidth_hz: 1.0e8\nschemes: [sac]\n".to_string();
-    uav_isac::io::write_parquet(&dir.join(file), &mut df, &[("sweep_spec", spec)]).unwrap();
+    uav_isac::results::parquet::write_parquet(&dir.join(file), &mut df, &[("sweep_spec", spec)])
+        .unwrap();
 }
 
 fn evaluation_table(dir: &Path, sweep: &str, param: &str, values: &[f64]) {

@@ -257,9 +257,11 @@ fn every_shipped_sweep_runs_at_the_smoke_profile() {
             String::from_utf8_lossy(&o.stderr)
         );
         let name = SweepFile::load(&f).unwrap().name;
-        let table = uav_isac::io::read_parquet(&results.join(format!("{name}.parquet"))).unwrap();
+        let table =
+            uav_isac::results::parquet::read_parquet(&results.join(format!("{name}.parquet")))
+                .unwrap();
         assert!(table.height() > 0);
-        let meta = uav_isac::io::read_parquet_metadata(
+        let meta = uav_isac::results::parquet::read_parquet_metadata(
             &results.join(format!("{name}.parquet")),
             "sweep_spec",
         )
@@ -318,7 +320,7 @@ fn a_killed_sweep_resumes_and_runs_every_job_exactly_once() {
     );
     // Every visible result is complete.
     for (name, _) in &before {
-        uav_isac::io::read_parquet(&results.join("jobs").join(name)).unwrap();
+        uav_isac::results::parquet::read_parquet(&results.join("jobs").join(name)).unwrap();
     }
     let o = bin()
         .arg("sweep")
@@ -345,7 +347,7 @@ fn a_killed_sweep_resumes_and_runs_every_job_exactly_once() {
         assert_eq!(&now, mtime, "{name} was run twice");
     }
     assert_eq!(count_results(&results), 24);
-    let table = uav_isac::io::read_parquet(&results.join("slow.parquet")).unwrap();
+    let table = uav_isac::results::parquet::read_parquet(&results.join("slow.parquet")).unwrap();
     assert_eq!(table.height(), 24 * 400);
     let leftovers: Vec<String> = std::fs::read_dir(results.join("jobs"))
         .unwrap()
@@ -409,7 +411,7 @@ fn two_concurrent_sweeps_share_the_work_without_corruption() {
         ran(&a),
         ran(&b)
     );
-    let table = uav_isac::io::read_parquet(&results.join("slow.parquet")).unwrap();
+    let table = uav_isac::results::parquet::read_parquet(&results.join("slow.parquet")).unwrap();
     assert_eq!(table.height(), 24 * 100);
 }
 

@@ -212,10 +212,8 @@ impl Env {
 /// (seed = its last seed + N) and returns the first observation with reward 0.
 #[pyclass(module = "uav_isac._core")]
 struct VecEnv {
-    envs: Vec<IsacEnv>,
-    seeds: Vec<u64>,
+    envs: uav_isac::env::VecEnv<IsacEnv>,
     needs_reset: Vec<bool>,
-    obs_dim: usize,
 }
 
 #[pymethods]
@@ -231,9 +229,7 @@ impl VecEnv {
         let p = resolve(SystemParams::default(), params)?;
         let env = IsacEnv::new(p).map_err(py_err)?;
         Ok(VecEnv {
-            obs_dim: env.obs_dim(),
-            envs: vec![env; num_envs],
-            seeds: (0..num_envs as u64).collect(),
+            envs: uav_isac::env::VecEnv::new(&env, num_envs),
             needs_reset: vec![false; num_envs],
         })
     }
@@ -244,32 +240,29 @@ impl VecEnv {
     }
     #[getter]
     fn obs_dim(&self) -> usize {
-        self.obs_dim
+        self.envs.obs_dim()
     }
     #[getter]
     fn act_dim(&self) -> usize {
-        self.envs[0].act_dim()
+        self.envs.act_dim()
     }
     /// Lower and upper bounds of each observation feature (of one sub-environment).
     fn observation_bounds<'py>(
         &self,
         py: Python<'py>,
     ) -> (Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>) {
-        let (lo, hi) = self.envs[0].observation_bounds();
+        let (lo, hi) = self.envs.env(0).observation_bounds();
         (lo.into_pyarray(py), hi.into_pyarray(py))
     }
 
     /// Resets every sub-environment; sub-environment i gets seed `seed + i`.
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let n = self.envs.len();
-        let d = self.obs_dim;
-        let mut obs = vec![0.0f32; n * d];
-        for (i, (env, o)) in self.envs.iter_mut().zip(obs.chunks_mut(d)).enumerate() {
-            self.seeds[i] = seed + i as u64;
-            env.reset(self.seeds[i], o);
+        let (n, d) = (self.envs.len(), self.envs.obs_dim());
+        for i in 0..n {
+            self.envs.reset(i, seed + i as u64);
         }
         self.needs_reset.iter_mut().for_each(|r| *r = false);
-        Ok(PyArray1::from_vec(py, obs).reshape([n, d])?)
+        Ok(PyArray1::from_vec(py, self.envs.obs().to_vec()).reshape([n, d])?)
     }
 
     /// Steps every sub-environment with its row of `actions` (N × act_dim):
@@ -287,7 +280,7 @@ impl VecEnv {
         Bound<'py, PyArray1<f64>>,
     )> {
         let n = self.envs.len();
-        let (d, a) = (self.obs_dim, self.envs[0].act_dim());
+        let (d, a) = (self.envs.obs_dim(), self.envs.act_dim());
         let shape = actions.shape();
         if shape != [n, a] {
             return Err(PyValueError::new_err(format!(
@@ -295,29 +288,26 @@ impl VecEnv {
             )));
         }
         let acts = actions.as_slice()?.to_vec();
-        let (envs, seeds, needs_reset) = (&mut self.envs, &mut self.seeds, &mut self.needs_reset);
+        let (envs, needs_reset) = (&mut self.envs, &mut self.needs_reset);
         let result = py.detach(move || -> uav_isac::Result<_> {
-            let mut obs = vec![0.0f32; n * d];
             let mut rew = vec![0.0; n];
             let mut term = vec![false; n];
             let mut trunc = vec![false; n];
             let mut aoi = vec![f64::NAN; n];
             for i in 0..n {
-                let o = &mut obs[i * d..(i + 1) * d];
                 if needs_reset[i] {
-                    seeds[i] += n as u64;
-                    envs[i].reset(seeds[i], o);
+                    envs.reset(i, envs.seed(i) + n as u64);
                     needs_reset[i] = false;
                     continue;
                 }
-                let out = envs[i].step(&acts[i * a..(i + 1) * a], o)?;
+                let out = envs.step(i, &acts[i * a..(i + 1) * a])?;
                 rew[i] = out.reward;
                 term[i] = out.terminated;
                 trunc[i] = out.truncated;
-                aoi[i] = envs[i].info().mean_aoi;
+                aoi[i] = envs.env(i).info().mean_aoi;
                 needs_reset[i] = out.terminated || out.truncated;
             }
-            Ok((obs, rew, term, trunc, aoi))
+            Ok((envs.obs().to_vec(), rew, term, trunc, aoi))
         });
         let (obs, rew, term, trunc, aoi) = result.map_err(py_err)?;
         Ok((

@@ -8,8 +8,8 @@ use std::sync::Arc;
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 
-use uav_isac::agents::run::CheckpointOptions;
 use uav_isac::agents::Algo;
+use uav_isac::runs::CheckpointOptions;
 use uav_isac::schemes::Scheme;
 use uav_isac::sweep::exec::ProgressMode;
 use uav_isac::SystemParams;

@@ -8,16 +8,19 @@ use anyhow::{Context, Result};
 use super::args::*;
 use super::slurm::submit_slurm;
 use uav_isac::agents::driver::{evaluate_returns, Hooks};
-use uav_isac::agents::run::{checkpoint_path, run_config, train_to_dir};
+use uav_isac::agents::run::run_config;
 use uav_isac::agents::train::EpisodeRecord;
 use uav_isac::agents::{Algo, AlgoConfig, TrainedAgent};
 use uav_isac::env::pendulum::Pendulum;
-use uav_isac::eval::{episodes_frame, summarize, Actor};
+use uav_isac::episode::summarize;
+use uav_isac::eval::{episodes_frame, Actor};
+use uav_isac::results::parquet as io;
+use uav_isac::runs::{checkpoint_path, train_to_dir};
 use uav_isac::sweep::collect::collect as collect_sweep;
 use uav_isac::sweep::exec::{describe, parse_shard, run_sweep, shard_jobs, ExecOptions};
 use uav_isac::sweep::job::Layout;
 use uav_isac::sweep::SweepFile;
-use uav_isac::{bench as benches, io, trace as traces, SystemParams};
+use uav_isac::{bench as benches, trace as traces, SystemParams};
 
 /// Evaluation episodes of the Pendulum validation use seeds 1e9, 1e9 + 1, … (never trained on).
 const PENDULUM_EVAL_SEED: u64 = 1_000_000_000;
@@ -507,7 +510,11 @@ fn bench_learn(a: LearnArgs) -> Result<()> {
 
 /// An algorithm's hyperparameters: its defaults, then `--hp-file`, then the `--hp`
 /// assignments.
-fn hyper_config(hp_file: Option<&std::path::Path>, hp: &[String], algo: Algo) -> Result<AlgoConfig> {
+fn hyper_config(
+    hp_file: Option<&std::path::Path>,
+    hp: &[String],
+    algo: Algo,
+) -> Result<AlgoConfig> {
     let base = match hp_file {
         Some(path) => AlgoConfig::from_file(algo, path)?,
         None => algo.default_config(),

@@ -1,0 +1,318 @@
+//! Benchmarks that print their figures (`uav-isac bench env`). Timings are medians of several
+//! runs on one thread.
+
+use std::time::Instant;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use uav_isac_rl::nn::Precision;
+use uav_isac_sim::env::{Env, IsacEnv};
+use uav_isac_sim::error::Result;
+use uav_isac_sim::params::SystemParams;
+
+/// Environment steps per second with uniform-random actions, median of `runs` runs of
+/// `steps` steps each, on the calling thread.
+pub fn env_steps_per_s(params: &SystemParams, steps: usize, runs: usize) -> Result<f64> {
+    let mut env = IsacEnv::new(params.clone())?;
+    let mut obs = vec![0f32; env.obs_dim()];
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    // Actions are drawn up front so the timing is the environment's alone.
+    let actions: Vec<f32> = (0..4096 * env.act_dim())
+        .map(|_| rng.random_range(-1.0..=1.0))
+        .collect();
+    let chunks: Vec<&[f32]> = actions.chunks(env.act_dim()).collect();
+    let mut rates = Vec::with_capacity(runs);
+    let mut seed = 0;
+    for _ in 0..runs {
+        env.reset(seed, &mut obs);
+        let start = Instant::now();
+        for s in 0..steps {
+            if env.done() {
+                seed += 1;
+                env.reset(seed, &mut obs);
+            }
+            env.step(chunks[s % chunks.len()], &mut obs)?;
+        }
+        rates.push(steps as f64 / start.elapsed().as_secs_f64());
+    }
+    rates.sort_by(f64::total_cmp);
+    Ok(rates[rates.len() / 2])
+}
+
+/// Median of `runs` timings of `f`, each returning (work units, seconds) → units per second.
+fn median_rate(runs: usize, mut f: impl FnMut() -> Result<f64>) -> Result<f64> {
+    let mut rates = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        rates.push(f()?);
+    }
+    Ok(median(rates))
+}
+
+fn median(mut xs: Vec<f64>) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    xs[xs.len() / 2]
+}
+
+/// SAC updates per second on random batches at the ISAC dimensions of `params`.
+pub fn sac_updates_per_s(
+    params: &SystemParams,
+    hidden: usize,
+    precision: Precision,
+    updates: usize,
+    runs: usize,
+) -> Result<f64> {
+    use uav_isac_rl::agents::replay::Batch;
+    use uav_isac_rl::agents::sac::{Sac, SacConfig};
+    let env = IsacEnv::new(params.clone())?;
+    let (od, ad) = (env.obs_dim(), env.act_dim());
+    let cfg = SacConfig {
+        hidden: vec![hidden, hidden],
+        precision,
+        ..SacConfig::paper()
+    };
+    let mut agent = Sac::new(cfg.clone(), od, ad, 0)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut batch = Batch::new(cfg.batch_size, od, ad);
+    for v in [&mut batch.obs, &mut batch.next_obs, &mut batch.act] {
+        v.iter_mut().for_each(|x| *x = rng.random_range(-1.0..1.0));
+    }
+    batch
+        .reward
+        .iter_mut()
+        .for_each(|x| *x = -rng.random_range(1.0..5.0));
+    median_rate(runs, || {
+        let start = Instant::now();
+        for _ in 0..updates {
+            agent.update(&batch)?;
+        }
+        Ok(updates as f64 / start.elapsed().as_secs_f64())
+    })
+}
+
+/// Steady-state training throughput of SAC on the ISAC environment with Algorithm 1's
+/// schedule (one update per step, no validation), environment steps per second: the warm-up
+/// before learning starts is timed separately and taken out. (The defaults update every
+/// second step, so they run about twice as many environment steps per second.)
+pub fn sac_env_steps_per_s(
+    params: &SystemParams,
+    hidden: usize,
+    precision: Precision,
+    steps: usize,
+    runs: usize,
+) -> Result<f64> {
+    use uav_isac_rl::agents::sac::SacConfig;
+    let warmup = 256;
+    let cfg = SacConfig {
+        hidden: vec![hidden, hidden],
+        learning_starts: warmup,
+        precision,
+        ..SacConfig::paper()
+    };
+    let time = |n: usize| -> Result<f64> {
+        let mut env = IsacEnv::new(params.clone())?;
+        let start = Instant::now();
+        uav_isac_rl::agents::train::train_sac(
+            &mut env,
+            cfg.clone(),
+            n,
+            0,
+            &mut |_| {},
+            None,
+            None,
+        )?;
+        Ok(start.elapsed().as_secs_f64())
+    };
+    median_rate(runs, || {
+        let t0 = time(warmup)?;
+        let t1 = time(warmup + steps)?;
+        Ok(steps as f64 / (t1 - t0).max(1e-9))
+    })
+}
+
+/// A2C training samples (environment steps) per second on the ISAC environment.
+pub fn a2c_samples_per_s(
+    params: &SystemParams,
+    hidden: usize,
+    precision: Precision,
+    steps: usize,
+    runs: usize,
+) -> Result<f64> {
+    use uav_isac_rl::agents::a2c::A2cConfig;
+    // Stable-Baselines3's schedule (8 environments, no validation), comparable across versions.
+    let cfg = A2cConfig {
+        hidden: vec![hidden, hidden],
+        precision,
+        ..A2cConfig::sb3()
+    };
+    median_rate(runs, || {
+        let env = IsacEnv::new(params.clone())?;
+        let start = Instant::now();
+        let records = uav_isac_rl::agents::train::train_a2c(
+            &env,
+            cfg.clone(),
+            steps,
+            0,
+            &mut |_| {},
+            None,
+            None,
+        )?
+        .records;
+        let done = records
+            .last()
+            .map(|r| r.env_steps)
+            .unwrap_or(steps)
+            .max(steps);
+        Ok(done as f64 / start.elapsed().as_secs_f64())
+    })
+}
+
+/// Latency of one deterministic SAC policy forward pass (one observation), microseconds.
+pub fn policy_inference_us(
+    params: &SystemParams,
+    hidden: usize,
+    calls: usize,
+    runs: usize,
+) -> Result<f64> {
+    use uav_isac_rl::agents::policy::LearnedPolicy;
+    use uav_isac_rl::agents::Algo;
+    use uav_isac_rl::nn::Mlp;
+    let env = IsacEnv::new(params.clone())?;
+    let (od, ad) = (env.obs_dim(), env.act_dim());
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let mut policy = LearnedPolicy::new(
+        Algo::Sac,
+        Mlp::new(&[od, hidden, hidden, 2 * ad], &mut rng),
+        ad,
+    );
+    let obs: Vec<f32> = (0..od).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let mut action = vec![0f32; ad];
+    let rate = median_rate(runs, || {
+        let start = Instant::now();
+        for _ in 0..calls {
+            policy.act(std::hint::black_box(&obs), &mut action);
+        }
+        Ok(calls as f64 / start.elapsed().as_secs_f64())
+    })?;
+    Ok(1e6 / rate)
+}
+
+/// Writing and reading the checkpoint of a SAC run at the ISAC dimensions whose replay buffer
+/// holds `transitions` transitions (the paper's budget is 600,000): (file bytes, median write
+/// seconds, median read-and-restore seconds) over `runs` runs, in `dir`.
+pub fn checkpoint_io(
+    params: &SystemParams,
+    transitions: usize,
+    runs: usize,
+    dir: &std::path::Path,
+) -> Result<(u64, f64, f64)> {
+    use uav_isac_rl::agents::checkpoint::{Checkpoint, Persist};
+    use uav_isac_rl::agents::replay::ReplayBuffer;
+    use uav_isac_rl::agents::sac::{Sac, SacConfig};
+    let env = IsacEnv::new(params.clone())?;
+    let (od, ad) = (env.obs_dim(), env.act_dim());
+    let agent = Sac::new(SacConfig::paper(), od, ad, 0)?;
+    let mut buffer = ReplayBuffer::new(transitions, od, ad);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let (mut obs, mut act) = (vec![0f32; od], vec![0f32; ad]);
+    for _ in 0..transitions {
+        obs.iter_mut()
+            .for_each(|x| *x = rng.random_range(-1.0..1.0));
+        act.iter_mut()
+            .for_each(|x| *x = rng.random_range(-1.0..1.0));
+        buffer.push(&obs, &act, -1.0, &obs, false, 0.99);
+    }
+    let path = dir.join(format!(
+        ".uav-isac-bench-{}.safetensors",
+        std::process::id()
+    ));
+    let (mut write, mut read) = (Vec::new(), Vec::new());
+    for _ in 0..runs.max(1) {
+        let start = Instant::now();
+        let mut ck = Checkpoint::new();
+        agent.save_to(&mut ck, "sac");
+        buffer.save_to(&mut ck, "replay");
+        ck.save(&path, "bench")?;
+        write.push(start.elapsed().as_secs_f64());
+        let start = Instant::now();
+        let ck = Checkpoint::load(&path, "bench")?;
+        let mut a2 = agent.clone();
+        a2.load_from(&ck, "sac")?;
+        let mut b2 = ReplayBuffer::new(transitions, od, ad);
+        b2.load_from(&ck, "replay")?;
+        read.push(start.elapsed().as_secs_f64());
+    }
+    let bytes = std::fs::metadata(&path)
+        .map_err(|e| uav_isac_sim::error::Error::io(&path, e))?
+        .len();
+    let _ = std::fs::remove_file(&path);
+    Ok((bytes, median(write), median(read)))
+}
+
+/// The environment benchmark's points: the defaults (K = 6, 4×4) and the largest sweep point
+/// (K = 15, 6×6).
+pub fn env_points() -> Vec<(&'static str, SystemParams)> {
+    [
+        ("env_steps_per_s", 6, 4),
+        ("env_steps_per_s_k15_m36", 15, 6),
+    ]
+    .into_iter()
+    .map(|(name, k, m)| {
+        let params = SystemParams {
+            k_users: k,
+            mx: m,
+            my: m,
+            ..SystemParams::default()
+        };
+        (name, params)
+    })
+    .collect()
+}
+
+/// `bench train`'s figures at `params`, as (name, formatted value): the workloads (about a
+/// minute in all at `scale` = 1) are sized here, once.
+pub fn train_report(
+    params: &SystemParams,
+    scale: f64,
+    runs: usize,
+) -> Result<Vec<(String, String)>> {
+    let n = |x: f64| ((x * scale) as usize).max(1);
+    let mut out = vec![(
+        "env_steps_per_s".to_string(),
+        format!("{:.0}", env_steps_per_s(params, n(200_000.0), runs)?),
+    )];
+    // bf16 figures beside the f32 ones where the CPU has the tile unit; a line saying why not
+    // elsewhere.
+    let mut precisions = vec![(Precision::F32, "")];
+    match Precision::Bf16.check() {
+        Ok(()) => precisions.push((Precision::Bf16, "_bf16")),
+        Err(why) => out.push(("bf16".into(), format!("unavailable: {why}"))),
+    }
+    for &(precision, suffix) in &precisions {
+        for (h, updates, steps) in [
+            (64, 2000.0, 3000.0),
+            (128, 1000.0, 2000.0),
+            (256, 500.0, 1000.0),
+        ] {
+            let u = sac_updates_per_s(params, h, precision, n(updates), runs)?;
+            out.push((format!("sac_updates_per_s_h{h}{suffix}"), format!("{u:.1}")));
+            let s = sac_env_steps_per_s(params, h, precision, n(steps), runs)?;
+            out.push((
+                format!("sac_env_steps_per_s_h{h}{suffix}"),
+                format!("{s:.1}"),
+            ));
+        }
+    }
+    for &(precision, suffix) in &precisions {
+        let a = a2c_samples_per_s(params, 64, precision, n(40_000.0), runs)?;
+        out.push((format!("a2c_samples_per_s_h64{suffix}"), format!("{a:.0}")));
+    }
+    out.push((
+        "policy_inference_us".into(),
+        format!(
+            "{:.2}",
+            policy_inference_us(params, 256, n(20_000.0), runs)?
+        ),
+    ));
+    Ok(out)
+}

@@ -1,0 +1,190 @@
+//! Tables in the Markdown documentation generated from the committed results, so that the
+//! numbers a reader sees in README.md and docs/REPRODUCTION.md cannot drift from `results/`.
+//!
+//! A generated table sits between a marker line that says what to generate and an end line:
+//!
+//! ```text
+//! <!-- table: aoi sigma_req sigma_req_m -->
+//! | scheme | ... |
+//! <!-- /table -->
+//! ```
+//!
+//! Kinds: `aoi SWEEP PARAM [NAME=VALUE,...]` is `uav-isac summary SWEEP --param PARAM` (mean
+//! AoI ± 95 % CI per scheme and value of PARAM, from `results/SWEEP.parquet`), optionally on the
+//! rows where every NAME equals VALUE; `aoi-by SWEEP PARAM COL,... NAME=VALUE,...` is the
+//! same with a row per combination of the COL values (e.g. a baseline's readings) instead of
+//! per scheme; `seeds SWEEP PARAM VALUE` is a training-seed replication at the point
+//! PARAM = VALUE (mean over seeds and each seed's); `learn BUDGETS FILE...` is the
+//! time-to-quality table of `bench learn --out` files (`BUDGETS` in core-seconds, comma
+//! separated; paths relative to the results directory), with KF-RAND's level at each point.
+//! `uav-isac docs` rewrites the lines between the markers; `--check` and the docs-drift test
+//! fail when they differ from what the tables give.
+
+use std::path::Path;
+
+use crate::learn_bench::{budget_table, kf_rand_level, point_labels, read_points, BenchPoint};
+use uav_isac_sim::error::{Error, Result};
+
+/// The opening marker's prefix and suffix, and the closing marker.
+pub const BEGIN: &str = "<!-- table: ";
+const BEGIN_END: &str = " -->";
+pub const END: &str = "<!-- /table -->";
+
+/// Evaluation episodes behind KF-RAND's level in `learn` tables (seeds 100…199).
+const KF_RAND_EPISODES: usize = 100;
+
+/// A table marker that cannot be used.
+fn marker_err(file: &str, line: usize, message: impl Into<String>) -> Error {
+    Error::DocTable {
+        location: format!("{file}:{line}"),
+        message: message.into(),
+    }
+}
+
+/// The Markdown table that `spec` (the marker's text) names.
+pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String> {
+    let words: Vec<&str> = spec.split_whitespace().collect();
+    match words.as_slice() {
+        ["aoi", sweep, param, rest @ ..] if rest.len() <= 1 => {
+            let t = crate::figures::data::Table::sweep_eval(results, sweep)
+                .map_err(|e| e.to_string())?;
+            let t = match rest.first() {
+                Some(filter) => t.filtered(filter).map_err(|e| e.to_string())?,
+                None => t,
+            };
+            crate::figures::data::aoi_markdown(&t, param).map_err(|e| e.to_string())
+        }
+        ["aoi-by", sweep, param, by, filter] => {
+            let t = crate::figures::data::Table::sweep_eval(results, sweep)
+                .and_then(|t| t.filtered(filter))
+                .map_err(|e| e.to_string())?;
+            let by: Vec<&str> = by.split(',').collect();
+            crate::figures::data::aoi_markdown_by(&t, param, &by).map_err(|e| e.to_string())
+        }
+        ["seeds", sweep, param, value] => {
+            let value: f64 = value
+                .parse()
+                .map_err(|_| format!("`{value}` is not a number ({param}'s value)"))?;
+            let t = crate::figures::data::Table::sweep_eval(results, sweep)
+                .map_err(|e| e.to_string())?;
+            crate::figures::data::seeds_markdown(&t, param, value).map_err(|e| e.to_string())
+        }
+        ["learn", budgets, files @ ..] if !files.is_empty() => {
+            let budgets_s: Vec<f64> = budgets
+                .split(',')
+                .map(|b| {
+                    b.trim()
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|v| *v > 0.0 && v.is_finite())
+                })
+                .collect::<Option<_>>()
+                .ok_or_else(|| format!("budgets `{budgets}`: comma-separated core-seconds > 0"))?;
+            let mut points = Vec::new();
+            for f in files {
+                points.extend(read_points(&results.join(f)).map_err(|e| e.to_string())?);
+            }
+            let kf_rand = point_labels(&points)
+                .iter()
+                .map(|label| {
+                    let bp = BenchPoint::parse(label)?;
+                    kf_rand_level(&bp.params, KF_RAND_EPISODES)
+                })
+                .collect::<Result<Vec<_>>>()
+                .map_err(|e| e.to_string())?;
+            Ok(budget_table(&points, &budgets_s, &kf_rand))
+        }
+        _ => Err(format!(
+            "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM [NAME=VALUE,...]`, \
+             `aoi-by SWEEP PARAM COL,... NAME=VALUE,...`, \
+             `seeds SWEEP PARAM VALUE` and `learn BUDGETS FILE...`"
+        )),
+    }
+}
+
+/// The text with every generated table rewritten, and the 1-based lines of the markers whose
+/// tables changed. `file` names the text in errors.
+pub fn refresh(text: &str, file: &str, results: &Path) -> Result<(String, Vec<usize>)> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out = String::with_capacity(text.len());
+    let mut changed = Vec::new();
+    let mut i = 0;
+    while i < lines.len() {
+        let line = lines[i];
+        out.push_str(line);
+        out.push('\n');
+        let Some(spec) = line
+            .strip_prefix(BEGIN)
+            .and_then(|s| s.strip_suffix(BEGIN_END))
+        else {
+            i += 1;
+            continue;
+        };
+        let end = (i + 1..lines.len())
+            .find(|&j| lines[j] == END || lines[j].starts_with(BEGIN))
+            .filter(|&j| lines[j] == END)
+            .ok_or_else(|| marker_err(file, i + 1, format!("table marker without `{END}`")))?;
+        let table = render(spec, results).map_err(|m| marker_err(file, i + 1, m))?;
+        let old: String = lines[i + 1..end].iter().map(|l| format!("{l}\n")).collect();
+        if old != table {
+            changed.push(i + 1);
+        }
+        out.push_str(&table);
+        out.push_str(END);
+        out.push('\n');
+        i = end + 1;
+    }
+    if !text.ends_with('\n') {
+        out.pop();
+    }
+    Ok((out, changed))
+}
+
+/// Rewrites the generated tables of `path` in place (atomically); returns the marker lines
+/// whose tables changed. With `check`, writes nothing.
+pub fn refresh_file(path: &Path, results: &Path, check: bool) -> Result<Vec<usize>> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let (new, changed) = refresh(&text, &path.display().to_string(), results)?;
+    if !check && !changed.is_empty() {
+        uav_isac_sim::io::write_atomic(path, |f| {
+            use std::io::Write;
+            f.write_all(new.as_bytes()).map_err(|e| Error::io(path, e))
+        })?;
+    }
+    Ok(changed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn text_without_markers_is_unchanged() {
+        let t = "# A\n\nplain | table |\n";
+        let (out, changed) = refresh(t, "x.md", Path::new("nowhere")).unwrap();
+        assert_eq!(out, t);
+        assert!(changed.is_empty());
+    }
+
+    #[test]
+    fn a_marker_without_end_names_its_line() {
+        let t = "a\n<!-- table: aoi s p -->\n| x |\n";
+        let e = refresh(t, "x.md", Path::new("nowhere"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("x.md:2:"), "{e}");
+        assert!(e.contains("<!-- /table -->"), "{e}");
+    }
+
+    #[test]
+    fn an_unknown_table_kind_names_the_valid_forms() {
+        let t = "<!-- table: pie chart -->\n<!-- /table -->\n";
+        let e = refresh(t, "x.md", Path::new("nowhere"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("x.md:1:") && e.contains("aoi SWEEP PARAM"),
+            "{e}"
+        );
+    }
+}

@@ -1,0 +1,134 @@
+//! The evaluation protocol of Section IV-A: every scheme runs the same episodes (layout and
+//! target-path seeds 100, 101, …), one row per episode, mean AoI with a 95 % confidence
+//! interval.
+
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+
+use crate::schemes::Scheme;
+use uav_isac_rl::agents::policy::LearnedPolicy;
+use uav_isac_sim::baselines::Policy;
+use uav_isac_sim::episode::{eval_seeds, evaluate, EpisodeStats};
+use uav_isac_sim::error::{Error, Result};
+use uav_isac_sim::params::SystemParams;
+
+/// The per-episode statistics after `scheme` and `seed`, as (column name, values): the one
+/// list of the evaluation table's columns.
+pub fn episode_columns(stats: &[EpisodeStats]) -> Vec<(&'static str, Vec<f64>)> {
+    let col = |f: fn(&EpisodeStats) -> f64| stats.iter().map(f).collect::<Vec<f64>>();
+    vec![
+        ("mean_aoi", col(|s| s.mean_aoi)),
+        ("mean_sinr_db", col(|s| s.mean_sinr_db)),
+        ("mean_snr_p_db", col(|s| s.mean_snr_p_db)),
+        ("frac_sensed", col(|s| s.frac_sensed)),
+        ("frac_sinr_ok", col(|s| s.frac_sinr_ok)),
+        ("episode_return", col(|s| s.episode_return)),
+    ]
+}
+
+/// One row per episode: scheme, seed, mean_aoi, mean_sinr_db, mean_snr_p_db, frac_sensed,
+/// frac_sinr_ok, episode_return.
+pub fn episodes_frame(scheme: &str, stats: &[EpisodeStats]) -> Result<DataFrame> {
+    let mut columns = vec![
+        Column::new("scheme".into(), vec![scheme; stats.len()]),
+        Column::new(
+            "seed".into(),
+            stats.iter().map(|s| s.seed as i64).collect::<Vec<i64>>(),
+        ),
+    ];
+    for (name, values) in episode_columns(stats) {
+        columns.push(Column::new(name.into(), values));
+    }
+    DataFrame::new_infer_height(columns).map_err(|e| Error::table("<episodes>", e))
+}
+
+/// What acts for a scheme: a baseline, or the trained actor of a run directory. The command
+/// line (`evaluate`, `trace`), the sweep's jobs and any binding get their policies here.
+#[derive(Debug, Clone)]
+pub enum Actor {
+    Baseline(Scheme),
+    Learned {
+        policy: LearnedPolicy,
+        /// The run directory and the parameters it was trained at.
+        dir: PathBuf,
+        trained: Box<SystemParams>,
+    },
+}
+
+impl Actor {
+    /// The actor of `scheme`: a baseline (no `run_dir`), or the policy in `run_dir`, which
+    /// must hold a run of the scheme's algorithm.
+    pub fn load(scheme: Scheme, run_dir: Option<&Path>) -> Result<Self> {
+        match (scheme.algo(), run_dir) {
+            (None, None) => Ok(Actor::Baseline(scheme)),
+            (None, Some(dir)) => Err(Error::param(
+                "policy",
+                dir.display(),
+                format!("{scheme} is a baseline; a run directory is only for a learned scheme"),
+            )),
+            (Some(_), None) => Err(Error::param(
+                "policy",
+                "none",
+                format!("{scheme} needs the run directory of a trained policy"),
+            )),
+            (Some(algo), Some(dir)) => {
+                let (policy, cfg) = LearnedPolicy::load(dir)?;
+                if policy.algo != algo {
+                    return Err(Error::param(
+                        "policy",
+                        dir.display(),
+                        format!("holds a {} policy, not {scheme}", policy.algo.name()),
+                    ));
+                }
+                Ok(Actor::Learned {
+                    policy,
+                    dir: dir.to_path_buf(),
+                    trained: Box::new(cfg.params),
+                })
+            }
+        }
+    }
+
+    /// The parameters a run of this actor starts from: a learned actor's training parameters,
+    /// the defaults for a baseline.
+    pub fn base_params(&self) -> SystemParams {
+        match self {
+            Actor::Baseline(_) => SystemParams::default(),
+            Actor::Learned { trained, .. } => (**trained).clone(),
+        }
+    }
+
+    /// Fails when `params` change what a learned actor sees (the number of users).
+    pub fn check_params(&self, params: &SystemParams) -> Result<()> {
+        match self {
+            Actor::Learned { dir, trained, .. } if trained.k_users != params.k_users => {
+                Err(Error::param(
+                    "k_users",
+                    params.k_users,
+                    format!(
+                        "the policy in {} was trained for k_users = {}",
+                        dir.display(),
+                        trained.k_users
+                    ),
+                ))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// A fresh policy.
+    pub fn make(&self) -> Box<dyn Policy> {
+        match self {
+            Actor::Baseline(s) => s.baseline().expect("a baseline scheme makes its policy"),
+            Actor::Learned { policy, .. } => Box::new(policy.clone()),
+        }
+    }
+
+    /// Evaluates this actor on the evaluation episodes 100, 101, … at `params` (over the
+    /// current rayon pool; the result does not depend on its size).
+    pub fn evaluate(&self, params: &SystemParams, episodes: usize) -> Result<Vec<EpisodeStats>> {
+        self.check_params(params)?;
+        evaluate(params, &eval_seeds(episodes), || self.make())
+    }
+}

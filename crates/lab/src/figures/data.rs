@@ -1,0 +1,318 @@
+//! Reading the sweep tables for plotting, and the aggregates the figures show.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+
+use uav_isac_sim::error::{Error, Result};
+use uav_isac_sim::stats::{ci95_half_width, mean};
+
+/// A loaded table and where it came from (for error messages).
+pub struct Table {
+    pub df: DataFrame,
+    pub path: PathBuf,
+}
+
+impl Table {
+    /// Loads the evaluation table of `sweep` (`results/<sweep>.parquet`, one row per episode).
+    pub fn sweep_eval(results: &Path, sweep: &str) -> Result<Self> {
+        Self::load(
+            results,
+            &format!("{sweep}{}", crate::sweep::collect::suffix::EVAL),
+            sweep,
+        )
+    }
+
+    /// Loads `results/<file>`; a missing file names the sweep that produces it.
+    pub fn load(results: &Path, file: &str, sweep: &str) -> Result<Self> {
+        let path = super::table_path(results, file, sweep)?;
+        let df = crate::results::parquet::read_parquet(&path)?;
+        Ok(Table { df, path })
+    }
+
+    fn err(&self, e: impl std::fmt::Display) -> Error {
+        Error::table(&self.path, e)
+    }
+
+    fn column(&self, name: &str) -> Result<&Column> {
+        self.df.column(name).map_err(|_| {
+            self.err(format!(
+                "no column `{name}` (columns: {})",
+                self.df
+                    .get_column_names()
+                    .iter()
+                    .map(|s| s.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })
+    }
+
+    /// A numeric column as f64 (nulls are an error).
+    pub fn f64s(&self, name: &str) -> Result<Vec<f64>> {
+        let c = self
+            .column(name)?
+            .cast(&DataType::Float64)
+            .map_err(|e| self.err(format!("column `{name}`: {e}")))?;
+        let ca = c.f64().map_err(|e| self.err(e))?;
+        (0..ca.len())
+            .map(|i| {
+                ca.get(i)
+                    .ok_or_else(|| self.err(format!("null in column `{name}`")))
+            })
+            .collect()
+    }
+
+    /// The `scheme` column, every entry a registered scheme (an unknown one is an error, so
+    /// no scheme silently drops out of a figure or a summary).
+    pub fn schemes(&self) -> Result<Vec<String>> {
+        let names = self.strs("scheme")?;
+        if let Some(bad) = names
+            .iter()
+            .find(|n| n.parse::<crate::schemes::Scheme>().is_err())
+        {
+            return Err(self.err(format!(
+                "unknown scheme `{bad}` (registered: {})",
+                crate::schemes::Scheme::valid_names()
+            )));
+        }
+        Ok(names)
+    }
+
+    /// A string column.
+    pub fn strs(&self, name: &str) -> Result<Vec<String>> {
+        let ca = self
+            .column(name)?
+            .str()
+            .map_err(|e| self.err(format!("column `{name}`: {e}")))?;
+        (0..ca.len())
+            .map(|i| {
+                ca.get(i)
+                    .map(String::from)
+                    .ok_or_else(|| self.err(format!("null in column `{name}`")))
+            })
+            .collect()
+    }
+
+    /// The rows where every `name=value` of the comma-separated `filter` holds (numbers compared
+    /// as numbers, anything else as text).
+    pub fn filtered(&self, filter: &str) -> Result<Table> {
+        let mut keep = vec![true; self.height()];
+        for cond in filter.split(',') {
+            let (name, value) = cond
+                .split_once('=')
+                .ok_or_else(|| self.err(format!("filter `{cond}`: expected NAME=VALUE")))?;
+            let column = self.column(name)?;
+            let hits: Vec<bool> =
+                match (column.dtype().is_primitive_numeric(), value.parse::<f64>()) {
+                    (true, Ok(v)) => self.f64s(name)?.iter().map(|x| *x == v).collect(),
+                    _ => self.strs(name)?.iter().map(|x| x == value).collect(),
+                };
+            keep.iter_mut().zip(hits).for_each(|(k, h)| *k &= h);
+        }
+        let mask = BooleanChunked::from_slice("keep".into(), &keep);
+        let df = self.df.filter(&mask).map_err(|e| self.err(e))?;
+        if df.height() == 0 {
+            return Err(self.err(format!("no rows where {filter}")));
+        }
+        Ok(Table {
+            df,
+            path: self.path.clone(),
+        })
+    }
+
+    /// The base parameters of the sweep that wrote this table (its `sweep_spec` metadata):
+    /// values derived for a figure come from the sweep's own parameters, not the defaults.
+    pub fn sweep_base_params(&self) -> Result<uav_isac_sim::SystemParams> {
+        let spec = crate::results::parquet::read_parquet_metadata(&self.path, "sweep_spec")?
+            .ok_or_else(|| self.err("no `sweep_spec` metadata (not a sweep table)"))?;
+        let file: crate::sweep::SweepFile =
+            uav_isac_sim::yaml::parse(&spec, &format!("{} (sweep_spec)", self.path.display()))?;
+        file.base_params()
+            .map_err(|(name, e)| self.err(format!("base.{name}: {e}")))
+    }
+
+    pub fn height(&self) -> usize {
+        self.df.height()
+    }
+}
+
+/// Per scheme, sorted by x: (x, mean of y, 95 % CI half-width of y).
+pub type SchemeSeries = BTreeMap<String, Vec<(f64, f64, f64)>>;
+
+/// Groups y by (scheme, x) and returns means with 95 % confidence half-widths.
+///
+/// With `train_seeds` and more than one training seed in a group, the interval is across the
+/// seeds' means (the training run is the unit of replication: pooling every episode of every
+/// seed would hide the seed-to-seed spread); otherwise it is across episodes.
+pub fn mean_ci_by_scheme(
+    schemes: &[String],
+    x: &[f64],
+    y: &[f64],
+    train_seeds: Option<&[f64]>,
+) -> SchemeSeries {
+    let mut groups: BTreeMap<(String, u64), BTreeMap<u64, Vec<f64>>> = BTreeMap::new();
+    for (i, ((s, &xv), &yv)) in schemes.iter().zip(x).zip(y).enumerate() {
+        let seed = train_seeds.map_or(0, |t| t[i].to_bits());
+        groups
+            .entry((s.clone(), xv.to_bits()))
+            .or_default()
+            .entry(seed)
+            .or_default()
+            .push(yv);
+    }
+    let mut out: SchemeSeries = BTreeMap::new();
+    for ((s, xb), by_seed) in groups {
+        let (m, ci) = if by_seed.len() > 1 {
+            let seed_means: Vec<f64> = by_seed.values().map(|ys| mean(ys)).collect();
+            (mean(&seed_means), ci95_half_width(&seed_means))
+        } else {
+            let ys: Vec<f64> = by_seed.into_values().flatten().collect();
+            (mean(&ys), ci95_half_width(&ys))
+        };
+        out.entry(s).or_default().push((f64::from_bits(xb), m, ci));
+    }
+    for v in out.values_mut() {
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    out
+}
+
+/// Moving average with a centred window of `w` points (shrinking at the ends).
+pub fn smooth(y: &[f64], w: usize) -> Vec<f64> {
+    let h = w / 2;
+    (0..y.len())
+        .map(|i| {
+            let (lo, hi) = (i.saturating_sub(h), (i + h + 1).min(y.len()));
+            mean(&y[lo..hi])
+        })
+        .collect()
+}
+
+/// Mean AoI ± 95 % CI per scheme and value of `param` (see [`mean_ci_by_scheme`]; training
+/// seeds from the `train_seed` column when the table has one).
+pub fn aoi_by_scheme(t: &Table, param: &str) -> Result<SchemeSeries> {
+    let seeds =
+        t.df.column("train_seed")
+            .is_ok()
+            .then(|| t.f64s("train_seed"))
+            .transpose()?;
+    Ok(mean_ci_by_scheme(
+        &t.schemes()?,
+        &t.f64s(param)?,
+        &t.f64s("mean_aoi")?,
+        seeds.as_deref(),
+    ))
+}
+
+/// A Markdown table of mean AoI ± 95 % CI: one row per scheme (by its label), one column per
+/// value of `param`.
+pub fn aoi_markdown(t: &Table, param: &str) -> Result<String> {
+    let data = aoi_by_scheme(t, param)?;
+    let rows: Vec<(String, String)> = crate::schemes::Scheme::all()
+        .filter(|s| data.contains_key(s.name()))
+        .map(|s| (s.name().to_string(), s.label().to_string()))
+        .collect();
+    Ok(series_markdown(&data, param, "scheme", &rows))
+}
+
+/// Like [`aoi_markdown`], with one row per combination of the values of the `by` columns
+/// (e.g. the readings of a baseline) instead of per scheme, in sorted order.
+pub fn aoi_markdown_by(t: &Table, param: &str, by: &[&str]) -> Result<String> {
+    let cols: Vec<Vec<String>> = by
+        .iter()
+        .map(|c| match t.f64s(c) {
+            Ok(v) => Ok(v.iter().map(|x| x.to_string()).collect()),
+            Err(_) => t.strs(c),
+        })
+        .collect::<Result<_>>()?;
+    let labels: Vec<String> = (0..t.height())
+        .map(|i| {
+            by.iter()
+                .zip(&cols)
+                .map(|(c, v)| format!("{c} = {}", v[i]))
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+        .collect();
+    let data = mean_ci_by_scheme(&labels, &t.f64s(param)?, &t.f64s("mean_aoi")?, None);
+    let rows: Vec<(String, String)> = data.keys().map(|k| (k.clone(), k.clone())).collect();
+    Ok(series_markdown(&data, param, "reading", &rows))
+}
+
+/// The Markdown of `data`: a column per value of `param`, a row per (key, label) of `rows`.
+fn series_markdown(
+    data: &SchemeSeries,
+    param: &str,
+    head: &str,
+    rows: &[(String, String)],
+) -> String {
+    let mut xs: Vec<f64> = data.values().flatten().map(|p| p.0).collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    let mut out = format!(
+        "| {head} | {} |\n|---|{}\n",
+        xs.iter()
+            .map(|x| format!("{param} = {x}"))
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---|".repeat(xs.len())
+    );
+    for (key, label) in rows {
+        let cells: Vec<String> = xs
+            .iter()
+            .map(|x| match data[key].iter().find(|p| p.0 == *x) {
+                Some(p) => format!("{:.2} ± {:.2}", p.1, p.2),
+                None => "–".into(),
+            })
+            .collect();
+        out.push_str(&format!("| {label} | {} |\n", cells.join(" | ")));
+    }
+    out
+}
+
+/// A Markdown table of a training-seed replication at the point where `param` = `value`: per
+/// scheme (by its label), the mean AoI ± 95 % CI (across the training seeds' means for a
+/// scheme with several seeds, across episodes otherwise) and each seed's mean.
+pub fn seeds_markdown(t: &Table, param: &str, value: f64) -> Result<String> {
+    let schemes = t.schemes()?;
+    let x = t.f64s(param)?;
+    let y = t.f64s("mean_aoi")?;
+    let seeds = t.f64s("train_seed")?;
+    if !x.contains(&value) {
+        return Err(t.err(format!("no rows with {param} = {value}")));
+    }
+    let mut by_scheme: BTreeMap<&str, BTreeMap<u64, Vec<f64>>> = BTreeMap::new();
+    for i in (0..y.len()).filter(|&i| x[i] == value) {
+        by_scheme
+            .entry(schemes[i].as_str())
+            .or_default()
+            .entry(seeds[i] as u64)
+            .or_default()
+            .push(y[i]);
+    }
+    let mut out = String::from("| scheme | mean AoI | per training seed |\n|---|---|---|\n");
+    for scheme in crate::schemes::Scheme::all() {
+        let Some(runs) = by_scheme.get(scheme.name()) else {
+            continue;
+        };
+        let means: Vec<f64> = runs.values().map(|v| mean(v)).collect();
+        let (m, ci, per_seed) = if means.len() > 1 {
+            let list: Vec<String> = runs
+                .iter()
+                .zip(&means)
+                .map(|((s, _), m)| format!("{s}: {m:.2}"))
+                .collect();
+            (mean(&means), ci95_half_width(&means), list.join(", "))
+        } else {
+            let ys: Vec<f64> = runs.values().flatten().copied().collect();
+            (mean(&ys), ci95_half_width(&ys), "–".to_string())
+        };
+        out.push_str(&format!(
+            "| {} | {m:.2} ± {ci:.2} | {per_seed} |\n",
+            scheme.label()
+        ));
+    }
+    Ok(out)
+}

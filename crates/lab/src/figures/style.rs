@@ -1,0 +1,111 @@
+//! One look for every figure: IEEE single-column size, the shipped serif font, and a fixed
+//! colour / marker / dash per scheme that stays distinguishable in greyscale.
+
+use plotters::prelude::*;
+
+use crate::schemes::Scheme;
+
+/// 3.5 in × 2.6 in at 600 dpi.
+pub const SIZE_PX: (u32, u32) = (2100, 1560);
+/// 8 pt at 600 dpi.
+pub const FONT_PX: f64 = 67.0;
+pub const FONT: &str = "serif";
+static FONT_BYTES: &[u8] = include_bytes!("../../../../assets/fonts/DejaVuSerif.ttf");
+
+/// Registers the shipped serif font with plotters (once).
+pub fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // The font is compiled in; registration fails only for a corrupt file, which the
+        // figure tests would catch.
+        let _ = plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES);
+    });
+}
+
+/// Marker shapes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Marker {
+    Circle,
+    Square,
+    Triangle,
+    TriangleDown,
+    Diamond,
+    Cross,
+}
+
+/// How one scheme is drawn.
+#[derive(Debug, Clone, Copy)]
+pub struct SchemeStyle {
+    pub color: RGBColor,
+    pub marker: Marker,
+    /// Dash length and gap in px (0 = solid).
+    pub dash: (u32, u32),
+}
+
+const fn style(rgb: (u8, u8, u8), marker: Marker, dash: (u32, u32)) -> SchemeStyle {
+    SchemeStyle {
+        color: RGBColor(rgb.0, rgb.1, rgb.2),
+        marker,
+        dash,
+    }
+}
+
+/// Each registered scheme's look, by scheme name (a test checks that every scheme has one and
+/// that they differ in colour and dash).
+pub const SCHEME_STYLES: [(&str, SchemeStyle); 6] = [
+    ("sac", style((0, 0, 0), Marker::Circle, (0, 0))),
+    ("a2c", style((0, 90, 181), Marker::Square, (40, 20))),
+    ("sags", style((200, 30, 30), Marker::Triangle, (12, 12))),
+    ("kf-rand", style((0, 140, 70), Marker::Diamond, (40, 12))),
+    ("kf-follow", style((150, 90, 0), Marker::Cross, (6, 18))),
+    (
+        "kf-greedy",
+        style((120, 0, 140), Marker::TriangleDown, (24, 8)),
+    ),
+];
+
+/// How `scheme` is drawn.
+pub fn scheme_style(scheme: Scheme) -> SchemeStyle {
+    SCHEME_STYLES
+        .iter()
+        .find(|(name, _)| *name == scheme.name())
+        .map(|(_, st)| *st)
+        .unwrap_or_else(|| panic!("scheme {scheme} has no entry in SCHEME_STYLES"))
+}
+
+/// A sequence of distinct colours for series that are not schemes (parameter values).
+pub fn series_color(i: usize) -> RGBColor {
+    const C: [RGBColor; 6] = [
+        RGBColor(0, 0, 0),
+        RGBColor(0, 90, 181),
+        RGBColor(200, 30, 30),
+        RGBColor(0, 140, 70),
+        RGBColor(150, 90, 0),
+        RGBColor(120, 0, 140),
+    ];
+    C[i % C.len()]
+}
+
+pub fn font(scale: f64) -> TextStyle<'static> {
+    (FONT, FONT_PX * scale).into_font().color(&BLACK)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_scheme_has_its_own_style() {
+        let all: Vec<Scheme> = Scheme::all().collect();
+        assert_eq!(all.len(), SCHEME_STYLES.len(), "a style without a scheme");
+        for (i, &a) in all.iter().enumerate() {
+            for &b in &all[i + 1..] {
+                let (sa, sb) = (scheme_style(a), scheme_style(b));
+                assert!(
+                    sa.color != sb.color && sa.dash != sb.dash,
+                    "{a} and {b} must differ in colour and dash"
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,15 @@
+//! uav-isac's experiment layer: the [`schemes`] registry, the evaluation protocol
+//! ([`eval`]), run directories ([`runs`]), per-slot traces ([`trace`]), the result tables'
+//! contract ([`results`]), the sweep orchestrator ([`sweep`]), the paper's [`figures`], the
+//! generated tables of the docs ([`docs`]) and the benchmarks ([`bench`], [`learn_bench`]).
+
+pub mod bench;
+pub mod docs;
+pub mod eval;
+pub mod figures;
+pub mod learn_bench;
+pub mod results;
+pub mod runs;
+pub mod schemes;
+pub mod sweep;
+pub mod trace;

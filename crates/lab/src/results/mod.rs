@@ -1,0 +1,3 @@
+//! The result tables: how they are written and read.
+
+pub mod parquet;

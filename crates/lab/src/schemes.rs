@@ -1,0 +1,210 @@
+//! The schemes that act on the ISAC environment: one registry that gives each its name (on
+//! the command line, in sweep files, job specifications and result tables), its label, its
+//! place in legends and tables, and what acts (a learning algorithm, or a baseline policy).
+//! Adding a scheme is its own file plus one entry in [`REGISTRY`] and one in the figures'
+//! `SCHEME_STYLES`.
+
+use std::fmt;
+use std::str::FromStr;
+
+use uav_isac_rl::agents::Algo;
+use uav_isac_sim::baselines::Policy;
+use uav_isac_sim::baselines::{
+    kf_follow::KfFollow, kf_greedy::KfGreedy, kf_rand::KfRand, sags::Sags,
+};
+use uav_isac_sim::error::{Error, Result};
+use uav_isac_sim::params::{KfRandSensing, SystemParams};
+
+/// What acts for a scheme.
+#[derive(Clone, Copy)]
+pub enum Acts {
+    /// A policy trained by this algorithm (a run directory or a sweep's training job).
+    Learned(Algo),
+    /// A policy that needs no training.
+    Baseline(fn() -> Box<dyn Policy>),
+}
+
+/// One registered scheme.
+pub struct SchemeDef {
+    /// Name in files and on the command line (serde form; it feeds job ids, so it never
+    /// changes).
+    pub name: &'static str,
+    /// Label in legends and tables.
+    pub label: &'static str,
+    pub acts: Acts,
+}
+
+/// Every scheme, in legend and table order.
+pub static REGISTRY: [SchemeDef; 6] = [
+    SchemeDef {
+        name: "sac",
+        label: "SAC (proposed)",
+        acts: Acts::Learned(Algo::Sac),
+    },
+    SchemeDef {
+        name: "a2c",
+        label: "A2C",
+        acts: Acts::Learned(Algo::A2c),
+    },
+    SchemeDef {
+        name: "sags",
+        label: "SAGS",
+        acts: Acts::Baseline(|| Box::new(Sags)),
+    },
+    SchemeDef {
+        name: "kf-rand",
+        label: "KF-RAND",
+        acts: Acts::Baseline(|| Box::new(KfRand::default())),
+    },
+    SchemeDef {
+        name: "kf-follow",
+        label: "KF-FOLLOW (ours)",
+        acts: Acts::Baseline(|| Box::new(KfFollow)),
+    },
+    SchemeDef {
+        name: "kf-greedy",
+        label: "KF-GREEDY (ours)",
+        acts: Acts::Baseline(|| Box::new(KfGreedy::default())),
+    },
+];
+
+/// A registered scheme; compares and orders by its place in [`REGISTRY`].
+#[derive(Clone, Copy)]
+pub struct Scheme(usize);
+
+impl Scheme {
+    /// Every scheme, in legend order.
+    pub fn all() -> impl Iterator<Item = Scheme> {
+        (0..REGISTRY.len()).map(Scheme)
+    }
+    fn def(self) -> &'static SchemeDef {
+        &REGISTRY[self.0]
+    }
+    pub fn name(self) -> &'static str {
+        self.def().name
+    }
+    pub fn label(self) -> &'static str {
+        self.def().label
+    }
+    /// The learning algorithm of a learned scheme.
+    pub fn algo(self) -> Option<Algo> {
+        match self.def().acts {
+            Acts::Learned(a) => Some(a),
+            Acts::Baseline(_) => None,
+        }
+    }
+    pub fn is_learned(self) -> bool {
+        self.algo().is_some()
+    }
+    /// A fresh policy of a baseline; a learned scheme's policy comes from its run directory.
+    pub fn baseline(self) -> Result<Box<dyn Policy>> {
+        match self.def().acts {
+            Acts::Baseline(make) => Ok(make()),
+            Acts::Learned(_) => Err(Error::param(
+                "scheme",
+                self.name(),
+                "a learned scheme acts through a trained policy (--policy DIR)",
+            )),
+        }
+    }
+    /// The names of every scheme, comma separated (for error messages).
+    pub fn valid_names() -> String {
+        Scheme::all()
+            .map(|s| s.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+    /// The parameters that a job of this scheme is specified by: a reading that only KF-RAND
+    /// has (`kf_rand_sensing`) is reset, for every other scheme, to the value left out of the
+    /// serialised form, so that adding it changed no other scheme's job ids.
+    pub fn job_params(self, params: &SystemParams) -> SystemParams {
+        let mut p = params.clone();
+        if self.name() != "kf-rand" {
+            p.kf_rand_sensing = KfRandSensing::Threshold;
+        }
+        p
+    }
+
+    /// The registered scheme of this algorithm.
+    pub fn of_algo(algo: Algo) -> Scheme {
+        Scheme::all()
+            .find(|s| s.algo() == Some(algo))
+            .expect("every algorithm is a registered scheme")
+    }
+}
+
+impl PartialEq for Scheme {
+    fn eq(&self, other: &Self) -> bool {
+        self.0 == other.0
+    }
+}
+impl Eq for Scheme {}
+impl PartialOrd for Scheme {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Scheme {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.cmp(&other.0)
+    }
+}
+impl std::hash::Hash for Scheme {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.0.hash(state)
+    }
+}
+
+impl fmt::Debug for Scheme {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Scheme({})", self.name())
+    }
+}
+
+impl fmt::Display for Scheme {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Scheme {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        Scheme::all().find(|x| x.name() == s).ok_or_else(|| {
+            Error::param(
+                "scheme",
+                s,
+                format!("valid schemes: {}", Scheme::valid_names()),
+            )
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_and_labels_are_distinct() {
+        let all: Vec<Scheme> = Scheme::all().collect();
+        for (i, a) in all.iter().enumerate() {
+            assert_eq!(a.name().parse::<Scheme>().unwrap(), *a);
+            for b in &all[i + 1..] {
+                assert_ne!(a.name(), b.name());
+                assert_ne!(a.label(), b.label());
+            }
+        }
+    }
+
+    #[test]
+    fn every_algorithm_is_a_scheme_and_baselines_make_policies() {
+        for algo in Algo::ALL {
+            assert_eq!(Scheme::of_algo(algo).name(), algo.name());
+        }
+        for s in Scheme::all() {
+            assert_eq!(s.baseline().is_ok(), !s.is_learned(), "{s}");
+        }
+        let e = "ppo".parse::<Scheme>().unwrap_err().to_string();
+        assert!(e.contains("kf-greedy") && e.contains("sac"), "{e}");
+    }
+}

@@ -1,0 +1,155 @@
+//! The tidy tables of a sweep, merged from its per-job results:
+//! `<name>.parquet` (one row per job and evaluation episode), `<name>_curves.parquet` (training
+//! curves) and `<name>_traces.parquet` (per-slot traces, when the sweep asks for them). Every
+//! swept parameter is a column; every file carries the crate version, the git commit when known
+//! and the sweep specification as key-value metadata.
+
+use std::path::PathBuf;
+
+use polars::prelude::*;
+
+use super::job::{JobKind, Layout};
+use super::spec::Expanded;
+use crate::runs::MACHINE_DEPENDENT_CURVE_COLUMNS;
+use uav_isac_sim::error::{Error, Result};
+use uav_isac_sim::yaml::Value;
+
+/// Paths written and jobs not (yet) done.
+#[derive(Debug, Clone, Default)]
+pub struct Collected {
+    pub written: Vec<PathBuf>,
+    pub missing: usize,
+}
+
+/// The commit of the working directory's git checkout, when there is one.
+pub fn git_commit() -> Option<String> {
+    let out = std::process::Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .output()
+        .ok()?;
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
+}
+
+/// A grid value as a table cell: numbers as f64, everything else as its inline YAML.
+enum Cell {
+    Num(f64),
+    Text(String),
+}
+
+fn cell(v: &Value) -> Cell {
+    match v.as_f64() {
+        Some(x) => Cell::Num(x),
+        None => Cell::Text(uav_isac_sim::yaml::to_inline(v)),
+    }
+}
+
+/// Adds constant columns (job id, scheme, seed, swept parameters) to one job's frame.
+fn annotate(df: &mut DataFrame, exp: &Expanded, id: &str, path: &std::path::Path) -> Result<()> {
+    let h = df.height();
+    let job = exp
+        .jobs
+        .iter()
+        .find(|j| j.id == id)
+        .expect("job of this sweep");
+    let mut cols = vec![
+        Column::new("job_id".into(), vec![id; h]),
+        Column::new(
+            "train_seed".into(),
+            vec![
+                if job.spec.depends_on.is_some() || job.spec.kind == JobKind::Train {
+                    job.spec.seed as i64
+                } else {
+                    -1
+                };
+                h
+            ],
+        ),
+    ];
+    if job.spec.kind != JobKind::Eval {
+        cols.push(Column::new(
+            "scheme".into(),
+            vec![job.spec.scheme.as_str(); h],
+        ));
+    }
+    if let Some(point) = exp.points.get(id) {
+        for (name, v) in point {
+            cols.push(match cell(v) {
+                Cell::Num(x) => Column::new(name.as_str().into(), vec![x; h]),
+                Cell::Text(t) => Column::new(name.as_str().into(), vec![t; h]),
+            });
+        }
+    }
+    for c in cols {
+        df.with_column(c).map_err(|e| Error::table(path, e))?;
+    }
+    Ok(())
+}
+
+/// File names of a sweep's merged tables, `<sweep><suffix>`, by the kind of job they merge.
+pub mod suffix {
+    /// Evaluations: one row per episode.
+    pub const EVAL: &str = ".parquet";
+    /// Trainings: one row per training episode.
+    pub const CURVES: &str = "_curves.parquet";
+    /// Traces: one row per slot and user.
+    pub const TRACES: &str = "_traces.parquet";
+    /// Snapshots: topology and EIRP at one slot.
+    pub const SNAPSHOTS: &str = "_snapshots.parquet";
+}
+
+/// Merges the done jobs of `exp` into `<root>/<name>*.parquet`.
+pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
+    let mut out = Collected::default();
+    let mut meta = vec![
+        ("crate_version", env!("CARGO_PKG_VERSION").to_string()),
+        ("sweep", exp.name.clone()),
+        ("sweep_spec", exp.spec_yaml.clone()),
+    ];
+    if let Some(c) = git_commit() {
+        meta.push(("git_commit", c));
+    }
+    for (kind, suffix) in [
+        (JobKind::Eval, suffix::EVAL),
+        (JobKind::Train, suffix::CURVES),
+        (JobKind::Trace, suffix::TRACES),
+        (JobKind::Snapshot, suffix::SNAPSHOTS),
+    ] {
+        let mut merged: Option<DataFrame> = None;
+        let mut any = false;
+        for job in exp.jobs.iter().filter(|j| j.spec.kind == kind) {
+            any = true;
+            let path = layout.result(&job.id);
+            if !path.exists() {
+                out.missing += 1;
+                continue;
+            }
+            let mut df = crate::results::parquet::read_parquet(&path)?;
+            if kind == JobKind::Train {
+                // Training results of versions before 0.2.0 kept the wall clock; the merged
+                // tables hold only what the job's specification determines.
+                df = df.drop_many(MACHINE_DEPENDENT_CURVE_COLUMNS);
+                if df.column("eval_mean_aoi").is_err() {
+                    // Curves written before commit 933126b had no validation column.
+                    let nan = Column::new("eval_mean_aoi".into(), vec![f64::NAN; df.height()]);
+                    df.with_column(nan).map_err(|e| Error::table(&path, e))?;
+                }
+            }
+            annotate(&mut df, exp, &job.id, &path)?;
+            match &mut merged {
+                None => merged = Some(df),
+                Some(m) => {
+                    m.vstack_mut(&df).map_err(|e| Error::table(&path, e))?;
+                }
+            }
+        }
+        if let (true, Some(mut df)) = (any, merged) {
+            df.rechunk_mut();
+            let path = layout.root.join(format!("{}{suffix}", exp.name));
+            crate::results::parquet::write_parquet(&path, &mut df, &meta)?;
+            out.written.push(path);
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,269 @@
+//! A job: a fully resolved specification (parameters, scheme, budget, seed) whose id is a hash of
+//! its canonical YAML form, so identical jobs from different sweeps are one job. Running a job
+//! writes `jobs/<id>.parquet` last, by rename: a job is done exactly when that file exists.
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::eval::{episodes_frame, Actor};
+use crate::runs::{curve_frame, train_to_dir, CheckpointOptions, MACHINE_DEPENDENT_CURVE_COLUMNS};
+use crate::schemes::Scheme;
+use uav_isac_rl::agents::a2c::A2cConfig;
+use uav_isac_rl::agents::sac::SacConfig;
+use uav_isac_rl::agents::{Algo, AlgoConfig};
+use uav_isac_sim::error::{Error, Result};
+use uav_isac_sim::params::SystemParams;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JobKind {
+    /// Train a learned scheme; result: its training curve (and the run directory).
+    Train,
+    /// Evaluate a scheme on `episodes` evaluation episodes; result: one row per episode.
+    Eval,
+    /// One episode's per-slot trace (evaluation seed `seed`).
+    Trace,
+    /// Topology and EIRP footprint at slot `episodes` of evaluation episode `seed`.
+    Snapshot,
+}
+
+/// Everything that determines a job's result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "JobSpecForm", into = "JobSpecForm")]
+pub struct JobSpec {
+    pub kind: JobKind,
+    pub scheme: String,
+    pub params: SystemParams,
+    /// Train: the run seed. Eval: the training seed of a learned scheme (0 for baselines).
+    /// Trace: the evaluation episode seed.
+    pub seed: u64,
+    /// Train: training episodes. Eval: evaluation episodes. Trace: 1. Snapshot: the slot.
+    pub episodes: usize,
+    /// Train: the algorithm and its hyperparameters.
+    pub learner: Option<AlgoConfig>,
+    /// The training job a learned scheme's evaluation or trace needs.
+    pub depends_on: Option<String>,
+}
+
+/// A job specification in its canonical form, the text its id hashes: one key per algorithm's
+/// hyperparameters (null unless the job trains it).
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JobSpecForm {
+    kind: JobKind,
+    scheme: String,
+    #[serde(serialize_with = "params_form")]
+    params: SystemParams,
+    seed: u64,
+    episodes: usize,
+    sac: Option<SacConfig>,
+    a2c: Option<A2cConfig>,
+    depends_on: Option<String>,
+}
+
+impl From<JobSpecForm> for JobSpec {
+    fn from(f: JobSpecForm) -> Self {
+        let learner = match (f.sac, f.a2c) {
+            (Some(c), _) => Some(AlgoConfig::Sac(c)),
+            (None, Some(c)) => Some(AlgoConfig::A2c(c)),
+            (None, None) => None,
+        };
+        JobSpec {
+            kind: f.kind,
+            scheme: f.scheme,
+            params: f.params,
+            seed: f.seed,
+            episodes: f.episodes,
+            learner,
+            depends_on: f.depends_on,
+        }
+    }
+}
+
+impl From<JobSpec> for JobSpecForm {
+    fn from(j: JobSpec) -> Self {
+        let (sac, a2c) = match j.learner {
+            Some(AlgoConfig::Sac(c)) => (Some(c), None),
+            Some(AlgoConfig::A2c(c)) => (None, Some(c)),
+            None => (None, None),
+        };
+        JobSpecForm {
+            kind: j.kind,
+            scheme: j.scheme,
+            params: j.params,
+            seed: j.seed,
+            episodes: j.episodes,
+            sac,
+            a2c,
+            depends_on: j.depends_on,
+        }
+    }
+}
+
+/// The parameters as a job specifies them: `kf_rand_sensing: threshold`, the reading of every
+/// job that predates the parameter, is left out, so those jobs keep their ids (and
+/// `Scheme::job_params` gives every scheme but KF-RAND that reading).
+fn params_form<S: serde::Serializer>(
+    p: &SystemParams,
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    let threshold = p.kf_rand_sensing == uav_isac_sim::params::KfRandSensing::Threshold;
+    uav_isac_sim::yaml::to_value_without(p, |name, _| threshold && name == "kf_rand_sensing")
+        .serialize(s)
+}
+
+/// A job with its id.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Job {
+    pub id: String,
+    pub spec: JobSpec,
+}
+
+impl Job {
+    pub fn new(spec: JobSpec) -> Self {
+        let canonical = uav_isac_sim::yaml::to_string(&spec);
+        let digest = Sha256::digest(canonical.as_bytes());
+        let id = digest
+            .iter()
+            .take(8)
+            .map(|b| format!("{b:02x}"))
+            .collect::<String>();
+        Job { id, spec }
+    }
+
+    /// A short human label: `train sac seed 0`, `eval kf-rand`.
+    pub fn label(&self) -> String {
+        let kind = match self.spec.kind {
+            JobKind::Train => "train",
+            JobKind::Eval => "eval",
+            JobKind::Trace => "trace",
+            JobKind::Snapshot => "snapshot",
+        };
+        format!("{kind} {} seed {}", self.spec.scheme, self.spec.seed)
+    }
+}
+
+/// The results directory's layout.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    pub root: PathBuf,
+}
+
+impl Layout {
+    pub fn new(root: impl Into<PathBuf>) -> Self {
+        Layout { root: root.into() }
+    }
+    /// The job's final result; its existence means "done".
+    pub fn result(&self, id: &str) -> PathBuf {
+        self.root.join("jobs").join(format!("{id}.parquet"))
+    }
+    /// A training job's run directory (policy, config, curve).
+    pub fn run_dir(&self, id: &str) -> PathBuf {
+        self.root.join("runs").join(id)
+    }
+    pub fn failed(&self, id: &str) -> PathBuf {
+        self.root.join("failed").join(format!("{id}.txt"))
+    }
+    pub fn claim(&self, id: &str) -> PathBuf {
+        self.root.join("claims").join(format!("{id}.claim"))
+    }
+    pub fn is_done(&self, id: &str) -> bool {
+        self.result(id).exists()
+    }
+}
+
+/// Runs `job` single-threaded and writes its result. `progress(done, total)` is called as the
+/// job advances (episodes). A training job checkpoints into its run directory as `ckpt` says
+/// and resumes from a checkpoint it finds there.
+pub fn run_job(
+    job: &Job,
+    layout: &Layout,
+    progress: &mut dyn FnMut(usize, usize),
+    ckpt: &CheckpointOptions,
+) -> Result<()> {
+    let spec = &job.spec;
+    let out = layout.result(&job.id);
+    let meta = vec![
+        ("job_id", job.id.clone()),
+        ("job_spec", uav_isac_sim::yaml::to_string(spec)),
+        ("crate_version", env!("CARGO_PKG_VERSION").to_string()),
+    ];
+    let mut df = match spec.kind {
+        JobKind::Train => {
+            let algo: Algo = spec.scheme.parse()?;
+            let learner = spec.learner.clone().unwrap_or(algo.default_config());
+            if learner.algo() != algo {
+                return Err(Error::param(
+                    "job_spec",
+                    learner.algo().name(),
+                    &format!("scheme {} trains {}", spec.scheme, algo.name()),
+                ));
+            }
+            let cfg = uav_isac_rl::agents::run::run_config(
+                learner,
+                spec.params.clone(),
+                spec.episodes,
+                spec.seed,
+            )?;
+            let total = spec.episodes;
+            let outcome = train_to_dir(
+                &cfg,
+                &layout.run_dir(&job.id),
+                &mut |r| progress(r.episode + 1, total),
+                ckpt,
+            )?;
+            // Wall time stays in the run directory's curve: a result is a function of its spec.
+            curve_frame(&outcome.records, spec.params.n_slots)?
+                .drop_many(MACHINE_DEPENDENT_CURVE_COLUMNS)
+        }
+        JobKind::Eval => {
+            let actor = actor_for(spec, layout)?;
+            let stats = single_threaded(|| actor.evaluate(&spec.params, spec.episodes))??;
+            progress(spec.episodes, spec.episodes);
+            episodes_frame(&spec.scheme, &stats)?
+        }
+        JobKind::Trace => {
+            let mut policy = actor_for(spec, layout)?.make();
+            let df = crate::trace::trace_episode(&spec.params, policy.as_mut(), spec.seed)?;
+            progress(1, 1);
+            df
+        }
+        JobKind::Snapshot => {
+            let mut policy = actor_for(spec, layout)?.make();
+            let df =
+                crate::trace::snapshot(&spec.params, policy.as_mut(), spec.seed, spec.episodes)?;
+            progress(1, 1);
+            df
+        }
+    };
+    let _ = df.rechunk_mut();
+    crate::results::parquet::write_parquet(&out, &mut df, &meta)
+}
+
+/// A job's actor: a baseline, or the trained actor of the job it depends on.
+fn actor_for(spec: &JobSpec, layout: &Layout) -> Result<Actor> {
+    let scheme: Scheme = spec.scheme.parse()?;
+    let dir = match (scheme.is_learned(), &spec.depends_on) {
+        (true, Some(dep)) => Some(layout.run_dir(dep)),
+        (true, None) => {
+            return Err(Error::param(
+                "depends_on",
+                "none",
+                "a learned scheme needs its training job",
+            ))
+        }
+        (false, _) => None,
+    };
+    Actor::load(scheme, dir.as_deref())
+}
+
+/// Runs `f` on a fresh one-thread pool: a job is single-threaded whatever pool it is run from.
+fn single_threaded<T: Send>(f: impl FnOnce() -> T + Send) -> Result<T> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(Error::pool)?;
+    Ok(pool.install(f))
+}

@@ -1,0 +1,502 @@
+//! Sweep files and their expansion: `base` overrides, `axes` (cross product), `paired` groups of
+//! lists that vary together, `schemes`, replicate `seeds` and named budget `profiles` → a list of
+//! [`JobSpec`]s, fully resolved (stage two of the configuration: derived values once, here).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::job::{Job, JobKind, JobSpec};
+use crate::schemes::Scheme;
+use uav_isac_rl::agents::Algo;
+use uav_isac_rl::nn::Precision;
+use uav_isac_sim::error::{Error, Result};
+use uav_isac_sim::params::SystemParams;
+use uav_isac_sim::yaml::{self, Value};
+
+/// Training and evaluation budget of a profile.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Profile {
+    /// SAC training episodes per job.
+    pub sac_episodes: usize,
+    /// A2C training episodes per job (A2C is cheap per step and needs many more).
+    pub a2c_episodes: usize,
+    /// Evaluation episodes (seeds 100, 101, …).
+    pub eval_episodes: usize,
+    /// Replicate training seeds 0..seeds (overrides the file's `seeds` when given).
+    #[serde(default)]
+    pub seeds: Option<usize>,
+    /// Hidden widths of both agents' networks (default: each algorithm's own).
+    #[serde(default)]
+    pub hidden: Option<Vec<usize>>,
+    /// Precision of both agents' training products (default: each algorithm's own, f32).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub precision: Option<Precision>,
+}
+
+impl Profile {
+    /// Training episodes of `algo`'s jobs.
+    pub fn episodes(&self, algo: Algo) -> usize {
+        match algo {
+            Algo::Sac => self.sac_episodes,
+            Algo::A2c => self.a2c_episodes,
+        }
+    }
+}
+
+/// The built-in profiles; a sweep file may override them or add its own.
+pub fn builtin_profiles() -> BTreeMap<String, Profile> {
+    let p = |sac, a2c, eval, seeds, hidden: Option<Vec<usize>>| Profile {
+        sac_episodes: sac,
+        a2c_episodes: a2c,
+        eval_episodes: eval,
+        seeds,
+        hidden,
+        precision: None,
+    };
+    // smoke: one seed and tiny networks, every code path in seconds. quick and paper use the
+    // file's seeds.
+    BTreeMap::from([
+        ("smoke".to_string(), p(4, 8, 3, Some(1), Some(vec![16, 16]))),
+        ("quick".to_string(), p(5_000, 100_000, 100, None, None)),
+        // quick with bf16 products on the AMX unit (an error on CPUs without it).
+        (
+            "quick-bf16".to_string(),
+            Profile {
+                precision: Some(Precision::Bf16),
+                ..p(5_000, 100_000, 100, None, None)
+            },
+        ),
+        ("paper".to_string(), p(10_000, 10_000, 100, None, None)),
+    ])
+}
+
+/// A sweep file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// Name of the sweep: names its tables `results/<name>.parquet`.
+    pub name: String,
+    /// The file's text (for the line of a key in error messages).
+    #[serde(skip)]
+    pub source: String,
+    /// What the sweep is for (free text).
+    #[serde(default)]
+    pub description: String,
+    /// Parameter overrides applied to every job.
+    #[serde(default)]
+    pub base: BTreeMap<String, Value>,
+    /// Parameters crossed with each other: name → list of values.
+    #[serde(default)]
+    pub axes: BTreeMap<String, Vec<Value>>,
+    /// Groups of parameters whose lists vary together (equal lengths), crossed with the axes.
+    #[serde(default)]
+    pub paired: Vec<BTreeMap<String, Vec<Value>>>,
+    /// Schemes to run at every point.
+    pub schemes: Vec<String>,
+    /// Replicate training seeds of the learned schemes.
+    #[serde(default = "default_seeds")]
+    pub seeds: Vec<u64>,
+    /// Also write a per-slot trace of these evaluation seeds for every point and scheme.
+    #[serde(default)]
+    pub trace_seeds: Vec<u64>,
+    /// Also write the topology and EIRP footprint of this slot (0-based) of each trace seed.
+    #[serde(default)]
+    pub snapshot_slot: Option<usize>,
+    /// Profiles added to (or replacing) the built-in smoke, quick and paper.
+    #[serde(default)]
+    pub profiles: BTreeMap<String, Profile>,
+    /// SAC hyperparameter overrides.
+    #[serde(default)]
+    pub sac: BTreeMap<String, Value>,
+    /// A2C hyperparameter overrides.
+    #[serde(default)]
+    pub a2c: BTreeMap<String, Value>,
+}
+
+impl SweepFile {
+    /// The defaults with the file's `base:` overrides (the parameter that failed, if one did).
+    pub fn base_params(&self) -> std::result::Result<SystemParams, (String, Error)> {
+        let mut base = SystemParams::default();
+        for (name, v) in &self.base {
+            base.set_value(name, v.clone())
+                .map_err(|e| (name.clone(), e))?;
+        }
+        Ok(base)
+    }
+}
+
+fn default_seeds() -> Vec<u64> {
+    vec![0]
+}
+
+/// One grid point: the swept parameters' values, in a fixed order.
+pub type Point = Vec<(String, Value)>;
+
+/// The sweep expanded: its jobs and, per evaluation or trace job, the grid point.
+#[derive(Debug, Clone)]
+pub struct Expanded {
+    pub name: String,
+    pub jobs: Vec<Job>,
+    /// Swept parameter names (table columns), in order.
+    pub swept: Vec<String>,
+    /// Grid point of every job id.
+    pub points: BTreeMap<String, Point>,
+    pub spec_yaml: String,
+}
+
+impl SweepFile {
+    /// The file's hyperparameter overrides of `algo` (its `sac:` or `a2c:` section).
+    pub fn overrides(&self, algo: Algo) -> &BTreeMap<String, Value> {
+        match algo {
+            Algo::Sac => &self.sac,
+            Algo::A2c => &self.a2c,
+        }
+    }
+}
+
+impl SweepFile {
+    /// Reads a sweep file; errors name the file, line and column.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::from_str(&text, &path.display().to_string())
+    }
+
+    pub fn from_str(text: &str, origin: &str) -> Result<Self> {
+        let mut s: SweepFile = yaml::parse(text, origin)?;
+        s.source = text.to_string();
+        s.check(origin)?;
+        Ok(s)
+    }
+
+    /// Where parameter `name` is set in the file: `axes`, `paired` or `base`.
+    fn section_of(&self, name: &str) -> &'static str {
+        if self.axes.contains_key(name) {
+            "axes"
+        } else if self.paired.iter().any(|g| g.contains_key(name)) {
+            "paired"
+        } else {
+            "base"
+        }
+    }
+
+    /// An error about `key` (`section.name`, or a top-level key) at its line of the file.
+    fn located(&self, origin: &str, key: &str, message: String) -> Error {
+        let key = key.split(' ').next().unwrap_or(key);
+        let (section, name) = match key.split_once('.') {
+            Some((s, n)) => (Some(s), n),
+            None => (None, key.split('[').next().unwrap_or(key)),
+        };
+        let line = key_line(&self.source, section, name);
+        Error::Yaml {
+            path: match line {
+                Some(l) => format!("{origin}:{l}"),
+                None => origin.to_string(),
+            },
+            message: format!("{key}: {message}"),
+        }
+    }
+
+    fn check(&self, origin: &str) -> Result<()> {
+        let bad = |key: &str, msg: String| Err(self.located(origin, key, msg));
+        if self.name.is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        {
+            return bad(
+                "name",
+                format!(
+                    "{:?} must be non-empty letters, digits, '_' or '-'",
+                    self.name
+                ),
+            );
+        }
+        if self.schemes.is_empty() {
+            return bad(
+                "schemes",
+                format!("empty; valid schemes: {}", Scheme::valid_names()),
+            );
+        }
+        for s in &self.schemes {
+            if s.parse::<Scheme>().is_err() {
+                return bad(
+                    "schemes",
+                    format!(
+                        "unknown scheme {s:?}; valid schemes: {}",
+                        Scheme::valid_names()
+                    ),
+                );
+            }
+        }
+        if self.snapshot_slot.is_some() && self.trace_seeds.is_empty() {
+            return bad(
+                "snapshot_slot",
+                "needs trace_seeds (the episodes to snapshot)".into(),
+            );
+        }
+        if self.seeds.is_empty() {
+            return bad("seeds", "empty list".into());
+        }
+        for (name, values) in &self.axes {
+            if values.is_empty() {
+                return bad(&format!("axes.{name}"), "empty axis".into());
+            }
+        }
+        for (g, group) in self.paired.iter().enumerate() {
+            let lens: Vec<usize> = group.values().map(|v| v.len()).collect();
+            if group.is_empty() || lens.contains(&0) || lens.windows(2).any(|w| w[0] != w[1]) {
+                return bad(
+                    &format!("paired[{g}]"),
+                    format!("lists must be non-empty and of equal length, got {lens:?}"),
+                );
+            }
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        let all_names = self
+            .axes
+            .keys()
+            .chain(self.paired.iter().flat_map(|g| g.keys()));
+        for name in all_names {
+            if !seen.insert(name.clone()) {
+                return bad(name, "swept twice (in axes and/or paired)".into());
+            }
+            if uav_isac_sim::params::PARAM_DOCS.iter().all(|d| d.0 != name) {
+                let e = Error::unknown(name, &SystemParams::valid_names());
+                let key = format!("{}.{name}", self.section_of(name));
+                return Err(self.located(origin, &key, e.to_string()));
+            }
+        }
+        Ok(())
+    }
+
+    /// All profiles: built-in ones, then the file's.
+    pub fn profiles(&self) -> BTreeMap<String, Profile> {
+        let mut p = builtin_profiles();
+        p.extend(self.profiles.clone());
+        p
+    }
+
+    /// The grid points: the cross product of the axes and the paired groups.
+    pub fn points(&self) -> Vec<Point> {
+        let mut points: Vec<Point> = vec![vec![]];
+        for (name, values) in &self.axes {
+            points = points
+                .into_iter()
+                .flat_map(|p| {
+                    values
+                        .iter()
+                        .map(move |v| [p.clone(), vec![(name.clone(), v.clone())]].concat())
+                })
+                .collect();
+        }
+        for group in &self.paired {
+            let len = group.values().next().map(|v| v.len()).unwrap_or(0);
+            points = points
+                .into_iter()
+                .flat_map(|p| {
+                    (0..len).map(move |i| {
+                        let mut q = p.clone();
+                        q.extend(group.iter().map(|(n, v)| (n.clone(), v[i].clone())));
+                        q
+                    })
+                })
+                .collect();
+        }
+        points
+    }
+
+    /// Expands into jobs at `profile`; every parameter and hyperparameter is resolved and
+    /// validated here, so a bad value fails before anything runs.
+    ///
+    /// Longer than a screen: resolution (profile, base, hyperparameters) and the nested
+    /// point × scheme × seed expansion with their job kinds are kept in one reading order,
+    /// the order in which job ids are made.
+    pub fn expand(&self, profile_name: &str, origin: &str) -> Result<Expanded> {
+        let profiles = self.profiles();
+        let profile = profiles.get(profile_name).ok_or_else(|| Error::Yaml {
+            path: origin.to_string(),
+            message: format!(
+                "unknown profile {profile_name:?}; valid profiles: {}",
+                profiles.keys().cloned().collect::<Vec<_>>().join(", ")
+            ),
+        })?;
+        let at = |key: String, e: Error| self.located(origin, &key, e.to_string());
+        let base = self
+            .base_params()
+            .map_err(|(name, e)| at(format!("base.{name}"), e))?;
+        let mut learners = Vec::new();
+        for algo in Algo::ALL {
+            let mut c = algo
+                .default_config()
+                .with_profile(profile.hidden.as_deref(), profile.precision);
+            for (name, v) in self.overrides(algo) {
+                c = c
+                    .with_field(name, v.clone())
+                    .map_err(|e| at(format!("{}.{name}", algo.name()), e))?;
+            }
+            c.validate().map_err(|e| at(algo.name().into(), e))?;
+            learners.push(c);
+        }
+        let seeds: Vec<u64> = match profile.seeds {
+            Some(n) => (0..n as u64).collect(),
+            None => self.seeds.clone(),
+        };
+        let swept: Vec<String> = self
+            .points()
+            .first()
+            .map(|p| p.iter().map(|(n, _)| n.clone()).collect())
+            .unwrap_or_default();
+        let mut jobs: Vec<Job> = Vec::new();
+        let mut points = BTreeMap::new();
+        let mut push = |job: Job, point: &Point, jobs: &mut Vec<Job>| {
+            points.insert(job.id.clone(), point.clone());
+            if !jobs.iter().any(|j| j.id == job.id) {
+                jobs.push(job);
+            }
+        };
+        for point in self.points() {
+            let mut params = base.clone();
+            for (name, v) in &point {
+                params
+                    .set_value(name, v.clone())
+                    .map_err(|e| at(format!("{}.{name}", self.section_of(name)), e))?;
+            }
+            params.validate().map_err(|e| match &e {
+                // The offending key is the parameter the error names, in `base:` or an axis.
+                Error::InvalidParam { name, .. } => {
+                    let key = format!("{}.{name}", self.section_of(name));
+                    let label = show_point(&point);
+                    let label = if label.is_empty() {
+                        "the base point".into()
+                    } else {
+                        label
+                    };
+                    self.located(origin, &key, format!("at {label}: {e}"))
+                }
+                _ => at(format!("point {}", show_point(&point)), e),
+            })?;
+            if let Some(slot) = self.snapshot_slot.filter(|&s| s >= params.n_slots) {
+                let reason = format!("must be < n_slots = {}", params.n_slots);
+                return Err(at(
+                    "snapshot_slot".into(),
+                    Error::param("snapshot_slot", slot, reason),
+                ));
+            }
+            for scheme in &self.schemes {
+                let parsed: Scheme = scheme.parse()?;
+                let params = parsed.job_params(&params);
+                let algo = parsed.algo();
+                let learned = algo.is_some();
+                let run_seeds: Vec<Option<u64>> = if learned {
+                    seeds.iter().map(|&s| Some(s)).collect()
+                } else {
+                    vec![None]
+                };
+                for seed in run_seeds {
+                    let train = algo.zip(seed).map(|(algo, s)| {
+                        let learner = learners.iter().find(|c| c.algo() == algo).cloned();
+                        Job::new(JobSpec {
+                            kind: JobKind::Train,
+                            scheme: scheme.clone(),
+                            params: params.clone(),
+                            seed: s,
+                            episodes: profile.episodes(algo),
+                            learner,
+                            depends_on: None,
+                        })
+                    });
+                    let depends_on = train.as_ref().map(|t| t.id.clone());
+                    if let Some(t) = train {
+                        push(t, &point, &mut jobs);
+                    }
+                    let eval = Job::new(JobSpec {
+                        kind: JobKind::Eval,
+                        scheme: scheme.clone(),
+                        params: params.clone(),
+                        seed: seed.unwrap_or(0),
+                        episodes: profile.eval_episodes,
+                        learner: None,
+                        depends_on: depends_on.clone(),
+                    });
+                    push(eval, &point, &mut jobs);
+                    for &ts in &self.trace_seeds {
+                        let trace = Job::new(JobSpec {
+                            kind: JobKind::Trace,
+                            scheme: scheme.clone(),
+                            params: params.clone(),
+                            seed: ts,
+                            episodes: 1,
+                            learner: None,
+                            depends_on: depends_on.clone(),
+                        });
+                        push(trace, &point, &mut jobs);
+                        if let Some(slot) = self.snapshot_slot {
+                            let snap = Job::new(JobSpec {
+                                kind: JobKind::Snapshot,
+                                scheme: scheme.clone(),
+                                params: params.clone(),
+                                seed: ts,
+                                episodes: slot,
+                                learner: None,
+                                depends_on: depends_on.clone(),
+                            });
+                            push(snap, &point, &mut jobs);
+                        }
+                    }
+                }
+            }
+        }
+        Ok(Expanded {
+            name: self.name.clone(),
+            jobs,
+            swept,
+            points,
+            spec_yaml: yaml::to_string(self),
+        })
+    }
+}
+
+/// `name=value, …` of a grid point.
+/// The 1-based line of key `name` in `text`: under top-level `section:` when given (a deeper
+/// indented line, or a `- name:` item of a list such as `paired`), else a top-level key.
+fn key_line(text: &str, section: Option<&str>, name: &str) -> Option<usize> {
+    let is_key = |l: &str, k: &str| {
+        let t = l.trim_start().trim_start_matches("- ");
+        t.strip_prefix(k)
+            .is_some_and(|r| r.trim_start().starts_with(':'))
+    };
+    let lines: Vec<&str> = text.lines().collect();
+    match section {
+        None => lines
+            .iter()
+            .position(|l| is_key(l, name) && !l.starts_with(' ')),
+        Some(sec) => {
+            let start = lines
+                .iter()
+                .position(|l| !l.starts_with(' ') && is_key(l, sec))?;
+            lines[start + 1..]
+                .iter()
+                .take_while(|l| {
+                    l.starts_with(' ')
+                        || l.starts_with('-')
+                        || l.trim().is_empty()
+                        || l.trim_start().starts_with('#')
+                })
+                .position(|l| is_key(l, name))
+                .map(|i| start + 1 + i)
+        }
+    }
+    .map(|i| i + 1)
+}
+
+pub fn show_point(point: &Point) -> String {
+    point
+        .iter()
+        .map(|(n, v)| format!("{n}={}", yaml::to_inline(v)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}

@@ -1,0 +1,251 @@
+//! The learning algorithms' registry: each algorithm's name, its configuration as one variant of
+//! [`AlgoConfig`], how it trains (its [`Learner`](super::driver::Learner) under the one driver)
+//! and what of it is saved. Every per-algorithm choice outside an algorithm's own files is made
+//! here; adding a learner is its files plus one arm in each match below.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::a2c::{A2c, A2cConfig};
+use super::driver::{Hooks, Trained};
+use super::policy::{a2c_policy, save_a2c, save_sac, LearnedPolicy};
+use super::sac::{Sac, SacConfig};
+use super::train::{train_a2c, train_sac};
+use super::validation::Validation;
+use crate::nn::Precision;
+use uav_isac_sim::env::Env;
+use uav_isac_sim::error::{Error, Result};
+
+/// The learning algorithms, by their command-line names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Algo {
+    Sac,
+    A2c,
+}
+
+impl Algo {
+    /// Every algorithm, in the order of help texts.
+    pub const ALL: [Algo; 2] = [Algo::Sac, Algo::A2c];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Algo::Sac => "sac",
+            Algo::A2c => "a2c",
+        }
+    }
+
+    /// The deterministic action component of an actor output: SAC's tanh(μ), A2C's clip(μ).
+    pub fn deterministic(self, mu: f32) -> f32 {
+        match self {
+            Algo::Sac => mu.tanh(),
+            Algo::A2c => mu.clamp(-1.0, 1.0),
+        }
+    }
+
+    /// The algorithm's default configuration.
+    pub fn default_config(self) -> AlgoConfig {
+        match self {
+            Algo::Sac => AlgoConfig::Sac(SacConfig::default()),
+            Algo::A2c => AlgoConfig::A2c(A2cConfig::default()),
+        }
+    }
+}
+
+impl std::str::FromStr for Algo {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        Algo::ALL
+            .into_iter()
+            .find(|a| a.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<_> = Algo::ALL.iter().map(|a| a.name()).collect();
+                Error::param(
+                    "algo",
+                    s,
+                    &format!("valid algorithms: {}", names.join(", ")),
+                )
+            })
+    }
+}
+
+/// One algorithm and its hyperparameters.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AlgoConfig {
+    Sac(SacConfig),
+    A2c(A2cConfig),
+}
+
+impl AlgoConfig {
+    pub fn algo(&self) -> Algo {
+        match self {
+            AlgoConfig::Sac(_) => Algo::Sac,
+            AlgoConfig::A2c(_) => Algo::A2c,
+        }
+    }
+
+    /// Checks every hyperparameter; errors name `<algo>.<field>`.
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            AlgoConfig::Sac(c) => c.validate(),
+            AlgoConfig::A2c(c) => c.validate(),
+        }
+    }
+
+    /// The hidden layer widths of the actor (and critics).
+    pub fn hidden(&self) -> &[usize] {
+        match self {
+            AlgoConfig::Sac(c) => &c.hidden,
+            AlgoConfig::A2c(c) => &c.hidden,
+        }
+    }
+
+    pub fn validation(&self) -> &Validation {
+        match self {
+            AlgoConfig::Sac(c) => &c.validation,
+            AlgoConfig::A2c(c) => &c.validation,
+        }
+    }
+
+    pub fn validation_mut(&mut self) -> &mut Validation {
+        match self {
+            AlgoConfig::Sac(c) => &mut c.validation,
+            AlgoConfig::A2c(c) => &mut c.validation,
+        }
+    }
+
+    /// Width of the actor's output for actions of `act_dim`: SAC's (μ, log σ), A2C's μ.
+    pub fn actor_outputs(&self, act_dim: usize) -> usize {
+        match self {
+            AlgoConfig::Sac(_) => 2 * act_dim,
+            AlgoConfig::A2c(_) => act_dim,
+        }
+    }
+
+    /// Applies a profile's network widths and precision (None: keep).
+    pub fn with_profile(mut self, hidden: Option<&[usize]>, precision: Option<Precision>) -> Self {
+        let (h, p) = match &mut self {
+            AlgoConfig::Sac(c) => (&mut c.hidden, &mut c.precision),
+            AlgoConfig::A2c(c) => (&mut c.hidden, &mut c.precision),
+        };
+        if let Some(hidden) = hidden {
+            *h = hidden.to_vec();
+        }
+        if let Some(precision) = precision {
+            *p = precision;
+        }
+        self
+    }
+
+    /// Sets hyperparameter `name` from YAML (a sweep file's `<algo>.<name>`).
+    pub fn with_field(&self, name: &str, v: serde_yaml::Value) -> Result<Self> {
+        let prefix = format!("{}.", self.algo().name());
+        Ok(match self {
+            AlgoConfig::Sac(c) => {
+                AlgoConfig::Sac(uav_isac_sim::yaml::with_field(c, name, v, &prefix, "")?)
+            }
+            AlgoConfig::A2c(c) => {
+                AlgoConfig::A2c(uav_isac_sim::yaml::with_field(c, name, v, &prefix, "")?)
+            }
+        })
+    }
+
+    /// `name=value` overrides (values in YAML syntax, as `--set` for system parameters);
+    /// unknown names and bad values name the algorithm.
+    pub fn with_assignments(self, sets: &[String]) -> Result<Self> {
+        let prefix = format!("{}.", self.algo().name());
+        let hint = "--hp batch_size=128";
+        Ok(match self {
+            AlgoConfig::Sac(c) => AlgoConfig::Sac(uav_isac_sim::yaml::apply_assignments(
+                c, sets, &prefix, hint,
+            )?),
+            AlgoConfig::A2c(c) => AlgoConfig::A2c(uav_isac_sim::yaml::apply_assignments(
+                c, sets, &prefix, hint,
+            )?),
+        })
+    }
+
+    /// `algo`'s configuration read from a YAML file (`--hp-file`), every key checked.
+    pub fn from_file(algo: Algo, path: &Path) -> Result<Self> {
+        Ok(match algo {
+            Algo::Sac => AlgoConfig::Sac(uav_isac_sim::yaml::parse_file(path)?),
+            Algo::A2c => AlgoConfig::A2c(uav_isac_sim::yaml::parse_file(path)?),
+        })
+    }
+
+    /// Trains on `env` for `max_steps` steps under the one driver.
+    pub fn train<E: Env + Clone>(
+        &self,
+        env: &E,
+        max_steps: usize,
+        seed: u64,
+        hooks: Hooks,
+    ) -> Result<Trained<TrainedAgent>> {
+        let Hooks {
+            on_episode,
+            checkpointing,
+            probe,
+        } = hooks;
+        Ok(match self {
+            AlgoConfig::Sac(c) => {
+                let mut env = env.clone();
+                let t = train_sac(
+                    &mut env,
+                    c.clone(),
+                    max_steps,
+                    seed,
+                    on_episode,
+                    checkpointing,
+                    probe,
+                )?;
+                boxed(t, TrainedAgent::Sac)
+            }
+            AlgoConfig::A2c(c) => {
+                let t = train_a2c(
+                    env,
+                    c.clone(),
+                    max_steps,
+                    seed,
+                    on_episode,
+                    checkpointing,
+                    probe,
+                )?;
+                boxed(t, TrainedAgent::A2c)
+            }
+        })
+    }
+}
+
+/// The trained agent of either algorithm.
+pub enum TrainedAgent {
+    Sac(Box<Sac>),
+    A2c(Box<A2c>),
+}
+
+impl TrainedAgent {
+    /// The deterministic policy of the trained actor.
+    pub fn policy(&self) -> LearnedPolicy {
+        match self {
+            TrainedAgent::Sac(a) => LearnedPolicy::new(Algo::Sac, a.actor.clone(), a.act_dim),
+            TrainedAgent::A2c(a) => a2c_policy(a),
+        }
+    }
+
+    /// Writes the agent's networks to `path` (safetensors).
+    pub fn save_policy(&self, path: &Path) -> Result<()> {
+        match self {
+            TrainedAgent::Sac(a) => save_sac(path, a),
+            TrainedAgent::A2c(a) => save_a2c(path, a),
+        }
+    }
+}
+
+/// Wraps a run's agent as a [`TrainedAgent`].
+fn boxed<A>(t: Trained<A>, wrap: fn(Box<A>) -> TrainedAgent) -> Trained<TrainedAgent> {
+    Trained {
+        agent: wrap(Box::new(t.agent)),
+        records: t.records,
+        resumed_at: t.resumed_at,
+    }
+}

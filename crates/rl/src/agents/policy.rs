@@ -1,0 +1,270 @@
+//! Trained policies on disk (`policy.safetensors` + `config.yaml`) and the inference path: a
+//! deterministic actor that needs no autograd graph and acts on the ISAC environment as a
+//! [`Policy`].
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use candle_core::{Device, Tensor};
+use serde::{Deserialize, Serialize};
+
+use super::a2c::{A2c, A2cConfig};
+use super::sac::{Sac, SacConfig};
+use super::{Algo, AlgoConfig};
+use crate::nn::norm::FrozenNorm;
+use crate::nn::{store, Mlp, MlpCache};
+use uav_isac_sim::baselines::Policy;
+use uav_isac_sim::env::{Decision, Env, IsacEnv};
+use uav_isac_sim::error::{Error, Result};
+use uav_isac_sim::params::SystemParams;
+
+/// Everything needed to rebuild a trained agent and its environment (`config.yaml`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "RunConfigFile", into = "RunConfigFile")]
+pub struct RunConfig {
+    pub seed: u64,
+    pub episodes: usize,
+    pub obs_dim: usize,
+    pub act_dim: usize,
+    pub params: SystemParams,
+    pub learner: AlgoConfig,
+    /// Crate version that trained it.
+    pub version: String,
+}
+
+/// `config.yaml` as written: the algorithm's name, then its hyperparameters under its own key
+/// (the form every run directory and job fingerprint has).
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RunConfigFile {
+    algo: Algo,
+    seed: u64,
+    episodes: usize,
+    obs_dim: usize,
+    act_dim: usize,
+    params: SystemParams,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    sac: Option<SacConfig>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    a2c: Option<A2cConfig>,
+    version: String,
+}
+
+impl From<RunConfigFile> for RunConfig {
+    fn from(f: RunConfigFile) -> Self {
+        // A missing section means the algorithm's defaults (as training reads it).
+        let learner = match f.algo {
+            Algo::Sac => AlgoConfig::Sac(f.sac.unwrap_or_default()),
+            Algo::A2c => AlgoConfig::A2c(f.a2c.unwrap_or_default()),
+        };
+        RunConfig {
+            seed: f.seed,
+            episodes: f.episodes,
+            obs_dim: f.obs_dim,
+            act_dim: f.act_dim,
+            params: f.params,
+            learner,
+            version: f.version,
+        }
+    }
+}
+
+impl From<RunConfig> for RunConfigFile {
+    fn from(c: RunConfig) -> Self {
+        let (sac, a2c) = match c.learner.clone() {
+            AlgoConfig::Sac(s) => (Some(s), None),
+            AlgoConfig::A2c(a) => (None, Some(a)),
+        };
+        RunConfigFile {
+            algo: c.learner.algo(),
+            seed: c.seed,
+            episodes: c.episodes,
+            obs_dim: c.obs_dim,
+            act_dim: c.act_dim,
+            params: c.params,
+            sac,
+            a2c,
+            version: c.version,
+        }
+    }
+}
+
+impl RunConfig {
+    pub fn algo(&self) -> Algo {
+        self.learner.algo()
+    }
+
+    /// Layer sizes of the actor.
+    pub fn actor_sizes(&self) -> Vec<usize> {
+        let out = self.learner.actor_outputs(self.act_dim);
+        [
+            vec![self.obs_dim],
+            self.learner.hidden().to_vec(),
+            vec![out],
+        ]
+        .concat()
+    }
+
+    pub fn load(dir: &Path) -> Result<Self> {
+        let path = dir.join("config.yaml");
+        if !path.is_file() {
+            return Err(Error::param(
+                "policy",
+                dir.display(),
+                "not a run directory (no config.yaml; `uav-isac train --out DIR` writes one)",
+            ));
+        }
+        uav_isac_sim::yaml::parse_file(&path)
+    }
+}
+
+fn scalar(x: f32) -> candle_core::Result<Tensor> {
+    Tensor::from_slice(&[x], 1, &Device::Cpu)
+}
+
+fn wrap(path: &Path) -> impl Fn(candle_core::Error) -> Error + '_ {
+    move |e| Error::tensor(path, e)
+}
+
+/// Writes the SAC networks and temperature to `path`.
+pub fn save_sac(path: &Path, agent: &Sac) -> Result<()> {
+    let mut t = HashMap::new();
+    (|| {
+        store::mlp_tensors("actor", &agent.actor, &mut t)?;
+        store::mlp_tensors("qf1", &agent.qf1, &mut t)?;
+        store::mlp_tensors("qf2", &agent.qf2, &mut t)?;
+        store::mlp_tensors("qf1_target", &agent.qf1_target, &mut t)?;
+        store::mlp_tensors("qf2_target", &agent.qf2_target, &mut t)?;
+        t.insert("log_temperature".into(), scalar(agent.log_temperature)?);
+        Ok(())
+    })()
+    .map_err(wrap(path))?;
+    store::save(path, &t)
+}
+
+/// Writes the A2C networks and log σ to `path`.
+pub fn save_a2c(path: &Path, agent: &A2c) -> Result<()> {
+    let mut t = HashMap::new();
+    (|| {
+        store::mlp_tensors("actor", &agent.actor, &mut t)?;
+        store::mlp_tensors("value", &agent.value, &mut t)?;
+        if let Some(n) = &agent.obs_norm {
+            let frozen = n.frozen();
+            t.insert(
+                "obs_norm.mean".into(),
+                Tensor::from_slice(&frozen.mean, frozen.mean.len(), &Device::Cpu)?,
+            );
+            t.insert(
+                "obs_norm.std".into(),
+                Tensor::from_slice(&frozen.std, frozen.std.len(), &Device::Cpu)?,
+            );
+        }
+        t.insert(
+            "log_std".into(),
+            Tensor::from_slice(&agent.log_std, agent.log_std.len(), &Device::Cpu)?,
+        );
+        Ok(())
+    })()
+    .map_err(wrap(path))?;
+    store::save(path, &t)
+}
+
+/// The deterministic policy of an A2C agent: its actor and observation statistics.
+pub fn a2c_policy(a: &A2c) -> LearnedPolicy {
+    let mut p = LearnedPolicy::new(Algo::A2c, a.actor.clone(), a.act_dim);
+    p.obs_norm = a.obs_norm.as_ref().map(|n| n.frozen());
+    p
+}
+
+/// A trained actor acting deterministically: tanh(μ) for SAC, clip(μ) for A2C.
+#[derive(Debug, Clone)]
+pub struct LearnedPolicy {
+    pub algo: Algo,
+    pub actor: Mlp,
+    /// Observation mean and standard deviation when the agent normalised its inputs.
+    pub obs_norm: Option<FrozenNorm>,
+    net_obs: Vec<f32>,
+    act_dim: usize,
+    cache: MlpCache,
+    obs: Vec<f32>,
+    action: Vec<f32>,
+}
+
+impl LearnedPolicy {
+    /// Loads `DIR/config.yaml` and `DIR/policy.safetensors`.
+    pub fn load(dir: &Path) -> Result<(Self, RunConfig)> {
+        let cfg = RunConfig::load(dir)?;
+        let path = dir.join("policy.safetensors");
+        let tensors = store::load(&path)?;
+        let actor = store::mlp_from_tensors("actor", &cfg.actor_sizes(), &tensors, &path)?;
+        if actor.params.iter().any(|p| !p.is_finite()) {
+            return Err(Error::NonFinite {
+                quantity: "actor parameter".into(),
+                location: path.display().to_string(),
+            });
+        }
+        let mut policy = LearnedPolicy::new(cfg.algo(), actor, cfg.act_dim);
+        if let (Some(m), Some(sd)) = (tensors.get("obs_norm.mean"), tensors.get("obs_norm.std")) {
+            let read = |t: &Tensor| t.to_vec1::<f32>().map_err(wrap(&path));
+            let (mean, std) = (read(m)?, read(sd)?);
+            let ok = mean.len() == cfg.obs_dim
+                && std.len() == cfg.obs_dim
+                && std.iter().all(|x| *x > 0.0);
+            if !ok || mean.iter().any(|x| !x.is_finite()) {
+                return Err(Error::tensor(&path, "malformed obs_norm tensors"));
+            }
+            policy.obs_norm = Some(FrozenNorm { mean, std });
+        }
+        Ok((policy, cfg))
+    }
+
+    pub fn new(algo: Algo, actor: Mlp, act_dim: usize) -> Self {
+        let obs = vec![0.0; actor.input_dim()];
+        LearnedPolicy {
+            algo,
+            actor,
+            act_dim,
+            cache: MlpCache::default(),
+            net_obs: obs.clone(),
+            obs,
+            action: vec![0.0; act_dim],
+            obs_norm: None,
+        }
+    }
+
+    /// Length of an action.
+    pub fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+
+    /// The deterministic action for one observation (no allocation after the first call).
+    pub fn act(&mut self, obs: &[f32], out: &mut [f32]) {
+        match &self.obs_norm {
+            Some(norm) => {
+                norm.apply(obs, &mut self.net_obs);
+                self.actor.forward(&self.net_obs, 1, &mut self.cache);
+            }
+            None => self.actor.forward(obs, 1, &mut self.cache),
+        }
+        let head = self.cache.output();
+        for (j, o) in out.iter_mut().enumerate().take(self.act_dim) {
+            *o = self.algo.deterministic(head[j]);
+        }
+    }
+}
+
+impl Policy for LearnedPolicy {
+    fn reset(&mut self, _seed: u64) {}
+    fn decide(&mut self, env: &IsacEnv, out: &mut Decision) {
+        let mut obs = std::mem::take(&mut self.obs);
+        let mut action = std::mem::take(&mut self.action);
+        obs.resize(env.obs_dim(), 0.0);
+        env.observe(&mut obs);
+        self.act(&obs, &mut action);
+        // The action is finite and of the right length by construction.
+        env.action_to_decision(&action, out)
+            .expect("actor output is a valid action");
+        self.obs = obs;
+        self.action = action;
+    }
+}

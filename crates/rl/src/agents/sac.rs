@@ -1,0 +1,545 @@
+//! Soft Actor-Critic as in Algorithm 1 (Section III-D): tanh-squashed Gaussian actor, twin
+//! critics with target copies, automatic temperature κ toward a target entropy.
+//!
+//! One [`Sac::update`] is one gradient step of each phase — [`Sac::critic_loss`],
+//! [`Sac::actor_loss`], [`Sac::temperature_loss`], [`Sac::soft_update`] — in that order, the
+//! actor seeing the freshly updated critics. Gradients are computed by hand (no graph), each
+//! phase only for the parameters it updates.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+use super::curve::UpdateMeans;
+use super::replay::Batch;
+use super::squashed_gaussian;
+use super::validation::Validation;
+use super::{check_all_finite, check_finite, check_precision, hyper_err, norm_sq};
+use crate::nn::{Adam, Mlp, MlpCache, Precision};
+use uav_isac_sim::error::Result;
+
+/// Every SAC hyperparameter. Defaults: the paper's where it gives them (γ, learning rates, η_s),
+/// Stable-Baselines3's otherwise.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SacConfig {
+    /// Hidden layer widths of the actor and of each critic (ReLU).
+    pub hidden: Vec<usize>,
+    /// γ, discount factor (Table I: 0.99).
+    pub gamma: f64,
+    /// η_θ, actor learning rate (Table I: 3e-4).
+    pub lr_actor: f64,
+    /// η_φ, critic learning rate (Table I: 3e-4).
+    pub lr_critic: f64,
+    /// η_κ, temperature learning rate (Table I: 3e-4).
+    pub lr_temperature: f64,
+    /// η_s, soft-update coefficient of the target critics (Table I: 0.01).
+    pub tau: f64,
+    /// D, mini-batch size.
+    pub batch_size: usize,
+    /// Replay capacity (≥ total training steps keeps every transition).
+    pub buffer_size: usize,
+    /// Uniform-random actions for this many steps before learning starts.
+    pub learning_starts: usize,
+    /// I_update, environment steps between update rounds.
+    pub update_every: usize,
+    /// J, gradient steps per update round.
+    pub gradient_steps: usize,
+    /// κ_0, initial temperature.
+    pub init_temperature: f64,
+    /// H_tar, target entropy; `null` means −dim(A).
+    pub target_entropy: Option<f64>,
+    /// Lower clamp of the actor's log σ.
+    pub log_std_min: f64,
+    /// Upper clamp of the actor's log σ.
+    pub log_std_max: f64,
+    /// Use min(Q1, Q2) in the actor loss (standard SAC); false uses Q1 alone, as Eq. (actor_loss).
+    pub actor_uses_min_q: bool,
+    /// n of the n-step TD target (1: Eq. (td_target_time) as written); see docs/MODEL.md.
+    #[serde(skip_serializing_if = "is_one")]
+    pub n_step: usize,
+    /// Rewards are multiplied by this before they enter the replay buffer (1: as written).
+    #[serde(skip_serializing_if = "is_unit")]
+    pub reward_scale: f64,
+    /// Periodic evaluation on validation episodes and best-policy selection (off: as written).
+    #[serde(skip_serializing_if = "Validation::is_off")]
+    pub validation: Validation,
+    /// Matrix products of the training updates: `f32`, or `bf16` operands with f32 sums on
+    /// the CPU's AMX unit (an error where the CPU has none); see docs/MODEL.md.
+    #[serde(skip_serializing_if = "Precision::is_f32")]
+    pub precision: Precision,
+}
+
+/// Options at their Algorithm 1 value are left out of the serialised form, so adding one does
+/// not change the job ids of existing runs.
+fn is_one(n: &usize) -> bool {
+    *n == 1
+}
+fn is_unit(x: &f64) -> bool {
+    *x == 1.0
+}
+
+impl Default for SacConfig {
+    /// The measured defaults (docs/MODEL.md, "Learning-speed options"): Algorithm 1 with
+    /// the options that made it learn faster per core-second.
+    fn default() -> Self {
+        SacConfig {
+            hidden: vec![128, 128],
+            gamma: 0.95,
+            lr_actor: 1e-3,
+            lr_critic: 1e-3,
+            lr_temperature: 1e-3,
+            update_every: 2,
+            validation: Validation {
+                every_episodes: 10,
+                episodes: 20,
+                keep_best: true,
+            },
+            ..SacConfig::paper()
+        }
+    }
+}
+
+impl SacConfig {
+    /// Algorithm 1 as written, with Table I's values and Stable-Baselines3's where the paper
+    /// gives none (docs/MODEL.md, "SAC details"); `--hp-file` of `configs/sac_paper.yaml`.
+    pub fn paper() -> Self {
+        SacConfig {
+            hidden: vec![256, 256],
+            gamma: 0.99,
+            lr_actor: 3e-4,
+            lr_critic: 3e-4,
+            lr_temperature: 3e-4,
+            tau: 0.01,
+            batch_size: 256,
+            buffer_size: 1_000_000,
+            learning_starts: 1000,
+            update_every: 1,
+            gradient_steps: 1,
+            init_temperature: 1.0,
+            target_entropy: None,
+            log_std_min: -20.0,
+            log_std_max: 2.0,
+            actor_uses_min_q: true,
+            n_step: 1,
+            reward_scale: 1.0,
+            validation: Validation::OFF,
+            precision: Precision::F32,
+        }
+    }
+
+    /// Checks every value; the error names `sac.<parameter>` and the valid range.
+    pub fn validate(&self) -> Result<()> {
+        let e = |n: &str, v: &dyn std::fmt::Display, r: &str| Err(hyper_err("sac", n, v, r));
+        if self.hidden.is_empty() || self.hidden.iter().any(|&h| h == 0 || h > 8192) {
+            return e(
+                "hidden",
+                &format!("{:?}", self.hidden),
+                "one or more widths in 1..=8192",
+            );
+        }
+        if !(self.gamma > 0.0 && self.gamma <= 1.0) {
+            return e("gamma", &self.gamma, "must lie in (0, 1]");
+        }
+        for (n, v) in [
+            ("lr_actor", self.lr_actor),
+            ("lr_critic", self.lr_critic),
+            ("lr_temperature", self.lr_temperature),
+        ] {
+            if !(v > 0.0 && v < 1.0) {
+                return e(n, &v, "must lie in (0, 1)");
+            }
+        }
+        if !(self.tau > 0.0 && self.tau <= 1.0) {
+            return e("tau", &self.tau, "must lie in (0, 1]");
+        }
+        if self.batch_size == 0 {
+            return e("batch_size", &0, "must be >= 1");
+        }
+        if self.buffer_size < self.batch_size {
+            return e("buffer_size", &self.buffer_size, "must be >= batch_size");
+        }
+        if self.update_every == 0 {
+            return e("update_every", &0, "must be >= 1");
+        }
+        if self.gradient_steps == 0 {
+            return e("gradient_steps", &0, "must be >= 1");
+        }
+        if !(self.init_temperature > 0.0 && self.init_temperature.is_finite()) {
+            return e(
+                "init_temperature",
+                &self.init_temperature,
+                "must be finite and > 0",
+            );
+        }
+        if !(self.log_std_min < self.log_std_max) {
+            return e("log_std_min", &self.log_std_min, "must be < log_std_max");
+        }
+        if let Some(h) = self.target_entropy.filter(|h| !h.is_finite()) {
+            return e("target_entropy", &h, "must be finite or null");
+        }
+        if !(1..=100).contains(&self.n_step) {
+            return e("n_step", &self.n_step, "valid range 1..=100");
+        }
+        if !(self.reward_scale > 0.0 && self.reward_scale.is_finite()) {
+            return e("reward_scale", &self.reward_scale, "must be finite and > 0");
+        }
+        check_precision("sac", self.precision)?;
+        self.validation.validate("sac")
+    }
+}
+
+/// Preallocated buffers of one update.
+#[derive(Debug, Clone, Default)]
+struct Workspace {
+    actor: MlpCache,
+    q1: MlpCache,
+    q2: MlpCache,
+    noise: Vec<f32>,
+    action: Vec<f32>,
+    log_pi: Vec<f32>,
+    sa: Vec<f32>,
+    y: Vec<f32>,
+    d_q: Vec<f32>,
+    d_q2: Vec<f32>,
+    d_sa: Vec<f32>,
+    d_action: Vec<f32>,
+    d_log_pi: Vec<f32>,
+    d_head: Vec<f32>,
+    g_q1: Vec<f32>,
+    g_q2: Vec<f32>,
+    g_actor: Vec<f32>,
+}
+
+/// A SAC agent: networks, optimisers, temperature and its own RNG.
+#[derive(Debug, Clone)]
+pub struct Sac {
+    pub cfg: SacConfig,
+    pub obs_dim: usize,
+    pub act_dim: usize,
+    /// π_θ: s ↦ [μ, log σ].
+    pub actor: Mlp,
+    pub qf1: Mlp,
+    pub qf2: Mlp,
+    pub qf1_target: Mlp,
+    pub qf2_target: Mlp,
+    /// log κ (optimised in log space so κ stays positive).
+    pub log_temperature: f32,
+    pub target_entropy: f32,
+    actor_opt: Adam,
+    qf1_opt: Adam,
+    qf2_opt: Adam,
+    temperature_opt: Adam,
+    rng: ChaCha8Rng,
+    ws: Workspace,
+    act_cache: MlpCache,
+    /// Updates done so far.
+    pub updates: u64,
+}
+
+impl Sac {
+    /// Networks initialised from `seed` (PyTorch-style), target critics = critics.
+    pub fn new(cfg: SacConfig, obs_dim: usize, act_dim: usize, seed: u64) -> Result<Self> {
+        cfg.validate()?;
+        let mut init = ChaCha8Rng::seed_from_u64(seed);
+        let sizes = |i: usize, o: usize| [vec![i], cfg.hidden.clone(), vec![o]].concat();
+        let net =
+            |o: &[usize], init: &mut ChaCha8Rng| Mlp::new(o, init).with_precision(cfg.precision);
+        let actor = net(&sizes(obs_dim, 2 * act_dim), &mut init);
+        let qf1 = net(&sizes(obs_dim + act_dim, 1), &mut init);
+        let qf2 = net(&sizes(obs_dim + act_dim, 1), &mut init);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(1);
+        Ok(Sac {
+            target_entropy: cfg.target_entropy.unwrap_or(-(act_dim as f64)) as f32,
+            log_temperature: (cfg.init_temperature as f32).ln(),
+            actor_opt: Adam::new(actor.n_params(), cfg.lr_actor as f32),
+            qf1_opt: Adam::new(qf1.n_params(), cfg.lr_critic as f32),
+            qf2_opt: Adam::new(qf2.n_params(), cfg.lr_critic as f32),
+            temperature_opt: Adam::new(1, cfg.lr_temperature as f32),
+            qf1_target: qf1.clone(),
+            qf2_target: qf2.clone(),
+            actor,
+            qf1,
+            qf2,
+            rng,
+            ws: Workspace::default(),
+            act_cache: MlpCache::default(),
+            updates: 0,
+            obs_dim,
+            act_dim,
+            cfg,
+        })
+    }
+
+    /// κ.
+    pub fn temperature(&self) -> f32 {
+        self.log_temperature.exp()
+    }
+
+    fn log_std_bounds(&self) -> (f32, f32) {
+        (self.cfg.log_std_min as f32, self.cfg.log_std_max as f32)
+    }
+
+    /// Action for one observation: tanh(μ) when `deterministic`, else a sample.
+    pub fn act(&mut self, obs: &[f32], deterministic: bool, out: &mut [f32]) {
+        let a = self.act_dim;
+        self.actor.forward(obs, 1, &mut self.act_cache);
+        let noise: Vec<f32> = if deterministic {
+            vec![0.0; a]
+        } else {
+            (0..a)
+                .map(|_| StandardNormal.sample(&mut self.rng))
+                .collect()
+        };
+        let mut lp = [0.0];
+        squashed_gaussian::sample(
+            self.act_cache.output(),
+            a,
+            self.log_std_bounds(),
+            &noise,
+            out,
+            &mut lp,
+        );
+    }
+
+    /// Fresh actions a ~ π(·|s) for the batch `obs` into ws.action / ws.log_pi (ws.actor holds
+    /// the forward pass, ws.noise the ε).
+    fn sample_actions(&mut self, obs: &[f32], batch: usize) {
+        let a = self.act_dim;
+        self.actor.forward(obs, batch, &mut self.ws.actor);
+        self.ws.noise.resize(batch * a, 0.0);
+        for n in self.ws.noise.iter_mut() {
+            *n = StandardNormal.sample(&mut self.rng);
+        }
+        self.ws.action.resize(batch * a, 0.0);
+        self.ws.log_pi.resize(batch, 0.0);
+        let bounds = self.log_std_bounds();
+        squashed_gaussian::sample(
+            self.ws.actor.output(),
+            a,
+            bounds,
+            &self.ws.noise,
+            &mut self.ws.action,
+            &mut self.ws.log_pi,
+        );
+    }
+
+    /// ws.sa = [obs, ws.action] row by row.
+    fn concat_obs_action(&mut self, obs: &[f32], action: &[f32], batch: usize) {
+        let (o, a) = (self.obs_dim, self.act_dim);
+        self.ws.sa.resize(batch * (o + a), 0.0);
+        for b in 0..batch {
+            let row = &mut self.ws.sa[b * (o + a)..(b + 1) * (o + a)];
+            row[..o].copy_from_slice(&obs[b * o..(b + 1) * o]);
+            row[o..].copy_from_slice(&action[b * a..(b + 1) * a]);
+        }
+    }
+
+    /// One update on `batch`: critics, actor, temperature, targets.
+    pub fn update(&mut self, batch: &Batch) -> Result<UpdateMeans> {
+        self.updates += 1;
+        let (critic_loss, _q_mean) = self.critic_loss(batch)?;
+        let (actor_loss, entropy) = self.actor_loss(batch)?;
+        let temperature_loss = self.temperature_loss(entropy)?;
+        self.soft_update();
+        Ok(UpdateMeans {
+            critic_loss,
+            actor_loss,
+            temperature_loss,
+            temperature: self.temperature() as f64,
+            entropy,
+        })
+    }
+
+    /// Eqs. (td_target_time), (critic_loss_time): y = r + γ(1 − done)[min_j Q̄_j(s′, a′) − κ log π(a′|s′)]
+    /// (γ is the transition's own discount: γ^m for an m-step transition),
+    /// L_Q = ½ Σ_i E[(Q_i(s, a) − y)²]; one Adam step for each critic. Returns (L_Q, mean Q1).
+    pub fn critic_loss(&mut self, batch: &Batch) -> Result<(f64, f64)> {
+        let n = batch.size;
+        let kappa = self.temperature();
+        self.sample_actions(&batch.next_obs, n);
+        let next_action = std::mem::take(&mut self.ws.action);
+        self.concat_obs_action(&batch.next_obs, &next_action, n);
+        self.ws.action = next_action;
+        self.qf1_target.forward(&self.ws.sa, n, &mut self.ws.q1);
+        self.qf2_target.forward(&self.ws.sa, n, &mut self.ws.q2);
+        self.ws.y.resize(n, 0.0);
+        for b in 0..n {
+            let q_next =
+                self.ws.q1.output()[b].min(self.ws.q2.output()[b]) - kappa * self.ws.log_pi[b];
+            self.ws.y[b] = batch.reward[b] + batch.discount[b] * (1.0 - batch.done[b]) * q_next;
+        }
+
+        self.concat_obs_action(&batch.obs, &batch.act, n);
+        let mut loss = 0.0f64;
+        let mut q_mean = 0.0f64;
+        for (critic, which) in [(&self.qf1, 0), (&self.qf2, 1)] {
+            let cache = if which == 0 {
+                &mut self.ws.q1
+            } else {
+                &mut self.ws.q2
+            };
+            critic.forward(&self.ws.sa, n, cache);
+            self.ws.d_q.resize(n, 0.0);
+            for b in 0..n {
+                let err = cache.output()[b] - self.ws.y[b];
+                loss += 0.5 * (err as f64).powi(2) / n as f64;
+                self.ws.d_q[b] = err / n as f32;
+                if which == 0 {
+                    q_mean += cache.output()[b] as f64 / n as f64;
+                }
+            }
+            let g = if which == 0 {
+                &mut self.ws.g_q1
+            } else {
+                &mut self.ws.g_q2
+            };
+            g.clear();
+            g.resize(critic.n_params(), 0.0);
+            critic.backward(cache, &self.ws.d_q, Some(g), None);
+        }
+        check_finite(loss, "critic loss", self.updates)?;
+        check_finite(
+            norm_sq(&self.ws.g_q1) + norm_sq(&self.ws.g_q2),
+            "critic gradient",
+            self.updates,
+        )?;
+        self.qf1_opt.step(&mut self.qf1.params, &self.ws.g_q1);
+        self.qf2_opt.step(&mut self.qf2.params, &self.ws.g_q2);
+        check_all_finite(&self.qf1.params, "critic 1 parameters", self.updates)?;
+        check_all_finite(&self.qf2.params, "critic 2 parameters", self.updates)?;
+        Ok((loss, q_mean))
+    }
+
+    /// Eq. (actor_loss_time): L_π = E[κ log π(a|s) − Q(s, a)], a ~ π(·|s) reparameterised, Q the
+    /// minimum of the twin critics (or Q1, see [`SacConfig::actor_uses_min_q`]); one Adam step.
+    /// The critics are differentiated for their input only. Returns (L_π, −mean log π).
+    pub fn actor_loss(&mut self, batch: &Batch) -> Result<(f64, f64)> {
+        let (n, o, a) = (batch.size, self.obs_dim, self.act_dim);
+        let kappa = self.temperature();
+        self.sample_actions(&batch.obs, n);
+        let action = std::mem::take(&mut self.ws.action);
+        self.concat_obs_action(&batch.obs, &action, n);
+        self.ws.action = action;
+        self.qf1.forward(&self.ws.sa, n, &mut self.ws.q1);
+        self.qf2.forward(&self.ws.sa, n, &mut self.ws.q2);
+        let mut loss = 0.0f64;
+        let mut entropy = 0.0f64;
+        self.ws.d_q.resize(n, 0.0);
+        self.ws.d_q2.resize(n, 0.0);
+        for b in 0..n {
+            let (q1, q2) = (self.ws.q1.output()[b], self.ws.q2.output()[b]);
+            let use_q1 = !self.cfg.actor_uses_min_q || q1 <= q2;
+            let q = if use_q1 { q1 } else { q2 };
+            loss += (kappa * self.ws.log_pi[b] - q) as f64 / n as f64;
+            entropy -= self.ws.log_pi[b] as f64 / n as f64;
+            self.ws.d_q[b] = if use_q1 { -1.0 / n as f32 } else { 0.0 };
+            self.ws.d_q2[b] = if use_q1 { 0.0 } else { -1.0 / n as f32 };
+        }
+        // ∂L/∂a through the critics (input gradients only).
+        self.ws.d_action.clear();
+        self.ws.d_action.resize(n * a, 0.0);
+        self.ws.d_sa.resize(n * (o + a), 0.0);
+        for which in 0..2 {
+            let (critic, cache, dq) = if which == 0 {
+                (&self.qf1, &mut self.ws.q1, &self.ws.d_q)
+            } else {
+                (&self.qf2, &mut self.ws.q2, &self.ws.d_q2)
+            };
+            if which == 1 && !self.cfg.actor_uses_min_q {
+                break;
+            }
+            critic.backward(cache, dq, None, Some(&mut self.ws.d_sa));
+            for b in 0..n {
+                for j in 0..a {
+                    self.ws.d_action[b * a + j] += self.ws.d_sa[b * (o + a) + o + j];
+                }
+            }
+        }
+        self.ws.d_log_pi.clear();
+        self.ws.d_log_pi.resize(n, kappa / n as f32);
+        self.ws.d_head.resize(n * 2 * a, 0.0);
+        let bounds = self.log_std_bounds();
+        squashed_gaussian::backward(
+            self.ws.actor.output(),
+            a,
+            bounds,
+            &self.ws.noise,
+            &self.ws.action,
+            &self.ws.d_action,
+            &self.ws.d_log_pi,
+            &mut self.ws.d_head,
+        );
+        self.ws.g_actor.clear();
+        self.ws.g_actor.resize(self.actor.n_params(), 0.0);
+        self.actor.backward(
+            &mut self.ws.actor,
+            &self.ws.d_head,
+            Some(&mut self.ws.g_actor),
+            None,
+        );
+        check_finite(loss, "actor loss", self.updates)?;
+        check_finite(norm_sq(&self.ws.g_actor), "actor gradient", self.updates)?;
+        self.actor_opt
+            .step(&mut self.actor.params, &self.ws.g_actor);
+        check_all_finite(&self.actor.params, "actor parameters", self.updates)?;
+        Ok((loss, entropy))
+    }
+
+    /// Eq. (temp_loss_general): L_κ = E[κ(−log π − H_tar)], differentiated in log κ
+    /// (∂L/∂log κ = κ (H − H_tar) with H = −E log π from the actor phase); one Adam step.
+    pub fn temperature_loss(&mut self, entropy: f64) -> Result<f64> {
+        let kappa = self.temperature() as f64;
+        let gap = entropy - self.target_entropy as f64;
+        let loss = kappa * gap;
+        check_finite(loss, "temperature loss", self.updates)?;
+        let mut lt = [self.log_temperature];
+        self.temperature_opt.step(&mut lt, &[(kappa * gap) as f32]);
+        self.log_temperature = lt[0];
+        check_finite(self.log_temperature as f64, "temperature", self.updates)?;
+        Ok(loss)
+    }
+
+    /// Eq. (soft): φ̄_i ← η_s φ_i + (1 − η_s) φ̄_i.
+    pub fn soft_update(&mut self) {
+        let tau = self.cfg.tau as f32;
+        self.qf1_target.soft_update_from(&self.qf1, tau);
+        self.qf2_target.soft_update_from(&self.qf2, tau);
+    }
+}
+
+impl super::checkpoint::Persist for Sac {
+    fn save_to(&self, ck: &mut super::checkpoint::Checkpoint, p: &str) {
+        self.actor.save_to(ck, &format!("{p}.actor"));
+        self.qf1.save_to(ck, &format!("{p}.qf1"));
+        self.qf2.save_to(ck, &format!("{p}.qf2"));
+        self.qf1_target.save_to(ck, &format!("{p}.qf1_target"));
+        self.qf2_target.save_to(ck, &format!("{p}.qf2_target"));
+        self.actor_opt.save_to(ck, &format!("{p}.actor_opt"));
+        self.qf1_opt.save_to(ck, &format!("{p}.qf1_opt"));
+        self.qf2_opt.save_to(ck, &format!("{p}.qf2_opt"));
+        self.temperature_opt
+            .save_to(ck, &format!("{p}.temperature_opt"));
+        ck.put_f32(&format!("{p}.log_temperature"), &[self.log_temperature]);
+        self.rng.save_to(ck, &format!("{p}.rng"));
+        ck.put_u64(&format!("{p}.updates"), self.updates);
+    }
+    fn load_from(&mut self, ck: &super::checkpoint::Checkpoint, p: &str) -> Result<()> {
+        self.actor.load_from(ck, &format!("{p}.actor"))?;
+        self.qf1.load_from(ck, &format!("{p}.qf1"))?;
+        self.qf2.load_from(ck, &format!("{p}.qf2"))?;
+        self.qf1_target.load_from(ck, &format!("{p}.qf1_target"))?;
+        self.qf2_target.load_from(ck, &format!("{p}.qf2_target"))?;
+        self.actor_opt.load_from(ck, &format!("{p}.actor_opt"))?;
+        self.qf1_opt.load_from(ck, &format!("{p}.qf1_opt"))?;
+        self.qf2_opt.load_from(ck, &format!("{p}.qf2_opt"))?;
+        self.temperature_opt
+            .load_from(ck, &format!("{p}.temperature_opt"))?;
+        self.log_temperature = ck.f32(&format!("{p}.log_temperature"), Some(1))?[0];
+        self.rng.load_from(ck, &format!("{p}.rng"))?;
+        self.updates = ck.u64(&format!("{p}.updates"))?;
+        Ok(())
+    }
+}

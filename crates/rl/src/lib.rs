@@ -1,0 +1,7 @@
+//! uav-isac's learning layer, generic over [`uav_isac_sim::env::Env`]: [`nn`] holds the
+//! dense networks with their hand-written gradients and optimisers (f32 through gemm, bf16 on
+//! AMX tiles), [`agents`] SAC (Algorithm 1) and A2C under one training driver, their
+//! checkpoints and their policies on disk.
+
+pub mod agents;
+pub mod nn;

@@ -1,0 +1,22 @@
+//! Small neural-network kit for the agents: a multilayer perceptron with explicit forward and
+//! backward passes over flat `f32` parameter buffers, and optimisers that update those buffers
+//! in place. No autograd graph is built: each phase of an update computes exactly the gradients
+//! it needs. Matrix products go through the `gemm` crate (the kernels candle uses on CPU), or
+//! in bf16 through the AMX kernel of `amx.rs` when a network's [`Precision`] asks for it;
+//! candle is the tensor and serialisation layer (safetensors) and the reference the gradients
+//! are tested against.
+
+#[cfg(target_arch = "x86_64")]
+pub mod amx;
+pub mod kernels;
+pub mod linalg;
+pub mod mlp;
+pub mod norm;
+pub mod optim;
+pub mod precision;
+pub mod product;
+pub mod store;
+
+pub use mlp::{Mlp, MlpCache};
+pub use optim::{Adam, GradClip, RmsProp};
+pub use precision::Precision;

@@ -1,0 +1,163 @@
+//! The library's error type: every fallible public function returns [`Result`].
+//!
+//! Messages are written for the person who typed the bad value: they name the parameter (or
+//! file, or key) and the valid range, so the binary can print them unchanged.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in the library.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A parameter is outside its valid range or inconsistent with another one.
+    #[error("invalid parameter `{name}` = {value}: {reason}")]
+    InvalidParam {
+        name: String,
+        value: String,
+        reason: String,
+    },
+    /// A `--set` name or YAML key that no parameter has (`hint`: " (did you mean …?)" when a
+    /// valid name is close).
+    #[error("unknown parameter `{name}`{hint}; valid names: {valid}")]
+    UnknownParam {
+        name: String,
+        hint: String,
+        valid: String,
+    },
+    /// A YAML document that does not parse or does not match the expected shape.
+    #[error("{path}: {message}")]
+    Yaml { path: String, message: String },
+    /// An I/O failure on a named file. The OS error is part of the message (not a separate
+    /// cause), so a printed cause chain says it once.
+    #[error("{path}: {err}")]
+    Io { path: PathBuf, err: std::io::Error },
+    /// A Parquet/DataFrame failure on a named file (or `<what>` for a table being built).
+    #[error("{path}: {message}")]
+    Table { path: PathBuf, message: String },
+    /// A tensor (safetensors) that cannot be written, read or used.
+    #[error("{path}: {message}")]
+    Tensor { path: PathBuf, message: String },
+    /// A figure that cannot be drawn.
+    #[error("figure {figure}: drawing failed: {message}")]
+    Plot { figure: String, message: String },
+    /// A thread pool that cannot be built.
+    #[error("thread pool: {message}")]
+    Pool { message: String },
+    /// A generated-table marker in a Markdown file that cannot be used (`FILE:LINE`).
+    #[error("{location}: {message}")]
+    DocTable { location: String, message: String },
+    /// A non-finite value appeared where a finite one is required.
+    #[error("non-finite {quantity} at {location}")]
+    NonFinite { quantity: String, location: String },
+    /// A training checkpoint that cannot be written, read or used for this run.
+    #[error("checkpoint {path}: {message}")]
+    Checkpoint { path: PathBuf, message: String },
+    /// Training stopped on request (SIGTERM, SIGUSR1, SIGINT) after saving a checkpoint.
+    #[error("interrupted after episode {episode}; state saved in {checkpoint} (run the same command again to resume)")]
+    Interrupted { checkpoint: PathBuf, episode: usize },
+    /// An action or observation buffer of the wrong length.
+    #[error("{what}: expected length {expected}, got {got}")]
+    Shape {
+        what: &'static str,
+        expected: usize,
+        got: usize,
+    },
+}
+
+/// The library's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    pub fn param(name: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
+        Error::InvalidParam {
+            name: name.to_string(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+
+    pub fn table(path: impl Into<PathBuf>, e: impl std::fmt::Display) -> Self {
+        Error::Table {
+            path: path.into(),
+            message: e.to_string(),
+        }
+    }
+
+    pub fn tensor(path: impl Into<PathBuf>, e: impl std::fmt::Display) -> Self {
+        Error::Tensor {
+            path: path.into(),
+            message: e.to_string(),
+        }
+    }
+
+    pub fn plot(figure: &str, e: impl std::fmt::Debug) -> Self {
+        Error::Plot {
+            figure: figure.to_string(),
+            message: format!("{e:?}"),
+        }
+    }
+
+    pub fn pool(e: impl std::fmt::Display) -> Self {
+        Error::Pool {
+            message: e.to_string(),
+        }
+    }
+
+    /// An unknown name among `valid` (comma separated), with the closest valid one as a hint.
+    pub fn unknown(name: &str, valid: &str) -> Self {
+        let bare = name.rsplit('.').next().unwrap_or(name);
+        let prefix = &name[..name.len() - bare.len()];
+        let hint = valid
+            .split(',')
+            .map(str::trim)
+            .filter(|v| !v.is_empty())
+            .map(|v| (edit_distance(bare, v), v))
+            .filter(|&(d, v)| d <= 3.max(bare.len() / 3) || v.starts_with(bare))
+            .min()
+            .map(|(_, v)| format!(" (did you mean `{prefix}{v}`?)"))
+            .unwrap_or_default();
+        Error::UnknownParam {
+            name: name.to_string(),
+            hint,
+            valid: valid.to_string(),
+        }
+    }
+
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            err: source,
+        }
+    }
+}
+
+/// Levenshtein distance between two names (for "did you mean" hints).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + (ca != cb) as usize).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_names_suggest_the_closest_valid_one() {
+        let e = Error::unknown("sigma_req", "k_users, sigma_req_m, gamma_th_db").to_string();
+        assert!(e.contains("did you mean `sigma_req_m`?"), "{e}");
+        let e = Error::unknown("sac.batchsize", "hidden, batch_size, tau").to_string();
+        assert!(e.contains("did you mean `sac.batch_size`?"), "{e}");
+        let e = Error::unknown("zzzzzz", "k_users, mx").to_string();
+        assert!(!e.contains("did you mean"), "{e}");
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+    }
+}
