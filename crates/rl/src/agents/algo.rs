@@ -123,6 +123,49 @@ impl AlgoConfig {
         }
     }
 
+    /// Every tensor `policy.safetensors` holds for this configuration at these dimensions:
+    /// name, shape, and whether it must be there (A2C's observation statistics exist only
+    /// with `normalize_obs`). Loading checks a file against it.
+    pub fn policy_tensors(
+        &self,
+        obs_dim: usize,
+        act_dim: usize,
+    ) -> Vec<(String, Vec<usize>, bool)> {
+        let sizes = |i: usize, o: usize| [vec![i], self.hidden().to_vec(), vec![o]].concat();
+        let mlp = |prefix: &str, sizes: Vec<usize>| -> Vec<(String, Vec<usize>, bool)> {
+            (0..sizes.len() - 1)
+                .flat_map(|l| {
+                    [
+                        (
+                            format!("{prefix}.{l}.weight"),
+                            vec![sizes[l + 1], sizes[l]],
+                            true,
+                        ),
+                        (format!("{prefix}.{l}.bias"), vec![sizes[l + 1]], true),
+                    ]
+                })
+                .collect()
+        };
+        let mut t = mlp("actor", sizes(obs_dim, self.actor_outputs(act_dim)));
+        match self {
+            AlgoConfig::Sac(_) => {
+                for p in ["qf1", "qf2", "qf1_target", "qf2_target"] {
+                    t.extend(mlp(p, sizes(obs_dim + act_dim, 1)));
+                }
+                t.push(("log_temperature".into(), vec![1], true));
+                t
+            }
+            AlgoConfig::A2c(c) => {
+                t.extend(mlp("value", sizes(obs_dim, 1)));
+                t.push(("log_std".into(), vec![act_dim], true));
+                for stat in ["obs_norm.mean", "obs_norm.std"] {
+                    t.push((stat.into(), vec![obs_dim], c.normalize_obs));
+                }
+                t
+            }
+        }
+    }
+
     /// Applies a profile's network widths and precision (None: keep).
     pub fn with_profile(mut self, hidden: Option<&[usize]>, precision: Option<Precision>) -> Self {
         let (h, p) = match &mut self {

@@ -20,7 +20,7 @@ use uav_isac_sim::params::SystemParams;
 
 /// Everything needed to rebuild a trained agent and its environment (`config.yaml`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(from = "RunConfigFile", into = "RunConfigFile")]
+#[serde(try_from = "RunConfigFile", into = "RunConfigFile")]
 pub struct RunConfig {
     pub seed: u64,
     pub episodes: usize,
@@ -50,14 +50,22 @@ struct RunConfigFile {
     version: String,
 }
 
-impl From<RunConfigFile> for RunConfig {
-    fn from(f: RunConfigFile) -> Self {
-        // A missing section means the algorithm's defaults (as training reads it).
-        let learner = match f.algo {
-            Algo::Sac => AlgoConfig::Sac(f.sac.unwrap_or_default()),
-            Algo::A2c => AlgoConfig::A2c(f.a2c.unwrap_or_default()),
+impl TryFrom<RunConfigFile> for RunConfig {
+    type Error = String;
+    fn try_from(f: RunConfigFile) -> std::result::Result<Self, String> {
+        // A missing section means the algorithm's defaults (as training reads it); another
+        // algorithm's section is a contradiction, not something to ignore.
+        let learner = match (f.algo, f.sac, f.a2c) {
+            (Algo::Sac, sac, None) => AlgoConfig::Sac(sac.unwrap_or_default()),
+            (Algo::A2c, None, a2c) => AlgoConfig::A2c(a2c.unwrap_or_default()),
+            (algo, _, _) => {
+                return Err(format!(
+                    "algo is {} but the file has another algorithm's section",
+                    algo.name()
+                ))
+            }
         };
-        RunConfig {
+        Ok(RunConfig {
             seed: f.seed,
             episodes: f.episodes,
             obs_dim: f.obs_dim,
@@ -65,7 +73,7 @@ impl From<RunConfigFile> for RunConfig {
             params: f.params,
             learner,
             version: f.version,
-        }
+        })
     }
 }
 
@@ -114,8 +122,75 @@ impl RunConfig {
                 "not a run directory (no config.yaml; `uav-isac train --out DIR` writes one)",
             ));
         }
-        uav_isac_sim::yaml::parse_file(&path)
+        let cfg: RunConfig = uav_isac_sim::yaml::parse_file(&path)?;
+        cfg.check().map_err(|e| Error::Yaml {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Ok(cfg)
     }
+
+    /// Checks that the parameters are valid and give the recorded dimensions, and that the
+    /// hyperparameters are valid: a hand-edited `config.yaml` (another K, say) is refused
+    /// before any weight is read.
+    pub fn check(&self) -> Result<()> {
+        let env = IsacEnv::new(self.params.clone())?;
+        for (name, recorded, actual) in [
+            ("obs_dim", self.obs_dim, env.obs_dim()),
+            ("act_dim", self.act_dim, env.act_dim()),
+        ] {
+            if recorded != actual {
+                return Err(Error::param(
+                    name,
+                    recorded,
+                    format!(
+                        "the parameters (k_users = {}) give {name} = {actual}; the file was \
+                         edited or belongs to another run",
+                        self.params.k_users
+                    ),
+                ));
+            }
+        }
+        self.learner.validate()
+    }
+}
+
+/// Checks the tensors of `path` against what `cfg` says the file holds: every expected name
+/// present with its shape, nothing else.
+fn check_tensors(cfg: &RunConfig, tensors: &HashMap<String, Tensor>, path: &Path) -> Result<()> {
+    let expected = cfg.learner.policy_tensors(cfg.obs_dim, cfg.act_dim);
+    for (name, shape, required) in &expected {
+        match tensors.get(name) {
+            None if *required => {
+                return Err(Error::tensor(path, format!("missing tensor `{name}`")))
+            }
+            Some(t) if t.dims() != shape.as_slice() => {
+                return Err(Error::tensor(
+                    path,
+                    format!(
+                        "tensor `{name}` has shape {:?}, but config.yaml gives {shape:?}",
+                        t.dims()
+                    ),
+                ))
+            }
+            _ => {}
+        }
+    }
+    let mut unknown: Vec<&String> = tensors
+        .keys()
+        .filter(|k| !expected.iter().any(|(n, _, _)| n == *k))
+        .collect();
+    unknown.sort();
+    if let Some(name) = unknown.first() {
+        return Err(Error::tensor(
+            path,
+            format!(
+                "unexpected tensor `{name}` for a {} run of config.yaml",
+                cfg.algo().name()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn scalar(x: f32) -> candle_core::Result<Tensor> {
@@ -196,6 +271,7 @@ impl LearnedPolicy {
         let cfg = RunConfig::load(dir)?;
         let path = dir.join("policy.safetensors");
         let tensors = store::load(&path)?;
+        check_tensors(&cfg, &tensors, &path)?;
         let actor = store::mlp_from_tensors("actor", &cfg.actor_sizes(), &tensors, &path)?;
         if actor.params.iter().any(|p| !p.is_finite()) {
             return Err(Error::NonFinite {

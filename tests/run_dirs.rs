@@ -1,0 +1,219 @@
+//! Everything read from a run directory or a checkpoint is checked before use: an edited
+//! config, truncated or reshaped weights, another run's files — each a one-line error naming
+//! the file, never a panic.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_uav-isac"))
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("uav-isac-rundirs-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A tiny finished run of `algo` with hidden widths `h`.
+fn train(algo: &str, out: &Path, h: usize, extra: &[&str]) {
+    let o = bin()
+        .args(["train", "--algo", algo, "--episodes", "2", "--seed", "1"])
+        .args(["--set", "n_slots=10", "--progress", "never", "--hp"])
+        .arg(format!("hidden=[{h}, {h}]"))
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+fn copy_run(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for f in ["config.yaml", "policy.safetensors", "curve.parquet"] {
+        std::fs::copy(from.join(f), to.join(f)).unwrap();
+    }
+}
+
+fn evaluate(scheme: &str, dir: &Path) -> Output {
+    bin()
+        .args([
+            "evaluate",
+            "--scheme",
+            scheme,
+            "--episodes",
+            "1",
+            "--policy",
+        ])
+        .arg(dir)
+        .output()
+        .unwrap()
+}
+
+/// Fails with one error line that contains each of `needles`, and no panic.
+fn assert_clear_error(o: &Output, needles: &[&str], case: &str) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{case}: succeeded");
+    assert!(!err.contains("panicked"), "{case}: {err}");
+    let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
+    assert_eq!(errors.len(), 1, "{case}: {err}");
+    for n in needles {
+        assert!(errors[0].contains(n), "{case}: `{n}` not in {err}");
+    }
+}
+
+fn edit(path: &Path, from: &str, to: &str) {
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(text.contains(from), "{from:?} not in {}", path.display());
+    std::fs::write(path, text.replacen(from, to, 1)).unwrap();
+}
+
+#[test]
+fn corrupted_run_directories_are_clear_errors() {
+    let root = tmpdir("corrupt");
+    let (sac, a2c, narrow) = (root.join("sac"), root.join("a2c"), root.join("narrow"));
+    train(
+        "sac",
+        &sac,
+        16,
+        &["--hp", "batch_size=8", "--hp", "learning_starts=5"],
+    );
+    train("a2c", &a2c, 16, &[]);
+    train(
+        "sac",
+        &narrow,
+        8,
+        &["--hp", "batch_size=8", "--hp", "learning_starts=5"],
+    );
+    assert!(evaluate("sac", &sac).status.success());
+
+    type Corrupt = fn(&Path, &Path, &Path);
+    let cases: [(&str, Corrupt, &[&str]); 9] = [
+        (
+            "config of another K",
+            |d, _, _| edit(&d.join("config.yaml"), "k_users: 6", "k_users: 9"),
+            &["config.yaml", "obs_dim", "k_users = 9"],
+        ),
+        (
+            "config of other widths",
+            |d, _, _| edit(&d.join("config.yaml"), "- 16\n", "- 32\n"),
+            &["policy.safetensors", "shape"],
+        ),
+        (
+            "config of another algorithm",
+            |d, _, _| edit(&d.join("config.yaml"), "algo: sac", "algo: a2c"),
+            &["config.yaml", "another algorithm"],
+        ),
+        (
+            "section renamed to the other algorithm",
+            |d, _, _| {
+                edit(&d.join("config.yaml"), "algo: sac", "algo: a2c");
+                edit(&d.join("config.yaml"), "\nsac:", "\na2c:");
+            },
+            &["config.yaml"],
+        ),
+        (
+            "truncated weights",
+            |d, _, _| {
+                let p = d.join("policy.safetensors");
+                let bytes = std::fs::read(&p).unwrap();
+                std::fs::write(&p, &bytes[..bytes.len() / 2]).unwrap();
+            },
+            &["policy.safetensors"],
+        ),
+        (
+            "empty weights",
+            |d, _, _| std::fs::write(d.join("policy.safetensors"), b"").unwrap(),
+            &["policy.safetensors"],
+        ),
+        (
+            "weights of other widths",
+            |d, _, n| {
+                std::fs::copy(n.join("policy.safetensors"), d.join("policy.safetensors")).unwrap();
+            },
+            &["policy.safetensors", "shape"],
+        ),
+        (
+            "weights of another algorithm",
+            |d, a, _| {
+                std::fs::copy(a.join("policy.safetensors"), d.join("policy.safetensors")).unwrap();
+            },
+            &["policy.safetensors", "tensor"],
+        ),
+        (
+            "malformed config",
+            |d, _, _| std::fs::write(d.join("config.yaml"), "algo: [").unwrap(),
+            &["config.yaml"],
+        ),
+    ];
+    for (i, (case, corrupt, needles)) in cases.iter().enumerate() {
+        let dir = root.join(format!("case{i}"));
+        copy_run(&sac, &dir);
+        corrupt(&dir, &a2c, &narrow);
+        assert_clear_error(&evaluate("sac", &dir), needles, case);
+    }
+}
+
+#[test]
+fn corrupted_checkpoints_are_clear_errors() {
+    use uav_isac::agents::checkpoint::Checkpoint;
+    let root = tmpdir("checkpoint");
+    let train_into = |out: &Path| {
+        let mut c = bin();
+        c.args([
+            "train",
+            "--algo",
+            "sac",
+            "--episodes",
+            "3",
+            "--set",
+            "n_slots=10",
+        ])
+        .args([
+            "--hp",
+            "hidden=[8, 8]",
+            "--hp",
+            "batch_size=8",
+            "--progress",
+            "never",
+        ])
+        .arg("--out")
+        .arg(out);
+        c.output().unwrap()
+    };
+    let finished = root.join("finished");
+    assert!(train_into(&finished).status.success());
+    // The run's fingerprint is its resolved configuration, as in config.yaml.
+    let fingerprint = std::fs::read_to_string(finished.join("config.yaml")).unwrap();
+    let mut partial = Checkpoint::new();
+    partial.put_u64("step", 10);
+    let cases: [(&str, Box<dyn Fn(&Path)>, &[&str]); 3] = [
+        (
+            "not a checkpoint",
+            Box::new(|p| std::fs::write(p, b"not a checkpoint").unwrap()),
+            &["checkpoint"],
+        ),
+        (
+            "another run's checkpoint",
+            Box::new(|p| partial.save(p, "algo: a2c").unwrap()),
+            &["checkpoint", "different run"],
+        ),
+        (
+            "this run's checkpoint, arrays missing",
+            Box::new(|p| partial.save(p, &fingerprint).unwrap()),
+            &["checkpoint"],
+        ),
+    ];
+    for (i, (case, write, needles)) in cases.iter().enumerate() {
+        let run = root.join(format!("case{i}"));
+        std::fs::create_dir_all(&run).unwrap();
+        write(&run.join("checkpoint.safetensors"));
+        assert_clear_error(&train_into(&run), needles, case);
+        assert!(
+            !run.join("policy.safetensors").exists(),
+            "{case}: a failed resume wrote a policy"
+        );
+    }
+}
