@@ -64,7 +64,11 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
     let (mean, ci) = summarize(&stats);
     if let Some(path) = out {
         let mut df = episodes_frame(name, &stats)?;
-        io::write_parquet(&path, &mut df, &[("params", params.to_yaml())])?;
+        io::write_parquet(
+            &path,
+            &mut df,
+            &[(uav_isac::results::meta::PARAMS, params.to_yaml())],
+        )?;
         println!("wrote {} episodes to {}", stats.len(), path.display());
     }
     println!("scheme={name} episodes={}", stats.len());
@@ -147,7 +151,11 @@ pub fn trace(a: TraceArgs) -> Result<()> {
     let params = p.resolve_over(actor.base_params())?;
     actor.check_params(&params)?;
     let mut df = traces::trace_episode(&params, actor.make().as_mut(), seed)?;
-    io::write_parquet(&out, &mut df, &[("params", params.to_yaml())])?;
+    io::write_parquet(
+        &out,
+        &mut df,
+        &[(uav_isac::results::meta::PARAMS, params.to_yaml())],
+    )?;
     println!("wrote {} rows to {}", df.height(), out.display());
     Ok(())
 }
@@ -342,7 +350,7 @@ pub fn summary(a: SummaryArgs) -> Result<()> {
         param,
         results,
     } = a;
-    let t = uav_isac::figures::data::Table::sweep_eval(&results, &sweep)?;
+    let t = uav_isac::results::table::Table::sweep_eval(&results, &sweep)?;
     print!("{}", uav_isac::figures::data::aoi_markdown(&t, &param)?);
     Ok(())
 }

@@ -46,7 +46,7 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
     let words: Vec<&str> = spec.split_whitespace().collect();
     match words.as_slice() {
         ["aoi", sweep, param, rest @ ..] if rest.len() <= 1 => {
-            let t = crate::figures::data::Table::sweep_eval(results, sweep)
+            let t = crate::results::table::Table::sweep_eval(results, sweep)
                 .map_err(|e| e.to_string())?;
             let t = match rest.first() {
                 Some(filter) => t.filtered(filter).map_err(|e| e.to_string())?,
@@ -55,7 +55,7 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
             crate::figures::data::aoi_markdown(&t, param).map_err(|e| e.to_string())
         }
         ["aoi-by", sweep, param, by, filter] => {
-            let t = crate::figures::data::Table::sweep_eval(results, sweep)
+            let t = crate::results::table::Table::sweep_eval(results, sweep)
                 .and_then(|t| t.filtered(filter))
                 .map_err(|e| e.to_string())?;
             let by: Vec<&str> = by.split(',').collect();
@@ -65,7 +65,7 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
             let value: f64 = value
                 .parse()
                 .map_err(|_| format!("`{value}` is not a number ({param}'s value)"))?;
-            let t = crate::figures::data::Table::sweep_eval(results, sweep)
+            let t = crate::results::table::Table::sweep_eval(results, sweep)
                 .map_err(|e| e.to_string())?;
             crate::figures::data::seeds_markdown(&t, param, value).map_err(|e| e.to_string())
         }

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
+use crate::results::columns::eval as c;
 use crate::schemes::Scheme;
 use uav_isac_rl::agents::policy::LearnedPolicy;
 use uav_isac_sim::baselines::Policy;
@@ -18,12 +19,12 @@ use uav_isac_sim::params::SystemParams;
 pub fn episode_columns(stats: &[EpisodeStats]) -> Vec<(&'static str, Vec<f64>)> {
     let col = |f: fn(&EpisodeStats) -> f64| stats.iter().map(f).collect::<Vec<f64>>();
     vec![
-        ("mean_aoi", col(|s| s.mean_aoi)),
-        ("mean_sinr_db", col(|s| s.mean_sinr_db)),
-        ("mean_snr_p_db", col(|s| s.mean_snr_p_db)),
-        ("frac_sensed", col(|s| s.frac_sensed)),
-        ("frac_sinr_ok", col(|s| s.frac_sinr_ok)),
-        ("episode_return", col(|s| s.episode_return)),
+        (c::MEAN_AOI, col(|s| s.mean_aoi)),
+        (c::MEAN_SINR_DB, col(|s| s.mean_sinr_db)),
+        (c::MEAN_SNR_P_DB, col(|s| s.mean_snr_p_db)),
+        (c::FRAC_SENSED, col(|s| s.frac_sensed)),
+        (c::FRAC_SINR_OK, col(|s| s.frac_sinr_ok)),
+        (c::EPISODE_RETURN, col(|s| s.episode_return)),
     ]
 }
 
@@ -31,9 +32,9 @@ pub fn episode_columns(stats: &[EpisodeStats]) -> Vec<(&'static str, Vec<f64>)> 
 /// frac_sinr_ok, episode_return.
 pub fn episodes_frame(scheme: &str, stats: &[EpisodeStats]) -> Result<DataFrame> {
     let mut columns = vec![
-        Column::new("scheme".into(), vec![scheme; stats.len()]),
+        Column::new(c::SCHEME.into(), vec![scheme; stats.len()]),
         Column::new(
-            "seed".into(),
+            c::SEED.into(),
             stats.iter().map(|s| s.seed as i64).collect::<Vec<i64>>(),
         ),
     ];

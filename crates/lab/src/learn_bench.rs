@@ -9,6 +9,7 @@
 use polars::prelude::*;
 use rayon::prelude::*;
 
+use crate::results::columns::bench_learn as b;
 use crate::schemes::Scheme;
 use uav_isac_rl::agents::policy::{LearnedPolicy, RunConfig};
 use uav_isac_rl::agents::run::train;
@@ -243,16 +244,16 @@ pub fn point_labels(results: &[LearnPoint]) -> Vec<String> {
 
 /// Reads back a table written by [`frame`] (`bench learn --out`).
 pub fn read_points(path: &std::path::Path) -> Result<Vec<LearnPoint>> {
-    let t = crate::figures::data::Table {
+    let t = crate::results::table::Table {
         df: crate::results::parquet::read_parquet(path)?,
         path: path.to_path_buf(),
     };
-    let point = t.strs("point")?;
-    let seed = t.f64s("train_seed")?;
-    let episode = t.f64s("episode")?;
-    let cpu_s = t.f64s("cpu_s")?;
-    let val_aoi = t.f64s("val_aoi")?;
-    let test_aoi = t.f64s("test_aoi")?;
+    let point = t.strs(b::POINT)?;
+    let seed = t.f64s(b::TRAIN_SEED)?;
+    let episode = t.f64s(b::EPISODE)?;
+    let cpu_s = t.f64s(b::CPU_S)?;
+    let val_aoi = t.f64s(b::VAL_AOI)?;
+    let test_aoi = t.f64s(b::TEST_AOI)?;
     Ok((0..t.height())
         .map(|i| LearnPoint {
             point: point[i].clone(),
@@ -270,23 +271,23 @@ pub fn frame(results: &[LearnPoint]) -> Result<DataFrame> {
     let f = |g: fn(&LearnPoint) -> f64| results.iter().map(g).collect::<Vec<f64>>();
     DataFrame::new_infer_height(vec![
         Column::new(
-            "point".into(),
+            b::POINT.into(),
             results.iter().map(|r| r.point.clone()).collect::<Vec<_>>(),
         ),
         Column::new(
-            "train_seed".into(),
+            b::TRAIN_SEED.into(),
             results
                 .iter()
                 .map(|r| r.train_seed as i64)
                 .collect::<Vec<_>>(),
         ),
         Column::new(
-            "episode".into(),
+            b::EPISODE.into(),
             results.iter().map(|r| r.episode as i64).collect::<Vec<_>>(),
         ),
-        Column::new("cpu_s".into(), f(|r| r.cpu_s)),
-        Column::new("val_aoi".into(), f(|r| r.val_aoi)),
-        Column::new("test_aoi".into(), f(|r| r.test_aoi)),
+        Column::new(b::CPU_S.into(), f(|r| r.cpu_s)),
+        Column::new(b::VAL_AOI.into(), f(|r| r.val_aoi)),
+        Column::new(b::TEST_AOI.into(), f(|r| r.test_aoi)),
     ])
     .map_err(|e| Error::table("<bench learn>", e))
 }

@@ -41,10 +41,6 @@ pub fn checkpoint_path(dir: &Path) -> std::path::PathBuf {
     dir.join("checkpoint.safetensors")
 }
 
-/// Columns of a curve that depend on the machine, not only on the run's specification: kept in
-/// the run directory, left out of the sweep tables.
-pub const MACHINE_DEPENDENT_CURVE_COLUMNS: [&str; 2] = ["wall_s", "cpu_s"];
-
 /// One row per episode: episode, env_steps, return, mean_aoi (= −return / N), wall_s, the
 /// means over the episode's updates of the losses, temperature and entropy, updates, cpu_s and
 /// eval_mean_aoi (the validation AoI where the episode was followed by a validation, else NaN;
@@ -99,7 +95,7 @@ pub fn train_to_dir(
     crate::results::parquet::write_parquet(
         &dir.join("curve.parquet"),
         &mut curve,
-        &[("config", yaml)],
+        &[(crate::results::meta::CONFIG, yaml)],
     )?;
     outcome.agent.save_policy(&dir.join("policy.safetensors"))?;
     match std::fs::remove_file(&checkpointing.path) {

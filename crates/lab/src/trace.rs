@@ -5,6 +5,8 @@
 
 use polars::prelude::*;
 
+use crate::results::columns::{snapshot as s, trace as c};
+
 use uav_isac_sim::baselines::Policy;
 use uav_isac_sim::env::IsacEnv;
 use uav_isac_sim::episode::run_episode;
@@ -92,29 +94,29 @@ pub fn trace_episode(
     let [scheduled, sensed] = c.b;
     let f = |name: &str, v: Vec<f64>| Column::new(name.into(), v);
     DataFrame::new_infer_height(vec![
-        Column::new("slot".into(), slot),
-        Column::new("user".into(), user),
-        f("uav_x", uav_x),
-        f("uav_y", uav_y),
-        f("user_x", user_x),
-        f("user_y", user_y),
-        f("target_x", target_x),
-        f("target_y", target_y),
-        f("beam_x", beam_x),
-        f("beam_y", beam_y),
-        f("rho_target", rho_target),
-        f("rho_user", rho_user),
-        Column::new("scheduled".into(), scheduled),
-        f("sinr", sinr),
-        f("snr_p", snr_p),
-        Column::new("sensed".into(), sensed),
-        Column::new("aoi".into(), aoi),
-        f("kf_x", kf_x),
-        f("kf_y", kf_y),
-        f("kf_vx", kf_vx),
-        f("kf_vy", kf_vy),
-        f("meas_x", meas_x),
-        f("meas_y", meas_y),
+        Column::new(c::SLOT.into(), slot),
+        Column::new(c::USER.into(), user),
+        f(c::UAV_X, uav_x),
+        f(c::UAV_Y, uav_y),
+        f(c::USER_X, user_x),
+        f(c::USER_Y, user_y),
+        f(c::TARGET_X, target_x),
+        f(c::TARGET_Y, target_y),
+        f(c::BEAM_X, beam_x),
+        f(c::BEAM_Y, beam_y),
+        f(c::RHO_TARGET, rho_target),
+        f(c::RHO_USER, rho_user),
+        Column::new(c::SCHEDULED.into(), scheduled),
+        f(c::SINR, sinr),
+        f(c::SNR_P, snr_p),
+        Column::new(c::SENSED.into(), sensed),
+        Column::new(c::AOI.into(), aoi),
+        f(c::KF_X, kf_x),
+        f(c::KF_Y, kf_y),
+        f(c::KF_VX, kf_vx),
+        f(c::KF_VY, kf_vy),
+        f(c::MEAS_X, meas_x),
+        f(c::MEAS_Y, meas_y),
     ])
     .map_err(|e| Error::table("<trace>", e))
 }
@@ -176,11 +178,11 @@ pub fn snapshot(
     value.push(0.0);
     ok.push(info.sensed);
     DataFrame::new_infer_height(vec![
-        Column::new("kind".into(), kind),
-        Column::new("x".into(), x),
-        Column::new("y".into(), y),
-        Column::new("value".into(), value),
-        Column::new("ok".into(), ok),
+        Column::new(s::KIND.into(), kind),
+        Column::new(s::X.into(), x),
+        Column::new(s::Y.into(), y),
+        Column::new(s::VALUE.into(), value),
+        Column::new(s::OK.into(), ok),
     ])
     .map_err(|e| Error::table("<snapshot>", e))
 }

@@ -1,141 +1,22 @@
-//! Reading the sweep tables for plotting, and the aggregates the figures show.
+//! The aggregates the figures and the generated docs show: means with confidence intervals by
+//! scheme and parameter, smoothing, and Markdown tables.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
 
-use polars::prelude::*;
-
-use uav_isac_sim::error::{Error, Result};
+use crate::results::table::Table;
+use uav_isac_sim::error::Result;
 use uav_isac_sim::stats::{ci95_half_width, mean};
 
-/// A loaded table and where it came from (for error messages).
-pub struct Table {
-    pub df: DataFrame,
-    pub path: PathBuf,
-}
-
-impl Table {
-    /// Loads the evaluation table of `sweep` (`results/<sweep>.parquet`, one row per episode).
-    pub fn sweep_eval(results: &Path, sweep: &str) -> Result<Self> {
-        Self::load(
-            results,
-            &format!("{sweep}{}", crate::sweep::collect::suffix::EVAL),
-            sweep,
-        )
-    }
-
-    /// Loads `results/<file>`; a missing file names the sweep that produces it.
-    pub fn load(results: &Path, file: &str, sweep: &str) -> Result<Self> {
-        let path = super::table_path(results, file, sweep)?;
-        let df = crate::results::parquet::read_parquet(&path)?;
-        Ok(Table { df, path })
-    }
-
-    fn err(&self, e: impl std::fmt::Display) -> Error {
-        Error::table(&self.path, e)
-    }
-
-    fn column(&self, name: &str) -> Result<&Column> {
-        self.df.column(name).map_err(|_| {
-            self.err(format!(
-                "no column `{name}` (columns: {})",
-                self.df
-                    .get_column_names()
-                    .iter()
-                    .map(|s| s.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))
-        })
-    }
-
-    /// A numeric column as f64 (nulls are an error).
-    pub fn f64s(&self, name: &str) -> Result<Vec<f64>> {
-        let c = self
-            .column(name)?
-            .cast(&DataType::Float64)
-            .map_err(|e| self.err(format!("column `{name}`: {e}")))?;
-        let ca = c.f64().map_err(|e| self.err(e))?;
-        (0..ca.len())
-            .map(|i| {
-                ca.get(i)
-                    .ok_or_else(|| self.err(format!("null in column `{name}`")))
-            })
-            .collect()
-    }
-
-    /// The `scheme` column, every entry a registered scheme (an unknown one is an error, so
-    /// no scheme silently drops out of a figure or a summary).
-    pub fn schemes(&self) -> Result<Vec<String>> {
-        let names = self.strs("scheme")?;
-        if let Some(bad) = names
-            .iter()
-            .find(|n| n.parse::<crate::schemes::Scheme>().is_err())
-        {
-            return Err(self.err(format!(
-                "unknown scheme `{bad}` (registered: {})",
-                crate::schemes::Scheme::valid_names()
-            )));
-        }
-        Ok(names)
-    }
-
-    /// A string column.
-    pub fn strs(&self, name: &str) -> Result<Vec<String>> {
-        let ca = self
-            .column(name)?
-            .str()
-            .map_err(|e| self.err(format!("column `{name}`: {e}")))?;
-        (0..ca.len())
-            .map(|i| {
-                ca.get(i)
-                    .map(String::from)
-                    .ok_or_else(|| self.err(format!("null in column `{name}`")))
-            })
-            .collect()
-    }
-
-    /// The rows where every `name=value` of the comma-separated `filter` holds (numbers compared
-    /// as numbers, anything else as text).
-    pub fn filtered(&self, filter: &str) -> Result<Table> {
-        let mut keep = vec![true; self.height()];
-        for cond in filter.split(',') {
-            let (name, value) = cond
-                .split_once('=')
-                .ok_or_else(|| self.err(format!("filter `{cond}`: expected NAME=VALUE")))?;
-            let column = self.column(name)?;
-            let hits: Vec<bool> =
-                match (column.dtype().is_primitive_numeric(), value.parse::<f64>()) {
-                    (true, Ok(v)) => self.f64s(name)?.iter().map(|x| *x == v).collect(),
-                    _ => self.strs(name)?.iter().map(|x| x == value).collect(),
-                };
-            keep.iter_mut().zip(hits).for_each(|(k, h)| *k &= h);
-        }
-        let mask = BooleanChunked::from_slice("keep".into(), &keep);
-        let df = self.df.filter(&mask).map_err(|e| self.err(e))?;
-        if df.height() == 0 {
-            return Err(self.err(format!("no rows where {filter}")));
-        }
-        Ok(Table {
-            df,
-            path: self.path.clone(),
-        })
-    }
-
-    /// The base parameters of the sweep that wrote this table (its `sweep_spec` metadata):
-    /// values derived for a figure come from the sweep's own parameters, not the defaults.
-    pub fn sweep_base_params(&self) -> Result<uav_isac_sim::SystemParams> {
-        let spec = crate::results::parquet::read_parquet_metadata(&self.path, "sweep_spec")?
-            .ok_or_else(|| self.err("no `sweep_spec` metadata (not a sweep table)"))?;
-        let file: crate::sweep::SweepFile =
-            uav_isac_sim::yaml::parse(&spec, &format!("{} (sweep_spec)", self.path.display()))?;
-        file.base_params()
-            .map_err(|(name, e)| self.err(format!("base.{name}: {e}")))
-    }
-
-    pub fn height(&self) -> usize {
-        self.df.height()
-    }
+/// The base parameters of the sweep that wrote `t` (its `sweep_spec` metadata): values derived
+/// for a figure come from the sweep's own parameters, not the defaults.
+pub fn sweep_base_params(t: &Table) -> Result<uav_isac_sim::SystemParams> {
+    let spec = t
+        .metadata(crate::results::meta::SWEEP_SPEC)?
+        .ok_or_else(|| t.err("no `sweep_spec` metadata (not a sweep table)"))?;
+    let origin = format!("{} (sweep_spec)", t.path.display());
+    let file: crate::sweep::SweepFile = uav_isac_sim::yaml::parse(&spec, &origin)?;
+    file.base_params()
+        .map_err(|(name, e)| t.err(format!("base.{name}: {e}")))
 }
 
 /// Per scheme, sorted by x: (x, mean of y, 95 % CI half-width of y).

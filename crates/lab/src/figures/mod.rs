@@ -3,6 +3,7 @@
 //! colour, marker and line style per scheme in every figure.
 
 pub mod data;
+mod draw;
 pub mod plots;
 pub mod style;
 
@@ -76,19 +77,6 @@ pub const FIGURES: &[FigureDef] = &[
         sweep: "users",
     },
 ];
-
-/// The table a figure needs, with a message naming the sweep that produces it when missing.
-pub fn table_path(results: &Path, file: &str, sweep: &str) -> Result<PathBuf> {
-    let p = results.join(file);
-    if p.exists() {
-        Ok(p)
-    } else {
-        Err(Error::table(
-            p,
-            format!("missing; it is produced by `uav-isac sweep sweeps/{sweep}.yaml` (or `make figures`)"),
-        ))
-    }
-}
 
 /// Renders the figures (all, or the one named `only`) from `results` into `out`; returns the
 /// files written. A figure whose table is missing fails with a message naming its sweep.

@@ -1,3 +1,77 @@
-//! The result tables: how they are written and read.
+//! The result tables' contract: each table's file name ([`SweepTable`]), its columns
+//! ([`columns`]) and its metadata keys ([`meta`]) are defined here once. The sweep writes
+//! through it; figures, generated docs, `bench learn` and the Python package read through it
+//! ([`table::Table`]). Tables and job specifications of older versions are brought up to the
+//! current form in one place, [`migrate`].
 
+pub mod columns;
+pub mod migrate;
 pub mod parquet;
+pub mod table;
+
+use std::path::{Path, PathBuf};
+
+/// A sweep's merged tables, `<sweep><suffix>` in the results directory, by the kind of job
+/// they merge.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SweepTable {
+    /// Evaluations: one row per episode (`<sweep>.parquet`).
+    Eval,
+    /// Trainings: one row per training episode.
+    Curves,
+    /// Traces: one row per slot and user.
+    Traces,
+    /// Snapshots: topology and EIRP at one slot.
+    Snapshots,
+}
+
+impl SweepTable {
+    pub const ALL: [SweepTable; 4] = [
+        SweepTable::Eval,
+        SweepTable::Curves,
+        SweepTable::Traces,
+        SweepTable::Snapshots,
+    ];
+
+    pub fn suffix(self) -> &'static str {
+        match self {
+            SweepTable::Eval => ".parquet",
+            SweepTable::Curves => "_curves.parquet",
+            SweepTable::Traces => "_traces.parquet",
+            SweepTable::Snapshots => "_snapshots.parquet",
+        }
+    }
+
+    /// The file name of `sweep`'s table.
+    pub fn file_name(self, sweep: &str) -> String {
+        format!("{sweep}{}", self.suffix())
+    }
+
+    /// Where `sweep`'s table is under `results`.
+    pub fn path(self, results: &Path, sweep: &str) -> PathBuf {
+        results.join(self.file_name(sweep))
+    }
+}
+
+/// Key-value metadata keys of the tables.
+pub mod meta {
+    /// Every table: the crate version that wrote it.
+    pub const CRATE_VERSION: &str = "crate_version";
+    /// Merged tables: the commit of the checkout, when known.
+    pub const GIT_COMMIT: &str = "git_commit";
+    /// Merged tables: the sweep's name and its specification (YAML).
+    pub const SWEEP: &str = "sweep";
+    pub const SWEEP_SPEC: &str = "sweep_spec";
+    /// A job's result: its id and canonical specification (YAML).
+    pub const JOB_ID: &str = "job_id";
+    pub const JOB_SPEC: &str = "job_spec";
+    /// A run directory's curve: the run's configuration (YAML).
+    pub const CONFIG: &str = "config";
+    /// `evaluate --out` and `trace --out`: the parameters (YAML).
+    pub const PARAMS: &str = "params";
+}
+
+/// The crate version written into every table.
+pub fn crate_version() -> String {
+    env!("CARGO_PKG_VERSION").to_string()
+}

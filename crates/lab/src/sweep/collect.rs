@@ -10,7 +10,8 @@ use polars::prelude::*;
 
 use super::job::{JobKind, Layout};
 use super::spec::Expanded;
-use crate::runs::MACHINE_DEPENDENT_CURVE_COLUMNS;
+use crate::results::columns::job as columns;
+use crate::results::{crate_version, meta, migrate, SweepTable};
 use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::yaml::Value;
 
@@ -54,9 +55,9 @@ fn annotate(df: &mut DataFrame, exp: &Expanded, id: &str, path: &std::path::Path
         .find(|j| j.id == id)
         .expect("job of this sweep");
     let mut cols = vec![
-        Column::new("job_id".into(), vec![id; h]),
+        Column::new(columns::JOB_ID.into(), vec![id; h]),
         Column::new(
-            "train_seed".into(),
+            columns::TRAIN_SEED.into(),
             vec![
                 if job.spec.depends_on.is_some() || job.spec.kind == JobKind::Train {
                     job.spec.seed as i64
@@ -69,7 +70,7 @@ fn annotate(df: &mut DataFrame, exp: &Expanded, id: &str, path: &std::path::Path
     ];
     if job.spec.kind != JobKind::Eval {
         cols.push(Column::new(
-            "scheme".into(),
+            columns::SCHEME.into(),
             vec![job.spec.scheme.as_str(); h],
         ));
     }
@@ -87,35 +88,24 @@ fn annotate(df: &mut DataFrame, exp: &Expanded, id: &str, path: &std::path::Path
     Ok(())
 }
 
-/// File names of a sweep's merged tables, `<sweep><suffix>`, by the kind of job they merge.
-pub mod suffix {
-    /// Evaluations: one row per episode.
-    pub const EVAL: &str = ".parquet";
-    /// Trainings: one row per training episode.
-    pub const CURVES: &str = "_curves.parquet";
-    /// Traces: one row per slot and user.
-    pub const TRACES: &str = "_traces.parquet";
-    /// Snapshots: topology and EIRP at one slot.
-    pub const SNAPSHOTS: &str = "_snapshots.parquet";
-}
-
 /// Merges the done jobs of `exp` into `<root>/<name>*.parquet`.
 pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
     let mut out = Collected::default();
     let mut meta = vec![
-        ("crate_version", env!("CARGO_PKG_VERSION").to_string()),
-        ("sweep", exp.name.clone()),
-        ("sweep_spec", exp.spec_yaml.clone()),
+        (meta::CRATE_VERSION, crate_version()),
+        (meta::SWEEP, exp.name.clone()),
+        (meta::SWEEP_SPEC, exp.spec_yaml.clone()),
     ];
     if let Some(c) = git_commit() {
-        meta.push(("git_commit", c));
+        meta.push((meta::GIT_COMMIT, c));
     }
-    for (kind, suffix) in [
-        (JobKind::Eval, suffix::EVAL),
-        (JobKind::Train, suffix::CURVES),
-        (JobKind::Trace, suffix::TRACES),
-        (JobKind::Snapshot, suffix::SNAPSHOTS),
-    ] {
+    for table in SweepTable::ALL {
+        let kind = match table {
+            SweepTable::Eval => JobKind::Eval,
+            SweepTable::Curves => JobKind::Train,
+            SweepTable::Traces => JobKind::Trace,
+            SweepTable::Snapshots => JobKind::Snapshot,
+        };
         let mut merged: Option<DataFrame> = None;
         let mut any = false;
         for job in exp.jobs.iter().filter(|j| j.spec.kind == kind) {
@@ -127,14 +117,7 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
             }
             let mut df = crate::results::parquet::read_parquet(&path)?;
             if kind == JobKind::Train {
-                // Training results of versions before 0.2.0 kept the wall clock; the merged
-                // tables hold only what the job's specification determines.
-                df = df.drop_many(MACHINE_DEPENDENT_CURVE_COLUMNS);
-                if df.column("eval_mean_aoi").is_err() {
-                    // Curves written before commit 933126b had no validation column.
-                    let nan = Column::new("eval_mean_aoi".into(), vec![f64::NAN; df.height()]);
-                    df.with_column(nan).map_err(|e| Error::table(&path, e))?;
-                }
+                df = migrate::job_curve(df, &path)?;
             }
             annotate(&mut df, exp, &job.id, &path)?;
             match &mut merged {
@@ -146,7 +129,7 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
         }
         if let (true, Some(mut df)) = (any, merged) {
             df.rechunk_mut();
-            let path = layout.root.join(format!("{}{suffix}", exp.name));
+            let path = table.path(&layout.root, &exp.name);
             crate::results::parquet::write_parquet(&path, &mut df, &meta)?;
             out.written.push(path);
         }

@@ -461,36 +461,14 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
                 job.id
             ));
         }
-        // The job runs on a plain thread of its own: rayon pools used inside it (polars' I/O
-        // pool, the evaluation's one-thread pool) then block that thread instead of letting
-        // this pool's worker steal and nest further jobs while it waits.
-        let worker = rayon::current_thread_index();
-        let result = std::thread::scope(|s| {
-            s.spawn(|| {
-                run_job(
-                    job,
-                    layout,
-                    &mut |d, t| reporter.advance(worker, d, t),
-                    &opts.checkpoint,
-                )
-            })
-            .join()
-        });
-        let outcome = match result {
-            Ok(Ok(())) => Ok(()),
-            Ok(Err(e @ Error::Interrupted { .. })) => {
+        let outcome = match run_isolated(job, layout, &reporter, opts) {
+            Outcome::Interrupted(e) => {
                 reporter.line(format!("interrupted {} {}: {e}", job.label(), job.id));
                 summary.lock().unwrap().interrupted.push(job.id.clone());
                 return;
             }
-            Ok(Err(e)) => Err(e.to_string()),
-            Err(p) => Err(format!(
-                "panicked: {}",
-                p.downcast_ref::<String>()
-                    .cloned()
-                    .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                    .unwrap_or_default()
-            )),
+            Outcome::Done => Ok(()),
+            Outcome::Failed(msg) => Err(msg),
         };
         match outcome {
             Ok(()) => {
@@ -524,6 +502,45 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
     s.failed.sort();
     s.interrupted.sort();
     Ok(s)
+}
+
+/// How one job's run ended.
+enum Outcome {
+    Done,
+    /// Stopped on request after a checkpoint (the message says where).
+    Interrupted(Error),
+    /// An error or a panic, as the failure record states it.
+    Failed(String),
+}
+
+/// Runs `job` on a plain thread of its own: rayon pools used inside it (polars' I/O pool, the
+/// evaluation's one-thread pool) then block that thread instead of letting the sweep pool's
+/// worker steal and nest further jobs while it waits. A panic is a failure of this job only.
+fn run_isolated(job: &Job, layout: &Layout, reporter: &Reporter, opts: &ExecOptions) -> Outcome {
+    let worker = rayon::current_thread_index();
+    let result = std::thread::scope(|s| {
+        s.spawn(|| {
+            run_job(
+                job,
+                layout,
+                &mut |d, t| reporter.advance(worker, d, t),
+                &opts.checkpoint,
+            )
+        })
+        .join()
+    });
+    match result {
+        Ok(Ok(())) => Outcome::Done,
+        Ok(Err(e @ Error::Interrupted { .. })) => Outcome::Interrupted(e),
+        Ok(Err(e)) => Outcome::Failed(e.to_string()),
+        Err(p) => Outcome::Failed(format!(
+            "panicked: {}",
+            p.downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default()
+        )),
+    }
 }
 
 fn record_failure(layout: &Layout, job: &Job, msg: &str) {

@@ -8,7 +8,9 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::eval::{episodes_frame, Actor};
-use crate::runs::{curve_frame, train_to_dir, CheckpointOptions, MACHINE_DEPENDENT_CURVE_COLUMNS};
+use crate::results::columns::curve;
+use crate::results::{crate_version, meta};
+use crate::runs::{curve_frame, train_to_dir, CheckpointOptions};
 use crate::schemes::Scheme;
 use uav_isac_rl::agents::a2c::A2cConfig;
 use uav_isac_rl::agents::sac::SacConfig;
@@ -54,7 +56,7 @@ pub struct JobSpec {
 struct JobSpecForm {
     kind: JobKind,
     scheme: String,
-    #[serde(serialize_with = "params_form")]
+    #[serde(serialize_with = "crate::results::migrate::job_params_form")]
     params: SystemParams,
     seed: u64,
     episodes: usize,
@@ -100,18 +102,6 @@ impl From<JobSpec> for JobSpecForm {
             depends_on: j.depends_on,
         }
     }
-}
-
-/// The parameters as a job specifies them: `kf_rand_sensing: threshold`, the reading of every
-/// job that predates the parameter, is left out, so those jobs keep their ids (and
-/// `Scheme::job_params` gives every scheme but KF-RAND that reading).
-fn params_form<S: serde::Serializer>(
-    p: &SystemParams,
-    s: S,
-) -> std::result::Result<S::Ok, S::Error> {
-    let threshold = p.kf_rand_sensing == uav_isac_sim::params::KfRandSensing::Threshold;
-    uav_isac_sim::yaml::to_value_without(p, |name, _| threshold && name == "kf_rand_sensing")
-        .serialize(s)
 }
 
 /// A job with its id.
@@ -186,9 +176,9 @@ pub fn run_job(
     let spec = &job.spec;
     let out = layout.result(&job.id);
     let meta = vec![
-        ("job_id", job.id.clone()),
-        ("job_spec", uav_isac_sim::yaml::to_string(spec)),
-        ("crate_version", env!("CARGO_PKG_VERSION").to_string()),
+        (meta::JOB_ID, job.id.clone()),
+        (meta::JOB_SPEC, uav_isac_sim::yaml::to_string(spec)),
+        (meta::CRATE_VERSION, crate_version()),
     ];
     let mut df = match spec.kind {
         JobKind::Train => {
@@ -215,8 +205,7 @@ pub fn run_job(
                 ckpt,
             )?;
             // Wall time stays in the run directory's curve: a result is a function of its spec.
-            curve_frame(&outcome.records, spec.params.n_slots)?
-                .drop_many(MACHINE_DEPENDENT_CURVE_COLUMNS)
+            curve_frame(&outcome.records, spec.params.n_slots)?.drop_many(curve::MACHINE_DEPENDENT)
         }
         JobKind::Eval => {
             let actor = actor_for(spec, layout)?;

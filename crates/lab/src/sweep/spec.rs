@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::job::{Job, JobKind, JobSpec};
 use crate::schemes::Scheme;
-use uav_isac_rl::agents::Algo;
+use uav_isac_rl::agents::{Algo, AlgoConfig};
 use uav_isac_rl::nn::Precision;
 use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
@@ -309,6 +309,57 @@ impl SweepFile {
         points
     }
 
+    /// Every algorithm's configuration at `profile`: defaults, the profile's widths and
+    /// precision, then the file's overrides, validated (errors name the file's key).
+    fn learners(&self, profile: &Profile, origin: &str) -> Result<Vec<AlgoConfig>> {
+        let at = |key: String, e: Error| self.located(origin, &key, e.to_string());
+        let mut learners = Vec::new();
+        for algo in Algo::ALL {
+            let mut c = algo
+                .default_config()
+                .with_profile(profile.hidden.as_deref(), profile.precision);
+            for (name, v) in self.overrides(algo) {
+                c = c
+                    .with_field(name, v.clone())
+                    .map_err(|e| at(format!("{}.{name}", algo.name()), e))?;
+            }
+            c.validate().map_err(|e| at(algo.name().into(), e))?;
+            learners.push(c);
+        }
+        Ok(learners)
+    }
+
+    /// The parameters at `point`, validated; an invalid value names its key in `base:` or an
+    /// axis, and the point.
+    fn point_params(
+        &self,
+        base: &SystemParams,
+        point: &Point,
+        origin: &str,
+    ) -> Result<SystemParams> {
+        let at = |key: String, e: Error| self.located(origin, &key, e.to_string());
+        let mut params = base.clone();
+        for (name, v) in point {
+            params
+                .set_value(name, v.clone())
+                .map_err(|e| at(format!("{}.{name}", self.section_of(name)), e))?;
+        }
+        params.validate().map_err(|e| match &e {
+            Error::InvalidParam { name, .. } => {
+                let key = format!("{}.{name}", self.section_of(name));
+                let label = show_point(point);
+                let label = if label.is_empty() {
+                    "the base point".into()
+                } else {
+                    label
+                };
+                self.located(origin, &key, format!("at {label}: {e}"))
+            }
+            _ => at(format!("point {}", show_point(point)), e),
+        })?;
+        Ok(params)
+    }
+
     /// Expands into jobs at `profile`; every parameter and hyperparameter is resolved and
     /// validated here, so a bad value fails before anything runs.
     ///
@@ -328,19 +379,7 @@ impl SweepFile {
         let base = self
             .base_params()
             .map_err(|(name, e)| at(format!("base.{name}"), e))?;
-        let mut learners = Vec::new();
-        for algo in Algo::ALL {
-            let mut c = algo
-                .default_config()
-                .with_profile(profile.hidden.as_deref(), profile.precision);
-            for (name, v) in self.overrides(algo) {
-                c = c
-                    .with_field(name, v.clone())
-                    .map_err(|e| at(format!("{}.{name}", algo.name()), e))?;
-            }
-            c.validate().map_err(|e| at(algo.name().into(), e))?;
-            learners.push(c);
-        }
+        let learners = self.learners(profile, origin)?;
         let seeds: Vec<u64> = match profile.seeds {
             Some(n) => (0..n as u64).collect(),
             None => self.seeds.clone(),
@@ -359,26 +398,7 @@ impl SweepFile {
             }
         };
         for point in self.points() {
-            let mut params = base.clone();
-            for (name, v) in &point {
-                params
-                    .set_value(name, v.clone())
-                    .map_err(|e| at(format!("{}.{name}", self.section_of(name)), e))?;
-            }
-            params.validate().map_err(|e| match &e {
-                // The offending key is the parameter the error names, in `base:` or an axis.
-                Error::InvalidParam { name, .. } => {
-                    let key = format!("{}.{name}", self.section_of(name));
-                    let label = show_point(&point);
-                    let label = if label.is_empty() {
-                        "the base point".into()
-                    } else {
-                        label
-                    };
-                    self.located(origin, &key, format!("at {label}: {e}"))
-                }
-                _ => at(format!("point {}", show_point(&point)), e),
-            })?;
+            let params = self.point_params(&base, &point, origin)?;
             if let Some(slot) = self.snapshot_slot.filter(|&s| s >= params.n_slots) {
                 let reason = format!("must be < n_slots = {}", params.n_slots);
                 return Err(at(

@@ -1,0 +1,37 @@
+//! Older versions' forms, brought up to the current one in one place. Each migration names the
+//! change it undoes (the changes are listed in CHANGELOG.md); nothing else in the code knows
+//! about old forms.
+
+use std::path::Path;
+
+use polars::prelude::*;
+
+use super::columns::curve;
+use uav_isac_sim::error::{Error, Result};
+use uav_isac_sim::params::{KfRandSensing, SystemParams};
+
+/// A training job's curve as the merged `_curves` table holds it.
+/// - Results of versions before 0.2.0 kept the machine's clocks (`wall_s`, `cpu_s`): dropped,
+///   since a merged table holds only what the job's specification determines.
+/// - Curves from before validation existed (0.1) have no `eval_mean_aoi`: a NaN column.
+pub fn job_curve(df: DataFrame, path: &Path) -> Result<DataFrame> {
+    let mut df = df.drop_many(curve::MACHINE_DEPENDENT);
+    if df.column(curve::EVAL_MEAN_AOI).is_err() {
+        let nan = Column::new(curve::EVAL_MEAN_AOI.into(), vec![f64::NAN; df.height()]);
+        df.with_column(nan).map_err(|e| Error::table(path, e))?;
+    }
+    Ok(df)
+}
+
+/// The parameters as a job specification hashes them. `kf_rand_sensing` (0.2.0) is left out
+/// when it is `threshold`, the reading of every job that predates the parameter, so those jobs
+/// keep their ids (`Scheme::job_params` gives every scheme but KF-RAND that reading).
+pub fn job_params_form<S: serde::Serializer>(
+    p: &SystemParams,
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    use serde::Serialize;
+    let threshold = p.kf_rand_sensing == KfRandSensing::Threshold;
+    uav_isac_sim::yaml::to_value_without(p, |name, _| threshold && name == "kf_rand_sensing")
+        .serialize(s)
+}
