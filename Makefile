@@ -17,7 +17,10 @@ build:
 # Tests run in release: the physics and the agents are numeric code, 10-50x slower unoptimised.
 test: test-unit test-python test-slurm
 
+# tests/isa.rs runs the binary under qemu as an AVX2 CPU (Debian's qemu-user, installed here
+# when apt-get can; without it that test skips, saying why).
 test-unit:
+	@command -v qemu-x86_64 >/dev/null || { apt-get update -qq && apt-get install -y -qq qemu-user; } >/dev/null 2>&1 || echo "qemu-user not installed: tests/isa.rs will skip"
 	$(CARGO) test --release --locked
 
 # The Python package (python/): its own virtual environment, the package built by maturin into

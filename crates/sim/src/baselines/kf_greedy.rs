@@ -1,6 +1,9 @@
-//! KF-GREEDY (ours, not in the paper): a deterministic one-slot planner that uses only what the
-//! agent observes — the KF prediction of the target, the users' positions and AoI, and the age
-//! of the last reliable measurement — never the true target.
+//! KF-GREEDY (ours, not in the paper): a deterministic one-slot planner on the agent's
+//! observation plus one quantity the observation lacks, g, the slot of the last reliable
+//! measurement (`IsacEnv::generation`), which sets the AoI reduction of a delivery; never the
+//! true target. Its decisions use the full decision space: shares as exact log-shares
+//! (ln 10⁻⁹ for a radar it does not need, −∞ for users it does not serve), which the agents'
+//! clamped action (|ℓ|, |τ| ≤ `logit_scale`) cannot express (docs/MODEL.md, "Baselines").
 //!
 //! Each slot it tries a small set of UAV moves within v_max δt (docs/MODEL.md, "KF-GREEDY").
 //! For each it gives the sensing beam the share that meets SNR_th at the predicted target with
