@@ -43,8 +43,23 @@ fn evaluation_is_bit_identical_on_avx2_and_avx512() {
     std::fs::create_dir_all(&dir).unwrap();
     let run_dir = dir.join("run");
     let o = Command::new(BIN)
-        .args(["train", "--algo", "sac", "--episodes", "2", "--set", "n_slots=10"])
-        .args(["--hp", "hidden=[32, 32]", "--hp", "batch_size=8", "--progress", "never"])
+        .args([
+            "train",
+            "--algo",
+            "sac",
+            "--episodes",
+            "2",
+            "--set",
+            "n_slots=10",
+        ])
+        .args([
+            "--hp",
+            "hidden=[32, 32]",
+            "--hp",
+            "batch_size=8",
+            "--progress",
+            "never",
+        ])
         .arg("--out")
         .arg(&run_dir)
         .output()
@@ -52,15 +67,29 @@ fn evaluation_is_bit_identical_on_avx2_and_avx512() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let policy = run_dir.to_str().unwrap();
     let cases: [(&str, Vec<&str>); 2] = [
-        ("kf-greedy", vec!["evaluate", "--scheme", "kf-greedy", "--episodes", "2"]),
+        (
+            "kf-greedy",
+            vec!["evaluate", "--scheme", "kf-greedy", "--episodes", "2"],
+        ),
         (
             "trained sac",
-            vec!["evaluate", "--scheme", "sac", "--policy", policy, "--episodes", "2"],
+            vec![
+                "evaluate",
+                "--scheme",
+                "sac",
+                "--policy",
+                policy,
+                "--episodes",
+                "2",
+            ],
         ),
     ];
     for (name, args) in cases {
         let native = run(false, &args, &dir.join(format!("{name}-native.parquet")));
         let haswell = run(true, &args, &dir.join(format!("{name}-haswell.parquet")));
-        assert!(native.equals(&haswell), "{name}: AVX2 and AVX-512 tables differ");
+        assert!(
+            native.equals(&haswell),
+            "{name}: AVX2 and AVX-512 tables differ"
+        );
     }
 }

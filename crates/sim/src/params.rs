@@ -30,8 +30,8 @@ pub enum KfRandSensing {
     /// ℓ_T ~ N(0, σ_logit²), drawn like the users' logits: the sensing share is as random as
     /// theirs. The default.
     Drawn,
-    /// ℓ_T = 0, at the scheduling threshold: a steadier sensing share (the reading before
-    /// commit 5ba68e9).
+    /// ℓ_T = 0, at the scheduling threshold: a steadier sensing share (the earlier reading;
+    /// CHANGELOG.md).
     Threshold,
 }
 

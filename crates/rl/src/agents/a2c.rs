@@ -95,8 +95,8 @@ impl Default for A2cConfig {
 }
 
 impl A2cConfig {
-    /// Stable-Baselines3's A2C with no entropy bonus, as the paper's A2C was run before the
-    /// learning-speed work (the defaults before commit 933126b).
+    /// Stable-Baselines3's A2C with no entropy bonus: the paper's A2C as first run here, before
+    /// the defaults were measured for time to quality (CHANGELOG.md).
     pub fn sb3() -> Self {
         A2cConfig {
             hidden: vec![64, 64],

@@ -1,6 +1,6 @@
 //! The precision of the training networks' matrix products: `f32` everywhere (the default,
 //! bit-identical on any x86-64), or `bf16` operands with f32 sums on the CPU's AMX tile unit
-//! (`src/nn/amx.rs`). Parameters, optimiser state, biases, activations, losses and the
+//! (`crates/rl/src/nn/amx.rs`). Parameters, optimiser state, biases, activations, losses and the
 //! temperature are f32 either way.
 
 use serde::{Deserialize, Serialize};
