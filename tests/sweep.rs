@@ -494,7 +494,10 @@ fn a_worker_runs_one_job_at_a_time() {
         let claims = std::fs::read_dir(results.join("claims"))
             .map(|r| {
                 r.flatten()
-                    .filter(|e| e.file_name().to_string_lossy().ends_with(".claim"))
+                    .map(|e| e.file_name().to_string_lossy().into_owned())
+                    // A claim is written to a temporary file and hard-linked into place: for a
+                    // moment both names exist, and the temporary is not a second claim.
+                    .filter(|n| n.ends_with(".claim") && !n.contains(uav_isac::io::TEMP_MARKER))
                     .count()
             })
             .unwrap_or(0);

@@ -8,10 +8,11 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::a2c::{A2c, A2cConfig};
-use super::driver::{Hooks, Trained};
+use super::driver::{drive, Hooks, Trained};
+use super::off_policy::SacLearner;
+use super::on_policy::A2cLearner;
 use super::policy::{a2c_policy, save_a2c, save_sac, LearnedPolicy};
 use super::sac::{Sac, SacConfig};
-use super::train::{train_a2c, train_sac};
 use super::validation::Validation;
 use crate::nn::Precision;
 use uav_isac_sim::env::Env;
@@ -225,35 +226,21 @@ impl AlgoConfig {
         seed: u64,
         hooks: Hooks,
     ) -> Result<Trained<TrainedAgent>> {
-        let Hooks {
-            on_episode,
-            checkpointing,
-            probe,
-        } = hooks;
+        let (od, ad) = (env.obs_dim(), env.act_dim());
         Ok(match self {
             AlgoConfig::Sac(c) => {
-                let mut env = env.clone();
-                let t = train_sac(
-                    &mut env,
-                    c.clone(),
-                    max_steps,
+                let learner = SacLearner::new(
+                    Sac::new(c.clone(), od, ad, seed)?,
+                    env.clone(),
                     seed,
-                    on_episode,
-                    checkpointing,
-                    probe,
-                )?;
+                    max_steps,
+                );
+                let t = drive(learner, env.clone(), &c.validation, max_steps, hooks)?;
                 boxed(t, TrainedAgent::Sac)
             }
             AlgoConfig::A2c(c) => {
-                let t = train_a2c(
-                    env,
-                    c.clone(),
-                    max_steps,
-                    seed,
-                    on_episode,
-                    checkpointing,
-                    probe,
-                )?;
+                let learner = A2cLearner::new(A2c::new(c.clone(), od, ad, seed)?, env, seed);
+                let t = drive(learner, env.clone(), &c.validation, max_steps, hooks)?;
                 boxed(t, TrainedAgent::A2c)
             }
         })

@@ -1,0 +1,255 @@
+//! The line charts: AoI against a parameter, training curves, SNR_p and SINR against σ_req.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::*;
+
+/// Average AoI vs a swept parameter, every scheme, 95 % CI error bars.
+pub(crate) fn draw_aoi_vs<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    data: &SchemeSeries,
+    x_desc: &str,
+) -> Result<()> {
+    let xs: Vec<f64> = {
+        let mut v: Vec<f64> = data.values().flatten().map(|p| p.0).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    // The swept values are categories, equally spaced as in the paper's figures.
+    let index = |x: f64| xs.iter().position(|v| *v == x).unwrap_or(0) as f64;
+    let data: SchemeSeries = data
+        .iter()
+        .map(|(k, v)| {
+            (
+                k.clone(),
+                v.iter().map(|p| (index(p.0), p.1, p.2)).collect(),
+            )
+        })
+        .collect();
+    let data = &data;
+    root.fill(&WHITE).map_err(pe)?;
+    let (x0, x1) = (-0.4, xs.len() as f64 - 0.6);
+    let (_, y1) = range(data.values().flatten().map(|p| p.1 + p.2), 0.08);
+    let mut chart = ChartBuilder::on(root)
+        .margin(50)
+        .x_label_area_size(150)
+        .y_label_area_size(170)
+        // Headroom above the data keeps the legend (upper left) off the curves.
+        .build_cartesian_2d(x0..x1, 0.0..(y1 * 1.5).max(1.5))
+        .map_err(pe)?;
+    house_style(&mut chart.configure_mesh())
+        .x_desc(x_desc)
+        .y_desc("Average AoI (slots)")
+        .x_labels(xs.len().max(2))
+        .x_label_formatter(&|x| {
+            let i = x.round();
+            match xs.get(i as usize) {
+                Some(v) if (x - i).abs() < 1e-6 && i >= 0.0 => format!("{v}"),
+                _ => String::new(),
+            }
+        })
+        .y_label_formatter(&|y| format!("{y:.0}"))
+        .draw()
+        .map_err(pe)?;
+    for scheme in Scheme::all().filter(|s| data.contains_key(s.name())) {
+        let st = crate::figures::style::scheme_style(scheme);
+        let pts = &data[scheme.name()];
+        let stroke = st.color.stroke_width(6);
+        let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
+        let anno = if st.dash.0 == 0 {
+            chart
+                .draw_series(LineSeries::new(line.clone(), stroke))
+                .map_err(pe)?
+        } else {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    line.clone(),
+                    st.dash.0,
+                    st.dash.1,
+                    stroke,
+                ))
+                .map_err(pe)?
+        };
+        let (c, dash) = (st.color, st.dash);
+        anno.label(scheme.label())
+            .legend(move |(x, y)| legend_line(x, y, c, dash));
+        chart
+            .draw_series(pts.iter().map(|p| {
+                ErrorBar::new_vertical(p.0, p.1 - p.2, p.1, p.1 + p.2, st.color.stroke_width(4), 24)
+            }))
+            .map_err(pe)?;
+        let (fill, r) = (st.color.filled(), 14);
+        match st.marker {
+            Marker::Circle => chart.draw_series(line.iter().map(|&p| Circle::new(p, r, fill))),
+            Marker::Square => chart.draw_series(
+                line.iter()
+                    .map(|&p| EmptyElement::at(p) + Rectangle::new([(-r, -r), (r, r)], fill)),
+            ),
+            Marker::Triangle => {
+                chart.draw_series(line.iter().map(|&p| TriangleMarker::new(p, r + 4, fill)))
+            }
+            Marker::TriangleDown => chart.draw_series(line.iter().map(|&p| {
+                EmptyElement::at(p)
+                    + Polygon::new(vec![(0, r + 4), (r + 4, -r), (-r - 4, -r)], fill)
+            })),
+            Marker::Diamond => chart.draw_series(line.iter().map(|&p| {
+                EmptyElement::at(p)
+                    + Polygon::new(vec![(0, -r - 4), (r + 4, 0), (0, r + 4), (-r - 4, 0)], fill)
+            })),
+            Marker::Cross => chart.draw_series(
+                line.iter()
+                    .map(|&p| Cross::new(p, r + 2, st.color.stroke_width(5))),
+            ),
+        }
+        .map_err(pe)?;
+    }
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 0.8)?;
+    Ok(())
+}
+
+/// One training-curve series: label, colour index, dashed?, points and band (lo, hi).
+pub(crate) struct Curve {
+    pub(crate) label: String,
+    pub(crate) color: RGBColor,
+    pub(crate) dashed: bool,
+    pub(crate) points: Vec<(f64, f64)>,
+    pub(crate) band: Vec<(f64, f64, f64)>,
+}
+
+/// Mean episode return vs training steps (log scale), bands over seeds.
+pub(crate) fn draw_curves<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    curves: &[Curve],
+) -> Result<()> {
+    root.fill(&WHITE).map_err(pe)?;
+    let xs = curves.iter().flat_map(|c| c.points.iter().map(|p| p.0));
+    let (x0, x1) = xs.fold((f64::INFINITY, 0f64), |(a, b), x| (a.min(x), b.max(x)));
+    let (x0, x1) = if x0.is_finite() {
+        (x0.max(1.0), x1.max(x0 * 10.0))
+    } else {
+        (1.0, 10.0)
+    };
+    let (y0, y1) = range(
+        curves
+            .iter()
+            .flat_map(|c| c.band.iter().flat_map(|b| [b.1, b.2])),
+        0.05,
+    );
+    let mut chart = ChartBuilder::on(root)
+        .margin(50)
+        .x_label_area_size(150)
+        .y_label_area_size(190)
+        .build_cartesian_2d((x0..x1 * 1.05).log_scale(), y0..y1)
+        .map_err(pe)?;
+    house_style(&mut chart.configure_mesh())
+        .x_desc("Training steps")
+        .y_desc("Mean episode return")
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .x_label_formatter(&|x| format!("{x:.0e}"))
+        .draw()
+        .map_err(pe)?;
+    for c in curves {
+        if c.band.iter().any(|b| b.2 > b.1) {
+            let mut poly: Vec<(f64, f64)> = c.band.iter().map(|b| (b.0, b.2)).collect();
+            poly.extend(c.band.iter().rev().map(|b| (b.0, b.1)));
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    poly,
+                    c.color.mix(0.18).filled(),
+                )))
+                .map_err(pe)?;
+        }
+        let stroke = c.color.stroke_width(5);
+        let anno = if c.dashed {
+            chart
+                .draw_series(DashedLineSeries::new(c.points.clone(), 30, 18, stroke))
+                .map_err(pe)?
+        } else {
+            chart
+                .draw_series(LineSeries::new(c.points.clone(), stroke))
+                .map_err(pe)?
+        };
+        let (col, dash) = (c.color, if c.dashed { (30, 18) } else { (0, 0) });
+        anno.label(c.label.clone())
+            .legend(move |(x, y)| legend_line(x, y, col, dash));
+    }
+    draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 0.65)?;
+    Ok(())
+}
+
+/// (σ_req, mean SNR_p dB, SNR_th dB, mean SINR dB).
+pub(crate) fn draw_snr_sinr<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    rows: &[(f64, f64, f64, f64)],
+) -> Result<()> {
+    root.fill(&WHITE).map_err(pe)?;
+    let (y0, y1) = range(rows.iter().flat_map(|r| [r.1, r.2]), 0.1);
+    let y0 = y0 - 0.35 * (y1 - y0); // room for the legend below the data
+    let (s0, s1) = range(rows.iter().map(|r| r.3), 0.3);
+    let mut chart = ChartBuilder::on(root)
+        .margin(50)
+        .x_label_area_size(150)
+        .y_label_area_size(170)
+        .right_y_label_area_size(240)
+        .build_cartesian_2d((0.08..5.0).log_scale(), y0..y1)
+        .map_err(pe)?
+        .set_secondary_coord((0.08..5.0).log_scale(), s0..s1);
+    house_style(&mut chart.configure_mesh())
+        .x_desc("σ_req (m)")
+        .y_desc("Radar SNR_p (dB)")
+        .x_label_formatter(&|v| {
+            if rows.iter().any(|r| (r.0 - v).abs() < 1e-9 * r.0.max(1.0)) {
+                format!("{v}")
+            } else {
+                String::new()
+            }
+        })
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .draw()
+        .map_err(pe)?;
+    chart
+        .configure_secondary_axes()
+        .y_desc("Average user SINR (dB)")
+        .y_label_formatter(&|v| format!("{v:.1}"))
+        .label_style(font(0.9))
+        .axis_desc_style(font(1.0))
+        .axis_style(BLACK.stroke_width(3))
+        .draw()
+        .map_err(pe)?;
+    let snr: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.1)).collect();
+    let th: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.2)).collect();
+    let sinr: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.3)).collect();
+    let (k, b, r) = (
+        RGBColor(0, 0, 0),
+        RGBColor(0, 90, 181),
+        RGBColor(200, 30, 30),
+    );
+    chart
+        .draw_series(LineSeries::new(snr.clone(), k.stroke_width(6)))
+        .map_err(pe)?
+        .label("SNR_p (left)")
+        .legend(move |(x, y)| legend_line(x, y, k, (0, 0)));
+    chart
+        .draw_series(snr.iter().map(|&p| Circle::new(p, 14, k.filled())))
+        .map_err(pe)?;
+    chart
+        .draw_series(DashedLineSeries::new(th, 20, 14, r.stroke_width(5)))
+        .map_err(pe)?
+        .label("SNR_th (left)")
+        .legend(move |(x, y)| legend_line(x, y, r, (20, 14)));
+    chart
+        .draw_secondary_series(LineSeries::new(sinr.clone(), b.stroke_width(6)))
+        .map_err(pe)?
+        .label("SINR (right)")
+        .legend(move |(x, y)| legend_line(x, y, b, (0, 0)));
+    chart
+        .draw_secondary_series(
+            sinr.iter()
+                .map(|&p| EmptyElement::at(p) + Rectangle::new([(-14, -14), (14, 14)], b.filled())),
+        )
+        .map_err(pe)?;
+    draw_legend(&mut chart, SeriesLabelPosition::LowerLeft, 0.8)?;
+    Ok(())
+}

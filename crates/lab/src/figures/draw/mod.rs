@@ -1,0 +1,106 @@
+//! Drawing: each figure's panels from plain data (no table is read here), line charts in
+//! `charts`, maps in `maps`, and the axes, legends and ranges they share. Every drawing function
+//! is generic over the plotters backend, so PNG and SVG come from the same code.
+
+mod charts;
+mod maps;
+
+pub(super) use charts::*;
+pub(super) use maps::*;
+
+use plotters::chart::MeshStyle;
+use plotters::coord::ranged1d::Ranged;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+
+use super::data::SchemeSeries;
+use super::style::{font, series_color, Marker};
+use crate::schemes::Scheme;
+use uav_isac_sim::error::{Error, Result};
+
+/// A drawing error (`figures::render` names the figure).
+pub(super) fn pe<E: std::fmt::Debug>(e: E) -> Error {
+    Error::plot("", e)
+}
+
+/// Axes of a map panel (ground coordinates in metres) of the snapshot figure.
+pub(super) fn map_axes<'m, 'a, 'b, X, Y, DB>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+    DB: DrawingBackend,
+{
+    mesh.x_desc("x (m)")
+        .y_desc("y (m)")
+        .x_labels(5)
+        .y_labels(5)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(font(0.8))
+        .axis_desc_style(font(0.9))
+        .axis_style(BLACK.stroke_width(3))
+}
+
+/// The axis and grid style every figure uses: white minor lines, light-grey major lines, the
+/// serif font at 0.9 (ticks) and 1.0 (axis titles), heavy axes.
+pub(super) fn house_style<'m, 'a, 'b, X: Ranged, Y: Ranged, DB: DrawingBackend>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB> {
+    mesh.light_line_style(WHITE)
+        .bold_line_style(RGBColor(225, 225, 225).stroke_width(2))
+        .label_style(font(0.9))
+        .axis_desc_style(font(1.0))
+        .axis_style(BLACK.stroke_width(3))
+}
+
+/// The legend box every single-axis figure uses.
+pub(super) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    font_scale: f64,
+) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .legend_area_size(LEGEND_LINE_PX + 30)
+        .position(position)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK.stroke_width(2))
+        .label_font(font(font_scale))
+        .margin(15)
+        .draw()
+        .map_err(pe)
+}
+
+/// Length of a legend's sample line; the legend reserves a little more.
+const LEGEND_LINE_PX: i32 = 110;
+
+pub(super) fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+    let span = (hi - lo).max(1e-9);
+    (lo - pad * span, hi + pad * span)
+}
+
+/// A legend line, dashed like its series (dash = (0, _) is solid).
+pub(super) fn legend_line(
+    x: i32,
+    y: i32,
+    c: RGBColor,
+    dash: (u32, u32),
+) -> DashedPathElement<std::vec::IntoIter<(i32, i32)>, u32> {
+    let (on, off) = if dash.0 == 0 {
+        (100, 0)
+    } else {
+        (dash.0.min(40), dash.1.min(30))
+    };
+    DashedPathElement::new(
+        vec![(x, y), (x + LEGEND_LINE_PX, y)],
+        on,
+        off,
+        c.stroke_width(6),
+    )
+}
