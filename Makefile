@@ -37,9 +37,9 @@ test-python: build
 VENV_SB3 ?= /var/tmp/uav-isac-sb3-venv
 test-sb3: build
 	test -x $(VENV_SB3)/bin/python || python3 -m venv $(VENV_SB3)
-	$(VENV_SB3)/bin/pip install -q --disable-pip-version-check maturin gymnasium numpy polars pytest stable-baselines3
+	$(VENV_SB3)/bin/pip install -q --disable-pip-version-check maturin gymnasium numpy polars pytest stable-baselines3 moviepy
 	$(VENV_SB3)/bin/pip install -q --disable-pip-version-check ./python
-	UAV_ISAC_BIN=$(BIN) $(VENV_SB3)/bin/python -m pytest -q python/tests/test_sb3.py
+	UAV_ISAC_BIN=$(BIN) $(VENV_SB3)/bin/python -m pytest -q python/tests/test_sb3.py python/tests/test_env.py::test_record_video_writes_a_video_or_says_what_it_needs
 
 # Live single-node Slurm (installs slurm-wlm and munge when absent; skips, saying why, where it
 # cannot): array submission, byte-identical tables, scancel --signal=TERM and resume.

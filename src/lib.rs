@@ -8,7 +8,7 @@
 //! [`schemes`], [`eval`], [`runs`], [`results`], [`sweep`], [`figures`], …).
 
 pub use uav_isac_lab::{
-    bench, docs, eval, figures, learn_bench, results, runs, schemes, sweep, trace,
+    animate, bench, docs, eval, figures, learn_bench, results, runs, schemes, sweep, trace,
 };
 pub use uav_isac_rl::{agents, nn};
 pub use uav_isac_sim::{

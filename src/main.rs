@@ -19,6 +19,7 @@ fn main() {
         Command::Evaluate(a) => commands::evaluate(a),
         Command::Train(a) => commands::train(a),
         Command::Trace(a) => commands::trace(a),
+        Command::Animate(a) => commands::animate(a),
         Command::Pendulum(a) => commands::pendulum(a),
         Command::Sweep(a) => commands::sweep(a),
         Command::Collect(a) => commands::collect(a),

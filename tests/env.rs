@@ -20,6 +20,12 @@ fn trajectory_scenario() -> SystemParams {
     }
 }
 
+/// Episode `seed`'s target path at `p`'s endpoints: 60 slots at 15 m/s.
+fn target_path_of(p: &SystemParams, seed: u64, path: &mut Vec<[f64; 2]>) {
+    let rng = &mut episode_rng(seed, STREAM_TARGET);
+    target_trajectory(p.target_start_m, p.target_end_m, 60, 15.0, rng, path);
+}
+
 #[test]
 fn target_speed_capped_and_feasible_end_point_reached_on_1000_seeds() {
     let p = trajectory_scenario();
@@ -27,14 +33,7 @@ fn target_speed_capped_and_feasible_end_point_reached_on_1000_seeds() {
     let mut path = Vec::new();
     let mut max_dev: f64 = 0.0;
     for seed in 0..1000 {
-        target_trajectory(
-            p.target_start_m,
-            p.target_end_m,
-            60,
-            15.0,
-            &mut episode_rng(seed, STREAM_TARGET),
-            &mut path,
-        );
+        target_path_of(&p, seed, &mut path);
         assert_eq!(path.len(), 60);
         for w in path.windows(2) {
             let v = norm2([w[1][0] - w[0][0], w[1][1] - w[0][1]]);
@@ -68,14 +67,7 @@ fn infeasible_default_path_keeps_the_speed_cap() {
     assert!(!target_path_feasible(&p));
     let mut path = Vec::new();
     for seed in 0..1000 {
-        target_trajectory(
-            p.target_start_m,
-            p.target_end_m,
-            60,
-            15.0,
-            &mut episode_rng(seed, STREAM_TARGET),
-            &mut path,
-        );
+        target_path_of(&p, seed, &mut path);
         for w in path.windows(2) {
             let v = norm2([w[1][0] - w[0][0], w[1][1] - w[0][1]]);
             assert!(v <= 15.0 + 1e-9, "seed {seed}: speed {v}");

@@ -21,6 +21,14 @@ fn rel_err(a: &[f32], b: &[f32]) -> f32 {
     num / den
 }
 
+/// The gradient of `v` in `grads`, flattened.
+fn grad_of(grads: &candle_core::backprop::GradStore, v: &Var) -> Vec<f32> {
+    let g = grads
+        .get(v.as_tensor())
+        .expect("a gradient for every variable");
+    g.flatten_all().unwrap().to_vec1().unwrap()
+}
+
 fn random(rng: &mut ChaCha8Rng, n: usize, scale: f32) -> Vec<f32> {
     (0..n).map(|_| rng.random_range(-scale..scale)).collect()
 }
@@ -129,13 +137,7 @@ fn check_against_candle(precision: Precision, batch: usize, tol_forward: f32, to
                 "{precision}: {sizes:?} layer {l} bias gradient: {eb}"
             );
         }
-        let gx: Vec<f32> = grads
-            .get(xv.as_tensor())
-            .unwrap()
-            .flatten_all()
-            .unwrap()
-            .to_vec1()
-            .unwrap();
+        let gx: Vec<f32> = grad_of(&grads, &xv);
         assert!(
             rel_err(&g_in, &gx) < tol_grad,
             "{precision}: {sizes:?} input gradient: {}",
@@ -192,13 +194,7 @@ fn squashed_gaussian_backward_matches_candle_autograd() {
             .unwrap())
     .unwrap();
     let grads = loss.backward().unwrap();
-    let gh: Vec<f32> = grads
-        .get(hv.as_tensor())
-        .unwrap()
-        .flatten_all()
-        .unwrap()
-        .to_vec1()
-        .unwrap();
+    let gh: Vec<f32> = grad_of(&grads, &hv);
     assert!(
         rel_err(&d_head, &gh) < 1e-4,
         "head gradient: {}",

@@ -14,6 +14,15 @@ use uav_isac::agents::validation::Validation;
 use uav_isac::env::IsacEnv;
 use uav_isac::{Error, SystemParams};
 
+/// Sets `flag` (as a signal handler would) when episode `episode` ends.
+fn stop_at(flag: &AtomicBool, episode: usize) -> impl FnMut(&EpisodeRecord) + '_ {
+    move |r| {
+        if r.episode == episode {
+            flag.store(true, Ordering::Relaxed)
+        }
+    }
+}
+
 fn tmpdir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("uav-isac-resume-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -87,11 +96,7 @@ fn sac_stopped_and_resumed_equals_uninterrupted() {
         cfg.clone(),
         steps,
         3,
-        &mut |r| {
-            if r.episode == 4 {
-                flag.store(true, Ordering::Relaxed)
-            }
-        },
+        &mut stop_at(&flag, 4),
         Some(&ck),
         None,
     )
@@ -173,11 +178,7 @@ fn a2c_stopped_and_resumed_equals_uninterrupted() {
         cfg.clone(),
         steps,
         2,
-        &mut |r| {
-            if r.episode == 4 {
-                flag.store(true, Ordering::Relaxed)
-            }
-        },
+        &mut stop_at(&flag, 4),
         Some(&ck),
         None,
     )

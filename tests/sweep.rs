@@ -12,6 +12,19 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_uav-isac"))
 }
 
+/// `uav-isac sweep F --profile slow --jobs N --results DIR`, no progress display.
+fn slow_sweep(f: &Path, jobs: usize, results: &Path) -> Command {
+    let mut c = bin();
+    c.arg("sweep")
+        .arg(f)
+        .args(["--profile", "slow", "--progress", "never"]);
+    c.arg("--jobs")
+        .arg(jobs.to_string())
+        .arg("--results")
+        .arg(results);
+    c
+}
+
 fn tmpdir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("uav-isac-sweep-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -279,19 +292,7 @@ fn a_killed_sweep_resumes_and_runs_every_job_exactly_once() {
     let f = dir.join("slow.yaml");
     std::fs::write(&f, SLOW).unwrap();
     let results = dir.join("results");
-    let mut child = bin()
-        .arg("sweep")
-        .arg(&f)
-        .args([
-            "--profile",
-            "slow",
-            "--jobs",
-            "2",
-            "--progress",
-            "never",
-            "--results",
-        ])
-        .arg(&results)
+    let mut child = slow_sweep(&f, 2, &results)
         .stderr(std::process::Stdio::null())
         .stdout(std::process::Stdio::null())
         .spawn()
@@ -364,22 +365,7 @@ fn two_concurrent_sweeps_share_the_work_without_corruption() {
     let f = dir.join("slow.yaml");
     std::fs::write(&f, SLOW.replace("eval_episodes: 400", "eval_episodes: 100")).unwrap();
     let results = dir.join("results");
-    let spawn = || {
-        bin()
-            .arg("sweep")
-            .arg(&f)
-            .args([
-                "--profile",
-                "slow",
-                "--jobs",
-                "1",
-                "--progress",
-                "never",
-                "--results",
-            ])
-            .arg(&results)
-            .output()
-    };
+    let spawn = || slow_sweep(&f, 1, &results).output();
     let (a, b) = std::thread::scope(|s| {
         let a = s.spawn(spawn);
         let b = s.spawn(spawn);
@@ -472,19 +458,7 @@ fn a_worker_runs_one_job_at_a_time() {
     let f = dir.join("slow.yaml");
     std::fs::write(&f, SLOW.replace("eval_episodes: 400", "eval_episodes: 100")).unwrap();
     let results = dir.join("results");
-    let mut child = bin()
-        .arg("sweep")
-        .arg(&f)
-        .args([
-            "--profile",
-            "slow",
-            "--jobs",
-            "1",
-            "--progress",
-            "never",
-            "--results",
-        ])
-        .arg(&results)
+    let mut child = slow_sweep(&f, 1, &results)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
         .spawn()

@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use numpy::prelude::*;
-use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -13,6 +13,7 @@ use pyo3::types::{PyDict, PyList};
 use uav_isac::baselines::Policy as RustPolicy;
 use uav_isac::env::{Decision, Env as _, IsacEnv, SlotInfo};
 use uav_isac::eval::{episode_columns, Actor};
+use uav_isac::figures::frame::{FrameRenderer, FRAME_PX};
 use uav_isac::params::lin_to_db;
 use uav_isac::schemes::Scheme;
 use uav_isac::SystemParams;
@@ -118,11 +119,33 @@ struct Env {
     env: IsacEnv,
     obs: Vec<f32>,
     decision: Decision,
+    /// Present once rendering is enabled (`render_mode="rgb_array"`); None costs nothing.
+    renderer: Option<FrameRenderer>,
+}
+
+/// A new frame renderer for the Python environments (no scheme: drawn in black).
+fn python_renderer() -> FrameRenderer {
+    FrameRenderer::plain("uav_isac/Isac-v0")
+}
+
+/// `renderer`'s frame of `env` as an (H, W, 3) uint8 array.
+fn frame<'py>(
+    py: Python<'py>,
+    renderer: &FrameRenderer,
+    env: &IsacEnv,
+) -> PyResult<Bound<'py, PyArray3<u8>>> {
+    let (w, h) = (FRAME_PX.0 as usize, FRAME_PX.1 as usize);
+    let mut rgb = vec![0u8; w * h * 3];
+    renderer.render_rgb(env, &mut rgb).map_err(py_err)?;
+    Ok(PyArray1::from_vec(py, rgb).reshape([h, w, 3])?)
 }
 
 impl Env {
     /// The step's tuple from the environment's state after the slot.
-    fn finish<'py>(&self, py: Python<'py>, out: uav_isac::env::StepOutcome) -> Step<'py> {
+    fn finish<'py>(&mut self, py: Python<'py>, out: uav_isac::env::StepOutcome) -> Step<'py> {
+        if let Some(r) = self.renderer.as_mut() {
+            r.record(&self.env);
+        }
         let info = info_dict(py, &self.env, self.env.info())?;
         Ok((
             self.obs.clone().into_pyarray(py),
@@ -145,6 +168,7 @@ impl Env {
         Ok(Env {
             obs: vec![0.0; env.obs_dim()],
             decision: Decision::new(k),
+            renderer: None,
             env,
         })
     }
@@ -182,7 +206,28 @@ impl Env {
     /// `uav-isac evaluate`/`trace`); returns the first observation.
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> Bound<'py, PyArray1<f32>> {
         self.env.reset(seed, &mut self.obs);
+        if let Some(r) = self.renderer.as_mut() {
+            r.reset();
+            r.record(&self.env);
+        }
         self.obs.clone().into_pyarray(py)
+    }
+
+    /// Starts keeping what frames need (the UAV's recent path); `render` works from here on.
+    fn enable_render(&mut self) {
+        let mut r = python_renderer();
+        r.record(&self.env);
+        self.renderer = Some(r);
+    }
+
+    /// The current state as an (H, W, 3) uint8 frame (`enable_render` first).
+    fn render<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let r = self.renderer.as_ref().ok_or_else(|| {
+            PyRuntimeError::new_err(
+                "rendering is off: create the environment with render_mode=\"rgb_array\"",
+            )
+        })?;
+        frame(py, r, &self.env)
     }
 
     /// One slot under `action`: (obs, reward, terminated, truncated, info).
@@ -214,6 +259,8 @@ impl Env {
 struct VecEnv {
     envs: uav_isac::env::VecEnv<IsacEnv>,
     needs_reset: Vec<bool>,
+    /// One per sub-environment once rendering is enabled.
+    renderers: Vec<FrameRenderer>,
 }
 
 #[pymethods]
@@ -231,6 +278,7 @@ impl VecEnv {
         Ok(VecEnv {
             envs: uav_isac::env::VecEnv::new(&env, num_envs),
             needs_reset: vec![false; num_envs],
+            renderers: Vec::new(),
         })
     }
 
@@ -261,8 +309,35 @@ impl VecEnv {
         for i in 0..n {
             self.envs.reset(i, seed + i as u64);
         }
+        for (i, r) in self.renderers.iter_mut().enumerate() {
+            r.reset();
+            r.record(self.envs.env(i));
+        }
         self.needs_reset.iter_mut().for_each(|r| *r = false);
         Ok(PyArray1::from_vec(py, self.envs.obs().to_vec()).reshape([n, d])?)
+    }
+
+    /// Starts keeping what frames need; `render` works from here on.
+    fn enable_render(&mut self) {
+        self.renderers = (0..self.envs.len())
+            .map(|i| {
+                let mut r = python_renderer();
+                r.record(self.envs.env(i));
+                r
+            })
+            .collect();
+    }
+
+    /// One (H, W, 3) uint8 frame per sub-environment (`enable_render` first).
+    fn render<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyArray3<u8>>>> {
+        if self.renderers.is_empty() {
+            return Err(PyRuntimeError::new_err(
+                "rendering is off: create the environment with render_mode=\"rgb_array\"",
+            ));
+        }
+        (0..self.envs.len())
+            .map(|i| frame(py, &self.renderers[i], self.envs.env(i)))
+            .collect()
     }
 
     /// Steps every sub-environment with its row of `actions` (N × act_dim):
@@ -289,6 +364,7 @@ impl VecEnv {
         }
         let acts = actions.as_slice()?.to_vec();
         let (envs, needs_reset) = (&mut self.envs, &mut self.needs_reset);
+        let renderers = &mut self.renderers;
         let result = py.detach(move || -> uav_isac::Result<_> {
             let mut rew = vec![0.0; n];
             let mut term = vec![false; n];
@@ -298,6 +374,10 @@ impl VecEnv {
                 if needs_reset[i] {
                     envs.reset(i, envs.seed(i) + n as u64);
                     needs_reset[i] = false;
+                    if let Some(r) = renderers.get_mut(i) {
+                        r.reset();
+                        r.record(envs.env(i));
+                    }
                     continue;
                 }
                 let out = envs.step(i, &acts[i * a..(i + 1) * a])?;
@@ -306,6 +386,9 @@ impl VecEnv {
                 trunc[i] = out.truncated;
                 aoi[i] = envs.env(i).info().mean_aoi;
                 needs_reset[i] = out.terminated || out.truncated;
+                if let Some(r) = renderers.get_mut(i) {
+                    r.record(envs.env(i));
+                }
             }
             Ok((envs.obs().to_vec(), rew, term, trunc, aoi))
         });

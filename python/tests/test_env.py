@@ -134,3 +134,58 @@ def test_the_vector_env_is_a_gymnasium_vector_env():
     a = venv.action_space.sample()
     obs, *_ = venv.step(a)
     assert obs.shape == venv.observation_space.shape and obs.dtype == np.float32
+
+
+def test_rgb_array_rendering_passes_check_env_with_warnings_as_errors():
+    from gymnasium.utils.env_checker import check_env
+
+    env = gymnasium.make("uav_isac/Isac-v0", render_mode="rgb_array", k_users=6)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped)
+    env.reset(seed=100)
+    first = env.render()
+    assert first.dtype == np.uint8 and first.ndim == 3 and first.shape[2] == 3
+    env.step(env.action_space.sample())
+    second = env.render()
+    assert second.shape == first.shape and not np.array_equal(first, second)
+    # The same episode draws the same pixels.
+    again = gymnasium.make("uav_isac/Isac-v0", render_mode="rgb_array", k_users=6)
+    again.reset(seed=100)
+    assert np.array_equal(again.render(), first)
+    assert uav_isac.IsacEnv().render() is None
+    with pytest.raises(ValueError, match="render_mode"):
+        uav_isac.IsacEnv(render_mode="human")
+
+
+def test_record_video_writes_a_video_or_says_what_it_needs(tmp_path):
+    try:
+        import moviepy  # noqa: F401  (RecordVideo encodes through moviepy)
+    except ImportError:
+        pytest.skip("gymnasium.wrappers.RecordVideo needs moviepy (pip install moviepy)")
+    from gymnasium.wrappers import RecordVideo
+
+    env = RecordVideo(
+        gymnasium.make("uav_isac/Isac-v0", render_mode="rgb_array", n_slots=10),
+        str(tmp_path),
+        episode_trigger=lambda e: True,
+        disable_logger=True,
+    )
+    env.reset(seed=3)
+    done = False
+    while not done:
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        done = terminated or truncated
+    env.close()
+    assert list(tmp_path.glob("*.mp4")), list(tmp_path.iterdir())
+
+
+def test_the_vector_env_renders_one_frame_per_sub_environment():
+    venv = uav_isac.IsacVectorEnv(3, render_mode="rgb_array")
+    assert venv.metadata["render_modes"] == ["rgb_array"] and venv.metadata["render_fps"] > 0
+    venv.reset(seed=7)
+    frames = venv.render()
+    assert isinstance(frames, tuple) and len(frames) == 3
+    assert all(f.dtype == np.uint8 and f.ndim == 3 for f in frames)
+    assert not np.array_equal(frames[0], frames[1])
+    assert uav_isac.IsacVectorEnv(2).render() is None

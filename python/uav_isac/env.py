@@ -13,6 +13,15 @@ from gymnasium.vector.utils import batch_space
 
 from . import _core
 
+#: Frames per second a video of the environment plays at (`RecordVideo` reads it).
+_RENDER_FPS = 6
+
+
+def _check_render_mode(render_mode, modes):
+    if render_mode is not None and render_mode not in modes:
+        raise ValueError(f"render_mode={render_mode!r}: valid modes are None and {modes}")
+
+
 #: Episode seeds drawn when `reset` gets none: below 2**62, away from the evaluation seeds
 #: 100..199 only by chance, like any seed a user passes.
 _SEED_BOUND = 2**62
@@ -33,14 +42,23 @@ class IsacEnv(gymnasium.Env):
     ``sinr_db``, ``scheduled``, ``rho_users``; ``rho_target``, ``snr_p_db``, ``sensed``; the
     ``uav``, ``target``, ``beam`` and ``measurement`` positions (m), the KF state ``kf``
     [x, y, vx, vy] and the users' positions.
+
+    ``render_mode="rgb_array"``: ``render()`` returns the current state as an (H, W, 3) uint8
+    frame (640 × 720 pixels: the area with target, Kalman estimate and its 1-σ ellipse, UAV path,
+    users coloured by age with the served ones ringed, beams, and the slot's numbers). With
+    ``render_mode=None`` (the default) nothing is kept for frames and stepping costs the same.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": _RENDER_FPS}
 
-    def __init__(self, **params):
+    def __init__(self, render_mode=None, **params):
+        _check_render_mode(render_mode, self.metadata["render_modes"])
         self._core = _core.Env(**params)
         self.observation_space, self.action_space = _spaces(self._core)
         self.episode_seed = None
+        self.render_mode = render_mode
+        if render_mode == "rgb_array":
+            self._core.enable_render()
 
     @property
     def params_yaml(self):
@@ -68,16 +86,30 @@ class IsacEnv(gymnasium.Env):
         """The episode's time-averaged AoI so far (the evaluation's `mean_aoi`)."""
         return self._core.time_average_aoi()
 
+    def render(self):
+        """The current frame (``render_mode="rgb_array"``), else None."""
+        if self.render_mode == "rgb_array":
+            return self._core.render()
+        return None
+
 
 class IsacVectorEnv(VectorEnv):
     """N copies of `IsacEnv` stepped in one call inside Rust, the GIL released, with
     Gymnasium's next-step autoreset. ``reset(seed=s)`` gives sub-environment i seed ``s + i``;
     after an episode ends, that sub-environment's next seed is its last seed + N."""
 
-    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata = {
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+        "render_modes": ["rgb_array"],
+        "render_fps": _RENDER_FPS,
+    }
 
-    def __init__(self, num_envs, **params):
+    def __init__(self, num_envs, render_mode=None, **params):
+        _check_render_mode(render_mode, self.metadata["render_modes"])
         self._core = _core.VecEnv(num_envs, **params)
+        self.render_mode = render_mode
+        if render_mode == "rgb_array":
+            self._core.enable_render()
         self.num_envs = num_envs
         self.single_observation_space, self.single_action_space = _spaces(self._core)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
@@ -93,3 +125,10 @@ class IsacVectorEnv(VectorEnv):
         actions = np.asarray(actions, dtype=np.float32).reshape(self.num_envs, -1)
         obs, rewards, terminated, truncated, mean_aoi = self._core.step(actions)
         return obs, rewards, terminated, truncated, {"mean_aoi": mean_aoi}
+
+    def render(self):
+        """One frame per sub-environment, a tuple of (H, W, 3) uint8 arrays, as Gymnasium's
+        vector environments return them (``render_mode="rgb_array"``), else None."""
+        if self.render_mode == "rgb_array":
+            return tuple(self._core.render())
+        return None

@@ -62,6 +62,9 @@ pub enum Command {
     Train(TrainArgs),
     /// Write the per-slot, per-user trace of one episode to Parquet.
     Trace(TraceArgs),
+    /// Watch an episode: an animated GIF, one frame per slot, several schemes side by side on
+    /// the same episode.
+    Animate(AnimateArgs),
     /// Validate an agent on Gymnasium's Pendulum-v1: train, then 10 deterministic episodes.
     Pendulum(PendulumArgs),
     /// Run a sweep file: expand it into jobs, run those not done, merge the tables.
@@ -142,6 +145,33 @@ pub struct TrainArgs {
     /// command resumes it.
     #[arg(long, default_value_t = 300.0, value_name = "SECONDS")]
     pub checkpoint_every: f64,
+    #[command(flatten)]
+    pub p: ParamArgs,
+}
+
+/// Write one episode as an animated GIF, one panel per scheme.
+#[derive(Args)]
+pub struct AnimateArgs {
+    /// Scheme of a panel (repeatable, 1 to 4: panels side by side, same episode): a baseline,
+    /// or sac / a2c with --policy.
+    #[arg(long, required = true)]
+    pub scheme: Vec<Scheme>,
+    /// Run directory of a trained policy, one per learned --scheme, in their order. The first
+    /// one's training parameters are the base; --params/--set apply on top.
+    #[arg(long, value_name = "DIR")]
+    pub policy: Vec<PathBuf>,
+    /// Episode seed (layout, target path, noise).
+    #[arg(long)]
+    pub seed: u64,
+    /// Frames per second of the GIF.
+    #[arg(long, default_value_t = 6)]
+    pub fps: u32,
+    /// Write one PNG of the state after this many slots instead of the GIF.
+    #[arg(long, value_name = "SLOT")]
+    pub still: Option<usize>,
+    /// Output file: a GIF (a PNG with --still).
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
     #[command(flatten)]
     pub p: ParamArgs,
 }

@@ -160,6 +160,43 @@ pub fn trace(a: TraceArgs) -> Result<()> {
     Ok(())
 }
 
+/// `uav-isac animate`.
+pub fn animate(a: AnimateArgs) -> Result<()> {
+    let AnimateArgs {
+        scheme,
+        policy,
+        seed,
+        fps,
+        still,
+        out,
+        p,
+    } = a;
+    let learned = scheme.iter().filter(|s| s.is_learned()).count();
+    anyhow::ensure!(
+        learned == policy.len(),
+        "give one --policy DIR per learned --scheme ({learned} learned, {} --policy)",
+        policy.len()
+    );
+    let mut dirs = policy.iter();
+    let mut panels = Vec::new();
+    for s in scheme {
+        let dir = if s.is_learned() { dirs.next() } else { None };
+        panels.push((s, Actor::load(s, dir.map(|d| d.as_path()))?));
+    }
+    let base = panels
+        .iter()
+        .find(|(s, _)| s.is_learned())
+        .map_or_else(SystemParams::default, |(_, a)| a.base_params());
+    let params = p.resolve_over(base)?;
+    let output = match still {
+        Some(slot) => uav_isac::animate::Output::Still { slot },
+        None => uav_isac::animate::Output::Gif { fps },
+    };
+    let frames = uav_isac::animate::animate(&panels, &params, seed, output, &out)?;
+    println!("wrote {frames} frames to {}", out.display());
+    Ok(())
+}
+
 /// `uav-isac pendulum`.
 pub fn pendulum(a: PendulumArgs) -> Result<()> {
     let PendulumArgs {

@@ -49,6 +49,20 @@ fn median_rate(runs: usize, mut f: impl FnMut() -> Result<f64>) -> Result<f64> {
     Ok(median(rates))
 }
 
+/// The networks a training benchmark measures: two hidden layers of `hidden` units, products
+/// in `precision`.
+#[derive(Debug, Clone, Copy)]
+pub struct Net {
+    pub hidden: usize,
+    pub precision: Precision,
+}
+
+/// Observation and action lengths of the ISAC environment at `params`.
+fn isac_dims(params: &SystemParams) -> Result<(usize, usize)> {
+    let env = IsacEnv::new(params.clone())?;
+    Ok((env.obs_dim(), env.act_dim()))
+}
+
 fn median(mut xs: Vec<f64>) -> f64 {
     xs.sort_by(f64::total_cmp);
     xs[xs.len() / 2]
@@ -57,15 +71,14 @@ fn median(mut xs: Vec<f64>) -> f64 {
 /// SAC updates per second on random batches at the ISAC dimensions of `params`.
 pub fn sac_updates_per_s(
     params: &SystemParams,
-    hidden: usize,
-    precision: Precision,
+    net: Net,
     updates: usize,
     runs: usize,
 ) -> Result<f64> {
+    let Net { hidden, precision } = net;
     use uav_isac_rl::agents::replay::Batch;
     use uav_isac_rl::agents::sac::{Sac, SacConfig};
-    let env = IsacEnv::new(params.clone())?;
-    let (od, ad) = (env.obs_dim(), env.act_dim());
+    let (od, ad) = isac_dims(params)?;
     let cfg = SacConfig {
         hidden: vec![hidden, hidden],
         precision,
@@ -96,11 +109,11 @@ pub fn sac_updates_per_s(
 /// second step, so they run about twice as many environment steps per second.)
 pub fn sac_env_steps_per_s(
     params: &SystemParams,
-    hidden: usize,
-    precision: Precision,
+    net: Net,
     steps: usize,
     runs: usize,
 ) -> Result<f64> {
+    let Net { hidden, precision } = net;
     use uav_isac_rl::agents::sac::SacConfig;
     let warmup = 256;
     let cfg = SacConfig {
@@ -133,11 +146,11 @@ pub fn sac_env_steps_per_s(
 /// A2C training samples (environment steps) per second on the ISAC environment.
 pub fn a2c_samples_per_s(
     params: &SystemParams,
-    hidden: usize,
-    precision: Precision,
+    net: Net,
     steps: usize,
     runs: usize,
 ) -> Result<f64> {
+    let Net { hidden, precision } = net;
     use uav_isac_rl::agents::a2c::A2cConfig;
     // Stable-Baselines3's schedule (8 environments, no validation), comparable across versions.
     let cfg = A2cConfig {
@@ -177,8 +190,7 @@ pub fn policy_inference_us(
     use uav_isac_rl::agents::policy::LearnedPolicy;
     use uav_isac_rl::agents::Algo;
     use uav_isac_rl::nn::Mlp;
-    let env = IsacEnv::new(params.clone())?;
-    let (od, ad) = (env.obs_dim(), env.act_dim());
+    let (od, ad) = isac_dims(params)?;
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     let mut policy = LearnedPolicy::new(
         Algo::Sac,
@@ -209,8 +221,7 @@ pub fn checkpoint_io(
     use uav_isac_rl::agents::checkpoint::{Checkpoint, Persist};
     use uav_isac_rl::agents::replay::ReplayBuffer;
     use uav_isac_rl::agents::sac::{Sac, SacConfig};
-    let env = IsacEnv::new(params.clone())?;
-    let (od, ad) = (env.obs_dim(), env.act_dim());
+    let (od, ad) = isac_dims(params)?;
     let agent = Sac::new(SacConfig::paper(), od, ad, 0)?;
     let mut buffer = ReplayBuffer::new(transitions, od, ad);
     let mut rng = ChaCha8Rng::seed_from_u64(3);
@@ -294,9 +305,25 @@ pub fn train_report(
             (128, 1000.0, 2000.0),
             (256, 500.0, 1000.0),
         ] {
-            let u = sac_updates_per_s(params, h, precision, n(updates), runs)?;
+            let u = sac_updates_per_s(
+                params,
+                Net {
+                    hidden: h,
+                    precision,
+                },
+                n(updates),
+                runs,
+            )?;
             out.push((format!("sac_updates_per_s_h{h}{suffix}"), format!("{u:.1}")));
-            let s = sac_env_steps_per_s(params, h, precision, n(steps), runs)?;
+            let s = sac_env_steps_per_s(
+                params,
+                Net {
+                    hidden: h,
+                    precision,
+                },
+                n(steps),
+                runs,
+            )?;
             out.push((
                 format!("sac_env_steps_per_s_h{h}{suffix}"),
                 format!("{s:.1}"),
@@ -304,7 +331,15 @@ pub fn train_report(
         }
     }
     for &(precision, suffix) in &precisions {
-        let a = a2c_samples_per_s(params, 64, precision, n(40_000.0), runs)?;
+        let a = a2c_samples_per_s(
+            params,
+            Net {
+                hidden: 64,
+                precision,
+            },
+            n(40_000.0),
+            runs,
+        )?;
         out.push((format!("a2c_samples_per_s_h64{suffix}"), format!("{a:.0}")));
     }
     out.push((

@@ -3,6 +3,7 @@
 //! contract ([`results`]), the sweep orchestrator ([`sweep`]), the paper's [`figures`], the
 //! generated tables of the docs ([`docs`]) and the benchmarks ([`bench`], [`learn_bench`]).
 
+pub mod animate;
 pub mod bench;
 pub mod docs;
 pub mod eval;

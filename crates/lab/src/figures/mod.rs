@@ -3,7 +3,8 @@
 //! colour, marker and line style per scheme in every figure.
 
 pub mod data;
-mod draw;
+pub(crate) mod draw;
+pub mod frame;
 pub mod plots;
 pub mod style;
 

@@ -75,8 +75,9 @@ pub trait Learner {
     /// The trained agent the run returns.
     type Agent;
     /// Collects and updates up to the next point where the driver may validate, checkpoint or
-    /// stop (an episode end, a rollout's update), never past `max_steps` environment steps;
-    /// reports finished episodes and update metrics to `feed`.
+    /// stop (an episode end, a rollout's update); reports finished episodes and update metrics
+    /// to `feed`. An off-policy learner stops at `max_steps`; an on-policy one finishes its
+    /// rollout (its budget is whole rollouts). Errors carry the environment step ([`at_step`]).
     fn advance(&mut self, max_steps: usize, feed: &mut Feed) -> Result<()>;
     /// Environment steps done so far.
     fn steps(&self) -> usize;

@@ -172,19 +172,22 @@ unsafe fn load16(p: *const f32, n: usize) -> core::arch::x86_64::__m512 {
     }
 }
 
-/// Rows `0..rows` of `src` (row stride `stride`, `cols` used) as bf16, two per u32, into
-/// `out` of `out_rows` × `out_cols`/2 u32 (zeros beyond). `out_cols` is a multiple of 32.
-#[target_feature(enable = "avx512f,avx512bw,avx512bf16")]
-unsafe fn convert_rows(
-    src: &[f32],
+/// `rows` × `cols` f32 of `data`, row r at `data[r * stride..]`: the source of a conversion.
+#[derive(Clone, Copy)]
+struct Strided<'a> {
+    data: &'a [f32],
     stride: usize,
     rows: usize,
     cols: usize,
-    out: &mut [u32],
-    out_rows: usize,
-    out_cols: usize,
-) {
+}
+
+/// The rows of `src` as bf16, two per u32, into `out` of `out_rows` × `out_cols`/2 u32 (zeros
+/// beyond). `out_cols` is a multiple of 32.
+#[target_feature(enable = "avx512f,avx512bw,avx512bf16")]
+unsafe fn convert_rows(src: Strided, out: &mut [u32], out_rows: usize, out_cols: usize) {
     use core::arch::x86_64::*;
+    let (stride, rows, cols) = (src.stride, src.rows, src.cols);
+    let src = src.data;
     let w = out_cols / 2;
     assert!(out.len() >= out_rows * w && out_cols % 32 == 0 && cols <= out_cols);
     assert!(rows == 0 || src.len() >= (rows - 1) * stride + cols);
@@ -209,20 +212,13 @@ unsafe fn convert_rows(
     }
 }
 
-/// Row pairs (2p, 2p+1) of `src` (row stride `stride`, `rows` × `cols` used) interleaved:
-/// u32 (p, j) holds bf16 (2p, j) low and (2p+1, j) high; `out` is `out_rows`/2 × `out_cols`,
-/// `out_cols` a multiple of 16.
+/// Row pairs (2p, 2p+1) of `src` interleaved: u32 (p, j) holds bf16 (2p, j) low and
+/// (2p+1, j) high; `out` is `out_rows`/2 × `out_cols`, `out_cols` a multiple of 16.
 #[target_feature(enable = "avx512f,avx512bw,avx512bf16")]
-unsafe fn convert_pairs(
-    src: &[f32],
-    stride: usize,
-    rows: usize,
-    cols: usize,
-    out: &mut [u32],
-    out_rows: usize,
-    out_cols: usize,
-) {
+unsafe fn convert_pairs(src: Strided, out: &mut [u32], out_rows: usize, out_cols: usize) {
     use core::arch::x86_64::*;
+    let (stride, rows, cols) = (src.stride, src.rows, src.cols);
+    let src = src.data;
     assert!(out.len() >= out_rows / 2 * out_cols && out_cols % 16 == 0 && cols <= out_cols);
     assert!(rows == 0 || src.len() >= (rows - 1) * stride + cols);
     // Lane i of the result takes bf16 i/2 of the low half (row 2p) for even i, of the high
@@ -314,11 +310,31 @@ unsafe fn pack_a(
 ) {
     out.resize(mp * kp / 2);
     match layout {
-        Layout::Rows(s) => convert_rows(a, s, m, k, out, mp, kp),
+        Layout::Rows(s) => convert_rows(
+            Strided {
+                data: a,
+                stride: s,
+                rows: m,
+                cols: k,
+            },
+            out,
+            mp,
+            kp,
+        ),
         Layout::Cols(s) => {
             // A = Xᵀ with X (k×m) row-major: X's row pairs interleaved are Aᵀ's u32 columns.
             tmp.resize(kp / 2 * mp);
-            convert_pairs(a, s, k, m, tmp, kp, mp);
+            convert_pairs(
+                Strided {
+                    data: a,
+                    stride: s,
+                    rows: k,
+                    cols: m,
+                },
+                tmp,
+                kp,
+                mp,
+            );
             transpose(tmp, kp / 2, mp, out);
         }
     }
@@ -337,11 +353,31 @@ unsafe fn pack_b(
 ) {
     out.resize(kp / 2 * np);
     match layout {
-        Layout::Rows(s) => convert_pairs(b, s, k, n, out, kp, np),
+        Layout::Rows(s) => convert_pairs(
+            Strided {
+                data: b,
+                stride: s,
+                rows: k,
+                cols: n,
+            },
+            out,
+            kp,
+            np,
+        ),
         Layout::Cols(s) => {
             // B = Wᵀ with W (n×k) row-major: W's rows as bf16 pairs are B's u32 columns.
             tmp.resize(np * kp / 2);
-            convert_rows(b, s, n, k, tmp, np, kp);
+            convert_rows(
+                Strided {
+                    data: b,
+                    stride: s,
+                    rows: n,
+                    cols: k,
+                },
+                tmp,
+                np,
+                kp,
+            );
             transpose(tmp, np, kp / 2, out);
         }
     }
@@ -554,7 +590,13 @@ mod tests {
         ];
         let mut out = vec![0u32; 16];
         // SAFETY: the test checked `available` (AVX-512 BF16 comes with it).
-        unsafe { convert_rows(&xs, xs.len(), 1, xs.len(), &mut out, 1, 32) };
+        let src = Strided {
+            data: &xs,
+            stride: xs.len(),
+            rows: 1,
+            cols: xs.len(),
+        };
+        unsafe { convert_rows(src, &mut out, 1, 32) };
         let got: Vec<f32> = (0..xs.len())
             .map(|i| f32::from_bits((out[i / 2] >> (16 * (i % 2))) << 16))
             .collect();

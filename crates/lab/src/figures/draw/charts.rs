@@ -137,17 +137,19 @@ pub(crate) fn draw_curves<DB: DrawingBackend>(
             .flat_map(|c| c.band.iter().flat_map(|b| [b.1, b.2])),
         0.05,
     );
+    // Returns reach four digits and a sign ("−1000"): the label area leaves the axis title
+    // clear of them.
     let mut chart = ChartBuilder::on(root)
         .margin(50)
         .x_label_area_size(150)
-        .y_label_area_size(190)
+        .y_label_area_size(260)
         .build_cartesian_2d((x0..x1 * 1.05).log_scale(), y0..y1)
         .map_err(pe)?;
     house_style(&mut chart.configure_mesh())
         .x_desc("Training steps")
         .y_desc("Mean episode return")
         .y_label_formatter(&|v| format!("{v:.0}"))
-        .x_label_formatter(&|x| format!("{x:.0e}"))
+        .x_label_formatter(&|x| power_of_ten(*x))
         .draw()
         .map_err(pe)?;
     for c in curves {
@@ -252,4 +254,33 @@ pub(crate) fn draw_snr_sinr<DB: DrawingBackend>(
         .map_err(pe)?;
     draw_legend(&mut chart, SeriesLabelPosition::LowerLeft, 0.8)?;
     Ok(())
+}
+
+/// A log axis tick as 10ⁿ (a power of ten), else no label.
+pub(crate) fn power_of_ten(x: f64) -> String {
+    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let e = x.log10();
+    if !(x > 0.0) || (e - e.round()).abs() > 1e-9 {
+        return String::new();
+    }
+    let e = e.round() as i64;
+    let digits: String = e
+        .unsigned_abs()
+        .to_string()
+        .chars()
+        .map(|d| SUP[d.to_digit(10).unwrap_or(0) as usize])
+        .collect();
+    format!("10{}{digits}", if e < 0 { "⁻" } else { "" })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn log_ticks_read_as_powers_of_ten() {
+        assert_eq!(super::power_of_ten(100.0), "10²");
+        assert_eq!(super::power_of_ten(1e13), "10¹³");
+        assert_eq!(super::power_of_ten(0.01), "10⁻²");
+        assert_eq!(super::power_of_ten(1.0), "10⁰");
+        assert_eq!(super::power_of_ten(300.0), "");
+    }
 }

@@ -17,8 +17,10 @@ pub(crate) fn draw_trajectories<DB: DrawingBackend>(
     t: &Trajectories,
 ) -> Result<()> {
     root.fill(&WHITE).map_err(pe)?;
+    // The right margin holds half of the last tick label ("1600") past the plot's edge.
     let mut chart = ChartBuilder::on(root)
         .margin(50)
+        .margin_right(120)
         .x_label_area_size(150)
         .y_label_area_size(190)
         .build_cartesian_2d(0.0..1600.0, 0.0..1600.0)

@@ -19,7 +19,7 @@ use crate::schemes::Scheme;
 use uav_isac_sim::error::{Error, Result};
 
 /// A drawing error (`figures::render` names the figure).
-pub(super) fn pe<E: std::fmt::Debug>(e: E) -> Error {
+pub(crate) fn pe<E: std::fmt::Debug>(e: E) -> Error {
     Error::plot("", e)
 }
 
