@@ -165,9 +165,10 @@ def test_record_video_writes_a_video_or_says_what_it_needs(tmp_path):
         pytest.skip("gymnasium.wrappers.RecordVideo needs moviepy (pip install moviepy)")
     from gymnasium.wrappers import RecordVideo
 
+    videos = tmp_path / "videos"
     env = RecordVideo(
         gymnasium.make("uav_isac/Isac-v0", render_mode="rgb_array", n_slots=10),
-        str(tmp_path),
+        str(videos),
         episode_trigger=lambda e: True,
         disable_logger=True,
     )
@@ -177,7 +178,7 @@ def test_record_video_writes_a_video_or_says_what_it_needs(tmp_path):
         _, _, terminated, truncated, _ = env.step(env.action_space.sample())
         done = terminated or truncated
     env.close()
-    assert list(tmp_path.glob("*.mp4")), list(tmp_path.iterdir())
+    assert list(videos.glob("*.mp4")), list(videos.iterdir())
 
 
 def test_the_vector_env_renders_one_frame_per_sub_environment():
