@@ -2,17 +2,16 @@
 //! deterministic actor that needs no autograd graph and acts on the ISAC environment as a
 //! [`Policy`].
 
-use std::collections::HashMap;
 use std::path::Path;
 
-use candle_core::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
 use super::a2c::{A2c, A2cConfig};
 use super::sac::{Sac, SacConfig};
 use super::{Algo, AlgoConfig};
 use crate::nn::norm::FrozenNorm;
-use crate::nn::{store, Mlp, MlpCache};
+use crate::nn::store::{self, F32Tensor, Tensors};
+use crate::nn::{Mlp, MlpCache};
 use uav_isac_sim::baselines::Policy;
 use uav_isac_sim::env::{Decision, Env, IsacEnv};
 use uav_isac_sim::error::{Error, Result};
@@ -157,19 +156,19 @@ impl RunConfig {
 
 /// Checks the tensors of `path` against what `cfg` says the file holds: every expected name
 /// present with its shape, nothing else.
-fn check_tensors(cfg: &RunConfig, tensors: &HashMap<String, Tensor>, path: &Path) -> Result<()> {
+fn check_tensors(cfg: &RunConfig, tensors: &Tensors, path: &Path) -> Result<()> {
     let expected = cfg.learner.policy_tensors(cfg.obs_dim, cfg.act_dim);
     for (name, shape, required) in &expected {
         match tensors.get(name) {
             None if *required => {
                 return Err(Error::tensor(path, format!("missing tensor `{name}`")))
             }
-            Some(t) if t.dims() != shape.as_slice() => {
+            Some(t) if t.shape != *shape => {
                 return Err(Error::tensor(
                     path,
                     format!(
                         "tensor `{name}` has shape {:?}, but config.yaml gives {shape:?}",
-                        t.dims()
+                        t.shape
                     ),
                 ))
             }
@@ -193,54 +192,36 @@ fn check_tensors(cfg: &RunConfig, tensors: &HashMap<String, Tensor>, path: &Path
     Ok(())
 }
 
-fn scalar(x: f32) -> candle_core::Result<Tensor> {
-    Tensor::from_slice(&[x], 1, &Device::Cpu)
-}
-
-fn wrap(path: &Path) -> impl Fn(candle_core::Error) -> Error + '_ {
-    move |e| Error::tensor(path, e)
-}
-
 /// Writes the SAC networks and temperature to `path`.
 pub fn save_sac(path: &Path, agent: &Sac) -> Result<()> {
-    let mut t = HashMap::new();
-    (|| {
-        store::mlp_tensors("actor", &agent.actor, &mut t)?;
-        store::mlp_tensors("qf1", &agent.qf1, &mut t)?;
-        store::mlp_tensors("qf2", &agent.qf2, &mut t)?;
-        store::mlp_tensors("qf1_target", &agent.qf1_target, &mut t)?;
-        store::mlp_tensors("qf2_target", &agent.qf2_target, &mut t)?;
-        t.insert("log_temperature".into(), scalar(agent.log_temperature)?);
-        Ok(())
-    })()
-    .map_err(wrap(path))?;
+    let mut t = Tensors::new();
+    for (name, net) in [
+        ("actor", &agent.actor),
+        ("qf1", &agent.qf1),
+        ("qf2", &agent.qf2),
+        ("qf1_target", &agent.qf1_target),
+        ("qf2_target", &agent.qf2_target),
+    ] {
+        store::mlp_tensors(name, net, &mut t);
+    }
+    t.insert(
+        "log_temperature".into(),
+        F32Tensor::vector(&[agent.log_temperature]),
+    );
     store::save(path, &t)
 }
 
 /// Writes the A2C networks and log σ to `path`.
 pub fn save_a2c(path: &Path, agent: &A2c) -> Result<()> {
-    let mut t = HashMap::new();
-    (|| {
-        store::mlp_tensors("actor", &agent.actor, &mut t)?;
-        store::mlp_tensors("value", &agent.value, &mut t)?;
-        if let Some(n) = &agent.obs_norm {
-            let frozen = n.frozen();
-            t.insert(
-                "obs_norm.mean".into(),
-                Tensor::from_slice(&frozen.mean, frozen.mean.len(), &Device::Cpu)?,
-            );
-            t.insert(
-                "obs_norm.std".into(),
-                Tensor::from_slice(&frozen.std, frozen.std.len(), &Device::Cpu)?,
-            );
-        }
-        t.insert(
-            "log_std".into(),
-            Tensor::from_slice(&agent.log_std, agent.log_std.len(), &Device::Cpu)?,
-        );
-        Ok(())
-    })()
-    .map_err(wrap(path))?;
+    let mut t = Tensors::new();
+    store::mlp_tensors("actor", &agent.actor, &mut t);
+    store::mlp_tensors("value", &agent.value, &mut t);
+    if let Some(n) = &agent.obs_norm {
+        let frozen = n.frozen();
+        t.insert("obs_norm.mean".into(), F32Tensor::vector(&frozen.mean));
+        t.insert("obs_norm.std".into(), F32Tensor::vector(&frozen.std));
+    }
+    t.insert("log_std".into(), F32Tensor::vector(&agent.log_std));
     store::save(path, &t)
 }
 
@@ -281,8 +262,7 @@ impl LearnedPolicy {
         }
         let mut policy = LearnedPolicy::new(cfg.algo(), actor, cfg.act_dim);
         if let (Some(m), Some(sd)) = (tensors.get("obs_norm.mean"), tensors.get("obs_norm.std")) {
-            let read = |t: &Tensor| t.to_vec1::<f32>().map_err(wrap(&path));
-            let (mean, std) = (read(m)?, read(sd)?);
+            let (mean, std) = (m.data.clone(), sd.data.clone());
             let ok = mean.len() == cfg.obs_dim
                 && std.len() == cfg.obs_dim
                 && std.iter().all(|x| *x > 0.0);

@@ -1,41 +1,79 @@
-//! Network parameters to and from safetensors files through candle tensors; each MLP layer is
-//! stored as `<prefix>.<l>.weight` (out×in, PyTorch's layout) and `<prefix>.<l>.bias`.
+//! Network parameters to and from safetensors files: each MLP layer is stored as
+//! `<prefix>.<l>.weight` (out×in, PyTorch's layout) and `<prefix>.<l>.bias`, every tensor f32.
+//! The safetensors crate writes the file (tensors sorted, no metadata), so the bytes are the
+//! same as any other writer of the format gives for these tensors.
 
-use std::collections::HashMap;
+use std::borrow::Cow;
+use std::collections::BTreeMap;
 use std::path::Path;
 
-use candle_core::{Device, Tensor};
+use safetensors::tensor::{Dtype, SafeTensors, View};
 
 use super::Mlp;
 use uav_isac_sim::error::{Error, Result};
 
+/// An f32 tensor of a policy file: its shape and its values in row-major order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct F32Tensor {
+    pub shape: Vec<usize>,
+    pub data: Vec<f32>,
+}
+
+impl F32Tensor {
+    /// A vector of `data.len()` values.
+    pub fn vector(data: &[f32]) -> Self {
+        F32Tensor {
+            shape: vec![data.len()],
+            data: data.to_vec(),
+        }
+    }
+}
+
+impl View for &F32Tensor {
+    fn dtype(&self) -> Dtype {
+        Dtype::F32
+    }
+    fn shape(&self) -> &[usize] {
+        &self.shape
+    }
+    fn data(&self) -> Cow<'_, [u8]> {
+        Cow::Owned(self.data.iter().flat_map(|x| x.to_le_bytes()).collect())
+    }
+    fn data_len(&self) -> usize {
+        self.data.len() * 4
+    }
+}
+
+/// Named tensors of a policy file.
+pub type Tensors = BTreeMap<String, F32Tensor>;
+
 /// Adds `mlp`'s layers to `tensors` under `prefix`.
-pub fn mlp_tensors(
-    prefix: &str,
-    mlp: &Mlp,
-    tensors: &mut HashMap<String, Tensor>,
-) -> candle_core::Result<()> {
+pub fn mlp_tensors(prefix: &str, mlp: &Mlp, tensors: &mut Tensors) {
     for l in 0..mlp.n_layers() {
         let (i, o) = (mlp.sizes[l], mlp.sizes[l + 1]);
         let (w, b) = mlp.layer_ranges(l);
         // Our weight is in×out row-major; PyTorch stores out×in.
-        let wt = Tensor::from_slice(&mlp.params[w], (i, o), &Device::Cpu)?
-            .t()?
-            .contiguous()?;
-        tensors.insert(format!("{prefix}.{l}.weight"), wt);
+        let w = &mlp.params[w];
+        let wt = (0..o)
+            .flat_map(|r| (0..i).map(move |c| w[c * o + r]))
+            .collect();
+        let weight = F32Tensor {
+            shape: vec![o, i],
+            data: wt,
+        };
+        tensors.insert(format!("{prefix}.{l}.weight"), weight);
         tensors.insert(
             format!("{prefix}.{l}.bias"),
-            Tensor::from_slice(&mlp.params[b], o, &Device::Cpu)?,
+            F32Tensor::vector(&mlp.params[b]),
         );
     }
-    Ok(())
 }
 
 /// Rebuilds an MLP of the given sizes from `tensors` under `prefix`.
 pub fn mlp_from_tensors(
     prefix: &str,
     sizes: &[usize],
-    tensors: &HashMap<String, Tensor>,
+    tensors: &Tensors,
     path: &Path,
 ) -> Result<Mlp> {
     let mut params = Vec::new();
@@ -45,40 +83,54 @@ pub fn mlp_from_tensors(
                 .get(&name)
                 .ok_or_else(|| Error::tensor(path, format!("missing tensor `{name}`")))
         };
+        let (i, o) = (sizes[l], sizes[l + 1]);
         let w = get(format!("{prefix}.{l}.weight"))?;
         let b = get(format!("{prefix}.{l}.bias"))?;
-        let shape_ok = w.dims() == [sizes[l + 1], sizes[l]] && b.dims() == [sizes[l + 1]];
-        if !shape_ok {
+        if w.shape != [o, i] || b.shape != [o] {
             return Err(Error::tensor(
                 path,
                 format!(
-                    "tensor `{prefix}.{l}` has shape {:?}, expected [{}, {}]",
-                    w.dims(),
-                    sizes[l + 1],
-                    sizes[l]
+                    "tensor `{prefix}.{l}` has shape {:?}, expected [{o}, {i}]",
+                    w.shape
                 ),
             ));
         }
-        let wt: Vec<f32> = w
-            .t()
-            .and_then(|t| t.contiguous())
-            .and_then(|t| t.flatten_all())
-            .and_then(|t| t.to_vec1())
-            .map_err(|e| Error::tensor(path, e))?;
-        params.extend(wt);
-        params.extend(b.to_vec1::<f32>().map_err(|e| Error::tensor(path, e))?);
+        params.extend((0..i).flat_map(|c| (0..o).map(move |r| w.data[r * i + c])));
+        params.extend_from_slice(&b.data);
     }
     Mlp::from_params(sizes, params).ok_or_else(|| Error::tensor(path, "parameter count mismatch"))
 }
 
 /// Saves `tensors` to `path` atomically (temporary file, fsync, rename).
-pub fn save(path: &Path, tensors: &HashMap<String, Tensor>) -> Result<()> {
+pub fn save(path: &Path, tensors: &Tensors) -> Result<()> {
     uav_isac_sim::io::write_atomic_path(path, |tmp| {
-        candle_core::safetensors::save(tensors, tmp).map_err(|e| Error::tensor(path, e))
+        safetensors::tensor::serialize_to_file(tensors, None, tmp)
+            .map_err(|e| Error::tensor(path, e))
     })
 }
 
-/// Loads every tensor of a safetensors file.
-pub fn load(path: &Path) -> Result<HashMap<String, Tensor>> {
-    candle_core::safetensors::load(path, &Device::Cpu).map_err(|e| Error::tensor(path, e))
+/// Loads every tensor of a safetensors file; any dtype but f32 is an error naming the tensor.
+pub fn load(path: &Path) -> Result<Tensors> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let st = SafeTensors::deserialize(&bytes).map_err(|e| Error::tensor(path, e))?;
+    let mut out = Tensors::new();
+    for (name, view) in st.tensors() {
+        if view.dtype() != Dtype::F32 {
+            let msg = format!("tensor `{name}` is {}, expected F32", view.dtype());
+            return Err(Error::tensor(path, msg));
+        }
+        let data = view
+            .data()
+            .chunks_exact(4)
+            .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .collect();
+        out.insert(
+            name,
+            F32Tensor {
+                shape: view.shape().to_vec(),
+                data,
+            },
+        );
+    }
+    Ok(out)
 }
