@@ -7,6 +7,7 @@ use std::path::Path;
 use polars::prelude::*;
 
 use super::columns::curve;
+use uav_isac_rl::agents::{Algo, AlgoConfig};
 use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::{KfRandSensing, SystemParams};
 
@@ -34,4 +35,22 @@ pub fn job_params_form<S: serde::Serializer>(
     let threshold = p.kf_rand_sensing == KfRandSensing::Threshold;
     uav_isac_sim::yaml::to_value_without(p, |name, _| threshold && name == "kf_rand_sensing")
         .serialize(s)
+}
+
+/// Algorithms whose key every job specification carries, null unless the job trains it: the
+/// form of every job id since the two learners existed. A later algorithm's key appears only in
+/// its own training jobs, so adding one changes no existing id.
+const KEYED_IN_EVERY_JOB: [Algo; 2] = [Algo::Sac, Algo::A2c];
+
+/// The learner sections of a job specification, in registry order.
+pub fn job_learner_sections(learner: Option<&AlgoConfig>) -> serde_yaml::Mapping {
+    let mut m = serde_yaml::Mapping::new();
+    for algo in Algo::ALL {
+        let own = learner.filter(|c| c.algo() == algo);
+        if own.is_some() || KEYED_IN_EVERY_JOB.contains(&algo) {
+            let v = own.map_or(serde_yaml::Value::Null, |c| c.to_section());
+            m.insert(algo.name().into(), v);
+        }
+    }
+    m
 }

@@ -12,8 +12,6 @@ use crate::results::columns::curve;
 use crate::results::{crate_version, meta};
 use crate::runs::{curve_frame, train_to_dir, CheckpointOptions};
 use crate::schemes::Scheme;
-use uav_isac_rl::agents::a2c::A2cConfig;
-use uav_isac_rl::agents::sac::SacConfig;
 use uav_isac_rl::agents::{Algo, AlgoConfig};
 use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
@@ -32,8 +30,8 @@ pub enum JobKind {
 }
 
 /// Everything that determines a job's result.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(from = "JobSpecForm", into = "JobSpecForm")]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(into = "JobSpecForm")]
 pub struct JobSpec {
     pub kind: JobKind,
     pub scheme: String,
@@ -49,10 +47,10 @@ pub struct JobSpec {
     pub depends_on: Option<String>,
 }
 
-/// A job specification in its canonical form, the text its id hashes: one key per algorithm's
-/// hyperparameters (null unless the job trains it).
-#[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// A job specification in its canonical form, the text its id hashes: the learner's
+/// hyperparameters under its algorithm's key (`results::migrate::job_learner_sections` says
+/// which keys every job carries, null when it does not train).
+#[derive(Serialize)]
 struct JobSpecForm {
     kind: JobKind,
     scheme: String,
@@ -60,45 +58,20 @@ struct JobSpecForm {
     params: SystemParams,
     seed: u64,
     episodes: usize,
-    sac: Option<SacConfig>,
-    a2c: Option<A2cConfig>,
+    #[serde(flatten)]
+    sections: serde_yaml::Mapping,
     depends_on: Option<String>,
-}
-
-impl From<JobSpecForm> for JobSpec {
-    fn from(f: JobSpecForm) -> Self {
-        let learner = match (f.sac, f.a2c) {
-            (Some(c), _) => Some(AlgoConfig::Sac(c)),
-            (None, Some(c)) => Some(AlgoConfig::A2c(c)),
-            (None, None) => None,
-        };
-        JobSpec {
-            kind: f.kind,
-            scheme: f.scheme,
-            params: f.params,
-            seed: f.seed,
-            episodes: f.episodes,
-            learner,
-            depends_on: f.depends_on,
-        }
-    }
 }
 
 impl From<JobSpec> for JobSpecForm {
     fn from(j: JobSpec) -> Self {
-        let (sac, a2c) = match j.learner {
-            Some(AlgoConfig::Sac(c)) => (Some(c), None),
-            Some(AlgoConfig::A2c(c)) => (None, Some(c)),
-            None => (None, None),
-        };
         JobSpecForm {
+            sections: crate::results::migrate::job_learner_sections(j.learner.as_ref()),
             kind: j.kind,
             scheme: j.scheme,
             params: j.params,
             seed: j.seed,
             episodes: j.episodes,
-            sac,
-            a2c,
             depends_on: j.depends_on,
         }
     }

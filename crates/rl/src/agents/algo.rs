@@ -167,6 +167,25 @@ impl AlgoConfig {
         }
     }
 
+    /// The configuration as its section of a file (the value under `sac:` or `a2c:` in
+    /// `config.yaml`, a job specification or a sweep file).
+    pub fn to_section(&self) -> serde_yaml::Value {
+        let keep = |_: &str, _: &serde_yaml::Value| false;
+        match self {
+            AlgoConfig::Sac(c) => uav_isac_sim::yaml::to_value_without(c, keep),
+            AlgoConfig::A2c(c) => uav_isac_sim::yaml::to_value_without(c, keep),
+        }
+    }
+
+    /// `algo`'s configuration from its section; a bad field is an error naming it.
+    pub fn from_section(algo: Algo, v: serde_yaml::Value) -> std::result::Result<Self, String> {
+        let err = |e: serde_yaml::Error| format!("{}: {e}", algo.name());
+        Ok(match algo {
+            Algo::Sac => AlgoConfig::Sac(serde_yaml::from_value(v).map_err(err)?),
+            Algo::A2c => AlgoConfig::A2c(serde_yaml::from_value(v).map_err(err)?),
+        })
+    }
+
     /// Applies a profile's network widths and precision (None: keep).
     pub fn with_profile(mut self, hidden: Option<&[usize]>, precision: Option<Precision>) -> Self {
         let (h, p) = match &mut self {

@@ -6,8 +6,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::a2c::{A2c, A2cConfig};
-use super::sac::{Sac, SacConfig};
+use super::a2c::A2c;
+use super::sac::Sac;
 use super::{Algo, AlgoConfig};
 use crate::nn::norm::FrozenNorm;
 use crate::nn::store::{self, F32Tensor, Tensors};
@@ -34,7 +34,6 @@ pub struct RunConfig {
 /// `config.yaml` as written: the algorithm's name, then its hyperparameters under its own key
 /// (the form every run directory and job fingerprint has).
 #[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 struct RunConfigFile {
     algo: Algo,
     seed: u64,
@@ -42,28 +41,36 @@ struct RunConfigFile {
     obs_dim: usize,
     act_dim: usize,
     params: SystemParams,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    sac: Option<SacConfig>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    a2c: Option<A2cConfig>,
+    /// The algorithm's section, under its name (and, in a file, any other key: refused).
+    #[serde(flatten)]
+    sections: serde_yaml::Mapping,
     version: String,
 }
 
 impl TryFrom<RunConfigFile> for RunConfig {
     type Error = String;
     fn try_from(f: RunConfigFile) -> std::result::Result<Self, String> {
+        let mut sections = f.sections;
         // A missing section means the algorithm's defaults (as training reads it); another
         // algorithm's section is a contradiction, not something to ignore.
-        let learner = match (f.algo, f.sac, f.a2c) {
-            (Algo::Sac, sac, None) => AlgoConfig::Sac(sac.unwrap_or_default()),
-            (Algo::A2c, None, a2c) => AlgoConfig::A2c(a2c.unwrap_or_default()),
-            (algo, _, _) => {
-                return Err(format!(
-                    "algo is {} but the file has another algorithm's section",
-                    algo.name()
-                ))
-            }
+        let learner = match sections.remove(f.algo.name()) {
+            Some(v) => AlgoConfig::from_section(f.algo, v)?,
+            None => f.algo.default_config(),
         };
+        if let Some(key) = sections.keys().next() {
+            let key = uav_isac_sim::yaml::to_inline(key);
+            return Err(if key.parse::<Algo>().is_ok() {
+                format!(
+                    "algo is {} but the file has another algorithm's section ({key})",
+                    f.algo.name()
+                )
+            } else {
+                format!(
+                    "unknown field `{key}`; valid fields: algo, seed, episodes, obs_dim, act_dim, params, {}, version",
+                    f.algo.name()
+                )
+            });
+        }
         Ok(RunConfig {
             seed: f.seed,
             episodes: f.episodes,
@@ -78,10 +85,8 @@ impl TryFrom<RunConfigFile> for RunConfig {
 
 impl From<RunConfig> for RunConfigFile {
     fn from(c: RunConfig) -> Self {
-        let (sac, a2c) = match c.learner.clone() {
-            AlgoConfig::Sac(s) => (Some(s), None),
-            AlgoConfig::A2c(a) => (None, Some(a)),
-        };
+        let mut sections = serde_yaml::Mapping::new();
+        sections.insert(c.learner.algo().name().into(), c.learner.to_section());
         RunConfigFile {
             algo: c.learner.algo(),
             seed: c.seed,
@@ -89,8 +94,7 @@ impl From<RunConfig> for RunConfigFile {
             obs_dim: c.obs_dim,
             act_dim: c.act_dim,
             params: c.params,
-            sac,
-            a2c,
+            sections,
             version: c.version,
         }
     }
