@@ -4,9 +4,11 @@
 //! merges the per-job results into the tidy tables people read; [`slurm`] turns a sweep into
 //! an sbatch job array of shards for a cluster.
 
+mod claim;
 pub mod collect;
 pub mod exec;
 pub mod job;
+mod progress;
 pub mod slurm;
 pub mod spec;
 
