@@ -3,7 +3,7 @@
 //! error line and no file.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use uav_isac::baselines::Policy;
 use uav_isac::env::{Decision, IsacEnv};
@@ -11,9 +11,8 @@ use uav_isac::figures::frame::{FrameRenderer, FRAME_PX};
 use uav_isac::schemes::Scheme;
 use uav_isac::SystemParams;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_uav-isac"))
-}
+mod common;
+use common::bin;
 
 fn tmpdir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("uav-isac-animate-{name}-{}", std::process::id()));
@@ -152,28 +151,7 @@ fn frames_differ_where_the_decisions_do() {
 fn bad_animate_input_is_one_error_and_no_file() {
     let dir = tmpdir("bad");
     let run = dir.join("run");
-    let o = bin()
-        .args([
-            "train",
-            "--algo",
-            "sac",
-            "--episodes",
-            "1",
-            "--set",
-            "n_slots=10",
-        ])
-        .args([
-            "--hp",
-            "hidden=[8, 8]",
-            "--hp",
-            "batch_size=8",
-            "--progress",
-            "never",
-            "--out",
-        ])
-        .arg(&run)
-        .output()
-        .unwrap();
+    let o = common::train_tiny_sac(&run, 1);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let run = run.to_str().unwrap();
     // A regular file where the output's directory should be: nothing can be written there.

@@ -3,11 +3,10 @@
 //! the file, never a panic.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_uav-isac"))
-}
+mod common;
+use common::bin;
 
 fn tmpdir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("uav-isac-rundirs-{name}-{}", std::process::id()));
@@ -160,29 +159,7 @@ fn corrupted_run_directories_are_clear_errors() {
 fn corrupted_checkpoints_are_clear_errors() {
     use uav_isac::agents::checkpoint::Checkpoint;
     let root = tmpdir("checkpoint");
-    let train_into = |out: &Path| {
-        let mut c = bin();
-        c.args([
-            "train",
-            "--algo",
-            "sac",
-            "--episodes",
-            "3",
-            "--set",
-            "n_slots=10",
-        ])
-        .args([
-            "--hp",
-            "hidden=[8, 8]",
-            "--hp",
-            "batch_size=8",
-            "--progress",
-            "never",
-        ])
-        .arg("--out")
-        .arg(out);
-        c.output().unwrap()
-    };
+    let train_into = |out: &Path| common::train_tiny_sac(out, 3);
     let finished = root.join("finished");
     assert!(train_into(&finished).status.success());
     // The run's fingerprint is its resolved configuration, as in config.yaml.
