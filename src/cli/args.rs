@@ -403,6 +403,14 @@ pub enum BenchWhat {
         #[arg(long, default_value = ".")]
         dir: PathBuf,
     },
+    /// What the agents' action box can express of KF-GREEDY's decisions: its mean AoI with
+    /// each decision projected onto [−1, 1]^(K+4) and read back, beside the planner itself, on
+    /// validation episodes (never the evaluation seeds) at points no sweep file uses.
+    Expressible {
+        /// Validation episodes per point.
+        #[arg(long, default_value_t = 100)]
+        episodes: usize,
+    },
     /// Environment steps per second with random actions, one thread, at K=6/M=16 and K=15/M=36.
     Env {
         /// Steps per timed run.

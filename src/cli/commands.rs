@@ -436,6 +436,16 @@ pub fn bench(what: BenchWhat) -> Result<()> {
             dir,
         } => bench_checkpoint(transitions, runs, dir),
         BenchWhat::Env { steps, runs } => bench_env(steps, runs),
+        BenchWhat::Expressible { episodes } => {
+            anyhow::ensure!(
+                (1..=10_000).contains(&episodes),
+                "invalid --episodes {episodes}: valid range 1..=10000"
+            );
+            for line in benches::expressible(episodes)? {
+                println!("{line}");
+            }
+            Ok(())
+        }
     }
 }
 

@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 
 use uav_isac_rl::nn::Precision;
 use uav_isac_sim::env::{Env, IsacEnv};
-use uav_isac_sim::error::Result;
+use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
 
 /// Environment steps per second with uniform-random actions, median of `runs` runs of
@@ -55,6 +55,46 @@ fn median_rate(runs: usize, mut f: impl FnMut() -> Result<f64>) -> Result<f64> {
 pub struct Net {
     pub hidden: usize,
     pub precision: Precision,
+}
+
+/// KF-GREEDY's mean AoI ± 95 % CI on `episodes` validation episodes, directly and through the
+/// agents' action box (`baselines::action_box`), at the defaults and at points no sweep file
+/// uses: one `name value ± ci` line per point and reading.
+pub fn expressible(episodes: usize) -> Result<Vec<String>> {
+    use uav_isac_rl::agents::validation::VALIDATION_SEED_BASE;
+    use uav_isac_sim::baselines::{action_box::ThroughActionBox, kf_greedy::KfGreedy};
+    use uav_isac_sim::episode::{evaluate, summarize};
+    let seeds: Vec<u64> = (0..episodes as u64)
+        .map(|i| VALIDATION_SEED_BASE + i)
+        .collect();
+    let points = [
+        ("default", vec![]),
+        ("k10", vec![("k_users", "10")]),
+        ("k14", vec![("k_users", "14")]),
+        ("sigma0.3", vec![("sigma_req_m", "0.3")]),
+        ("gamma7", vec![("gamma_th_db", "7")]),
+    ];
+    let mut out = Vec::new();
+    for (label, sets) in points {
+        let mut p = SystemParams::default();
+        for (name, v) in sets {
+            let v = uav_isac_sim::yaml::parse_value(v).map_err(|e| Error::param(name, v, e))?;
+            p.set_value(name, v)?;
+        }
+        let direct = summarize(&evaluate(&p, &seeds, || Box::new(KfGreedy::default()))?);
+        let boxed = summarize(&evaluate(&p, &seeds, || {
+            Box::new(ThroughActionBox::new(KfGreedy::default()))
+        })?);
+        out.push(format!(
+            "kf_greedy_aoi_{label} {:.3} ± {:.3}",
+            direct.0, direct.1
+        ));
+        out.push(format!(
+            "kf_greedy_through_action_box_aoi_{label} {:.3} ± {:.3}",
+            boxed.0, boxed.1
+        ));
+    }
+    Ok(out)
 }
 
 /// Observation and action lengths of the ISAC environment at `params`.

@@ -1,6 +1,7 @@
 //! Policies that need no training: the paper's SAGS and KF-RAND (Section IV-A) and our
 //! KF-FOLLOW and KF-GREEDY. Their names, labels and styles are in `crate::schemes`. Each maps the environment's state to a [`Decision`] for the next slot.
 
+pub mod action_box;
 pub mod kf_follow;
 pub mod kf_greedy;
 pub mod kf_rand;

@@ -255,6 +255,43 @@ impl IsacEnv {
         Ok(())
     }
 
+    /// The action of the agents' box [−1, 1]^(K+4) nearest to decision `d`: the move in units
+    /// of v_max δt, and ℓ_T, ℓ_k, τ shifted by one constant so that the largest finite logit is
+    /// +`logit_scale` (a common shift changes neither the softmax shares nor the scheduling
+    /// set), then in units of `logit_scale`, clamped. What the box cannot hold is lost: shares
+    /// below e^(−2·logit_scale) of the largest, and the line between served and unserved users
+    /// when the smallest served logit falls below the box. `action_to_decision` of the result is
+    /// the decision the agents' parametrisation gives.
+    pub fn decision_to_action(&self, d: &Decision, action: &mut [f32]) -> Result<()> {
+        let k = self.params.k_users;
+        if action.len() != k + 4 || d.logits.len() != k {
+            return Err(Error::Shape {
+                what: "ISAC action",
+                expected: k + 4,
+                got: action.len(),
+            });
+        }
+        let (step, scale) = (self.derived.uav_step_max_m, self.params.logit_scale);
+        let logits = d.logits.iter().chain([&d.logit_target]).copied();
+        let max = logits
+            .filter(|l| l.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max);
+        let shift = if max.is_finite() { scale - max } else { 0.0 };
+        let unit = |x: f64, u: f64| {
+            let v = x / u;
+            // −∞ (a user left out) sits at the box's lower edge; NaN cannot come from a policy.
+            (if v.is_nan() { 0.0 } else { v.clamp(-1.0, 1.0) }) as f32
+        };
+        action[0] = unit(d.dp_m[0], step);
+        action[1] = unit(d.dp_m[1], step);
+        action[2] = unit(d.logit_target + shift, scale);
+        for (a, l) in action[3..3 + k].iter_mut().zip(&d.logits) {
+            *a = unit(l + shift, scale);
+        }
+        action[k + 3] = unit(d.tau + shift, scale);
+        Ok(())
+    }
+
     /// Runs one slot under `d` (see the module doc for the order). Returns r[n] = −Δ̄[n].
     pub fn step_decision(&mut self, d: &Decision) -> Result<StepOutcome> {
         let p = &self.params;
