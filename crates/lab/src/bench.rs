@@ -49,12 +49,13 @@ fn median_rate(runs: usize, mut f: impl FnMut() -> Result<f64>) -> Result<f64> {
     Ok(median(rates))
 }
 
-/// The networks a training benchmark measures: two hidden layers of `hidden` units, products
-/// in `precision`.
+/// What a training benchmark measures: networks of two hidden layers of `hidden` units,
+/// products in `precision`, timed `runs` times (the median is reported).
 #[derive(Debug, Clone, Copy)]
-pub struct Net {
+pub struct Workload {
     pub hidden: usize,
     pub precision: Precision,
+    pub runs: usize,
 }
 
 /// KF-GREEDY's mean AoI ± 95 % CI on `episodes` validation episodes, directly and through the
@@ -109,13 +110,12 @@ fn median(mut xs: Vec<f64>) -> f64 {
 }
 
 /// SAC updates per second on random batches at the ISAC dimensions of `params`.
-pub fn sac_updates_per_s(
-    params: &SystemParams,
-    net: Net,
-    updates: usize,
-    runs: usize,
-) -> Result<f64> {
-    let Net { hidden, precision } = net;
+pub fn sac_updates_per_s(params: &SystemParams, w: Workload, updates: usize) -> Result<f64> {
+    let Workload {
+        hidden,
+        precision,
+        runs,
+    } = w;
     use uav_isac_rl::agents::replay::Batch;
     use uav_isac_rl::agents::sac::{Sac, SacConfig};
     let (od, ad) = isac_dims(params)?;
@@ -147,13 +147,12 @@ pub fn sac_updates_per_s(
 /// schedule (one update per step, no validation), environment steps per second: the warm-up
 /// before learning starts is timed separately and taken out. (The defaults update every
 /// second step, so they run about twice as many environment steps per second.)
-pub fn sac_env_steps_per_s(
-    params: &SystemParams,
-    net: Net,
-    steps: usize,
-    runs: usize,
-) -> Result<f64> {
-    let Net { hidden, precision } = net;
+pub fn sac_env_steps_per_s(params: &SystemParams, w: Workload, steps: usize) -> Result<f64> {
+    let Workload {
+        hidden,
+        precision,
+        runs,
+    } = w;
     use uav_isac_rl::agents::sac::SacConfig;
     let warmup = 256;
     let cfg = SacConfig {
@@ -184,13 +183,12 @@ pub fn sac_env_steps_per_s(
 }
 
 /// A2C training samples (environment steps) per second on the ISAC environment.
-pub fn a2c_samples_per_s(
-    params: &SystemParams,
-    net: Net,
-    steps: usize,
-    runs: usize,
-) -> Result<f64> {
-    let Net { hidden, precision } = net;
+pub fn a2c_samples_per_s(params: &SystemParams, w: Workload, steps: usize) -> Result<f64> {
+    let Workload {
+        hidden,
+        precision,
+        runs,
+    } = w;
     use uav_isac_rl::agents::a2c::A2cConfig;
     // Stable-Baselines3's schedule (8 environments, no validation), comparable across versions.
     let cfg = A2cConfig {
@@ -347,22 +345,22 @@ pub fn train_report(
         ] {
             let u = sac_updates_per_s(
                 params,
-                Net {
+                Workload {
                     hidden: h,
                     precision,
+                    runs,
                 },
                 n(updates),
-                runs,
             )?;
             out.push((format!("sac_updates_per_s_h{h}{suffix}"), format!("{u:.1}")));
             let s = sac_env_steps_per_s(
                 params,
-                Net {
+                Workload {
                     hidden: h,
                     precision,
+                    runs,
                 },
                 n(steps),
-                runs,
             )?;
             out.push((
                 format!("sac_env_steps_per_s_h{h}{suffix}"),
@@ -373,12 +371,12 @@ pub fn train_report(
     for &(precision, suffix) in &precisions {
         let a = a2c_samples_per_s(
             params,
-            Net {
+            Workload {
                 hidden: 64,
                 precision,
+                runs,
             },
             n(40_000.0),
-            runs,
         )?;
         out.push((format!("a2c_samples_per_s_h64{suffix}"), format!("{a:.0}")));
     }
