@@ -198,7 +198,7 @@ impl FrameRenderer {
         let lines = if env.slots_done() == 0 {
             vec![
                 format!("{}   slot 0/{n} (start)", self.label),
-                format!("mean AoI {:.2}", mean(env.aoi())),
+                format!("mean AoI {:.2}", mean_age(env.aoi())),
                 String::new(),
             ]
         } else {
@@ -230,8 +230,8 @@ fn tuple(p: Xy) -> (f64, f64) {
     (p[0], p[1])
 }
 
-fn mean(aoi: &[u32]) -> f64 {
-    aoi.iter().map(|&a| a as f64).sum::<f64>() / aoi.len().max(1) as f64
+fn mean_age(aoi: &[u32]) -> f64 {
+    uav_isac_sim::stats::mean(&aoi.iter().map(|&a| a as f64).collect::<Vec<_>>())
 }
 
 /// The 1-σ ellipse of a 2-D Gaussian at `c` with covariance [[a, b], [b, d]] (`[a, b, d]`), as a

@@ -8,11 +8,10 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::a2c::{A2c, A2cConfig};
-use super::driver::{drive, Hooks, Trained};
-use super::off_policy::SacLearner;
-use super::on_policy::A2cLearner;
+use super::driver::{Hooks, Trained};
 use super::policy::{a2c_policy, save_a2c, save_sac, LearnedPolicy};
 use super::sac::{Sac, SacConfig};
+use super::train::{run_a2c, run_sac};
 use super::validation::Validation;
 use crate::nn::Precision;
 use uav_isac_sim::env::Env;
@@ -245,23 +244,15 @@ impl AlgoConfig {
         seed: u64,
         hooks: Hooks,
     ) -> Result<Trained<TrainedAgent>> {
-        let (od, ad) = (env.obs_dim(), env.act_dim());
         Ok(match self {
-            AlgoConfig::Sac(c) => {
-                let learner = SacLearner::new(
-                    Sac::new(c.clone(), od, ad, seed)?,
-                    env.clone(),
-                    seed,
-                    max_steps,
-                );
-                let t = drive(learner, env.clone(), &c.validation, max_steps, hooks)?;
-                boxed(t, TrainedAgent::Sac)
-            }
-            AlgoConfig::A2c(c) => {
-                let learner = A2cLearner::new(A2c::new(c.clone(), od, ad, seed)?, env, seed);
-                let t = drive(learner, env.clone(), &c.validation, max_steps, hooks)?;
-                boxed(t, TrainedAgent::A2c)
-            }
+            AlgoConfig::Sac(c) => boxed(
+                run_sac(env, c.clone(), max_steps, seed, hooks)?,
+                TrainedAgent::Sac,
+            ),
+            AlgoConfig::A2c(c) => boxed(
+                run_a2c(env, c.clone(), max_steps, seed, hooks)?,
+                TrainedAgent::A2c,
+            ),
         })
     }
 }

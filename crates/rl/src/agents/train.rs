@@ -27,14 +27,25 @@ pub fn train_sac<E: Env + Clone>(
     checkpointing: Option<&Checkpointing>,
     probe: Option<&mut Probe>,
 ) -> Result<Trained<Sac>> {
-    let agent = Sac::new(cfg, env.obs_dim(), env.act_dim(), seed)?;
-    let validation = agent.cfg.validation.clone();
-    let learner = SacLearner::new(agent, env.clone(), seed, max_steps);
     let hooks = Hooks {
         on_episode,
         checkpointing,
         probe,
     };
+    run_sac(env, cfg, max_steps, seed, hooks)
+}
+
+/// [`train_sac`] with its hooks in one value: the one place a SAC learner is built.
+pub fn run_sac<E: Env + Clone>(
+    env: &E,
+    cfg: SacConfig,
+    max_steps: usize,
+    seed: u64,
+    hooks: Hooks,
+) -> Result<Trained<Sac>> {
+    let agent = Sac::new(cfg, env.obs_dim(), env.act_dim(), seed)?;
+    let validation = agent.cfg.validation.clone();
+    let learner = SacLearner::new(agent, env.clone(), seed, max_steps);
     drive(learner, env.clone(), &validation, max_steps, hooks)
 }
 
@@ -51,13 +62,24 @@ pub fn train_a2c<E: Env + Clone>(
     checkpointing: Option<&Checkpointing>,
     probe: Option<&mut Probe>,
 ) -> Result<Trained<A2c>> {
-    let agent = A2c::new(cfg, env.obs_dim(), env.act_dim(), seed)?;
-    let validation = agent.cfg.validation.clone();
-    let learner = A2cLearner::new(agent, env, seed);
     let hooks = Hooks {
         on_episode,
         checkpointing,
         probe,
     };
+    run_a2c(env, cfg, max_steps, seed, hooks)
+}
+
+/// [`train_a2c`] with its hooks in one value: the one place an A2C learner is built.
+pub fn run_a2c<E: Env + Clone>(
+    env: &E,
+    cfg: A2cConfig,
+    max_steps: usize,
+    seed: u64,
+    hooks: Hooks,
+) -> Result<Trained<A2c>> {
+    let agent = A2c::new(cfg, env.obs_dim(), env.act_dim(), seed)?;
+    let validation = agent.cfg.validation.clone();
+    let learner = A2cLearner::new(agent, env, seed);
     drive(learner, env.clone(), &validation, max_steps, hooks)
 }
