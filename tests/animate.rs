@@ -115,7 +115,7 @@ fn frames(scheme: &str, seed: u64, slots: usize) -> Vec<(uav_isac::env::SlotInfo
     let mut policy: Box<dyn Policy> = scheme.parse::<Scheme>().unwrap().baseline().unwrap();
     policy.reset(seed);
     let mut r = FrameRenderer::plain("episode");
-    r.record(&env);
+    r.restart(&env);
     let mut d = Decision::new(params.k_users);
     let mut out = Vec::new();
     let px = FRAME_PX.0 as usize * FRAME_PX.1 as usize * 3;
@@ -123,7 +123,7 @@ fn frames(scheme: &str, seed: u64, slots: usize) -> Vec<(uav_isac::env::SlotInfo
         if slot > 0 {
             policy.decide(&env, &mut d);
             env.step_decision(&d).unwrap();
-            r.record(&env);
+            r.restart(&env);
         }
         let mut rgb = vec![0u8; px];
         r.render_rgb(&env, &mut rgb).unwrap();

@@ -123,6 +123,9 @@ struct Env {
     renderer: Option<FrameRenderer>,
 }
 
+/// What `render` says when the environment was made without a render mode.
+const RENDER_OFF: &str = "rendering is off: create the environment with render_mode=\"rgb_array\"";
+
 /// A new frame renderer for the Python environments (no scheme: drawn in black).
 fn python_renderer() -> FrameRenderer {
     FrameRenderer::plain("uav_isac/Isac-v0")
@@ -207,8 +210,7 @@ impl Env {
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> Bound<'py, PyArray1<f32>> {
         self.env.reset(seed, &mut self.obs);
         if let Some(r) = self.renderer.as_mut() {
-            r.reset();
-            r.record(&self.env);
+            r.restart(&self.env);
         }
         self.obs.clone().into_pyarray(py)
     }
@@ -216,17 +218,16 @@ impl Env {
     /// Starts keeping what frames need (the UAV's recent path); `render` works from here on.
     fn enable_render(&mut self) {
         let mut r = python_renderer();
-        r.record(&self.env);
+        r.restart(&self.env);
         self.renderer = Some(r);
     }
 
     /// The current state as an (H, W, 3) uint8 frame (`enable_render` first).
     fn render<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        let r = self.renderer.as_ref().ok_or_else(|| {
-            PyRuntimeError::new_err(
-                "rendering is off: create the environment with render_mode=\"rgb_array\"",
-            )
-        })?;
+        let r = self
+            .renderer
+            .as_ref()
+            .ok_or_else(|| PyRuntimeError::new_err(RENDER_OFF))?;
         frame(py, r, &self.env)
     }
 
@@ -310,8 +311,7 @@ impl VecEnv {
             self.envs.reset(i, seed + i as u64);
         }
         for (i, r) in self.renderers.iter_mut().enumerate() {
-            r.reset();
-            r.record(self.envs.env(i));
+            r.restart(self.envs.env(i));
         }
         self.needs_reset.iter_mut().for_each(|r| *r = false);
         Ok(PyArray1::from_vec(py, self.envs.obs().to_vec()).reshape([n, d])?)
@@ -322,7 +322,7 @@ impl VecEnv {
         self.renderers = (0..self.envs.len())
             .map(|i| {
                 let mut r = python_renderer();
-                r.record(self.envs.env(i));
+                r.restart(self.envs.env(i));
                 r
             })
             .collect();
@@ -331,9 +331,7 @@ impl VecEnv {
     /// One (H, W, 3) uint8 frame per sub-environment (`enable_render` first).
     fn render<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyArray3<u8>>>> {
         if self.renderers.is_empty() {
-            return Err(PyRuntimeError::new_err(
-                "rendering is off: create the environment with render_mode=\"rgb_array\"",
-            ));
+            return Err(PyRuntimeError::new_err(RENDER_OFF));
         }
         (0..self.envs.len())
             .map(|i| frame(py, &self.renderers[i], self.envs.env(i)))
@@ -375,8 +373,7 @@ impl VecEnv {
                     envs.reset(i, envs.seed(i) + n as u64);
                     needs_reset[i] = false;
                     if let Some(r) = renderers.get_mut(i) {
-                        r.reset();
-                        r.record(envs.env(i));
+                        r.restart(envs.env(i));
                     }
                     continue;
                 }

@@ -64,7 +64,7 @@ pub fn animate(
         let mut policy = actor.make();
         policy.reset(seed);
         let mut renderer = FrameRenderer::new(scheme.label(), scheme_style(*scheme).color);
-        renderer.record(&env);
+        renderer.restart(&env);
         live.push(Panel {
             decision: Decision::new(params.k_users),
             env,

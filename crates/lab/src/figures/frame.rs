@@ -48,9 +48,10 @@ impl FrameRenderer {
         Self::new(label, BLACK)
     }
 
-    /// Forgets the path (a new episode).
-    pub fn reset(&mut self) {
+    /// Forgets the path and starts a new one at `env`'s UAV (a new episode).
+    pub fn restart(&mut self, env: &IsacEnv) {
         self.trail.clear();
+        self.record(env);
     }
 
     /// Notes the UAV's position after a slot (or at the start): the path's next point.
@@ -68,6 +69,7 @@ impl FrameRenderer {
     ) -> Result<()> {
         register_font();
         area.fill(&WHITE).map_err(pe)?;
+        // A square map, as tall as the frame is wide; the strip takes the rest.
         let (map, strip) = area.split_vertically(FRAME_PX.0);
         self.draw_map(&map, env)?;
         self.draw_strip(&strip, env)
