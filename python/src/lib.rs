@@ -445,10 +445,15 @@ impl PolicyHandle {
         match &mut self.actor {
             Actor::Learned { policy, .. } => {
                 let o = obs.as_slice()?;
-                if o.len() != policy.actor.input_dim() {
+                let Some(expected) = policy.obs_dim() else {
+                    return Err(PyValueError::new_err(
+                        "R-SAC acts through the planner on the environment's state, not on an \
+                         observation: use env.step_policy(policy)",
+                    ));
+                };
+                if o.len() != expected {
                     return Err(PyValueError::new_err(format!(
-                        "observation: expected length {}, got {}",
-                        policy.actor.input_dim(),
+                        "observation: expected length {expected}, got {}",
                         o.len()
                     )));
                 }

@@ -240,6 +240,7 @@ pub fn pendulum(a: PendulumArgs) -> Result<()> {
                 agent.act(&net, 1, true, a)
             })?
         }
+        TrainedAgent::Rsac(_) => unreachable!("R-SAC refuses a non-ISAC environment"),
     };
     let (m, ci) = (
         uav_isac::stats::mean(&returns),

@@ -100,10 +100,15 @@ impl Actor {
         }
     }
 
-    /// Fails when `params` change what a learned actor sees (the number of users).
+    /// Fails when `params` change what a learned actor sees (the number of users), unless
+    /// the actor reads any number of users (R-SAC).
     pub fn check_params(&self, params: &SystemParams) -> Result<()> {
         match self {
-            Actor::Learned { dir, trained, .. } if trained.k_users != params.k_users => {
+            Actor::Learned {
+                dir,
+                trained,
+                policy,
+            } if trained.k_users != params.k_users && !policy.any_k() => {
                 Err(Error::param(
                     "k_users",
                     params.k_users,

@@ -35,7 +35,7 @@ pub struct SchemeDef {
 }
 
 /// Every scheme, in legend and table order.
-pub static REGISTRY: [SchemeDef; 6] = [
+pub static REGISTRY: [SchemeDef; 7] = [
     SchemeDef {
         name: "sac",
         label: "SAC (proposed)",
@@ -65,6 +65,11 @@ pub static REGISTRY: [SchemeDef; 6] = [
         name: "kf-greedy",
         label: "KF-GREEDY (ours)",
         acts: Acts::Baseline(|| Box::new(KfGreedy::default())),
+    },
+    SchemeDef {
+        name: "rsac",
+        label: "R-SAC (ours)",
+        acts: Acts::Learned(Algo::Rsac),
     },
 ];
 

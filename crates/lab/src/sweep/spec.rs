@@ -23,6 +23,10 @@ pub struct Profile {
     pub sac_episodes: usize,
     /// A2C training episodes per job (A2C is cheap per step and needs many more).
     pub a2c_episodes: usize,
+    /// R-SAC training episodes per job (null: a fifth of `sac_episodes`; it starts from the
+    /// planner and each of its steps costs more).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rsac_episodes: Option<usize>,
     /// Evaluation episodes (seeds 100, 101, …).
     pub eval_episodes: usize,
     /// Replicate training seeds 0..seeds (overrides the file's `seeds` when given).
@@ -42,6 +46,7 @@ impl Profile {
         match algo {
             Algo::Sac => self.sac_episodes,
             Algo::A2c => self.a2c_episodes,
+            Algo::Rsac => self.rsac_episodes.unwrap_or(self.sac_episodes / 5).max(1),
         }
     }
 }
@@ -51,6 +56,7 @@ pub fn builtin_profiles() -> BTreeMap<String, Profile> {
     let p = |sac, a2c, eval, seeds, hidden: Option<Vec<usize>>| Profile {
         sac_episodes: sac,
         a2c_episodes: a2c,
+        rsac_episodes: None,
         eval_episodes: eval,
         seeds,
         hidden,
@@ -114,6 +120,9 @@ pub struct SweepFile {
     /// A2C hyperparameter overrides.
     #[serde(default)]
     pub a2c: BTreeMap<String, Value>,
+    /// R-SAC hyperparameter overrides.
+    #[serde(default)]
+    pub rsac: BTreeMap<String, Value>,
 }
 
 impl SweepFile {
@@ -153,6 +162,7 @@ impl SweepFile {
         match algo {
             Algo::Sac => &self.sac,
             Algo::A2c => &self.a2c,
+            Algo::Rsac => &self.rsac,
         }
     }
 }

@@ -9,11 +9,12 @@ use serde::{Deserialize, Serialize};
 
 use super::a2c::{A2c, A2cConfig};
 use super::driver::{Hooks, Trained};
-use super::policy::{a2c_policy, save_a2c, save_sac, LearnedPolicy};
+use super::policy::{a2c_policy, save_a2c, save_rsac, save_sac, LearnedPolicy};
+use super::rsac::{run_rsac, RsacConfig};
 use super::sac::{Sac, SacConfig};
 use super::train::{run_a2c, run_sac};
 use super::validation::Validation;
-use crate::nn::Precision;
+use crate::nn::{Precision, SetNet};
 use uav_isac_sim::env::Env;
 use uav_isac_sim::error::{Error, Result};
 
@@ -23,23 +24,25 @@ use uav_isac_sim::error::{Error, Result};
 pub enum Algo {
     Sac,
     A2c,
+    Rsac,
 }
 
 impl Algo {
     /// Every algorithm, in the order of help texts.
-    pub const ALL: [Algo; 2] = [Algo::Sac, Algo::A2c];
+    pub const ALL: [Algo; 3] = [Algo::Sac, Algo::A2c, Algo::Rsac];
 
     pub fn name(self) -> &'static str {
         match self {
             Algo::Sac => "sac",
             Algo::A2c => "a2c",
+            Algo::Rsac => "rsac",
         }
     }
 
     /// The deterministic action component of an actor output: SAC's tanh(μ), A2C's clip(μ).
     pub fn deterministic(self, mu: f32) -> f32 {
         match self {
-            Algo::Sac => mu.tanh(),
+            Algo::Sac | Algo::Rsac => mu.tanh(),
             Algo::A2c => mu.clamp(-1.0, 1.0),
         }
     }
@@ -49,6 +52,7 @@ impl Algo {
         match self {
             Algo::Sac => AlgoConfig::Sac(SacConfig::default()),
             Algo::A2c => AlgoConfig::A2c(A2cConfig::default()),
+            Algo::Rsac => AlgoConfig::Rsac(RsacConfig::default()),
         }
     }
 }
@@ -75,6 +79,7 @@ impl std::str::FromStr for Algo {
 pub enum AlgoConfig {
     Sac(SacConfig),
     A2c(A2cConfig),
+    Rsac(RsacConfig),
 }
 
 impl AlgoConfig {
@@ -82,6 +87,7 @@ impl AlgoConfig {
         match self {
             AlgoConfig::Sac(_) => Algo::Sac,
             AlgoConfig::A2c(_) => Algo::A2c,
+            AlgoConfig::Rsac(_) => Algo::Rsac,
         }
     }
 
@@ -90,6 +96,7 @@ impl AlgoConfig {
         match self {
             AlgoConfig::Sac(c) => c.validate(),
             AlgoConfig::A2c(c) => c.validate(),
+            AlgoConfig::Rsac(c) => c.validate(),
         }
     }
 
@@ -98,6 +105,7 @@ impl AlgoConfig {
         match self {
             AlgoConfig::Sac(c) => &c.hidden,
             AlgoConfig::A2c(c) => &c.hidden,
+            AlgoConfig::Rsac(c) => &c.hidden,
         }
     }
 
@@ -105,6 +113,7 @@ impl AlgoConfig {
         match self {
             AlgoConfig::Sac(c) => &c.validation,
             AlgoConfig::A2c(c) => &c.validation,
+            AlgoConfig::Rsac(c) => &c.validation,
         }
     }
 
@@ -112,13 +121,14 @@ impl AlgoConfig {
         match self {
             AlgoConfig::Sac(c) => &mut c.validation,
             AlgoConfig::A2c(c) => &mut c.validation,
+            AlgoConfig::Rsac(c) => &mut c.validation,
         }
     }
 
     /// Width of the actor's output for actions of `act_dim`: SAC's (μ, log σ), A2C's μ.
     pub fn actor_outputs(&self, act_dim: usize) -> usize {
         match self {
-            AlgoConfig::Sac(_) => 2 * act_dim,
+            AlgoConfig::Sac(_) | AlgoConfig::Rsac(_) => 2 * act_dim,
             AlgoConfig::A2c(_) => act_dim,
         }
     }
@@ -146,8 +156,23 @@ impl AlgoConfig {
                 })
                 .collect()
         };
+        if let AlgoConfig::Rsac(c) = self {
+            let [actor, critic, _] = c.networks(0);
+            let set = |prefix: &str, n: &SetNet| {
+                let mut t = mlp(&format!("{prefix}.encoder"), n.encoder_sizes.clone());
+                t.extend(mlp(&format!("{prefix}.head"), n.head_sizes.clone()));
+                t
+            };
+            let mut t = set("actor", &actor);
+            for p in ["qf1", "qf2", "qf1_target", "qf2_target"] {
+                t.extend(set(p, &critic));
+            }
+            t.push(("log_temperature".into(), vec![1], true));
+            return t;
+        }
         let mut t = mlp("actor", sizes(obs_dim, self.actor_outputs(act_dim)));
         match self {
+            AlgoConfig::Rsac(_) => unreachable!("handled above"),
             AlgoConfig::Sac(_) => {
                 for p in ["qf1", "qf2", "qf1_target", "qf2_target"] {
                     t.extend(mlp(p, sizes(obs_dim + act_dim, 1)));
@@ -173,6 +198,7 @@ impl AlgoConfig {
         match self {
             AlgoConfig::Sac(c) => uav_isac_sim::yaml::to_value_without(c, keep),
             AlgoConfig::A2c(c) => uav_isac_sim::yaml::to_value_without(c, keep),
+            AlgoConfig::Rsac(c) => uav_isac_sim::yaml::to_value_without(c, keep),
         }
     }
 
@@ -182,6 +208,7 @@ impl AlgoConfig {
         Ok(match algo {
             Algo::Sac => AlgoConfig::Sac(serde_yaml::from_value(v).map_err(err)?),
             Algo::A2c => AlgoConfig::A2c(serde_yaml::from_value(v).map_err(err)?),
+            Algo::Rsac => AlgoConfig::Rsac(serde_yaml::from_value(v).map_err(err)?),
         })
     }
 
@@ -190,6 +217,7 @@ impl AlgoConfig {
         let (h, p) = match &mut self {
             AlgoConfig::Sac(c) => (&mut c.hidden, &mut c.precision),
             AlgoConfig::A2c(c) => (&mut c.hidden, &mut c.precision),
+            AlgoConfig::Rsac(c) => (&mut c.hidden, &mut c.precision),
         };
         if let Some(hidden) = hidden {
             *h = hidden.to_vec();
@@ -210,6 +238,9 @@ impl AlgoConfig {
             AlgoConfig::A2c(c) => {
                 AlgoConfig::A2c(uav_isac_sim::yaml::with_field(c, name, v, &prefix, "")?)
             }
+            AlgoConfig::Rsac(c) => {
+                AlgoConfig::Rsac(uav_isac_sim::yaml::with_field(c, name, v, &prefix, "")?)
+            }
         })
     }
 
@@ -225,6 +256,9 @@ impl AlgoConfig {
             AlgoConfig::A2c(c) => AlgoConfig::A2c(uav_isac_sim::yaml::apply_assignments(
                 c, sets, &prefix, hint,
             )?),
+            AlgoConfig::Rsac(c) => AlgoConfig::Rsac(uav_isac_sim::yaml::apply_assignments(
+                c, sets, &prefix, hint,
+            )?),
         })
     }
 
@@ -233,10 +267,13 @@ impl AlgoConfig {
         Ok(match algo {
             Algo::Sac => AlgoConfig::Sac(uav_isac_sim::yaml::parse_file(path)?),
             Algo::A2c => AlgoConfig::A2c(uav_isac_sim::yaml::parse_file(path)?),
+            Algo::Rsac => AlgoConfig::Rsac(uav_isac_sim::yaml::parse_file(path)?),
         })
     }
 
-    /// Trains on `env` for `max_steps` steps under the one driver.
+    /// Trains on `env` for `max_steps` steps under the one driver. R-SAC trains only on the
+    /// residual environment (`uav_isac_sim::env::residual::ResidualEnv`): on another it is an
+    /// error before any step.
     pub fn train<E: Env + Clone>(
         &self,
         env: &E,
@@ -253,6 +290,23 @@ impl AlgoConfig {
                 run_a2c(env, c.clone(), max_steps, seed, hooks)?,
                 TrainedAgent::A2c,
             ),
+            AlgoConfig::Rsac(c) => {
+                let like = &c.networks(0)[0];
+                if env.act_dim() != uav_isac_sim::env::residual::ACT_DIM
+                    || like.rows_of(env.obs_dim()).is_none()
+                {
+                    return Err(Error::param(
+                        "algo",
+                        "rsac",
+                        "R-SAC corrects the ISAC planner: it trains on the residual ISAC \
+                         environment only",
+                    ));
+                }
+                boxed(
+                    run_rsac(env, c, max_steps, seed, hooks)?,
+                    TrainedAgent::Rsac,
+                )
+            }
         })
     }
 }
@@ -261,6 +315,7 @@ impl AlgoConfig {
 pub enum TrainedAgent {
     Sac(Box<Sac>),
     A2c(Box<A2c>),
+    Rsac(Box<Sac<SetNet>>),
 }
 
 impl TrainedAgent {
@@ -269,6 +324,7 @@ impl TrainedAgent {
         match self {
             TrainedAgent::Sac(a) => LearnedPolicy::new(Algo::Sac, a.actor.clone(), a.act_dim),
             TrainedAgent::A2c(a) => a2c_policy(a),
+            TrainedAgent::Rsac(a) => LearnedPolicy::residual(a.actor.clone()),
         }
     }
 
@@ -277,6 +333,7 @@ impl TrainedAgent {
         match self {
             TrainedAgent::Sac(a) => save_sac(path, a),
             TrainedAgent::A2c(a) => save_a2c(path, a),
+            TrainedAgent::Rsac(a) => save_rsac(path, a),
         }
     }
 }

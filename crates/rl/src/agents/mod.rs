@@ -15,6 +15,7 @@ pub mod off_policy;
 pub mod on_policy;
 pub mod policy;
 pub mod replay;
+pub mod rsac;
 pub mod run;
 pub mod sac;
 pub mod squashed_gaussian;

@@ -8,17 +8,16 @@ use rand_chacha::ChaCha8Rng;
 
 use super::checkpoint::{Checkpoint, Persist};
 use super::driver::{at_step, train_episode_seed, Feed, Learner};
-use super::policy::LearnedPolicy;
+use super::policy::{ActorNet, LearnedPolicy};
 use super::replay::{Batch, NStep, ReplayBuffer};
 use super::sac::Sac;
-use super::Algo;
 use crate::nn::Mlp;
 use uav_isac_sim::env::Env;
 use uav_isac_sim::error::Result;
 
 /// A SAC agent with its environment, replay buffer and random streams.
-pub struct SacLearner<E> {
-    agent: Sac,
+pub struct SacLearner<E, N: ActorNet = Mlp> {
+    agent: Sac<N>,
     env: E,
     seed: u64,
     buffer: ReplayBuffer,
@@ -36,9 +35,9 @@ pub struct SacLearner<E> {
     at_episode_start: bool,
 }
 
-impl<E: Env> SacLearner<E> {
+impl<E: Env, N: ActorNet> SacLearner<E, N> {
     /// A fresh agent of run `seed` on `env`, its buffer sized for `max_steps`.
-    pub fn new(agent: Sac, env: E, seed: u64, max_steps: usize) -> Self {
+    pub fn new(agent: Sac<N>, env: E, seed: u64, max_steps: usize) -> Self {
         let (od, ad) = (env.obs_dim(), env.act_dim());
         let cfg = &agent.cfg;
         let stream = |s: u64| {
@@ -85,9 +84,9 @@ impl<E: Env> SacLearner<E> {
     }
 }
 
-impl<E: Env> Learner for SacLearner<E> {
-    type Snapshot = Mlp;
-    type Agent = Sac;
+impl<E: Env, N: ActorNet> Learner for SacLearner<E, N> {
+    type Snapshot = N;
+    type Agent = Sac<N>;
 
     fn advance(&mut self, max_steps: usize, feed: &mut Feed) -> Result<()> {
         if self.at_episode_start {
@@ -158,7 +157,7 @@ impl<E: Env> Learner for SacLearner<E> {
         Ok(())
     }
 
-    fn snapshot(&self) -> Mlp {
+    fn snapshot(&self) -> N {
         self.agent.actor.clone()
     }
 
@@ -166,11 +165,11 @@ impl<E: Env> Learner for SacLearner<E> {
         self.policy_of(&self.agent.actor)
     }
 
-    fn policy_of(&self, actor: &Mlp) -> LearnedPolicy {
-        LearnedPolicy::new(Algo::Sac, actor.clone(), self.agent.act_dim)
+    fn policy_of(&self, actor: &N) -> LearnedPolicy {
+        actor.learned_policy(self.agent.act_dim)
     }
 
-    fn finish(mut self, best: Option<Mlp>) -> Sac {
+    fn finish(mut self, best: Option<N>) -> Sac<N> {
         if let Some(actor) = best {
             self.agent.actor = actor;
         }

@@ -11,8 +11,10 @@ use super::sac::Sac;
 use super::{Algo, AlgoConfig};
 use crate::nn::norm::FrozenNorm;
 use crate::nn::store::{self, F32Tensor, Tensors};
-use crate::nn::{Mlp, MlpCache};
+use super::checkpoint::Persist;
+use crate::nn::{Mlp, MlpCache, Net, SetNet, SetNetCache};
 use uav_isac_sim::baselines::Policy;
+use uav_isac_sim::env::residual::{self, Corrector};
 use uav_isac_sim::env::{Decision, Env, IsacEnv};
 use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
@@ -105,7 +107,21 @@ impl RunConfig {
         self.learner.algo()
     }
 
-    /// Layer sizes of the actor.
+    /// The observation and action lengths a run of this configuration has at `params`.
+    pub fn dims(learner: &AlgoConfig, params: &SystemParams) -> Result<(usize, usize)> {
+        Ok(match learner {
+            AlgoConfig::Rsac(c) => {
+                let rows = c.k_mix().map_or(params.k_users, |m| m.hi);
+                (residual::obs_dim(rows), residual::ACT_DIM)
+            }
+            _ => {
+                let env = IsacEnv::new(params.clone())?;
+                (env.obs_dim(), env.act_dim())
+            }
+        })
+    }
+
+    /// Layer sizes of the actor (an MLP actor's).
     pub fn actor_sizes(&self) -> Vec<usize> {
         let out = self.learner.actor_outputs(self.act_dim);
         [
@@ -137,10 +153,10 @@ impl RunConfig {
     /// hyperparameters are valid: a hand-edited `config.yaml` (another K, say) is refused
     /// before any weight is read.
     pub fn check(&self) -> Result<()> {
-        let env = IsacEnv::new(self.params.clone())?;
+        let (obs_dim, act_dim) = Self::dims(&self.learner, &self.params)?;
         for (name, recorded, actual) in [
-            ("obs_dim", self.obs_dim, env.obs_dim()),
-            ("act_dim", self.act_dim, env.act_dim()),
+            ("obs_dim", self.obs_dim, obs_dim),
+            ("act_dim", self.act_dim, act_dim),
         ] {
             if recorded != actual {
                 return Err(Error::param(
@@ -215,6 +231,26 @@ pub fn save_sac(path: &Path, agent: &Sac) -> Result<()> {
     store::save(path, &t)
 }
 
+/// Writes the R-SAC networks and temperature to `path` (each set network as its encoder's and
+/// its head's layers).
+pub fn save_rsac(path: &Path, agent: &Sac<SetNet>) -> Result<()> {
+    let mut t = Tensors::new();
+    for (name, net) in [
+        ("actor", &agent.actor),
+        ("qf1", &agent.qf1),
+        ("qf2", &agent.qf2),
+        ("qf1_target", &agent.qf1_target),
+        ("qf2_target", &agent.qf2_target),
+    ] {
+        store::set_net_tensors(name, net, &mut t);
+    }
+    t.insert(
+        "log_temperature".into(),
+        F32Tensor::vector(&[agent.log_temperature]),
+    );
+    store::save(path, &t)
+}
+
 /// Writes the A2C networks and log σ to `path`.
 pub fn save_a2c(path: &Path, agent: &A2c) -> Result<()> {
     let mut t = Tensors::new();
@@ -236,16 +272,44 @@ pub fn a2c_policy(a: &A2c) -> LearnedPolicy {
     p
 }
 
-/// A trained actor acting deterministically: tanh(μ) for SAC, clip(μ) for A2C.
+/// A network that can act as a trained policy: SAC's MLP actor, R-SAC's set actor.
+pub trait ActorNet: Net + Persist {
+    fn learned_policy(&self, act_dim: usize) -> LearnedPolicy;
+}
+
+impl ActorNet for Mlp {
+    fn learned_policy(&self, act_dim: usize) -> LearnedPolicy {
+        LearnedPolicy::new(Algo::Sac, self.clone(), act_dim)
+    }
+}
+
+impl ActorNet for SetNet {
+    fn learned_policy(&self, _act_dim: usize) -> LearnedPolicy {
+        LearnedPolicy::residual(self.clone())
+    }
+}
+
+/// The actor's network: an MLP on the paper's observation, or R-SAC's set network on the
+/// residual observation (with the planner it corrects).
+#[derive(Debug, Clone)]
+pub enum Network {
+    Mlp(Mlp),
+    Set(SetNet),
+}
+
+/// A trained actor acting deterministically: tanh(μ) for SAC and R-SAC, clip(μ) for A2C.
 #[derive(Debug, Clone)]
 pub struct LearnedPolicy {
     pub algo: Algo,
-    pub actor: Mlp,
+    pub actor: Network,
     /// Observation mean and standard deviation when the agent normalised its inputs.
     pub obs_norm: Option<FrozenNorm>,
     net_obs: Vec<f32>,
     act_dim: usize,
     cache: MlpCache,
+    set_cache: SetNetCache,
+    /// R-SAC's planner and its plan of the slot.
+    corrector: Corrector,
     obs: Vec<f32>,
     action: Vec<f32>,
 }
@@ -257,13 +321,23 @@ impl LearnedPolicy {
         let path = dir.join("policy.safetensors");
         let tensors = store::load(&path)?;
         check_tensors(&cfg, &tensors, &path)?;
-        let actor = store::mlp_from_tensors("actor", &cfg.actor_sizes(), &tensors, &path)?;
-        if actor.params.iter().any(|p| !p.is_finite()) {
-            return Err(Error::NonFinite {
-                quantity: "actor parameter".into(),
-                location: path.display().to_string(),
-            });
+        let finite = |params: &[f32]| {
+            if params.iter().any(|p| !p.is_finite()) {
+                return Err(Error::NonFinite {
+                    quantity: "actor parameter".into(),
+                    location: path.display().to_string(),
+                });
+            }
+            Ok(())
+        };
+        if let AlgoConfig::Rsac(c) = &cfg.learner {
+            let like = &c.networks(0)[0];
+            let actor = store::set_net_from_tensors("actor", like, &tensors, &path)?;
+            finite(&actor.params)?;
+            return Ok((LearnedPolicy::residual(actor), cfg));
         }
+        let actor = store::mlp_from_tensors("actor", &cfg.actor_sizes(), &tensors, &path)?;
+        finite(&actor.params)?;
         let mut policy = LearnedPolicy::new(cfg.algo(), actor, cfg.act_dim);
         if let (Some(m), Some(sd)) = (tensors.get("obs_norm.mean"), tensors.get("obs_norm.std")) {
             let (mean, std) = (m.data.clone(), sd.data.clone());
@@ -278,13 +352,25 @@ impl LearnedPolicy {
         Ok((policy, cfg))
     }
 
+    /// The policy of an MLP actor on the paper's observation.
     pub fn new(algo: Algo, actor: Mlp, act_dim: usize) -> Self {
         let obs = vec![0.0; actor.input_dim()];
+        Self::with_network(algo, Network::Mlp(actor), act_dim, obs)
+    }
+
+    /// R-SAC's policy: the set actor correcting the planner.
+    pub fn residual(actor: SetNet) -> Self {
+        Self::with_network(Algo::Rsac, Network::Set(actor), residual::ACT_DIM, Vec::new())
+    }
+
+    fn with_network(algo: Algo, actor: Network, act_dim: usize, obs: Vec<f32>) -> Self {
         LearnedPolicy {
             algo,
             actor,
             act_dim,
             cache: MlpCache::default(),
+            set_cache: SetNetCache::default(),
+            corrector: Corrector::default(),
             net_obs: obs.clone(),
             obs,
             action: vec![0.0; act_dim],
@@ -297,16 +383,36 @@ impl LearnedPolicy {
         self.act_dim
     }
 
+    /// Length of the observation the actor reads (None: any number of users, R-SAC's).
+    pub fn obs_dim(&self) -> Option<usize> {
+        match &self.actor {
+            Network::Mlp(m) => Some(m.input_dim()),
+            Network::Set(_) => None,
+        }
+    }
+
+    /// Whether the policy runs at any number of users (else only at its training K).
+    pub fn any_k(&self) -> bool {
+        matches!(self.actor, Network::Set(_))
+    }
+
     /// The deterministic action for one observation (no allocation after the first call).
     pub fn act(&mut self, obs: &[f32], out: &mut [f32]) {
-        match &self.obs_norm {
-            Some(norm) => {
+        let head = match (&self.actor, &self.obs_norm) {
+            (Network::Mlp(actor), Some(norm)) => {
                 norm.apply(obs, &mut self.net_obs);
-                self.actor.forward(&self.net_obs, 1, &mut self.cache);
+                actor.forward(&self.net_obs, 1, &mut self.cache);
+                self.cache.output()
             }
-            None => self.actor.forward(obs, 1, &mut self.cache),
-        }
-        let head = self.cache.output();
+            (Network::Mlp(actor), None) => {
+                actor.forward(obs, 1, &mut self.cache);
+                self.cache.output()
+            }
+            (Network::Set(actor), _) => {
+                actor.forward(obs, 1, &mut self.set_cache);
+                crate::nn::NetCache::output(&self.set_cache)
+            }
+        };
         for (j, o) in out.iter_mut().enumerate().take(self.act_dim) {
             *o = self.algo.deterministic(head[j]);
         }
@@ -318,12 +424,27 @@ impl Policy for LearnedPolicy {
     fn decide(&mut self, env: &IsacEnv, out: &mut Decision) {
         let mut obs = std::mem::take(&mut self.obs);
         let mut action = std::mem::take(&mut self.action);
-        obs.resize(env.obs_dim(), 0.0);
-        env.observe(&mut obs);
-        self.act(&obs, &mut action);
-        // The action is finite and of the right length by construction.
-        env.action_to_decision(&action, out)
-            .expect("actor output is a valid action");
+        match self.actor {
+            Network::Mlp(_) => {
+                obs.resize(env.obs_dim(), 0.0);
+                env.observe(&mut obs);
+                self.act(&obs, &mut action);
+                // The action is finite and of the right length by construction.
+                env.action_to_decision(&action, out)
+                    .expect("actor output is a valid action");
+            }
+            Network::Set(_) => {
+                let rows = env.params().k_users;
+                obs.resize(residual::obs_dim(rows), 0.0);
+                self.corrector.observe(env, rows, &mut obs);
+                self.act(&obs, &mut action);
+                let d = self
+                    .corrector
+                    .decision(env, &action)
+                    .expect("actor output is a valid residual of an observed plan");
+                out.clone_from(d);
+            }
+        }
         self.obs = obs;
         self.action = action;
     }

@@ -5,7 +5,8 @@ use super::curve::EpisodeRecord;
 use super::driver::{Checkpointing, Hooks, Probe, Trained};
 use super::policy::RunConfig;
 use super::{AlgoConfig, TrainedAgent};
-use uav_isac_sim::env::{Env, IsacEnv};
+use uav_isac_sim::env::residual::ResidualEnv;
+use uav_isac_sim::env::IsacEnv;
 use uav_isac_sim::error::{Error, Result};
 
 /// A finished run: its curve and its agent.
@@ -18,8 +19,8 @@ pub fn run_config(
     episodes: usize,
     seed: u64,
 ) -> Result<RunConfig> {
-    let env = IsacEnv::new(params.clone())?;
     learner.validate()?;
+    let (obs_dim, act_dim) = RunConfig::dims(&learner, &params)?;
     if !(1..=10_000_000).contains(&episodes) {
         return Err(Error::param(
             "episodes",
@@ -30,8 +31,8 @@ pub fn run_config(
     Ok(RunConfig {
         seed,
         episodes,
-        obs_dim: env.obs_dim(),
-        act_dim: env.act_dim(),
+        obs_dim,
+        act_dim,
         params,
         learner,
         version: env!("CARGO_PKG_VERSION").to_string(),
@@ -46,12 +47,20 @@ pub fn train(
     checkpointing: Option<&Checkpointing>,
     probe: Option<&mut Probe>,
 ) -> Result<TrainOutcome> {
-    let env = IsacEnv::new(cfg.params.clone())?;
     let steps = cfg.episodes * cfg.params.n_slots;
     let hooks = Hooks {
         on_episode,
         checkpointing,
         probe,
     };
-    cfg.learner.train(&env, steps, cfg.seed, hooks)
+    match &cfg.learner {
+        AlgoConfig::Rsac(c) => {
+            let env = ResidualEnv::new(cfg.params.clone(), c.k_mix())?;
+            cfg.learner.train(&env, steps, cfg.seed, hooks)
+        }
+        _ => {
+            let env = IsacEnv::new(cfg.params.clone())?;
+            cfg.learner.train(&env, steps, cfg.seed, hooks)
+        }
+    }
 }

@@ -16,7 +16,7 @@ use super::replay::Batch;
 use super::squashed_gaussian;
 use super::validation::Validation;
 use super::{check_all_finite, check_finite, check_precision, hyper_err, norm_sq};
-use crate::nn::{Adam, Mlp, MlpCache, Precision};
+use crate::nn::{Adam, Mlp, Net, NetCache, Precision};
 use uav_isac_sim::error::Result;
 
 /// Every SAC hyperparameter. Defaults: the paper's where it gives them (γ, learning rates, η_s),
@@ -69,12 +69,19 @@ pub struct SacConfig {
     /// the CPU's AMX unit (an error where the CPU has none); see docs/MODEL.md.
     #[serde(skip_serializing_if = "Precision::is_f32")]
     pub precision: Precision,
+    /// Updates that train the critics alone before the actor and temperature move (0: from
+    /// the first, as written); a policy that starts well keeps acting as it is meanwhile.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub actor_burn_in: usize,
 }
 
 /// Options at their Algorithm 1 value are left out of the serialised form, so adding one does
 /// not change the job ids of existing runs.
 fn is_one(n: &usize) -> bool {
     *n == 1
+}
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 fn is_unit(x: &f64) -> bool {
     *x == 1.0
@@ -126,6 +133,7 @@ impl SacConfig {
             reward_scale: 1.0,
             validation: Validation::OFF,
             precision: Precision::F32,
+            actor_burn_in: 0,
         }
     }
 
@@ -192,10 +200,10 @@ impl SacConfig {
 
 /// Preallocated buffers of one update.
 #[derive(Debug, Clone, Default)]
-struct Workspace {
-    actor: MlpCache,
-    q1: MlpCache,
-    q2: MlpCache,
+struct Workspace<C> {
+    actor: C,
+    q1: C,
+    q2: C,
     noise: Vec<f32>,
     action: Vec<f32>,
     log_pi: Vec<f32>,
@@ -212,18 +220,18 @@ struct Workspace {
     g_actor: Vec<f32>,
 }
 
-/// A SAC agent: networks, optimisers, temperature and its own RNG.
+/// A SAC agent: networks (MLPs, or any [`Net`]), optimisers, temperature and its own RNG.
 #[derive(Debug, Clone)]
-pub struct Sac {
+pub struct Sac<N: Net = Mlp> {
     pub cfg: SacConfig,
     pub obs_dim: usize,
     pub act_dim: usize,
     /// π_θ: s ↦ [μ, log σ].
-    pub actor: Mlp,
-    pub qf1: Mlp,
-    pub qf2: Mlp,
-    pub qf1_target: Mlp,
-    pub qf2_target: Mlp,
+    pub actor: N,
+    pub qf1: N,
+    pub qf2: N,
+    pub qf1_target: N,
+    pub qf2_target: N,
     /// log κ (optimised in log space so κ stays positive).
     pub log_temperature: f32,
     pub target_entropy: f32,
@@ -232,14 +240,14 @@ pub struct Sac {
     qf2_opt: Adam,
     temperature_opt: Adam,
     rng: ChaCha8Rng,
-    ws: Workspace,
-    act_cache: MlpCache,
+    ws: Workspace<N::Cache>,
+    act_cache: N::Cache,
     /// Updates done so far.
     pub updates: u64,
 }
 
 impl Sac {
-    /// Networks initialised from `seed` (PyTorch-style), target critics = critics.
+    /// MLP networks initialised from `seed` (PyTorch-style), target critics = critics.
     pub fn new(cfg: SacConfig, obs_dim: usize, act_dim: usize, seed: u64) -> Result<Self> {
         cfg.validate()?;
         let mut init = ChaCha8Rng::seed_from_u64(seed);
@@ -249,6 +257,21 @@ impl Sac {
         let actor = net(&sizes(obs_dim, 2 * act_dim), &mut init);
         let qf1 = net(&sizes(obs_dim + act_dim, 1), &mut init);
         let qf2 = net(&sizes(obs_dim + act_dim, 1), &mut init);
+        Sac::from_nets(cfg, obs_dim, act_dim, [actor, qf1, qf2], seed)
+    }
+}
+
+impl<N: Net> Sac<N> {
+    /// An agent with these initial networks ([actor, critic 1, critic 2]); target critics =
+    /// critics; the agent's own random stream from `seed`.
+    pub fn from_nets(
+        cfg: SacConfig,
+        obs_dim: usize,
+        act_dim: usize,
+        [actor, qf1, qf2]: [N; 3],
+        seed: u64,
+    ) -> Result<Self> {
+        cfg.validate()?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(1);
         Ok(Sac {
@@ -265,7 +288,7 @@ impl Sac {
             qf2,
             rng,
             ws: Workspace::default(),
-            act_cache: MlpCache::default(),
+            act_cache: N::Cache::default(),
             updates: 0,
             obs_dim,
             act_dim,
@@ -341,6 +364,17 @@ impl Sac {
     pub fn update(&mut self, batch: &Batch) -> Result<UpdateMeans> {
         self.updates += 1;
         let (critic_loss, _q_mean) = self.critic_loss(batch)?;
+        if self.updates <= self.cfg.actor_burn_in as u64 {
+            self.soft_update();
+            // The actor has not moved: its loss and entropy are not measured in the burn-in.
+            return Ok(UpdateMeans {
+                critic_loss,
+                actor_loss: 0.0,
+                temperature_loss: 0.0,
+                temperature: self.temperature() as f64,
+                entropy: 0.0,
+            });
+        }
         let (actor_loss, entropy) = self.actor_loss(batch)?;
         let temperature_loss = self.temperature_loss(entropy)?;
         self.soft_update();
@@ -406,10 +440,10 @@ impl Sac {
             "critic gradient",
             self.updates,
         )?;
-        self.qf1_opt.step(&mut self.qf1.params, &self.ws.g_q1);
-        self.qf2_opt.step(&mut self.qf2.params, &self.ws.g_q2);
-        check_all_finite(&self.qf1.params, "critic 1 parameters", self.updates)?;
-        check_all_finite(&self.qf2.params, "critic 2 parameters", self.updates)?;
+        self.qf1_opt.step(self.qf1.params_mut(), &self.ws.g_q1);
+        self.qf2_opt.step(self.qf2.params_mut(), &self.ws.g_q2);
+        check_all_finite(self.qf1.params(), "critic 1 parameters", self.updates)?;
+        check_all_finite(self.qf2.params(), "critic 2 parameters", self.updates)?;
         Ok((loss, q_mean))
     }
 
@@ -483,8 +517,8 @@ impl Sac {
         check_finite(loss, "actor loss", self.updates)?;
         check_finite(norm_sq(&self.ws.g_actor), "actor gradient", self.updates)?;
         self.actor_opt
-            .step(&mut self.actor.params, &self.ws.g_actor);
-        check_all_finite(&self.actor.params, "actor parameters", self.updates)?;
+            .step(self.actor.params_mut(), &self.ws.g_actor);
+        check_all_finite(self.actor.params(), "actor parameters", self.updates)?;
         Ok((loss, entropy))
     }
 
@@ -510,7 +544,7 @@ impl Sac {
     }
 }
 
-impl super::checkpoint::Persist for Sac {
+impl<N: Net + super::checkpoint::Persist> super::checkpoint::Persist for Sac<N> {
     fn save_to(&self, ck: &mut super::checkpoint::Checkpoint, p: &str) {
         self.actor.save_to(ck, &format!("{p}.actor"));
         self.qf1.save_to(ck, &format!("{p}.qf1"));

@@ -94,9 +94,7 @@ impl Mlp {
 
     /// (weight, bias) ranges of layer l in the flat buffer.
     pub fn layer_ranges(&self, l: usize) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
-        let (i, o) = (self.sizes[l], self.sizes[l + 1]);
-        let w = self.offsets[l];
-        (w..w + i * o, w + i * o..w + i * o + o)
+        layer_ranges(&self.sizes, &self.offsets, l)
     }
 
     /// Scales the last layer's weights and biases (small initial outputs for policy heads).
@@ -110,7 +108,76 @@ impl Mlp {
     /// Forward pass on `batch` rows of `input` (batch × input_dim); the output is
     /// `cache.output()`.
     pub fn forward(&self, input: &[f32], batch: usize, cache: &mut MlpCache) {
-        let layers = self.n_layers();
+        self.layers().forward(input, batch, cache);
+    }
+
+    /// Backward pass for the last forward: `grad_output` is ∂L/∂output (batch × output).
+    /// Accumulates ∂L/∂θ into `grad_params` when given (same layout as `params`); writes
+    /// ∂L/∂input into `grad_input` when given. Skipping the parameter gradients (a critic seen
+    /// by the actor's loss) saves a third of the work.
+    pub fn backward(
+        &self,
+        cache: &mut MlpCache,
+        grad_output: &[f32],
+        grad_params: Option<&mut [f32]>,
+        grad_input: Option<&mut [f32]>,
+    ) {
+        self.layers()
+            .backward(cache, grad_output, grad_params, grad_input);
+    }
+
+    /// Layer sizes and weight offsets of an MLP whose parameters start at `start` of a larger
+    /// buffer (a network made of several MLPs keeps one flat buffer).
+    pub fn offsets_from(sizes: &[usize], start: usize) -> (Vec<usize>, usize) {
+        let mut offsets = Vec::new();
+        let mut n = start;
+        for w in sizes.windows(2) {
+            offsets.push(n);
+            n += w[0] * w[1] + w[1];
+        }
+        (offsets, n)
+    }
+
+    fn layers(&self) -> Layers<'_> {
+        Layers {
+            sizes: &self.sizes,
+            offsets: &self.offsets,
+            params: &self.params,
+            precision: self.precision,
+        }
+    }
+
+    /// Polyak averaging, Eq. (soft): θ̄ ← η θ + (1 − η) θ̄ (self is θ̄).
+    pub fn soft_update_from(&mut self, online: &Mlp, eta: f32) {
+        kernels::polyak(&mut self.params, &online.params, eta);
+    }
+}
+
+/// (weight, bias) ranges of layer l of an MLP with these sizes and weight offsets.
+fn layer_ranges(
+    sizes: &[usize],
+    offsets: &[usize],
+    l: usize,
+) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
+    let (i, o) = (sizes[l], sizes[l + 1]);
+    let w = offsets[l];
+    (w..w + i * o, w + i * o..w + i * o + o)
+}
+
+/// An MLP's layers inside a parameter buffer that may hold more than this MLP.
+#[derive(Clone, Copy)]
+pub struct Layers<'a> {
+    pub sizes: &'a [usize],
+    pub offsets: &'a [usize],
+    pub params: &'a [f32],
+    pub precision: Precision,
+}
+
+impl Layers<'_> {
+    /// Forward pass on `batch` rows of `input` (batch × input_dim); the output is
+    /// `cache.output()`.
+    pub fn forward(&self, input: &[f32], batch: usize, cache: &mut MlpCache) {
+        let layers = self.sizes.len() - 1;
         assert_eq!(input.len(), batch * self.sizes[0], "MLP input shape");
         cache.batch = batch;
         cache.acts.resize_with(layers + 1, Vec::new);
@@ -120,7 +187,7 @@ impl Mlp {
         cache.acts[0].copy_from_slice(input);
         for l in 0..layers {
             let (i, o) = (self.sizes[l], self.sizes[l + 1]);
-            let (wr, br) = self.layer_ranges(l);
+            let (wr, br) = layer_ranges(self.sizes, self.offsets, l);
             let (head, tail) = cache.acts.split_at_mut(l + 1);
             let (x, y) = (&head[l], &mut tail[0]);
             let relu = l + 1 < layers;
@@ -140,11 +207,11 @@ impl Mlp {
         mut grad_params: Option<&mut [f32]>,
         grad_input: Option<&mut [f32]>,
     ) {
-        let layers = self.n_layers();
+        let layers = self.sizes.len() - 1;
         let batch = cache.batch;
         assert_eq!(
             grad_output.len(),
-            batch * self.output_dim(),
+            batch * *self.sizes.last().unwrap(),
             "MLP grad_output shape"
         );
         let mut delta = std::mem::take(&mut cache.delta);
@@ -154,7 +221,7 @@ impl Mlp {
         let want_input = grad_input.is_some();
         for l in (0..layers).rev() {
             let (i, o) = (self.sizes[l], self.sizes[l + 1]);
-            let (wr, br) = self.layer_ranges(l);
+            let (wr, br) = layer_ranges(self.sizes, self.offsets, l);
             if let Some(g) = grad_params.as_deref_mut() {
                 matmul_at_b(
                     &cache.acts[l],
@@ -192,10 +259,5 @@ impl Mlp {
         }
         cache.delta = delta;
         cache.delta_prev = prev;
-    }
-
-    /// Polyak averaging, Eq. (soft): θ̄ ← η θ + (1 − η) θ̄ (self is θ̄).
-    pub fn soft_update_from(&mut self, online: &Mlp, eta: f32) {
-        kernels::polyak(&mut self.params, &online.params, eta);
     }
 }

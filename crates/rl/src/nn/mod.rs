@@ -11,12 +11,16 @@ pub mod amx;
 pub mod kernels;
 pub mod linalg;
 pub mod mlp;
+pub mod net;
 pub mod norm;
 pub mod optim;
 pub mod precision;
 pub mod product;
+pub mod set_net;
 pub mod store;
 
 pub use mlp::{Mlp, MlpCache};
+pub use net::{Net, NetCache};
+pub use set_net::{SetNet, SetNetCache};
 pub use optim::{Adam, GradClip, RmsProp};
 pub use precision::Precision;

@@ -9,7 +9,7 @@ use std::path::Path;
 
 use safetensors::tensor::{Dtype, SafeTensors, View};
 
-use super::Mlp;
+use super::{Mlp, SetNet};
 use uav_isac_sim::error::{Error, Result};
 
 /// An f32 tensor of a policy file: its shape and its values in row-major order.
@@ -67,6 +67,31 @@ pub fn mlp_tensors(prefix: &str, mlp: &Mlp, tensors: &mut Tensors) {
             F32Tensor::vector(&mlp.params[b]),
         );
     }
+}
+
+/// Adds a set network's encoder and head to `tensors` under `prefix.encoder`, `prefix.head`.
+pub fn set_net_tensors(prefix: &str, net: &SetNet, tensors: &mut Tensors) {
+    let (encoder, head) = net.parts();
+    mlp_tensors(&format!("{prefix}.encoder"), &encoder, tensors);
+    mlp_tensors(&format!("{prefix}.head"), &head, tensors);
+}
+
+/// Rebuilds a set network shaped like `like` from `tensors` under `prefix`.
+pub fn set_net_from_tensors(
+    prefix: &str,
+    like: &SetNet,
+    tensors: &Tensors,
+    path: &Path,
+) -> Result<SetNet> {
+    let encoder = mlp_from_tensors(
+        &format!("{prefix}.encoder"),
+        &like.encoder_sizes,
+        tensors,
+        path,
+    )?;
+    let head = mlp_from_tensors(&format!("{prefix}.head"), &like.head_sizes, tensors, path)?;
+    like.with_parts(&encoder, &head)
+        .ok_or_else(|| Error::tensor(path, "set network shape mismatch"))
 }
 
 /// Rebuilds an MLP of the given sizes from `tensors` under `prefix`.

@@ -33,16 +33,35 @@ const RINGS: [f64; 2] = [1.0, 0.5];
 const DIRECTIONS: usize = 8;
 
 /// What a candidate move achieves.
-#[derive(Debug, Clone)]
-struct Plan {
-    uav: Xy,
-    senses: bool,
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// The UAV's position after the move.
+    pub uav: Xy,
+    /// The radar's share meets SNR_th (with the margin) at the predicted target.
+    pub senses: bool,
     aoi_reduction: u64,
     /// ρ_T needed (radar) plus the users' minimum shares; less is an easier slot.
     power_needed: f64,
-    rho_target: f64,
+    pub rho_target: f64,
     /// Minimum shares of the served users (0 for the others).
-    rho_users: Vec<f64>,
+    pub rho_users: Vec<f64>,
+}
+
+/// A correction to the planner's decision, in the decision space (docs/MODEL.md, "R-SAC"):
+/// the UAV goes to the planned position displaced by `move_m` (then clipped as every move),
+/// and the sensing margin is `margin_db` instead of [`SENSING_MARGIN_DB`]; the shares are
+/// then planned again at that position. [`Residual::ZERO`] is the planner itself.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Residual {
+    pub move_m: Xy,
+    pub margin_db: f64,
+}
+
+impl Residual {
+    pub const ZERO: Residual = Residual {
+        move_m: [0.0, 0.0],
+        margin_db: SENSING_MARGIN_DB,
+    };
 }
 
 #[derive(Debug, Clone, Default)]
@@ -131,7 +150,13 @@ impl KfGreedy {
     }
 
     /// The best set of users to serve from the channels in `links`, and its plan.
-    fn plan_at(&mut self, env: &IsacEnv, uav: Xy, reduction: &[u64], order: &[usize]) -> Plan {
+    fn plan_at(
+        &mut self,
+        env: &IsacEnv,
+        uav: Xy,
+        reduction: &[u64],
+        margin_db: f64,
+    ) -> Plan {
         let (p, dv) = (env.params(), env.derived());
         let t = env.next_beam_position();
         let (dx, dy) = (t[0] - uav[0], t[1] - uav[1]);
@@ -143,7 +168,7 @@ impl KfGreedy {
             p.n_pulses,
             dv.radar_noise_w,
         );
-        let rho_needed = dv.snr_th * db_to_lin(SENSING_MARGIN_DB) / snr_full;
+        let rho_needed = dv.snr_th * db_to_lin(margin_db) / snr_full;
         let senses = rho_needed < 1.0;
         // Without sensing the radar gets a vanishing share: all power to the users.
         let rho_target = if senses { rho_needed } else { 1e-9 };
@@ -155,7 +180,7 @@ impl KfGreedy {
         self.scheduled.iter_mut().for_each(|s| *s = false);
         let mut best: Vec<f64> = vec![0.0; reduction.len()];
         let mut gained = 0;
-        for &k in order.iter().filter(|&&k| reduction[k] > 0) {
+        for k in Self::order(env, uav, reduction) {
             self.scheduled[k] = true;
             match self.min_shares(p, dv, budget) {
                 Some(rho) => {
@@ -183,22 +208,28 @@ fn better(a: &Plan, b: &Plan) -> bool {
             && a.power_needed < b.power_needed)
 }
 
-impl Policy for KfGreedy {
-    fn reset(&mut self, _seed: u64) {}
-    fn decide(&mut self, env: &IsacEnv, out: &mut Decision) {
-        let (p, dv) = (env.params(), env.derived());
-        let k_users = p.k_users;
-        if self.links.is_none() {
-            self.links = Some(UserLinks::new(k_users, dv.m_elems));
-            self.scheduled = vec![false; k_users];
-            self.trial = vec![0.0; k_users];
-        }
-        // Serving user k in slot n gives Δ_k = n − g[n−1] instead of Δ_k + 1 (Eq. aoi_update);
-        // in slot 1 every AoI is 1 whatever happens.
+impl KfGreedy {
+    /// Users who gain from a delivery, by reduction, then nearest to `uav` first (cheaper to
+    /// serve); index breaks ties.
+    fn order(env: &IsacEnv, uav: Xy, reduction: &[u64]) -> Vec<usize> {
+        let users = env.users();
+        let d2 = |k: usize| (users[k][0] - uav[0]).powi(2) + (users[k][1] - uav[1]).powi(2);
+        let mut order: Vec<usize> = (0..reduction.len()).filter(|&k| reduction[k] > 0).collect();
+        order.sort_by(|&a, &b| {
+            reduction[b]
+                .cmp(&reduction[a])
+                .then(d2(a).total_cmp(&d2(b)))
+                .then(a.cmp(&b))
+        });
+        order
+    }
+
+    /// AoI reduction of serving each user in the next slot: Δ_k = n − g[n−1] instead of
+    /// Δ_k + 1 (Eq. aoi_update); in slot 1 every AoI is 1 whatever happens.
+    pub fn reductions(env: &IsacEnv) -> Vec<u64> {
         let n = env.slots_done() + 1;
         let fresh = n.saturating_sub(env.generation()) as u64;
-        let reduction: Vec<u64> = env
-            .aoi()
+        env.aoi()
             .iter()
             .map(|&a| {
                 if n == 1 {
@@ -207,31 +238,57 @@ impl Policy for KfGreedy {
                     (a as u64 + 1).saturating_sub(fresh)
                 }
             })
-            .collect();
-        let uav = env.uav();
+            .collect()
+    }
+
+    fn ensure_buffers(&mut self, env: &IsacEnv) {
+        let k_users = env.params().k_users;
+        if self.scheduled.len() != k_users || self.links.is_none() {
+            self.links = Some(UserLinks::new(k_users, env.derived().m_elems));
+            self.scheduled = vec![false; k_users];
+            self.trial = vec![0.0; k_users];
+        }
+    }
+
+    /// The planner's choice for the next slot: the best of its candidate moves.
+    pub fn plan(&mut self, env: &IsacEnv) -> Plan {
+        self.ensure_buffers(env);
+        let (p, dv) = (env.params(), env.derived());
+        let reduction = Self::reductions(env);
         let candidates =
-            Self::candidates(uav, env.next_beam_position(), dv.uav_step_max_m, p.area_m);
+            Self::candidates(env.uav(), env.next_beam_position(), dv.uav_step_max_m, p.area_m);
         let mut chosen: Option<Plan> = None;
         for q in candidates {
-            // Users by reduction, then nearest first (cheaper to serve); index breaks ties.
-            let mut order: Vec<usize> = (0..k_users).collect();
-            let users = env.users();
-            let d2 = |k: usize| (users[k][0] - q[0]).powi(2) + (users[k][1] - q[1]).powi(2);
-            order.sort_by(|&a, &b| {
-                reduction[b]
-                    .cmp(&reduction[a])
-                    .then(d2(a).total_cmp(&d2(b)))
-                    .then(a.cmp(&b))
-            });
-            let plan = self.plan_at(env, q, &reduction, &order);
+            let plan = self.plan_at(env, q, &reduction, SENSING_MARGIN_DB);
             if chosen.as_ref().is_none_or(|c| better(&plan, c)) {
                 chosen = Some(plan);
             }
         }
-        let plan = chosen.expect("at least one candidate");
+        chosen.expect("at least one candidate")
+    }
+
+    /// `plan` corrected by `residual`: planned again at the displaced position with the
+    /// residual's margin (the plan itself when the residual is zero).
+    pub fn corrected(&mut self, env: &IsacEnv, plan: &Plan, residual: &Residual) -> Plan {
+        if *residual == Residual::ZERO {
+            return plan.clone();
+        }
+        self.ensure_buffers(env);
+        let uav = env.uav();
+        let dp = [
+            plan.uav[0] - uav[0] + residual.move_m[0],
+            plan.uav[1] - uav[1] + residual.move_m[1],
+        ];
+        let q = env.moved_uav(dp);
+        self.plan_at(env, q, &Self::reductions(env), residual.margin_db)
+    }
+
+    /// Writes `plan` as a decision. Shares as logits (softmax of ln ρ is ρ): the users take
+    /// all the power the radar leaves, in the proportions of their minimum shares, so every
+    /// served user keeps Γ_k ≥ Γ_th.
+    pub fn write_decision(env: &IsacEnv, plan: &Plan, out: &mut Decision) {
+        let uav = env.uav();
         out.dp_m = [plan.uav[0] - uav[0], plan.uav[1] - uav[1]];
-        // Shares as logits (softmax of ln ρ is ρ): the users take all the power the radar leaves,
-        // in the proportions of their minimum shares, so every served user keeps Γ_k ≥ Γ_th.
         let served: f64 = plan.rho_users.iter().sum();
         out.logit_target = plan.rho_target.ln();
         if served > 0.0 {
@@ -256,6 +313,14 @@ impl Policy for KfGreedy {
             out.logits.iter_mut().for_each(|l| *l = -40.0);
             out.tau = 0.0;
         }
+    }
+}
+
+impl Policy for KfGreedy {
+    fn reset(&mut self, _seed: u64) {}
+    fn decide(&mut self, env: &IsacEnv, out: &mut Decision) {
+        let plan = self.plan(env);
+        Self::write_decision(env, &plan, out);
     }
 }
 

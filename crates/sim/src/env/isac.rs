@@ -292,6 +292,24 @@ impl IsacEnv {
         Ok(())
     }
 
+    /// Where a requested displacement `dp_m` takes the UAV: clipped to ‖Δp‖ ≤ v_max δt
+    /// (constraint C2), then to the area.
+    pub fn moved_uav(&self, dp_m: Xy) -> Xy {
+        let (p, dv) = (&self.params, &self.derived);
+        let mut dp = dp_m;
+        let len = norm2(dp);
+        if len > dv.uav_step_max_m {
+            dp = [
+                dp[0] * dv.uav_step_max_m / len,
+                dp[1] * dv.uav_step_max_m / len,
+            ];
+        }
+        [
+            (self.uav[0] + dp[0]).clamp(0.0, p.area_m),
+            (self.uav[1] + dp[1]).clamp(0.0, p.area_m),
+        ]
+    }
+
     /// Runs one slot under `d` (see the module doc for the order). Returns r[n] = −Δ̄[n].
     pub fn step_decision(&mut self, d: &Decision) -> Result<StepOutcome> {
         let p = &self.params;
@@ -313,19 +331,7 @@ impl IsacEnv {
         }
         let i = self.slot;
 
-        // Constraint C2 and the area.
-        let mut dp = d.dp_m;
-        let len = norm2(dp);
-        if len > dv.uav_step_max_m {
-            dp = [
-                dp[0] * dv.uav_step_max_m / len,
-                dp[1] * dv.uav_step_max_m / len,
-            ];
-        }
-        self.uav = [
-            (self.uav[0] + dp[0]).clamp(0.0, p.area_m),
-            (self.uav[1] + dp[1]).clamp(0.0, p.area_m),
-        ];
+        self.uav = self.moved_uav(d.dp_m);
 
         if i > 0 {
             self.kf.predict();

@@ -5,6 +5,7 @@ pub mod isac;
 pub mod links;
 pub mod observation;
 pub mod pendulum;
+pub mod residual;
 pub mod scenario;
 pub mod vector;
 

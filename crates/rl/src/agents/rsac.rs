@@ -1,0 +1,198 @@
+//! R-SAC (ours, not in the paper; docs/MODEL.md, "R-SAC"): SAC that learns a correction to the
+//! KF-GREEDY planner, with networks whose size does not depend on K.
+//!
+//! - **Residual on the planner** (Silver et al. 2018, "Residual Policy Learning"): the action is
+//!   a [`Residual`](uav_isac_sim::baselines::kf_greedy::Residual) of the planner's decision
+//!   (`uav_isac_sim::env::residual`). The actor's mean head starts at zero, so the untrained
+//!   deterministic policy *is* the planner; the critics train alone for `actor_burn_in`
+//!   updates before the actor moves, and keep-best validation keeps the planner-level policy
+//!   until a better one is found.
+//! - **Permutation-invariant networks** ([`SetNet`], Deep Sets): a shared encoder per user,
+//!   mean- and max-pooled with the global features; one policy trains on a mix of K
+//!   (`k_users_train`) and runs at any K.
+//!
+//! The update itself is [`Sac`]'s, on these networks; collection is SAC's ([`SacLearner`]).
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::driver::{drive, Hooks, Trained};
+use super::off_policy::SacLearner;
+use super::sac::{Sac, SacConfig};
+use super::validation::Validation;
+use super::{check_precision, hyper_err};
+use crate::nn::{Precision, SetNet};
+use uav_isac_sim::env::residual::{KMix, ACT_DIM, GLOBAL_FEATURES, USER_FEATURES};
+use uav_isac_sim::env::Env;
+use uav_isac_sim::error::{Error, Result};
+
+/// Every R-SAC hyperparameter (SAC's, the set networks', the residual start's).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RsacConfig {
+    /// Hidden widths of the per-user encoder and of the head (ReLU), actor and critics.
+    pub hidden: Vec<usize>,
+    /// E, width of a user's embedding (the pooled context is 2E: mean and max).
+    pub embed: usize,
+    /// Training episodes draw K uniformly from [lo, hi] (null: the parameters' k_users).
+    pub k_users_train: Option<[usize; 2]>,
+    /// γ, discount factor.
+    pub gamma: f64,
+    /// Actor learning rate.
+    pub lr_actor: f64,
+    /// Critic learning rate.
+    pub lr_critic: f64,
+    /// Temperature learning rate.
+    pub lr_temperature: f64,
+    /// Soft-update coefficient of the target critics.
+    pub tau: f64,
+    /// Mini-batch size.
+    pub batch_size: usize,
+    /// Replay capacity.
+    pub buffer_size: usize,
+    /// Environment steps between update rounds.
+    pub update_every: usize,
+    /// Gradient steps per update round.
+    pub gradient_steps: usize,
+    /// κ_0, initial temperature.
+    pub init_temperature: f64,
+    /// Target entropy; `null` means −dim(A).
+    pub target_entropy: Option<f64>,
+    /// Initial log σ of the actor (its bias): the exploration around the planner at the start.
+    pub init_log_std: f64,
+    /// Updates that train the critics alone before the actor moves.
+    pub actor_burn_in: usize,
+    /// Periodic validation and best-policy selection.
+    pub validation: Validation,
+    /// Matrix products: `f32`, or `bf16` on AMX.
+    pub precision: Precision,
+}
+
+impl Default for RsacConfig {
+    fn default() -> Self {
+        RsacConfig {
+            hidden: vec![64],
+            embed: 32,
+            k_users_train: None,
+            gamma: 0.95,
+            lr_actor: 3e-4,
+            lr_critic: 1e-3,
+            lr_temperature: 1e-3,
+            tau: 0.01,
+            batch_size: 128,
+            buffer_size: 1_000_000,
+            update_every: 2,
+            gradient_steps: 1,
+            init_temperature: 0.05,
+            target_entropy: None,
+            init_log_std: -1.5,
+            actor_burn_in: 1000,
+            validation: Validation {
+                every_episodes: 10,
+                episodes: 20,
+                keep_best: true,
+            },
+            precision: Precision::F32,
+        }
+    }
+}
+
+impl RsacConfig {
+    /// The SAC update's configuration (no uniform warm-up: the actor explores around the
+    /// planner from the first step).
+    pub fn sac(&self) -> SacConfig {
+        SacConfig {
+            hidden: self.hidden.clone(),
+            gamma: self.gamma,
+            lr_actor: self.lr_actor,
+            lr_critic: self.lr_critic,
+            lr_temperature: self.lr_temperature,
+            tau: self.tau,
+            batch_size: self.batch_size,
+            buffer_size: self.buffer_size,
+            learning_starts: 0,
+            update_every: self.update_every,
+            gradient_steps: self.gradient_steps,
+            init_temperature: self.init_temperature,
+            target_entropy: self.target_entropy,
+            validation: self.validation.clone(),
+            precision: self.precision,
+            actor_burn_in: self.actor_burn_in,
+            ..SacConfig::paper()
+        }
+    }
+
+    /// The training mix of K, if any.
+    pub fn k_mix(&self) -> Option<KMix> {
+        self.k_users_train.map(|[lo, hi]| KMix { lo, hi })
+    }
+
+    /// Checks every value; the error names `rsac.<parameter>` and the valid range.
+    pub fn validate(&self) -> Result<()> {
+        let e = |n: &str, v: &dyn std::fmt::Display, r: &str| Err(hyper_err("rsac", n, v, r));
+        if self.hidden.is_empty() || self.hidden.iter().any(|&h| h == 0 || h > 4096) {
+            let h = format!("{:?}", self.hidden);
+            return e("hidden", &h, "one or more widths in 1..=4096");
+        }
+        if !(1..=4096).contains(&self.embed) {
+            return e("embed", &self.embed, "valid range 1..=4096");
+        }
+        if let Some([lo, hi]) = self.k_users_train {
+            if !(1 <= lo && lo <= hi && hi <= 64) {
+                let v = format!("[{lo}, {hi}]");
+                return e("k_users_train", &v, "[lo, hi] with 1 <= lo <= hi <= 64");
+            }
+        }
+        if !(self.init_log_std.is_finite() && (-20.0..=2.0).contains(&self.init_log_std)) {
+            return e("init_log_std", &self.init_log_std, "must lie in [-20, 2]");
+        }
+        check_precision("rsac", self.precision)?;
+        // SAC's checks, their errors named as this section's keys.
+        self.sac().validate().map_err(|err| match err {
+            Error::InvalidParam {
+                name,
+                value,
+                reason,
+            } => Error::InvalidParam {
+                name: name.replacen("sac.", "rsac.", 1),
+                value,
+                reason,
+            },
+            other => other,
+        })
+    }
+
+    /// Fresh networks [actor, critic 1, critic 2] from `seed`: the actor's mean head zero
+    /// (the planner), its log σ head `init_log_std`.
+    pub fn networks(&self, seed: u64) -> [SetNet; 3] {
+        let mut init = ChaCha8Rng::seed_from_u64(seed);
+        let (g, f, a) = (GLOBAL_FEATURES, USER_FEATURES, ACT_DIM);
+        let mut net = |extra: usize, out: usize| {
+            SetNet::new(g, f, extra, &self.hidden, self.embed, out, &mut init)
+                .with_precision(self.precision)
+        };
+        let mut actor = net(0, 2 * a);
+        actor.scale_outputs(0..2 * a, 0.0);
+        actor.set_output_bias(a..2 * a, self.init_log_std as f32);
+        let qf1 = net(a, 1);
+        let qf2 = net(a, 1);
+        [actor, qf1, qf2]
+    }
+}
+
+/// Trains R-SAC on `env` (a `ResidualEnv`) for `max_steps` steps under the one driver.
+pub fn run_rsac<E: Env + Clone>(
+    env: &E,
+    cfg: &RsacConfig,
+    max_steps: usize,
+    seed: u64,
+    hooks: Hooks,
+) -> Result<Trained<Sac<SetNet>>> {
+    cfg.validate()?;
+    let nets = cfg.networks(seed);
+    let agent = Sac::from_nets(cfg.sac(), env.obs_dim(), env.act_dim(), nets, seed)?;
+    let validation = agent.cfg.validation.clone();
+    let learner = SacLearner::new(agent, env.clone(), seed, max_steps);
+    drive(learner, env.clone(), &validation, max_steps, hooks)
+}
