@@ -232,3 +232,93 @@ fn bf16_backward_matches_the_f32_path() {
         assert_ne!(p16, p32, "{sizes:?}: the bf16 path was not taken");
     }
 }
+
+/// Our weights of `mlp` as candle variables in candle_nn's layout (out × in).
+fn mlp_vars(mlp: &Mlp, dev: &Device) -> Vec<(Var, Var)> {
+    (0..mlp.n_layers())
+        .map(|l| {
+            let (w, b) = mlp.layer_ranges(l);
+            let (i, o) = (mlp.sizes[l], mlp.sizes[l + 1]);
+            let w_in_out = Tensor::from_slice(&mlp.params[w], (i, o), dev).unwrap();
+            (
+                Var::from_tensor(&w_in_out.t().unwrap().contiguous().unwrap()).unwrap(),
+                Var::from_slice(&mlp.params[b], o, dev).unwrap(),
+            )
+        })
+        .collect()
+}
+
+/// The gradient of an MLP's variables in our flat layout (weights in × out, then biases).
+fn mlp_grads(grads: &candle_core::backprop::GradStore, vars: &[(Var, Var)]) -> Vec<f32> {
+    let mut out = Vec::new();
+    for (w, b) in vars {
+        let gw = grads.get(w.as_tensor()).unwrap().t().unwrap().contiguous().unwrap();
+        out.extend(gw.flatten_all().unwrap().to_vec1::<f32>().unwrap());
+        out.extend(grads.get(b.as_tensor()).unwrap().to_vec1::<f32>().unwrap());
+    }
+    out
+}
+
+/// R-SAC's set network (encoder per row, mean and max pools, head) against candle's autograd:
+/// outputs, every parameter gradient and the input gradient, at the critic's shape (extra
+/// inputs after the rows) and the actor's. Every row present, so candle's plain mean and max
+/// are the reference.
+#[test]
+fn set_net_backward_matches_candle_autograd() {
+    use uav_isac::nn::{Net, NetCache, SetNet, SetNetCache};
+    let dev = Device::Cpu;
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let (g, f, batch, k) = (19, 10, 13, 7);
+    for (extra, out_dim, hidden, embed) in [(3, 1, vec![64], 32), (0, 6, vec![24, 16], 8)] {
+        let net = SetNet::new(g, f, extra, &hidden, embed, out_dim, &mut rng);
+        let width = g + k * f + extra;
+        let mut x = random(&mut rng, batch * width, 1.0);
+        for b in 0..batch {
+            for r in 0..k {
+                x[b * width + g + r * f] = 1.0;
+            }
+        }
+        let g_out = random(&mut rng, batch * out_dim, 1.0);
+        let mut cache = SetNetCache::default();
+        Net::forward(&net, &x, batch, &mut cache);
+        let mut g_params = vec![0.0; net.n_params()];
+        let mut g_in = vec![0.0; x.len()];
+        Net::backward(&net, &mut cache, &g_out, Some(&mut g_params), Some(&mut g_in));
+
+        let (encoder, head) = net.parts();
+        let (ev, hv) = (mlp_vars(&encoder, &dev), mlp_vars(&head, &dev));
+        let xv = Var::from_slice(&x, (batch, width), &dev).unwrap();
+        let xt = xv.as_tensor();
+        let globals = xt.narrow(1, 0, g).unwrap();
+        let rows = xt
+            .narrow(1, g, k * f)
+            .unwrap()
+            .reshape((batch * k, f))
+            .unwrap();
+        let emb = candle_mlp(&encoder, &rows, &ev)
+            .reshape((batch, k, embed))
+            .unwrap();
+        let mut parts = vec![globals];
+        if extra > 0 {
+            parts.push(xt.narrow(1, g + k * f, extra).unwrap());
+        }
+        parts.push(emb.mean(1).unwrap());
+        parts.push(emb.max(1).unwrap());
+        let head_in = Tensor::cat(&parts, 1).unwrap();
+        let out = candle_mlp(&head, &head_in, &hv);
+        let theirs: Vec<f32> = out.flatten_all().unwrap().to_vec1().unwrap();
+        let e = rel_err(cache.output(), &theirs);
+        assert!(e < 1e-5, "set net forward: {e}");
+        let gt = Tensor::from_slice(&g_out, out.dims(), &dev).unwrap();
+        let grads = (out * gt).unwrap().sum_all().unwrap().backward().unwrap();
+        let n_enc = net.encoder_params();
+        let e_enc = rel_err(&g_params[..n_enc], &mlp_grads(&grads, &ev));
+        let e_head = rel_err(&g_params[n_enc..], &mlp_grads(&grads, &hv));
+        let e_in = rel_err(&g_in, &grad_of(&grads, &xv));
+        assert!(e_enc < 1e-4, "encoder gradient: {e_enc}");
+        assert!(e_head < 1e-4, "head gradient: {e_head}");
+        // The presence flags' gradient is ours only through the encoder (candle sees them as
+        // ordinary inputs, as do we), so the whole input gradient compares.
+        assert!(e_in < 1e-4, "input gradient: {e_in}");
+    }
+}

@@ -222,12 +222,39 @@ fn wait_for(path: &Path, limit: Duration) {
     }
 }
 
+/// R-SAC (set networks on the residual environment, a mix of K): the same protocol.
+const RSAC_TRAIN_ARGS: [&str; 14] = [
+    "train",
+    "--algo",
+    "rsac",
+    "--episodes",
+    "30",
+    "--hp",
+    "k_users_train=[3, 7]",
+    "--hp",
+    "actor_burn_in=20",
+    "--hp",
+    "batch_size=32",
+    "--progress",
+    "never",
+    "--checkpoint-every=0",
+];
+
 #[test]
 fn cli_train_survives_sigterm_and_sigkill() {
-    let dir = tmpdir("cli");
+    survives_sigterm_and_sigkill("cli", &TRAIN_ARGS);
+}
+
+#[test]
+fn cli_rsac_train_survives_sigterm_and_sigkill() {
+    survives_sigterm_and_sigkill("cli-rsac", &RSAC_TRAIN_ARGS);
+}
+
+fn survives_sigterm_and_sigkill(name: &str, args: &[&str]) {
+    let dir = tmpdir(name);
     let reference = dir.join("reference");
     let o = bin()
-        .args(TRAIN_ARGS)
+        .args(args)
         .arg("--out")
         .arg(&reference)
         .output()
@@ -239,7 +266,7 @@ fn cli_train_survives_sigterm_and_sigkill() {
     for signal in ["TERM", "KILL"] {
         let out = dir.join(signal);
         let child = bin()
-            .args(TRAIN_ARGS)
+            .args(args)
             .arg("--out")
             .arg(&out)
             .stdout(Stdio::piped())
@@ -265,7 +292,7 @@ fn cli_train_survives_sigterm_and_sigkill() {
         }
         assert!(!out.join("policy.safetensors").exists());
         let o = bin()
-            .args(TRAIN_ARGS)
+            .args(args)
             .arg("--out")
             .arg(&out)
             .output()

@@ -1,0 +1,211 @@
+//! R-SAC: its networks ignore the order and the number of users, its untrained policy is the
+//! planner, and a policy trained on a mix of K runs at any K.
+
+mod common;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use uav_isac::agents::policy::LearnedPolicy;
+use uav_isac::agents::rsac::RsacConfig;
+use uav_isac::baselines::kf_greedy::KfGreedy;
+use uav_isac::baselines::Policy;
+use uav_isac::env::residual::{obs_dim, ResidualEnv, GLOBAL_FEATURES, USER_FEATURES};
+use uav_isac::env::{Decision, Env, IsacEnv};
+use uav_isac::nn::{Net, NetCache, SetNet};
+use uav_isac::SystemParams;
+
+fn outputs(net: &SetNet, input: &[f32]) -> Vec<f32> {
+    let mut cache = Default::default();
+    Net::forward(net, input, 1, &mut cache);
+    NetCache::output(&cache).to_vec()
+}
+
+/// The observation with its user rows in the order `perm` (extra inputs kept at the end).
+fn permuted(obs: &[f32], k: usize, extra: usize, perm: &[usize]) -> Vec<f32> {
+    let (g, f) = (GLOBAL_FEATURES, USER_FEATURES);
+    let mut out = obs[..g].to_vec();
+    for &r in perm {
+        out.extend_from_slice(&obs[g + r * f..g + (r + 1) * f]);
+    }
+    out.extend_from_slice(&obs[g + k * f..g + k * f + extra]);
+    out
+}
+
+fn close(a: &[f32], b: &[f32]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-5 * (1.0 + y.abs()))
+}
+
+#[test]
+fn actor_and_critic_ignore_the_order_and_padding_of_users() {
+    let cfg = RsacConfig::default();
+    let [mut actor, critic, _] = cfg.networks(3);
+    // A trained-looking actor: the zero-initialised mean head would hide a dependence.
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    actor
+        .params
+        .iter_mut()
+        .for_each(|p| *p += rng.random_range(-0.1..0.1));
+    let mut env = ResidualEnv::new(SystemParams::default(), None).unwrap();
+    let k = 6;
+    let mut obs = vec![0.0; env.obs_dim()];
+    env.reset(100, &mut obs);
+    // A few slots in, so ages and SINRs differ between users.
+    for _ in 0..5 {
+        env.step(&[0.3, -0.2, 0.1], &mut obs).unwrap();
+    }
+    let perm = [4, 0, 5, 2, 1, 3];
+    let action = [0.5f32, -0.25, 0.75];
+    let with_action = |o: &[f32]| [o, &action[..]].concat();
+    for (net, extra) in [(&actor, 0), (&critic, 3)] {
+        let input = if extra == 0 { obs.clone() } else { with_action(&obs) };
+        let base = outputs(net, &input);
+        let p = permuted(&input, k, extra, &perm);
+        assert!(close(&outputs(net, &p), &base), "a permutation changed the output");
+        // Two absent rows (presence flag 0, any features) change nothing either.
+        let mut padded = input[..GLOBAL_FEATURES + k * USER_FEATURES].to_vec();
+        padded.extend((0..2 * USER_FEATURES).map(|i| if i % USER_FEATURES == 0 { 0.0 } else { 7.0 }));
+        padded.extend_from_slice(&input[GLOBAL_FEATURES + k * USER_FEATURES..]);
+        assert!(close(&outputs(net, &padded), &base), "padding changed the output");
+        // But a user's features matter.
+        let mut changed = input.clone();
+        changed[GLOBAL_FEATURES + 2 * USER_FEATURES + 7] += 1.0;
+        assert!(!close(&outputs(net, &changed), &base), "the output ignores the users");
+    }
+}
+
+/// Reordering the users of a layout reorders the R-SAC policy's per-user decisions (the
+/// planner's shares it corrects) and changes nothing else.
+#[test]
+fn reordering_the_users_reorders_the_decision() {
+    let [mut actor, _, _] = RsacConfig::default().networks(5);
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    actor
+        .params
+        .iter_mut()
+        .for_each(|p| *p += rng.random_range(-0.05..0.05));
+    let users = vec![[200.0, 300.0], [800.0, 900.0], [500.0, 1200.0], [1100.0, 400.0]];
+    let perm = [2, 0, 3, 1];
+    let params = |u: Vec<[f64; 2]>| SystemParams {
+        k_users: 4,
+        users_m: Some(u),
+        ..SystemParams::default()
+    };
+    let run = |p: SystemParams| {
+        let mut env = IsacEnv::new(p).unwrap();
+        env.reset_episode(101);
+        let mut policy = LearnedPolicy::residual(actor.clone());
+        let mut out = Vec::new();
+        for _ in 0..8 {
+            let mut d = Decision::new(4);
+            policy.decide(&env, &mut d);
+            env.step_decision(&d).unwrap();
+            out.push(d);
+        }
+        out
+    };
+    // Equal up to rounding: the pools sum the users in another order.
+    let same = |a: f64, b: f64| a == b || (a - b).abs() <= 1e-6 * (1.0 + b.abs());
+    let a = run(params(users.clone()));
+    let b = run(params(perm.iter().map(|&i| users[i]).collect()));
+    let mut moved = false;
+    for (x, y) in a.iter().zip(&b) {
+        assert!(same(x.dp_m[0], y.dp_m[0]) && same(x.dp_m[1], y.dp_m[1]));
+        assert!(same(x.logit_target, y.logit_target));
+        for (j, &i) in perm.iter().enumerate() {
+            assert!(same(x.logits[i], y.logits[j]), "{:?} vs {:?}", x.logits, y.logits);
+        }
+        moved |= x.dp_m != [0.0, 0.0];
+    }
+    assert!(moved);
+}
+
+#[test]
+fn the_untrained_policy_is_the_planner_on_recorded_states() {
+    for (k, seed) in [(6, 100), (12, 101), (3, 102)] {
+        let params = SystemParams {
+            k_users: k,
+            ..SystemParams::default()
+        };
+        let mut env = IsacEnv::new(params).unwrap();
+        env.reset_episode(seed);
+        let [actor, _, _] = RsacConfig::default().networks(seed);
+        let mut policy = LearnedPolicy::residual(actor);
+        let mut planner = KfGreedy::default();
+        let mut slots = 0;
+        while !env.done() {
+            let (mut mine, mut theirs) = (Decision::new(k), Decision::new(k));
+            policy.decide(&env, &mut mine);
+            planner.decide(&env, &mut theirs);
+            assert_eq!(mine, theirs, "K = {k}, slot {slots}");
+            env.step_decision(&theirs).unwrap();
+            slots += 1;
+        }
+        assert_eq!(slots, env.params().n_slots);
+    }
+}
+
+#[test]
+fn the_residual_environment_pads_a_mix_of_k() {
+    let mix = uav_isac::env::residual::KMix { lo: 3, hi: 9 };
+    let mut env = ResidualEnv::new(SystemParams::default(), Some(mix)).unwrap();
+    assert_eq!(env.obs_dim(), obs_dim(9));
+    let mut seen = std::collections::BTreeSet::new();
+    let mut obs = vec![0.0; env.obs_dim()];
+    for seed in 0..40 {
+        env.reset(seed, &mut obs);
+        let k = env.isac().params().k_users;
+        seen.insert(k);
+        for r in 0..9 {
+            let present = obs[GLOBAL_FEATURES + r * USER_FEATURES];
+            assert_eq!(present, if r < k { 1.0 } else { 0.0 }, "K = {k}, row {r}");
+        }
+    }
+    assert_eq!(seen, (3..=9).collect(), "every K of the mix is drawn");
+    let bad = SystemParams {
+        users_m: Some(vec![[0.0, 0.0]; 6]),
+        ..SystemParams::default()
+    };
+    let e = ResidualEnv::new(bad, Some(mix)).unwrap_err().to_string();
+    assert!(e.contains("k_users_train") && e.contains("users_m"), "{e}");
+}
+
+/// Train at a mix of K, evaluate at a K never trained on; an MLP scheme refuses another K.
+#[test]
+fn a_policy_trained_on_a_mix_of_k_evaluates_at_any_k() {
+    let dir = std::env::temp_dir().join(format!("uav-isac-anyk-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = dir.join("rsac");
+    let o = common::bin()
+        .args(["train", "--algo", "rsac", "--episodes", "3", "--progress", "never"])
+        .args(["--set", "n_slots=10", "--set", "k_users=4"])
+        .args(["--hp", "k_users_train=[3, 5]", "--hp", "batch_size=16"])
+        .arg("--out")
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for k in ["2", "30"] {
+        let o = common::bin()
+            .args(["evaluate", "--scheme", "rsac", "--episodes", "2", "--policy"])
+            .arg(&run)
+            .args(["--set", &format!("k_users={k}")])
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(stdout.contains("mean_aoi="), "{stdout}");
+    }
+    let sac = dir.join("sac");
+    let o = common::train_tiny_sac(&sac, 2);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = common::bin()
+        .args(["evaluate", "--scheme", "sac", "--episodes", "2", "--policy"])
+        .arg(&sac)
+        .args(["--set", "k_users=9"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(stderr.contains("trained for k_users = 6"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
