@@ -259,66 +259,110 @@ fn mlp_grads(grads: &candle_core::backprop::GradStore, vars: &[(Var, Var)]) -> V
     out
 }
 
-/// R-SAC's set network (encoder per row, mean and max pools, head) against candle's autograd:
-/// outputs, every parameter gradient and the input gradient, at the critic's shape (extra
-/// inputs after the rows) and the actor's. Every row present, so candle's plain mean and max
-/// are the reference.
+/// R-SAC's set network (encoder per row, mean and max pools, head, row head) against candle's
+/// autograd: outputs, every parameter gradient and the input gradient, at the critic's shape
+/// (extra inputs and per-row extras) and the actor's (two groups of global and per-row
+/// outputs). Every row present, so candle's plain mean and max are the reference.
 #[test]
 fn set_net_backward_matches_candle_autograd() {
-    use uav_isac::nn::{Net, NetCache, SetNet, SetNetCache};
+    use uav_isac::nn::{Net, NetCache, SetNet, SetNetCache, SetShape};
     let dev = Device::Cpu;
     let mut rng = ChaCha8Rng::seed_from_u64(4);
-    let (g, f, batch, k) = (19, 10, 13, 7);
-    for (extra, out_dim, hidden, embed) in [(3, 1, vec![64], 32), (0, 6, vec![24, 16], 8)] {
-        let net = SetNet::new(g, f, extra, &hidden, embed, out_dim, &mut rng);
-        let width = g + k * f + extra;
-        let mut x = random(&mut rng, batch * width, 1.0);
+    let (batch, k) = (13, 7);
+    let base = SetShape {
+        global_dim: 19,
+        row_dim: 10,
+        extra_dim: 3,
+        row_extra_dim: 1,
+        groups: 1,
+        global_out: 1,
+        row_out: 0,
+    };
+    let actor = SetShape {
+        extra_dim: 0,
+        row_extra_dim: 0,
+        groups: 2,
+        global_out: 3,
+        row_out: 1,
+        ..base
+    };
+    for (shape, hidden, embed) in [(base, vec![64], 32), (actor, vec![24, 16], 8)] {
+        let net = SetNet::new(shape, &hidden, embed, &mut rng);
+        let (g, f, x, xr) = (shape.global_dim, shape.row_dim, shape.extra_dim, shape.row_extra_dim);
+        let width = g + k * (f + xr) + x;
+        let mut xs = random(&mut rng, batch * width, 1.0);
         for b in 0..batch {
             for r in 0..k {
-                x[b * width + g + r * f] = 1.0;
+                xs[b * width + g + r * f] = 1.0;
             }
         }
+        let out_dim = net.output_dim(k);
         let g_out = random(&mut rng, batch * out_dim, 1.0);
         let mut cache = SetNetCache::default();
-        Net::forward(&net, &x, batch, &mut cache);
+        Net::forward(&net, &xs, batch, &mut cache);
         let mut g_params = vec![0.0; net.n_params()];
-        let mut g_in = vec![0.0; x.len()];
+        let mut g_in = vec![0.0; xs.len()];
         Net::backward(&net, &mut cache, &g_out, Some(&mut g_params), Some(&mut g_in));
 
-        let (encoder, head) = net.parts();
-        let (ev, hv) = (mlp_vars(&encoder, &dev), mlp_vars(&head, &dev));
-        let xv = Var::from_slice(&x, (batch, width), &dev).unwrap();
+        let parts = net.parts();
+        let vars: Vec<Vec<(Var, Var)>> = parts.iter().map(|(_, m)| mlp_vars(m, &dev)).collect();
+        let xv = Var::from_slice(&xs, (batch, width), &dev).unwrap();
         let xt = xv.as_tensor();
-        let globals = xt.narrow(1, 0, g).unwrap();
-        let rows = xt
-            .narrow(1, g, k * f)
-            .unwrap()
-            .reshape((batch * k, f))
-            .unwrap();
-        let emb = candle_mlp(&encoder, &rows, &ev)
-            .reshape((batch, k, embed))
-            .unwrap();
-        let mut parts = vec![globals];
-        if extra > 0 {
-            parts.push(xt.narrow(1, g + k * f, extra).unwrap());
+        let rows = xt.narrow(1, g, k * f).unwrap().reshape((batch, k, f)).unwrap();
+        let rows = if xr > 0 {
+            let re = xt.narrow(1, g + k * f + x, k * xr).unwrap().reshape((batch, k, xr)).unwrap();
+            Tensor::cat(&[rows, re], 2).unwrap()
+        } else {
+            rows
+        };
+        let rows = rows.reshape((batch * k, f + xr)).unwrap();
+        let emb = candle_mlp(&parts[0].1, &rows, &vars[0]);
+        let emb3 = emb.reshape((batch, k, embed)).unwrap();
+        let mut inputs = vec![xt.narrow(1, 0, g).unwrap()];
+        if x > 0 {
+            inputs.push(xt.narrow(1, g + k * f, x).unwrap());
         }
-        parts.push(emb.mean(1).unwrap());
-        parts.push(emb.max(1).unwrap());
-        let head_in = Tensor::cat(&parts, 1).unwrap();
-        let out = candle_mlp(&head, &head_in, &hv);
+        inputs.push(emb3.mean(1).unwrap());
+        inputs.push(emb3.max(1).unwrap());
+        let head_out = candle_mlp(&parts[1].1, &Tensor::cat(&inputs, 1).unwrap(), &vars[1]);
+        let (groups, og, or) = (shape.groups, shape.global_out, shape.row_out);
+        let out = if or == 0 {
+            head_out
+        } else {
+            let ctx = head_out.narrow(1, groups * og, embed).unwrap();
+            let ctx_rows = ctx
+                .unsqueeze(1)
+                .unwrap()
+                .broadcast_as((batch, k, embed))
+                .unwrap()
+                .reshape((batch * k, embed))
+                .unwrap();
+            let row_in = Tensor::cat(&[emb, ctx_rows], 1).unwrap();
+            let row_out = candle_mlp(&parts[2].1, &row_in, &vars[2])
+                .reshape((batch, k, groups * or))
+                .unwrap();
+            let mut cols = Vec::new();
+            for q in 0..groups {
+                cols.push(head_out.narrow(1, q * og, og).unwrap());
+                let r = row_out.narrow(2, q * or, or).unwrap().reshape((batch, k * or)).unwrap();
+                cols.push(r);
+            }
+            Tensor::cat(&cols, 1).unwrap()
+        };
         let theirs: Vec<f32> = out.flatten_all().unwrap().to_vec1().unwrap();
         let e = rel_err(cache.output(), &theirs);
         assert!(e < 1e-5, "set net forward: {e}");
         let gt = Tensor::from_slice(&g_out, out.dims(), &dev).unwrap();
         let grads = (out * gt).unwrap().sum_all().unwrap().backward().unwrap();
-        let n_enc = net.encoder_params();
-        let e_enc = rel_err(&g_params[..n_enc], &mlp_grads(&grads, &ev));
-        let e_head = rel_err(&g_params[n_enc..], &mlp_grads(&grads, &hv));
+        let theirs: Vec<f32> = vars.iter().flat_map(|v| mlp_grads(&grads, v)).collect();
+        let e_params = rel_err(&g_params, &theirs);
         let e_in = rel_err(&g_in, &grad_of(&grads, &xv));
-        assert!(e_enc < 1e-4, "encoder gradient: {e_enc}");
-        assert!(e_head < 1e-4, "head gradient: {e_head}");
-        // The presence flags' gradient is ours only through the encoder (candle sees them as
-        // ordinary inputs, as do we), so the whole input gradient compares.
+        assert!(e_params < 1e-4, "parameter gradient: {e_params}");
         assert!(e_in < 1e-4, "input gradient: {e_in}");
+        for (i, (name, m)) in parts.iter().enumerate() {
+            let start: usize = parts[..i].iter().map(|(_, p)| p.n_params()).sum();
+            let e = rel_err(&g_params[start..start + m.n_params()], &mlp_grads(&grads, &vars[i]));
+            assert!(e < 1e-4, "{name} gradient: {e}");
+        }
     }
 }

@@ -20,15 +20,35 @@ fn outputs(net: &SetNet, input: &[f32]) -> Vec<f32> {
     NetCache::output(&cache).to_vec()
 }
 
-/// The observation with its user rows in the order `perm` (extra inputs kept at the end).
-fn permuted(obs: &[f32], k: usize, extra: usize, perm: &[usize]) -> Vec<f32> {
+/// `input` = [globals | k rows | extra | k row extras] with rows and row extras in the order
+/// `perm`.
+fn permuted(input: &[f32], k: usize, extra: usize, row_extra: usize, perm: &[usize]) -> Vec<f32> {
     let (g, f) = (GLOBAL_FEATURES, USER_FEATURES);
-    let mut out = obs[..g].to_vec();
+    let mut out = input[..g].to_vec();
     for &r in perm {
-        out.extend_from_slice(&obs[g + r * f..g + (r + 1) * f]);
+        out.extend_from_slice(&input[g + r * f..g + (r + 1) * f]);
     }
-    out.extend_from_slice(&obs[g + k * f..g + k * f + extra]);
+    let at = g + k * f;
+    out.extend_from_slice(&input[at..at + extra]);
+    for &r in perm {
+        let at = g + k * f + extra + r * row_extra;
+        out.extend_from_slice(&input[at..at + row_extra]);
+    }
     out
+}
+
+/// The actor's output with its per-user outputs in the order `perm` (2 groups of
+/// [3 global | k per-user]).
+fn permuted_output(out: &[f32], k: usize, perm: &[usize]) -> Vec<f32> {
+    let w = 3 + k;
+    let mut p = Vec::new();
+    for q in 0..2 {
+        p.extend_from_slice(&out[q * w..q * w + 3]);
+        for &r in perm {
+            p.push(out[q * w + 3 + r]);
+        }
+    }
+    p
 }
 
 fn close(a: &[f32], b: &[f32]) -> bool {
@@ -36,39 +56,53 @@ fn close(a: &[f32], b: &[f32]) -> bool {
 }
 
 #[test]
-fn actor_and_critic_ignore_the_order_and_padding_of_users() {
+fn actor_and_critic_are_equivariant_in_the_users_and_ignore_padding() {
     let cfg = RsacConfig::default();
     let [mut actor, critic, _] = cfg.networks(3);
-    // A trained-looking actor: the zero-initialised mean head would hide a dependence.
+    // A trained-looking actor: the zero-initialised mean heads would hide a dependence.
     let mut rng = ChaCha8Rng::seed_from_u64(9);
     actor
         .params
         .iter_mut()
         .for_each(|p| *p += rng.random_range(-0.1..0.1));
-    let mut env = ResidualEnv::new(SystemParams::default(), None).unwrap();
     let k = 6;
+    let mut env = ResidualEnv::new(SystemParams::default(), None).unwrap();
     let mut obs = vec![0.0; env.obs_dim()];
     env.reset(100, &mut obs);
     // A few slots in, so ages and SINRs differ between users.
     for _ in 0..5 {
-        env.step(&[0.3, -0.2, 0.1], &mut obs).unwrap();
+        let a: Vec<f32> = (0..env.act_dim()).map(|i| 0.3 - 0.1 * i as f32).collect();
+        env.step(&a, &mut obs).unwrap();
     }
     let perm = [4, 0, 5, 2, 1, 3];
-    let action = [0.5f32, -0.25, 0.75];
-    let with_action = |o: &[f32]| [o, &action[..]].concat();
-    for (net, extra) in [(&actor, 0), (&critic, 3)] {
-        let input = if extra == 0 { obs.clone() } else { with_action(&obs) };
+    let action: Vec<f32> = (0..3 + k).map(|i| 0.9 - 0.2 * i as f32).collect();
+    let critic_in = [&obs[..], &action[..]].concat();
+    for (net, input, extra, row_extra) in [(&actor, obs.clone(), 0, 0), (&critic, critic_in, 3, 1)] {
         let base = outputs(net, &input);
-        let p = permuted(&input, k, extra, &perm);
-        assert!(close(&outputs(net, &p), &base), "a permutation changed the output");
-        // Two absent rows (presence flag 0, any features) change nothing either.
-        let mut padded = input[..GLOBAL_FEATURES + k * USER_FEATURES].to_vec();
-        padded.extend((0..2 * USER_FEATURES).map(|i| if i % USER_FEATURES == 0 { 0.0 } else { 7.0 }));
-        padded.extend_from_slice(&input[GLOBAL_FEATURES + k * USER_FEATURES..]);
-        assert!(close(&outputs(net, &padded), &base), "padding changed the output");
+        let got = outputs(net, &permuted(&input, k, extra, row_extra, &perm));
+        let want = if extra == 0 { permuted_output(&base, k, &perm) } else { base.clone() };
+        assert!(close(&got, &want), "a permutation of the users is not a permutation of the outputs");
+        // Two absent rows (presence flag 0, any features) change nothing else.
+        let f = USER_FEATURES;
+        let mut padded = input[..GLOBAL_FEATURES + k * f].to_vec();
+        padded.extend((0..2 * f).map(|i| if i % f == 0 { 0.0 } else { 7.0 }));
+        let tail = &input[GLOBAL_FEATURES + k * f..];
+        padded.extend_from_slice(&tail[..extra]);
+        padded.extend_from_slice(&tail[extra..]);
+        padded.extend(std::iter::repeat_n(0.5, 2 * row_extra));
+        let out = outputs(net, &padded);
+        let unpadded: Vec<f32> = if extra == 0 {
+            // The padded rows' outputs are 0; the others are unchanged.
+            let w = 3 + k + 2;
+            assert!([0, 1].iter().all(|&q| out[q * w + 3 + k] == 0.0 && out[q * w + 4 + k] == 0.0));
+            (0..2).flat_map(|q| out[q * w..q * w + 3 + k].to_vec()).collect()
+        } else {
+            out
+        };
+        assert!(close(&unpadded, &base), "padding changed the output");
         // But a user's features matter.
         let mut changed = input.clone();
-        changed[GLOBAL_FEATURES + 2 * USER_FEATURES + 7] += 1.0;
+        changed[GLOBAL_FEATURES + 2 * f + 7] += 1.0;
         assert!(!close(&outputs(net, &changed), &base), "the output ignores the users");
     }
 }

@@ -129,9 +129,14 @@ pub fn at_budget(points: &[LearnPoint], budget_s: f64) -> Option<&LearnPoint> {
 
 /// KF-RAND's mean AoI and 95 % half-width over the evaluation episodes at `params`.
 pub fn kf_rand_level(params: &SystemParams, episodes: usize) -> Result<(f64, f64)> {
+    baseline_level("kf-rand", params, episodes)
+}
+
+/// A baseline's mean AoI and 95 % half-width over the evaluation episodes at `params`.
+pub fn baseline_level(scheme: &str, params: &SystemParams, episodes: usize) -> Result<(f64, f64)> {
     let mut env = IsacEnv::new(params.clone())?;
-    let kf_rand: Scheme = "kf-rand".parse()?;
-    let aoi = episode_aoi(&mut env, kf_rand.baseline()?.as_mut(), episodes)?;
+    let scheme: Scheme = scheme.parse()?;
+    let aoi = episode_aoi(&mut env, scheme.baseline()?.as_mut(), episodes)?;
     Ok((mean(&aoi), ci95_half_width(&aoi)))
 }
 
@@ -160,28 +165,31 @@ fn mean_ci_cell(scores: &[f64]) -> String {
 }
 
 /// A Markdown table: per point and budget, the mean test AoI over training seeds ± the 95 %
-/// interval across them (n = seeds that had validated within the budget), and KF-RAND's level.
+/// interval across them (n = seeds that had validated within the budget), and the levels of
+/// KF-RAND and KF-GREEDY (`levels[i]` = (KF-RAND, KF-GREEDY) at point i).
 pub fn table(
     algo: &str,
     points: &[BenchPoint],
     seeds: &[u64],
     budgets_s: &[f64],
     results: &[LearnPoint],
-    kf_rand: &[(f64, f64)],
+    levels: &[[(f64, f64); 2]],
 ) -> String {
     let mut out = format!(
-        "| point | budget (core-s) | {algo} AoI (mean ± 95 % CI over seeds) | n | KF-RAND AoI |\n|---|---|---|---|---|\n"
+        "| point | budget (core-s) | {algo} AoI (mean ± 95 % CI over seeds) | n | KF-RAND AoI | KF-GREEDY AoI |\n|---|---|---|---|---|---|\n"
     );
-    for (bp, kr) in points.iter().zip(kf_rand) {
+    for (bp, [kr, kg]) in points.iter().zip(levels) {
         for &b in budgets_s {
             let scores = budget_scores(results, &bp.label, seeds, b);
             let cell = mean_ci_cell(&scores);
             out.push_str(&format!(
-                "| {} | {b:.0} | {cell} | {} | {:.2} ± {:.2} |\n",
+                "| {} | {b:.0} | {cell} | {} | {:.2} ± {:.2} | {:.3} ± {:.3} |\n",
                 bp.label,
                 scores.len(),
                 kr.0,
-                kr.1
+                kr.1,
+                kg.0,
+                kg.1
             ));
         }
     }
@@ -323,10 +331,11 @@ mod tests {
             params: SystemParams::default(),
         };
         let results = [point(0, 1.0, 2.0), point(1, 1.0, 4.0), point(1, 5.0, 1.0)];
-        let t = table("sac", &[bp], &[0, 1], &[2.0, 0.5], &results, &[(2.5, 0.1)]);
+        let levels = [[(2.5, 0.1), (1.2, 0.01)]];
+        let t = table("sac", &[bp], &[0, 1], &[2.0, 0.5], &results, &levels);
         // Budget 2: seeds score 2 and 4 → mean 3, t(1) · sd / √2 = 12.706 · 1.414 / 1.414.
         assert!(
-            t.contains("| p | 2 | 3.00 ± 12.71 | 2 | 2.50 ± 0.10 |"),
+            t.contains("| p | 2 | 3.00 ± 12.71 | 2 | 2.50 ± 0.10 | 1.200 ± 0.010 |"),
             "{t}"
         );
         assert!(t.contains("| p | 0 | – | 0 |"), "{t}");

@@ -123,6 +123,11 @@ pub struct SweepFile {
     /// R-SAC hyperparameter overrides.
     #[serde(default)]
     pub rsac: BTreeMap<String, Value>,
+    /// Parameters at which the learned schemes train, overriding the point's: each trains
+    /// once there (one job for every point) and is evaluated at every point. Only a scheme
+    /// that runs at any number of users may train at another `k_users` than it is evaluated.
+    #[serde(default)]
+    pub train_at: BTreeMap<String, Value>,
 }
 
 impl SweepFile {
@@ -341,6 +346,36 @@ impl SweepFile {
 
     /// The parameters at `point`, validated; an invalid value names its key in `base:` or an
     /// axis, and the point.
+    /// The parameters a learned scheme trains at for a point at `params` (`train_at`
+    /// applied); a scheme that runs only at its training K may not change `k_users`.
+    fn train_params(
+        &self,
+        params: &SystemParams,
+        scheme: Scheme,
+        origin: &str,
+    ) -> Result<SystemParams> {
+        let mut train = params.clone();
+        for (name, v) in &self.train_at {
+            train
+                .set_value(name, v.clone())
+                .and_then(|_| train.validate())
+                .map_err(|e| self.located(origin, &format!("train_at.{name}"), e.to_string()))?;
+        }
+        let any_k = scheme.algo().is_some_and(Algo::runs_at_any_k);
+        if scheme.is_learned() && !any_k && train.k_users != params.k_users {
+            return Err(self.located(
+                origin,
+                "train_at.k_users",
+                format!(
+                    "{scheme} runs only at the K it trained at (k_users = {}), not at {}; only \
+                     rsac trains once for any K",
+                    train.k_users, params.k_users
+                ),
+            ));
+        }
+        Ok(train)
+    }
+
     fn point_params(
         &self,
         base: &SystemParams,
@@ -426,13 +461,14 @@ impl SweepFile {
                 } else {
                     vec![None]
                 };
+                let train_params = self.train_params(&params, parsed, origin)?;
                 for seed in run_seeds {
                     let train = algo.zip(seed).map(|(algo, s)| {
                         let learner = learners.iter().find(|c| c.algo() == algo).cloned();
                         Job::new(JobSpec {
                             kind: JobKind::Train,
                             scheme: scheme.clone(),
-                            params: params.clone(),
+                            params: train_params.clone(),
                             seed: s,
                             episodes: profile.episodes(algo),
                             learner,

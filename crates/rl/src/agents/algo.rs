@@ -39,6 +39,12 @@ impl Algo {
         }
     }
 
+    /// Whether its policies run at any number of users (R-SAC's set networks), not only at the
+    /// K they trained at.
+    pub fn runs_at_any_k(self) -> bool {
+        matches!(self, Algo::Rsac)
+    }
+
     /// The deterministic action component of an actor output: SAC's tanh(μ), A2C's clip(μ).
     pub fn deterministic(self, mu: f32) -> f32 {
         match self {
@@ -158,10 +164,11 @@ impl AlgoConfig {
         };
         if let AlgoConfig::Rsac(c) = self {
             let [actor, critic, _] = c.networks(0);
-            let set = |prefix: &str, n: &SetNet| {
-                let mut t = mlp(&format!("{prefix}.encoder"), n.encoder_sizes.clone());
-                t.extend(mlp(&format!("{prefix}.head"), n.head_sizes.clone()));
-                t
+            let set = |prefix: &str, n: &SetNet| -> Vec<(String, Vec<usize>, bool)> {
+                n.parts()
+                    .into_iter()
+                    .flat_map(|(part, m)| mlp(&format!("{prefix}.{part}"), m.sizes))
+                    .collect()
             };
             let mut t = set("actor", &actor);
             for p in ["qf1", "qf2", "qf1_target", "qf2_target"] {
@@ -292,9 +299,8 @@ impl AlgoConfig {
             ),
             AlgoConfig::Rsac(c) => {
                 let like = &c.networks(0)[0];
-                if env.act_dim() != uav_isac_sim::env::residual::ACT_DIM
-                    || like.rows_of(env.obs_dim()).is_none()
-                {
+                let rows = like.rows_of(env.obs_dim());
+                if rows.map(uav_isac_sim::env::residual::act_dim) != Some(env.act_dim()) {
                     return Err(Error::param(
                         "algo",
                         "rsac",

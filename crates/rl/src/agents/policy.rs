@@ -112,7 +112,7 @@ impl RunConfig {
         Ok(match learner {
             AlgoConfig::Rsac(c) => {
                 let rows = c.k_mix().map_or(params.k_users, |m| m.hi);
-                (residual::obs_dim(rows), residual::ACT_DIM)
+                (residual::obs_dim(rows), residual::act_dim(rows))
             }
             _ => {
                 let env = IsacEnv::new(params.clone())?;
@@ -358,9 +358,9 @@ impl LearnedPolicy {
         Self::with_network(algo, Network::Mlp(actor), act_dim, obs)
     }
 
-    /// R-SAC's policy: the set actor correcting the planner.
+    /// R-SAC's policy: the set actor correcting the planner (its action length follows K).
     pub fn residual(actor: SetNet) -> Self {
-        Self::with_network(Algo::Rsac, Network::Set(actor), residual::ACT_DIM, Vec::new())
+        Self::with_network(Algo::Rsac, Network::Set(actor), 0, Vec::new())
     }
 
     fn with_network(algo: Algo, actor: Network, act_dim: usize, obs: Vec<f32>) -> Self {
@@ -378,7 +378,7 @@ impl LearnedPolicy {
         }
     }
 
-    /// Length of an action.
+    /// Length of an action (R-SAC's: 0, its length follows the number of users).
     pub fn act_dim(&self) -> usize {
         self.act_dim
     }
@@ -396,7 +396,8 @@ impl LearnedPolicy {
         matches!(self.actor, Network::Set(_))
     }
 
-    /// The deterministic action for one observation (no allocation after the first call).
+    /// The deterministic action for one observation (no allocation after the first call);
+    /// `out` is as long as the action.
     pub fn act(&mut self, obs: &[f32], out: &mut [f32]) {
         let head = match (&self.actor, &self.obs_norm) {
             (Network::Mlp(actor), Some(norm)) => {
@@ -413,8 +414,9 @@ impl LearnedPolicy {
                 crate::nn::NetCache::output(&self.set_cache)
             }
         };
-        for (j, o) in out.iter_mut().enumerate().take(self.act_dim) {
-            *o = self.algo.deterministic(head[j]);
+        // The means come first in every actor's output.
+        for (o, mu) in out.iter_mut().zip(head) {
+            *o = self.algo.deterministic(*mu);
         }
     }
 }
@@ -436,6 +438,7 @@ impl Policy for LearnedPolicy {
             Network::Set(_) => {
                 let rows = env.params().k_users;
                 obs.resize(residual::obs_dim(rows), 0.0);
+                action.resize(residual::act_dim(rows), 0.0);
                 self.corrector.observe(env, rows, &mut obs);
                 self.act(&obs, &mut action);
                 let d = self

@@ -22,8 +22,8 @@ use super::off_policy::SacLearner;
 use super::sac::{Sac, SacConfig};
 use super::validation::Validation;
 use super::{check_precision, hyper_err};
-use crate::nn::{Precision, SetNet};
-use uav_isac_sim::env::residual::{KMix, ACT_DIM, GLOBAL_FEATURES, USER_FEATURES};
+use crate::nn::{Precision, SetNet, SetShape};
+use uav_isac_sim::env::residual::{KMix, GLOBAL_ACTIONS, GLOBAL_FEATURES, USER_FEATURES};
 use uav_isac_sim::env::Env;
 use uav_isac_sim::error::{Error, Result};
 
@@ -163,20 +163,40 @@ impl RsacConfig {
         })
     }
 
-    /// Fresh networks [actor, critic 1, critic 2] from `seed`: the actor's mean head zero
-    /// (the planner), its log σ head `init_log_std`.
+    /// Fresh networks [actor, critic 1, critic 2] from `seed`. The actor's outputs are two
+    /// groups (means, log σ), each [move and margin | one priority per user]; its means start
+    /// at zero (the planner), its log σ at `init_log_std`. The critics read the action as
+    /// extra inputs (global part) and row extras (each user's priority with its row).
     pub fn networks(&self, seed: u64) -> [SetNet; 3] {
         let mut init = ChaCha8Rng::seed_from_u64(seed);
-        let (g, f, a) = (GLOBAL_FEATURES, USER_FEATURES, ACT_DIM);
-        let mut net = |extra: usize, out: usize| {
-            SetNet::new(g, f, extra, &self.hidden, self.embed, out, &mut init)
-                .with_precision(self.precision)
+        let shape = SetShape {
+            global_dim: GLOBAL_FEATURES,
+            row_dim: USER_FEATURES,
+            extra_dim: 0,
+            row_extra_dim: 0,
+            groups: 2,
+            global_out: GLOBAL_ACTIONS,
+            row_out: 1,
         };
-        let mut actor = net(0, 2 * a);
-        actor.scale_outputs(0..2 * a, 0.0);
-        actor.set_output_bias(a..2 * a, self.init_log_std as f32);
-        let qf1 = net(a, 1);
-        let qf2 = net(a, 1);
+        let critic = SetShape {
+            extra_dim: GLOBAL_ACTIONS,
+            row_extra_dim: 1,
+            groups: 1,
+            global_out: 1,
+            row_out: 0,
+            ..shape
+        };
+        let mut net = |s: SetShape| {
+            SetNet::new(s, &self.hidden, self.embed, &mut init).with_precision(self.precision)
+        };
+        let mut actor = net(shape);
+        let log_std = self.init_log_std as f32;
+        for row in [false, true] {
+            actor.init_outputs(row, 0, 0.0, Some(0.0));
+            actor.init_outputs(row, 1, 0.0, Some(log_std));
+        }
+        let qf1 = net(critic);
+        let qf2 = net(critic);
         [actor, qf1, qf2]
     }
 }

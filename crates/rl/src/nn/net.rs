@@ -68,7 +68,7 @@ impl Net for Mlp {
 
 impl NetCache for SetNetCache {
     fn output(&self) -> &[f32] {
-        self.head.output()
+        &self.out
     }
 }
 

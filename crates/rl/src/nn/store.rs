@@ -69,11 +69,12 @@ pub fn mlp_tensors(prefix: &str, mlp: &Mlp, tensors: &mut Tensors) {
     }
 }
 
-/// Adds a set network's encoder and head to `tensors` under `prefix.encoder`, `prefix.head`.
+/// Adds a set network's parts to `tensors` under `prefix.encoder`, `prefix.head` and
+/// `prefix.row_head`.
 pub fn set_net_tensors(prefix: &str, net: &SetNet, tensors: &mut Tensors) {
-    let (encoder, head) = net.parts();
-    mlp_tensors(&format!("{prefix}.encoder"), &encoder, tensors);
-    mlp_tensors(&format!("{prefix}.head"), &head, tensors);
+    for (part, mlp) in net.parts() {
+        mlp_tensors(&format!("{prefix}.{part}"), &mlp, tensors);
+    }
 }
 
 /// Rebuilds a set network shaped like `like` from `tensors` under `prefix`.
@@ -83,14 +84,12 @@ pub fn set_net_from_tensors(
     tensors: &Tensors,
     path: &Path,
 ) -> Result<SetNet> {
-    let encoder = mlp_from_tensors(
-        &format!("{prefix}.encoder"),
-        &like.encoder_sizes,
-        tensors,
-        path,
-    )?;
-    let head = mlp_from_tensors(&format!("{prefix}.head"), &like.head_sizes, tensors, path)?;
-    like.with_parts(&encoder, &head)
+    let parts = like
+        .parts()
+        .iter()
+        .map(|(part, mlp)| mlp_from_tensors(&format!("{prefix}.{part}"), &mlp.sizes, tensors, path))
+        .collect::<Result<Vec<_>>>()?;
+    like.with_parts(&parts)
         .ok_or_else(|| Error::tensor(path, "set network shape mismatch"))
 }
 

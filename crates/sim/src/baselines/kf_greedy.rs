@@ -49,19 +49,32 @@ pub struct Plan {
 
 /// A correction to the planner's decision, in the decision space (docs/MODEL.md, "R-SAC"):
 /// the UAV goes to the planned position displaced by `move_m` (then clipped as every move),
-/// and the sensing margin is `margin_db` instead of [`SENSING_MARGIN_DB`]; the shares are
-/// then planned again at that position. [`Residual::ZERO`] is the planner itself.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// the sensing margin is `margin_db` instead of [`SENSING_MARGIN_DB`], and users are tried in
+/// order of their AoI reduction plus `priority` (slots) instead of the reduction alone; the
+/// shares are then planned again. [`Residual::zero`] is the planner itself.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Residual {
     pub move_m: Xy,
     pub margin_db: f64,
+    /// One value per user.
+    pub priority: Vec<f64>,
 }
 
 impl Residual {
-    pub const ZERO: Residual = Residual {
-        move_m: [0.0, 0.0],
-        margin_db: SENSING_MARGIN_DB,
-    };
+    /// The planner's own decision for `k_users` users.
+    pub fn zero(k_users: usize) -> Self {
+        Residual {
+            move_m: [0.0, 0.0],
+            margin_db: SENSING_MARGIN_DB,
+            priority: vec![0.0; k_users],
+        }
+    }
+
+    pub fn is_zero(&self) -> bool {
+        self.move_m == [0.0, 0.0]
+            && self.margin_db == SENSING_MARGIN_DB
+            && self.priority.iter().all(|&p| p == 0.0)
+    }
 }
 
 #[derive(Debug, Clone, Default)]
@@ -156,6 +169,7 @@ impl KfGreedy {
         uav: Xy,
         reduction: &[u64],
         margin_db: f64,
+        priority: Option<&[f64]>,
     ) -> Plan {
         let (p, dv) = (env.params(), env.derived());
         let t = env.next_beam_position();
@@ -180,7 +194,7 @@ impl KfGreedy {
         self.scheduled.iter_mut().for_each(|s| *s = false);
         let mut best: Vec<f64> = vec![0.0; reduction.len()];
         let mut gained = 0;
-        for k in Self::order(env, uav, reduction) {
+        for k in Self::order(env, uav, reduction, priority) {
             self.scheduled[k] = true;
             match self.min_shares(p, dv, budget) {
                 Some(rho) => {
@@ -209,15 +223,16 @@ fn better(a: &Plan, b: &Plan) -> bool {
 }
 
 impl KfGreedy {
-    /// Users who gain from a delivery, by reduction, then nearest to `uav` first (cheaper to
-    /// serve); index breaks ties.
-    fn order(env: &IsacEnv, uav: Xy, reduction: &[u64]) -> Vec<usize> {
+    /// Users who gain from a delivery, by reduction (plus `priority`, when given), then
+    /// nearest to `uav` first (cheaper to serve); index breaks ties.
+    fn order(env: &IsacEnv, uav: Xy, reduction: &[u64], priority: Option<&[f64]>) -> Vec<usize> {
         let users = env.users();
         let d2 = |k: usize| (users[k][0] - uav[0]).powi(2) + (users[k][1] - uav[1]).powi(2);
+        let key = |k: usize| reduction[k] as f64 + priority.map_or(0.0, |p| p[k]);
         let mut order: Vec<usize> = (0..reduction.len()).filter(|&k| reduction[k] > 0).collect();
         order.sort_by(|&a, &b| {
-            reduction[b]
-                .cmp(&reduction[a])
+            key(b)
+                .total_cmp(&key(a))
                 .then(d2(a).total_cmp(&d2(b)))
                 .then(a.cmp(&b))
         });
@@ -259,7 +274,7 @@ impl KfGreedy {
             Self::candidates(env.uav(), env.next_beam_position(), dv.uav_step_max_m, p.area_m);
         let mut chosen: Option<Plan> = None;
         for q in candidates {
-            let plan = self.plan_at(env, q, &reduction, SENSING_MARGIN_DB);
+            let plan = self.plan_at(env, q, &reduction, SENSING_MARGIN_DB, None);
             if chosen.as_ref().is_none_or(|c| better(&plan, c)) {
                 chosen = Some(plan);
             }
@@ -270,7 +285,7 @@ impl KfGreedy {
     /// `plan` corrected by `residual`: planned again at the displaced position with the
     /// residual's margin (the plan itself when the residual is zero).
     pub fn corrected(&mut self, env: &IsacEnv, plan: &Plan, residual: &Residual) -> Plan {
-        if *residual == Residual::ZERO {
+        if residual.is_zero() {
             return plan.clone();
         }
         self.ensure_buffers(env);
@@ -280,7 +295,8 @@ impl KfGreedy {
             plan.uav[1] - uav[1] + residual.move_m[1],
         ];
         let q = env.moved_uav(dp);
-        self.plan_at(env, q, &Self::reductions(env), residual.margin_db)
+        let priority = Some(&residual.priority[..]);
+        self.plan_at(env, q, &Self::reductions(env), residual.margin_db, priority)
     }
 
     /// Writes `plan` as a decision. Shares as logits (softmax of ln ρ is ρ): the users take

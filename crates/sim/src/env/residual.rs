@@ -1,9 +1,11 @@
 //! The environment of R-SAC (ours, not in the paper; docs/MODEL.md, "R-SAC"): the agent corrects
 //! KF-GREEDY's decision instead of making one. Each slot the planner plans; the observation is
 //! the state seen by the planner — global features, then one row per user, padded to a fixed
-//! number of rows with absent users marked — and the planner's plan; the action in [−1, 1]³ is
-//! a [`Residual`]: a displacement of the planned UAV position (units of v_max δt) and a change
-//! of the sensing margin (units of [`MARGIN_RESIDUAL_DB`]). The zero action is the planner.
+//! number of rows with absent users marked — and the planner's plan; the action in
+//! [−1, 1]^(3 + rows) is a [`Residual`]: a displacement of the planned UAV position (units of
+//! v_max δt), a change of the sensing margin (units of [`MARGIN_RESIDUAL_DB`]), then one
+//! scheduling priority per user row (units of [`PRIORITY_RESIDUAL_SLOTS`]; padding rows' are
+//! ignored). The zero action is the planner.
 //!
 //! The number of users may change from episode to episode ([`KMix`]), so one policy trains on
 //! a mix of K; the rows are a set, and a permutation-invariant network reads them at any K.
@@ -20,10 +22,17 @@ use crate::physics::geometry::aod_angles;
 pub const GLOBAL_FEATURES: usize = 19;
 /// Features of one user row; the first is 1 for a present user, 0 for padding.
 pub const USER_FEATURES: usize = 10;
-/// Action length: the move residual (x, y) and the margin residual.
-pub const ACT_DIM: usize = 3;
+/// Actions before the per-user ones: the move residual (x, y) and the margin residual.
+pub const GLOBAL_ACTIONS: usize = 3;
 /// The margin residual at ±1, dB (the margin lies in SENSING_MARGIN_DB ± this).
 pub const MARGIN_RESIDUAL_DB: f64 = 3.0;
+/// A user's priority residual at ±1, in slots of AoI reduction.
+pub const PRIORITY_RESIDUAL_SLOTS: f64 = 3.0;
+
+/// Action length with room for `user_rows` users.
+pub fn act_dim(user_rows: usize) -> usize {
+    GLOBAL_ACTIONS + user_rows
+}
 /// Scale of the user count feature (K / this).
 const K_SCALE: f64 = 10.0;
 
@@ -32,12 +41,14 @@ pub fn obs_dim(user_rows: usize) -> usize {
     GLOBAL_FEATURES + USER_FEATURES * user_rows
 }
 
-/// The residual an action in [−1, 1]³ stands for (components clamped to the box).
+/// The residual an action stands for (components clamped to the box); the action has room
+/// for at least K users.
 pub fn residual_of_action(env: &IsacEnv, action: &[f32]) -> Result<Residual> {
-    if action.len() != ACT_DIM {
+    let k = env.params().k_users;
+    if action.len() < act_dim(k) {
         return Err(Error::Shape {
             what: "R-SAC action",
-            expected: ACT_DIM,
+            expected: act_dim(k),
             got: action.len(),
         });
     }
@@ -52,6 +63,9 @@ pub fn residual_of_action(env: &IsacEnv, action: &[f32]) -> Result<Residual> {
     Ok(Residual {
         move_m: [a(0) * step, a(1) * step],
         margin_db: SENSING_MARGIN_DB + a(2) * MARGIN_RESIDUAL_DB,
+        priority: (0..k)
+            .map(|i| a(GLOBAL_ACTIONS + i) * PRIORITY_RESIDUAL_SLOTS)
+            .collect(),
     })
 }
 
@@ -243,7 +257,7 @@ impl Env for ResidualEnv {
         obs_dim(self.mix.hi)
     }
     fn act_dim(&self) -> usize {
-        ACT_DIM
+        act_dim(self.mix.hi)
     }
     fn reset(&mut self, seed: u64, obs: &mut [f32]) {
         let k = self.mix.k_of(seed);
