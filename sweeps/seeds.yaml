@@ -2,10 +2,10 @@
 # given budget a property of the algorithm, or of one training run? The 95 % intervals of the
 # learned schemes are across the five training runs' means.
 name: seeds
-description: Five training seeds of SAC and A2C at the default point, beside the baselines.
+description: Five training seeds of SAC, A2C and R-SAC at the default point, beside the baselines.
 axes:
   sigma_req_m: [1]
-schemes: [sac, a2c, sags, kf-rand, kf-follow, kf-greedy]
+schemes: [sac, a2c, sags, kf-rand, kf-follow, kf-greedy, rsac]
 seeds: [0, 1, 2, 3, 4]
 profiles:
   # The budget at which one SAC run of Algorithm 1 beat KF-RAND clearly (README, "Learning

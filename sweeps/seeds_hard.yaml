@@ -3,9 +3,9 @@
 # values. Is SAC's lead there a property of the algorithm or of one training run? The 95 %
 # intervals of the learned schemes are across the five training runs' means.
 name: seeds_hard
-description: Five training seeds of SAC and A2C at sigma_req = 0.1 m (K = 6) and at K = 15 (sigma_req = 1 m), beside the baselines.
+description: Five training seeds of SAC, A2C and R-SAC at sigma_req = 0.1 m (K = 6) and at K = 15 (sigma_req = 1 m), beside the baselines.
 paired:
   - sigma_req_m: [0.1, 1]
     k_users: [6, 15]
-schemes: [sac, a2c, sags, kf-rand, kf-follow, kf-greedy]
+schemes: [sac, a2c, sags, kf-rand, kf-follow, kf-greedy, rsac]
 seeds: [0, 1, 2, 3, 4]

@@ -23,8 +23,8 @@ pub struct Profile {
     pub sac_episodes: usize,
     /// A2C training episodes per job (A2C is cheap per step and needs many more).
     pub a2c_episodes: usize,
-    /// R-SAC training episodes per job (null: a fifth of `sac_episodes`; it starts from the
-    /// planner and each of its steps costs more).
+    /// R-SAC training episodes per job (null: a tenth of `sac_episodes`, at least 1; it starts
+    /// from the planner, and a step costs more: the planner plans every slot).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rsac_episodes: Option<usize>,
     /// Evaluation episodes (seeds 100, 101, …).
@@ -46,7 +46,7 @@ impl Profile {
         match algo {
             Algo::Sac => self.sac_episodes,
             Algo::A2c => self.a2c_episodes,
-            Algo::Rsac => self.rsac_episodes.unwrap_or(self.sac_episodes / 5).max(1),
+            Algo::Rsac => self.rsac_episodes.unwrap_or(self.sac_episodes / 10).max(1),
         }
     }
 }

@@ -63,6 +63,8 @@ pub struct RsacConfig {
     pub init_log_std: f64,
     /// Updates that train the critics alone before the actor moves.
     pub actor_burn_in: usize,
+    /// λ of the penalty λ·E‖a‖² that pulls the actor toward the zero residual (the planner).
+    pub action_l2: f64,
     /// Periodic validation and best-policy selection.
     pub validation: Validation,
     /// Matrix products: `f32`, or `bf16` on AMX.
@@ -88,6 +90,7 @@ impl Default for RsacConfig {
             target_entropy: None,
             init_log_std: -1.5,
             actor_burn_in: 1000,
+            action_l2: 0.1,
             validation: Validation {
                 every_episodes: 10,
                 episodes: 20,
@@ -119,6 +122,7 @@ impl RsacConfig {
             validation: self.validation.clone(),
             precision: self.precision,
             actor_burn_in: self.actor_burn_in,
+            action_l2: self.action_l2,
             ..SacConfig::paper()
         }
     }

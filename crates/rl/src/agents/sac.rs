@@ -73,12 +73,19 @@ pub struct SacConfig {
     /// the first, as written); a policy that starts well keeps acting as it is meanwhile.
     #[serde(skip_serializing_if = "is_zero")]
     pub actor_burn_in: usize,
+    /// λ of a penalty λ·E‖a‖² in the actor loss, toward the zero action (0: none, as
+    /// written); for a residual policy, a pull toward the policy it corrects.
+    #[serde(skip_serializing_if = "is_zero_f64")]
+    pub action_l2: f64,
 }
 
 /// Options at their Algorithm 1 value are left out of the serialised form, so adding one does
 /// not change the job ids of existing runs.
 fn is_one(n: &usize) -> bool {
     *n == 1
+}
+fn is_zero_f64(x: &f64) -> bool {
+    *x == 0.0
 }
 fn is_zero(n: &usize) -> bool {
     *n == 0
@@ -134,6 +141,7 @@ impl SacConfig {
             validation: Validation::OFF,
             precision: Precision::F32,
             actor_burn_in: 0,
+            action_l2: 0.0,
         }
     }
 
@@ -189,6 +197,9 @@ impl SacConfig {
         }
         if !(1..=100).contains(&self.n_step) {
             return e("n_step", &self.n_step, "valid range 1..=100");
+        }
+        if !(self.action_l2 >= 0.0 && self.action_l2.is_finite()) {
+            return e("action_l2", &self.action_l2, "must be finite and >= 0");
         }
         if !(self.reward_scale > 0.0 && self.reward_scale.is_finite()) {
             return e("reward_scale", &self.reward_scale, "must be finite and > 0");
@@ -490,6 +501,13 @@ impl<N: Net> Sac<N> {
                 for j in 0..a {
                     self.ws.d_action[b * a + j] += self.ws.d_sa[b * (o + a) + o + j];
                 }
+            }
+        }
+        let l2 = self.cfg.action_l2 as f32;
+        if l2 > 0.0 {
+            for (d, a) in self.ws.d_action.iter_mut().zip(&self.ws.action) {
+                loss += (l2 * a * a) as f64 / n as f64;
+                *d += 2.0 * l2 * a / n as f32;
             }
         }
         self.ws.d_log_pi.clear();
