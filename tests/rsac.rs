@@ -243,3 +243,34 @@ fn a_policy_trained_on_a_mix_of_k_evaluates_at_any_k() {
     assert!(stderr.contains("trained for k_users = 6"), "{stderr}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `train_at`: a scheme that runs at any K trains once for every point; a scheme that runs
+/// only at its training K is refused, naming the key and its line, before any job exists.
+#[test]
+fn a_sweep_trains_rsac_once_for_every_k_and_refuses_it_for_sac() {
+    use uav_isac::sweep::{JobKind, SweepFile};
+    let text = |scheme: &str| {
+        format!(
+            "name: t\naxes:\n  k_users: [3, 9, 30]\ntrain_at:\n  k_users: 12\nschemes: [kf-greedy, {scheme}]\n"
+        )
+    };
+    let file = SweepFile::from_str(&text("rsac"), "t.yaml").unwrap();
+    let exp = file.expand("smoke", "t.yaml").unwrap();
+    let trains: Vec<_> = exp.jobs.iter().filter(|j| j.spec.kind == JobKind::Train).collect();
+    assert_eq!(trains.len(), 1, "one training job for the three points");
+    assert_eq!(trains[0].spec.params.k_users, 12);
+    let evals: Vec<usize> = exp
+        .jobs
+        .iter()
+        .filter(|j| j.spec.kind == JobKind::Eval && j.spec.scheme == "rsac")
+        .map(|j| {
+            assert_eq!(j.spec.depends_on.as_deref(), Some(trains[0].id.as_str()));
+            j.spec.params.k_users
+        })
+        .collect();
+    assert_eq!(evals, [3, 9, 30]);
+    let file = SweepFile::from_str(&text("sac"), "t.yaml").unwrap();
+    let e = file.expand("smoke", "t.yaml").unwrap_err().to_string();
+    assert!(e.contains("t.yaml:5") && e.contains("train_at.k_users"), "{e}");
+    assert!(e.contains("only rsac trains once for any K"), "{e}");
+}

@@ -77,6 +77,12 @@ pub const FIGURES: &[FigureDef] = &[
         render: plots::aoi_vs_users,
         sweep: "users",
     },
+    FigureDef {
+        name: "aoi_vs_any_k",
+        paper: "(not in the paper) one R-SAC policy trained on a mix of K, evaluated at K = 3…30",
+        render: plots::aoi_vs_any_k,
+        sweep: "any_k",
+    },
 ];
 
 /// Renders the figures (all, or the one named `only`) from `results` into `out`; returns the

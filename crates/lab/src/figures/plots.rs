@@ -156,6 +156,41 @@ pub fn aoi_vs_users(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<P
     aoi_vs(fig, results, out, "k_users", "Number of users K")
 }
 
+/// AoI vs K of one R-SAC policy trained once on a mix of K (the `any_k` sweep, with the
+/// baselines at every K) beside R-SAC trained at each K (the users sweep's), when that table
+/// has R-SAC rows.
+pub fn aoi_vs_any_k(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+    register_font();
+    let t = Table::sweep_eval(results, fig.sweep)?;
+    let data = aoi_by_scheme(&t, "k_users")?;
+    let rsac: Scheme = "rsac".parse()?;
+    let mut series: Vec<Series> = Scheme::all()
+        .filter(|s| data.contains_key(s.name()))
+        .map(|s| Series {
+            label: if s.name() == rsac.name() {
+                format!("{}, trained once (K = 3…15)", s.label())
+            } else {
+                s.label().to_string()
+            },
+            style: super::style::scheme_style(s),
+            points: data[s.name()].clone(),
+        })
+        .collect();
+    let users = Table::sweep_eval(results, "users")?;
+    if let Some(per_k) = aoi_by_scheme(&users, "k_users")?.remove(rsac.name()) {
+        series.push(Series {
+            label: format!("{}, trained per K", rsac.label()),
+            style: super::style::SchemeStyle {
+                marker: super::style::Marker::Square,
+                dash: (0, 0),
+                ..super::style::scheme_style(rsac)
+            },
+            points: per_k,
+        });
+    }
+    both!(out, fig.name, |root| draw_series_vs(root, &series, "Number of users K"))
+}
+
 /// Training curves of a sweep, one per value of `param`.
 fn training(
     fig: &FigureDef,

@@ -217,27 +217,24 @@ pub trait Persist {
     fn load_from(&mut self, ck: &Checkpoint, prefix: &str) -> Result<()>;
 }
 
-impl Persist for Mlp {
-    fn save_to(&self, ck: &mut Checkpoint, prefix: &str) {
-        ck.put_f32(prefix, &self.params);
-    }
-    fn load_from(&mut self, ck: &Checkpoint, prefix: &str) -> Result<()> {
-        let p = ck.f32(prefix, Some(self.params.len()))?;
-        self.params.copy_from_slice(p);
-        Ok(())
-    }
+/// A network's checkpoint is its flat parameter buffer (its shape comes from the run's
+/// configuration).
+macro_rules! persist_net {
+    ($($net:ty),*) => {$(
+        impl Persist for $net {
+            fn save_to(&self, ck: &mut Checkpoint, prefix: &str) {
+                ck.put_f32(prefix, crate::nn::Net::params(self));
+            }
+            fn load_from(&mut self, ck: &Checkpoint, prefix: &str) -> Result<()> {
+                let n = crate::nn::Net::n_params(self);
+                let p = ck.f32(prefix, Some(n))?;
+                crate::nn::Net::params_mut(self).copy_from_slice(p);
+                Ok(())
+            }
+        }
+    )*};
 }
-
-impl Persist for crate::nn::SetNet {
-    fn save_to(&self, ck: &mut Checkpoint, prefix: &str) {
-        ck.put_f32(prefix, &self.params);
-    }
-    fn load_from(&mut self, ck: &Checkpoint, prefix: &str) -> Result<()> {
-        let p = ck.f32(prefix, Some(self.params.len()))?;
-        self.params.copy_from_slice(p);
-        Ok(())
-    }
-}
+persist_net!(Mlp, crate::nn::SetNet);
 
 impl Persist for Adam {
     fn save_to(&self, ck: &mut Checkpoint, prefix: &str) {

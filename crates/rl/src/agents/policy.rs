@@ -214,26 +214,20 @@ fn check_tensors(cfg: &RunConfig, tensors: &Tensors, path: &Path) -> Result<()> 
 
 /// Writes the SAC networks and temperature to `path`.
 pub fn save_sac(path: &Path, agent: &Sac) -> Result<()> {
-    let mut t = Tensors::new();
-    for (name, net) in [
-        ("actor", &agent.actor),
-        ("qf1", &agent.qf1),
-        ("qf2", &agent.qf2),
-        ("qf1_target", &agent.qf1_target),
-        ("qf2_target", &agent.qf2_target),
-    ] {
-        store::mlp_tensors(name, net, &mut t);
-    }
-    t.insert(
-        "log_temperature".into(),
-        F32Tensor::vector(&[agent.log_temperature]),
-    );
-    store::save(path, &t)
+    save_sac_like(path, agent, store::mlp_tensors)
 }
 
-/// Writes the R-SAC networks and temperature to `path` (each set network as its encoder's and
-/// its head's layers).
+/// Writes the R-SAC networks and temperature to `path` (each set network as its parts' layers).
 pub fn save_rsac(path: &Path, agent: &Sac<SetNet>) -> Result<()> {
+    save_sac_like(path, agent, store::set_net_tensors)
+}
+
+/// A SAC agent's five networks (each by `tensors`) and its temperature.
+fn save_sac_like<N: Net>(
+    path: &Path,
+    agent: &Sac<N>,
+    tensors: fn(&str, &N, &mut Tensors),
+) -> Result<()> {
     let mut t = Tensors::new();
     for (name, net) in [
         ("actor", &agent.actor),
@@ -242,7 +236,7 @@ pub fn save_rsac(path: &Path, agent: &Sac<SetNet>) -> Result<()> {
         ("qf1_target", &agent.qf1_target),
         ("qf2_target", &agent.qf2_target),
     ] {
-        store::set_net_tensors(name, net, &mut t);
+        tensors(name, net, &mut t);
     }
     t.insert(
         "log_temperature".into(),

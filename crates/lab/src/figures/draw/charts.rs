@@ -11,27 +11,45 @@ pub(crate) fn draw_aoi_vs<DB: DrawingBackend>(
     data: &SchemeSeries,
     x_desc: &str,
 ) -> Result<()> {
+    let series: Vec<Series> = Scheme::all()
+        .filter(|s| data.contains_key(s.name()))
+        .map(|s| Series {
+            label: s.label().to_string(),
+            style: crate::figures::style::scheme_style(s),
+            points: data[s.name()].clone(),
+        })
+        .collect();
+    draw_series_vs(root, &series, x_desc)
+}
+
+/// One line of an "AoI versus a parameter" chart: its legend label, look and (x, mean, CI).
+pub(crate) struct Series {
+    pub label: String,
+    pub style: crate::figures::style::SchemeStyle,
+    pub points: Vec<(f64, f64, f64)>,
+}
+
+/// Lines of mean AoI with 95 % error bars against categorical x values, in the given order.
+pub(crate) fn draw_series_vs<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    series: &[Series],
+    x_desc: &str,
+) -> Result<()> {
     let xs: Vec<f64> = {
-        let mut v: Vec<f64> = data.values().flatten().map(|p| p.0).collect();
+        let mut v: Vec<f64> = series.iter().flat_map(|s| &s.points).map(|p| p.0).collect();
         v.sort_by(f64::total_cmp);
         v.dedup();
         v
     };
     // The swept values are categories, equally spaced as in the paper's figures.
     let index = |x: f64| xs.iter().position(|v| *v == x).unwrap_or(0) as f64;
-    let data: SchemeSeries = data
+    let indexed: Vec<Vec<(f64, f64, f64)>> = series
         .iter()
-        .map(|(k, v)| {
-            (
-                k.clone(),
-                v.iter().map(|p| (index(p.0), p.1, p.2)).collect(),
-            )
-        })
+        .map(|s| s.points.iter().map(|p| (index(p.0), p.1, p.2)).collect())
         .collect();
-    let data = &data;
     root.fill(&WHITE).map_err(pe)?;
     let (x0, x1) = (-0.4, xs.len() as f64 - 0.6);
-    let (_, y1) = range(data.values().flatten().map(|p| p.1 + p.2), 0.08);
+    let (_, y1) = range(indexed.iter().flatten().map(|p| p.1 + p.2), 0.08);
     let mut chart = ChartBuilder::on(root)
         .margin(50)
         .x_label_area_size(150)
@@ -53,9 +71,8 @@ pub(crate) fn draw_aoi_vs<DB: DrawingBackend>(
         .y_label_formatter(&|y| format!("{y:.0}"))
         .draw()
         .map_err(pe)?;
-    for scheme in Scheme::all().filter(|s| data.contains_key(s.name())) {
-        let st = crate::figures::style::scheme_style(scheme);
-        let pts = &data[scheme.name()];
+    for (s, pts) in series.iter().zip(&indexed) {
+        let st = s.style;
         let stroke = st.color.stroke_width(6);
         let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
         let anno = if st.dash.0 == 0 {
@@ -73,7 +90,7 @@ pub(crate) fn draw_aoi_vs<DB: DrawingBackend>(
                 .map_err(pe)?
         };
         let (c, dash) = (st.color, st.dash);
-        anno.label(scheme.label())
+        anno.label(s.label.as_str())
             .legend(move |(x, y)| legend_line(x, y, c, dash));
         chart
             .draw_series(pts.iter().map(|p| {
