@@ -77,6 +77,12 @@ fn every_learner_is_registered_everywhere() {
                 hidden: vec![8, 8],
                 ..c
             }),
+            AlgoConfig::Rsac(c) => AlgoConfig::Rsac(uav_isac::agents::rsac::RsacConfig {
+                hidden: vec![8],
+                embed: 4,
+                batch_size: 8,
+                ..c
+            }),
         };
         let params = SystemParams {
             n_slots: 10,

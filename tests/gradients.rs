@@ -265,6 +265,20 @@ fn mlp_grads(grads: &candle_core::backprop::GradStore, vars: &[(Var, Var)]) -> V
 /// outputs). Every row present, so candle's plain mean and max are the reference.
 #[test]
 fn set_net_backward_matches_candle_autograd() {
+    check_set_net(Precision::F32, 1e-5, 1e-4);
+}
+
+/// The set network with bf16 products on AMX, within bf16's rounding (as the MLP's).
+#[test]
+fn bf16_set_net_backward_matches_candle_autograd_within_bf16_rounding() {
+    if let Err(why) = Precision::Bf16.check() {
+        eprintln!("skipped: {why}");
+        return;
+    }
+    check_set_net(Precision::Bf16, 1e-2, 1e-1);
+}
+
+fn check_set_net(precision: Precision, tol_forward: f32, tol_grad: f32) {
     use uav_isac::nn::{Net, NetCache, SetNet, SetNetCache, SetShape};
     let dev = Device::Cpu;
     let mut rng = ChaCha8Rng::seed_from_u64(4);
@@ -287,7 +301,7 @@ fn set_net_backward_matches_candle_autograd() {
         ..base
     };
     for (shape, hidden, embed) in [(base, vec![64], 32), (actor, vec![24, 16], 8)] {
-        let net = SetNet::new(shape, &hidden, embed, &mut rng);
+        let net = SetNet::new(shape, &hidden, embed, &mut rng).with_precision(precision);
         let (g, f, x, xr) = (shape.global_dim, shape.row_dim, shape.extra_dim, shape.row_extra_dim);
         let width = g + k * (f + xr) + x;
         let mut xs = random(&mut rng, batch * width, 1.0);
@@ -351,18 +365,18 @@ fn set_net_backward_matches_candle_autograd() {
         };
         let theirs: Vec<f32> = out.flatten_all().unwrap().to_vec1().unwrap();
         let e = rel_err(cache.output(), &theirs);
-        assert!(e < 1e-5, "set net forward: {e}");
+        assert!(e < tol_forward, "{precision}: set net forward: {e}");
         let gt = Tensor::from_slice(&g_out, out.dims(), &dev).unwrap();
         let grads = (out * gt).unwrap().sum_all().unwrap().backward().unwrap();
         let theirs: Vec<f32> = vars.iter().flat_map(|v| mlp_grads(&grads, v)).collect();
         let e_params = rel_err(&g_params, &theirs);
         let e_in = rel_err(&g_in, &grad_of(&grads, &xv));
-        assert!(e_params < 1e-4, "parameter gradient: {e_params}");
-        assert!(e_in < 1e-4, "input gradient: {e_in}");
+        assert!(e_params < tol_grad, "{precision}: parameter gradient: {e_params}");
+        assert!(e_in < tol_grad, "{precision}: input gradient: {e_in}");
         for (i, (name, m)) in parts.iter().enumerate() {
             let start: usize = parts[..i].iter().map(|(_, p)| p.n_params()).sum();
             let e = rel_err(&g_params[start..start + m.n_params()], &mlp_grads(&grads, &vars[i]));
-            assert!(e < 1e-4, "{name} gradient: {e}");
+            assert!(e < tol_grad, "{precision}: {name} gradient: {e}");
         }
     }
 }

@@ -418,7 +418,7 @@ impl PolicyHandle {
 
 #[pymethods]
 impl PolicyHandle {
-    /// `scheme`: a scheme name; `run_dir`: the run directory of a learned scheme (sac, a2c).
+    /// `scheme`: a scheme name; `run_dir`: the run directory of a learned scheme (sac, a2c, rsac).
     #[new]
     #[pyo3(signature = (scheme, run_dir=None))]
     fn new(scheme: &str, run_dir: Option<PathBuf>) -> PyResult<Self> {
