@@ -14,7 +14,9 @@
 //! rows where every NAME equals VALUE; `aoi-by SWEEP PARAM COL,... NAME=VALUE,...` is the
 //! same with a row per combination of the COL values (e.g. a baseline's readings) instead of
 //! per scheme; `seeds SWEEP PARAM VALUE` is a training-seed replication at the point
-//! PARAM = VALUE (mean over seeds and each seed's); `learn BUDGETS FILE...` is the
+//! PARAM = VALUE (mean over seeds and each seed's); `paired SWEEP PARAM A B` is scheme A's AoI
+//! minus scheme B's on the same evaluation episodes, per value of PARAM, with its 95 %
+//! interval; `learn BUDGETS FILE...` is the
 //! time-to-quality table of `bench learn --out` files (`BUDGETS` in core-seconds, comma
 //! separated; paths relative to the results directory), with KF-RAND's level at each point.
 //! `uav-isac docs` rewrites the lines between the markers; `--check` and the docs-drift test
@@ -61,6 +63,11 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
             let by: Vec<&str> = by.split(',').collect();
             crate::figures::data::aoi_markdown_by(&t, param, &by).map_err(|e| e.to_string())
         }
+        ["paired", sweep, param, a, b] => {
+            let t = crate::results::table::Table::sweep_eval(results, sweep)
+                .map_err(|e| e.to_string())?;
+            crate::figures::data::paired_markdown(&t, param, a, b).map_err(|e| e.to_string())
+        }
         ["seeds", sweep, param, value] => {
             let value: f64 = value
                 .parse()
@@ -97,7 +104,8 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
         _ => Err(format!(
             "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM [NAME=VALUE,...]`, \
              `aoi-by SWEEP PARAM COL,... NAME=VALUE,...`, \
-             `seeds SWEEP PARAM VALUE` and `learn BUDGETS FILE...`"
+             `seeds SWEEP PARAM VALUE`, `paired SWEEP PARAM SCHEME_A SCHEME_B` and \
+             `learn BUDGETS FILE...`"
         )),
     }
 }

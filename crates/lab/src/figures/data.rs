@@ -122,6 +122,50 @@ pub fn aoi_markdown_by(t: &Table, param: &str, by: &[&str]) -> Result<String> {
     Ok(series_markdown(&data, param, "reading", &rows))
 }
 
+/// A Markdown table of paired differences: per value of `param`, the mean over evaluation
+/// episodes of scheme `a`'s AoI minus scheme `b`'s on the same episode (same evaluation seed;
+/// each training seed of `a` paired with `b`), ± the 95 % interval of that mean. Both schemes
+/// see the same layouts and target paths, so this interval is far narrower than the two
+/// schemes' own intervals, which include the spread between episodes.
+pub fn paired_markdown(t: &Table, param: &str, a: &str, b: &str) -> Result<String> {
+    let (schemes, x, y) = (t.schemes()?, t.f64s(param)?, t.f64s("mean_aoi")?);
+    let (seed, train) = (t.f64s("seed")?, t.f64s("train_seed")?);
+    // (x, eval seed) → b's AoI; then a's rows, each with its own training seed.
+    let mut base: BTreeMap<(u64, u64), f64> = BTreeMap::new();
+    for i in (0..y.len()).filter(|&i| schemes[i] == b) {
+        base.insert((x[i].to_bits(), seed[i] as u64), y[i]);
+    }
+    let mut diffs: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
+    for i in (0..y.len()).filter(|&i| schemes[i] == a) {
+        let Some(yb) = base.get(&(x[i].to_bits(), seed[i] as u64)) else {
+            return Err(t.err(format!(
+                "{a}'s episode {} (training seed {}) at {param} = {} has no {b} episode",
+                seed[i], train[i], x[i]
+            )));
+        };
+        diffs.entry(x[i].to_bits()).or_default().push(y[i] - yb);
+    }
+    if diffs.is_empty() {
+        return Err(t.err(format!("no rows of scheme {a}")));
+    }
+    let label = |s: &str| -> Result<&'static str> { Ok(s.parse::<crate::schemes::Scheme>()?.label()) };
+    let mut out = format!(
+        "| {param} | {} − {} (mean ± 95 % CI over paired episodes) | episodes |\n|---|---|---|\n",
+        label(a)?,
+        label(b)?
+    );
+    for (xb, d) in &diffs {
+        out.push_str(&format!(
+            "| {} | {:+.3} ± {:.3} | {} |\n",
+            f64::from_bits(*xb),
+            mean(d),
+            ci95_half_width(d),
+            d.len()
+        ));
+    }
+    Ok(out)
+}
+
 /// The Markdown of `data`: a column per value of `param`, a row per (key, label) of `rows`.
 fn series_markdown(
     data: &SchemeSeries,
@@ -196,4 +240,32 @@ pub fn seeds_markdown(t: &Table, param: &str, value: f64) -> Result<String> {
         ));
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use polars::prelude::*;
+
+    #[test]
+    fn paired_differences_pair_episodes_by_seed() {
+        // KF-GREEDY and R-SAC on the same three episodes; R-SAC 0.1 lower on each, though the
+        // episodes differ by far more than that.
+        let df = df!(
+            "scheme" => ["kf-greedy", "kf-greedy", "kf-greedy", "rsac", "rsac", "rsac"],
+            "seed" => [100i64, 101, 102, 102, 100, 101],
+            "train_seed" => [-1i64, -1, -1, 0, 0, 0],
+            "k_users" => [6.0, 6.0, 6.0, 6.0, 6.0, 6.0],
+            "mean_aoi" => [1.0, 3.0, 5.0, 4.9, 0.9, 2.9],
+        )
+        .unwrap();
+        let t = Table {
+            df,
+            path: "t.parquet".into(),
+        };
+        let md = paired_markdown(&t, "k_users", "rsac", "kf-greedy").unwrap();
+        assert!(md.contains("| 6 | -0.100 ± 0.000 | 3 |"), "{md}");
+        let e = paired_markdown(&t, "k_users", "sac", "kf-greedy").unwrap_err();
+        assert!(e.to_string().contains("no rows of scheme sac"), "{e}");
+    }
 }
