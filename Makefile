@@ -7,7 +7,7 @@ PROFILE ?= quick
 # them so a smoke run never overwrites it.
 RESULTS ?= $(if $(filter quick,$(PROFILE)),results,results/$(PROFILE))
 FIGURES ?= $(if $(filter quick,$(PROFILE)),figures,figures/$(PROFILE))
-SWEEPS := gamma_th sigma_req upa users trajectories snapshot seeds kf_rand_readings
+SWEEPS := gamma_th sigma_req upa users trajectories snapshot seeds kf_rand_readings any_k
 
 .PHONY: build test test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard docs
 

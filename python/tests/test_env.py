@@ -89,6 +89,27 @@ def test_a_trained_policy_acts_through_step_as_the_cli_traces_it(tmp_path):
     compare_with_trace(out, slots)
 
 
+def test_an_rsac_policy_steps_at_another_k_as_the_cli_traces_it(tmp_path):
+    run_dir = tmp_path / "rsac"
+    run("train", "--algo", "rsac", "--episodes", "2", "--set", "n_slots=10",
+        "--hp", "k_users_train=[3,5]", "--hp", "batch_size=8", "--progress", "never",
+        "--out", str(run_dir))
+    out = tmp_path / "trace.parquet"
+    run("trace", "--scheme", "rsac", "--policy", str(run_dir), "--seed", "7",
+        "--set", "k_users=9", "--out", str(out))
+    policy = uav_isac.Policy("rsac", str(run_dir))
+    with pytest.raises(ValueError, match="step_policy"):
+        policy.act(np.zeros(59, dtype=np.float32))
+    env = uav_isac.IsacEnv(n_slots=10, k_users=9)
+    env.reset(seed=7)
+    policy.reset(7)
+    slots, done = [], False
+    while not done:
+        _, _, done, _, info = env.step_policy(policy)
+        slots.append(info)
+    compare_with_trace(out, slots)
+
+
 def test_evaluate_returns_the_cli_table(tmp_path):
     out = tmp_path / "eval.parquet"
     run("evaluate", "--scheme", "kf-rand", "--episodes", "7", "--set", "k_users=4", "--out", str(out))
