@@ -162,24 +162,25 @@ impl AlgoConfig {
                 })
                 .collect()
         };
-        if let AlgoConfig::Rsac(c) = self {
-            let [actor, critic, _] = c.networks(0);
-            let set = |prefix: &str, n: &SetNet| -> Vec<(String, Vec<usize>, bool)> {
-                n.parts()
-                    .into_iter()
-                    .flat_map(|(part, m)| mlp(&format!("{prefix}.{part}"), m.sizes))
-                    .collect()
-            };
-            let mut t = set("actor", &actor);
-            for p in ["qf1", "qf2", "qf1_target", "qf2_target"] {
-                t.extend(set(p, &critic));
-            }
-            t.push(("log_temperature".into(), vec![1], true));
-            return t;
-        }
-        let mut t = mlp("actor", sizes(obs_dim, self.actor_outputs(act_dim)));
+        let set = |prefix: &str, n: &SetNet| -> Vec<(String, Vec<usize>, bool)> {
+            n.parts()
+                .into_iter()
+                .flat_map(|(part, m)| mlp(&format!("{prefix}.{part}"), m.sizes))
+                .collect()
+        };
+        let mut t = match self {
+            AlgoConfig::Rsac(c) => set("actor", &c.networks(0)[0]),
+            _ => mlp("actor", sizes(obs_dim, self.actor_outputs(act_dim))),
+        };
         match self {
-            AlgoConfig::Rsac(_) => unreachable!("handled above"),
+            AlgoConfig::Rsac(c) => {
+                let critic = &c.networks(0)[1];
+                for p in ["qf1", "qf2", "qf1_target", "qf2_target"] {
+                    t.extend(set(p, critic));
+                }
+                t.push(("log_temperature".into(), vec![1], true));
+                t
+            }
             AlgoConfig::Sac(_) => {
                 for p in ["qf1", "qf2", "qf1_target", "qf2_target"] {
                     t.extend(mlp(p, sizes(obs_dim + act_dim, 1)));

@@ -272,8 +272,8 @@ impl Env for ResidualEnv {
         self.corrector.observe(&self.env, self.mix.hi, obs);
     }
     fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome> {
-        let d = self.corrector.decision(&self.env, action)?.clone();
-        let out = self.env.step_decision(&d)?;
+        let d = self.corrector.decision(&self.env, action)?;
+        let out = self.env.step_decision(d)?;
         // Also after the last slot: a time limit bootstraps from this observation.
         self.corrector.observe(&self.env, self.mix.hi, obs);
         Ok(out)
