@@ -45,6 +45,10 @@ macro_rules! both_sized {
     }};
 }
 
+/// The schemes whose training the paper's training-curve figures show (R-SAC starts at the
+/// planner's return and stays there; its curves are in the `_curves` tables).
+const TRAINING_FIGURE_SCHEMES: [&str; 2] = ["sac", "a2c"];
+
 /// The training curves of SAC and A2C at every value of `param` in a `_curves` table.
 fn training_curves(t: &Table, param: &str, label: impl Fn(f64) -> String) -> Result<Vec<Curve>> {
     let (scheme, x, steps, ret, seed) = (
@@ -56,7 +60,7 @@ fn training_curves(t: &Table, param: &str, label: impl Fn(f64) -> String) -> Res
     );
     // (scheme, param) → seed → [(steps, return)] in file order (episode order).
     let mut groups: BTreeMap<(String, u64), BTreeMap<u64, Vec<(f64, f64)>>> = BTreeMap::new();
-    for i in 0..t.height() {
+    for i in (0..t.height()).filter(|&i| TRAINING_FIGURE_SCHEMES.contains(&scheme[i].as_str())) {
         groups
             .entry((scheme[i].clone(), x[i].to_bits()))
             .or_default()
