@@ -23,7 +23,10 @@ fn write(dir: &Path, file: &str, cols: Vec<Column>) {
 }
 
 fn evaluation_table(dir: &Path, sweep: &str, param: &str, values: &[f64]) {
-    let schemes = ["sac", "a2c", "sags", "kf-rand", "kf-follow"];
+    evaluation_table_of(dir, sweep, param, values, &["sac", "a2c", "sags", "kf-rand", "kf-follow", "rsac"]);
+}
+
+fn evaluation_table_of(dir: &Path, sweep: &str, param: &str, values: &[f64], schemes: &[&str]) {
     let (mut s, mut x, mut aoi) = (vec![], vec![], vec![]);
     for (si, scheme) in schemes.iter().enumerate() {
         for &v in values {
@@ -177,6 +180,8 @@ fn every_figure_renders_to_png_and_svg() {
     );
     evaluation_table(&results, "upa", "mx", &[2.0, 3.0, 4.0, 5.0, 6.0]);
     evaluation_table(&results, "users", "k_users", &[3.0, 6.0, 9.0, 12.0, 15.0]);
+    let any_k = [3.0, 6.0, 9.0, 12.0, 15.0, 20.0, 30.0];
+    evaluation_table_of(&results, "any_k", "k_users", &any_k, &["kf-rand", "kf-greedy", "rsac"]);
     curves_table(&results, "gamma_th", "gamma_th_db", &[0.0, 10.0, 20.0]);
     curves_table(&results, "upa", "mx", &[2.0, 4.0, 6.0]);
     traces_table(&results);
@@ -209,7 +214,13 @@ fn every_figure_renders_to_png_and_svg() {
             ],
             "aoi_vs_sigma_req" => &["Average AoI (slots)", "σ_req (m)", "SAC (proposed)"],
             "aoi_vs_upa" => &["UPA size", "KF-RAND"],
-            "aoi_vs_users" => &["Number of users K", "SAGS"],
+            "aoi_vs_users" => &["Number of users K", "SAGS", "R-SAC (ours)"],
+            "aoi_vs_any_k" => &[
+                "Number of users K",
+                "R-SAC (ours), trained once (K = 3…15)",
+                "R-SAC (ours), trained per K",
+                "KF-GREEDY (ours)",
+            ],
             "training_gamma_th" => &[
                 "Training steps",
                 "Mean episode return",

@@ -18,13 +18,14 @@
 //! minus scheme B's on the same evaluation episodes, per value of PARAM, with its 95 %
 //! interval; `learn BUDGETS FILE...` is the
 //! time-to-quality table of `bench learn --out` files (`BUDGETS` in core-seconds, comma
-//! separated; paths relative to the results directory), with KF-RAND's level at each point.
+//! separated; paths relative to the results directory), with KF-RAND's and KF-GREEDY's levels
+//! at each point.
 //! `uav-isac docs` rewrites the lines between the markers; `--check` and the docs-drift test
 //! fail when they differ from what the tables give.
 
 use std::path::Path;
 
-use crate::learn_bench::{budget_table, kf_rand_level, point_labels, read_points, BenchPoint};
+use crate::learn_bench::{baseline_level, budget_table, point_labels, read_points, BenchPoint};
 use uav_isac_sim::error::{Error, Result};
 
 /// The opening marker's prefix and suffix, and the closing marker.
@@ -32,8 +33,8 @@ pub const BEGIN: &str = "<!-- table: ";
 const BEGIN_END: &str = " -->";
 pub const END: &str = "<!-- /table -->";
 
-/// Evaluation episodes behind KF-RAND's level in `learn` tables (seeds 100…199).
-const KF_RAND_EPISODES: usize = 100;
+/// Evaluation episodes behind the baselines' levels in `learn` tables (seeds 100…199).
+const BASELINE_EPISODES: usize = 100;
 
 /// A table marker that cannot be used.
 fn marker_err(file: &str, line: usize, message: impl Into<String>) -> Error {
@@ -91,15 +92,16 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
             for f in files {
                 points.extend(read_points(&results.join(f)).map_err(|e| e.to_string())?);
             }
-            let kf_rand = point_labels(&points)
+            let levels = point_labels(&points)
                 .iter()
                 .map(|label| {
                     let bp = BenchPoint::parse(label)?;
-                    kf_rand_level(&bp.params, KF_RAND_EPISODES)
+                    let level = |s: &str| baseline_level(s, &bp.params, BASELINE_EPISODES);
+                    Ok([level("kf-rand")?, level("kf-greedy")?])
                 })
                 .collect::<Result<Vec<_>>>()
                 .map_err(|e| e.to_string())?;
-            Ok(budget_table(&points, &budgets_s, &kf_rand))
+            Ok(budget_table(&points, &budgets_s, &levels))
         }
         _ => Err(format!(
             "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM [NAME=VALUE,...]`, \

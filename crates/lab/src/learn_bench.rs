@@ -127,11 +127,6 @@ pub fn at_budget(points: &[LearnPoint], budget_s: f64) -> Option<&LearnPoint> {
     points.iter().rfind(|p| p.cpu_s <= budget_s)
 }
 
-/// KF-RAND's mean AoI and 95 % half-width over the evaluation episodes at `params`.
-pub fn kf_rand_level(params: &SystemParams, episodes: usize) -> Result<(f64, f64)> {
-    baseline_level("kf-rand", params, episodes)
-}
-
 /// A baseline's mean AoI and 95 % half-width over the evaluation episodes at `params`.
 pub fn baseline_level(scheme: &str, params: &SystemParams, episodes: usize) -> Result<(f64, f64)> {
     let mut env = IsacEnv::new(params.clone())?;
@@ -197,8 +192,9 @@ pub fn table(
 }
 
 /// The README's form of the result: one row per point (in order of first appearance, with its
-/// number of training seeds), one column per budget, and KF-RAND's level from `kf_rand`.
-pub fn budget_table(results: &[LearnPoint], budgets_s: &[f64], kf_rand: &[(f64, f64)]) -> String {
+/// number of training seeds), one column per budget, and the levels of KF-RAND and KF-GREEDY
+/// (`levels[i]` at point i).
+pub fn budget_table(results: &[LearnPoint], budgets_s: &[f64], levels: &[[(f64, f64); 2]]) -> String {
     let labels = point_labels(results);
     let budget_label = |b: f64| {
         if b % 60.0 == 0.0 {
@@ -208,7 +204,7 @@ pub fn budget_table(results: &[LearnPoint], budgets_s: &[f64], kf_rand: &[(f64, 
         }
     };
     let mut out = format!(
-        "| point | {} | KF-RAND |\n|---|{}---|\n",
+        "| point | {} | KF-RAND | KF-GREEDY |\n|---|{}---|---|\n",
         budgets_s
             .iter()
             .map(|&b| budget_label(b))
@@ -216,7 +212,7 @@ pub fn budget_table(results: &[LearnPoint], budgets_s: &[f64], kf_rand: &[(f64, 
             .join(" | "),
         "---|".repeat(budgets_s.len())
     );
-    for (label, kr) in labels.iter().zip(kf_rand) {
+    for (label, [kr, kg]) in labels.iter().zip(levels) {
         let mut seeds: Vec<u64> = results
             .iter()
             .filter(|r| &r.point == label)
@@ -229,11 +225,13 @@ pub fn budget_table(results: &[LearnPoint], budgets_s: &[f64], kf_rand: &[(f64, 
             .map(|&b| mean_ci_cell(&budget_scores(results, label, &seeds, b)))
             .collect();
         out.push_str(&format!(
-            "| {label} ({} seeds) | {} | {:.2} ± {:.2} |\n",
+            "| {label} ({} seeds) | {} | {:.2} ± {:.2} | {:.2} ± {:.2} |\n",
             seeds.len(),
             cells.join(" | "),
             kr.0,
-            kr.1
+            kr.1,
+            kg.0,
+            kg.1
         ));
     }
     out
