@@ -4,9 +4,11 @@ export CARGO_TARGET_DIR ?= /var/tmp/uav-isac-target
 BIN := $(CARGO_TARGET_DIR)/release/uav-isac
 PROFILE ?= quick
 # The quick profile's tables and figures are the committed record; other profiles go beside
-# them so a smoke run never overwrites it.
-RESULTS ?= $(if $(filter quick,$(PROFILE)),results,results/$(PROFILE))
-FIGURES ?= $(if $(filter quick,$(PROFILE)),figures,figures/$(PROFILE))
+# them so a smoke run never overwrites it. The paper's budget in bf16 (paper-bf16) is the
+# paper-budget record, in results/paper and figures/paper like `paper`.
+DIR_OF = $(if $(filter quick,$(PROFILE)),$(1),$(1)/$(patsubst paper-bf16,paper,$(PROFILE)))
+RESULTS ?= $(call DIR_OF,results)
+FIGURES ?= $(call DIR_OF,figures)
 SWEEPS := gamma_th sigma_req upa users trajectories snapshot seeds kf_rand_readings any_k
 
 .PHONY: build test test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard docs

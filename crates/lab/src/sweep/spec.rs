@@ -76,6 +76,15 @@ pub fn builtin_profiles() -> BTreeMap<String, Profile> {
             },
         ),
         ("paper".to_string(), p(10_000, 10_000, 100, None, None)),
+        // The paper's budget with bf16 products on the AMX unit (an error on CPUs without it:
+        // use `paper`, the same protocol in f32).
+        (
+            "paper-bf16".to_string(),
+            Profile {
+                precision: Some(Precision::Bf16),
+                ..p(10_000, 10_000, 100, None, None)
+            },
+        ),
     ])
 }
 
