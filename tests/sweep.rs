@@ -628,3 +628,27 @@ fn semantic_errors_name_the_line_of_the_key_and_suggest_a_name() {
     let e = err("name: t\naxes:\n  mx: [2]\nschemes: [sags, ppo]\n");
     assert!(e.starts_with("f.yaml:4: schemes:"), "{e}");
 }
+
+/// `paper-bf16`: the paper's budget (10,000 episodes) with bf16 products; `paper` stays f32.
+#[test]
+fn the_paper_bf16_profile_is_the_paper_budget_in_bf16() {
+    use uav_isac::agents::AlgoConfig;
+    use uav_isac::nn::Precision;
+    let s = sweep("name: p\naxes:\n  k_users: [6]\nschemes: [sac, rsac]\n");
+    for (profile, precision) in [("paper-bf16", Precision::Bf16), ("paper", Precision::F32)] {
+        let e = s.expand(profile, "test.yaml").unwrap();
+        let train: Vec<_> = e.jobs.iter().filter(|j| j.spec.kind == JobKind::Train).collect();
+        assert_eq!(train.len(), 2);
+        for j in train {
+            match j.spec.learner.as_ref().unwrap() {
+                AlgoConfig::Sac(c) => {
+                    assert_eq!((j.spec.episodes, c.precision), (10_000, precision))
+                }
+                AlgoConfig::Rsac(c) => {
+                    assert_eq!((j.spec.episodes, c.precision), (1_000, precision))
+                }
+                other => panic!("unexpected learner {other:?}"),
+            }
+        }
+    }
+}
