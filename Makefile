@@ -11,7 +11,7 @@ RESULTS ?= $(call DIR_OF,results)
 FIGURES ?= $(call DIR_OF,figures)
 SWEEPS := gamma_th sigma_req upa users trajectories snapshot seeds kf_rand_readings any_k
 
-.PHONY: build test test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard docs
+.PHONY: build test test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard users-algorithm1 docs
 
 build:
 	$(CARGO) build --release --locked
@@ -65,6 +65,12 @@ docs: build
 # kept out of `make figures` for time, its tables go beside the others.
 seeds-hard: build
 	$(BIN) sweep sweeps/seeds_hard.yaml --profile $(PROFILE) --results $(RESULTS)
+
+# The users sweep with SAC exactly as Algorithm 1 ([256, 256], configs/sac_paper.yaml) beside
+# KF-RAND and KF-GREEDY: the K claim for the paper's own method (about 50 core-minutes per
+# training at paper-bf16); kept out of `make figures` for time.
+users-algorithm1: build
+	$(BIN) sweep sweeps/users_algorithm1.yaml --profile $(PROFILE) --results $(RESULTS)
 
 bench: build
 	$(BIN) bench env

@@ -130,6 +130,26 @@ fn identical_jobs_across_sweeps_share_ids() {
     assert_eq!(common, 10);
 }
 
+/// The users sweep with Algorithm 1 (sweeps/users_algorithm1.yaml) selects exactly what
+/// configs/sac_paper.yaml does: the same keys and values, so the two cannot drift apart.
+#[test]
+fn the_algorithm1_users_sweep_is_configs_sac_paper() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let sweep = SweepFile::load(&root.join("sweeps/users_algorithm1.yaml")).unwrap();
+    let text = std::fs::read_to_string(root.join("configs/sac_paper.yaml")).unwrap();
+    let paper: std::collections::BTreeMap<String, serde_yaml::Value> =
+        serde_yaml::from_str(&text).unwrap();
+    assert_eq!(sweep.sac, paper);
+    assert!(sweep.schemes.contains(&"sac".to_string()));
+    let e = sweep.expand("quick", "users_algorithm1.yaml").unwrap();
+    let trainings = e
+        .jobs
+        .iter()
+        .filter(|j| j.spec.kind == JobKind::Train)
+        .count();
+    assert_eq!(trainings, 5, "one SAC training per K");
+}
+
 #[test]
 fn kf_rand_readings_have_their_own_ids_and_leave_other_jobs_alone() {
     let text = |base: &str| {
