@@ -11,7 +11,7 @@ RESULTS ?= $(call DIR_OF,results)
 FIGURES ?= $(call DIR_OF,figures)
 SWEEPS := gamma_th sigma_req upa users trajectories snapshot seeds kf_rand_readings any_k
 
-.PHONY: build test test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard users-algorithm1 docs
+.PHONY: build test test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard users-algorithm1 paper-record docs
 
 build:
 	$(CARGO) build --release --locked
@@ -71,6 +71,13 @@ seeds-hard: build
 # training at paper-bf16); kept out of `make figures` for time.
 users-algorithm1: build
 	$(BIN) sweep sweeps/users_algorithm1.yaml --profile $(PROFILE) --results $(RESULTS)
+
+# The paper-budget record (docs/REPRODUCTION.md, "The record at the paper's budget"): every
+# sweep of `make figures`, the hard-point replications and Algorithm 1's users sweep, into
+# results/paper and figures/paper; resumable. PAPER_PROFILE=paper on CPUs without AMX.
+PAPER_PROFILE ?= paper-bf16
+paper-record:
+	$(MAKE) figures seeds-hard users-algorithm1 PROFILE=$(PAPER_PROFILE)
 
 bench: build
 	$(BIN) bench env
