@@ -23,7 +23,13 @@ fn write(dir: &Path, file: &str, cols: Vec<Column>) {
 }
 
 fn evaluation_table(dir: &Path, sweep: &str, param: &str, values: &[f64]) {
-    evaluation_table_of(dir, sweep, param, values, &["sac", "a2c", "sags", "kf-rand", "kf-follow", "rsac"]);
+    evaluation_table_of(
+        dir,
+        sweep,
+        param,
+        values,
+        &["sac", "a2c", "sags", "kf-rand", "kf-follow", "rsac"],
+    );
 }
 
 fn evaluation_table_of(dir: &Path, sweep: &str, param: &str, values: &[f64], schemes: &[&str]) {
@@ -181,7 +187,13 @@ fn every_figure_renders_to_png_and_svg() {
     evaluation_table(&results, "upa", "mx", &[2.0, 3.0, 4.0, 5.0, 6.0]);
     evaluation_table(&results, "users", "k_users", &[3.0, 6.0, 9.0, 12.0, 15.0]);
     let any_k = [3.0, 6.0, 9.0, 12.0, 15.0, 20.0, 30.0];
-    evaluation_table_of(&results, "any_k", "k_users", &any_k, &["kf-rand", "kf-greedy", "rsac"]);
+    evaluation_table_of(
+        &results,
+        "any_k",
+        "k_users",
+        &any_k,
+        &["kf-rand", "kf-greedy", "rsac"],
+    );
     curves_table(&results, "gamma_th", "gamma_th_db", &[0.0, 10.0, 20.0]);
     curves_table(&results, "upa", "mx", &[2.0, 4.0, 6.0]);
     traces_table(&results);

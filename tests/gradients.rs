@@ -252,7 +252,13 @@ fn mlp_vars(mlp: &Mlp, dev: &Device) -> Vec<(Var, Var)> {
 fn mlp_grads(grads: &candle_core::backprop::GradStore, vars: &[(Var, Var)]) -> Vec<f32> {
     let mut out = Vec::new();
     for (w, b) in vars {
-        let gw = grads.get(w.as_tensor()).unwrap().t().unwrap().contiguous().unwrap();
+        let gw = grads
+            .get(w.as_tensor())
+            .unwrap()
+            .t()
+            .unwrap()
+            .contiguous()
+            .unwrap();
         out.extend(gw.flatten_all().unwrap().to_vec1::<f32>().unwrap());
         out.extend(grads.get(b.as_tensor()).unwrap().to_vec1::<f32>().unwrap());
     }
@@ -302,7 +308,12 @@ fn check_set_net(precision: Precision, tol_forward: f32, tol_grad: f32) {
     };
     for (shape, hidden, embed) in [(base, vec![64], 32), (actor, vec![24, 16], 8)] {
         let net = SetNet::new(shape, &hidden, embed, &mut rng).with_precision(precision);
-        let (g, f, x, xr) = (shape.global_dim, shape.row_dim, shape.extra_dim, shape.row_extra_dim);
+        let (g, f, x, xr) = (
+            shape.global_dim,
+            shape.row_dim,
+            shape.extra_dim,
+            shape.row_extra_dim,
+        );
         let width = g + k * (f + xr) + x;
         let mut xs = random(&mut rng, batch * width, 1.0);
         for b in 0..batch {
@@ -316,15 +327,29 @@ fn check_set_net(precision: Precision, tol_forward: f32, tol_grad: f32) {
         Net::forward(&net, &xs, batch, &mut cache);
         let mut g_params = vec![0.0; net.n_params()];
         let mut g_in = vec![0.0; xs.len()];
-        Net::backward(&net, &mut cache, &g_out, Some(&mut g_params), Some(&mut g_in));
+        Net::backward(
+            &net,
+            &mut cache,
+            &g_out,
+            Some(&mut g_params),
+            Some(&mut g_in),
+        );
 
         let parts = net.parts();
         let vars: Vec<Vec<(Var, Var)>> = parts.iter().map(|(_, m)| mlp_vars(m, &dev)).collect();
         let xv = Var::from_slice(&xs, (batch, width), &dev).unwrap();
         let xt = xv.as_tensor();
-        let rows = xt.narrow(1, g, k * f).unwrap().reshape((batch, k, f)).unwrap();
+        let rows = xt
+            .narrow(1, g, k * f)
+            .unwrap()
+            .reshape((batch, k, f))
+            .unwrap();
         let rows = if xr > 0 {
-            let re = xt.narrow(1, g + k * f + x, k * xr).unwrap().reshape((batch, k, xr)).unwrap();
+            let re = xt
+                .narrow(1, g + k * f + x, k * xr)
+                .unwrap()
+                .reshape((batch, k, xr))
+                .unwrap();
             Tensor::cat(&[rows, re], 2).unwrap()
         } else {
             rows
@@ -358,7 +383,11 @@ fn check_set_net(precision: Precision, tol_forward: f32, tol_grad: f32) {
             let mut cols = Vec::new();
             for q in 0..groups {
                 cols.push(head_out.narrow(1, q * og, og).unwrap());
-                let r = row_out.narrow(2, q * or, or).unwrap().reshape((batch, k * or)).unwrap();
+                let r = row_out
+                    .narrow(2, q * or, or)
+                    .unwrap()
+                    .reshape((batch, k * or))
+                    .unwrap();
                 cols.push(r);
             }
             Tensor::cat(&cols, 1).unwrap()
@@ -371,11 +400,17 @@ fn check_set_net(precision: Precision, tol_forward: f32, tol_grad: f32) {
         let theirs: Vec<f32> = vars.iter().flat_map(|v| mlp_grads(&grads, v)).collect();
         let e_params = rel_err(&g_params, &theirs);
         let e_in = rel_err(&g_in, &grad_of(&grads, &xv));
-        assert!(e_params < tol_grad, "{precision}: parameter gradient: {e_params}");
+        assert!(
+            e_params < tol_grad,
+            "{precision}: parameter gradient: {e_params}"
+        );
         assert!(e_in < tol_grad, "{precision}: input gradient: {e_in}");
         for (i, (name, m)) in parts.iter().enumerate() {
             let start: usize = parts[..i].iter().map(|(_, p)| p.n_params()).sum();
-            let e = rel_err(&g_params[start..start + m.n_params()], &mlp_grads(&grads, &vars[i]));
+            let e = rel_err(
+                &g_params[start..start + m.n_params()],
+                &mlp_grads(&grads, &vars[i]),
+            );
             assert!(e < tol_grad, "{precision}: {name} gradient: {e}");
         }
     }

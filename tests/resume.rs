@@ -291,12 +291,7 @@ fn survives_sigterm_and_sigkill(name: &str, args: &[&str]) {
             assert_eq!(o.status.code(), None, "SIGKILL ends the process");
         }
         assert!(!out.join("policy.safetensors").exists());
-        let o = bin()
-            .args(args)
-            .arg("--out")
-            .arg(&out)
-            .output()
-            .unwrap();
+        let o = bin().args(args).arg("--out").arg(&out).output().unwrap();
         let stdout = String::from_utf8_lossy(&o.stdout);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         assert!(stdout.contains("resumed_at_episode="), "{stdout}");

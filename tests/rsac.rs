@@ -52,7 +52,10 @@ fn permuted_output(out: &[f32], k: usize, perm: &[usize]) -> Vec<f32> {
 }
 
 fn close(a: &[f32], b: &[f32]) -> bool {
-    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-5 * (1.0 + y.abs()))
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(x, y)| (x - y).abs() <= 1e-5 * (1.0 + y.abs()))
 }
 
 #[test]
@@ -77,11 +80,19 @@ fn actor_and_critic_are_equivariant_in_the_users_and_ignore_padding() {
     let perm = [4, 0, 5, 2, 1, 3];
     let action: Vec<f32> = (0..3 + k).map(|i| 0.9 - 0.2 * i as f32).collect();
     let critic_in = [&obs[..], &action[..]].concat();
-    for (net, input, extra, row_extra) in [(&actor, obs.clone(), 0, 0), (&critic, critic_in, 3, 1)] {
+    for (net, input, extra, row_extra) in [(&actor, obs.clone(), 0, 0), (&critic, critic_in, 3, 1)]
+    {
         let base = outputs(net, &input);
         let got = outputs(net, &permuted(&input, k, extra, row_extra, &perm));
-        let want = if extra == 0 { permuted_output(&base, k, &perm) } else { base.clone() };
-        assert!(close(&got, &want), "a permutation of the users is not a permutation of the outputs");
+        let want = if extra == 0 {
+            permuted_output(&base, k, &perm)
+        } else {
+            base.clone()
+        };
+        assert!(
+            close(&got, &want),
+            "a permutation of the users is not a permutation of the outputs"
+        );
         // Two absent rows (presence flag 0, any features) change nothing else.
         let f = USER_FEATURES;
         let mut padded = input[..GLOBAL_FEATURES + k * f].to_vec();
@@ -94,8 +105,12 @@ fn actor_and_critic_are_equivariant_in_the_users_and_ignore_padding() {
         let unpadded: Vec<f32> = if extra == 0 {
             // The padded rows' outputs are 0; the others are unchanged.
             let w = 3 + k + 2;
-            assert!([0, 1].iter().all(|&q| out[q * w + 3 + k] == 0.0 && out[q * w + 4 + k] == 0.0));
-            (0..2).flat_map(|q| out[q * w..q * w + 3 + k].to_vec()).collect()
+            assert!([0, 1]
+                .iter()
+                .all(|&q| out[q * w + 3 + k] == 0.0 && out[q * w + 4 + k] == 0.0));
+            (0..2)
+                .flat_map(|q| out[q * w..q * w + 3 + k].to_vec())
+                .collect()
         } else {
             out
         };
@@ -103,7 +118,10 @@ fn actor_and_critic_are_equivariant_in_the_users_and_ignore_padding() {
         // But a user's features matter.
         let mut changed = input.clone();
         changed[GLOBAL_FEATURES + 2 * f + 7] += 1.0;
-        assert!(!close(&outputs(net, &changed), &base), "the output ignores the users");
+        assert!(
+            !close(&outputs(net, &changed), &base),
+            "the output ignores the users"
+        );
     }
 }
 
@@ -117,7 +135,12 @@ fn reordering_the_users_reorders_the_decision() {
         .params
         .iter_mut()
         .for_each(|p| *p += rng.random_range(-0.05..0.05));
-    let users = vec![[200.0, 300.0], [800.0, 900.0], [500.0, 1200.0], [1100.0, 400.0]];
+    let users = vec![
+        [200.0, 300.0],
+        [800.0, 900.0],
+        [500.0, 1200.0],
+        [1100.0, 400.0],
+    ];
     let perm = [2, 0, 3, 1];
     let params = |u: Vec<[f64; 2]>| SystemParams {
         k_users: 4,
@@ -146,7 +169,12 @@ fn reordering_the_users_reorders_the_decision() {
         assert!(same(x.dp_m[0], y.dp_m[0]) && same(x.dp_m[1], y.dp_m[1]));
         assert!(same(x.logit_target, y.logit_target));
         for (j, &i) in perm.iter().enumerate() {
-            assert!(same(x.logits[i], y.logits[j]), "{:?} vs {:?}", x.logits, y.logits);
+            assert!(
+                same(x.logits[i], y.logits[j]),
+                "{:?} vs {:?}",
+                x.logits,
+                y.logits
+            );
         }
         moved |= x.dp_m != [0.0, 0.0];
     }
@@ -210,7 +238,15 @@ fn a_policy_trained_on_a_mix_of_k_evaluates_at_any_k() {
     let _ = std::fs::remove_dir_all(&dir);
     let run = dir.join("rsac");
     let o = common::bin()
-        .args(["train", "--algo", "rsac", "--episodes", "3", "--progress", "never"])
+        .args([
+            "train",
+            "--algo",
+            "rsac",
+            "--episodes",
+            "3",
+            "--progress",
+            "never",
+        ])
         .args(["--set", "n_slots=10", "--set", "k_users=4"])
         .args(["--hp", "k_users_train=[3, 5]", "--hp", "batch_size=16"])
         .arg("--out")
@@ -220,7 +256,14 @@ fn a_policy_trained_on_a_mix_of_k_evaluates_at_any_k() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for k in ["2", "30"] {
         let o = common::bin()
-            .args(["evaluate", "--scheme", "rsac", "--episodes", "2", "--policy"])
+            .args([
+                "evaluate",
+                "--scheme",
+                "rsac",
+                "--episodes",
+                "2",
+                "--policy",
+            ])
             .arg(&run)
             .args(["--set", &format!("k_users={k}")])
             .output()
@@ -256,7 +299,11 @@ fn a_sweep_trains_rsac_once_for_every_k_and_refuses_it_for_sac() {
     };
     let file = SweepFile::from_str(&text("rsac"), "t.yaml").unwrap();
     let exp = file.expand("smoke", "t.yaml").unwrap();
-    let trains: Vec<_> = exp.jobs.iter().filter(|j| j.spec.kind == JobKind::Train).collect();
+    let trains: Vec<_> = exp
+        .jobs
+        .iter()
+        .filter(|j| j.spec.kind == JobKind::Train)
+        .collect();
     assert_eq!(trains.len(), 1, "one training job for the three points");
     assert_eq!(trains[0].spec.params.k_users, 12);
     let evals: Vec<usize> = exp
@@ -271,6 +318,9 @@ fn a_sweep_trains_rsac_once_for_every_k_and_refuses_it_for_sac() {
     assert_eq!(evals, [3, 9, 30]);
     let file = SweepFile::from_str(&text("sac"), "t.yaml").unwrap();
     let e = file.expand("smoke", "t.yaml").unwrap_err().to_string();
-    assert!(e.contains("t.yaml:5") && e.contains("train_at.k_users"), "{e}");
+    assert!(
+        e.contains("t.yaml:5") && e.contains("train_at.k_users"),
+        "{e}"
+    );
     assert!(e.contains("only rsac trains once for any K"), "{e}");
 }

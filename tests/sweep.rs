@@ -657,7 +657,11 @@ fn the_paper_bf16_profile_is_the_paper_budget_in_bf16() {
     let s = sweep("name: p\naxes:\n  k_users: [6]\nschemes: [sac, rsac]\n");
     for (profile, precision) in [("paper-bf16", Precision::Bf16), ("paper", Precision::F32)] {
         let e = s.expand(profile, "test.yaml").unwrap();
-        let train: Vec<_> = e.jobs.iter().filter(|j| j.spec.kind == JobKind::Train).collect();
+        let train: Vec<_> = e
+            .jobs
+            .iter()
+            .filter(|j| j.spec.kind == JobKind::Train)
+            .collect();
         assert_eq!(train.len(), 2);
         for j in train {
             match j.spec.learner.as_ref().unwrap() {

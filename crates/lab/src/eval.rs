@@ -108,17 +108,15 @@ impl Actor {
                 dir,
                 trained,
                 policy,
-            } if trained.k_users != params.k_users && !policy.any_k() => {
-                Err(Error::param(
-                    "k_users",
-                    params.k_users,
-                    format!(
-                        "the policy in {} was trained for k_users = {}",
-                        dir.display(),
-                        trained.k_users
-                    ),
-                ))
-            }
+            } if trained.k_users != params.k_users && !policy.any_k() => Err(Error::param(
+                "k_users",
+                params.k_users,
+                format!(
+                    "the policy in {} was trained for k_users = {}",
+                    dir.display(),
+                    trained.k_users
+                ),
+            )),
             _ => Ok(()),
         }
     }

@@ -194,7 +194,11 @@ pub fn table(
 /// The README's form of the result: one row per point (in order of first appearance, with its
 /// number of training seeds), one column per budget, and the levels of KF-RAND and KF-GREEDY
 /// (`levels[i]` at point i).
-pub fn budget_table(results: &[LearnPoint], budgets_s: &[f64], levels: &[[(f64, f64); 2]]) -> String {
+pub fn budget_table(
+    results: &[LearnPoint],
+    budgets_s: &[f64],
+    levels: &[[(f64, f64); 2]],
+) -> String {
     let labels = point_labels(results);
     let budget_label = |b: f64| {
         if b % 60.0 == 0.0 {

@@ -148,7 +148,8 @@ pub fn paired_markdown(t: &Table, param: &str, a: &str, b: &str) -> Result<Strin
     if diffs.is_empty() {
         return Err(t.err(format!("no rows of scheme {a}")));
     }
-    let label = |s: &str| -> Result<&'static str> { Ok(s.parse::<crate::schemes::Scheme>()?.label()) };
+    let label =
+        |s: &str| -> Result<&'static str> { Ok(s.parse::<crate::schemes::Scheme>()?.label()) };
     let mut out = format!(
         "| {param} | {} − {} (mean ± 95 % CI over paired episodes) | episodes |\n|---|---|---|\n",
         label(a)?,

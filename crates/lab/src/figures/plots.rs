@@ -192,7 +192,11 @@ pub fn aoi_vs_any_k(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<P
             points: per_k,
         });
     }
-    both!(out, fig.name, |root| draw_series_vs(root, &series, "Number of users K"))
+    both!(out, fig.name, |root| draw_series_vs(
+        root,
+        &series,
+        "Number of users K"
+    ))
 }
 
 /// Training curves of a sweep, one per value of `param`.

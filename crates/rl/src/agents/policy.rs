@@ -7,11 +7,11 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::a2c::A2c;
+use super::checkpoint::Persist;
 use super::sac::Sac;
 use super::{Algo, AlgoConfig};
 use crate::nn::norm::FrozenNorm;
 use crate::nn::store::{self, F32Tensor, Tensors};
-use super::checkpoint::Persist;
 use crate::nn::{Mlp, MlpCache, Net, SetNet, SetNetCache};
 use uav_isac_sim::baselines::Policy;
 use uav_isac_sim::env::residual::{self, Corrector};

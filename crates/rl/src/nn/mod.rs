@@ -21,6 +21,6 @@ pub mod store;
 
 pub use mlp::{Mlp, MlpCache};
 pub use net::{Net, NetCache};
-pub use set_net::{SetNet, SetNetCache, SetShape};
 pub use optim::{Adam, GradClip, RmsProp};
 pub use precision::Precision;
+pub use set_net::{SetNet, SetNetCache, SetShape};

@@ -134,8 +134,7 @@ impl SetNet {
             && head_sizes[0] == s.global_dim + s.extra_dim + 2 * e
             && (s.row_out == 0) == row_head_sizes.is_empty()
             && (s.row_out == 0
-                || (row_head_sizes[0] == e + c
-                    && *row_head_sizes.last()? == s.groups * s.row_out));
+                || (row_head_sizes[0] == e + c && *row_head_sizes.last()? == s.groups * s.row_out));
         ok.then_some(SetNet {
             shape,
             encoder_sizes,
@@ -214,7 +213,10 @@ impl SetNet {
         {
             return None;
         }
-        let params = parts.iter().flat_map(|p| p.params.iter().copied()).collect();
+        let params = parts
+            .iter()
+            .flat_map(|p| p.params.iter().copied())
+            .collect();
         Some(SetNet {
             params,
             ..self.clone()

@@ -270,8 +270,12 @@ impl KfGreedy {
         self.ensure_buffers(env);
         let (p, dv) = (env.params(), env.derived());
         let reduction = Self::reductions(env);
-        let candidates =
-            Self::candidates(env.uav(), env.next_beam_position(), dv.uav_step_max_m, p.area_m);
+        let candidates = Self::candidates(
+            env.uav(),
+            env.next_beam_position(),
+            dv.uav_step_max_m,
+            p.area_m,
+        );
         let mut chosen: Option<Plan> = None;
         for q in candidates {
             let plan = self.plan_at(env, q, &reduction, SENSING_MARGIN_DB, None);

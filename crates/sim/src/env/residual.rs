@@ -163,7 +163,11 @@ impl Corrector {
     pub fn decision(&mut self, env: &IsacEnv, action: &[f32]) -> Result<&Decision> {
         let residual = residual_of_action(env, action)?;
         let plan = self.plan.as_ref().ok_or_else(|| {
-            Error::param("step", env.slots_done(), "observe the slot before acting on it")
+            Error::param(
+                "step",
+                env.slots_done(),
+                "observe the slot before acting on it",
+            )
         })?;
         let corrected = self.planner.corrected(env, plan, &residual);
         if self.decision.logits.len() != env.params().k_users {
