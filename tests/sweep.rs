@@ -148,6 +148,37 @@ fn the_algorithm1_users_sweep_is_configs_sac_paper() {
         .filter(|j| j.spec.kind == JobKind::Train)
         .count();
     assert_eq!(trainings, 5, "one SAC training per K");
+    // `hp_file:` gives the ids of the keys written out: those of the committed paper record.
+    let e = sweep.expand("paper-bf16", "users_algorithm1.yaml").unwrap();
+    let k15 = e
+        .jobs
+        .iter()
+        .find(|j| j.spec.kind == JobKind::Train && j.spec.params.k_users == 15)
+        .unwrap();
+    assert_eq!(k15.id, "f9a11aabfeeeb54f");
+}
+
+#[test]
+fn a_learner_sections_hp_file_applies_first_and_its_errors_name_both_files() {
+    let dir = tmpdir("hp_file");
+    std::fs::create_dir_all(dir.join("sweeps")).unwrap();
+    std::fs::write(dir.join("hp.yaml"), "batch_size: 64\ngamma: 0.9\n").unwrap();
+    let load = |sac: &str| {
+        let f = dir.join("sweeps/s.yaml");
+        std::fs::write(&f, format!("name: h\nschemes: [sac]\nsac:\n{sac}")).unwrap();
+        SweepFile::load(&f)
+    };
+    let s = load("  hp_file: ../hp.yaml\n  gamma: 0.95\n").unwrap();
+    let get = |k: &str| s.sac[k].as_f64().unwrap();
+    assert_eq!((get("batch_size"), get("gamma")), (64.0, 0.95), "the section's keys win");
+    assert!(!s.sac.contains_key("hp_file"));
+    let e = load("  gamma: 0.95\n  hp_file: missing.yaml\n").unwrap_err().to_string();
+    assert!(e.contains("s.yaml:5: sac.hp_file:") && e.contains("missing.yaml"), "{e}");
+    std::fs::write(dir.join("hp.yaml"), "batch_sise: 64\n").unwrap();
+    let e = load("  hp_file: ../hp.yaml\n").unwrap_err().to_string();
+    assert!(e.contains("sac.hp_file:") && e.contains("hp.yaml") && e.contains("batch_sise"), "{e}");
+    let e = load("  hp_file: 3\n").unwrap_err().to_string();
+    assert!(e.contains("sac.hp_file: must be a path"), "{e}");
 }
 
 #[test]

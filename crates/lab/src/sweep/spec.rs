@@ -123,7 +123,9 @@ pub struct SweepFile {
     /// Profiles added to (or replacing) the built-in smoke, quick and paper.
     #[serde(default)]
     pub profiles: BTreeMap<String, Profile>,
-    /// SAC hyperparameter overrides.
+    /// SAC hyperparameter overrides. In any learner section, `hp_file: PATH` (relative to
+    /// the sweep file) names a file as `--hp-file` reads it; its keys apply first, the
+    /// section's own after them, so the job ids are those of the keys written out.
     #[serde(default)]
     pub sac: BTreeMap<String, Value>,
     /// A2C hyperparameter overrides.
@@ -179,7 +181,44 @@ impl SweepFile {
             Algo::Rsac => &self.rsac,
         }
     }
+
+    fn overrides_mut(&mut self, algo: Algo) -> &mut BTreeMap<String, Value> {
+        match algo {
+            Algo::Sac => &mut self.sac,
+            Algo::A2c => &mut self.a2c,
+            Algo::Rsac => &mut self.rsac,
+        }
+    }
+
+    /// Replaces each learner section's `hp_file:` by the keys of the file it names (every key
+    /// checked as `--hp-file` checks it), the section's own keys after them.
+    fn inline_hp_files(&mut self, origin: &str) -> Result<()> {
+        let dir = Path::new(origin).parent().unwrap_or(Path::new(""));
+        for algo in Algo::ALL {
+            let Some(value) = self.overrides(algo).get(HP_FILE_KEY).cloned() else {
+                continue;
+            };
+            let key = format!("{}.{HP_FILE_KEY}", algo.name());
+            let at = |e: String| self.located(origin, &key, e);
+            let path = dir.join(
+                value
+                    .as_str()
+                    .ok_or_else(|| at("must be a path, relative to the sweep file".into()))?,
+            );
+            AlgoConfig::from_file(algo, &path).map_err(|e| at(e.to_string()))?;
+            let keys: BTreeMap<String, Value> =
+                yaml::parse_file(&path).map_err(|e| at(e.to_string()))?;
+            let section = self.overrides_mut(algo);
+            section.remove(HP_FILE_KEY);
+            let own = std::mem::replace(section, keys);
+            section.extend(own);
+        }
+        Ok(())
+    }
 }
+
+/// The learner-section key naming a hyperparameter file (`SweepFile::sac`).
+pub const HP_FILE_KEY: &str = "hp_file";
 
 impl SweepFile {
     /// Reads a sweep file; errors name the file, line and column.
@@ -188,9 +227,12 @@ impl SweepFile {
         Self::from_str(&text, &path.display().to_string())
     }
 
+    /// Parses a sweep file's text; `origin` is its path: errors name it, and a learner
+    /// section's `hp_file:` is relative to its directory.
     pub fn from_str(text: &str, origin: &str) -> Result<Self> {
         let mut s: SweepFile = yaml::parse(text, origin)?;
         s.source = text.to_string();
+        s.inline_hp_files(origin)?;
         s.check(origin)?;
         Ok(s)
     }
