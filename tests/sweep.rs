@@ -170,13 +170,25 @@ fn a_learner_sections_hp_file_applies_first_and_its_errors_name_both_files() {
     };
     let s = load("  hp_file: ../hp.yaml\n  gamma: 0.95\n").unwrap();
     let get = |k: &str| s.sac[k].as_f64().unwrap();
-    assert_eq!((get("batch_size"), get("gamma")), (64.0, 0.95), "the section's keys win");
+    assert_eq!(
+        (get("batch_size"), get("gamma")),
+        (64.0, 0.95),
+        "the section's keys win"
+    );
     assert!(!s.sac.contains_key("hp_file"));
-    let e = load("  gamma: 0.95\n  hp_file: missing.yaml\n").unwrap_err().to_string();
-    assert!(e.contains("s.yaml:5: sac.hp_file:") && e.contains("missing.yaml"), "{e}");
+    let e = load("  gamma: 0.95\n  hp_file: missing.yaml\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("s.yaml:5: sac.hp_file:") && e.contains("missing.yaml"),
+        "{e}"
+    );
     std::fs::write(dir.join("hp.yaml"), "batch_sise: 64\n").unwrap();
     let e = load("  hp_file: ../hp.yaml\n").unwrap_err().to_string();
-    assert!(e.contains("sac.hp_file:") && e.contains("hp.yaml") && e.contains("batch_sise"), "{e}");
+    assert!(
+        e.contains("sac.hp_file:") && e.contains("hp.yaml") && e.contains("batch_sise"),
+        "{e}"
+    );
     let e = load("  hp_file: 3\n").unwrap_err().to_string();
     assert!(e.contains("sac.hp_file: must be a path"), "{e}");
 }
