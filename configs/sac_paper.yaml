@@ -3,7 +3,7 @@
 # scaling, no validation or best-policy selection, [256, 256] networks.
 #   uav-isac train --algo sac --hp-file configs/sac_paper.yaml ...
 #   uav-isac bench learn --hp-file configs/sac_paper.yaml
-# In a sweep file, the same keys under `sac:` select it for every SAC job.
+# In a sweep file, `sac: {hp_file: ../configs/sac_paper.yaml}` selects it for every SAC job.
 hidden: [256, 256]
 gamma: 0.99
 lr_actor: 0.0003
