@@ -67,8 +67,8 @@ seeds-hard: build
 	$(BIN) sweep sweeps/seeds_hard.yaml --profile $(PROFILE) --results $(RESULTS)
 
 # The users sweep with SAC exactly as Algorithm 1 ([256, 256], configs/sac_paper.yaml) beside
-# KF-RAND and KF-GREEDY: the K claim for the paper's own method (about 50 core-minutes per
-# training at paper-bf16); kept out of `make figures` for time.
+# KF-RAND and KF-GREEDY: the K claim for the paper's own method (about 45 core-minutes per
+# training at paper-bf16, measured); kept out of `make figures` for time.
 users-algorithm1: build
 	$(BIN) sweep sweeps/users_algorithm1.yaml --profile $(PROFILE) --results $(RESULTS)
 
