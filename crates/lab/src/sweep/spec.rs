@@ -205,9 +205,12 @@ impl SweepFile {
                     .as_str()
                     .ok_or_else(|| at("must be a path, relative to the sweep file".into()))?,
             );
-            AlgoConfig::from_file(algo, &path).map_err(|e| at(e.to_string()))?;
+            let text =
+                std::fs::read_to_string(&path).map_err(|e| at(Error::io(&path, e).to_string()))?;
+            let hp_origin = path.display().to_string();
+            AlgoConfig::from_yaml(algo, &text, &hp_origin).map_err(|e| at(e.to_string()))?;
             let keys: BTreeMap<String, Value> =
-                yaml::parse_file(&path).map_err(|e| at(e.to_string()))?;
+                yaml::parse(&text, &hp_origin).map_err(|e| at(e.to_string()))?;
             let section = self.overrides_mut(algo);
             section.remove(HP_FILE_KEY);
             let own = std::mem::replace(section, keys);

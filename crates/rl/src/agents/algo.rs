@@ -272,10 +272,17 @@ impl AlgoConfig {
 
     /// `algo`'s configuration read from a YAML file (`--hp-file`), every key checked.
     pub fn from_file(algo: Algo, path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::from_yaml(algo, &text, &path.display().to_string())
+    }
+
+    /// `algo`'s configuration parsed from YAML text, every key checked; errors name `origin`.
+    pub fn from_yaml(algo: Algo, text: &str, origin: &str) -> Result<Self> {
+        use uav_isac_sim::yaml::parse;
         Ok(match algo {
-            Algo::Sac => AlgoConfig::Sac(uav_isac_sim::yaml::parse_file(path)?),
-            Algo::A2c => AlgoConfig::A2c(uav_isac_sim::yaml::parse_file(path)?),
-            Algo::Rsac => AlgoConfig::Rsac(uav_isac_sim::yaml::parse_file(path)?),
+            Algo::Sac => AlgoConfig::Sac(parse(text, origin)?),
+            Algo::A2c => AlgoConfig::A2c(parse(text, origin)?),
+            Algo::Rsac => AlgoConfig::Rsac(parse(text, origin)?),
         })
     }
 
