@@ -11,7 +11,7 @@ RESULTS ?= $(call DIR_OF,results)
 FIGURES ?= $(call DIR_OF,figures)
 SWEEPS := gamma_th sigma_req upa users trajectories snapshot seeds kf_rand_readings any_k
 
-.PHONY: build test test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard users-algorithm1 paper-record docs
+.PHONY: build test test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard users-algorithm1 paper-record docs verify reproduce
 
 build:
 	$(CARGO) build --release --locked
@@ -49,12 +49,26 @@ test-slurm: build
 	tests/slurm/test.sh $(BIN)
 
 # Every figure family's sweep at $(PROFILE); resumable (rerun to continue after an interruption).
+# On a clone of the committed record every job is done: this only checks and re-merges.
 sweeps: build
-	@for s in $(SWEEPS); do $(BIN) sweep sweeps/$$s.yaml --profile $(PROFILE) --results $(RESULTS) || exit 1; done
+	$(BIN) sweep $(SWEEPS:%=sweeps/%.yaml) --profile $(PROFILE) --results $(RESULTS)
 
 figures: sweeps
 	$(BIN) figures --results $(RESULTS) --out $(FIGURES)
 	$(if $(filter quick,$(PROFILE)),$(BIN) docs --results $(RESULTS))
+
+# Rerun a few committed jobs of the quick record, drawn at random among those that cost at most
+# a minute of one core, and compare them bit for bit with the record (SEED picks the draw).
+SEED ?= 0
+verify: build
+	$(BIN) verify --results results --sample 5 --budget-s 60 --seed $(SEED)
+
+# The whole quick record from scratch into $(REPRODUCE) (hours: about 5 core-hours of
+# training), then every merged table compared with the committed one.
+REPRODUCE ?= results/reproduce
+reproduce: build
+	$(BIN) sweep $(SWEEPS:%=sweeps/%.yaml) sweeps/seeds_hard.yaml --profile quick --results $(REPRODUCE)
+	$(BIN) verify --results results --against $(REPRODUCE)
 
 # The generated tables of README.md and docs/REPRODUCTION.md, from the committed results
 # (tests/docs.rs fails when they disagree).

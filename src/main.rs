@@ -13,6 +13,13 @@ use cli::commands;
 use uav_isac::sweep::slurm::EXIT_INTERRUPTED;
 
 fn main() {
+    // Output piped into a reader that stops early (`| head`) ends the process as it ends any
+    // Unix tool, instead of a panic in whichever thread printed next. A sweep ended so resumes
+    // as after any kill: results are written by rename, claims expire.
+    // SAFETY: restoring the default disposition of one signal before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Params(a) => commands::params(a),
@@ -26,6 +33,7 @@ fn main() {
         Command::Summary(a) => commands::summary(a),
         Command::Docs(a) => commands::docs(a),
         Command::Figures(a) => commands::figures(a),
+        Command::Verify(a) => commands::verify(a),
         Command::Bench { what } => commands::bench(what),
     };
     if let Err(e) = result {

@@ -157,7 +157,7 @@ fn bad_animate_input_is_one_error_and_no_file() {
     // A regular file where the output's directory should be: nothing can be written there.
     std::fs::write(dir.join("plain-file"), b"").unwrap();
     let unwritable = dir.join("plain-file/ep.gif");
-    let cases: [(Vec<&str>, &Path, &str); 4] = [
+    let cases: [(Vec<&str>, &Path, &str); 6] = [
         (
             vec!["--scheme", "ppo", "--seed", "1"],
             &dir.join("a.gif"),
@@ -186,6 +186,17 @@ fn bad_animate_input_is_one_error_and_no_file() {
             vec!["--scheme", "kf-rand", "--seed", "1", "--set", "n_slots=5"],
             &unwritable,
             "plain-file",
+        ),
+        // A still frame is a PNG: a .gif name is refused up front, naming the extension.
+        (
+            vec!["--scheme", "kf-rand", "--seed", "1", "--still", "3"],
+            &dir.join("still.gif"),
+            "--still writes a .png file (got .gif)",
+        ),
+        (
+            vec!["--scheme", "kf-rand", "--seed", "1"],
+            &dir.join("anim.png"),
+            "add --still SLOT",
         ),
     ];
     for (args, out, needle) in cases {

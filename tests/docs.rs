@@ -1,4 +1,5 @@
-//! The docs-drift test: every generated table in README.md and docs/REPRODUCTION.md equals
+//! The docs-drift test: every generated table in README.md, docs/REPRODUCTION.md and
+//! docs/LEARNING.md equals
 //! what `uav-isac docs` makes of the committed results.
 
 use std::path::Path;
@@ -23,10 +24,61 @@ fn check(file: &str, min_tables: usize) {
 
 #[test]
 fn readme_tables_match_the_results() {
-    check("README.md", 2);
+    check("README.md", 1);
 }
 
 #[test]
 fn reproduction_tables_match_the_results() {
     check("docs/REPRODUCTION.md", 5);
+}
+
+#[test]
+fn learning_tables_match_the_results() {
+    check("docs/LEARNING.md", 4);
+}
+
+/// Every relative link and image of the README and the docs pages points at a file that
+/// exists.
+#[test]
+fn relative_links_resolve() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut pages = vec![root.join("README.md")];
+    for e in std::fs::read_dir(root.join("docs")).unwrap().flatten() {
+        if e.path().extension().is_some_and(|x| x == "md") {
+            pages.push(e.path());
+        }
+    }
+    for page in pages {
+        let text = std::fs::read_to_string(&page).unwrap();
+        for (i, line) in text.lines().enumerate() {
+            let links = line.split("](").skip(1).map(|p| p.split(')').next());
+            let images = line.split("src=\"").skip(1).map(|p| p.split('"').next());
+            for target in links.chain(images) {
+                let target = target.unwrap_or_default();
+                let target = target.split('#').next().unwrap_or_default();
+                let target = target.split(' ').next().unwrap_or_default();
+                if target.is_empty() || target.contains("://") {
+                    continue;
+                }
+                let path = page.parent().unwrap().join(target);
+                assert!(
+                    path.exists(),
+                    "{}:{}: link to {target} does not resolve",
+                    page.display(),
+                    i + 1
+                );
+            }
+        }
+    }
+}
+
+/// The README stays a first screen and a tour: at most 200 lines.
+#[test]
+fn readme_is_short() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let n = std::fs::read_to_string(root.join("README.md"))
+        .unwrap()
+        .lines()
+        .count();
+    assert!(n <= 200, "README.md has {n} lines (at most 200)");
 }

@@ -78,6 +78,9 @@ pub enum Command {
     /// Rewrite the generated tables of Markdown files (between `<!-- table: ... -->` and
     /// `<!-- /table -->` markers) from the results; with --check, fail if any is out of date.
     Docs(DocsArgs),
+    /// Rerun committed jobs from their specifications in a scratch directory and compare them
+    /// with the record; or compare two results directories' tables (--against).
+    Verify(VerifyArgs),
     /// Benchmarks that print `<name> <value>` lines.
     Bench {
         #[command(subcommand)]
@@ -216,8 +219,9 @@ pub struct PendulumArgs {
 /// Run a sweep file: expand it into jobs, run those not done, merge the tables.
 #[derive(Args)]
 pub struct SweepArgs {
-    /// Sweep file (YAML; see README "Sweep files").
-    pub file: PathBuf,
+    /// Sweep files (YAML; see docs/SWEEPS.md), run in order; each is resolved before any runs.
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<PathBuf>,
     /// Budget profile: smoke, quick, paper, or one the file defines.
     #[arg(long, default_value = "quick")]
     pub profile: String,
@@ -239,12 +243,47 @@ pub struct SweepArgs {
     /// Progress display: auto (bars on a terminal, log lines otherwise), always, never.
     #[arg(long, default_value = "auto")]
     pub progress: ProgressMode,
+    /// Without bars (output not a terminal, or --progress never), print a plain progress line
+    /// every this many seconds (0: none).
+    #[arg(long, default_value_t = 60.0, value_name = "SECONDS")]
+    pub progress_every: f64,
     /// Seconds between checkpoints of a training job (RESULTS/runs/<id>/; 0: every
     /// episode). SIGTERM/SIGUSR1/SIGINT checkpoint and exit with code 75; rerun to resume.
     #[arg(long, default_value_t = 300.0, value_name = "SECONDS")]
     pub checkpoint_every: f64,
     #[command(flatten)]
     pub slurm: SlurmArgs,
+}
+
+/// Rerun committed jobs from their specifications in a scratch directory and compare them with
+/// the committed job files (data and metadata bit for bit, the run's recorded cost in seconds
+/// and the merged tables' commit excepted); with --against, compare every merged table of two
+/// results directories instead.
+#[derive(Args)]
+pub struct VerifyArgs {
+    /// Jobs to rerun, drawn at random among those eligible.
+    #[arg(long, default_value_t = 5)]
+    pub sample: usize,
+    /// Seed of the draw.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Only jobs whose recorded cost is at most this many core-seconds are drawn (jobs written
+    /// before costs were recorded are drawn only without a budget).
+    #[arg(long, value_name = "SECONDS")]
+    pub budget_s: Option<f64>,
+    /// Rerun exactly this job (repeatable; replaces the draw).
+    #[arg(long = "job", value_name = "ID")]
+    pub jobs: Vec<String>,
+    /// Results directory of the record.
+    #[arg(long, default_value = "results")]
+    pub results: PathBuf,
+    /// Directory of the sweep files the jobs' specifications come from.
+    #[arg(long, default_value = "sweeps")]
+    pub sweeps: PathBuf,
+    /// Compare the merged tables (`*.parquet` at the top of --results) with those of this
+    /// directory, e.g. a record rerun from scratch, instead of rerunning jobs.
+    #[arg(long, value_name = "DIR")]
+    pub against: Option<PathBuf>,
 }
 
 /// Merge a sweep's finished job results into results/<name>.parquet (and _curves, _traces).
@@ -272,9 +311,13 @@ pub struct FiguresArgs {
     /// Output directory.
     #[arg(long, default_value = "figures")]
     pub out: PathBuf,
-    /// Render only this figure (see README "Figures").
+    /// Render only this figure (see docs/USAGE.md, "Figures").
     #[arg(long)]
     pub only: Option<String>,
+    /// Exit non-zero when any figure cannot be drawn (by default the others are drawn, those
+    /// missing their tables are named, and only "nothing drawn" is an error).
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// Print a sweep's mean AoI ± 95 % CI per scheme and value of a swept parameter (Markdown).
@@ -295,7 +338,7 @@ pub struct SummaryArgs {
 #[derive(Args)]
 pub struct DocsArgs {
     /// Markdown files.
-    #[arg(default_values = ["README.md", "docs/REPRODUCTION.md"])]
+    #[arg(default_values = ["README.md", "docs/REPRODUCTION.md", "docs/LEARNING.md"])]
     pub files: Vec<PathBuf>,
     /// Results directory.
     #[arg(long, default_value = "results")]

@@ -19,6 +19,7 @@ use uav_isac::runs::{checkpoint_path, train_to_dir};
 use uav_isac::sweep::collect::collect as collect_sweep;
 use uav_isac::sweep::exec::{describe, parse_shard, run_sweep, shard_jobs, ExecOptions};
 use uav_isac::sweep::job::Layout;
+use uav_isac::sweep::plan::plan;
 use uav_isac::sweep::SweepFile;
 use uav_isac::{bench as benches, trace as traces, SystemParams};
 
@@ -171,6 +172,32 @@ pub fn animate(a: AnimateArgs) -> Result<()> {
         out,
         p,
     } = a;
+    // The output's kind follows --still; its extension must say the same, before any work.
+    let ext = out
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    let want = if still.is_some() { "png" } else { "gif" };
+    anyhow::ensure!(
+        ext == want,
+        "--out {}: {} writes a .{want} file (got {}){}",
+        out.display(),
+        if still.is_some() {
+            "--still"
+        } else {
+            "an animation"
+        },
+        if ext.is_empty() {
+            "no extension".to_string()
+        } else {
+            format!(".{ext}")
+        },
+        if still.is_some() {
+            ""
+        } else {
+            "; add --still SLOT for one PNG frame"
+        }
+    );
     let learned = scheme.iter().filter(|s| s.is_learned()).count();
     anyhow::ensure!(
         learned == policy.len(),
@@ -257,7 +284,7 @@ pub fn pendulum(a: PendulumArgs) -> Result<()> {
 /// `uav-isac sweep`.
 pub fn sweep(a: SweepArgs) -> Result<()> {
     let SweepArgs {
-        file,
+        files,
         profile,
         jobs,
         results,
@@ -265,21 +292,32 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         dry_run,
         shard,
         progress,
+        progress_every,
         checkpoint_every,
         slurm,
     } = a;
-    let sweep = SweepFile::load(&file)?;
-    let exp = sweep.expand(&profile, &file.display().to_string())?;
+    // Every file is resolved before anything runs: a bad one fails the command up front.
+    let mut sweeps = Vec::new();
+    for file in &files {
+        let sweep = SweepFile::load(file)?;
+        sweeps.push(sweep.expand(&profile, &file.display().to_string())?);
+    }
+    let layout = Layout::new(&results);
     if slurm.slurm {
         anyhow::ensure!(
             shard.is_none(),
             "--slurm and --shard are exclusive: the array's tasks pick their shards"
         );
+        anyhow::ensure!(
+            files.len() == 1,
+            "--slurm takes one sweep file ({} given): one job array per sweep",
+            files.len()
+        );
         return submit_slurm(
-            &exp,
-            &file,
+            &sweeps[0],
+            &files[0],
             &profile,
-            &Layout::new(&results),
+            &layout,
             &slurm,
             checkpoint_every,
             dry_run,
@@ -293,66 +331,114 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
             .map(|n| n.get())
             .unwrap_or(1),
     };
-    let layout = Layout::new(&results);
+    anyhow::ensure!(
+        progress_every.is_finite() && progress_every >= 0.0,
+        "invalid --progress-every {progress_every}: must be a number of seconds >= 0"
+    );
     if dry_run {
-        for line in describe(&exp, &layout, shard) {
-            println!("{line}");
+        for exp in &sweeps {
+            for line in describe(exp, &layout, shard) {
+                println!("{line}");
+            }
+            let p = plan(&shard_jobs(&exp.jobs, shard), &layout, force);
+            println!(
+                "jobs={} done={} pending={} failed={} profile={profile} sweep={}",
+                p.total, p.done, p.pending, p.failed, exp.name
+            );
         }
-        println!(
-            "jobs={} profile={profile}",
-            shard_jobs(&exp.jobs, shard).len()
-        );
         return Ok(());
     }
-    let checkpoint = checkpoint_options(checkpoint_every)?;
-    let summary = run_sweep(
-        &exp,
-        &layout,
-        &ExecOptions {
-            jobs,
-            force,
-            shard,
-            progress,
-            checkpoint,
-        },
-    )?;
-    // A shard's tables would be partial: `collect` merges once every shard is done.
-    let not_done = if shard.is_none() {
-        let collected = collect_sweep(&exp, &layout)?;
-        for p in &collected.written {
-            println!("wrote {}", p.display());
+    // A training this machine cannot run (bf16 without AMX) is refused before any work.
+    for (exp, file) in sweeps.iter().zip(&files) {
+        for job in shard_jobs(&exp.jobs, shard) {
+            if let Some(learner) = job
+                .spec
+                .learner
+                .as_ref()
+                .filter(|_| force || !layout.is_done(&job.id))
+            {
+                learner.validate().with_context(|| {
+                    format!("{} at profile {profile}: {}", file.display(), job.label())
+                })?;
+            }
         }
-        collected.missing.to_string()
-    } else {
-        "n/a".to_string()
-    };
-    println!(
-        "sweep={} profile={profile} ran={} already_done={} failed={} claimed_elsewhere={} interrupted={} not_done={not_done}",
-        exp.name,
-        summary.ran.len(),
-        summary.already_done,
-        summary.failed.len(),
-        summary.claimed_elsewhere.len(),
-        summary.interrupted.len(),
-    );
-    if !summary.interrupted.is_empty() {
-        return Err(SweepInterrupted(format!(
-            "{} job(s) left by a stop request (trainings checkpointed); run the same command again to resume",
-            summary.interrupted.len()
-        ))
-        .into());
     }
-    if !summary.ok() {
-        for (id, label, msg) in &summary.failed {
-            eprintln!("failed: {label} {id}: {msg}");
-        }
-        anyhow::bail!(
-            "{} job(s) failed and {} were running elsewhere; see {}/failed/",
+    let checkpoint = checkpoint_options(checkpoint_every)?;
+    let opts = ExecOptions {
+        jobs,
+        force,
+        shard,
+        progress,
+        progress_every: std::time::Duration::from_secs_f64(progress_every),
+        checkpoint,
+    };
+    let mut failures = Vec::new();
+    for (i, exp) in sweeps.iter().enumerate() {
+        let p = plan(&shard_jobs(&exp.jobs, shard), &layout, force);
+        eprintln!(
+            "plan: sweep {} of {} ({}, profile {profile}): {} jobs, {} done, {} pending ({} trainings{}); {}",
+            i + 1,
+            sweeps.len(),
+            exp.name,
+            p.total,
+            p.done,
+            p.pending,
+            p.pending_trainings,
+            if p.failed > 0 {
+                format!(", {} failed before", p.failed)
+            } else {
+                String::new()
+            },
+            p.describe_cost(jobs),
+        );
+        let summary = run_sweep(exp, &layout, &opts)?;
+        // A shard's tables would be partial: `collect` merges once every shard is done.
+        let not_done = if shard.is_none() {
+            let collected = collect_sweep(exp, &layout)?;
+            for p in &collected.written {
+                println!("wrote {}", p.display());
+            }
+            for p in &collected.unchanged {
+                println!("unchanged {}", p.display());
+            }
+            collected.missing.to_string()
+        } else {
+            "n/a".to_string()
+        };
+        println!(
+            "sweep={} profile={profile} ran={} already_done={} failed={} claimed_elsewhere={} interrupted={} not_done={not_done}",
+            exp.name,
+            summary.ran.len(),
+            summary.already_done,
             summary.failed.len(),
             summary.claimed_elsewhere.len(),
-            results.display()
+            summary.interrupted.len(),
         );
+        if !summary.interrupted.is_empty() {
+            return Err(SweepInterrupted(format!(
+                "{} job(s) left by a stop request (trainings checkpointed); run the same command again to resume",
+                summary.interrupted.len()
+            ))
+            .into());
+        }
+        if !summary.ok() {
+            for (id, label, msg) in &summary.failed {
+                eprintln!("failed: {label} {id}: {msg}");
+            }
+            failures.push(format!(
+                "sweep {}: {} job(s) failed and {} were running elsewhere",
+                exp.name,
+                summary.failed.len(),
+                summary.claimed_elsewhere.len()
+            ));
+        }
     }
+    anyhow::ensure!(
+        failures.is_empty(),
+        "{}; see {}/failed/",
+        failures.join("; "),
+        results.display()
+    );
     Ok(())
 }
 
@@ -369,6 +455,9 @@ pub fn collect(a: CollectArgs) -> Result<()> {
     let collected = collect_sweep(&exp, &Layout::new(&results))?;
     for p in &collected.written {
         println!("wrote {}", p.display());
+    }
+    for p in &collected.unchanged {
+        println!("unchanged {}", p.display());
     }
     println!("missing_jobs={}", collected.missing);
     anyhow::ensure!(
@@ -419,10 +508,166 @@ pub fn docs(a: DocsArgs) -> Result<()> {
 
 /// `uav-isac figures`.
 pub fn figures(a: FiguresArgs) -> Result<()> {
-    let FiguresArgs { results, out, only } = a;
-    for f in uav_isac::figures::render(&results, &out, only.as_deref())? {
+    let FiguresArgs {
+        results,
+        out,
+        only,
+        strict,
+    } = a;
+    let done = uav_isac::figures::render_available(&results, &out, only.as_deref())?;
+    for f in &done.written {
         println!("wrote {}", f.display());
     }
+    for (name, e) in &done.skipped {
+        eprintln!("not drawn: {name}: {e}");
+    }
+    anyhow::ensure!(
+        !done.written.is_empty() || done.skipped.is_empty(),
+        "no figure could be drawn from {}",
+        results.display()
+    );
+    anyhow::ensure!(
+        !strict || done.skipped.is_empty(),
+        "{} figure(s) not drawn (--strict)",
+        done.skipped.len()
+    );
+    Ok(())
+}
+
+/// `uav-isac verify`: one line per job (or table), then `identical=I differ=D`; non-zero exit
+/// on any difference or on a job that could not be rerun.
+pub fn verify(a: VerifyArgs) -> Result<()> {
+    use uav_isac::sweep::verify::{compare_tables, done_job_ids, draw, jobs_by_id, verify_job};
+    let VerifyArgs {
+        sample,
+        seed,
+        budget_s,
+        jobs,
+        results,
+        sweeps,
+        against,
+    } = a;
+    if let Some(b) = budget_s {
+        anyhow::ensure!(
+            b.is_finite() && b > 0.0,
+            "invalid --budget-s {b}: must be a positive number of seconds"
+        );
+    }
+    let (mut identical, mut differ, mut unverifiable) = (0usize, 0usize, 0usize);
+    if let Some(other) = against {
+        let tables = |dir: &PathBuf| -> Result<Vec<String>> {
+            let mut names: Vec<String> = std::fs::read_dir(dir)
+                .with_context(|| format!("{}: cannot list the results directory", dir.display()))?
+                .filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.ends_with(".parquet") && !n.starts_with('.'))
+                .collect();
+            names.sort();
+            Ok(names)
+        };
+        let (ours, theirs) = (tables(&results)?, tables(&other)?);
+        for name in ours
+            .iter()
+            .chain(theirs.iter().filter(|n| !ours.contains(n)))
+        {
+            let (a, b) = (results.join(name), other.join(name));
+            match (a.exists(), b.exists()) {
+                (true, true) => match compare_tables(&a, &b) {
+                    Ok(None) => {
+                        identical += 1;
+                        println!("identical {name}");
+                    }
+                    Ok(Some(d)) => {
+                        differ += 1;
+                        println!("DIFFERS {name}: {d}");
+                    }
+                    Err(e) => {
+                        differ += 1;
+                        println!("DIFFERS {name}: {e}");
+                    }
+                },
+                (present_here, _) => {
+                    differ += 1;
+                    let missing = if present_here { &other } else { &results };
+                    println!("DIFFERS {name}: not in {}", missing.display());
+                }
+            }
+        }
+        println!("identical={identical} differ={differ}");
+        anyhow::ensure!(differ == 0, "{differ} table(s) differ");
+        return Ok(());
+    }
+    let layout = Layout::new(&results);
+    let specs = jobs_by_id(&sweeps)?;
+    let chosen: Vec<String> = if jobs.is_empty() {
+        let done = done_job_ids(&layout)?;
+        let eligible: Vec<&String> = done
+            .iter()
+            .filter(|id| match budget_s {
+                None => true,
+                Some(b) => layout.recorded_cost_s(id).is_some_and(|c| c <= b),
+            })
+            .collect();
+        println!(
+            "record={} done={} eligible={}{}",
+            results.display(),
+            done.len(),
+            eligible.len(),
+            budget_s.map_or(String::new(), |b| format!(
+                " (recorded cost <= {b} core-seconds)"
+            ))
+        );
+        let eligible: Vec<String> = eligible.into_iter().cloned().collect();
+        draw(&eligible, sample, seed)
+    } else {
+        jobs
+    };
+    let scratch = std::env::temp_dir().join(format!("uav-isac-verify-{}", std::process::id()));
+    for id in &chosen {
+        let Some(job) = specs.jobs.get(id) else {
+            unverifiable += 1;
+            let why = specs
+                .describe_skipped()
+                .map_or(String::new(), |s| format!(" ({s})"));
+            println!(
+                "UNVERIFIABLE {id}: no sweep file in {} defines this job at any profile{why}",
+                sweeps.display()
+            );
+            continue;
+        };
+        let _ = std::fs::remove_dir_all(&scratch);
+        let started = std::time::Instant::now();
+        let recorded = layout
+            .recorded_cost_s(id)
+            .map_or("no recorded cost".into(), |c| format!("recorded {c:.1} s"));
+        match verify_job(job, &layout, &scratch) {
+            Ok(None) => {
+                identical += 1;
+                println!(
+                    "identical {id} {} ({recorded}, now {:.1} s)",
+                    job.label(),
+                    started.elapsed().as_secs_f64()
+                );
+            }
+            Ok(Some(d)) => {
+                differ += 1;
+                println!("DIFFERS {id} {}: {d}", job.label());
+            }
+            Err(e) => {
+                unverifiable += 1;
+                println!("UNVERIFIABLE {id} {}: {e}", job.label());
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&scratch);
+    if unverifiable > 0 {
+        println!("unverifiable={unverifiable}");
+    }
+    println!("identical={identical} differ={differ}");
+    anyhow::ensure!(
+        differ == 0 && unverifiable == 0,
+        "{differ} job(s) differ from the record, {unverifiable} could not be rerun"
+    );
     Ok(())
 }
 

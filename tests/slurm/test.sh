@@ -129,7 +129,9 @@ grep -q "missing_jobs=0" "$LOGS"/collect_*.out || fail "collect reports missing 
 if ls "$WORK"/train-slurm/runs/*/checkpoint.safetensors >/dev/null 2>&1; then
   fail "checkpoint left after the run finished"
 fi
-for t in "$WORK"/train-local/jobs/*.parquet "$WORK"/train-local/slurmresume*.parquet; do
+# Job files also record their run's cost in seconds (metadata `cost_s`, machine-dependent), so
+# the comparison is of the merged tables, which hold every job's data.
+for t in "$WORK"/train-local/slurmresume*.parquet; do
   rel="${t#"$WORK"/train-local/}"
   cmp "$t" "$WORK/train-slurm/$rel" || fail "$rel differs from the uninterrupted local run"
 done

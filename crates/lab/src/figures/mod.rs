@@ -85,9 +85,30 @@ pub const FIGURES: &[FigureDef] = &[
     },
 ];
 
-/// Renders the figures (all, or the one named `only`) from `results` into `out`; returns the
-/// files written. A figure whose table is missing fails with a message naming its sweep.
-pub fn render(results: &Path, out: &Path, only: Option<&str>) -> Result<Vec<PathBuf>> {
+/// What [`render_available`] did: the files written, and each figure it could not draw with
+/// the reason (a missing table names the sweep that produces it).
+#[derive(Debug, Default)]
+pub struct Rendered {
+    pub written: Vec<PathBuf>,
+    pub skipped: Vec<(&'static str, Error)>,
+}
+
+/// The profile a sweep's tables in `results` were made at (their `profile` metadata), when
+/// it is not the committed record's `quick`: the note a figure drawn from them carries.
+fn profile_note(results: &Path, sweep: &str) -> Option<String> {
+    use crate::results::{meta, parquet::read_parquet_metadata, SweepTable};
+    SweepTable::ALL
+        .iter()
+        .map(|t| t.path(results, sweep))
+        .filter(|p| p.exists())
+        .find_map(|p| read_parquet_metadata(&p, meta::PROFILE).ok().flatten())
+        .filter(|p| p != "quick")
+        .map(|p| format!("profile: {p}"))
+}
+
+/// Renders every figure (or the one named `only`) whose tables are in `results` into `out`;
+/// a figure that cannot be drawn is reported in [`Rendered::skipped`] and the others go on.
+pub fn render_available(results: &Path, out: &Path, only: Option<&str>) -> Result<Rendered> {
     if let Some(name) = only {
         if !FIGURES.iter().any(|f| f.name == name) {
             return Err(Error::param(
@@ -105,17 +126,34 @@ pub fn render(results: &Path, out: &Path, only: Option<&str>) -> Result<Vec<Path
         }
     }
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    let mut written = Vec::new();
+    let mut done = Rendered::default();
     for fig in FIGURES.iter().filter(|f| only.is_none_or(|o| o == f.name)) {
+        draw::STAMP.with(|s| *s.borrow_mut() = profile_note(results, fig.sweep));
         // Drawing code does not know which figure it draws; the error is named here.
-        let files = (fig.render)(fig, results, out).map_err(|e| match e {
+        let result = (fig.render)(fig, results, out).map_err(|e| match e {
             Error::Plot { message, .. } => Error::Plot {
                 figure: fig.name.to_string(),
                 message,
             },
             other => other,
-        })?;
-        written.extend(files);
+        });
+        draw::STAMP.with(|s| *s.borrow_mut() = None);
+        match result {
+            Ok(files) => done.written.extend(files),
+            Err(e) => done.skipped.push((fig.name, e)),
+        }
     }
-    Ok(written)
+    Ok(done)
+}
+
+/// Renders the figures (all, or the one named `only`) from `results` into `out`; returns the
+/// files written. The first figure that cannot be drawn is the error (a missing table names
+/// its sweep); [`render_available`] draws the others and lists the failures.
+pub fn render(results: &Path, out: &Path, only: Option<&str>) -> Result<Vec<PathBuf>> {
+    let mut done = render_available(results, out, only)?;
+    if done.skipped.is_empty() {
+        Ok(done.written)
+    } else {
+        Err(done.skipped.remove(0).1)
+    }
 }

@@ -33,12 +33,14 @@ macro_rules! both_sized {
         uav_isac_sim::io::write_atomic_path(&png, |tmp| {
             let root = BitMapBackend::new(tmp, $size).into_drawing_area();
             ($draw)(&root)?;
+            draw_stamp(&root)?;
             root.present().map_err(pe)
         })?;
         let svg = out.join(format!("{name}.svg"));
         uav_isac_sim::io::write_atomic_path(&svg, |tmp| {
             let root = SVGBackend::new(tmp, $size).into_drawing_area();
             ($draw)(&root)?;
+            draw_stamp(&root)?;
             root.present().map_err(pe)
         })?;
         Ok::<Vec<PathBuf>, Error>(vec![png, svg])

@@ -62,9 +62,17 @@ pub mod meta {
     /// Merged tables: the sweep's name and its specification (YAML).
     pub const SWEEP: &str = "sweep";
     pub const SWEEP_SPEC: &str = "sweep_spec";
+    /// Merged tables: the budget profile their jobs ran at (`quick` for the committed record;
+    /// figures drawn from another profile say which in a corner).
+    pub const PROFILE: &str = "profile";
     /// A job's result: its id and canonical specification (YAML).
     pub const JOB_ID: &str = "job_id";
     pub const JOB_SPEC: &str = "job_spec";
+    /// A job's result: the seconds of one core its run took (a training: its wall time over
+    /// every resume, validations included; other jobs: the wall time of their one thread).
+    /// Machine-dependent, so the one metadata key `verify` does not compare; it prices a
+    /// sweep's plan and selects what `verify --budget-s` reruns.
+    pub const COST_S: &str = "cost_s";
     /// A run directory's curve: the run's configuration (YAML).
     pub const CONFIG: &str = "config";
     /// `evaluate --out` and `trace --out`: the parameters (YAML).

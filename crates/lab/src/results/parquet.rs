@@ -39,12 +39,24 @@ pub fn read_parquet(path: &Path) -> Result<DataFrame> {
 
 /// Reads the value of key-value metadata entry `key` of a Parquet file.
 pub fn read_parquet_metadata(path: &Path, key: &str) -> Result<Option<String>> {
+    Ok(read_parquet_key_values(path)?
+        .into_iter()
+        .find(|(k, _)| k == key)
+        .and_then(|(_, v)| v))
+}
+
+/// Reads every key-value metadata entry of a Parquet file, in file order.
+pub fn read_parquet_key_values(path: &Path) -> Result<Vec<(String, Option<String>)>> {
     let f = File::open(path).map_err(|e| Error::io(path, e))?;
     let mut reader = ParquetReader::new(f);
     let md = reader.get_metadata().map_err(|e| Error::table(path, e))?;
     Ok(md
         .key_value_metadata()
         .as_ref()
-        .and_then(|kvs| kvs.iter().find(|kv| kv.key == key))
-        .and_then(|kv| kv.value.clone()))
+        .map(|kvs| {
+            kvs.iter()
+                .map(|kv| (kv.key.clone(), kv.value.clone()))
+                .collect()
+        })
+        .unwrap_or_default())
 }

@@ -19,6 +19,8 @@ use uav_isac_sim::yaml::Value;
 #[derive(Debug, Clone, Default)]
 pub struct Collected {
     pub written: Vec<PathBuf>,
+    /// Tables that already held what the merge gives (left untouched).
+    pub unchanged: Vec<PathBuf>,
     pub missing: usize,
 }
 
@@ -95,6 +97,7 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
         (meta::CRATE_VERSION, crate_version()),
         (meta::SWEEP, exp.name.clone()),
         (meta::SWEEP_SPEC, exp.spec_yaml.clone()),
+        (meta::PROFILE, exp.profile.clone()),
     ];
     if let Some(c) = git_commit() {
         meta.push((meta::GIT_COMMIT, c));
@@ -130,6 +133,12 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
         if let (true, Some(mut df)) = (any, merged) {
             df.rechunk_mut();
             let path = table.path(&layout.root, &exp.name);
+            // A table that already holds these rows is left as it is, so re-merging a
+            // finished record (a fresh clone's `make figures`) changes no file.
+            if super::verify::file_holds(&path, &df, &meta) {
+                out.unchanged.push(path);
+                continue;
+            }
             crate::results::parquet::write_parquet(&path, &mut df, &meta)?;
             out.written.push(path);
         }

@@ -30,6 +30,8 @@ pub struct ExecOptions {
     /// `Some((i, n))`: run only the i-th of n disjoint slices.
     pub shard: Option<(usize, usize)>,
     pub progress: ProgressMode,
+    /// Without bars, a plain progress line this often (zero: none).
+    pub progress_every: std::time::Duration,
     /// Checkpoint interval of training jobs and the stop flag.
     pub checkpoint: CheckpointOptions,
 }
@@ -122,7 +124,8 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
         .num_threads(opts.jobs.max(1))
         .build()
         .map_err(|e| Error::param("jobs", opts.jobs, e.to_string()))?;
-    let reporter = Reporter::new(opts.progress, todo.len(), opts.jobs.max(1));
+    let costs = super::plan::plan(&jobs, layout, opts.force).cost_s;
+    let reporter = Reporter::new(opts.progress, costs, opts.jobs.max(1));
     let fail = |job: &Job, msg: String| {
         record_failure(layout, job, &msg);
         reporter.finished(job, "FAILED");
@@ -200,6 +203,7 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
     let beat_done = AtomicBool::new(false);
     std::thread::scope(|s| {
         s.spawn(|| heartbeat(&beat_done));
+        s.spawn(|| reporter.plain_lines(opts.progress_every, &beat_done));
         for phase in [JobKind::Train, JobKind::Eval] {
             let batch: Vec<&Job> = todo
                 .iter()

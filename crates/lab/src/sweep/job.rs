@@ -135,6 +135,14 @@ impl Layout {
     pub fn is_done(&self, id: &str) -> bool {
         self.result(id).exists()
     }
+    /// The seconds of one core that done job `id` took, as its result records them (None:
+    /// not done, or written before costs were recorded).
+    pub fn recorded_cost_s(&self, id: &str) -> Option<f64> {
+        crate::results::parquet::read_parquet_metadata(&self.result(id), meta::COST_S)
+            .ok()
+            .flatten()
+            .and_then(|v| v.parse().ok())
+    }
 }
 
 /// Runs `job` single-threaded and writes its result. `progress(done, total)` is called as the
@@ -148,11 +156,8 @@ pub fn run_job(
 ) -> Result<()> {
     let spec = &job.spec;
     let out = layout.result(&job.id);
-    let meta = vec![
-        (meta::JOB_ID, job.id.clone()),
-        (meta::JOB_SPEC, uav_isac_sim::yaml::to_string(spec)),
-        (meta::CRATE_VERSION, crate_version()),
-    ];
+    let started = std::time::Instant::now();
+    let mut cost_s = None;
     let mut df = match spec.kind {
         JobKind::Train => {
             let algo: Algo = spec.scheme.parse()?;
@@ -177,6 +182,7 @@ pub fn run_job(
                 &mut |r| progress(r.episode + 1, total),
                 ckpt,
             )?;
+            cost_s = outcome.records.last().map(|r| r.wall_s);
             // Wall time stays in the run directory's curve: a result is a function of its spec.
             curve_frame(&outcome.records, spec.params.n_slots)?.drop_many(curve::MACHINE_DEPENDENT)
         }
@@ -201,6 +207,13 @@ pub fn run_job(
         }
     };
     let _ = df.rechunk_mut();
+    let cost_s = cost_s.unwrap_or_else(|| started.elapsed().as_secs_f64());
+    let meta = vec![
+        (meta::JOB_ID, job.id.clone()),
+        (meta::JOB_SPEC, uav_isac_sim::yaml::to_string(spec)),
+        (meta::CRATE_VERSION, crate_version()),
+        (meta::COST_S, format!("{cost_s}")),
+    ];
     crate::results::parquet::write_parquet(&out, &mut df, &meta)
 }
 

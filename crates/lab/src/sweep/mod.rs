@@ -2,15 +2,18 @@
 //! fully resolved, content-addressed jobs ([`spec`], [`job`]); [`exec`] runs the ones not yet
 //! done on a rayon pool with claim files, atomic results and failure isolation; [`collect`]
 //! merges the per-job results into the tidy tables people read; [`slurm`] turns a sweep into
-//! an sbatch job array of shards for a cluster.
+//! an sbatch job array of shards for a cluster; [`plan`] prices a sweep before it runs and
+//! [`verify`] reruns committed jobs to check a record.
 
 mod claim;
 pub mod collect;
 pub mod exec;
 pub mod job;
+pub mod plan;
 mod progress;
 pub mod slurm;
 pub mod spec;
+pub mod verify;
 
 pub use job::{Job, JobKind, JobSpec};
 pub use spec::{Profile, SweepFile};

@@ -1,8 +1,13 @@
 //! What a running sweep shows: an overall bar and one bar per worker on a terminal, plain log
-//! lines elsewhere (`--progress auto|always|never`).
+//! lines elsewhere (`--progress auto|always|never`). The overall bar and the periodic plain
+//! line measure work, not jobs: each job weighs its estimated cost ([`super::plan`]) and a
+//! running one counts with the share of its episodes done, so the ETA moves while a long
+//! training runs.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Instant;
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -42,10 +47,31 @@ pub(super) struct Reporter {
     total: usize,
     finished: AtomicUsize,
     start: Instant,
+    /// Estimated core-seconds of each job to run.
+    cost_s: BTreeMap<String, f64>,
+    /// The work done so far, in estimated core-seconds: finished jobs, and each running job's
+    /// share (by worker).
+    work: Mutex<Work>,
 }
 
+#[derive(Default)]
+struct Work {
+    finished_s: f64,
+    running: BTreeMap<usize, (f64, f64)>,
+}
+
+impl Work {
+    fn done_s(&self) -> f64 {
+        self.finished_s + self.running.values().map(|(c, f)| c * f).sum::<f64>()
+    }
+}
+
+/// Bar units per estimated core-second.
+const UNITS: f64 = 1000.0;
+
 impl Reporter {
-    pub(super) fn new(mode: ProgressMode, total: usize, workers: usize) -> Self {
+    /// A reporter for jobs whose estimated costs are `cost_s` (one entry per job to run).
+    pub(super) fn new(mode: ProgressMode, cost_s: BTreeMap<String, f64>, workers: usize) -> Self {
         let target = match mode {
             ProgressMode::Auto => ProgressDrawTarget::stderr(),
             ProgressMode::Always => {
@@ -55,15 +81,20 @@ impl Reporter {
         };
         let bars = !target.is_hidden();
         let multi = bars.then(|| MultiProgress::with_draw_target(target));
-        let overall = ProgressBar::new(total as u64);
+        let total_s: f64 = cost_s.values().sum();
+        let overall = ProgressBar::new((total_s * UNITS).ceil().max(1.0) as u64);
         overall.set_style(
-            ProgressStyle::with_template("{bar:30} {pos}/{len} jobs  elapsed {elapsed}  ETA {eta}")
-                .expect("template"),
+            ProgressStyle::with_template(
+                "{bar:30} {msg} jobs  {percent:>3}% of the estimated work  elapsed {elapsed}  ETA {eta}",
+            )
+            .expect("template"),
         );
+        overall.set_message(format!("0/{}", cost_s.len()));
         let mut worker_bars = Vec::new();
         if let Some(m) = &multi {
             let overall = m.add(overall.clone());
-            overall.tick();
+            // Elapsed and ETA advance between job events too.
+            overall.enable_steady_tick(Duration::from_secs(1));
             for _ in 0..workers {
                 let b = m.add(ProgressBar::new(1));
                 b.set_style(
@@ -79,9 +110,11 @@ impl Reporter {
             multi,
             overall,
             workers: worker_bars,
-            total,
+            total: cost_s.len(),
             finished: AtomicUsize::new(0),
             start: Instant::now(),
+            cost_s,
+            work: Mutex::new(Work::default()),
         }
     }
 
@@ -98,7 +131,19 @@ impl Reporter {
         rayon::current_thread_index().and_then(|i| self.workers.get(i))
     }
 
+    fn cost(&self, job: &Job) -> f64 {
+        self.cost_s.get(&job.id).copied().unwrap_or(1.0)
+    }
+
+    fn show_work(&self, work: &Work) {
+        self.overall.set_position((work.done_s() * UNITS) as u64);
+    }
+
     pub(super) fn started(&self, job: &Job) {
+        if let Some(i) = rayon::current_thread_index() {
+            let mut w = self.work.lock().unwrap();
+            w.running.insert(i, (self.cost(job), 0.0));
+        }
         if let Some(b) = self.worker() {
             b.set_prefix(format!("w{}", rayon::current_thread_index().unwrap_or(0)));
             b.set_position(0);
@@ -108,6 +153,13 @@ impl Reporter {
     }
 
     pub(super) fn advance(&self, worker: Option<usize>, done: usize, total: usize) {
+        if let Some(i) = worker {
+            let mut w = self.work.lock().unwrap();
+            if let Some(r) = w.running.get_mut(&i) {
+                r.1 = (done as f64 / total.max(1) as f64).min(1.0);
+            }
+            self.show_work(&w);
+        }
         if let Some(b) = worker.and_then(|i| self.workers.get(i)) {
             b.set_length(total as u64);
             b.set_position(done as u64);
@@ -116,7 +168,15 @@ impl Reporter {
 
     pub(super) fn finished(&self, job: &Job, outcome: &str) {
         let n = self.finished.fetch_add(1, Ordering::Relaxed) + 1;
-        self.overall.inc(1);
+        {
+            let mut w = self.work.lock().unwrap();
+            if let Some(i) = rayon::current_thread_index() {
+                w.running.remove(&i);
+            }
+            w.finished_s += self.cost(job);
+            self.show_work(&w);
+        }
+        self.overall.set_message(format!("{n}/{}", self.total));
         self.line(format!(
             "[{n}/{}] {outcome} {} {} ({:.0} s)",
             self.total,
@@ -124,5 +184,44 @@ impl Reporter {
             job.id,
             self.start.elapsed().as_secs_f64()
         ));
+    }
+
+    /// One plain line: jobs finished, the share of the estimated work done, elapsed, ETA.
+    pub(super) fn status_line(&self) -> String {
+        let total_s: f64 = self.cost_s.values().sum();
+        let done_s = self.work.lock().unwrap().done_s();
+        let share = if total_s > 0.0 {
+            (done_s / total_s).min(1.0)
+        } else {
+            1.0
+        };
+        let elapsed = self.start.elapsed().as_secs_f64();
+        let eta = if share > 0.0 {
+            super::plan::show_duration(elapsed * (1.0 - share) / share)
+        } else {
+            "unknown".into()
+        };
+        format!(
+            "progress: {}/{} jobs, {:.0} % of the estimated work, elapsed {}, ETA {eta}",
+            self.finished.load(Ordering::Relaxed),
+            self.total,
+            100.0 * share,
+            super::plan::show_duration(elapsed),
+        )
+    }
+
+    /// Without bars, prints [`Reporter::status_line`] every `every` until `stop` is set.
+    pub(super) fn plain_lines(&self, every: Duration, stop: &AtomicBool) {
+        if self.multi.is_some() || every.is_zero() {
+            return;
+        }
+        let mut last = Instant::now();
+        while !stop.load(Ordering::Relaxed) {
+            std::thread::sleep(Duration::from_millis(50).min(every));
+            if last.elapsed() >= every {
+                last = Instant::now();
+                eprintln!("{}", self.status_line());
+            }
+        }
     }
 }

@@ -170,6 +170,8 @@ pub struct Expanded {
     /// Grid point of every job id.
     pub points: BTreeMap<String, Point>,
     pub spec_yaml: String,
+    /// The profile the jobs were expanded at.
+    pub profile: String,
 }
 
 impl SweepFile {
@@ -392,7 +394,10 @@ impl SweepFile {
                     .with_field(name, v.clone())
                     .map_err(|e| at(format!("{}.{name}", algo.name()), e))?;
             }
-            c.validate().map_err(|e| at(algo.name().into(), e))?;
+            // The values only: a specification is valid on any machine, so collect, verify and
+            // dry runs work where the training could not (`sweep` checks the machine for the
+            // trainings it is about to run).
+            c.validate_values().map_err(|e| at(algo.name().into(), e))?;
             learners.push(c);
         }
         Ok(learners)
@@ -576,6 +581,7 @@ impl SweepFile {
             swept,
             points,
             spec_yaml: yaml::to_string(self),
+            profile: profile_name.to_string(),
         })
     }
 }

@@ -120,8 +120,16 @@ impl A2cConfig {
         }
     }
 
-    /// Checks every value; the error names `a2c.<parameter>` and the valid range.
+    /// Checks every value and whether this machine can train at `precision` (bf16 needs AMX).
     pub fn validate(&self) -> Result<()> {
+        self.validate_values()?;
+        check_precision("a2c", self.precision)
+    }
+
+    /// Checks every value, whatever the machine; the error names `a2c.<parameter>` and the
+    /// valid range. A job specification is checked so on any machine; [`A2cConfig::validate`]
+    /// adds the machine before training.
+    pub fn validate_values(&self) -> Result<()> {
         let e = |n: &str, v: &dyn std::fmt::Display, r: &str| Err(hyper_err("a2c", n, v, r));
         if self.hidden.is_empty() || self.hidden.iter().any(|&h| h == 0 || h > 8192) {
             return e(
@@ -159,7 +167,6 @@ impl A2cConfig {
         if !self.log_std_init.is_finite() {
             return e("log_std_init", &self.log_std_init, "must be finite");
         }
-        check_precision("a2c", self.precision)?;
         self.validation.validate("a2c")
     }
 }

@@ -97,12 +97,23 @@ impl AlgoConfig {
         }
     }
 
-    /// Checks every hyperparameter; errors name `<algo>.<field>`.
+    /// Checks every hyperparameter and whether this machine can train with them; errors name
+    /// `<algo>.<field>`.
     pub fn validate(&self) -> Result<()> {
         match self {
             AlgoConfig::Sac(c) => c.validate(),
             AlgoConfig::A2c(c) => c.validate(),
             AlgoConfig::Rsac(c) => c.validate(),
+        }
+    }
+
+    /// Checks every hyperparameter, whatever the machine (a job specification is valid
+    /// anywhere; `validate` adds the machine before training).
+    pub fn validate_values(&self) -> Result<()> {
+        match self {
+            AlgoConfig::Sac(c) => c.validate_values(),
+            AlgoConfig::A2c(c) => c.validate_values(),
+            AlgoConfig::Rsac(c) => c.validate_values(),
         }
     }
 

@@ -132,8 +132,16 @@ impl RsacConfig {
         self.k_users_train.map(|[lo, hi]| KMix { lo, hi })
     }
 
-    /// Checks every value; the error names `rsac.<parameter>` and the valid range.
+    /// Checks every value and whether this machine can train at `precision` (bf16 needs AMX).
     pub fn validate(&self) -> Result<()> {
+        self.validate_values()?;
+        check_precision("rsac", self.precision)
+    }
+
+    /// Checks every value, whatever the machine; the error names `rsac.<parameter>` and the
+    /// valid range. A job specification is checked so on any machine; [`RsacConfig::validate`]
+    /// adds the machine before training.
+    pub fn validate_values(&self) -> Result<()> {
         let e = |n: &str, v: &dyn std::fmt::Display, r: &str| Err(hyper_err("rsac", n, v, r));
         if self.hidden.is_empty() || self.hidden.iter().any(|&h| h == 0 || h > 4096) {
             let h = format!("{:?}", self.hidden);
@@ -151,9 +159,8 @@ impl RsacConfig {
         if !(self.init_log_std.is_finite() && (-20.0..=2.0).contains(&self.init_log_std)) {
             return e("init_log_std", &self.init_log_std, "must lie in [-20, 2]");
         }
-        check_precision("rsac", self.precision)?;
         // SAC's checks, their errors named as this section's keys.
-        self.sac().validate().map_err(|err| match err {
+        self.sac().validate_values().map_err(|err| match err {
             Error::InvalidParam {
                 name,
                 value,

@@ -145,8 +145,16 @@ impl SacConfig {
         }
     }
 
-    /// Checks every value; the error names `sac.<parameter>` and the valid range.
+    /// Checks every value and whether this machine can train at `precision` (bf16 needs AMX).
     pub fn validate(&self) -> Result<()> {
+        self.validate_values()?;
+        check_precision("sac", self.precision)
+    }
+
+    /// Checks every value, whatever the machine; the error names `sac.<parameter>` and the
+    /// valid range. A job specification is checked so on any machine; [`SacConfig::validate`]
+    /// adds the machine before training.
+    pub fn validate_values(&self) -> Result<()> {
         let e = |n: &str, v: &dyn std::fmt::Display, r: &str| Err(hyper_err("sac", n, v, r));
         if self.hidden.is_empty() || self.hidden.iter().any(|&h| h == 0 || h > 8192) {
             return e(
@@ -204,7 +212,6 @@ impl SacConfig {
         if !(self.reward_scale > 0.0 && self.reward_scale.is_finite()) {
             return e("reward_scale", &self.reward_scale, "must be finite and > 0");
         }
-        check_precision("sac", self.precision)?;
         self.validation.validate("sac")
     }
 }

@@ -23,6 +23,30 @@ pub(crate) fn pe<E: std::fmt::Debug>(e: E) -> Error {
     Error::plot("", e)
 }
 
+thread_local! {
+    /// The corner note of the figure being drawn on this thread (`figures::render` sets it
+    /// from the tables' profile): a figure of a smoke or other non-record profile says so.
+    pub(crate) static STAMP: std::cell::RefCell<Option<String>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Writes [`STAMP`], when set, in the top right corner of `root`.
+pub(crate) fn draw_stamp<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+) -> Result<()> {
+    let Some(text) = STAMP.with(|s| s.borrow().clone()) else {
+        return Ok(());
+    };
+    let (w, _) = root.dim_in_pixel();
+    let style = font(0.75)
+        .color(&RGBColor(170, 0, 0))
+        .pos(plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Right,
+            plotters::style::text_anchor::VPos::Top,
+        ));
+    root.draw_text(&text, &style, (w as i32 - 12, 8))
+        .map_err(pe)
+}
+
 /// Axes of a map panel (ground coordinates in metres) of the snapshot figure.
 pub(super) fn map_axes<'m, 'a, 'b, X, Y, DB>(
     mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,

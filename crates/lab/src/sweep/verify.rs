@@ -1,0 +1,262 @@
+//! Checking a record anyone can rerun: [`verify_job`] reruns a committed job from its
+//! specification in a scratch directory and compares the result with the committed file;
+//! [`compare_tables`] says whether two tables hold the same data. Data is compared bit for bit
+//! (floats by their bits, so a NaN equals the same NaN), and so is every key-value metadata
+//! entry but those of [`UNCOMPARED_META`], which record the machine or the checkout.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use polars::prelude::*;
+
+use super::job::{run_job, Job, JobKind, Layout};
+use super::spec::SweepFile;
+use crate::results::meta;
+use crate::results::parquet::{read_parquet, read_parquet_key_values};
+use crate::runs::CheckpointOptions;
+use uav_isac_sim::error::{Error, Result};
+
+/// Metadata that records the machine (a job's cost in seconds) or the checkout (the merged
+/// tables' commit): not part of what a rerun must reproduce.
+pub const UNCOMPARED_META: [&str; 2] = [meta::COST_S, meta::GIT_COMMIT];
+
+/// The jobs the sweep files in `sweeps` (`*.yaml`) define at any of their profiles, by id:
+/// the specifications a committed job file is rerun from.
+#[derive(Debug, Default)]
+pub struct Specs {
+    pub jobs: BTreeMap<String, Job>,
+    /// (file, profile, reason) of each expansion this machine cannot make, e.g. bf16 profiles
+    /// on a CPU without AMX: their jobs cannot be rerun here.
+    pub skipped: Vec<(PathBuf, String, String)>,
+}
+
+impl Specs {
+    /// The skipped expansions in one line: the profiles, and the first reason.
+    pub fn describe_skipped(&self) -> Option<String> {
+        let first = self.skipped.first()?;
+        let mut profiles: Vec<&str> = self.skipped.iter().map(|s| s.1.as_str()).collect();
+        profiles.sort();
+        profiles.dedup();
+        Some(format!(
+            "profile(s) {} not expanded on this machine, e.g. {} at {}: {}",
+            profiles.join(", "),
+            first.0.display(),
+            first.1,
+            first.2
+        ))
+    }
+}
+
+/// Expands every sweep file of `sweeps` at every profile it knows. A file that does not load
+/// is an error; a profile this machine cannot run is recorded in [`Specs::skipped`].
+pub fn jobs_by_id(sweeps: &Path) -> Result<Specs> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(sweeps)
+        .map_err(|e| Error::io(sweeps, e))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    files.sort();
+    let mut specs = Specs::default();
+    for file in files {
+        let sweep = SweepFile::load(&file)?;
+        for profile in sweep.profiles().keys() {
+            match sweep.expand(profile, &file.display().to_string()) {
+                Ok(exp) => {
+                    for job in exp.jobs {
+                        specs.jobs.entry(job.id.clone()).or_insert(job);
+                    }
+                }
+                Err(e) => specs
+                    .skipped
+                    .push((file.clone(), profile.clone(), e.to_string())),
+            }
+        }
+    }
+    Ok(specs)
+}
+
+/// The ids of the done jobs of `layout` (its job files, hidden temporaries left out), sorted.
+pub fn done_job_ids(layout: &Layout) -> Result<Vec<String>> {
+    let dir = layout.root.join("jobs");
+    let mut ids: Vec<String> = std::fs::read_dir(&dir)
+        .map_err(|e| Error::io(&dir, e))?
+        .filter_map(|e| e.ok())
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let id = name.strip_suffix(".parquet")?;
+            (!id.starts_with('.')).then(|| id.to_string())
+        })
+        .collect();
+    ids.sort();
+    Ok(ids)
+}
+
+/// `None` when the tables at `a` and `b` hold the same data and metadata (but
+/// [`UNCOMPARED_META`]); else the first difference, in words.
+pub fn compare_tables(a: &Path, b: &Path) -> Result<Option<String>> {
+    if let Some(d) = compare_frames(&read_parquet(a)?, &read_parquet(b)?) {
+        return Ok(Some(d));
+    }
+    let kept = |path: &Path| -> Result<BTreeMap<String, Option<String>>> {
+        Ok(read_parquet_key_values(path)?
+            .into_iter()
+            .filter(|(k, _)| !UNCOMPARED_META.contains(&k.as_str()))
+            .collect())
+    };
+    let (ma, mb) = (kept(a)?, kept(b)?);
+    let keys: std::collections::BTreeSet<&String> = ma.keys().chain(mb.keys()).collect();
+    let differing = keys
+        .into_iter()
+        .find(|k| ma.get(*k) != mb.get(*k))
+        .map(|k| format!("metadata `{k}` differs"));
+    Ok(differing)
+}
+
+/// Whether the table at `path` already holds `df` with metadata `meta` (but
+/// [`UNCOMPARED_META`]): rewriting it would change only the commit it records.
+pub fn file_holds(path: &Path, df: &DataFrame, meta: &[(&str, String)]) -> bool {
+    let Ok(on_disk) = read_parquet(path) else {
+        return false;
+    };
+    let Ok(kv) = read_parquet_key_values(path) else {
+        return false;
+    };
+    let kept = |it: Vec<(String, Option<String>)>| -> BTreeMap<String, Option<String>> {
+        it.into_iter()
+            .filter(|(k, _)| !UNCOMPARED_META.contains(&k.as_str()))
+            .collect()
+    };
+    let ours = meta
+        .iter()
+        .map(|(k, v)| (k.to_string(), Some(v.clone())))
+        .collect();
+    // Compared as read back from Parquet, the form the file has (types and chunking as the
+    // format stores them).
+    let mut bytes = Vec::new();
+    let mut ours_df = df.clone();
+    if ParquetWriter::new(&mut bytes).finish(&mut ours_df).is_err() {
+        return false;
+    }
+    let Ok(read_back) = ParquetReader::new(std::io::Cursor::new(bytes)).finish() else {
+        return false;
+    };
+    // The writer's own entry (the Arrow schema) is not ours to compare: the frames are.
+    let mut on_disk_meta = kept(kv);
+    on_disk_meta.remove(ARROW_SCHEMA);
+    compare_frames(&on_disk, &read_back).is_none() && on_disk_meta == kept(ours)
+}
+
+/// The metadata entry the Parquet writer adds by itself.
+const ARROW_SCHEMA: &str = "ARROW:schema";
+
+/// The first difference between two frames: shape, a column's name or type, or a value.
+pub fn compare_frames(a: &DataFrame, b: &DataFrame) -> Option<String> {
+    if a.shape() != b.shape() {
+        return Some(format!("shape {:?} vs {:?}", a.shape(), b.shape()));
+    }
+    for (ca, cb) in a.columns().iter().zip(b.columns()) {
+        if ca.name() != cb.name() {
+            return Some(format!("column {:?} vs {:?}", ca.name(), cb.name()));
+        }
+        if ca.dtype() != cb.dtype() {
+            return Some(format!(
+                "column {}: type {} vs {}",
+                ca.name(),
+                ca.dtype(),
+                cb.dtype()
+            ));
+        }
+        let (sa, sb) = (ca.as_materialized_series(), cb.as_materialized_series());
+        if sa.dtype().is_float() {
+            let bits = |s: &Series| -> Vec<Option<u64>> {
+                s.cast(&DataType::Float64)
+                    .ok()
+                    .and_then(|s| {
+                        s.f64()
+                            .ok()
+                            .map(|c| c.iter().map(|v| v.map(f64::to_bits)).collect())
+                    })
+                    .unwrap_or_default()
+            };
+            let (xa, xb) = (bits(sa), bits(sb));
+            if let Some(row) = (0..xa.len()).find(|&i| xa.get(i) != xb.get(i)) {
+                let show = |v: Option<&Option<u64>>| match v.copied().flatten() {
+                    Some(b) => format!("{:e}", f64::from_bits(b)),
+                    None => "null".into(),
+                };
+                return Some(format!(
+                    "column {} row {row}: {} vs {}",
+                    ca.name(),
+                    show(xa.get(row)),
+                    show(xb.get(row))
+                ));
+            }
+        } else if !sa.equals_missing(sb) {
+            return Some(format!("column {}: values differ", ca.name()));
+        }
+    }
+    None
+}
+
+/// Reruns done job `job` of `layout` in the empty directory `scratch`, where the policy of the
+/// training it depends on is copied first, and compares its result with the committed one
+/// (for a training also the policy, when the record has it). `Ok(None)`: identical.
+pub fn verify_job(job: &Job, layout: &Layout, scratch: &Path) -> Result<Option<String>> {
+    let committed = layout.result(&job.id);
+    if !committed.exists() {
+        return Err(Error::io(
+            &committed,
+            std::io::Error::new(std::io::ErrorKind::NotFound, "no such job file"),
+        ));
+    }
+    // Read it before the rerun, so a corrupt file is reported as such and costs nothing.
+    read_parquet(&committed)?;
+    let rerun = Layout::new(scratch);
+    std::fs::create_dir_all(scratch.join("jobs")).map_err(|e| Error::io(scratch, e))?;
+    if let Some(dep) = &job.spec.depends_on {
+        let (from, to) = (layout.run_dir(dep), rerun.run_dir(dep));
+        std::fs::create_dir_all(&to).map_err(|e| Error::io(&to, e))?;
+        for name in ["config.yaml", "policy.safetensors"] {
+            let src = from.join(name);
+            if name == "policy.safetensors" && !src.exists() {
+                return Err(Error::io(
+                    &src,
+                    std::io::Error::new(
+                        std::io::ErrorKind::NotFound,
+                        format!("the policy of training {dep}, which this job evaluates, is not in the record"),
+                    ),
+                ));
+            }
+            if src.exists() {
+                std::fs::copy(&src, to.join(name)).map_err(|e| Error::io(&src, e))?;
+            }
+        }
+    }
+    run_job(job, &rerun, &mut |_, _| {}, &CheckpointOptions::default())?;
+    if let Some(d) = compare_tables(&committed, &rerun.result(&job.id))? {
+        return Ok(Some(d));
+    }
+    if job.spec.kind == JobKind::Train {
+        let policy = |l: &Layout| l.run_dir(&job.id).join("policy.safetensors");
+        if policy(layout).exists() {
+            let read = |p: PathBuf| std::fs::read(&p).map_err(|e| Error::io(&p, e));
+            if read(policy(layout))? != read(policy(&rerun))? {
+                return Ok(Some("policy.safetensors differs".into()));
+            }
+        }
+    }
+    Ok(None)
+}
+
+/// `n` of `ids` (all when there are fewer) drawn without replacement by a generator seeded with
+/// `seed`, returned sorted: the same record and seed give the same draw.
+pub fn draw(ids: &[String], n: usize, seed: u64) -> Vec<String> {
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut picked: Vec<String> = rand::seq::index::sample(&mut rng, ids.len(), n.min(ids.len()))
+        .into_iter()
+        .map(|i| ids[i].clone())
+        .collect();
+    picked.sort();
+    picked
+}

@@ -1,0 +1,348 @@
+//! The record a newcomer clones: every done training keeps its policy, `verify` reruns jobs
+//! and catches a changed or corrupt file, a re-merge of a finished sweep changes no file, the
+//! plan line and dry-run counts, and `figures` drawing what exists and marking a non-record
+//! profile.
+
+#[allow(dead_code)]
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use common::bin;
+use uav_isac::results::{meta, parquet::read_parquet_metadata};
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("uav-isac-record-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// The smoke sweep into `results` (seconds), with plain progress lines every `every` s.
+fn smoke(results: &Path, every: &str) -> Output {
+    bin()
+        .arg("sweep")
+        .arg(root().join("sweeps/smoke.yaml"))
+        .args(["--profile", "smoke", "--progress", "never", "--jobs", "2"])
+        .args(["--progress-every", every, "--results"])
+        .arg(results)
+        .output()
+        .unwrap()
+}
+
+fn verify(results: &Path, extra: &[&str]) -> Output {
+    bin()
+        .arg("verify")
+        .arg("--results")
+        .arg(results)
+        .arg("--sweeps")
+        .arg(root().join("sweeps"))
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+fn job_files(results: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(results.join("jobs"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "parquet"))
+        .collect();
+    v.sort();
+    v
+}
+
+fn kind_of(job: &Path) -> String {
+    let spec = read_parquet_metadata(job, meta::JOB_SPEC).unwrap().unwrap();
+    let v: serde_yaml::Value = serde_yaml::from_str(&spec).unwrap();
+    v["kind"].as_str().unwrap().to_string()
+}
+
+#[test]
+fn every_done_training_of_a_committed_record_has_its_policy() {
+    let mut missing = Vec::new();
+    for record in ["results", "results/paper"] {
+        let dir = root().join(record);
+        if !dir.join("jobs").exists() {
+            continue;
+        }
+        let mut trainings = 0;
+        for job in job_files(&dir) {
+            if kind_of(&job) != "train" {
+                continue;
+            }
+            trainings += 1;
+            let id = job.file_stem().unwrap().to_string_lossy().into_owned();
+            for file in ["policy.safetensors", "config.yaml"] {
+                if !dir.join("runs").join(&id).join(file).exists() {
+                    missing.push(format!("{record}/runs/{id}/{file}"));
+                }
+            }
+        }
+        assert!(trainings > 0, "{record}: no training job in the record");
+    }
+    assert!(
+        missing.is_empty(),
+        "done trainings whose files are not committed:\n{}",
+        missing.join("\n")
+    );
+}
+
+#[test]
+fn verify_reruns_jobs_bit_for_bit_and_catches_changes() {
+    let results = tmpdir("verify");
+    let o = smoke(&results, "0");
+    assert!(o.status.success(), "{}", text(&o));
+    // Every job records its cost.
+    for job in job_files(&results) {
+        let cost = read_parquet_metadata(&job, meta::COST_S).unwrap();
+        assert!(
+            cost.as_deref()
+                .and_then(|c| c.parse::<f64>().ok())
+                .is_some_and(|c| c >= 0.0),
+            "{}: cost_s {cost:?}",
+            job.display()
+        );
+    }
+    // A draw of trainings, evaluations of trained policies, traces and snapshots: identical.
+    let o = verify(&results, &["--sample", "6", "--seed", "3"]);
+    let out = text(&o);
+    assert!(o.status.success(), "{out}");
+    assert!(out.contains("identical=6 differ=0"), "{out}");
+    assert_eq!(
+        out.lines().filter(|l| l.starts_with("identical ")).count(),
+        6,
+        "{out}"
+    );
+    // A training reruns too, and its policy is compared.
+    let train = job_files(&results)
+        .into_iter()
+        .find(|j| kind_of(j) == "train")
+        .unwrap();
+    let train_id = train.file_stem().unwrap().to_string_lossy().into_owned();
+    let o = verify(&results, &["--job", &train_id]);
+    assert!(o.status.success(), "{}", text(&o));
+    // A budget smaller than any recorded cost draws nothing.
+    let o = verify(&results, &["--budget-s", "1e-12"]);
+    assert!(text(&o).contains("eligible=0"), "{}", text(&o));
+
+    // One evaluation's file replaced by another's: a difference, named, non-zero exit.
+    let evals: Vec<PathBuf> = job_files(&results)
+        .into_iter()
+        .filter(|j| kind_of(j) == "eval")
+        .collect();
+    let (a, b) = (&evals[0], &evals[1]);
+    let id = a.file_stem().unwrap().to_string_lossy().into_owned();
+    let original = std::fs::read(a).unwrap();
+    std::fs::copy(b, a).unwrap();
+    let o = verify(&results, &["--job", &id]);
+    let out = text(&o);
+    assert!(!o.status.success(), "{out}");
+    assert!(
+        out.contains(&format!("DIFFERS {id}")) && out.contains("differ=1"),
+        "{out}"
+    );
+    // A corrupt file: said which, non-zero exit, nothing rerun.
+    std::fs::write(a, b"not parquet").unwrap();
+    let o = verify(&results, &["--job", &id]);
+    let out = text(&o);
+    assert!(!o.status.success(), "{out}");
+    assert!(out.contains(&format!("{id}.parquet")), "{out}");
+    // A job no sweep file defines.
+    let o = verify(&results, &["--job", "0123456789abcdef"]);
+    let out = text(&o);
+    assert!(
+        !o.status.success() && out.contains("0123456789abcdef"),
+        "{out}"
+    );
+    std::fs::write(a, &original).unwrap();
+    // Nothing of the record was changed by verifying it.
+    assert_eq!(std::fs::read(a).unwrap(), original);
+    std::fs::remove_dir_all(&results).unwrap();
+}
+
+#[test]
+fn verify_against_compares_every_table_of_two_records() {
+    let (one, two) = (tmpdir("against-1"), tmpdir("against-2"));
+    for r in [&one, &two] {
+        let o = smoke(r, "0");
+        assert!(o.status.success(), "{}", text(&o));
+    }
+    let o = verify(&one, &["--against", two.to_str().unwrap()]);
+    let out = text(&o);
+    assert!(o.status.success(), "{out}");
+    assert!(out.contains("identical=4 differ=0"), "{out}");
+    std::fs::copy(one.join("smoke_traces.parquet"), two.join("smoke.parquet")).unwrap();
+    std::fs::remove_file(two.join("smoke_snapshots.parquet")).unwrap();
+    let o = verify(&one, &["--against", two.to_str().unwrap()]);
+    let out = text(&o);
+    assert!(!o.status.success(), "{out}");
+    assert!(
+        out.contains("DIFFERS smoke.parquet") && out.contains("DIFFERS smoke_snapshots.parquet"),
+        "{out}"
+    );
+    for r in [one, two] {
+        std::fs::remove_dir_all(r).unwrap();
+    }
+}
+
+#[test]
+fn a_sweep_prints_its_plan_and_a_finished_one_changes_no_file() {
+    let results = tmpdir("plan");
+    let o = bin()
+        .arg("sweep")
+        .arg(root().join("sweeps/smoke.yaml"))
+        .args(["--profile", "smoke", "--dry-run", "--results"])
+        .arg(&results)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let last = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .last()
+        .unwrap()
+        .to_string();
+    assert!(
+        last.starts_with("jobs=68 done=0 pending=68 failed=0"),
+        "{last}"
+    );
+    let o = smoke(&results, "0.01");
+    let out = text(&o);
+    assert!(o.status.success(), "{out}");
+    assert!(
+        out.contains(
+            "plan: sweep 1 of 1 (smoke, profile smoke): 68 jobs, 0 done, 68 pending (8 trainings)"
+        ),
+        "{out}"
+    );
+    assert!(out.contains("progress: "), "no plain progress line: {out}");
+    let table = results.join("smoke.parquet");
+    let before = std::fs::metadata(&table).unwrap().modified().unwrap();
+    // Two files in one command; the second run of a finished sweep is priced from the
+    // recorded costs and rewrites nothing.
+    let o = bin()
+        .arg("sweep")
+        .arg(root().join("sweeps/smoke.yaml"))
+        .arg(root().join("sweeps/smoke.yaml"))
+        .args(["--profile", "smoke", "--progress", "never", "--results"])
+        .arg(&results)
+        .output()
+        .unwrap();
+    let out = text(&o);
+    assert!(o.status.success(), "{out}");
+    assert!(
+        out.contains("plan: sweep 2 of 2") && out.contains("nothing to run"),
+        "{out}"
+    );
+    assert!(
+        out.contains("unchanged ") && !out.contains("wrote "),
+        "{out}"
+    );
+    assert_eq!(
+        std::fs::metadata(&table).unwrap().modified().unwrap(),
+        before
+    );
+    // The merged tables say which profile they hold.
+    assert_eq!(
+        read_parquet_metadata(&table, meta::PROFILE)
+            .unwrap()
+            .as_deref(),
+        Some("smoke")
+    );
+    // Forgetting one job: the plan prices it from the finished jobs like it.
+    let job = job_files(&results)
+        .into_iter()
+        .find(|j| kind_of(j) == "eval")
+        .unwrap();
+    std::fs::remove_file(&job).unwrap();
+    let o = smoke(&results, "0");
+    let out = text(&o);
+    assert!(
+        out.contains("1 pending") && out.contains("1 of 1 pending priced"),
+        "{out}"
+    );
+    std::fs::remove_dir_all(&results).unwrap();
+}
+
+#[test]
+fn figures_draws_what_exists_names_what_is_missing_and_marks_the_profile() {
+    let results = tmpdir("figures");
+    // One sweep's tables only: the users sweep at the smoke profile.
+    let o = bin()
+        .arg("sweep")
+        .arg(root().join("sweeps/users.yaml"))
+        .args(["--profile", "smoke", "--progress", "never", "--results"])
+        .arg(&results)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let out = results.join("figs");
+    let o = bin()
+        .args(["figures", "--results"])
+        .arg(&results)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let said = text(&o);
+    assert!(o.status.success(), "{said}");
+    assert!(out.join("aoi_vs_users.png").exists(), "{said}");
+    assert!(!out.join("aoi_vs_sigma_req.png").exists());
+    assert!(
+        said.contains("not drawn: aoi_vs_sigma_req") && said.contains("sweeps/sigma_req.yaml"),
+        "{said}"
+    );
+    let svg = std::fs::read_to_string(out.join("aoi_vs_users.svg")).unwrap();
+    assert!(svg.contains("profile: smoke"), "a smoke figure must say so");
+    // --strict: a missing table is an error.
+    let o = bin()
+        .args(["figures", "--strict", "--results"])
+        .arg(&results)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    // Nothing at all to draw: an error.
+    let empty = tmpdir("figures-empty");
+    let o = bin()
+        .args(["figures", "--results"])
+        .arg(&empty)
+        .arg("--out")
+        .arg(empty.join("f"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("no figure could be drawn"),
+        "{}",
+        text(&o)
+    );
+    for d in [results, empty] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+#[test]
+fn the_committed_record_figures_carry_no_profile_mark() {
+    // The quick record is the reference: its figures must not be marked as another profile.
+    let svg = std::fs::read_to_string(root().join("figures/aoi_vs_users.svg")).unwrap();
+    assert!(
+        !svg.contains("profile: "),
+        "figures/aoi_vs_users.svg is marked"
+    );
+}
