@@ -343,3 +343,52 @@ fn observations_stay_within_their_stated_bounds() {
         }
     }
 }
+
+/// The named layout covers every observation entry once and names what `observe` writes there.
+#[test]
+fn observation_layout_names_every_entry() {
+    use uav_isac::env::observation::{action_layout, obs_dim, observation_layout, scale_coord};
+    for k in [1, 3, 6, 15] {
+        let mut seen = vec![0u32; obs_dim(k)];
+        for p in observation_layout(k) {
+            for i in 0..p.count {
+                seen[p.start + i * p.stride] += 1;
+            }
+        }
+        assert!(seen.iter().all(|&c| c == 1), "K = {k}: {seen:?}");
+        let acts: usize = action_layout(k).iter().map(|p| p.count).sum();
+        assert_eq!(acts, k + 4);
+    }
+    let params = uav_isac::SystemParams {
+        k_users: 4,
+        ..Default::default()
+    };
+    let mut env = uav_isac::env::IsacEnv::new(params.clone()).unwrap();
+    let mut obs = env.reset_vec(101);
+    for _ in 0..7 {
+        obs = env
+            .step_vec(&[0.3, -0.2, 0.1, 0.5, -0.5, 0.2, 0.9, 0.0])
+            .unwrap()
+            .0;
+    }
+    let part = |name: &str| {
+        let p = observation_layout(4)
+            .into_iter()
+            .find(|p| p.name == name)
+            .unwrap();
+        (0..p.count)
+            .map(|i| obs[p.start + i * p.stride])
+            .collect::<Vec<f32>>()
+    };
+    let uav = env.uav();
+    assert_eq!(
+        part("uav_xy"),
+        vec![
+            scale_coord(uav[0], params.area_m) as f32,
+            scale_coord(uav[1], params.area_m) as f32
+        ]
+    );
+    let aoi: Vec<f32> = env.aoi().iter().map(|&a| a as f32 / 10.0).collect();
+    assert_eq!(part("user_aoi"), aoi);
+    assert_eq!(part("slot_fraction"), vec![7.0 / params.n_slots as f32]);
+}

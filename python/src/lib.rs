@@ -511,6 +511,119 @@ fn evaluate<'py>(
     Ok(out)
 }
 
+/// Evaluates `policy`, any callable from an observation (a float32 numpy array) to an action
+/// (K + 4 numbers), on episodes 100, 101, … as `evaluate` does a scheme, through the same
+/// episode loop; returns the same table, its `scheme` column `scheme`. A result of the wrong
+/// length, a non-finite entry or an exception raised by `policy` is one `ValueError` naming
+/// the episode and the slot (the policy's exception as its cause).
+#[pyfunction]
+#[pyo3(signature = (policy, scheme, episodes=100, **params))]
+fn evaluate_callable<'py>(
+    py: Python<'py>,
+    policy: &Bound<'py, PyAny>,
+    scheme: &str,
+    episodes: usize,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    if !(1..=100_000).contains(&episodes) {
+        return Err(PyValueError::new_err(format!(
+            "invalid episodes = {episodes}: valid range 1..=100000"
+        )));
+    }
+    let p = resolve(SystemParams::default(), params)?;
+    let mut env = IsacEnv::new(p).map_err(py_err)?;
+    let (obs_dim, act_dim) = (env.obs_dim(), env.act_dim());
+    let mut obs = vec![0.0f32; obs_dim];
+    let mut stats = Vec::with_capacity(episodes);
+    for seed in uav_isac::episode::eval_seeds(episodes) {
+        // The policy's own failure, kept whole for the exception's cause.
+        let mut failure: Option<(usize, PyErr)> = None;
+        let result = uav_isac::episode::run_episode_with(
+            &mut env,
+            seed,
+            &mut |env, d| {
+                let slot = env.slots_done();
+                let fail = |failure: &mut Option<(usize, PyErr)>, e: PyErr| {
+                    *failure = Some((slot, e));
+                    uav_isac::Error::param("policy", "the callable", "failed")
+                };
+                env.observe(&mut obs);
+                let out = policy
+                    .call1((obs.clone().into_pyarray(py),))
+                    .map_err(|e| fail(&mut failure, e))?;
+                let action: Vec<f32> = out.extract().map_err(|_| {
+                    let e = PyValueError::new_err(format!(
+                        "returned {}, not a sequence of {act_dim} numbers",
+                        out.get_type()
+                            .name()
+                            .map(|n| n.to_string())
+                            .unwrap_or_default()
+                    ));
+                    fail(&mut failure, e)
+                })?;
+                if action.len() != act_dim {
+                    let e = PyValueError::new_err(format!(
+                        "returned {} numbers; the action has K + 4 = {act_dim}",
+                        action.len()
+                    ));
+                    return Err(fail(&mut failure, e));
+                }
+                if let Some(i) = action.iter().position(|a| !a.is_finite()) {
+                    let e = PyValueError::new_err(format!(
+                        "returned a non-finite entry {} at index {i}",
+                        action[i]
+                    ));
+                    return Err(fail(&mut failure, e));
+                }
+                env.action_to_decision(&action, d)
+            },
+            |_| {},
+        );
+        match (result, failure) {
+            (Ok(s), _) => stats.push(s),
+            (Err(_), Some((slot, cause))) => {
+                let e = PyValueError::new_err(format!(
+                    "policy failed at evaluation episode seed {seed}, slot {slot}: {}",
+                    cause.value(py)
+                ));
+                e.set_cause(py, Some(cause));
+                return Err(e);
+            }
+            (Err(e), None) => {
+                return Err(PyValueError::new_err(format!(
+                    "evaluation episode seed {seed}: {e}"
+                )))
+            }
+        }
+    }
+    let out = PyDict::new(py);
+    out.set_item("scheme", vec![scheme; stats.len()])?;
+    out.set_item("seed", stats.iter().map(|s| s.seed).collect::<Vec<_>>())?;
+    for (name, values) in episode_columns(&stats) {
+        out.set_item(name, values)?;
+    }
+    Ok(out)
+}
+
+/// The observation's layout at `k_users`: (name, start, count, stride, doc) for each part, in
+/// order; entries `start + i * stride` for i < count.
+#[pyfunction]
+fn observation_layout(k_users: usize) -> Vec<(&'static str, usize, usize, usize, &'static str)> {
+    uav_isac::env::observation::observation_layout(k_users)
+        .into_iter()
+        .map(|p| (p.name, p.start, p.count, p.stride, p.doc))
+        .collect()
+}
+
+/// The action's layout at `k_users`, as [`observation_layout`].
+#[pyfunction]
+fn action_layout(k_users: usize) -> Vec<(&'static str, usize, usize, usize, &'static str)> {
+    uav_isac::env::observation::action_layout(k_users)
+        .into_iter()
+        .map(|p| (p.name, p.start, p.count, p.stride, p.doc))
+        .collect()
+}
+
 /// The registered schemes, in legend order.
 #[pyfunction]
 fn schemes() -> Vec<&'static str> {
@@ -529,6 +642,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<VecEnv>()?;
     m.add_class::<PolicyHandle>()?;
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate_callable, m)?)?;
+    m.add_function(wrap_pyfunction!(observation_layout, m)?)?;
+    m.add_function(wrap_pyfunction!(action_layout, m)?)?;
     m.add_function(wrap_pyfunction!(schemes, m)?)?;
     m.add_function(wrap_pyfunction!(parameters, m)?)?;
     Ok(())

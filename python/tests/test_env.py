@@ -211,3 +211,68 @@ def test_the_vector_env_renders_one_frame_per_sub_environment():
     assert all(f.dtype == np.uint8 and f.ndim == 3 for f in frames)
     assert not np.array_equal(frames[0], frames[1])
     assert uav_isac.IsacVectorEnv(2).render() is None
+
+
+def test_the_layouts_name_every_entry_and_the_observation_means_what_they_say():
+    k = 5
+    env = uav_isac.IsacEnv(k_users=k)
+    layout = uav_isac.obs_layout(k)
+    covered = sorted(i for s in layout.values() for i in range(env.observation_space.shape[0])[s])
+    assert covered == list(range(env.observation_space.shape[0]))
+    assert sum(len(range(k + 4)[s]) for s in uav_isac.action_layout(k).values()) == k + 4
+    obs, _ = env.reset(seed=100)
+    for _ in range(6):
+        obs, _, _, _, info = env.step(env.action_space.sample())
+    assert obs[layout["user_aoi"]].shape == (k,)
+    assert np.allclose(obs[layout["user_aoi"]], np.asarray(info["aoi"]) / 10.0)
+    assert np.isclose(obs[layout["slot_fraction"]][0], 6 / 60)  # n_slots = 60, Table I
+    assert set(uav_isac.obs_layout_docs(k)) == set(layout) | set(uav_isac.action_layout(k))
+
+
+def test_evaluate_takes_a_callable_or_a_predict_object_on_the_same_episodes(tmp_path):
+    run_dir = tmp_path / "run"
+    run("train", "--algo", "sac", "--episodes", "3", "--seed", "1", "--set", "n_slots=10",
+        "--hp", "hidden=[16,16]", "--hp", "learning_starts=10", "--hp", "batch_size=8",
+        "--progress", "never", "--out", str(run_dir))
+    reference = uav_isac.evaluate(str(run_dir), episodes=4, n_slots=10)
+    policy = uav_isac.Policy("sac", str(run_dir))
+
+    class Predictor:  # Stable-Baselines3's interface
+        def predict(self, obs, deterministic=False):
+            assert deterministic
+            return policy.act(obs), None
+
+    for agent in (policy.act, Predictor()):
+        ours = uav_isac.evaluate(agent, episodes=4, scheme="mine", n_slots=10)
+        assert ours["scheme"].to_list() == ["mine"] * 4
+        for c in reference.columns:
+            if c != "scheme":
+                assert np.array_equal(ours[c].to_numpy(), reference[c].to_numpy()), c
+
+
+@pytest.mark.parametrize(
+    "bad, needle",
+    [
+        (lambda obs: np.zeros(3, dtype=np.float32), "returned 3 numbers; the action has K + 4 = 10"),
+        (lambda obs: np.full(10, np.nan, dtype=np.float32), "non-finite"),
+        (lambda obs: "left", "not a sequence"),
+    ],
+)
+def test_a_bad_callable_is_one_error_naming_episode_and_slot(bad, needle):
+    with pytest.raises(ValueError, match="episode seed 100, slot 0") as e:
+        uav_isac.evaluate(bad, episodes=2)
+    assert needle in str(e.value)
+
+
+def test_an_exception_in_the_callable_is_the_cause(tmp_path):
+    calls = []
+
+    def flaky(obs):
+        calls.append(1)
+        if len(calls) == 4:
+            raise RuntimeError("boom")
+        return np.zeros(10, dtype=np.float32)
+
+    with pytest.raises(ValueError, match="episode seed 100, slot 3: boom") as e:
+        uav_isac.evaluate(flaky, episodes=2)
+    assert isinstance(e.value.__cause__, RuntimeError)

@@ -11,29 +11,53 @@ units); an invalid value raises ``ValueError`` with the command line's message.
 from gymnasium.envs.registration import register
 
 from ._core import Policy, parameters, schemes
+from ._core import action_layout as _action_layout
 from ._core import evaluate as _evaluate
+from ._core import evaluate_callable as _evaluate_callable
+from ._core import observation_layout as _observation_layout
 from .env import IsacEnv, IsacVectorEnv
 
-__all__ = ["IsacEnv", "IsacVectorEnv", "Policy", "evaluate", "parameters", "schemes"]
+__all__ = [
+    "IsacEnv",
+    "IsacVectorEnv",
+    "Policy",
+    "action_layout",
+    "evaluate",
+    "obs_layout",
+    "parameters",
+    "schemes",
+]
 
 register(id="uav_isac/Isac-v0", entry_point="uav_isac.env:IsacEnv")
 
 
-def evaluate(scheme_or_run_dir, episodes=100, threads=None, **params):
-    """Evaluate a scheme name (``"kf-greedy"``) or a run directory written by ``uav-isac train``
-    on the evaluation episodes 100, 101, ... exactly as ``uav-isac evaluate --out`` does.
+def _slices(parts):
+    return {name: slice(start, start + count * stride, stride) for name, start, count, stride, _ in parts}
 
-    Returns the per-episode table (scheme, seed, mean_aoi, mean_sinr_db, mean_snr_p_db,
-    frac_sensed, frac_sinr_ok, episode_return) as a polars DataFrame, else a pandas one, else a
-    dict of lists when neither is installed.
-    """
-    import os
 
-    scheme, run_dir = str(scheme_or_run_dir), None
-    if os.path.isdir(scheme):
-        run_dir = scheme
-        scheme = _algo_of_run(run_dir)
-    table = _evaluate(scheme, run_dir, episodes, threads, **params)
+def obs_layout(k_users):
+    """The observation's named parts at ``k_users`` users: a dict of name -> ``slice``, so
+    ``obs[layout["user_aoi"]]`` is the K users' scaled ages. Per-user features are strided
+    slices (user k's five features are consecutive). Names, in order: ``uav_xy``,
+    ``user_distance``, ``user_azimuth``, ``user_elevation``, ``user_sinr_margin``,
+    ``user_aoi``, ``kf_xy``, ``kf_velocity``, ``snr_p_margin``, ``kf_variance``,
+    ``kf_variance_total``, ``mean_aoi``, ``slot_fraction`` (scalings: docs/MODEL.md,
+    "Observation scaling"; ``obs_layout_docs`` says each in words)."""
+    return _slices(_observation_layout(k_users))
+
+
+def action_layout(k_users):
+    """The action's K + 4 parts at ``k_users`` users, as ``obs_layout``: ``move`` (2),
+    ``sense_logit`` (1), ``user_logits`` (K), ``schedule_threshold`` (1), each in [-1, 1]."""
+    return _slices(_action_layout(k_users))
+
+
+def obs_layout_docs(k_users):
+    """What each part of ``obs_layout`` (and ``action_layout``) holds, in words."""
+    return {name: doc for name, _, _, _, doc in _observation_layout(k_users) + _action_layout(k_users)}
+
+
+def _table(table):
     try:
         import polars
 
@@ -46,6 +70,33 @@ def evaluate(scheme_or_run_dir, episodes=100, threads=None, **params):
         return pandas.DataFrame(table)
     except ImportError:
         return table
+
+
+def evaluate(policy, episodes=100, threads=None, scheme=None, **params):
+    """Evaluate on the evaluation episodes 100, 101, ... exactly as ``uav-isac evaluate --out``
+    does: ``policy`` is a scheme name (``"kf-greedy"``), a run directory written by
+    ``uav-isac train``, any callable ``obs -> action`` (a float32 array of ``obs_layout`` in,
+    K + 4 numbers of ``action_layout`` out), or any object with Stable-Baselines3's
+    ``predict(obs, deterministic=True)``.
+
+    Returns the per-episode table (scheme, seed, mean_aoi, mean_sinr_db, mean_snr_p_db,
+    frac_sensed, frac_sinr_ok, episode_return) as a polars DataFrame, else a pandas one, else a
+    dict of lists when neither is installed. ``scheme`` names a callable's rows (default
+    ``"custom"``). A callable that raises, returns the wrong length or a non-finite number
+    raises one ``ValueError`` naming the episode and the slot.
+    """
+    import os
+
+    if hasattr(policy, "predict") and not isinstance(policy, Policy):
+        model = policy
+        policy = lambda obs: model.predict(obs, deterministic=True)[0]  # noqa: E731
+    if callable(policy):
+        return _table(_evaluate_callable(policy, scheme or "custom", episodes, **params))
+    name, run_dir = str(policy), None
+    if os.path.isdir(name):
+        run_dir = name
+        name = _algo_of_run(run_dir)
+    return _table(_evaluate(name, run_dir, episodes, threads, **params))
 
 
 def _algo_of_run(run_dir):

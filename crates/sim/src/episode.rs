@@ -41,16 +41,36 @@ pub fn run_episode(
     env: &mut IsacEnv,
     policy: &mut dyn Policy,
     seed: u64,
+    on_slot: impl FnMut(&IsacEnv),
+) -> Result<EpisodeStats> {
+    policy.reset(seed);
+    run_episode_with(
+        env,
+        seed,
+        &mut |env, d| {
+            policy.decide(env, d);
+            Ok(())
+        },
+        on_slot,
+    )
+}
+
+/// Runs episode `seed` with decisions from `decide` (which may fail: a policy outside Rust,
+/// such as a Python callable) and returns its statistics; `on_slot` sees the environment after
+/// each slot. The one definition of what an evaluation episode reports.
+pub fn run_episode_with(
+    env: &mut IsacEnv,
+    seed: u64,
+    decide: &mut dyn FnMut(&IsacEnv, &mut Decision) -> Result<()>,
     mut on_slot: impl FnMut(&IsacEnv),
 ) -> Result<EpisodeStats> {
     env.reset_episode(seed);
-    policy.reset(seed);
     let k = env.params().k_users;
     let gamma_th = env.derived().gamma_th;
     let mut d = Decision::new(k);
     let (mut sinr_sum, mut snr_sum, mut sensed, mut ok, mut ret) = (0.0, 0.0, 0usize, 0usize, 0.0);
     while !env.done() {
-        policy.decide(env, &mut d);
+        decide(env, &mut d)?;
         let out = env.step_decision(&d)?;
         let info = env.info();
         if !out.reward.is_finite() {

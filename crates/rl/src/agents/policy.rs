@@ -170,7 +170,8 @@ impl RunConfig {
                 ));
             }
         }
-        self.learner.validate()
+        // The values only: a policy is evaluated in f32 on any CPU, whatever it trained at.
+        self.learner.validate_values()
     }
 }
 

@@ -37,3 +37,119 @@ pub fn scale_variance(var: f64) -> f64 {
 pub fn scale_aoi(aoi: f64) -> f64 {
     aoi / 10.0
 }
+
+/// A named part of a flat vector: `count` entries at `start`, `start + stride`, … (stride 1:
+/// consecutive). Per-user features of the observation are strided: user k's five features
+/// are consecutive, so feature j of every user is `start = 2 + j`, `stride = 5`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Part {
+    pub name: &'static str,
+    pub start: usize,
+    pub count: usize,
+    pub stride: usize,
+    /// What the entries mean and how they are scaled.
+    pub doc: &'static str,
+}
+
+/// The per-user features in [`crate::env::IsacEnv::observe`]'s order.
+pub const USER_FEATURES: [(&str, &str); 5] = [
+    ("user_distance", "3-D distance UAV–user / area side"),
+    ("user_azimuth", "azimuth ψ_k / π"),
+    ("user_elevation", "elevation ϑ_k / (π/2)"),
+    (
+        "user_sinr_margin",
+        "(Γ_k[dB] − Γ_th[dB]) / 10 of the last slot, clipped to ±3",
+    ),
+    ("user_aoi", "AoI Δ_k / 10"),
+];
+
+/// The observation's layout at K users, in [`crate::env::IsacEnv::observe`]'s order (the
+/// Python package's `obs_layout`); the parts cover each of the 5K + 14 entries once.
+pub fn observation_layout(k_users: usize) -> Vec<Part> {
+    let one = |name, start, count, doc| Part {
+        name,
+        start,
+        count,
+        stride: 1,
+        doc,
+    };
+    let mut parts = vec![one("uav_xy", 0, 2, "UAV position, 2x/area − 1")];
+    for (j, (name, doc)) in USER_FEATURES.iter().enumerate() {
+        parts.push(Part {
+            name,
+            start: 2 + j,
+            count: k_users,
+            stride: USER_FEATURES.len(),
+            doc,
+        });
+    }
+    let s = 2 + USER_FEATURES.len() * k_users;
+    parts.extend([
+        one(
+            "kf_xy",
+            s,
+            2,
+            "Kalman position estimate of the target, 2x/area − 1",
+        ),
+        one(
+            "kf_velocity",
+            s + 2,
+            2,
+            "Kalman velocity estimate / V_max^T",
+        ),
+        one(
+            "snr_p_margin",
+            s + 4,
+            1,
+            "(SNR_p[dB] − SNR_th[dB]) / 10 of the last slot, clipped",
+        ),
+        one(
+            "kf_variance",
+            s + 5,
+            4,
+            "log10 of the Kalman covariance's diagonal / 2, clipped",
+        ),
+        one(
+            "kf_variance_total",
+            s + 9,
+            1,
+            "log10 of the covariance's trace / 2, clipped",
+        ),
+        one("mean_aoi", s + 10, 1, "mean AoI over users / 10"),
+        one("slot_fraction", s + 11, 1, "slots completed / N"),
+    ]);
+    debug_assert_eq!(s + 12, obs_dim(k_users));
+    parts
+}
+
+/// The action's layout at K users (docs/MODEL.md, "Action"): K + 4 entries in [−1, 1].
+pub fn action_layout(k_users: usize) -> Vec<Part> {
+    let one = |name, start, count, doc| Part {
+        name,
+        start,
+        count,
+        stride: 1,
+        doc,
+    };
+    vec![
+        one(
+            "move",
+            0,
+            2,
+            "UAV displacement / (v_max δt), clipped to the disc",
+        ),
+        one("sense_logit", 2, 1, "sensing logit ℓ_T / logit_scale"),
+        one(
+            "user_logits",
+            3,
+            k_users,
+            "users' power logits ℓ_k / logit_scale",
+        ),
+        one(
+            "schedule_threshold",
+            3 + k_users,
+            1,
+            "scheduling threshold τ / logit_scale",
+        ),
+    ]
+}
