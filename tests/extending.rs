@@ -1,4 +1,4 @@
-//! The README's "How to add…" lists, checked: a forgotten file in any of them fails a test here
+//! The "How to add…" lists of docs/EXTENDING.md, checked: a forgotten file in any of them fails a test here
 //! that names what is missing, and a learner of a third kind plugs into the one training driver
 //! (validation, keep-best, checkpoints) without a loop of its own.
 

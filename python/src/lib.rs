@@ -608,17 +608,21 @@ fn evaluate_callable<'py>(
 /// The observation's layout at `k_users`: (name, start, count, stride, doc) for each part, in
 /// order; entries `start + i * stride` for i < count.
 #[pyfunction]
-fn observation_layout(k_users: usize) -> Vec<(&'static str, usize, usize, usize, &'static str)> {
-    uav_isac::env::observation::observation_layout(k_users)
-        .into_iter()
-        .map(|p| (p.name, p.start, p.count, p.stride, p.doc))
-        .collect()
+fn observation_layout(k_users: usize) -> Vec<LayoutRow> {
+    layout_rows(uav_isac::env::observation::observation_layout(k_users))
 }
 
 /// The action's layout at `k_users`, as [`observation_layout`].
 #[pyfunction]
-fn action_layout(k_users: usize) -> Vec<(&'static str, usize, usize, usize, &'static str)> {
-    uav_isac::env::observation::action_layout(k_users)
+fn action_layout(k_users: usize) -> Vec<LayoutRow> {
+    layout_rows(uav_isac::env::observation::action_layout(k_users))
+}
+
+/// A layout part as Python sees it: (name, start, count, stride, doc).
+type LayoutRow = (&'static str, usize, usize, usize, &'static str);
+
+fn layout_rows(parts: Vec<uav_isac::env::observation::Part>) -> Vec<LayoutRow> {
+    parts
         .into_iter()
         .map(|p| (p.name, p.start, p.count, p.stride, p.doc))
         .collect()

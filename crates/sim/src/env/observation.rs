@@ -51,6 +51,19 @@ pub struct Part {
     pub doc: &'static str,
 }
 
+impl Part {
+    /// `count` consecutive entries at `start`.
+    const fn run(name: &'static str, start: usize, count: usize, doc: &'static str) -> Self {
+        Part {
+            name,
+            start,
+            count,
+            stride: 1,
+            doc,
+        }
+    }
+}
+
 /// The per-user features in [`crate::env::IsacEnv::observe`]'s order.
 pub const USER_FEATURES: [(&str, &str); 5] = [
     ("user_distance", "3-D distance UAV–user / area side"),
@@ -66,14 +79,7 @@ pub const USER_FEATURES: [(&str, &str); 5] = [
 /// The observation's layout at K users, in [`crate::env::IsacEnv::observe`]'s order (the
 /// Python package's `obs_layout`); the parts cover each of the 5K + 14 entries once.
 pub fn observation_layout(k_users: usize) -> Vec<Part> {
-    let one = |name, start, count, doc| Part {
-        name,
-        start,
-        count,
-        stride: 1,
-        doc,
-    };
-    let mut parts = vec![one("uav_xy", 0, 2, "UAV position, 2x/area − 1")];
+    let mut parts = vec![Part::run("uav_xy", 0, 2, "UAV position, 2x/area − 1")];
     for (j, (name, doc)) in USER_FEATURES.iter().enumerate() {
         parts.push(Part {
             name,
@@ -85,38 +91,38 @@ pub fn observation_layout(k_users: usize) -> Vec<Part> {
     }
     let s = 2 + USER_FEATURES.len() * k_users;
     parts.extend([
-        one(
+        Part::run(
             "kf_xy",
             s,
             2,
             "Kalman position estimate of the target, 2x/area − 1",
         ),
-        one(
+        Part::run(
             "kf_velocity",
             s + 2,
             2,
             "Kalman velocity estimate / V_max^T",
         ),
-        one(
+        Part::run(
             "snr_p_margin",
             s + 4,
             1,
             "(SNR_p[dB] − SNR_th[dB]) / 10 of the last slot, clipped",
         ),
-        one(
+        Part::run(
             "kf_variance",
             s + 5,
             4,
             "log10 of the Kalman covariance's diagonal / 2, clipped",
         ),
-        one(
+        Part::run(
             "kf_variance_total",
             s + 9,
             1,
             "log10 of the covariance's trace / 2, clipped",
         ),
-        one("mean_aoi", s + 10, 1, "mean AoI over users / 10"),
-        one("slot_fraction", s + 11, 1, "slots completed / N"),
+        Part::run("mean_aoi", s + 10, 1, "mean AoI over users / 10"),
+        Part::run("slot_fraction", s + 11, 1, "slots completed / N"),
     ]);
     debug_assert_eq!(s + 12, obs_dim(k_users));
     parts
@@ -124,28 +130,21 @@ pub fn observation_layout(k_users: usize) -> Vec<Part> {
 
 /// The action's layout at K users (docs/MODEL.md, "Action"): K + 4 entries in [−1, 1].
 pub fn action_layout(k_users: usize) -> Vec<Part> {
-    let one = |name, start, count, doc| Part {
-        name,
-        start,
-        count,
-        stride: 1,
-        doc,
-    };
     vec![
-        one(
+        Part::run(
             "move",
             0,
             2,
             "UAV displacement / (v_max δt), clipped to the disc",
         ),
-        one("sense_logit", 2, 1, "sensing logit ℓ_T / logit_scale"),
-        one(
+        Part::run("sense_logit", 2, 1, "sensing logit ℓ_T / logit_scale"),
+        Part::run(
             "user_logits",
             3,
             k_users,
             "users' power logits ℓ_k / logit_scale",
         ),
-        one(
+        Part::run(
             "schedule_threshold",
             3 + k_users,
             1,
