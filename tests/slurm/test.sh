@@ -130,10 +130,9 @@ if ls "$WORK"/train-slurm/runs/*/checkpoint.safetensors >/dev/null 2>&1; then
   fail "checkpoint left after the run finished"
 fi
 # Job files also record their run's cost in seconds (metadata `cost_s`, machine-dependent), so
-# the comparison is of the merged tables, which hold every job's data.
-for t in "$WORK"/train-local/slurmresume*.parquet; do
-  rel="${t#"$WORK"/train-local/}"
-  cmp "$t" "$WORK/train-slurm/$rel" || fail "$rel differs from the uninterrupted local run"
-done
-ok "(c) stopped at $(grep -o 'interrupted after episode [0-9]*' "$LOGS"/task_*.out | head -1 | grep -o '[0-9]*$') of 600 episodes, requeued, resumed, result byte-identical"
+# the comparison is of the merged tables, which hold every job's data: bit for bit, with every
+# metadata entry but the commit they were merged at (`uav-isac verify --against`).
+"$BIN" verify --results "$WORK/train-local" --against "$WORK/train-slurm" \
+  || fail "the merged tables differ from the uninterrupted local run"
+ok "(c) stopped at $(grep -o 'interrupted after episode [0-9]*' "$LOGS"/task_*.out | head -1 | grep -o '[0-9]*$') of 600 episodes, requeued, resumed, result bit-identical (verify --against)"
 echo "slurm test passed"
