@@ -138,7 +138,12 @@ fn verify_reruns_jobs_bit_for_bit_and_catches_changes() {
     assert!(o.status.success(), "{}", text(&o));
     // A budget smaller than any recorded cost draws nothing.
     let o = verify(&results, &["--budget-s", "1e-12"]);
-    assert!(text(&o).contains("eligible=0"), "{}", text(&o));
+    assert!(!o.status.success(), "verifying nothing is not a success");
+    assert!(
+        text(&o).contains("eligible=0") && text(&o).contains("nothing to verify"),
+        "{}",
+        text(&o)
+    );
 
     // One evaluation's file replaced by another's: a difference, named, non-zero exit.
     let evals: Vec<PathBuf> = job_files(&results)

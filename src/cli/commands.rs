@@ -618,6 +618,15 @@ pub fn verify(a: VerifyArgs) -> Result<()> {
             ))
         );
         let eligible: Vec<String> = eligible.into_iter().cloned().collect();
+        // A check that reran nothing has confirmed nothing: say so, and fail.
+        anyhow::ensure!(
+            !eligible.is_empty() && sample > 0,
+            "nothing to verify: {} of {} done job(s) of {} are eligible{} and --sample is {sample}",
+            eligible.len(),
+            done.len(),
+            results.display(),
+            budget_s.map_or(String::new(), |b| format!(" at --budget-s {b}"))
+        );
         draw(&eligible, sample, seed)
     } else {
         jobs
