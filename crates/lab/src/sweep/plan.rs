@@ -67,13 +67,11 @@ fn recorded_costs(layout: &Layout) -> BTreeMap<CostKey, Vec<f64>> {
         let (Some(spec), Some(cost)) = (get(meta::JOB_SPEC), get(meta::COST_S)) else {
             continue;
         };
-        let (Ok(spec), Ok(cost)) = (
-            serde_yaml::from_str::<serde_yaml::Value>(&spec),
-            cost.parse::<f64>(),
-        ) else {
+        let (Ok(spec), Ok(cost)) = (uav_isac_sim::yaml::parse_value(&spec), cost.parse::<f64>())
+        else {
             continue;
         };
-        let text = |v: &serde_yaml::Value| v.as_str().unwrap_or_default().to_string();
+        let text = |v: &uav_isac_sim::yaml::Value| v.as_str().unwrap_or_default().to_string();
         let key = key_of(
             &text(&spec["kind"]),
             &text(&spec["scheme"]),

@@ -2,9 +2,10 @@
 //! backward passes over flat `f32` parameter buffers, and optimisers that update those buffers
 //! in place. No autograd graph is built: each phase of an update computes exactly the gradients
 //! it needs. Matrix products go through the `gemm` crate (the kernels candle uses on CPU), or
-//! in bf16 through the AMX kernel of `amx.rs` when a network's [`Precision`] asks for it;
-//! candle is the tensor and serialisation layer (safetensors) and the reference the gradients
-//! are tested against.
+//! in bf16 through the AMX kernel of `amx.rs` when a network's [`Precision`] asks for it.
+//! Tensors are read and written with the `safetensors` crate (byte for byte as candle writes
+//! them); candle itself is not used here, only as the reference the gradients are tested
+//! against (`tests/gradients.rs`).
 
 #[cfg(target_arch = "x86_64")]
 pub mod amx;
