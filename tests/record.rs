@@ -343,11 +343,22 @@ fn figures_draws_what_exists_names_what_is_missing_and_marks_the_profile() {
 }
 
 #[test]
-fn the_committed_record_figures_carry_no_profile_mark() {
-    // The quick record is the reference: its figures must not be marked as another profile.
+fn the_committed_figures_say_which_profile_they_show() {
+    // The quick record is the reference: unmarked. The paper-budget figures say so; their
+    // tables predate the `profile` entry, so it is inferred from their job ids.
     let svg = std::fs::read_to_string(root().join("figures/aoi_vs_users.svg")).unwrap();
     assert!(
         !svg.contains("profile: "),
         "figures/aoi_vs_users.svg is marked"
+    );
+    let table = root().join("results/paper/users.parquet");
+    assert_eq!(
+        uav_isac::sweep::collect::table_profile(&table).as_deref(),
+        Some("paper-bf16")
+    );
+    let svg = std::fs::read_to_string(root().join("figures/paper/aoi_vs_users.svg")).unwrap();
+    assert!(
+        svg.contains("profile: paper-bf16"),
+        "figures/paper/aoi_vs_users.svg is unmarked"
     );
 }

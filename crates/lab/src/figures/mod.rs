@@ -93,15 +93,15 @@ pub struct Rendered {
     pub skipped: Vec<(&'static str, Error)>,
 }
 
-/// The profile a sweep's tables in `results` were made at (their `profile` metadata), when
-/// it is not the committed record's `quick`: the note a figure drawn from them carries.
+/// The profile a sweep's tables in `results` hold ([`crate::sweep::collect::table_profile`]),
+/// when it is not the committed record's `quick`: the note a figure drawn from them carries.
 fn profile_note(results: &Path, sweep: &str) -> Option<String> {
-    use crate::results::{meta, parquet::read_parquet_metadata, SweepTable};
+    use crate::results::SweepTable;
     SweepTable::ALL
         .iter()
         .map(|t| t.path(results, sweep))
         .filter(|p| p.exists())
-        .find_map(|p| read_parquet_metadata(&p, meta::PROFILE).ok().flatten())
+        .find_map(|p| crate::sweep::collect::table_profile(&p))
         .filter(|p| p != "quick")
         .map(|p| format!("profile: {p}"))
 }

@@ -145,3 +145,35 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
     }
     Ok(out)
 }
+
+/// The profile whose jobs `table` (a merged table) holds: its `profile` metadata, or, for a
+/// table merged before that entry existed, the one profile at which the sweep specification it
+/// records expands to every job id in it (None when several do — a table of baselines alone is
+/// the same at every profile with the same evaluation episodes — or none does).
+pub fn table_profile(table: &std::path::Path) -> Option<String> {
+    use crate::results::parquet::{read_parquet, read_parquet_metadata};
+    if let Some(p) = read_parquet_metadata(table, meta::PROFILE).ok().flatten() {
+        return Some(p);
+    }
+    let spec = read_parquet_metadata(table, meta::SWEEP_SPEC)
+        .ok()
+        .flatten()?;
+    let sweep = super::SweepFile::from_str(&spec, &table.display().to_string()).ok()?;
+    let df = read_parquet(table).ok()?;
+    let ids: std::collections::BTreeSet<String> = df
+        .column(columns::JOB_ID)
+        .ok()?
+        .str()
+        .ok()?
+        .iter()
+        .flatten()
+        .map(str::to_string)
+        .collect();
+    let mut matching = sweep.profiles().into_keys().filter(|p| {
+        sweep
+            .expand(p, "")
+            .is_ok_and(|e| ids.iter().all(|id| e.jobs.iter().any(|j| &j.id == id)))
+    });
+    let first = matching.next()?;
+    matching.next().is_none().then_some(first)
+}
