@@ -29,6 +29,18 @@ pub enum JobKind {
     Snapshot,
 }
 
+impl JobKind {
+    /// The kind as job specifications write it (`train`, `eval`, `trace`, `snapshot`).
+    pub fn name(self) -> &'static str {
+        match self {
+            JobKind::Train => "train",
+            JobKind::Eval => "eval",
+            JobKind::Trace => "trace",
+            JobKind::Snapshot => "snapshot",
+        }
+    }
+}
+
 /// Everything that determines a job's result.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(into = "JobSpecForm")]
@@ -98,13 +110,12 @@ impl Job {
 
     /// A short human label: `train sac seed 0`, `eval kf-rand`.
     pub fn label(&self) -> String {
-        let kind = match self.spec.kind {
-            JobKind::Train => "train",
-            JobKind::Eval => "eval",
-            JobKind::Trace => "trace",
-            JobKind::Snapshot => "snapshot",
-        };
-        format!("{kind} {} seed {}", self.spec.scheme, self.spec.seed)
+        format!(
+            "{} {} seed {}",
+            self.spec.kind.name(),
+            self.spec.scheme,
+            self.spec.seed
+        )
     }
 }
 

@@ -42,15 +42,6 @@ fn key_of(kind: &str, scheme: &str, episodes: usize, k_users: Option<u64>) -> Co
     (kind.to_string(), scheme.to_string(), episodes, k_users)
 }
 
-fn kind_name(kind: JobKind) -> &'static str {
-    match kind {
-        JobKind::Train => "train",
-        JobKind::Eval => "eval",
-        JobKind::Trace => "trace",
-        JobKind::Snapshot => "snapshot",
-    }
-}
-
 /// The recorded costs of every done job of `layout` by cost key (jobs without a recorded cost
 /// or a readable specification left out).
 fn recorded_costs(layout: &Layout) -> BTreeMap<CostKey, Vec<f64>> {
@@ -118,7 +109,7 @@ pub fn plan(jobs: &[Job], layout: &Layout, force: bool) -> Plan {
         if job.spec.kind == JobKind::Train {
             p.pending_trainings += 1;
         }
-        let kind = kind_name(job.spec.kind);
+        let kind = job.spec.kind.name();
         let key = key_of(
             kind,
             &job.spec.scheme,
