@@ -9,6 +9,7 @@
 
 pub mod baselines;
 pub mod beamforming;
+pub mod bound;
 pub mod env;
 pub mod episode;
 pub mod error;

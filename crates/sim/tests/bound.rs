@@ -1,0 +1,148 @@
+//! The AoI lower bound against what policies reach: never above any non-learned scheme on
+//! every episode of several parameter points, and on tiny instances never above — and, where
+//! its relaxations are tight, equal to — the exact optimum over a discretised action set.
+
+use uav_isac_sim::baselines::{
+    kf_follow::KfFollow, kf_greedy::KfGreedy, kf_rand::KfRand, sags::Sags, Policy,
+};
+use uav_isac_sim::bound::{capacities, episode_bound, evaluate_bound, least_aoi};
+use uav_isac_sim::env::{Decision, IsacEnv};
+use uav_isac_sim::episode::{eval_seeds, evaluate};
+use uav_isac_sim::params::SystemParams;
+
+fn point(sets: &[&str]) -> SystemParams {
+    SystemParams::default().with_overrides(sets).unwrap()
+}
+
+fn baselines() -> Vec<(&'static str, fn() -> Box<dyn Policy>)> {
+    vec![
+        ("sags", || Box::new(Sags)),
+        ("kf-rand", || Box::new(KfRand::default())),
+        ("kf-follow", || Box::new(KfFollow)),
+        ("kf-greedy", || Box::new(KfGreedy::default())),
+    ]
+}
+
+/// The bound is ≥ 1 and ≤ every baseline's AoI on every episode, at the smoke sweep's points
+/// and at points where it is above the floor (few antennas, many users, a tight power budget).
+#[test]
+fn the_bound_is_below_every_baseline_on_every_episode() {
+    let points: Vec<(SystemParams, usize)> = vec![
+        (point(&["n_slots=10", "gamma_th_db=5", "mx=2", "my=2"]), 3),
+        (point(&["n_slots=10", "gamma_th_db=10", "mx=3", "my=3"]), 3),
+        (point(&["mx=2", "my=2"]), 8),
+        (point(&["k_users=30"]), 4),
+        (point(&["gamma_th_db=30", "k_users=9"]), 8),
+        (point(&["mx=1", "my=1", "k_users=4", "gamma_th_db=0"]), 8),
+    ];
+    let mut above_floor = 0;
+    for (params, episodes) in &points {
+        let seeds = eval_seeds(*episodes);
+        let bound = evaluate_bound(params, &seeds).unwrap();
+        for b in &bound {
+            assert!(b.mean_aoi >= 1.0, "seed {}: bound {}", b.seed, b.mean_aoi);
+            above_floor += (b.mean_aoi > 1.0) as usize;
+        }
+        for (name, make) in baselines() {
+            let stats = evaluate(params, &seeds, make).unwrap();
+            for (b, s) in bound.iter().zip(&stats) {
+                assert!(
+                    b.mean_aoi <= s.mean_aoi,
+                    "{name} seed {} at {params:?}: bound {} > {}",
+                    s.seed,
+                    b.mean_aoi,
+                    s.mean_aoi
+                );
+            }
+        }
+    }
+    assert!(above_floor >= 20, "only {above_floor} episodes above the floor");
+}
+
+/// The noise-limited capacity falls with the power budget and the UAV's reach grows it.
+#[test]
+fn capacities_grow_with_reach_and_fall_with_the_budget() {
+    let mut env = IsacEnv::new(point(&["gamma_th_db=35", "k_users=12"])).unwrap();
+    env.reset_episode(100);
+    let (p, dv) = (env.params().clone(), env.derived().clone());
+    let c = capacities(&p, &dv, env.uav(), env.users());
+    assert!(c.windows(2).all(|w| w[0] <= w[1]), "{c:?}");
+    assert!(c[0] < 12, "{c:?}");
+    let weak = point(&["gamma_th_db=35", "k_users=12", "p_max_dbm=10"]);
+    let cw = capacities(&weak, &weak.derived(), env.uav(), env.users());
+    assert!(cw.iter().zip(&c).all(|(a, b)| a <= b) && cw != c, "{cw:?} vs {c:?}");
+    let still = point(&["gamma_th_db=35", "k_users=12", "uav_speed_max_mps=0"]);
+    let cs = capacities(&still, &still.derived(), env.uav(), env.users());
+    assert!(cs.iter().all(|&x| x == cs[0]) && cs[0] == c[0], "{cs:?}");
+}
+
+/// The exact optimum of the episode over a discretised action set: every sequence of moves
+/// (stay or a full step along ±x, ±y), sensing logits and scheduled sets (equal logits),
+/// depth first; a branch stops once even AoI 1 in every remaining slot cannot beat `best`.
+fn exhaustive(env: &IsacEnv, actions: &[Decision], best: &mut f64) {
+    let (n, done) = (env.params().n_slots as f64, env.slots_done() as f64);
+    let sum = env.time_average_aoi() * done;
+    if (sum + (n - done)) / n >= *best {
+        return;
+    }
+    if env.done() {
+        *best = sum / n;
+        return;
+    }
+    for d in actions {
+        let mut e = env.clone();
+        e.step_decision(d).unwrap();
+        exhaustive(&e, actions, best);
+    }
+}
+
+fn action_grid(env: &IsacEnv) -> Vec<Decision> {
+    let k = env.params().k_users;
+    let step = env.derived().uav_step_max_m;
+    let moves = [[0.0, 0.0], [step, 0.0], [-step, 0.0], [0.0, step], [0.0, -step]];
+    let mut out = Vec::new();
+    for dp in moves {
+        for logit_target in [-3.0, 0.0, 3.0] {
+            for set in 1..(1u32 << k) {
+                let mut d = Decision::new(k);
+                d.dp_m = dp;
+                d.logit_target = logit_target;
+                for (i, l) in d.logits.iter_mut().enumerate() {
+                    *l = if set >> i & 1 == 1 { 0.0 } else { f64::NEG_INFINITY };
+                }
+                d.tau = 0.0;
+                out.push(d);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn on_tiny_instances_the_bound_is_the_exact_optimum_where_its_relaxations_are_tight() {
+    let users = "users_m=[[380, 350], [350, 390], [320, 330]]";
+    // (parameters, whether the derivation says the bound is reached: every slot can sense and
+    // c[n] users can decode together at some grid action).
+    let cases = [
+        (vec!["k_users=2", "n_slots=4", "mx=1", "my=1", "users_m=[[380, 350], [350, 390]]"], true),
+        (vec!["k_users=3", "n_slots=3", "mx=4", "my=4", users], true),
+        (vec!["k_users=3", "n_slots=3", "mx=1", "my=1", users, "gamma_th_db=0"], true),
+        (vec!["k_users=3", "n_slots=3", "mx=1", "my=1", users, "gamma_th_db=-5"], true),
+        (vec!["k_users=3", "n_slots=3", "mx=2", "my=1", users, "gamma_th_db=20"], false),
+    ];
+    for (sets, tight) in cases {
+        let params = point(&sets);
+        for seed in [100, 101] {
+            let mut env = IsacEnv::new(params.clone()).unwrap();
+            let (bound, c) = episode_bound(&mut env, seed);
+            env.reset_episode(seed);
+            let mut exact = f64::INFINITY;
+            exhaustive(&env, &action_grid(&env), &mut exact);
+            assert!(bound <= exact + 1e-12, "{sets:?} seed {seed}: bound {bound} > exact {exact}");
+            if tight {
+                assert!((exact - bound).abs() < 1e-12, "{sets:?} seed {seed}: bound {bound}, exact {exact}, c {c:?}");
+            }
+            assert_eq!(bound, least_aoi(params.k_users, &c));
+        }
+    }
+}
