@@ -425,7 +425,7 @@ impl PolicyHandle {
         let scheme: Scheme = scheme.parse().map_err(py_err)?;
         let actor = Actor::load(scheme, run_dir.as_deref()).map_err(py_err)?;
         Ok(PolicyHandle {
-            policy: std::sync::Mutex::new(actor.make()),
+            policy: std::sync::Mutex::new(actor.make().map_err(py_err)?),
             actor,
         })
     }

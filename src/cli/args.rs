@@ -98,7 +98,8 @@ pub struct ParamsArgs {
 /// Evaluate a scheme on the standard episodes (layout seeds 100, 101, ...).
 #[derive(Args)]
 pub struct EvaluateArgs {
-    /// Scheme: sags, kf-rand, kf-follow, or sac / a2c with --policy.
+    /// Scheme: sags, kf-rand, kf-follow, kf-greedy, kf-lookahead, bound (the lower bound), or
+    /// sac / a2c / rsac with --policy.
     #[arg(long)]
     pub scheme: Scheme,
     /// Run directory of a trained policy (for --scheme sac|a2c). Its training parameters

@@ -151,7 +151,7 @@ pub fn trace(a: TraceArgs) -> Result<()> {
     let actor = Actor::load(scheme, policy.as_deref())?;
     let params = p.resolve_over(actor.base_params())?;
     actor.check_params(&params)?;
-    let mut df = traces::trace_episode(&params, actor.make().as_mut(), seed)?;
+    let mut df = traces::trace_episode(&params, actor.make()?.as_mut(), seed)?;
     io::write_parquet(
         &out,
         &mut df,

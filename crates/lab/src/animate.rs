@@ -61,7 +61,7 @@ pub fn animate(
         actor.check_params(params)?;
         let mut env = IsacEnv::new(params.clone())?;
         env.reset_episode(seed);
-        let mut policy = actor.make();
+        let mut policy = actor.make()?;
         policy.reset(seed);
         let mut renderer = FrameRenderer::new(scheme.label(), scheme_style(*scheme).color);
         renderer.restart(&env);

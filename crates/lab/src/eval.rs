@@ -10,6 +10,7 @@ use crate::results::columns::eval as c;
 use crate::schemes::Scheme;
 use uav_isac_rl::agents::policy::LearnedPolicy;
 use uav_isac_sim::baselines::Policy;
+use uav_isac_sim::bound::evaluate_bound;
 use uav_isac_sim::episode::{eval_seeds, evaluate, EpisodeStats};
 use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
@@ -30,6 +31,8 @@ pub fn episode_columns(stats: &[EpisodeStats]) -> Vec<(&'static str, Vec<f64>)> 
 
 /// One row per episode: scheme, seed, mean_aoi, mean_sinr_db, mean_snr_p_db, frac_sensed,
 /// frac_sinr_ok, episode_return.
+/// A NaN statistic (one that has no meaning for the scheme, as the lower bound's SINR) is
+/// written as null.
 pub fn episodes_frame(scheme: &str, stats: &[EpisodeStats]) -> Result<DataFrame> {
     let mut columns = vec![
         Column::new(c::SCHEME.into(), vec![scheme; stats.len()]),
@@ -39,7 +42,13 @@ pub fn episodes_frame(scheme: &str, stats: &[EpisodeStats]) -> Result<DataFrame>
         ),
     ];
     for (name, values) in episode_columns(stats) {
-        columns.push(Column::new(name.into(), values));
+        columns.push(if values.iter().any(|v| v.is_nan()) {
+            let nullable: Vec<Option<f64>> =
+                values.iter().map(|v| (!v.is_nan()).then_some(*v)).collect();
+            Column::new(name.into(), nullable)
+        } else {
+            Column::new(name.into(), values)
+        });
     }
     DataFrame::new_infer_height(columns).map_err(|e| Error::table("<episodes>", e))
 }
@@ -121,18 +130,31 @@ impl Actor {
         }
     }
 
-    /// A fresh policy.
-    pub fn make(&self) -> Box<dyn Policy> {
+    /// A fresh policy (an error for the lower bound, which has none).
+    pub fn make(&self) -> Result<Box<dyn Policy>> {
         match self {
-            Actor::Baseline(s) => s.baseline().expect("a baseline scheme makes its policy"),
-            Actor::Learned { policy, .. } => Box::new(policy.clone()),
+            Actor::Baseline(s) => s.baseline(),
+            Actor::Learned { policy, .. } => Ok(Box::new(policy.clone())),
         }
     }
 
     /// Evaluates this actor on the evaluation episodes 100, 101, … at `params` (over the
-    /// current rayon pool; the result does not depend on its size).
+    /// current rayon pool; the result does not depend on its size). The lower bound's rows
+    /// come from `sim::bound`.
     pub fn evaluate(&self, params: &SystemParams, episodes: usize) -> Result<Vec<EpisodeStats>> {
         self.check_params(params)?;
-        evaluate(params, &eval_seeds(episodes), || self.make())
+        let seeds = eval_seeds(episodes);
+        match self {
+            Actor::Baseline(s) if s.is_bound() => evaluate_bound(params, &seeds),
+            Actor::Baseline(s) => {
+                let s = *s;
+                evaluate(params, &seeds, move || {
+                    s.baseline().expect("a baseline scheme makes its policy")
+                })
+            }
+            Actor::Learned { policy, .. } => {
+                evaluate(params, &seeds, || Box::new(policy.clone()) as Box<dyn Policy>)
+            }
+        }
     }
 }

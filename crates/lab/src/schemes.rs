@@ -22,6 +22,8 @@ pub enum Acts {
     Learned(Algo),
     /// A policy that needs no training.
     Baseline(fn() -> Box<dyn Policy>),
+    /// No policy: a proven lower bound on every policy's AoI per episode (`sim::bound`).
+    Bound,
 }
 
 /// One registered scheme.
@@ -35,7 +37,7 @@ pub struct SchemeDef {
 }
 
 /// Every scheme, in legend and table order.
-pub static REGISTRY: [SchemeDef; 7] = [
+pub static REGISTRY: [SchemeDef; 8] = [
     SchemeDef {
         name: "sac",
         label: "SAC (proposed)",
@@ -71,6 +73,11 @@ pub static REGISTRY: [SchemeDef; 7] = [
         label: "R-SAC (ours)",
         acts: Acts::Learned(Algo::Rsac),
     },
+    SchemeDef {
+        name: "bound",
+        label: "Lower bound",
+        acts: Acts::Bound,
+    },
 ];
 
 /// A registered scheme; compares and orders by its place in [`REGISTRY`].
@@ -95,8 +102,12 @@ impl Scheme {
     pub fn algo(self) -> Option<Algo> {
         match self.def().acts {
             Acts::Learned(a) => Some(a),
-            Acts::Baseline(_) => None,
+            Acts::Baseline(_) | Acts::Bound => None,
         }
+    }
+    /// The lower bound: evaluated like a baseline, but nothing acts, so it has no trace.
+    pub fn is_bound(self) -> bool {
+        matches!(self.def().acts, Acts::Bound)
     }
     pub fn is_learned(self) -> bool {
         self.algo().is_some()
@@ -109,6 +120,11 @@ impl Scheme {
                 "scheme",
                 self.name(),
                 "a learned scheme acts through a trained policy (--policy DIR)",
+            )),
+            Acts::Bound => Err(Error::param(
+                "scheme",
+                self.name(),
+                "the lower bound is not a policy: it has an evaluation, no trajectory",
             )),
         }
     }
@@ -207,7 +223,7 @@ mod tests {
             assert_eq!(Scheme::of_algo(algo).name(), algo.name());
         }
         for s in Scheme::all() {
-            assert_eq!(s.baseline().is_ok(), !s.is_learned(), "{s}");
+            assert_eq!(s.baseline().is_ok(), !s.is_learned() && !s.is_bound(), "{s}");
         }
         let e = "ppo".parse::<Scheme>().unwrap_err().to_string();
         assert!(e.contains("kf-greedy") && e.contains("sac"), "{e}");

@@ -180,6 +180,7 @@ pub fn aoi_vs_any_k(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<P
             },
             style: super::style::scheme_style(s),
             points: data[s.name()].clone(),
+            floor: s.is_bound(),
         })
         .collect();
     let users = Table::sweep_eval(results, "users")?;
@@ -192,6 +193,7 @@ pub fn aoi_vs_any_k(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<P
                 ..super::style::scheme_style(rsac)
             },
             points: per_k,
+            floor: false,
         });
     }
     both!(out, fig.name, |root| draw_series_vs(

@@ -204,13 +204,13 @@ pub fn run_job(
             episodes_frame(&spec.scheme, &stats)?
         }
         JobKind::Trace => {
-            let mut policy = actor_for(spec, layout)?.make();
+            let mut policy = actor_for(spec, layout)?.make()?;
             let df = crate::trace::trace_episode(&spec.params, policy.as_mut(), spec.seed)?;
             progress(1, 1);
             df
         }
         JobKind::Snapshot => {
-            let mut policy = actor_for(spec, layout)?.make();
+            let mut policy = actor_for(spec, layout)?.make()?;
             let df =
                 crate::trace::snapshot(&spec.params, policy.as_mut(), spec.seed, spec.episodes)?;
             progress(1, 1);

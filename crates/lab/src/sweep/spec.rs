@@ -548,7 +548,9 @@ impl SweepFile {
                         depends_on: depends_on.clone(),
                     });
                     push(eval, &point, &mut jobs);
-                    for &ts in &self.trace_seeds {
+                    // The lower bound has an evaluation only: nothing acts, so no trajectory.
+                    let trace_seeds: &[u64] = if parsed.is_bound() { &[] } else { &self.trace_seeds };
+                    for &ts in trace_seeds {
                         let trace = Job::new(JobSpec {
                             kind: JobKind::Trace,
                             scheme: scheme.clone(),

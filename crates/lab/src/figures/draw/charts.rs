@@ -17,6 +17,7 @@ pub(crate) fn draw_aoi_vs<DB: DrawingBackend>(
             label: s.label().to_string(),
             style: crate::figures::style::scheme_style(s),
             points: data[s.name()].clone(),
+            floor: s.is_bound(),
         })
         .collect();
     draw_series_vs(root, &series, x_desc)
@@ -27,6 +28,9 @@ pub(crate) struct Series {
     pub label: String,
     pub style: crate::figures::style::SchemeStyle,
     pub points: Vec<(f64, f64, f64)>,
+    /// A lower bound: drawn as a shaded region from 0 up to its values (what no scheme can
+    /// reach), beneath the schemes' lines.
+    pub floor: bool,
 }
 
 /// Lines of mean AoI with 95 % error bars against categorical x values, in the given order.
@@ -71,7 +75,24 @@ pub(crate) fn draw_series_vs<DB: DrawingBackend>(
         .y_label_formatter(&|y| format!("{y:.0}"))
         .draw()
         .map_err(pe)?;
-    for (s, pts) in series.iter().zip(&indexed) {
+    for (s, pts) in series.iter().zip(&indexed).filter(|(s, _)| s.floor) {
+        let c = s.style.color;
+        let mut poly: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
+        poly.push((pts.last().map_or(0.0, |p| p.0), 0.0));
+        poly.push((pts.first().map_or(0.0, |p| p.0), 0.0));
+        chart
+            .draw_series(std::iter::once(Polygon::new(poly, c.mix(0.22).filled())))
+            .map_err(pe)?
+            .label(s.label.as_str())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 18), (x + LEGEND_LINE_PX, y + 18)], c.mix(0.22).filled()));
+        chart
+            .draw_series(LineSeries::new(
+                pts.iter().map(|p| (p.0, p.1)),
+                c.stroke_width(3),
+            ))
+            .map_err(pe)?;
+    }
+    for (s, pts) in series.iter().zip(&indexed).filter(|(s, _)| !s.floor) {
         let st = s.style;
         let stroke = st.color.stroke_width(6);
         let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
