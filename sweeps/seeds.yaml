@@ -5,7 +5,7 @@ name: seeds
 description: Five training seeds of SAC, A2C and R-SAC at the default point, beside the baselines.
 axes:
   sigma_req_m: [1]
-schemes: [sac, a2c, sags, kf-rand, kf-follow, kf-greedy, rsac]
+schemes: [sac, a2c, sags, kf-rand, kf-follow, kf-greedy, kf-lookahead, rsac, bound]
 seeds: [0, 1, 2, 3, 4]
 profiles:
   # The budget at which one SAC run of Algorithm 1 beat KF-RAND clearly (README, "Learning

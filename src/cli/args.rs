@@ -455,6 +455,33 @@ pub enum BenchWhat {
         #[arg(long, default_value_t = 100)]
         episodes: usize,
     },
+    /// The planners and the AoI lower bound: seconds of one thread for 100 evaluation
+    /// episodes at K = 15 (bound, KF-GREEDY, KF-LOOKAHEAD), then on validation episodes
+    /// (never the evaluation seeds) at points no sweep file uses, each planner's AoI and
+    /// KF-LOOKAHEAD − KF-GREEDY paired per episode, with 95 % intervals, beside the bound.
+    Planners {
+        /// Validation episodes per point.
+        #[arg(long, default_value_t = 100)]
+        episodes: usize,
+        /// KF-LOOKAHEAD's H, slots planned ahead (default: the scheme's).
+        #[arg(long)]
+        horizon: Option<usize>,
+        /// KF-LOOKAHEAD's B, nodes kept per depth.
+        #[arg(long)]
+        beam_width: Option<usize>,
+        /// KF-LOOKAHEAD's weight of the Max-Weight terminal cost.
+        #[arg(long)]
+        terminal_weight: Option<f64>,
+        /// KF-LOOKAHEAD's cost of a slot without sensing (slots of age per user).
+        #[arg(long)]
+        sensing_penalty: Option<f64>,
+        /// Points as `name:key=value,key=value` (default: the shipped validation points).
+        #[arg(long = "point")]
+        points: Vec<String>,
+        /// Leave out the timings (only the validation points).
+        #[arg(long)]
+        no_timing: bool,
+    },
     /// Environment steps per second with random actions, one thread, at K=6/M=16 and K=15/M=36.
     Env {
         /// Steps per timed run.

@@ -389,3 +389,91 @@ pub fn train_report(
     ));
     Ok(out)
 }
+
+/// Where KF-LOOKAHEAD's settings are chosen: points that no sweep file uses (K and σ_req
+/// between the swept values, a 5×4 array), on validation episodes.
+pub const PLANNER_VALIDATION_POINTS: [(&str, &[(&str, &str)]); 5] = [
+    ("k10", &[("k_users", "10")]),
+    ("k14", &[("k_users", "14")]),
+    ("k14_sigma0.2", &[("k_users", "14"), ("sigma_req_m", "0.2")]),
+    ("k11_gamma13", &[("k_users", "11"), ("gamma_th_db", "13")]),
+    ("k10_upa5x4", &[("k_users", "10"), ("mx", "5"), ("my", "4")]),
+];
+
+/// The planners and the bound (`bench planners`): the seconds of one thread that 100
+/// evaluation episodes take at K = 15 for the bound, KF-GREEDY and KF-LOOKAHEAD (`config`),
+/// then at points no sweep file uses, on `episodes` validation episodes (never the evaluation
+/// seeds), each planner's mean AoI and KF-LOOKAHEAD − KF-GREEDY paired per episode, with 95 %
+/// intervals, beside the bound.
+pub fn planners(
+    config: &uav_isac_sim::baselines::kf_lookahead::LookaheadConfig,
+    episodes: usize,
+    points: &[(&str, Vec<(&str, &str)>)],
+    timing: bool,
+) -> Result<Vec<String>> {
+    use uav_isac_rl::agents::validation::VALIDATION_SEED_BASE;
+    use uav_isac_sim::baselines::{kf_greedy::KfGreedy, kf_lookahead::KfLookahead};
+    use uav_isac_sim::bound::evaluate_bound;
+    use uav_isac_sim::episode::{eval_seeds, evaluate};
+    use uav_isac_sim::stats::{ci95_half_width, mean};
+    let mut out = Vec::new();
+    let k15 = SystemParams {
+        k_users: 15,
+        ..SystemParams::default()
+    };
+    let timed = |f: &dyn Fn() -> Result<()>| -> Result<f64> {
+        let t = std::time::Instant::now();
+        f()?;
+        Ok(t.elapsed().as_secs_f64())
+    };
+    let seeds = eval_seeds(100);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(Error::pool)?;
+    pool.install(|| -> Result<()> {
+        if !timing {
+            return Ok(());
+        }
+        let b = timed(&|| evaluate_bound(&k15, &seeds).map(|_| ()))?;
+        out.push(format!("bound_s_per_100_episodes_k15 {b:.2}"));
+        let g = timed(&|| evaluate(&k15, &seeds, || Box::new(KfGreedy::default())).map(|_| ()))?;
+        out.push(format!("kf_greedy_s_per_100_episodes_k15 {g:.2}"));
+        let l = timed(&|| {
+            evaluate(&k15, &seeds, || Box::new(KfLookahead::new(config.clone()))).map(|_| ())
+        })?;
+        out.push(format!("kf_lookahead_s_per_100_episodes_k15 {l:.2}"));
+        Ok(())
+    })?;
+    let seeds: Vec<u64> = (0..episodes as u64)
+        .map(|i| VALIDATION_SEED_BASE + i)
+        .collect();
+    for (label, sets) in points {
+        let mut p = SystemParams::default();
+        for (name, v) in sets {
+            let v = uav_isac_sim::yaml::parse_value(v).map_err(|e| Error::param(name, v, e))?;
+            p.set_value(name, v)?;
+        }
+        p.validate()?;
+        let aoi = |s: Vec<uav_isac_sim::episode::EpisodeStats>| -> Vec<f64> {
+            s.iter().map(|e| e.mean_aoi).collect()
+        };
+        let greedy = aoi(evaluate(&p, &seeds, || Box::new(KfGreedy::default()))?);
+        let look = aoi(evaluate(&p, &seeds, || {
+            Box::new(KfLookahead::new(config.clone()))
+        })?);
+        let bound = aoi(evaluate_bound(&p, &seeds)?);
+        let diff: Vec<f64> = look.iter().zip(&greedy).map(|(a, b)| a - b).collect();
+        out.push(format!(
+            "{label}: bound {:.3}  kf-greedy {:.3} ± {:.3}  kf-lookahead {:.3} ± {:.3}  paired difference {:+.4} ± {:.4}",
+            mean(&bound),
+            mean(&greedy),
+            ci95_half_width(&greedy),
+            mean(&look),
+            ci95_half_width(&look),
+            mean(&diff),
+            ci95_half_width(&diff)
+        ));
+    }
+    Ok(out)
+}

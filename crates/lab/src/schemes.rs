@@ -10,7 +10,8 @@ use std::str::FromStr;
 use uav_isac_rl::agents::Algo;
 use uav_isac_sim::baselines::Policy;
 use uav_isac_sim::baselines::{
-    kf_follow::KfFollow, kf_greedy::KfGreedy, kf_rand::KfRand, sags::Sags,
+    kf_follow::KfFollow, kf_greedy::KfGreedy, kf_lookahead::KfLookahead, kf_rand::KfRand,
+    sags::Sags,
 };
 use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::{KfRandSensing, SystemParams};
@@ -37,7 +38,7 @@ pub struct SchemeDef {
 }
 
 /// Every scheme, in legend and table order.
-pub static REGISTRY: [SchemeDef; 8] = [
+pub static REGISTRY: [SchemeDef; 9] = [
     SchemeDef {
         name: "sac",
         label: "SAC (proposed)",
@@ -67,6 +68,11 @@ pub static REGISTRY: [SchemeDef; 8] = [
         name: "kf-greedy",
         label: "KF-GREEDY (ours)",
         acts: Acts::Baseline(|| Box::new(KfGreedy::default())),
+    },
+    SchemeDef {
+        name: "kf-lookahead",
+        label: "KF-LOOKAHEAD (ours)",
+        acts: Acts::Baseline(|| Box::new(KfLookahead::default())),
     },
     SchemeDef {
         name: "rsac",

@@ -3,7 +3,8 @@
 //! its relaxations are tight, equal to — the exact optimum over a discretised action set.
 
 use uav_isac_sim::baselines::{
-    kf_follow::KfFollow, kf_greedy::KfGreedy, kf_rand::KfRand, sags::Sags, Policy,
+    kf_follow::KfFollow, kf_greedy::KfGreedy, kf_lookahead::KfLookahead, kf_rand::KfRand,
+    sags::Sags, Policy,
 };
 use uav_isac_sim::bound::{capacities, episode_bound, evaluate_bound, least_aoi};
 use uav_isac_sim::env::{Decision, IsacEnv};
@@ -20,6 +21,7 @@ fn baselines() -> Vec<(&'static str, fn() -> Box<dyn Policy>)> {
         ("kf-rand", || Box::new(KfRand::default())),
         ("kf-follow", || Box::new(KfFollow)),
         ("kf-greedy", || Box::new(KfGreedy::default())),
+        ("kf-lookahead", || Box::new(KfLookahead::default())),
     ]
 }
 

@@ -39,9 +39,9 @@ pub struct Plan {
     pub uav: Xy,
     /// The radar's share meets SNR_th (with the margin) at the predicted target.
     pub senses: bool,
-    aoi_reduction: u64,
+    pub aoi_reduction: u64,
     /// ρ_T needed (radar) plus the users' minimum shares; less is an easier slot.
-    power_needed: f64,
+    pub power_needed: f64,
     pub rho_target: f64,
     /// Minimum shares of the served users (0 for the others).
     pub rho_users: Vec<f64>,
@@ -89,7 +89,7 @@ pub struct KfGreedy {
 impl KfGreedy {
     /// The candidate UAV positions: stay, the move toward the predicted target, and two rings
     /// of eight directions; clipped to the area as the environment clips them.
-    fn candidates(uav: Xy, target: Xy, step_m: f64, area_m: f64) -> Vec<Xy> {
+    pub fn candidates(uav: Xy, target: Xy, step_m: f64, area_m: f64) -> Vec<Xy> {
         let clip = |p: Xy| [p[0].clamp(0.0, area_m), p[1].clamp(0.0, area_m)];
         let mut out = vec![uav];
         let (dx, dy) = (target[0] - uav[0], target[1] - uav[1]);
@@ -171,8 +171,34 @@ impl KfGreedy {
         margin_db: f64,
         priority: Option<&[f64]>,
     ) -> Plan {
-        let (p, dv) = (env.params(), env.derived());
-        let t = env.next_beam_position();
+        let at = PlanInputs {
+            params: env.params(),
+            derived: env.derived(),
+            users: env.users(),
+            beam: env.next_beam_position(),
+        };
+        self.plan_from(&at, uav, reduction, margin_db, priority)
+    }
+
+    /// [`KfGreedy::plan_at`] for a slot described by `at` (a later slot of a look-ahead: the
+    /// beam at the KF's prediction for it): the radar share that meets SNR_th at `at.beam`
+    /// with `margin_db`, then users added in order of `reduction` (plus `priority`) while the
+    /// minimum RZF shares fit.
+    pub fn plan_from(
+        &mut self,
+        at: &PlanInputs,
+        uav: Xy,
+        reduction: &[u64],
+        margin_db: f64,
+        priority: Option<&[f64]>,
+    ) -> Plan {
+        let (p, dv) = (at.params, at.derived);
+        if self.scheduled.len() != p.k_users || self.links.is_none() {
+            self.links = Some(UserLinks::new(p.k_users, dv.m_elems));
+            self.scheduled = vec![false; p.k_users];
+            self.trial = vec![0.0; p.k_users];
+        }
+        let t = at.beam;
         let (dx, dy) = (t[0] - uav[0], t[1] - uav[1]);
         let dist = (dx * dx + dy * dy + p.altitude_m * p.altitude_m).sqrt();
         // The beam v_T = a/√M is steered at the prediction, so G_AF = |aᴴa|²/M = M toward it.
@@ -189,12 +215,12 @@ impl KfGreedy {
         let budget = 1.0 - rho_target;
         self.links
             .as_mut()
-            .expect("links are allocated in decide")
-            .channels(p, dv, env.users(), uav);
+            .expect("links are allocated above")
+            .channels(p, dv, at.users, uav);
         self.scheduled.iter_mut().for_each(|s| *s = false);
         let mut best: Vec<f64> = vec![0.0; reduction.len()];
         let mut gained = 0;
-        for k in Self::order(env, uav, reduction, priority) {
+        for k in Self::order(at.users, uav, reduction, priority) {
             self.scheduled[k] = true;
             match self.min_shares(p, dv, budget) {
                 Some(rho) => {
@@ -215,6 +241,17 @@ impl KfGreedy {
     }
 }
 
+/// What a plan for one slot depends on besides the UAV position and the AoI reductions.
+#[derive(Debug, Clone, Copy)]
+pub struct PlanInputs<'a> {
+    pub params: &'a SystemParams,
+    pub derived: &'a Derived,
+    /// The users' positions.
+    pub users: &'a [Xy],
+    /// Where the sensing beam points in that slot (the KF's prediction).
+    pub beam: Xy,
+}
+
 /// Does `a` beat `b`: sensing first, then AoI reduction, then less power (earlier wins ties).
 fn better(a: &Plan, b: &Plan) -> bool {
     (a.senses, a.aoi_reduction) > (b.senses, b.aoi_reduction)
@@ -225,8 +262,7 @@ fn better(a: &Plan, b: &Plan) -> bool {
 impl KfGreedy {
     /// Users who gain from a delivery, by reduction (plus `priority`, when given), then
     /// nearest to `uav` first (cheaper to serve); index breaks ties.
-    fn order(env: &IsacEnv, uav: Xy, reduction: &[u64], priority: Option<&[f64]>) -> Vec<usize> {
-        let users = env.users();
+    fn order(users: &[Xy], uav: Xy, reduction: &[u64], priority: Option<&[f64]>) -> Vec<usize> {
         let d2 = |k: usize| (users[k][0] - uav[0]).powi(2) + (users[k][1] - uav[1]).powi(2);
         let key = |k: usize| reduction[k] as f64 + priority.map_or(0.0, |p| p[k]);
         let mut order: Vec<usize> = (0..reduction.len()).filter(|&k| reduction[k] > 0).collect();
@@ -242,10 +278,14 @@ impl KfGreedy {
     /// AoI reduction of serving each user in the next slot: Δ_k = n − g[n−1] instead of
     /// Δ_k + 1 (Eq. aoi_update); in slot 1 every AoI is 1 whatever happens.
     pub fn reductions(env: &IsacEnv) -> Vec<u64> {
-        let n = env.slots_done() + 1;
-        let fresh = n.saturating_sub(env.generation()) as u64;
-        env.aoi()
-            .iter()
+        Self::reductions_at(env.slots_done() + 1, env.generation(), env.aoi())
+    }
+
+    /// [`KfGreedy::reductions`] for slot `n` (1-based) with the last reliable measurement in
+    /// slot `generation` and the AoI `aoi` before the slot.
+    pub fn reductions_at(n: usize, generation: usize, aoi: &[u32]) -> Vec<u64> {
+        let fresh = n.saturating_sub(generation) as u64;
+        aoi.iter()
             .map(|&a| {
                 if n == 1 {
                     0

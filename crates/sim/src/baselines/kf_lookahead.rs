@@ -1,0 +1,229 @@
+//! KF-LOOKAHEAD (ours, not in the paper): KF-GREEDY planned H slots ahead (docs/MODEL.md,
+//! "KF-LOOKAHEAD"). Same observation as KF-GREEDY (what the agent sees plus g), deterministic.
+//!
+//! A beam search over KF-GREEDY's candidate moves: a node is the UAV position, every user's
+//! AoI and g after a predicted slot. Each slot's plan is KF-GREEDY's (`KfGreedy::plan_from`)
+//! with the sensing beam at the Kalman prediction for that slot (constant velocity, the
+//! filter's own model) and users tried oldest first; its outcome is predicted with the AoI
+//! recursion (a served user decodes, the radar senses when its share fits). A path costs the
+//! sum of every user's AoI over its slots plus `terminal_weight` × Σ_k Δ_k(Δ_k + 2) at its
+//! end — the Max-Weight weights, which value a stale user more than linearly (Kadota et al.,
+//! 2018) — and a slot that does not sense costs as if every user aged `sensing_penalty`
+//! slots more. The B cheapest nodes of each depth are expanded; the first move of the
+//! cheapest leaf is taken, and the plan is made again next slot (receding horizon).
+
+use super::kf_greedy::{KfGreedy, Plan, PlanInputs};
+use super::Policy;
+use crate::env::{Decision, IsacEnv};
+use crate::physics::Xy;
+
+/// The look-ahead's settings (chosen on validation episodes, docs/MODEL.md).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LookaheadConfig {
+    /// H, slots planned ahead (1 is KF-GREEDY's horizon with this objective).
+    pub horizon: usize,
+    /// B, nodes kept per depth.
+    pub beam_width: usize,
+    /// Weight of the Max-Weight terminal cost Σ_k Δ_k(Δ_k + 2) at a path's end.
+    pub terminal_weight: f64,
+    /// A predicted slot without sensing costs this many extra slots of age per user.
+    pub sensing_penalty: f64,
+}
+
+impl Default for LookaheadConfig {
+    fn default() -> Self {
+        LookaheadConfig {
+            horizon: 3,
+            beam_width: 2,
+            terminal_weight: 0.05,
+            sensing_penalty: 2.0,
+        }
+    }
+}
+
+/// A predicted state after some slots of a path.
+#[derive(Debug, Clone)]
+struct Node {
+    uav: Xy,
+    aoi: Vec<u32>,
+    generation: usize,
+    /// Slots completed (the next slot is `slot + 1`, 1-based).
+    slot: usize,
+    /// Cost so far.
+    cost: f64,
+    /// The first slot's plan of the path.
+    first: usize,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct KfLookahead {
+    pub config: LookaheadConfig,
+    greedy: KfGreedy,
+    /// Plans of the first slot's candidates, by index.
+    roots: Vec<Plan>,
+}
+
+impl KfLookahead {
+    pub fn new(config: LookaheadConfig) -> Self {
+        KfLookahead {
+            config,
+            ..Default::default()
+        }
+    }
+
+    /// Node after `plan` is carried out from `node` (the AoI recursion, Eq. aoi_update).
+    fn advance(&self, node: &Node, plan: &Plan, first: usize) -> Node {
+        let n = node.slot + 1;
+        let fresh = n.saturating_sub(node.generation) as u32;
+        let aoi: Vec<u32> = node
+            .aoi
+            .iter()
+            .zip(&plan.rho_users)
+            .map(|(&a, &r)| if n == 1 { 1 } else if r > 0.0 { fresh } else { a + 1 })
+            .collect();
+        let generation = if n == 1 || plan.senses { n } else { node.generation };
+        let k = aoi.len() as f64;
+        let mut cost = node.cost + aoi.iter().map(|&a| a as f64).sum::<f64>();
+        if !plan.senses {
+            cost += self.config.sensing_penalty * k;
+        }
+        Node {
+            uav: plan.uav,
+            aoi,
+            generation,
+            slot: n,
+            cost,
+            first,
+        }
+    }
+
+    fn terminal(&self, node: &Node) -> f64 {
+        let w: f64 = node.aoi.iter().map(|&a| (a as f64) * (a as f64 + 2.0)).sum();
+        node.cost + self.config.terminal_weight * w
+    }
+
+    /// The plan for the environment's next slot.
+    pub fn plan(&mut self, env: &IsacEnv) -> Plan {
+        let (p, dv) = (env.params(), env.derived());
+        let beam0 = env.next_beam_position();
+        let s = env.kf().state;
+        let v = [s[2] * p.slot_s, s[3] * p.slot_s];
+        let horizon = self.config.horizon.max(1).min(p.n_slots - env.slots_done());
+        let root = Node {
+            uav: env.uav(),
+            aoi: env.aoi().to_vec(),
+            generation: env.generation(),
+            slot: env.slots_done(),
+            cost: 0.0,
+            first: 0,
+        };
+        let mut frontier = vec![root];
+        self.roots.clear();
+        for depth in 0..horizon {
+            let beam = [beam0[0] + depth as f64 * v[0], beam0[1] + depth as f64 * v[1]];
+            let at = PlanInputs {
+                params: p,
+                derived: dv,
+                users: env.users(),
+                beam,
+            };
+            let mut next = Vec::new();
+            for node in &frontier {
+                let reduction = KfGreedy::reductions_at(node.slot + 1, node.generation, &node.aoi);
+                for q in KfGreedy::candidates(node.uav, beam, dv.uav_step_max_m, p.area_m) {
+                    let plan = self.greedy.plan_from(&at, q, &reduction, super::kf_greedy::SENSING_MARGIN_DB, None);
+                    let first = if depth == 0 {
+                        self.roots.push(plan.clone());
+                        self.roots.len() - 1
+                    } else {
+                        node.first
+                    };
+                    next.push(self.advance(node, &plan, first));
+                }
+            }
+            // Cheapest first; ties go to the earlier candidate (stable sort), as in KF-GREEDY.
+            next.sort_by(|a, b| self.terminal(a).total_cmp(&self.terminal(b)));
+            if depth + 1 < horizon {
+                next.truncate(self.config.beam_width.max(1));
+            }
+            frontier = next;
+        }
+        let best = frontier[0].first;
+        // Among first moves whose best leaf ties, the one that needs less power (KF-GREEDY's
+        // last criterion).
+        let best_cost = self.terminal(&frontier[0]);
+        let chosen = frontier
+            .iter()
+            .filter(|n| self.terminal(n) == best_cost)
+            .map(|n| n.first)
+            .min_by(|&a, &b| self.roots[a].power_needed.total_cmp(&self.roots[b].power_needed))
+            .unwrap_or(best);
+        self.roots[chosen].clone()
+    }
+}
+
+impl Policy for KfLookahead {
+    fn reset(&mut self, _seed: u64) {}
+    fn decide(&mut self, env: &IsacEnv, out: &mut Decision) {
+        let plan = self.plan(env);
+        KfGreedy::write_decision(env, &plan, out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::episode::run_episode;
+    use crate::params::SystemParams;
+
+    #[test]
+    fn served_users_meet_the_threshold_and_the_planner_is_deterministic() {
+        let params = SystemParams {
+            k_users: 9,
+            n_slots: 20,
+            ..SystemParams::default()
+        };
+        let mut env = IsacEnv::new(params).unwrap();
+        let gamma_th = env.derived().gamma_th;
+        let mut served = 0;
+        let a = run_episode(&mut env, &mut KfLookahead::default(), 100, |e| {
+            let info = e.info();
+            for k in 0..info.scheduled.len() {
+                if info.scheduled[k] && info.rho_users[k] > 1e-6 {
+                    served += 1;
+                    assert!(info.sinr[k] >= gamma_th, "slot {} user {k}", info.slot);
+                }
+            }
+        })
+        .unwrap();
+        assert!(served > 0);
+        let b = run_episode(&mut env, &mut KfLookahead::default(), 100, |_| {}).unwrap();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn the_predicted_outcome_follows_the_aoi_recursion() {
+        let la = KfLookahead::default();
+        let node = Node {
+            uav: [0.0, 0.0],
+            aoi: vec![3, 1, 5],
+            generation: 4,
+            slot: 5,
+            cost: 0.0,
+            first: 0,
+        };
+        let plan = Plan {
+            uav: [1.0, 0.0],
+            senses: false,
+            aoi_reduction: 0,
+            power_needed: 0.0,
+            rho_target: 1e-9,
+            rho_users: vec![0.5, 0.0, 0.5],
+        };
+        // Slot 6 delivers the state of slot 4: age 2 for the served users, +1 for the other.
+        let next = la.advance(&node, &plan, 7);
+        assert_eq!(next.aoi, vec![2, 2, 2]);
+        assert_eq!((next.generation, next.slot, next.first), (4, 6, 7));
+        assert_eq!(next.cost, 6.0 + la.config.sensing_penalty * 3.0);
+    }
+}
