@@ -7,5 +7,5 @@ description: Five training seeds of SAC, A2C and R-SAC at sigma_req = 0.1 m (K =
 paired:
   - sigma_req_m: [0.1, 1]
     k_users: [6, 15]
-schemes: [sac, a2c, sags, kf-rand, kf-follow, kf-greedy, rsac]
+schemes: [sac, a2c, sags, kf-rand, kf-follow, kf-greedy, kf-lookahead, rsac, bound]
 seeds: [0, 1, 2, 3, 4]

@@ -241,6 +241,11 @@ pub struct SweepArgs {
     /// Run only slice I of N (0-based), e.g. `--shard 3/8`, for job arrays.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
+    /// Run only these schemes' jobs (comma separated, e.g. `kf-lookahead,bound` to add a
+    /// scheme to a record without training anything); the merged tables still hold every
+    /// finished job of the sweep.
+    #[arg(long, value_name = "SCHEME,...", value_delimiter = ',')]
+    pub only_schemes: Vec<Scheme>,
     /// Progress display: auto (bars on a terminal, log lines otherwise), always, never.
     #[arg(long, default_value = "auto")]
     pub progress: ProgressMode,

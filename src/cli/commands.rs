@@ -291,16 +291,31 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         force,
         dry_run,
         shard,
+        only_schemes,
         progress,
         progress_every,
         checkpoint_every,
         slurm,
     } = a;
     // Every file is resolved before anything runs: a bad one fails the command up front.
-    let mut sweeps = Vec::new();
+    // `full` keeps every job for the merged tables; `sweeps` holds the jobs to run.
+    let (mut sweeps, mut full) = (Vec::new(), Vec::new());
     for file in &files {
         let sweep = SweepFile::load(file)?;
-        sweeps.push(sweep.expand(&profile, &file.display().to_string())?);
+        let exp = sweep.expand(&profile, &file.display().to_string())?;
+        let mut run = exp.clone();
+        if !only_schemes.is_empty() {
+            run.jobs
+                .retain(|j| only_schemes.iter().any(|s| s.name() == j.spec.scheme));
+            anyhow::ensure!(
+                !run.jobs.is_empty(),
+                "--only-schemes {}: {} has none of these schemes",
+                only_schemes.iter().map(|s| s.name()).collect::<Vec<_>>().join(","),
+                file.display()
+            );
+        }
+        sweeps.push(run);
+        full.push(exp);
     }
     let layout = Layout::new(&results);
     if slurm.slurm {
@@ -394,7 +409,7 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         let summary = run_sweep(exp, &layout, &opts)?;
         // A shard's tables would be partial: `collect` merges once every shard is done.
         let not_done = if shard.is_none() {
-            let collected = collect_sweep(exp, &layout)?;
+            let collected = collect_sweep(&full[i], &layout)?;
             for p in &collected.written {
                 println!("wrote {}", p.display());
             }

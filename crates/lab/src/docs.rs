@@ -16,7 +16,8 @@
 //! per scheme; `seeds SWEEP PARAM VALUE` is a training-seed replication at the point
 //! PARAM = VALUE (mean over seeds and each seed's); `paired SWEEP PARAM A B` is scheme A's AoI
 //! minus scheme B's on the same evaluation episodes, per value of PARAM, with its 95 %
-//! interval; `learn BUDGETS FILE...` is the
+//! interval; `gap SWEEP PARAM` is every scheme's AoI minus the lower bound's on the same
+//! episodes, with its share of the scheme's distance to the floor 1; `learn BUDGETS FILE...` is the
 //! time-to-quality table of `bench learn --out` files (`BUDGETS` in core-seconds, comma
 //! separated; paths relative to the results directory), with KF-RAND's and KF-GREEDY's levels
 //! at each point.
@@ -64,6 +65,11 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
             let by: Vec<&str> = by.split(',').collect();
             crate::figures::data::aoi_markdown_by(&t, param, &by).map_err(|e| e.to_string())
         }
+        ["gap", sweep, param] => {
+            let t = crate::results::table::Table::sweep_eval(results, sweep)
+                .map_err(|e| e.to_string())?;
+            crate::figures::data::gap_markdown(&t, param).map_err(|e| e.to_string())
+        }
         ["paired", sweep, param, a, b] => {
             let t = crate::results::table::Table::sweep_eval(results, sweep)
                 .map_err(|e| e.to_string())?;
@@ -106,7 +112,8 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
         _ => Err(format!(
             "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM [NAME=VALUE,...]`, \
              `aoi-by SWEEP PARAM COL,... NAME=VALUE,...`, \
-             `seeds SWEEP PARAM VALUE`, `paired SWEEP PARAM SCHEME_A SCHEME_B` and \
+             `seeds SWEEP PARAM VALUE`, `paired SWEEP PARAM SCHEME_A SCHEME_B`, \
+             `gap SWEEP PARAM` and \
              `learn BUDGETS FILE...`"
         )),
     }

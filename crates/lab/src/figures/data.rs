@@ -167,6 +167,83 @@ pub fn paired_markdown(t: &Table, param: &str, a: &str, b: &str) -> Result<Strin
     Ok(out)
 }
 
+/// Each scheme's gap to the lower bound per value of `param`: AoI − bound on the same episode,
+/// averaged (for a learned scheme with several training seeds, each seed's mean gap first,
+/// and the interval across seeds; otherwise across episodes), ± its 95 % interval.
+pub fn gaps_by_scheme(t: &Table, param: &str) -> Result<SchemeSeries> {
+    let (schemes, x, y, seed) = (
+        t.schemes()?,
+        t.f64s(param)?,
+        t.f64s("mean_aoi")?,
+        t.f64s("seed")?,
+    );
+    let bound = "bound";
+    let mut floor: BTreeMap<(u64, u64), f64> = BTreeMap::new();
+    for i in (0..y.len()).filter(|&i| schemes[i] == bound) {
+        floor.insert((x[i].to_bits(), seed[i] as u64), y[i]);
+    }
+    if floor.is_empty() {
+        return Err(t.err("no rows of the lower bound (scheme `bound`)"));
+    }
+    let (mut names, mut xs, mut gaps, mut train) = (vec![], vec![], vec![], vec![]);
+    let train_seed = t.df.column("train_seed").is_ok().then(|| t.f64s("train_seed")).transpose()?;
+    for i in (0..y.len()).filter(|&i| schemes[i] != bound) {
+        let Some(b) = floor.get(&(x[i].to_bits(), seed[i] as u64)) else {
+            return Err(t.err(format!(
+                "{}'s episode {} at {param} = {} has no bound row",
+                schemes[i], seed[i], x[i]
+            )));
+        };
+        names.push(schemes[i].clone());
+        xs.push(x[i]);
+        gaps.push(y[i] - b);
+        train.push(train_seed.as_ref().map_or(0.0, |s| s[i]));
+    }
+    Ok(mean_ci_by_scheme(&names, &xs, &gaps, train_seed.as_ref().map(|_| &train[..])))
+}
+
+/// A Markdown table of every scheme's gap to the lower bound ([`gaps_by_scheme`]): one row per
+/// scheme, one column per value of `param`, each cell the gap ± its 95 % interval, the bound
+/// itself in a first row, and in parentheses the gap's share of the scheme's distance to the
+/// floor 1, (AoI − bound)/(AoI − 1): the part of its excess age that the bound does not prove
+/// unavoidable.
+pub fn gap_markdown(t: &Table, param: &str) -> Result<String> {
+    let gaps = gaps_by_scheme(t, param)?;
+    let aoi = aoi_by_scheme(t, param)?;
+    let mut xs: Vec<f64> = aoi.values().flatten().map(|p| p.0).collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    let mut out = format!(
+        "| scheme | {} |\n|---|{}\n",
+        xs.iter()
+            .map(|x| format!("{param} = {x}"))
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---|".repeat(xs.len())
+    );
+    let at = |v: &[(f64, f64, f64)], x: f64| v.iter().find(|p| p.0 == x).copied();
+    let floor = aoi.get("bound").cloned().unwrap_or_default();
+    let cells: Vec<String> = xs
+        .iter()
+        .map(|&x| at(&floor, x).map_or("–".into(), |p| format!("{:.3}", p.1)))
+        .collect();
+    out.push_str(&format!("| lower bound (AoI) | {} |\n", cells.join(" | ")));
+    for s in crate::schemes::Scheme::all().filter(|s| gaps.contains_key(s.name())) {
+        let cells: Vec<String> = xs
+            .iter()
+            .map(|&x| match (at(&gaps[s.name()], x), at(&aoi[s.name()], x)) {
+                (Some(g), Some(a)) if a.1 > 1.0 => {
+                    format!("{:+.3} ± {:.3} ({:.0} %)", g.1, g.2, 100.0 * g.1 / (a.1 - 1.0))
+                }
+                (Some(g), _) => format!("{:+.3} ± {:.3}", g.1, g.2),
+                _ => "–".into(),
+            })
+            .collect();
+        out.push_str(&format!("| {} | {} |\n", s.label(), cells.join(" | ")));
+    }
+    Ok(out)
+}
+
 /// The Markdown of `data`: a column per value of `param`, a row per (key, label) of `rows`.
 fn series_markdown(
     data: &SchemeSeries,

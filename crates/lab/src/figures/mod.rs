@@ -78,6 +78,12 @@ pub const FIGURES: &[FigureDef] = &[
         sweep: "users",
     },
     FigureDef {
+        name: "aoi_gap_vs_users",
+        paper: "(not in the paper) each scheme's AoI minus the lower bound vs K, 3…30",
+        render: plots::aoi_gap_vs_users,
+        sweep: "users",
+    },
+    FigureDef {
         name: "aoi_vs_any_k",
         paper: "(not in the paper) one R-SAC policy trained on a mix of K, evaluated at K = 3…30",
         render: plots::aoi_vs_any_k,

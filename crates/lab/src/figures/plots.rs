@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
-use super::data::{aoi_by_scheme, smooth, sweep_base_params};
+use super::data::{aoi_by_scheme, gaps_by_scheme, smooth, sweep_base_params};
 use super::draw::*;
 use super::style::{register_font, series_color, SIZE_PX};
 use super::FigureDef;
@@ -199,7 +199,44 @@ pub fn aoi_vs_any_k(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<P
     both!(out, fig.name, |root| draw_series_vs(
         root,
         &series,
-        "Number of users K"
+        "Number of users K",
+        "Average AoI (slots)"
+    ))
+}
+
+/// Each scheme's gap to the lower bound (AoI − bound on the same episodes, 95 % intervals)
+/// against K: the users sweep at K = 3…15 with every scheme, and the any_k sweep's
+/// non-learned schemes at the K the users sweep does not have (its R-SAC is one policy for
+/// every K, not the users sweep's, so it is left out).
+pub fn aoi_gap_vs_users(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+    register_font();
+    let mut data = gaps_by_scheme(&Table::sweep_eval(results, fig.sweep)?, "k_users")?;
+    let ks: Vec<f64> = data.values().flatten().map(|p| p.0).collect();
+    if let Ok(any_k) = Table::sweep_eval(results, "any_k") {
+        for (name, points) in gaps_by_scheme(&any_k, "k_users")? {
+            let Ok(s) = name.parse::<Scheme>() else { continue };
+            if s.is_learned() {
+                continue;
+            }
+            let entry = data.entry(name).or_default();
+            entry.extend(points.into_iter().filter(|p| !ks.contains(&p.0)));
+            entry.sort_by(|a, b| a.0.total_cmp(&b.0));
+        }
+    }
+    let series: Vec<Series> = Scheme::all()
+        .filter(|s| data.contains_key(s.name()))
+        .map(|s| Series {
+            label: s.label().to_string(),
+            style: super::style::scheme_style(s),
+            points: data[s.name()].clone(),
+            floor: false,
+        })
+        .collect();
+    both!(out, fig.name, |root| draw_series_vs(
+        root,
+        &series,
+        "Number of users K",
+        "AoI − lower bound (slots)"
     ))
 }
 

@@ -33,9 +33,9 @@ pub struct LookaheadConfig {
 impl Default for LookaheadConfig {
     fn default() -> Self {
         LookaheadConfig {
-            horizon: 3,
-            beam_width: 2,
-            terminal_weight: 0.05,
+            horizon: 2,
+            beam_width: 3,
+            terminal_weight: 0.0,
             sensing_penalty: 2.0,
         }
     }

@@ -20,7 +20,7 @@ pub(crate) fn draw_aoi_vs<DB: DrawingBackend>(
             floor: s.is_bound(),
         })
         .collect();
-    draw_series_vs(root, &series, x_desc)
+    draw_series_vs(root, &series, x_desc, "Average AoI (slots)")
 }
 
 /// One line of an "AoI versus a parameter" chart: its legend label, look and (x, mean, CI).
@@ -38,6 +38,7 @@ pub(crate) fn draw_series_vs<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     series: &[Series],
     x_desc: &str,
+    y_desc: &str,
 ) -> Result<()> {
     let xs: Vec<f64> = {
         let mut v: Vec<f64> = series.iter().flat_map(|s| &s.points).map(|p| p.0).collect();
@@ -54,16 +55,19 @@ pub(crate) fn draw_series_vs<DB: DrawingBackend>(
     root.fill(&WHITE).map_err(pe)?;
     let (x0, x1) = (-0.4, xs.len() as f64 - 0.6);
     let (_, y1) = range(indexed.iter().flatten().map(|p| p.1 + p.2), 0.08);
+    let y_top = (y1 * 1.5).max(if y1 < 1.0 { 0.0 } else { 1.5 });
+    // Small ranges (gaps of a fraction of a slot) need a decimal on the axis.
+    let decimals = if y_top < 3.0 { 1 } else { 0 };
     let mut chart = ChartBuilder::on(root)
         .margin(50)
         .x_label_area_size(150)
         .y_label_area_size(170)
         // Headroom above the data keeps the legend (upper left) off the curves.
-        .build_cartesian_2d(x0..x1, 0.0..(y1 * 1.5).max(1.5))
+        .build_cartesian_2d(x0..x1, 0.0..y_top)
         .map_err(pe)?;
     house_style(&mut chart.configure_mesh())
         .x_desc(x_desc)
-        .y_desc("Average AoI (slots)")
+        .y_desc(y_desc)
         .x_labels(xs.len().max(2))
         .x_label_formatter(&|x| {
             let i = x.round();
@@ -72,7 +76,7 @@ pub(crate) fn draw_series_vs<DB: DrawingBackend>(
                 _ => String::new(),
             }
         })
-        .y_label_formatter(&|y| format!("{y:.0}"))
+        .y_label_formatter(&|y| format!("{y:.decimals$}"))
         .draw()
         .map_err(pe)?;
     for (s, pts) in series.iter().zip(&indexed).filter(|(s, _)| s.floor) {
