@@ -160,7 +160,7 @@ fn non_finite_action_is_an_error() {
 #[test]
 fn same_seed_gives_bit_identical_traces() {
     let p = SystemParams::default();
-    for scheme in Scheme::all().filter(|s| !s.is_learned()) {
+    for scheme in Scheme::baselines() {
         let a =
             uav_isac::trace::trace_episode(&p, scheme.baseline().unwrap().as_mut(), 42).unwrap();
         let b =
@@ -288,7 +288,7 @@ fn schemes_rank_as_expected_at_the_defaults() {
     let p = SystemParams::default();
     let seeds: Vec<u64> = (100..130).collect();
     let mut sensed = std::collections::HashMap::new();
-    for scheme in Scheme::all().filter(|s| !s.is_learned()) {
+    for scheme in Scheme::baselines() {
         let stats = evaluate(&p, &seeds, || scheme.baseline().unwrap()).unwrap();
         let (m, ci) = summarize(&stats);
         assert!(m >= 1.0 && m <= 30.5 && ci >= 0.0, "{scheme}: {m} ± {ci}");

@@ -249,12 +249,21 @@ fn a_policy_trained_on_a_mix_of_k_evaluates_at_any_k() {
         ])
         .args(["--set", "n_slots=10", "--set", "k_users=4"])
         .args(["--hp", "k_users_train=[3, 5]", "--hp", "batch_size=16"])
+        // Past the actor's burn-in, and the final policy (not a kept-best untrained one): the
+        // policy evaluated below is no longer the planner.
+        .args(["--hp", "actor_burn_in=2", "--hp", "validation={every_episodes: 0}"])
         .arg("--out")
         .arg(&run)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut differs = false;
     for k in ["2", "30"] {
+        let planner = common::bin()
+            .args(["evaluate", "--scheme", "kf-greedy", "--episodes", "2"])
+            .args(["--set", &format!("k_users={k}"), "--set", "n_slots=10"])
+            .output()
+            .unwrap();
         let o = common::bin()
             .args([
                 "evaluate",
@@ -271,7 +280,9 @@ fn a_policy_trained_on_a_mix_of_k_evaluates_at_any_k() {
         let stdout = String::from_utf8_lossy(&o.stdout);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         assert!(stdout.contains("mean_aoi="), "{stdout}");
+        differs |= stdout.lines().last() != String::from_utf8_lossy(&planner.stdout).lines().last();
     }
+    assert!(differs, "the trained residual policy acts exactly as the planner");
     let sac = dir.join("sac");
     let o = common::train_tiny_sac(&sac, 2);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

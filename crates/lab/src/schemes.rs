@@ -95,6 +95,10 @@ impl Scheme {
     pub fn all() -> impl Iterator<Item = Scheme> {
         (0..REGISTRY.len()).map(Scheme)
     }
+    /// The schemes that act without training (every baseline policy; not the bound).
+    pub fn baselines() -> impl Iterator<Item = Scheme> {
+        Scheme::all().filter(|s| matches!(s.def().acts, Acts::Baseline(_)))
+    }
     fn def(self) -> &'static SchemeDef {
         &REGISTRY[self.0]
     }

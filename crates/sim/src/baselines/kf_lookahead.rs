@@ -202,6 +202,25 @@ mod tests {
     }
 
     #[test]
+    fn a_one_slot_horizon_is_kf_greedy() {
+        let params = SystemParams {
+            k_users: 9,
+            n_slots: 30,
+            ..SystemParams::default()
+        };
+        let mut env = IsacEnv::new(params).unwrap();
+        let one = LookaheadConfig {
+            horizon: 1,
+            ..LookaheadConfig::default()
+        };
+        for seed in [100, 101, 102] {
+            let g = run_episode(&mut env, &mut KfGreedy::default(), seed, |_| {}).unwrap();
+            let l = run_episode(&mut env, &mut KfLookahead::new(one.clone()), seed, |_| {}).unwrap();
+            assert_eq!(g.mean_aoi, l.mean_aoi, "seed {seed}");
+        }
+    }
+
+    #[test]
     fn the_predicted_outcome_follows_the_aoi_recursion() {
         let la = KfLookahead::default();
         let node = Node {
