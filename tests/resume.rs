@@ -385,6 +385,10 @@ fn a_sweep_stopped_by_sigterm_resumes_to_the_same_tables() {
     );
     assert!(checkpoint.exists(), "the stop left no checkpoint");
     assert!(
+        !results.join("resume.parquet").exists(),
+        "an interrupted sweep merged a partial table"
+    );
+    assert!(
         std::fs::read_dir(results.join("claims"))
             .map(|d| d.count())
             .unwrap_or(0)

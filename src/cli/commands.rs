@@ -407,8 +407,9 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
             p.describe_cost(jobs),
         );
         let summary = run_sweep(exp, &layout, &opts)?;
-        // A shard's tables would be partial: `collect` merges once every shard is done.
-        let not_done = if shard.is_none() {
+        // A shard's tables would be partial: `collect` merges once every shard is done. So
+        // would a sweep a stop request interrupted: its tables stay as they were.
+        let not_done = if shard.is_none() && summary.interrupted.is_empty() {
             let collected = collect_sweep(&full[i], &layout)?;
             for p in &collected.written {
                 println!("wrote {}", p.display());
