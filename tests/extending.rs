@@ -30,6 +30,9 @@ fn every_scheme_is_complete() {
                 s.name(),
                 "a learned scheme is named after its algorithm"
             ),
+            None if s.is_bound() => {
+                assert!(s.baseline().is_err(), "{s}: the bound has no policy")
+            }
             None => assert!(s.baseline().is_ok(), "{s}: a baseline must make its policy"),
         }
     }

@@ -28,18 +28,19 @@ fn evaluation_table(dir: &Path, sweep: &str, param: &str, values: &[f64]) {
         sweep,
         param,
         values,
-        &["sac", "a2c", "sags", "kf-rand", "kf-follow", "rsac"],
+        &["sac", "a2c", "sags", "kf-rand", "kf-follow", "rsac", "bound"],
     );
 }
 
 fn evaluation_table_of(dir: &Path, sweep: &str, param: &str, values: &[f64], schemes: &[&str]) {
-    let (mut s, mut x, mut aoi) = (vec![], vec![], vec![]);
+    let (mut s, mut x, mut aoi, mut seed) = (vec![], vec![], vec![], vec![]);
     for (si, scheme) in schemes.iter().enumerate() {
         for &v in values {
             for e in 0..5 {
                 s.push(scheme.to_string());
                 x.push(v);
                 aoi.push(1.5 + si as f64 + 0.1 * v + 0.05 * e as f64);
+                seed.push(100 + e as i64);
             }
         }
     }
@@ -50,6 +51,7 @@ fn evaluation_table_of(dir: &Path, sweep: &str, param: &str, values: &[f64], sch
             Column::new("scheme".into(), s),
             Column::new(param.into(), x),
             Column::new("mean_aoi".into(), aoi),
+            Column::new("seed".into(), seed),
         ],
     );
 }
@@ -192,7 +194,7 @@ fn every_figure_renders_to_png_and_svg() {
         "any_k",
         "k_users",
         &any_k,
-        &["kf-rand", "kf-greedy", "rsac"],
+        &["bound", "kf-rand", "kf-greedy", "rsac"],
     );
     curves_table(&results, "gamma_th", "gamma_th_db", &[0.0, 10.0, 20.0]);
     curves_table(&results, "upa", "mx", &[2.0, 4.0, 6.0]);
@@ -226,7 +228,13 @@ fn every_figure_renders_to_png_and_svg() {
             ],
             "aoi_vs_sigma_req" => &["Average AoI (slots)", "σ_req (m)", "SAC (proposed)"],
             "aoi_vs_upa" => &["UPA size", "KF-RAND"],
-            "aoi_vs_users" => &["Number of users K", "SAGS", "R-SAC (ours)"],
+            "aoi_vs_users" => &["Number of users K", "SAGS", "R-SAC (ours)", "Lower bound"],
+            "aoi_gap_vs_users" => &[
+                "Number of users K",
+                "AoI − lower bound (slots)",
+                "SAC (proposed)",
+                "KF-GREEDY (ours)",
+            ],
             "aoi_vs_any_k" => &[
                 "Number of users K",
                 "R-SAC (ours), trained once (K = 3…15)",

@@ -177,12 +177,13 @@ impl Reporter {
             self.show_work(&w);
         }
         self.overall.set_message(format!("{n}/{}", self.total));
+        // The time is the sweep's so far, not the job's (a job's own cost is its `cost_s`).
         self.line(format!(
-            "[{n}/{}] {outcome} {} {} ({:.0} s)",
+            "[{n}/{}] {outcome} {} {} (at {})",
             self.total,
             job.label(),
             job.id,
-            self.start.elapsed().as_secs_f64()
+            super::plan::show_duration(self.start.elapsed().as_secs_f64())
         ));
     }
 
