@@ -30,7 +30,10 @@ fn baselines() -> Vec<(&'static str, fn() -> Box<dyn Policy>)> {
 #[test]
 fn the_bound_is_below_every_baseline_on_every_episode() {
     let points: Vec<(SystemParams, usize)> = vec![
+        // The smoke sweep's four points (Γ_th 5, 10 dB × 2×2, 3×3, N = 10).
         (point(&["n_slots=10", "gamma_th_db=5", "mx=2", "my=2"]), 3),
+        (point(&["n_slots=10", "gamma_th_db=5", "mx=3", "my=3"]), 3),
+        (point(&["n_slots=10", "gamma_th_db=10", "mx=2", "my=2"]), 3),
         (point(&["n_slots=10", "gamma_th_db=10", "mx=3", "my=3"]), 3),
         (point(&["mx=2", "my=2"]), 8),
         (point(&["k_users=30"]), 4),

@@ -210,17 +210,7 @@ pub fn gaps_by_scheme(t: &Table, param: &str) -> Result<SchemeSeries> {
 pub fn gap_markdown(t: &Table, param: &str) -> Result<String> {
     let gaps = gaps_by_scheme(t, param)?;
     let aoi = aoi_by_scheme(t, param)?;
-    let mut xs: Vec<f64> = aoi.values().flatten().map(|p| p.0).collect();
-    xs.sort_by(f64::total_cmp);
-    xs.dedup();
-    let mut out = format!(
-        "| scheme | {} |\n|---|{}\n",
-        xs.iter()
-            .map(|x| format!("{param} = {x}"))
-            .collect::<Vec<_>>()
-            .join(" | "),
-        "---|".repeat(xs.len())
-    );
+    let (xs, mut out) = table_head(&aoi, param, "scheme");
     let at = |v: &[(f64, f64, f64)], x: f64| v.iter().find(|p| p.0 == x).copied();
     let floor = aoi.get("bound").cloned().unwrap_or_default();
     let cells: Vec<String> = xs
@@ -244,17 +234,12 @@ pub fn gap_markdown(t: &Table, param: &str) -> Result<String> {
     Ok(out)
 }
 
-/// The Markdown of `data`: a column per value of `param`, a row per (key, label) of `rows`.
-fn series_markdown(
-    data: &SchemeSeries,
-    param: &str,
-    head: &str,
-    rows: &[(String, String)],
-) -> String {
+/// The sorted values of `param` in `data`, and a Markdown table's head with a column per value.
+fn table_head(data: &SchemeSeries, param: &str, head: &str) -> (Vec<f64>, String) {
     let mut xs: Vec<f64> = data.values().flatten().map(|p| p.0).collect();
     xs.sort_by(f64::total_cmp);
     xs.dedup();
-    let mut out = format!(
+    let out = format!(
         "| {head} | {} |\n|---|{}\n",
         xs.iter()
             .map(|x| format!("{param} = {x}"))
@@ -262,6 +247,17 @@ fn series_markdown(
             .join(" | "),
         "---|".repeat(xs.len())
     );
+    (xs, out)
+}
+
+/// The Markdown of `data`: a column per value of `param`, a row per (key, label) of `rows`.
+fn series_markdown(
+    data: &SchemeSeries,
+    param: &str,
+    head: &str,
+    rows: &[(String, String)],
+) -> String {
+    let (xs, mut out) = table_head(data, param, head);
     for (key, label) in rows {
         let cells: Vec<String> = xs
             .iter()
