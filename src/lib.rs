@@ -12,6 +12,6 @@ pub use uav_isac_lab::{
 };
 pub use uav_isac_rl::{agents, nn};
 pub use uav_isac_sim::{
-    baselines, beamforming, bound, env, episode, error, io, params, physics, stats, yaml, Error, Result,
-    SystemParams,
+    baselines, beamforming, bound, env, episode, error, io, params, physics, stats, yaml, Error,
+    Result, SystemParams,
 };

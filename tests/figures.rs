@@ -28,7 +28,15 @@ fn evaluation_table(dir: &Path, sweep: &str, param: &str, values: &[f64]) {
         sweep,
         param,
         values,
-        &["sac", "a2c", "sags", "kf-rand", "kf-follow", "rsac", "bound"],
+        &[
+            "sac",
+            "a2c",
+            "sags",
+            "kf-rand",
+            "kf-follow",
+            "rsac",
+            "bound",
+        ],
     );
 }
 

@@ -251,7 +251,12 @@ fn a_policy_trained_on_a_mix_of_k_evaluates_at_any_k() {
         .args(["--hp", "k_users_train=[3, 5]", "--hp", "batch_size=16"])
         // Past the actor's burn-in, and the final policy (not a kept-best untrained one): the
         // policy evaluated below is no longer the planner.
-        .args(["--hp", "actor_burn_in=2", "--hp", "validation={every_episodes: 0}"])
+        .args([
+            "--hp",
+            "actor_burn_in=2",
+            "--hp",
+            "validation={every_episodes: 0}",
+        ])
         .arg("--out")
         .arg(&run)
         .output()
@@ -282,7 +287,10 @@ fn a_policy_trained_on_a_mix_of_k_evaluates_at_any_k() {
         assert!(stdout.contains("mean_aoi="), "{stdout}");
         differs |= stdout.lines().last() != String::from_utf8_lossy(&planner.stdout).lines().last();
     }
-    assert!(differs, "the trained residual policy acts exactly as the planner");
+    assert!(
+        differs,
+        "the trained residual policy acts exactly as the planner"
+    );
     let sac = dir.join("sac");
     let o = common::train_tiny_sac(&sac, 2);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -310,7 +310,11 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
             anyhow::ensure!(
                 !run.jobs.is_empty(),
                 "--only-schemes {}: {} has none of these schemes",
-                only_schemes.iter().map(|s| s.name()).collect::<Vec<_>>().join(","),
+                only_schemes
+                    .iter()
+                    .map(|s| s.name())
+                    .collect::<Vec<_>>()
+                    .join(","),
                 file.display()
             );
         }
@@ -722,26 +726,43 @@ pub fn bench(what: BenchWhat) -> Result<()> {
             );
             let mut cfg = uav_isac::baselines::kf_lookahead::LookaheadConfig::default();
             if let Some(h) = horizon {
-                anyhow::ensure!((1..=10).contains(&h), "invalid --horizon {h}: valid range 1..=10");
+                anyhow::ensure!(
+                    (1..=10).contains(&h),
+                    "invalid --horizon {h}: valid range 1..=10"
+                );
                 cfg.horizon = h;
             }
             if let Some(b) = beam_width {
-                anyhow::ensure!((1..=50).contains(&b), "invalid --beam-width {b}: valid range 1..=50");
+                anyhow::ensure!(
+                    (1..=50).contains(&b),
+                    "invalid --beam-width {b}: valid range 1..=50"
+                );
                 cfg.beam_width = b;
             }
             if let Some(w) = terminal_weight {
-                anyhow::ensure!(w.is_finite() && w >= 0.0, "invalid --terminal-weight {w}: must be finite and >= 0");
+                anyhow::ensure!(
+                    w.is_finite() && w >= 0.0,
+                    "invalid --terminal-weight {w}: must be finite and >= 0"
+                );
                 cfg.terminal_weight = w;
             }
             if let Some(w) = sensing_penalty {
-                anyhow::ensure!(w.is_finite() && w >= 0.0, "invalid --sensing-penalty {w}: must be finite and >= 0");
+                anyhow::ensure!(
+                    w.is_finite() && w >= 0.0,
+                    "invalid --sensing-penalty {w}: must be finite and >= 0"
+                );
                 cfg.sensing_penalty = w;
             }
             let parsed: Vec<(String, Vec<(String, String)>)> = if points.is_empty() {
                 benches::PLANNER_VALIDATION_POINTS
                     .iter()
                     .map(|(n, sets)| {
-                        (n.to_string(), sets.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect())
+                        (
+                            n.to_string(),
+                            sets.iter()
+                                .map(|(k, v)| (k.to_string(), v.to_string()))
+                                .collect(),
+                        )
                     })
                     .collect()
             } else {
@@ -757,7 +778,9 @@ pub fn bench(what: BenchWhat) -> Result<()> {
                             .map(|kv| {
                                 kv.split_once('=')
                                     .map(|(k, v)| (k.to_string(), v.to_string()))
-                                    .with_context(|| format!("invalid --point {s}: {kv} is not key=value"))
+                                    .with_context(|| {
+                                        format!("invalid --point {s}: {kv} is not key=value")
+                                    })
                             })
                             .collect::<Result<Vec<_>>>()?;
                         Ok((name.to_string(), sets))
@@ -766,7 +789,12 @@ pub fn bench(what: BenchWhat) -> Result<()> {
             };
             let borrowed: Vec<(&str, Vec<(&str, &str)>)> = parsed
                 .iter()
-                .map(|(n, sets)| (n.as_str(), sets.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect()))
+                .map(|(n, sets)| {
+                    (
+                        n.as_str(),
+                        sets.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect(),
+                    )
+                })
                 .collect();
             for line in benches::planners(&cfg, episodes, &borrowed, !no_timing)? {
                 println!("{line}");

@@ -152,9 +152,9 @@ impl Actor {
                     s.baseline().expect("a baseline scheme makes its policy")
                 })
             }
-            Actor::Learned { policy, .. } => {
-                evaluate(params, &seeds, || Box::new(policy.clone()) as Box<dyn Policy>)
-            }
+            Actor::Learned { policy, .. } => evaluate(params, &seeds, || {
+                Box::new(policy.clone()) as Box<dyn Policy>
+            }),
         }
     }
 }

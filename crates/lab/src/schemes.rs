@@ -233,7 +233,11 @@ mod tests {
             assert_eq!(Scheme::of_algo(algo).name(), algo.name());
         }
         for s in Scheme::all() {
-            assert_eq!(s.baseline().is_ok(), !s.is_learned() && !s.is_bound(), "{s}");
+            assert_eq!(
+                s.baseline().is_ok(),
+                !s.is_learned() && !s.is_bound(),
+                "{s}"
+            );
         }
         let e = "ppo".parse::<Scheme>().unwrap_err().to_string();
         assert!(e.contains("kf-greedy") && e.contains("sac"), "{e}");

@@ -47,7 +47,8 @@ pub fn capacity_dof(m_elems: usize, gamma_th: f64, k_users: usize) -> usize {
 fn noise_limited_count(dv: &Derived, d2_min: &[f64], need: &mut Vec<f64>) -> usize {
     need.clear();
     need.extend(d2_min.iter().map(|&d2| {
-        let norm_h2 = dv.m_elems as f64 * friis_gain(dv.g_elem, dv.g_user, dv.wavelength_m, d2.sqrt());
+        let norm_h2 =
+            dv.m_elems as f64 * friis_gain(dv.g_elem, dv.g_user, dv.wavelength_m, d2.sqrt());
         dv.gamma_th * dv.noise_w / (dv.p_max_w * norm_h2) * (1.0 - ROUNDING)
     }));
     need.sort_by(f64::total_cmp);

@@ -61,7 +61,10 @@ fn the_bound_is_below_every_baseline_on_every_episode() {
             }
         }
     }
-    assert!(above_floor >= 20, "only {above_floor} episodes above the floor");
+    assert!(
+        above_floor >= 20,
+        "only {above_floor} episodes above the floor"
+    );
 }
 
 /// The noise-limited capacity falls with the power budget and the UAV's reach grows it.
@@ -75,7 +78,10 @@ fn capacities_grow_with_reach_and_fall_with_the_budget() {
     assert!(c[0] < 12, "{c:?}");
     let weak = point(&["gamma_th_db=35", "k_users=12", "p_max_dbm=10"]);
     let cw = capacities(&weak, &weak.derived(), env.uav(), env.users());
-    assert!(cw.iter().zip(&c).all(|(a, b)| a <= b) && cw != c, "{cw:?} vs {c:?}");
+    assert!(
+        cw.iter().zip(&c).all(|(a, b)| a <= b) && cw != c,
+        "{cw:?} vs {c:?}"
+    );
     let still = point(&["gamma_th_db=35", "k_users=12", "uav_speed_max_mps=0"]);
     let cs = capacities(&still, &still.derived(), env.uav(), env.users());
     assert!(cs.iter().all(|&x| x == cs[0]) && cs[0] == c[0], "{cs:?}");
@@ -104,7 +110,13 @@ fn exhaustive(env: &IsacEnv, actions: &[Decision], best: &mut f64) {
 fn action_grid(env: &IsacEnv) -> Vec<Decision> {
     let k = env.params().k_users;
     let step = env.derived().uav_step_max_m;
-    let moves = [[0.0, 0.0], [step, 0.0], [-step, 0.0], [0.0, step], [0.0, -step]];
+    let moves = [
+        [0.0, 0.0],
+        [step, 0.0],
+        [-step, 0.0],
+        [0.0, step],
+        [0.0, -step],
+    ];
     let mut out = Vec::new();
     for dp in moves {
         for logit_target in [-3.0, 0.0, 3.0] {
@@ -113,7 +125,11 @@ fn action_grid(env: &IsacEnv) -> Vec<Decision> {
                 d.dp_m = dp;
                 d.logit_target = logit_target;
                 for (i, l) in d.logits.iter_mut().enumerate() {
-                    *l = if set >> i & 1 == 1 { 0.0 } else { f64::NEG_INFINITY };
+                    *l = if set >> i & 1 == 1 {
+                        0.0
+                    } else {
+                        f64::NEG_INFINITY
+                    };
                 }
                 d.tau = 0.0;
                 out.push(d);
@@ -129,11 +145,50 @@ fn on_tiny_instances_the_bound_is_the_exact_optimum_where_its_relaxations_are_ti
     // (parameters, whether the derivation says the bound is reached: every slot can sense and
     // c[n] users can decode together at some grid action).
     let cases = [
-        (vec!["k_users=2", "n_slots=4", "mx=1", "my=1", "users_m=[[380, 350], [350, 390]]"], true),
+        (
+            vec![
+                "k_users=2",
+                "n_slots=4",
+                "mx=1",
+                "my=1",
+                "users_m=[[380, 350], [350, 390]]",
+            ],
+            true,
+        ),
         (vec!["k_users=3", "n_slots=3", "mx=4", "my=4", users], true),
-        (vec!["k_users=3", "n_slots=3", "mx=1", "my=1", users, "gamma_th_db=0"], true),
-        (vec!["k_users=3", "n_slots=3", "mx=1", "my=1", users, "gamma_th_db=-5"], true),
-        (vec!["k_users=3", "n_slots=3", "mx=2", "my=1", users, "gamma_th_db=20"], false),
+        (
+            vec![
+                "k_users=3",
+                "n_slots=3",
+                "mx=1",
+                "my=1",
+                users,
+                "gamma_th_db=0",
+            ],
+            true,
+        ),
+        (
+            vec![
+                "k_users=3",
+                "n_slots=3",
+                "mx=1",
+                "my=1",
+                users,
+                "gamma_th_db=-5",
+            ],
+            true,
+        ),
+        (
+            vec![
+                "k_users=3",
+                "n_slots=3",
+                "mx=2",
+                "my=1",
+                users,
+                "gamma_th_db=20",
+            ],
+            false,
+        ),
     ];
     for (sets, tight) in cases {
         let params = point(&sets);
@@ -143,9 +198,15 @@ fn on_tiny_instances_the_bound_is_the_exact_optimum_where_its_relaxations_are_ti
             env.reset_episode(seed);
             let mut exact = f64::INFINITY;
             exhaustive(&env, &action_grid(&env), &mut exact);
-            assert!(bound <= exact + 1e-12, "{sets:?} seed {seed}: bound {bound} > exact {exact}");
+            assert!(
+                bound <= exact + 1e-12,
+                "{sets:?} seed {seed}: bound {bound} > exact {exact}"
+            );
             if tight {
-                assert!((exact - bound).abs() < 1e-12, "{sets:?} seed {seed}: bound {bound}, exact {exact}, c {c:?}");
+                assert!(
+                    (exact - bound).abs() < 1e-12,
+                    "{sets:?} seed {seed}: bound {bound}, exact {exact}, c {c:?}"
+                );
             }
             assert_eq!(bound, least_aoi(params.k_users, &c));
         }

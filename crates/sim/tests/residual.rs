@@ -35,20 +35,34 @@ fn a_corrected_plan_meets_the_sinr_threshold_and_the_radar_gate_as_planned() {
             // The gate at the prediction, recomputed here from the radar equation.
             let (p, dv) = (env.params().clone(), env.derived().clone());
             let t = env.next_beam_position();
-            let dist = ((t[0] - c.uav[0]).powi(2) + (t[1] - c.uav[1]).powi(2) + p.altitude_m.powi(2)).sqrt();
+            let dist =
+                ((t[0] - c.uav[0]).powi(2) + (t[1] - c.uav[1]).powi(2) + p.altitude_m.powi(2))
+                    .sqrt();
             let full = snr_p(
-                received_power_w(dv.p_max_w, dv.g_elem, dv.m_elems as f64, dv.wavelength_m, p.rcs_m2, dist),
+                received_power_w(
+                    dv.p_max_w,
+                    dv.g_elem,
+                    dv.m_elems as f64,
+                    dv.wavelength_m,
+                    p.rcs_m2,
+                    dist,
+                ),
                 p.n_pulses,
                 dv.radar_noise_w,
             );
             if c.senses {
                 sensed += 1;
-                assert!(c.rho_target * full >= dv.snr_th * db_to_lin(residual.margin_db) * (1.0 - 1e-12));
+                assert!(
+                    c.rho_target * full
+                        >= dv.snr_th * db_to_lin(residual.margin_db) * (1.0 - 1e-12)
+                );
             }
             KfGreedy::write_decision(&env, &c, &mut d);
             env.step_decision(&d).unwrap();
             let info = env.info();
-            assert!((info.uav_m[0] - c.uav[0]).abs() < 1e-9 && (info.uav_m[1] - c.uav[1]).abs() < 1e-9);
+            assert!(
+                (info.uav_m[0] - c.uav[0]).abs() < 1e-9 && (info.uav_m[1] - c.uav[1]).abs() < 1e-9
+            );
             for k in (0..k_users).filter(|&k| c.rho_users[k] > 0.0) {
                 served += 1;
                 assert!(
@@ -60,5 +74,8 @@ fn a_corrected_plan_meets_the_sinr_threshold_and_the_radar_gate_as_planned() {
             }
         }
     }
-    assert!(served > 100 && sensed > 30, "served {served}, sensed {sensed}");
+    assert!(
+        served > 100 && sensed > 30,
+        "served {served}, sensed {sensed}"
+    );
 }

@@ -186,7 +186,11 @@ pub fn gaps_by_scheme(t: &Table, param: &str) -> Result<SchemeSeries> {
         return Err(t.err("no rows of the lower bound (scheme `bound`)"));
     }
     let (mut names, mut xs, mut gaps, mut train) = (vec![], vec![], vec![], vec![]);
-    let train_seed = t.df.column("train_seed").is_ok().then(|| t.f64s("train_seed")).transpose()?;
+    let train_seed =
+        t.df.column("train_seed")
+            .is_ok()
+            .then(|| t.f64s("train_seed"))
+            .transpose()?;
     for i in (0..y.len()).filter(|&i| schemes[i] != bound) {
         let Some(b) = floor.get(&(x[i].to_bits(), seed[i] as u64)) else {
             return Err(t.err(format!(
@@ -199,7 +203,12 @@ pub fn gaps_by_scheme(t: &Table, param: &str) -> Result<SchemeSeries> {
         gaps.push(y[i] - b);
         train.push(train_seed.as_ref().map_or(0.0, |s| s[i]));
     }
-    Ok(mean_ci_by_scheme(&names, &xs, &gaps, train_seed.as_ref().map(|_| &train[..])))
+    Ok(mean_ci_by_scheme(
+        &names,
+        &xs,
+        &gaps,
+        train_seed.as_ref().map(|_| &train[..]),
+    ))
 }
 
 /// A Markdown table of every scheme's gap to the lower bound ([`gaps_by_scheme`]): one row per
@@ -223,7 +232,12 @@ pub fn gap_markdown(t: &Table, param: &str) -> Result<String> {
             .iter()
             .map(|&x| match (at(&gaps[s.name()], x), at(&aoi[s.name()], x)) {
                 (Some(g), Some(a)) if a.1 > 1.0 => {
-                    format!("{:+.3} ± {:.3} ({:.0} %)", g.1, g.2, 100.0 * g.1 / (a.1 - 1.0))
+                    format!(
+                        "{:+.3} ± {:.3} ({:.0} %)",
+                        g.1,
+                        g.2,
+                        100.0 * g.1 / (a.1 - 1.0)
+                    )
                 }
                 (Some(g), _) => format!("{:+.3} ± {:.3}", g.1, g.2),
                 _ => "–".into(),

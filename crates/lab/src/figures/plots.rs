@@ -214,7 +214,9 @@ pub fn aoi_gap_vs_users(fig: &FigureDef, results: &Path, out: &Path) -> Result<V
     let ks: Vec<f64> = data.values().flatten().map(|p| p.0).collect();
     if let Ok(any_k) = Table::sweep_eval(results, "any_k") {
         for (name, points) in gaps_by_scheme(&any_k, "k_users")? {
-            let Ok(s) = name.parse::<Scheme>() else { continue };
+            let Ok(s) = name.parse::<Scheme>() else {
+                continue;
+            };
             if s.is_learned() {
                 continue;
             }

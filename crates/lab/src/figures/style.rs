@@ -62,7 +62,10 @@ pub const SCHEME_STYLES: [(&str, SchemeStyle); 9] = [
         "kf-greedy",
         style((120, 0, 140), Marker::TriangleDown, (24, 8)),
     ),
-    ("kf-lookahead", style((0, 150, 170), Marker::Square, (30, 6))),
+    (
+        "kf-lookahead",
+        style((0, 150, 170), Marker::Square, (30, 6)),
+    ),
     ("rsac", style((230, 120, 0), Marker::Circle, (4, 6))),
     // Drawn as a shaded floor (`draw_series_vs`), not as a policy's line.
     ("bound", style((110, 110, 110), Marker::Square, (2, 10))),

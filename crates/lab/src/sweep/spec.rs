@@ -549,7 +549,11 @@ impl SweepFile {
                     });
                     push(eval, &point, &mut jobs);
                     // The lower bound has an evaluation only: nothing acts, so no trajectory.
-                    let trace_seeds: &[u64] = if parsed.is_bound() { &[] } else { &self.trace_seeds };
+                    let trace_seeds: &[u64] = if parsed.is_bound() {
+                        &[]
+                    } else {
+                        &self.trace_seeds
+                    };
                     for &ts in trace_seeds {
                         let trace = Job::new(JobSpec {
                             kind: JobKind::Trace,

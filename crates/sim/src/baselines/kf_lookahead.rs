@@ -79,9 +79,21 @@ impl KfLookahead {
             .aoi
             .iter()
             .zip(&plan.rho_users)
-            .map(|(&a, &r)| if n == 1 { 1 } else if r > 0.0 { fresh } else { a + 1 })
+            .map(|(&a, &r)| {
+                if n == 1 {
+                    1
+                } else if r > 0.0 {
+                    fresh
+                } else {
+                    a + 1
+                }
+            })
             .collect();
-        let generation = if n == 1 || plan.senses { n } else { node.generation };
+        let generation = if n == 1 || plan.senses {
+            n
+        } else {
+            node.generation
+        };
         let k = aoi.len() as f64;
         let mut cost = node.cost + aoi.iter().map(|&a| a as f64).sum::<f64>();
         if !plan.senses {
@@ -98,7 +110,11 @@ impl KfLookahead {
     }
 
     fn terminal(&self, node: &Node) -> f64 {
-        let w: f64 = node.aoi.iter().map(|&a| (a as f64) * (a as f64 + 2.0)).sum();
+        let w: f64 = node
+            .aoi
+            .iter()
+            .map(|&a| (a as f64) * (a as f64 + 2.0))
+            .sum();
         node.cost + self.config.terminal_weight * w
     }
 
@@ -120,7 +136,10 @@ impl KfLookahead {
         let mut frontier = vec![root];
         self.roots.clear();
         for depth in 0..horizon {
-            let beam = [beam0[0] + depth as f64 * v[0], beam0[1] + depth as f64 * v[1]];
+            let beam = [
+                beam0[0] + depth as f64 * v[0],
+                beam0[1] + depth as f64 * v[1],
+            ];
             let at = PlanInputs {
                 params: p,
                 derived: dv,
@@ -131,7 +150,13 @@ impl KfLookahead {
             for node in &frontier {
                 let reduction = KfGreedy::reductions_at(node.slot + 1, node.generation, &node.aoi);
                 for q in KfGreedy::candidates(node.uav, beam, dv.uav_step_max_m, p.area_m) {
-                    let plan = self.greedy.plan_from(&at, q, &reduction, super::kf_greedy::SENSING_MARGIN_DB, None);
+                    let plan = self.greedy.plan_from(
+                        &at,
+                        q,
+                        &reduction,
+                        super::kf_greedy::SENSING_MARGIN_DB,
+                        None,
+                    );
                     let first = if depth == 0 {
                         self.roots.push(plan.clone());
                         self.roots.len() - 1
@@ -156,7 +181,11 @@ impl KfLookahead {
             .iter()
             .filter(|n| self.terminal(n) == best_cost)
             .map(|n| n.first)
-            .min_by(|&a, &b| self.roots[a].power_needed.total_cmp(&self.roots[b].power_needed))
+            .min_by(|&a, &b| {
+                self.roots[a]
+                    .power_needed
+                    .total_cmp(&self.roots[b].power_needed)
+            })
             .unwrap_or(best);
         self.roots[chosen].clone()
     }
@@ -215,7 +244,8 @@ mod tests {
         };
         for seed in [100, 101, 102] {
             let g = run_episode(&mut env, &mut KfGreedy::default(), seed, |_| {}).unwrap();
-            let l = run_episode(&mut env, &mut KfLookahead::new(one.clone()), seed, |_| {}).unwrap();
+            let l =
+                run_episode(&mut env, &mut KfLookahead::new(one.clone()), seed, |_| {}).unwrap();
             assert_eq!(g.mean_aoi, l.mean_aoi, "seed {seed}");
         }
     }

@@ -88,7 +88,12 @@ pub(crate) fn draw_series_vs<DB: DrawingBackend>(
             .draw_series(std::iter::once(Polygon::new(poly, c.mix(0.22).filled())))
             .map_err(pe)?
             .label(s.label.as_str())
-            .legend(move |(x, y)| Rectangle::new([(x, y - 18), (x + LEGEND_LINE_PX, y + 18)], c.mix(0.22).filled()));
+            .legend(move |(x, y)| {
+                Rectangle::new(
+                    [(x, y - 18), (x + LEGEND_LINE_PX, y + 18)],
+                    c.mix(0.22).filled(),
+                )
+            });
         chart
             .draw_series(LineSeries::new(
                 pts.iter().map(|p| (p.0, p.1)),
