@@ -719,3 +719,79 @@ fn the_paper_bf16_profile_is_the_paper_budget_in_bf16() {
         }
     }
 }
+
+#[test]
+fn a_merge_never_drops_rows_of_jobs_whose_files_are_absent() {
+    let dir = tmpdir("kept");
+    let results = dir.join("results");
+    let run = |cmd: &str| {
+        let mut c = bin();
+        c.args([cmd, "sweeps/smoke.yaml", "--profile", "smoke"]);
+        if cmd == "sweep" {
+            c.args(["--progress", "never"]);
+        }
+        let o = c.arg("--results").arg(&results).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    run("sweep");
+    let exp = SweepFile::load(Path::new("sweeps/smoke.yaml"))
+        .unwrap()
+        .expand("smoke", "sweeps/smoke.yaml")
+        .unwrap();
+    let layout = Layout::new(&results);
+    let train = exp
+        .jobs
+        .iter()
+        .find(|j| j.spec.kind == JobKind::Train && j.spec.scheme == "sac")
+        .unwrap();
+    let curves = results.join("smoke_curves.parquet");
+    let eval = results.join("smoke.parquet");
+    let (curves_before, eval_before) = (
+        std::fs::read(&curves).unwrap(),
+        std::fs::read(&eval).unwrap(),
+    );
+    // A record whose training job file was lost (its rows live on in the merged curves).
+    std::fs::remove_file(layout.result(&train.id)).unwrap();
+    let out = run("collect");
+    assert!(
+        out.contains(&format!("kept {} as it is", curves.display())) && out.contains("1 job(s)"),
+        "{out}"
+    );
+    assert!(out.contains("missing_jobs=1"), "{out}");
+    assert_eq!(
+        std::fs::read(&curves).unwrap(),
+        curves_before,
+        "curves rewritten"
+    );
+    assert_eq!(
+        std::fs::read(&eval).unwrap(),
+        eval_before,
+        "evaluations rewritten"
+    );
+    // A sweep file that no longer has the scheme is another matter: its rows go.
+    let edited = dir.join("smoke.yaml");
+    let text = std::fs::read_to_string("sweeps/smoke.yaml").unwrap();
+    std::fs::write(
+        &edited,
+        text.replace("schemes: [sac, a2c,", "schemes: [a2c,"),
+    )
+    .unwrap();
+    let o = bin()
+        .args(["collect"])
+        .arg(&edited)
+        .args(["--profile", "smoke", "--results"])
+        .arg(&results)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains(&format!("wrote {}", curves.display())),
+        "{out}"
+    );
+    let merged = uav_isac::results::parquet::read_parquet(&curves).unwrap();
+    let schemes = merged.column("scheme").unwrap().str().unwrap().clone();
+    assert!(schemes.iter().flatten().all(|s| s != "sac"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

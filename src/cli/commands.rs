@@ -415,11 +415,8 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         // would a sweep a stop request interrupted: its tables stay as they were.
         let not_done = if shard.is_none() && summary.interrupted.is_empty() {
             let collected = collect_sweep(&full[i], &layout)?;
-            for p in &collected.written {
-                println!("wrote {}", p.display());
-            }
-            for p in &collected.unchanged {
-                println!("unchanged {}", p.display());
+            for line in collected.lines() {
+                println!("{line}");
             }
             collected.missing.to_string()
         } else {
@@ -473,11 +470,8 @@ pub fn collect(a: CollectArgs) -> Result<()> {
     let sweep = SweepFile::load(&file)?;
     let exp = sweep.expand(&profile, &file.display().to_string())?;
     let collected = collect_sweep(&exp, &Layout::new(&results))?;
-    for p in &collected.written {
-        println!("wrote {}", p.display());
-    }
-    for p in &collected.unchanged {
-        println!("unchanged {}", p.display());
+    for line in collected.lines() {
+        println!("{line}");
     }
     println!("missing_jobs={}", collected.missing);
     anyhow::ensure!(

@@ -21,7 +21,45 @@ pub struct Collected {
     pub written: Vec<PathBuf>,
     /// Tables that already held what the merge gives (left untouched).
     pub unchanged: Vec<PathBuf>,
+    /// Tables left as they were because rewriting them would drop the rows of jobs whose
+    /// files are absent here (with how many such jobs): a merge never loses what it cannot
+    /// rebuild.
+    pub kept: Vec<(PathBuf, usize)>,
     pub missing: usize,
+}
+
+impl Collected {
+    /// One line per table: `wrote`, `unchanged` or `kept` (with why).
+    pub fn lines(&self) -> Vec<String> {
+        let mut lines: Vec<String> = self
+            .written
+            .iter()
+            .map(|p| format!("wrote {}", p.display()))
+            .collect();
+        lines.extend(
+            self.unchanged
+                .iter()
+                .map(|p| format!("unchanged {}", p.display())),
+        );
+        lines.extend(self.kept.iter().map(|(p, n)| {
+            format!(
+                "kept {} as it is: it holds rows of {n} job(s) whose files are not in this results directory",
+                p.display()
+            )
+        }));
+        lines
+    }
+}
+
+/// The job ids a merged table holds (empty when there is no such table or it cannot be read).
+fn table_job_ids(path: &std::path::Path) -> std::collections::BTreeSet<String> {
+    crate::results::parquet::read_parquet(path)
+        .ok()
+        .and_then(|df| {
+            let ids = df.column(columns::JOB_ID).ok()?.str().ok()?.clone();
+            Some(ids.iter().flatten().map(str::to_string).collect())
+        })
+        .unwrap_or_default()
 }
 
 /// The commit of the working directory's git checkout, when there is one.
@@ -111,11 +149,13 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
         };
         let mut merged: Option<DataFrame> = None;
         let mut any = false;
+        let mut absent = Vec::new();
         for job in exp.jobs.iter().filter(|j| j.spec.kind == kind) {
             any = true;
             let path = layout.result(&job.id);
             if !path.exists() {
                 out.missing += 1;
+                absent.push(job.id.as_str());
                 continue;
             }
             let mut df = crate::results::parquet::read_parquet(&path)?;
@@ -133,6 +173,14 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
         if let (true, Some(mut df)) = (any, merged) {
             df.rechunk_mut();
             let path = table.path(&layout.root, &exp.name);
+            if !absent.is_empty() {
+                let held = table_job_ids(&path);
+                let lost = absent.iter().filter(|id| held.contains(**id)).count();
+                if lost > 0 {
+                    out.kept.push((path, lost));
+                    continue;
+                }
+            }
             // A table that already holds these rows is left as it is, so re-merging a
             // finished record (a fresh clone's `make figures`) changes no file.
             if super::verify::file_holds(&path, &df, &meta) {
