@@ -352,3 +352,57 @@ fn intervals_are_across_training_seeds_when_there_are_several() {
         "pooling hides the seed spread: {pooled} vs {ci}"
     );
 }
+
+#[test]
+fn keep_best_tables_compare_final_and_best_validation_and_count_kept_starts() {
+    use uav_isac::figures::data::keep_best_markdown;
+    use uav_isac::results::table::Table;
+    let dir = tmpdir("keep-best");
+    // Two R-SAC runs at x = 1: one improves then falls back (best at its second validation),
+    // one never beats its first validation (a tie later keeps the first); one SAC run at x = 2.
+    // Rows between validations carry NaN.
+    let runs: [(&str, &str, f64, &[f64]); 3] = [
+        ("a", "rsac", 1.0, &[1.20, 1.10, 1.30]),
+        ("b", "rsac", 1.0, &[1.15, 1.15, 1.40]),
+        ("c", "sac", 2.0, &[3.0, 2.0, 2.5]),
+    ];
+    let (mut job, mut s, mut x, mut ep, mut val) = (vec![], vec![], vec![], vec![], vec![]);
+    for (id, scheme, xv, points) in runs {
+        for (i, &v) in points.iter().enumerate() {
+            for (e, y) in [(2 * i, f64::NAN), (2 * i + 1, v)] {
+                job.push(id.to_string());
+                s.push(scheme.to_string());
+                x.push(xv);
+                ep.push(e as i64);
+                val.push(y);
+            }
+        }
+    }
+    write(
+        &dir,
+        "kb_curves.parquet",
+        vec![
+            Column::new("job_id".into(), job),
+            Column::new("scheme".into(), s),
+            Column::new("p".into(), x),
+            Column::new("episode".into(), ep),
+            Column::new("eval_mean_aoi".into(), val),
+        ],
+    );
+    let t = Table::load(&dir, "kb_curves.parquet", "kb").unwrap();
+    let md = keep_best_markdown(&t, "p").unwrap();
+    let rows: Vec<&str> = md.lines().skip(2).collect();
+    assert_eq!(rows.len(), 2, "{md}");
+    // SAC first (the registry's order): final 2.5, best 2.0.
+    assert!(
+        rows[0].starts_with("| SAC (proposed) | 2 | 1 | 2.500 | 2.000 | +0.500 | 0 of 1 |"),
+        "{md}"
+    );
+    // R-SAC: finals 1.30, 1.40; bests 1.10, 1.15; differences 0.20, 0.25; run b kept its first.
+    assert!(
+        rows[1].starts_with("| R-SAC (ours) | 1 | 2 | 1.350 | 1.125 | +0.225 ± "),
+        "{md}"
+    );
+    assert!(rows[1].ends_with("| 1 of 2 |"), "{md}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

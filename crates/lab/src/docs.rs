@@ -17,7 +17,10 @@
 //! PARAM = VALUE (mean over seeds and each seed's); `paired SWEEP PARAM A B` is scheme A's AoI
 //! minus scheme B's on the same evaluation episodes, per value of PARAM, with its 95 %
 //! interval; `gap SWEEP PARAM` is every scheme's AoI minus the lower bound's on the same
-//! episodes, with its share of the scheme's distance to the floor 1; `learn BUDGETS FILE...` is the
+//! episodes, with its share of the scheme's distance to the floor 1; `keep-best SWEEP PARAM`
+//! is, per learned scheme and point, the validation AoI of the final policy beside the one
+//! keep-best returned and how many runs kept their first validated policy (from
+//! `results/SWEEP_curves.parquet`); `learn BUDGETS FILE...` is the
 //! time-to-quality table of `bench learn --out` files (`BUDGETS` in core-seconds, comma
 //! separated; paths relative to the results directory), with KF-RAND's and KF-GREEDY's levels
 //! at each point.
@@ -70,6 +73,15 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
                 .map_err(|e| e.to_string())?;
             crate::figures::data::gap_markdown(&t, param).map_err(|e| e.to_string())
         }
+        ["keep-best", sweep, param] => {
+            let t = crate::results::table::Table::sweep(
+                results,
+                crate::results::SweepTable::Curves,
+                sweep,
+            )
+            .map_err(|e| e.to_string())?;
+            crate::figures::data::keep_best_markdown(&t, param).map_err(|e| e.to_string())
+        }
         ["paired", sweep, param, a, b] => {
             let t = crate::results::table::Table::sweep_eval(results, sweep)
                 .map_err(|e| e.to_string())?;
@@ -113,7 +125,7 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
             "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM [NAME=VALUE,...]`, \
              `aoi-by SWEEP PARAM COL,... NAME=VALUE,...`, \
              `seeds SWEEP PARAM VALUE`, `paired SWEEP PARAM SCHEME_A SCHEME_B`, \
-             `gap SWEEP PARAM` and \
+             `gap SWEEP PARAM`, `keep-best SWEEP PARAM` and \
              `learn BUDGETS FILE...`"
         )),
     }

@@ -357,3 +357,71 @@ mod tests {
         assert!(e.to_string().contains("no rows of scheme sac"), "{e}");
     }
 }
+
+/// What keep-best changed, from a sweep's training curves (`t`): per learned scheme and value
+/// of `param`, the validation AoI of each run's final policy and of the policy keep-best
+/// returned (the best validation point, the earliest on ties, as the driver keeps it), their
+/// difference ± its 95 % interval over runs, and how many runs returned their first validated
+/// policy — for R-SAC, whose actor has not moved by then, the untrained planner.
+pub fn keep_best_markdown(t: &Table, param: &str) -> Result<String> {
+    let (schemes, jobs) = (t.schemes()?, t.strs("job_id")?);
+    let (x, episode) = (t.f64s(param)?, t.f64s("episode")?);
+    let val = t.f64s(crate::results::columns::curve::EVAL_MEAN_AOI)?;
+    // Per run: its scheme, point and validation points (episode, AoI).
+    let mut runs: BTreeMap<&str, (&str, f64, Vec<(f64, f64)>)> = BTreeMap::new();
+    for i in (0..val.len()).filter(|&i| val[i].is_finite()) {
+        runs.entry(jobs[i].as_str())
+            .or_insert((schemes[i].as_str(), x[i], Vec::new()))
+            .2
+            .push((episode[i], val[i]));
+    }
+    if runs.is_empty() {
+        return Err(t.err("no validation points (eval_mean_aoi) in any run"));
+    }
+    // (scheme, x) → per run (final, keep-best, kept its first).
+    let mut cells: BTreeMap<(&str, u64), Vec<(f64, f64, bool)>> = BTreeMap::new();
+    for (scheme, xv, mut points) in runs.into_values() {
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let best = points
+            .iter()
+            .enumerate()
+            .fold(0, |b, (i, p)| if p.1 < points[b].1 { i } else { b });
+        let last = points[points.len() - 1].1;
+        cells
+            .entry((scheme, xv.to_bits()))
+            .or_default()
+            .push((last, points[best].1, best == 0));
+    }
+    let mut out = format!(
+        "| scheme | {param} | runs | validation AoI, final policy | validation AoI, keep-best policy | final − keep-best | runs that kept their first validated policy |\n|---|---|---|---|---|---|---|\n"
+    );
+    for s in crate::schemes::Scheme::all() {
+        let mut rows: Vec<(f64, &Vec<(f64, f64, bool)>)> = cells
+            .iter()
+            .filter(|((name, _), _)| *name == s.name())
+            .map(|((_, xb), v)| (f64::from_bits(*xb), v))
+            .collect();
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (xv, v) in rows {
+            let finals: Vec<f64> = v.iter().map(|r| r.0).collect();
+            let bests: Vec<f64> = v.iter().map(|r| r.1).collect();
+            let diffs: Vec<f64> = v.iter().map(|r| r.0 - r.1).collect();
+            let spread = if v.len() > 1 {
+                format!(" ± {:.3}", ci95_half_width(&diffs))
+            } else {
+                String::new()
+            };
+            out.push_str(&format!(
+                "| {} | {xv} | {} | {:.3} | {:.3} | {:+.3}{spread} | {} of {} |\n",
+                s.label(),
+                v.len(),
+                mean(&finals),
+                mean(&bests),
+                mean(&diffs),
+                v.iter().filter(|r| r.2).count(),
+                v.len()
+            ));
+        }
+    }
+    Ok(out)
+}
