@@ -234,12 +234,26 @@ pub fn aoi_gap_vs_users(fig: &FigureDef, results: &Path, out: &Path) -> Result<V
             floor: false,
         })
         .collect();
-    both!(out, fig.name, |root| draw_series_vs(
-        root,
-        &series,
-        "Number of users K",
-        "AoI − lower bound (slots)"
-    ))
+    // The planners' gaps are a fraction of a slot, the paper's schemes' up to tens: a second
+    // panel shows the schemes that stay within `NEAR_SLOTS` of the bound at every K, on their
+    // own scale.
+    const NEAR_SLOTS: f64 = 2.0;
+    let near: Vec<Series> = series
+        .iter()
+        .filter(|s| s.points.iter().all(|p| p.1 + p.2 < NEAR_SLOTS))
+        .cloned()
+        .collect();
+    both_sized!(out, fig.name, (2 * SIZE_PX.0, SIZE_PX.1), |root| {
+        draw_panels_vs(
+            root,
+            [&series, &near],
+            "Number of users K",
+            [
+                "AoI − lower bound (slots)",
+                "AoI − lower bound (slots), schemes within 2 slots",
+            ],
+        )
+    })
 }
 
 /// Training curves of a sweep, one per value of `param`.

@@ -24,6 +24,7 @@ pub(crate) fn draw_aoi_vs<DB: DrawingBackend>(
 }
 
 /// One line of an "AoI versus a parameter" chart: its legend label, look and (x, mean, CI).
+#[derive(Clone)]
 pub(crate) struct Series {
     pub label: String,
     pub style: crate::figures::style::SchemeStyle,
@@ -154,6 +155,18 @@ pub(crate) fn draw_series_vs<DB: DrawingBackend>(
     }
     draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 0.8)?;
     Ok(())
+}
+
+/// Two [`draw_series_vs`] charts side by side (left and right halves of `root`).
+pub(crate) fn draw_panels_vs<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    series: [&[Series]; 2],
+    x_desc: &str,
+    y_desc: [&str; 2],
+) -> Result<()> {
+    let (left, right) = root.split_horizontally(root.dim_in_pixel().0 / 2);
+    draw_series_vs(&left, series[0], x_desc, y_desc[0])?;
+    draw_series_vs(&right, series[1], x_desc, y_desc[1])
 }
 
 /// One training-curve series: label, colour index, dashed?, points and band (lo, hi).
