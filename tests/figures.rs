@@ -214,11 +214,12 @@ fn every_figure_renders_to_png_and_svg() {
     for fig in FIGURES {
         let png = std::fs::read(out.join(format!("{}.png", fig.name))).unwrap();
         assert_eq!(&png[1..4], b"PNG", "{}", fig.name);
-        // 2100 × 1560 at IEEE single-column width, 600 dpi (the four-panel snapshot: 2 × 2 columns).
-        let (w, h) = if fig.name == "snapshots" {
-            (4200, 4200)
-        } else {
-            (2100, 1560)
+        // 2100 × 1560 at IEEE single-column width, 600 dpi (the four-panel snapshot: 2 × 2
+        // columns; the gap figure: two panels side by side).
+        let (w, h) = match fig.name {
+            "snapshots" => (4200, 4200),
+            "aoi_gap_vs_users" => (4200, 1560),
+            _ => (2100, 1560),
         };
         assert_eq!(u32::from_be_bytes(png[16..20].try_into().unwrap()), w);
         assert_eq!(u32::from_be_bytes(png[20..24].try_into().unwrap()), h);
@@ -240,6 +241,7 @@ fn every_figure_renders_to_png_and_svg() {
             "aoi_gap_vs_users" => &[
                 "Number of users K",
                 "AoI − lower bound (slots)",
+                "schemes within 2 slots",
                 "SAC (proposed)",
                 "KF-GREEDY (ours)",
             ],
