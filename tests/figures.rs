@@ -241,7 +241,7 @@ fn every_figure_renders_to_png_and_svg() {
             "aoi_gap_vs_users" => &[
                 "Number of users K",
                 "AoI − lower bound (slots)",
-                "schemes within 2 slots",
+                "schemes near it",
                 "SAC (proposed)",
                 "KF-GREEDY (ours)",
             ],

@@ -250,7 +250,7 @@ pub fn aoi_gap_vs_users(fig: &FigureDef, results: &Path, out: &Path) -> Result<V
             "Number of users K",
             [
                 "AoI − lower bound (slots)",
-                "AoI − lower bound (slots), schemes within 2 slots",
+                "AoI − bound, schemes near it (slots)",
             ],
         )
     })
