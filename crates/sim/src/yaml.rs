@@ -8,6 +8,14 @@ use crate::error::{Error, Result};
 /// A parsed YAML value (sweep axes, `--set` values).
 pub type Value = serde_yaml::Value;
 
+/// A YAML mapping (a learner's section of a specification, in the order written).
+pub type Mapping = serde_yaml::Mapping;
+
+/// Converts a parsed value into `T`; the error is serde_yaml's message.
+pub fn from_value<T: DeserializeOwned>(value: Value) -> std::result::Result<T, String> {
+    serde_yaml::from_value(value).map_err(|e| e.to_string())
+}
+
 /// Parses `text` into `T`; errors name `origin` (a file path) and carry serde_yaml's line and
 /// column.
 pub fn parse<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T> {

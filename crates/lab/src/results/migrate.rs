@@ -43,12 +43,12 @@ pub fn job_params_form<S: serde::Serializer>(
 const KEYED_IN_EVERY_JOB: [Algo; 2] = [Algo::Sac, Algo::A2c];
 
 /// The learner sections of a job specification, in registry order.
-pub fn job_learner_sections(learner: Option<&AlgoConfig>) -> serde_yaml::Mapping {
-    let mut m = serde_yaml::Mapping::new();
+pub fn job_learner_sections(learner: Option<&AlgoConfig>) -> uav_isac_sim::yaml::Mapping {
+    let mut m = uav_isac_sim::yaml::Mapping::new();
     for algo in Algo::ALL {
         let own = learner.filter(|c| c.algo() == algo);
         if own.is_some() || KEYED_IN_EVERY_JOB.contains(&algo) {
-            let v = own.map_or(serde_yaml::Value::Null, |c| c.to_section());
+            let v = own.map_or(uav_isac_sim::yaml::Value::Null, |c| c.to_section());
             m.insert(algo.name().into(), v);
         }
     }

@@ -71,7 +71,7 @@ struct JobSpecForm {
     seed: u64,
     episodes: usize,
     #[serde(flatten)]
-    sections: serde_yaml::Mapping,
+    sections: uav_isac_sim::yaml::Mapping,
     depends_on: Option<String>,
 }
 

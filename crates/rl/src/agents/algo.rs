@@ -212,8 +212,8 @@ impl AlgoConfig {
 
     /// The configuration as its section of a file (the value under `sac:` or `a2c:` in
     /// `config.yaml`, a job specification or a sweep file).
-    pub fn to_section(&self) -> serde_yaml::Value {
-        let keep = |_: &str, _: &serde_yaml::Value| false;
+    pub fn to_section(&self) -> uav_isac_sim::yaml::Value {
+        let keep = |_: &str, _: &uav_isac_sim::yaml::Value| false;
         match self {
             AlgoConfig::Sac(c) => uav_isac_sim::yaml::to_value_without(c, keep),
             AlgoConfig::A2c(c) => uav_isac_sim::yaml::to_value_without(c, keep),
@@ -222,12 +222,16 @@ impl AlgoConfig {
     }
 
     /// `algo`'s configuration from its section; a bad field is an error naming it.
-    pub fn from_section(algo: Algo, v: serde_yaml::Value) -> std::result::Result<Self, String> {
-        let err = |e: serde_yaml::Error| format!("{}: {e}", algo.name());
+    pub fn from_section(
+        algo: Algo,
+        v: uav_isac_sim::yaml::Value,
+    ) -> std::result::Result<Self, String> {
+        use uav_isac_sim::yaml::from_value;
+        let err = |e: String| format!("{}: {e}", algo.name());
         Ok(match algo {
-            Algo::Sac => AlgoConfig::Sac(serde_yaml::from_value(v).map_err(err)?),
-            Algo::A2c => AlgoConfig::A2c(serde_yaml::from_value(v).map_err(err)?),
-            Algo::Rsac => AlgoConfig::Rsac(serde_yaml::from_value(v).map_err(err)?),
+            Algo::Sac => AlgoConfig::Sac(from_value(v).map_err(err)?),
+            Algo::A2c => AlgoConfig::A2c(from_value(v).map_err(err)?),
+            Algo::Rsac => AlgoConfig::Rsac(from_value(v).map_err(err)?),
         })
     }
 
@@ -248,7 +252,7 @@ impl AlgoConfig {
     }
 
     /// Sets hyperparameter `name` from YAML (a sweep file's `<algo>.<name>`).
-    pub fn with_field(&self, name: &str, v: serde_yaml::Value) -> Result<Self> {
+    pub fn with_field(&self, name: &str, v: uav_isac_sim::yaml::Value) -> Result<Self> {
         let prefix = format!("{}.", self.algo().name());
         Ok(match self {
             AlgoConfig::Sac(c) => {

@@ -45,7 +45,7 @@ struct RunConfigFile {
     params: SystemParams,
     /// The algorithm's section, under its name (and, in a file, any other key: refused).
     #[serde(flatten)]
-    sections: serde_yaml::Mapping,
+    sections: uav_isac_sim::yaml::Mapping,
     version: String,
 }
 
@@ -87,7 +87,7 @@ impl TryFrom<RunConfigFile> for RunConfig {
 
 impl From<RunConfig> for RunConfigFile {
     fn from(c: RunConfig) -> Self {
-        let mut sections = serde_yaml::Mapping::new();
+        let mut sections = uav_isac_sim::yaml::Mapping::new();
         sections.insert(c.learner.algo().name().into(), c.learner.to_section());
         RunConfigFile {
             algo: c.learner.algo(),
