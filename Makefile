@@ -11,13 +11,19 @@ RESULTS ?= $(call DIR_OF,results)
 FIGURES ?= $(call DIR_OF,figures)
 SWEEPS := gamma_th sigma_req upa users trajectories snapshot seeds kf_rand_readings any_k
 
-.PHONY: build test test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard users-algorithm1 paper-record docs verify reproduce
+.PHONY: build test lint test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard users-algorithm1 paper-record docs verify reproduce
 
 build:
 	$(CARGO) build --release --locked
 
 # Tests run in release: the physics and the agents are numeric code, 10-50x slower unoptimised.
-test: test-unit test-python test-slurm
+test: lint test-unit test-python test-slurm
+
+# Formatting and lints, warnings as errors (rustfmt and clippy; installed by rustup when absent).
+lint:
+	@command -v cargo-clippy >/dev/null && command -v rustfmt >/dev/null || rustup component add clippy rustfmt
+	$(CARGO) fmt --all --check
+	$(CARGO) clippy --workspace --all-targets --locked -- -D warnings
 
 # tests/isa.rs runs the binary under qemu as an AVX2 CPU (Debian's qemu-user, installed here
 # when apt-get can; without it that test skips, saying why).

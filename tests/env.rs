@@ -48,8 +48,8 @@ fn target_speed_capped_and_feasible_end_point_reached_on_1000_seeds() {
         for q in &path {
             // distance to the line through start and end
             let (dx, dy) = (600.0, 400.0);
-            let dev = ((q[0] - 300.0) * dy - (q[1] - 900.0) * dx).abs()
-                / (dx * dx + dy * dy as f64).sqrt();
+            let dev =
+                ((q[0] - 300.0) * dy - (q[1] - 900.0) * dx).abs() / (dx * dx + dy * dy).sqrt();
             max_dev = max_dev.max(dev);
         }
     }
@@ -291,7 +291,10 @@ fn schemes_rank_as_expected_at_the_defaults() {
     for scheme in Scheme::baselines() {
         let stats = evaluate(&p, &seeds, || scheme.baseline().unwrap()).unwrap();
         let (m, ci) = summarize(&stats);
-        assert!(m >= 1.0 && m <= 30.5 && ci >= 0.0, "{scheme}: {m} ± {ci}");
+        assert!(
+            (1.0..=30.5).contains(&m) && ci >= 0.0,
+            "{scheme}: {m} ± {ci}"
+        );
         sensed.insert(
             scheme,
             stats.iter().map(|s| s.frac_sensed).sum::<f64>() / 30.0,

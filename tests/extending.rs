@@ -274,9 +274,7 @@ fn a_third_learner_runs_under_the_one_driver() {
         stop: stop.clone(),
         fingerprint: "random search".into(),
     };
-    let err = run(Some(&ck))
-        .err()
-        .expect("the stop flag interrupts the run");
+    let err = run(Some(&ck)).expect_err("the stop flag interrupts the run");
     assert!(matches!(err, uav_isac::Error::Interrupted { .. }), "{err}");
     stop.store(false, std::sync::atomic::Ordering::Relaxed);
     let resumed = run(Some(&ck)).unwrap();

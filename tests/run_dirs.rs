@@ -166,7 +166,8 @@ fn corrupted_checkpoints_are_clear_errors() {
     let fingerprint = std::fs::read_to_string(finished.join("config.yaml")).unwrap();
     let mut partial = Checkpoint::new();
     partial.put_u64("step", 10);
-    let cases: [(&str, Box<dyn Fn(&Path)>, &[&str]); 3] = [
+    type Case<'a> = (&'a str, Box<dyn Fn(&Path) + 'a>, &'a [&'a str]);
+    let cases: [Case; 3] = [
         (
             "not a checkpoint",
             Box::new(|p| std::fs::write(p, b"not a checkpoint").unwrap()),

@@ -140,7 +140,7 @@ fn frame<'py>(
     let (w, h) = (FRAME_PX.0 as usize, FRAME_PX.1 as usize);
     let mut rgb = vec![0u8; w * h * 3];
     renderer.render_rgb(env, &mut rgb).map_err(py_err)?;
-    Ok(PyArray1::from_vec(py, rgb).reshape([h, w, 3])?)
+    PyArray1::from_vec(py, rgb).reshape([h, w, 3])
 }
 
 impl Env {
@@ -314,7 +314,7 @@ impl VecEnv {
             r.restart(self.envs.env(i));
         }
         self.needs_reset.iter_mut().for_each(|r| *r = false);
-        Ok(PyArray1::from_vec(py, self.envs.obs().to_vec()).reshape([n, d])?)
+        PyArray1::from_vec(py, self.envs.obs().to_vec()).reshape([n, d])
     }
 
     /// Starts keeping what frames need; `render` works from here on.

@@ -110,7 +110,7 @@ pub fn train(a: TrainArgs) -> Result<()> {
             -m / cfg.params.n_slots as f64
         ));
         bar.inc(1);
-        if bar.is_hidden() && (r.episode + 1) % 50 == 0 {
+        if bar.is_hidden() && (r.episode + 1).is_multiple_of(50) {
             eprintln!(
                 "episode {} steps {} mean return(20) {m:.2} ({:.0} s)",
                 r.episode + 1,

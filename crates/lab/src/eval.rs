@@ -55,6 +55,8 @@ pub fn episodes_frame(scheme: &str, stats: &[EpisodeStats]) -> Result<DataFrame>
 
 /// What acts for a scheme: a baseline, or the trained actor of a run directory. The command
 /// line (`evaluate`, `trace`), the sweep's jobs and any binding get their policies here.
+// One actor per evaluation: the learned variant's size costs nothing worth a box.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum Actor {
     Baseline(Scheme),

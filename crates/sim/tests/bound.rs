@@ -15,7 +15,9 @@ fn point(sets: &[&str]) -> SystemParams {
     SystemParams::default().with_overrides(sets).unwrap()
 }
 
-fn baselines() -> Vec<(&'static str, fn() -> Box<dyn Policy>)> {
+type MakePolicy = fn() -> Box<dyn Policy>;
+
+fn baselines() -> Vec<(&'static str, MakePolicy)> {
     vec![
         ("sags", || Box::new(Sags)),
         ("kf-rand", || Box::new(KfRand::default())),

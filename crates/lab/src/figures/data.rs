@@ -330,34 +330,6 @@ pub fn seeds_markdown(t: &Table, param: &str, value: f64) -> Result<String> {
     Ok(out)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use polars::prelude::*;
-
-    #[test]
-    fn paired_differences_pair_episodes_by_seed() {
-        // KF-GREEDY and R-SAC on the same three episodes; R-SAC 0.1 lower on each, though the
-        // episodes differ by far more than that.
-        let df = df!(
-            "scheme" => ["kf-greedy", "kf-greedy", "kf-greedy", "rsac", "rsac", "rsac"],
-            "seed" => [100i64, 101, 102, 102, 100, 101],
-            "train_seed" => [-1i64, -1, -1, 0, 0, 0],
-            "k_users" => [6.0, 6.0, 6.0, 6.0, 6.0, 6.0],
-            "mean_aoi" => [1.0, 3.0, 5.0, 4.9, 0.9, 2.9],
-        )
-        .unwrap();
-        let t = Table {
-            df,
-            path: "t.parquet".into(),
-        };
-        let md = paired_markdown(&t, "k_users", "rsac", "kf-greedy").unwrap();
-        assert!(md.contains("| 6 | -0.100 ± 0.000 | 3 |"), "{md}");
-        let e = paired_markdown(&t, "k_users", "sac", "kf-greedy").unwrap_err();
-        assert!(e.to_string().contains("no rows of scheme sac"), "{e}");
-    }
-}
-
 /// What keep-best changed, from a sweep's training curves (`t`): per learned scheme and value
 /// of `param`, the validation AoI of each run's final policy and of the policy keep-best
 /// returned (the best validation point, the earliest on ties, as the driver keeps it), their
@@ -368,7 +340,8 @@ pub fn keep_best_markdown(t: &Table, param: &str) -> Result<String> {
     let (x, episode) = (t.f64s(param)?, t.f64s("episode")?);
     let val = t.f64s(crate::results::columns::curve::EVAL_MEAN_AOI)?;
     // Per run: its scheme, point and validation points (episode, AoI).
-    let mut runs: BTreeMap<&str, (&str, f64, Vec<(f64, f64)>)> = BTreeMap::new();
+    type Run<'a> = (&'a str, f64, Vec<(f64, f64)>);
+    let mut runs: BTreeMap<&str, Run> = BTreeMap::new();
     for i in (0..val.len()).filter(|&i| val[i].is_finite()) {
         runs.entry(jobs[i].as_str())
             .or_insert((schemes[i].as_str(), x[i], Vec::new()))
@@ -379,7 +352,8 @@ pub fn keep_best_markdown(t: &Table, param: &str) -> Result<String> {
         return Err(t.err("no validation points (eval_mean_aoi) in any run"));
     }
     // (scheme, x) → per run (final, keep-best, kept its first).
-    let mut cells: BTreeMap<(&str, u64), Vec<(f64, f64, bool)>> = BTreeMap::new();
+    type Outcomes = Vec<(f64, f64, bool)>;
+    let mut cells: BTreeMap<(&str, u64), Outcomes> = BTreeMap::new();
     for (scheme, xv, mut points) in runs.into_values() {
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
         let best = points
@@ -396,7 +370,7 @@ pub fn keep_best_markdown(t: &Table, param: &str) -> Result<String> {
         "| scheme | {param} | runs | validation AoI, final policy | validation AoI, keep-best policy | final − keep-best | runs that kept their first validated policy |\n|---|---|---|---|---|---|---|\n"
     );
     for s in crate::schemes::Scheme::all() {
-        let mut rows: Vec<(f64, &Vec<(f64, f64, bool)>)> = cells
+        let mut rows: Vec<(f64, &Outcomes)> = cells
             .iter()
             .filter(|((name, _), _)| *name == s.name())
             .map(|((_, xb), v)| (f64::from_bits(*xb), v))
@@ -424,4 +398,32 @@ pub fn keep_best_markdown(t: &Table, param: &str) -> Result<String> {
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use polars::prelude::*;
+
+    #[test]
+    fn paired_differences_pair_episodes_by_seed() {
+        // KF-GREEDY and R-SAC on the same three episodes; R-SAC 0.1 lower on each, though the
+        // episodes differ by far more than that.
+        let df = df!(
+            "scheme" => ["kf-greedy", "kf-greedy", "kf-greedy", "rsac", "rsac", "rsac"],
+            "seed" => [100i64, 101, 102, 102, 100, 101],
+            "train_seed" => [-1i64, -1, -1, 0, 0, 0],
+            "k_users" => [6.0, 6.0, 6.0, 6.0, 6.0, 6.0],
+            "mean_aoi" => [1.0, 3.0, 5.0, 4.9, 0.9, 2.9],
+        )
+        .unwrap();
+        let t = Table {
+            df,
+            path: "t.parquet".into(),
+        };
+        let md = paired_markdown(&t, "k_users", "rsac", "kf-greedy").unwrap();
+        assert!(md.contains("| 6 | -0.100 ± 0.000 | 3 |"), "{md}");
+        let e = paired_markdown(&t, "k_users", "sac", "kf-greedy").unwrap_err();
+        assert!(e.to_string().contains("no rows of scheme sac"), "{e}");
+    }
 }

@@ -61,7 +61,8 @@ fn training_curves(t: &Table, param: &str, label: impl Fn(f64) -> String) -> Res
         t.f64s(job::TRAIN_SEED)?,
     );
     // (scheme, param) → seed → [(steps, return)] in file order (episode order).
-    let mut groups: BTreeMap<(String, u64), BTreeMap<u64, Vec<(f64, f64)>>> = BTreeMap::new();
+    type BySeed = BTreeMap<u64, Vec<(f64, f64)>>;
+    let mut groups: BTreeMap<(String, u64), BySeed> = BTreeMap::new();
     for i in (0..t.height()).filter(|&i| TRAINING_FIGURE_SCHEMES.contains(&scheme[i].as_str())) {
         groups
             .entry((scheme[i].clone(), x[i].to_bits()))

@@ -177,7 +177,7 @@ pub fn run_job(
                 return Err(Error::param(
                     "job_spec",
                     learner.algo().name(),
-                    &format!("scheme {} trains {}", spec.scheme, algo.name()),
+                    format!("scheme {} trains {}", spec.scheme, algo.name()),
                 ));
             }
             let cfg = uav_isac_rl::agents::run::run_config(

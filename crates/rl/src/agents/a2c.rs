@@ -289,6 +289,8 @@ impl A2c {
 
     /// One update: L = −E[A log π(a|s)] + c_v E[(V(s) − R)²] − c_e H[π]; gradients clipped to a
     /// global norm, one RMSprop step.
+    // The batch index runs over several arrays at once (actions, advantages, the heads).
+    #[allow(clippy::needless_range_loop)]
     pub fn update(&mut self, r: &Rollout) -> Result<UpdateMeans> {
         self.updates += 1;
         let (n, a) = (r.size, self.act_dim);

@@ -71,11 +71,7 @@ impl std::str::FromStr for Algo {
             .find(|a| a.name() == s)
             .ok_or_else(|| {
                 let names: Vec<_> = Algo::ALL.iter().map(|a| a.name()).collect();
-                Error::param(
-                    "algo",
-                    s,
-                    &format!("valid algorithms: {}", names.join(", ")),
-                )
+                Error::param("algo", s, format!("valid algorithms: {}", names.join(", ")))
             })
     }
 }

@@ -33,6 +33,8 @@ pub fn sample(
 
 /// Backward of [`sample`]: from ∂L/∂a (`d_action`, batch × act_dim) and ∂L/∂log π (`d_log_pi`,
 /// per row) to ∂L/∂head (batch × 2·act_dim), with ε held fixed (reparameterisation).
+// Every input of the forward pass it differentiates, and the two upstream gradients.
+#[allow(clippy::too_many_arguments)]
 pub fn backward(
     head: &[f32],
     act_dim: usize,

@@ -189,7 +189,7 @@ unsafe fn convert_rows(src: Strided, out: &mut [u32], out_rows: usize, out_cols:
     let (stride, rows, cols) = (src.stride, src.rows, src.cols);
     let src = src.data;
     let w = out_cols / 2;
-    assert!(out.len() >= out_rows * w && out_cols % 32 == 0 && cols <= out_cols);
+    assert!(out.len() >= out_rows * w && out_cols.is_multiple_of(32) && cols <= out_cols);
     assert!(rows == 0 || src.len() >= (rows - 1) * stride + cols);
     for r in 0..out_rows {
         let dst = out[r * w..].as_mut_ptr() as *mut __m512i;
@@ -219,7 +219,9 @@ unsafe fn convert_pairs(src: Strided, out: &mut [u32], out_rows: usize, out_cols
     use core::arch::x86_64::*;
     let (stride, rows, cols) = (src.stride, src.rows, src.cols);
     let src = src.data;
-    assert!(out.len() >= out_rows / 2 * out_cols && out_cols % 16 == 0 && cols <= out_cols);
+    assert!(
+        out.len() >= out_rows / 2 * out_cols && out_cols.is_multiple_of(16) && cols <= out_cols
+    );
     assert!(rows == 0 || src.len() >= (rows - 1) * stride + cols);
     // Lane i of the result takes bf16 i/2 of the low half (row 2p) for even i, of the high
     // half (row 2p+1) for odd i.
@@ -252,7 +254,10 @@ unsafe fn convert_pairs(src: Strided, out: &mut [u32], out_rows: usize, out_cols
 unsafe fn transpose(src: &[u32], rows: usize, cols: usize, out: &mut [u32]) {
     use core::arch::x86_64::*;
     assert!(
-        rows % 16 == 0 && cols % 16 == 0 && src.len() >= rows * cols && out.len() >= rows * cols
+        rows.is_multiple_of(16)
+            && cols.is_multiple_of(16)
+            && src.len() >= rows * cols
+            && out.len() >= rows * cols
     );
     for i0 in (0..rows).step_by(16) {
         for j0 in (0..cols).step_by(16) {
@@ -298,6 +303,8 @@ unsafe fn transpose(src: &[u32], rows: usize, cols: usize, out: &mut [u32]) {
 }
 
 /// A (m×k) → u32 rows of `kp`/2 bf16 pairs, `mp` rows.
+// The operand, its layout and the padded shape, as the tile kernel needs them.
+#[allow(clippy::too_many_arguments)]
 unsafe fn pack_a(
     a: &[f32],
     layout: Layout,
@@ -341,6 +348,8 @@ unsafe fn pack_a(
 }
 
 /// B (k×n) → `kp`/2 rows of `np` u32 (bf16 pairs of consecutive k).
+// The operand, its layout and the padded shape, as the tile kernel needs them.
+#[allow(clippy::too_many_arguments)]
 unsafe fn pack_b(
     b: &[f32],
     layout: Layout,

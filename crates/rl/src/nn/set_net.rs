@@ -357,6 +357,8 @@ impl SetNet {
     }
 
     /// Backward pass of the last forward (see [`super::net::Net::backward`]).
+    // Batch, row and feature indices address several flat buffers at once.
+    #[allow(clippy::needless_range_loop)]
     pub fn backward(
         &self,
         c: &mut SetNetCache,

@@ -64,7 +64,7 @@ mod tests {
         for (b, a) in back[2..].iter().zip(&action[2..]) {
             assert!((b - a - shift).abs() < 1e-5, "{b} vs {a} + {shift}");
         }
-        assert!(back[2..].iter().any(|&b| b == 1.0));
+        assert!(back[2..].contains(&1.0));
     }
 
     #[test]
