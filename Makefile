@@ -76,7 +76,7 @@ reproduce: build
 	$(BIN) sweep $(SWEEPS:%=sweeps/%.yaml) sweeps/seeds_hard.yaml --profile quick --results $(REPRODUCE)
 	$(BIN) verify --results results --against $(REPRODUCE)
 
-# The generated tables of README.md and docs/REPRODUCTION.md, from the committed results
+# The generated tables of README.md and docs/ (REPRODUCTION, LEARNING, MODEL), from the committed results
 # (tests/docs.rs fails when they disagree).
 docs: build
 	$(BIN) docs --results results

@@ -1,6 +1,6 @@
-//! The docs-drift test: every generated table in README.md, docs/REPRODUCTION.md and
-//! docs/LEARNING.md equals
-//! what `uav-isac docs` makes of the committed results.
+//! The docs-drift test: every generated table in README.md, docs/REPRODUCTION.md,
+//! docs/LEARNING.md and docs/MODEL.md equals what `uav-isac docs` makes of the committed
+//! results and of the code's own tables.
 
 use std::path::Path;
 
@@ -30,6 +30,11 @@ fn readme_tables_match_the_results() {
 #[test]
 fn reproduction_tables_match_the_results() {
     check("docs/REPRODUCTION.md", 5);
+}
+
+#[test]
+fn model_tables_match_the_code() {
+    check("docs/MODEL.md", 1);
 }
 
 #[test]

@@ -344,7 +344,7 @@ pub struct SummaryArgs {
 #[derive(Args)]
 pub struct DocsArgs {
     /// Markdown files.
-    #[arg(default_values = ["README.md", "docs/REPRODUCTION.md", "docs/LEARNING.md"])]
+    #[arg(default_values = ["README.md", "docs/REPRODUCTION.md", "docs/LEARNING.md", "docs/MODEL.md"])]
     pub files: Vec<PathBuf>,
     /// Results directory.
     #[arg(long, default_value = "results")]

@@ -20,7 +20,9 @@
 //! episodes, with its share of the scheme's distance to the floor 1; `keep-best SWEEP PARAM`
 //! is, per learned scheme and point, the validation AoI of the final policy beside the one
 //! keep-best returned and how many runs kept their first validated policy (from
-//! `results/SWEEP_curves.parquet`); `learn BUDGETS FILE...` is the
+//! `results/SWEEP_curves.parquet`); `observation` is the observation's feature table
+//! (`uav_isac_sim::env::observation::FEATURES`, which `observe()` and the bounds also read);
+//! `learn BUDGETS FILE...` is the
 //! time-to-quality table of `bench learn --out` files (`BUDGETS` in core-seconds, comma
 //! separated; paths relative to the results directory), with KF-RAND's and KF-GREEDY's levels
 //! at each point.
@@ -73,6 +75,7 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
                 .map_err(|e| e.to_string())?;
             crate::figures::data::gap_markdown(&t, param).map_err(|e| e.to_string())
         }
+        ["observation"] => Ok(observation_markdown()),
         ["keep-best", sweep, param] => {
             let t = crate::results::table::Table::sweep(
                 results,
@@ -125,10 +128,29 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
             "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM [NAME=VALUE,...]`, \
              `aoi-by SWEEP PARAM COL,... NAME=VALUE,...`, \
              `seeds SWEEP PARAM VALUE`, `paired SWEEP PARAM SCHEME_A SCHEME_B`, \
-             `gap SWEEP PARAM`, `keep-best SWEEP PARAM` and \
+             `gap SWEEP PARAM`, `keep-best SWEEP PARAM`, `observation` and \
              `learn BUDGETS FILE...`"
         )),
     }
+}
+
+/// The observation's features as a Markdown table: name, entries, scaling, bounds.
+fn observation_markdown() -> String {
+    let mut out = String::from("| feature | entries | scaling | bounds |\n|---|---|---|---|\n");
+    for f in uav_isac_sim::env::observation::FEATURES {
+        let entries = if f.per_user {
+            "K".to_string()
+        } else {
+            f.entries.to_string()
+        };
+        out.push_str(&format!(
+            "| `{}` | {entries} | {} | {} |\n",
+            f.name,
+            f.doc,
+            f.bound.describe()
+        ));
+    }
+    out
 }
 
 /// The text with every generated table rewritten, and the 1-based lines of the markers whose

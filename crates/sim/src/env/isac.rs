@@ -11,7 +11,10 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 use super::links::UserLinks;
-use super::observation::{obs_dim, scale_aoi, scale_coord, scale_db_margin, scale_variance};
+use super::observation::{
+    obs_dim, observation_features, scale_aoi, scale_coord, scale_db_margin, scale_variance,
+    Quantity,
+};
 use super::{Env, StepOutcome};
 use crate::beamforming::power::{power_shares, schedule};
 use crate::env::scenario::{episode_rng, Scenario, STREAM_MEASUREMENT};
@@ -438,66 +441,43 @@ impl IsacEnv {
 
     /// Writes s[n], Eq. (state_vec), with the scalings of docs/MODEL.md.
     pub fn observe(&self, obs: &mut [f32]) {
-        let p = &self.params;
-        let area = p.area_m;
-        let pi = std::f64::consts::PI;
-        let gamma_th_db = p.gamma_th_db;
-        let mut idx = 0;
-        let mut put = |x: f64| {
-            obs[idx] = x as f32;
-            idx += 1;
-        };
-        put(scale_coord(self.uav[0], area));
-        put(scale_coord(self.uav[1], area));
-        for k in 0..p.k_users {
-            let [dist, psi, theta] = self.links.geometry[k];
-            put(dist / area);
-            put(psi / pi);
-            put(theta / (pi / 2.0));
-            put(scale_db_margin(self.info.sinr[k], gamma_th_db));
-            put(scale_aoi(self.aoi.aoi[k] as f64));
-        }
-        let s = &self.kf.state;
-        put(scale_coord(s[0], area));
-        put(scale_coord(s[1], area));
-        put(s[2] / p.target_speed_max_mps);
-        put(s[3] / p.target_speed_max_mps);
-        put(scale_db_margin(
-            self.info.snr_p,
-            lin_to_db(self.derived.snr_th),
-        ));
         let diag = self.kf.cov_diag();
-        for c in diag {
-            put(scale_variance(c));
+        for (part, f) in observation_features(self.params.k_users) {
+            for i in 0..part.count {
+                obs[part.start + i * part.stride] = self.feature_value(f.quantity, i, &diag) as f32;
+            }
         }
-        put(scale_variance(diag.iter().sum()));
-        put(scale_aoi(crate::physics::aoi::mean_aoi(&self.aoi.aoi)));
-        put(self.slot as f64 / p.n_slots as f64);
     }
 
-    /// The bounds of each observation feature, in [`IsacEnv::observe`]'s order: exact where
-    /// the scaling bounds a feature; for the KF's estimate, which is not confined to the area,
-    /// ±3 (a position up to one area-width outside it) and ±10 × the target's top speed.
-    pub fn observation_bounds(&self) -> (Vec<f32>, Vec<f32>) {
+    /// Entry `i` of a feature (user `i` for a per-user one); `diag` is the KF covariance's
+    /// diagonal.
+    fn feature_value(&self, q: Quantity, i: usize, diag: &[f64; 4]) -> f64 {
         let p = &self.params;
-        let clip = super::observation::LOG_FEATURE_CLIP;
-        let aoi_max = scale_aoi(p.n_slots as f64);
-        let dist_max = (2.0 + (p.altitude_m / p.area_m).powi(2)).sqrt();
-        let mut b: Vec<(f64, f64)> = vec![(-1.0, 1.0), (-1.0, 1.0)];
-        for _ in 0..p.k_users {
-            b.extend([
-                (0.0, dist_max),
-                (-1.0, 1.0),
-                (-1.0, 1.0),
-                (-clip, clip),
-                (0.0, aoi_max),
-            ]);
+        let (area, pi) = (p.area_m, std::f64::consts::PI);
+        let s = &self.kf.state;
+        match q {
+            Quantity::UavXy => scale_coord(self.uav[i], area),
+            Quantity::UserDistance => self.links.geometry[i][0] / area,
+            Quantity::UserAzimuth => self.links.geometry[i][1] / pi,
+            Quantity::UserElevation => self.links.geometry[i][2] / (pi / 2.0),
+            Quantity::UserSinrMargin => scale_db_margin(self.info.sinr[i], p.gamma_th_db),
+            Quantity::UserAoi => scale_aoi(self.aoi.aoi[i] as f64),
+            Quantity::KfXy => scale_coord(s[i], area),
+            Quantity::KfVelocity => s[2 + i] / p.target_speed_max_mps,
+            Quantity::SnrPMargin => {
+                scale_db_margin(self.info.snr_p, lin_to_db(self.derived.snr_th))
+            }
+            Quantity::KfVariance => scale_variance(diag[i]),
+            Quantity::KfVarianceTotal => scale_variance(diag.iter().sum()),
+            Quantity::MeanAoi => scale_aoi(crate::physics::aoi::mean_aoi(&self.aoi.aoi)),
+            Quantity::SlotFraction => self.slot as f64 / p.n_slots as f64,
         }
-        b.extend([(-3.0, 3.0), (-3.0, 3.0), (-10.0, 10.0), (-10.0, 10.0)]);
-        b.extend(std::iter::repeat_n((-clip, clip), 6));
-        b.extend([(0.0, aoi_max), (0.0, 1.0)]);
-        debug_assert_eq!(b.len(), self.obs_dim());
-        b.iter().map(|&(lo, hi)| (lo as f32, hi as f32)).unzip()
+    }
+
+    /// The bounds of each observation feature, in [`IsacEnv::observe`]'s order
+    /// ([`super::observation::FEATURES`]).
+    pub fn observation_bounds(&self) -> (Vec<f32>, Vec<f32>) {
+        super::observation::observation_bounds(&self.params)
     }
 
     /// Gymnasium-style `reset(seed) -> obs`.

@@ -64,68 +64,250 @@ impl Part {
     }
 }
 
-/// The per-user features in [`crate::env::IsacEnv::observe`]'s order.
-pub const USER_FEATURES: [(&str, &str); 5] = [
-    ("user_distance", "3-D distance UAV–user / area side"),
-    ("user_azimuth", "azimuth ψ_k / π"),
-    ("user_elevation", "elevation ϑ_k / (π/2)"),
-    (
+/// The quantity a feature holds; [`crate::env::IsacEnv::observe`] computes each.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    UavXy,
+    UserDistance,
+    UserAzimuth,
+    UserElevation,
+    UserSinrMargin,
+    UserAoi,
+    KfXy,
+    KfVelocity,
+    SnrPMargin,
+    KfVariance,
+    KfVarianceTotal,
+    MeanAoi,
+    SlotFraction,
+}
+
+/// The bounds of a feature's entries, resolved against the parameters by [`Bound::range`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bound {
+    /// Fixed bounds.
+    Fixed(f64, f64),
+    /// ±[`LOG_FEATURE_CLIP`], the clip of the dB- and log-valued features.
+    LogClip,
+    /// [0, √(2 + (H/area)²)]: the 3-D distance to a point of the area, over the area's side.
+    Distance,
+    /// [0, N/10]: an age can reach at most the episode's N slots.
+    Aoi,
+}
+
+impl Bound {
+    /// The bounds at parameters `p`.
+    pub fn range(&self, p: &crate::params::SystemParams) -> (f64, f64) {
+        match *self {
+            Bound::Fixed(lo, hi) => (lo, hi),
+            Bound::LogClip => (-LOG_FEATURE_CLIP, LOG_FEATURE_CLIP),
+            Bound::Distance => (0.0, (2.0 + (p.altitude_m / p.area_m).powi(2)).sqrt()),
+            Bound::Aoi => (0.0, scale_aoi(p.n_slots as f64)),
+        }
+    }
+    /// The bounds as the docs write them.
+    pub fn describe(&self) -> String {
+        match *self {
+            Bound::Fixed(lo, hi) => format!("[{lo}, {hi}]").replace('-', "−"),
+            Bound::LogClip => format!("[−{LOG_FEATURE_CLIP}, {LOG_FEATURE_CLIP}]"),
+            Bound::Distance => "[0, √(2 + (H/area)²)]".into(),
+            Bound::Aoi => "[0, N/10]".into(),
+        }
+    }
+}
+
+/// One feature of the observation: `entries` values (per user when `per_user`), what they
+/// mean and how they are scaled, and their bounds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Feature {
+    pub quantity: Quantity,
+    pub name: &'static str,
+    /// One entry per user (the per-user features of one user are consecutive).
+    pub per_user: bool,
+    /// Entries of a feature that is not per user.
+    pub entries: usize,
+    pub doc: &'static str,
+    pub bound: Bound,
+}
+
+const fn feature(
+    quantity: Quantity,
+    name: &'static str,
+    per_user: bool,
+    entries: usize,
+    bound: Bound,
+    doc: &'static str,
+) -> Feature {
+    Feature {
+        quantity,
+        name,
+        per_user,
+        entries,
+        doc,
+        bound,
+    }
+}
+
+/// The observation's features in the paper's order (Eq. state_vec): what `observe()` writes,
+/// what `observation_bounds()` bounds and what docs/MODEL.md's table lists. The per-user
+/// features form one block, user by user. The KF's estimate is not confined to the area: its
+/// position gets ±3 (up to one area-width outside) and its velocity ±10 × the top speed.
+pub const FEATURES: [Feature; 13] = [
+    feature(
+        Quantity::UavXy,
+        "uav_xy",
+        false,
+        2,
+        Bound::Fixed(-1.0, 1.0),
+        "UAV position, 2x/area − 1",
+    ),
+    feature(
+        Quantity::UserDistance,
+        "user_distance",
+        true,
+        1,
+        Bound::Distance,
+        "3-D distance UAV–user / area side",
+    ),
+    feature(
+        Quantity::UserAzimuth,
+        "user_azimuth",
+        true,
+        1,
+        Bound::Fixed(-1.0, 1.0),
+        "azimuth ψ_k / π",
+    ),
+    feature(
+        Quantity::UserElevation,
+        "user_elevation",
+        true,
+        1,
+        Bound::Fixed(-1.0, 1.0),
+        "elevation ϑ_k / (π/2)",
+    ),
+    feature(
+        Quantity::UserSinrMargin,
         "user_sinr_margin",
+        true,
+        1,
+        Bound::LogClip,
         "(Γ_k[dB] − Γ_th[dB]) / 10 of the last slot, clipped to ±3",
     ),
-    ("user_aoi", "AoI Δ_k / 10"),
+    feature(
+        Quantity::UserAoi,
+        "user_aoi",
+        true,
+        1,
+        Bound::Aoi,
+        "AoI Δ_k / 10",
+    ),
+    feature(
+        Quantity::KfXy,
+        "kf_xy",
+        false,
+        2,
+        Bound::Fixed(-3.0, 3.0),
+        "Kalman position estimate of the target, 2x/area − 1",
+    ),
+    feature(
+        Quantity::KfVelocity,
+        "kf_velocity",
+        false,
+        2,
+        Bound::Fixed(-10.0, 10.0),
+        "Kalman velocity estimate / V_max^T",
+    ),
+    feature(
+        Quantity::SnrPMargin,
+        "snr_p_margin",
+        false,
+        1,
+        Bound::LogClip,
+        "(SNR_p[dB] − SNR_th[dB]) / 10 of the last slot, clipped",
+    ),
+    feature(
+        Quantity::KfVariance,
+        "kf_variance",
+        false,
+        4,
+        Bound::LogClip,
+        "log10 of the Kalman covariance's diagonal / 2, clipped",
+    ),
+    feature(
+        Quantity::KfVarianceTotal,
+        "kf_variance_total",
+        false,
+        1,
+        Bound::LogClip,
+        "log10 of the covariance's trace / 2, clipped",
+    ),
+    feature(
+        Quantity::MeanAoi,
+        "mean_aoi",
+        false,
+        1,
+        Bound::Aoi,
+        "mean AoI over users / 10",
+    ),
+    feature(
+        Quantity::SlotFraction,
+        "slot_fraction",
+        false,
+        1,
+        Bound::Fixed(0.0, 1.0),
+        "slots completed / N",
+    ),
 ];
+
+/// Each feature of [`FEATURES`] at K users with where its entries are: the parts cover each of
+/// the 5K + 14 entries once, in `observe()`'s order.
+pub fn observation_features(k_users: usize) -> impl Iterator<Item = (Part, &'static Feature)> {
+    let user_width = FEATURES.iter().filter(|f| f.per_user).count();
+    let mut at = 0;
+    let mut user_block = None;
+    FEATURES.iter().map(move |f| {
+        let part = if f.per_user {
+            // The block starts where its first feature comes; feature j sits at offset j.
+            let (block_start, offset) = user_block.get_or_insert((at, 0));
+            let start = *block_start + *offset;
+            *offset += 1;
+            if *offset == user_width {
+                at = *block_start + user_width * k_users;
+            }
+            Part {
+                name: f.name,
+                start,
+                count: k_users,
+                stride: user_width,
+                doc: f.doc,
+            }
+        } else {
+            let part = Part::run(f.name, at, f.entries, f.doc);
+            at += f.entries;
+            part
+        };
+        (part, f)
+    })
+}
 
 /// The observation's layout at K users, in [`crate::env::IsacEnv::observe`]'s order (the
 /// Python package's `obs_layout`); the parts cover each of the 5K + 14 entries once.
 pub fn observation_layout(k_users: usize) -> Vec<Part> {
-    let mut parts = vec![Part::run("uav_xy", 0, 2, "UAV position, 2x/area − 1")];
-    for (j, (name, doc)) in USER_FEATURES.iter().enumerate() {
-        parts.push(Part {
-            name,
-            start: 2 + j,
-            count: k_users,
-            stride: USER_FEATURES.len(),
-            doc,
-        });
+    observation_features(k_users).map(|(p, _)| p).collect()
+}
+
+/// The bounds of every entry at parameters `p`, in `observe()`'s order.
+pub fn observation_bounds(p: &crate::params::SystemParams) -> (Vec<f32>, Vec<f32>) {
+    let n = obs_dim(p.k_users);
+    let (mut lo, mut hi) = (vec![0.0f32; n], vec![0.0f32; n]);
+    for (part, f) in observation_features(p.k_users) {
+        let (l, h) = f.bound.range(p);
+        for i in 0..part.count {
+            lo[part.start + i * part.stride] = l as f32;
+            hi[part.start + i * part.stride] = h as f32;
+        }
     }
-    let s = 2 + USER_FEATURES.len() * k_users;
-    parts.extend([
-        Part::run(
-            "kf_xy",
-            s,
-            2,
-            "Kalman position estimate of the target, 2x/area − 1",
-        ),
-        Part::run(
-            "kf_velocity",
-            s + 2,
-            2,
-            "Kalman velocity estimate / V_max^T",
-        ),
-        Part::run(
-            "snr_p_margin",
-            s + 4,
-            1,
-            "(SNR_p[dB] − SNR_th[dB]) / 10 of the last slot, clipped",
-        ),
-        Part::run(
-            "kf_variance",
-            s + 5,
-            4,
-            "log10 of the Kalman covariance's diagonal / 2, clipped",
-        ),
-        Part::run(
-            "kf_variance_total",
-            s + 9,
-            1,
-            "log10 of the covariance's trace / 2, clipped",
-        ),
-        Part::run("mean_aoi", s + 10, 1, "mean AoI over users / 10"),
-        Part::run("slot_fraction", s + 11, 1, "slots completed / N"),
-    ]);
-    debug_assert_eq!(s + 12, obs_dim(k_users));
-    parts
+    (lo, hi)
 }
 
 /// The action's layout at K users (docs/MODEL.md, "Action"): K + 4 entries in [−1, 1].
