@@ -83,7 +83,7 @@ fn same_seed_gives_bit_identical_training() {
     };
     let ((a, ra), (b, rb)) = (run(), run());
     assert_eq!(a.actor.params, b.actor.params);
-    assert_eq!(a.qf1.params, b.qf1.params);
+    assert_eq!(a.qf[0].params, b.qf[0].params);
     let strip = |r: &[uav_isac::agents::train::EpisodeRecord]| {
         r.iter()
             .map(|x| {
@@ -282,7 +282,7 @@ fn bf16_training_is_bit_identical_across_runs() {
     };
     let (a, b) = (sac(Precision::Bf16), sac(Precision::Bf16));
     assert_eq!(a.actor.params, b.actor.params);
-    assert_eq!(a.qf2.params, b.qf2.params);
+    assert_eq!(a.qf[1].params, b.qf[1].params);
     assert_ne!(a.actor.params, sac(Precision::F32).actor.params);
 
     let env = uav_isac::env::IsacEnv::new(p.clone()).unwrap();

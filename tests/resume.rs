@@ -122,10 +122,10 @@ fn sac_stopped_and_resumed_equals_uninterrupted() {
     assert_eq!(resumed.resumed_at, Some(5));
     let (a, b) = (&reference.agent, &resumed.agent);
     assert_eq!(a.actor.params, b.actor.params);
-    assert_eq!(a.qf1.params, b.qf1.params);
-    assert_eq!(a.qf2.params, b.qf2.params);
-    assert_eq!(a.qf1_target.params, b.qf1_target.params);
-    assert_eq!(a.qf2_target.params, b.qf2_target.params);
+    assert_eq!(a.qf[0].params, b.qf[0].params);
+    assert_eq!(a.qf[1].params, b.qf[1].params);
+    assert_eq!(a.qf_target[0].params, b.qf_target[0].params);
+    assert_eq!(a.qf_target[1].params, b.qf_target[1].params);
     assert_eq!(a.log_temperature.to_bits(), b.log_temperature.to_bits());
     assert_eq!(a.updates, b.updates);
     assert_eq!(curve_bits(&reference.records), curve_bits(&resumed.records));

@@ -232,10 +232,10 @@ fn save_sac_like<N: Net>(
     let mut t = Tensors::new();
     for (name, net) in [
         ("actor", &agent.actor),
-        ("qf1", &agent.qf1),
-        ("qf2", &agent.qf2),
-        ("qf1_target", &agent.qf1_target),
-        ("qf2_target", &agent.qf2_target),
+        ("qf1", &agent.qf[0]),
+        ("qf2", &agent.qf[1]),
+        ("qf1_target", &agent.qf_target[0]),
+        ("qf2_target", &agent.qf_target[1]),
     ] {
         tensors(name, net, &mut t);
     }

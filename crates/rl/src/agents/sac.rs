@@ -220,21 +220,21 @@ impl SacConfig {
 #[derive(Debug, Clone, Default)]
 struct Workspace<C> {
     actor: C,
-    q1: C,
-    q2: C,
+    /// The twin critics' caches.
+    q: [C; 2],
     noise: Vec<f32>,
     action: Vec<f32>,
     log_pi: Vec<f32>,
     sa: Vec<f32>,
     y: Vec<f32>,
-    d_q: Vec<f32>,
-    d_q2: Vec<f32>,
+    /// ∂L/∂Q per critic.
+    d_q: [Vec<f32>; 2],
     d_sa: Vec<f32>,
     d_action: Vec<f32>,
     d_log_pi: Vec<f32>,
     d_head: Vec<f32>,
-    g_q1: Vec<f32>,
-    g_q2: Vec<f32>,
+    /// The critics' parameter gradients.
+    g_q: [Vec<f32>; 2],
     g_actor: Vec<f32>,
 }
 
@@ -246,16 +246,15 @@ pub struct Sac<N: Net = Mlp> {
     pub act_dim: usize,
     /// π_θ: s ↦ [μ, log σ].
     pub actor: N,
-    pub qf1: N,
-    pub qf2: N,
-    pub qf1_target: N,
-    pub qf2_target: N,
+    /// Q_φ1, Q_φ2: the twin critics (s, a) ↦ Q.
+    pub qf: [N; 2],
+    /// Q̄_φ1, Q̄_φ2: their target copies.
+    pub qf_target: [N; 2],
     /// log κ (optimised in log space so κ stays positive).
     pub log_temperature: f32,
     pub target_entropy: f32,
     actor_opt: Adam,
-    qf1_opt: Adam,
-    qf2_opt: Adam,
+    qf_opt: [Adam; 2],
     temperature_opt: Adam,
     rng: ChaCha8Rng,
     ws: Workspace<N::Cache>,
@@ -296,14 +295,14 @@ impl<N: Net> Sac<N> {
             target_entropy: cfg.target_entropy.unwrap_or(-(act_dim as f64)) as f32,
             log_temperature: (cfg.init_temperature as f32).ln(),
             actor_opt: Adam::new(actor.n_params(), cfg.lr_actor as f32),
-            qf1_opt: Adam::new(qf1.n_params(), cfg.lr_critic as f32),
-            qf2_opt: Adam::new(qf2.n_params(), cfg.lr_critic as f32),
+            qf_opt: [
+                Adam::new(qf1.n_params(), cfg.lr_critic as f32),
+                Adam::new(qf2.n_params(), cfg.lr_critic as f32),
+            ],
             temperature_opt: Adam::new(1, cfg.lr_temperature as f32),
-            qf1_target: qf1.clone(),
-            qf2_target: qf2.clone(),
+            qf_target: [qf1.clone(), qf2.clone()],
             actor,
-            qf1,
-            qf2,
+            qf: [qf1, qf2],
             rng,
             ws: Workspace::default(),
             act_cache: N::Cache::default(),
@@ -415,53 +414,49 @@ impl<N: Net> Sac<N> {
         let next_action = std::mem::take(&mut self.ws.action);
         self.concat_obs_action(&batch.next_obs, &next_action, n);
         self.ws.action = next_action;
-        self.qf1_target.forward(&self.ws.sa, n, &mut self.ws.q1);
-        self.qf2_target.forward(&self.ws.sa, n, &mut self.ws.q2);
+        for (target, cache) in self.qf_target.iter().zip(&mut self.ws.q) {
+            target.forward(&self.ws.sa, n, cache);
+        }
         self.ws.y.resize(n, 0.0);
         for b in 0..n {
             let q_next =
-                self.ws.q1.output()[b].min(self.ws.q2.output()[b]) - kappa * self.ws.log_pi[b];
+                self.ws.q[0].output()[b].min(self.ws.q[1].output()[b]) - kappa * self.ws.log_pi[b];
             self.ws.y[b] = batch.reward[b] + batch.discount[b] * (1.0 - batch.done[b]) * q_next;
         }
 
         self.concat_obs_action(&batch.obs, &batch.act, n);
         let mut loss = 0.0f64;
-        let mut q_mean = 0.0f64;
-        for (critic, which) in [(&self.qf1, 0), (&self.qf2, 1)] {
-            let cache = if which == 0 {
-                &mut self.ws.q1
-            } else {
-                &mut self.ws.q2
-            };
-            critic.forward(&self.ws.sa, n, cache);
-            self.ws.d_q.resize(n, 0.0);
-            for b in 0..n {
-                let err = cache.output()[b] - self.ws.y[b];
+        let ws = &mut self.ws;
+        for ((critic, cache), g) in self.qf.iter().zip(&mut ws.q).zip(&mut ws.g_q) {
+            critic.forward(&ws.sa, n, cache);
+            // One ∂L/∂Q buffer serves both critics: each backward is done before the next.
+            let d_q = &mut ws.d_q[0];
+            d_q.resize(n, 0.0);
+            for ((d, &q), &y) in d_q.iter_mut().zip(&cache.output()[..n]).zip(&ws.y) {
+                let err = q - y;
                 loss += 0.5 * (err as f64).powi(2) / n as f64;
-                self.ws.d_q[b] = err / n as f32;
-                if which == 0 {
-                    q_mean += cache.output()[b] as f64 / n as f64;
-                }
+                *d = err / n as f32;
             }
-            let g = if which == 0 {
-                &mut self.ws.g_q1
-            } else {
-                &mut self.ws.g_q2
-            };
             g.clear();
             g.resize(critic.n_params(), 0.0);
-            critic.backward(cache, &self.ws.d_q, Some(g), None);
+            critic.backward(cache, d_q, Some(g), None);
         }
+        let q_mean = ws.q[0].output()[..n]
+            .iter()
+            .fold(0.0f64, |m, &q| m + q as f64 / n as f64);
         check_finite(loss, "critic loss", self.updates)?;
         check_finite(
-            norm_sq(&self.ws.g_q1) + norm_sq(&self.ws.g_q2),
+            norm_sq(&ws.g_q[0]) + norm_sq(&ws.g_q[1]),
             "critic gradient",
             self.updates,
         )?;
-        self.qf1_opt.step(self.qf1.params_mut(), &self.ws.g_q1);
-        self.qf2_opt.step(self.qf2.params_mut(), &self.ws.g_q2);
-        check_all_finite(self.qf1.params(), "critic 1 parameters", self.updates)?;
-        check_all_finite(self.qf2.params(), "critic 2 parameters", self.updates)?;
+        for ((opt, critic), g) in self.qf_opt.iter_mut().zip(&mut self.qf).zip(&ws.g_q) {
+            opt.step(critic.params_mut(), g);
+        }
+        for (i, critic) in self.qf.iter().enumerate() {
+            let what = format!("critic {} parameters", i + 1);
+            check_all_finite(critic.params(), &what, self.updates)?;
+        }
         Ok((loss, q_mean))
     }
 
@@ -475,38 +470,34 @@ impl<N: Net> Sac<N> {
         let action = std::mem::take(&mut self.ws.action);
         self.concat_obs_action(&batch.obs, &action, n);
         self.ws.action = action;
-        self.qf1.forward(&self.ws.sa, n, &mut self.ws.q1);
-        self.qf2.forward(&self.ws.sa, n, &mut self.ws.q2);
+        for (critic, cache) in self.qf.iter().zip(&mut self.ws.q) {
+            critic.forward(&self.ws.sa, n, cache);
+        }
         let mut loss = 0.0f64;
         let mut entropy = 0.0f64;
-        self.ws.d_q.resize(n, 0.0);
-        self.ws.d_q2.resize(n, 0.0);
+        for d_q in &mut self.ws.d_q {
+            d_q.resize(n, 0.0);
+        }
         for b in 0..n {
-            let (q1, q2) = (self.ws.q1.output()[b], self.ws.q2.output()[b]);
+            let (q1, q2) = (self.ws.q[0].output()[b], self.ws.q[1].output()[b]);
             let use_q1 = !self.cfg.actor_uses_min_q || q1 <= q2;
             let q = if use_q1 { q1 } else { q2 };
             loss += (kappa * self.ws.log_pi[b] - q) as f64 / n as f64;
             entropy -= self.ws.log_pi[b] as f64 / n as f64;
-            self.ws.d_q[b] = if use_q1 { -1.0 / n as f32 } else { 0.0 };
-            self.ws.d_q2[b] = if use_q1 { 0.0 } else { -1.0 / n as f32 };
+            self.ws.d_q[0][b] = if use_q1 { -1.0 / n as f32 } else { 0.0 };
+            self.ws.d_q[1][b] = if use_q1 { 0.0 } else { -1.0 / n as f32 };
         }
-        // ∂L/∂a through the critics (input gradients only).
+        // ∂L/∂a through the critics (input gradients only); Q1 alone unless the minimum is used.
         self.ws.d_action.clear();
         self.ws.d_action.resize(n * a, 0.0);
         self.ws.d_sa.resize(n * (o + a), 0.0);
-        for which in 0..2 {
-            let (critic, cache, dq) = if which == 0 {
-                (&self.qf1, &mut self.ws.q1, &self.ws.d_q)
-            } else {
-                (&self.qf2, &mut self.ws.q2, &self.ws.d_q2)
-            };
-            if which == 1 && !self.cfg.actor_uses_min_q {
-                break;
-            }
-            critic.backward(cache, dq, None, Some(&mut self.ws.d_sa));
+        let used = if self.cfg.actor_uses_min_q { 2 } else { 1 };
+        let ws = &mut self.ws;
+        for ((critic, cache), dq) in self.qf.iter().zip(&mut ws.q).zip(&ws.d_q).take(used) {
+            critic.backward(cache, dq, None, Some(&mut ws.d_sa));
             for b in 0..n {
                 for j in 0..a {
-                    self.ws.d_action[b * a + j] += self.ws.d_sa[b * (o + a) + o + j];
+                    ws.d_action[b * a + j] += ws.d_sa[b * (o + a) + o + j];
                 }
             }
         }
@@ -564,21 +555,26 @@ impl<N: Net> Sac<N> {
     /// Eq. (soft): φ̄_i ← η_s φ_i + (1 − η_s) φ̄_i.
     pub fn soft_update(&mut self) {
         let tau = self.cfg.tau as f32;
-        self.qf1_target.soft_update_from(&self.qf1, tau);
-        self.qf2_target.soft_update_from(&self.qf2, tau);
+        for (target, critic) in self.qf_target.iter_mut().zip(&self.qf) {
+            target.soft_update_from(critic, tau);
+        }
     }
 }
 
 impl<N: Net + super::checkpoint::Persist> super::checkpoint::Persist for Sac<N> {
     fn save_to(&self, ck: &mut super::checkpoint::Checkpoint, p: &str) {
         self.actor.save_to(ck, &format!("{p}.actor"));
-        self.qf1.save_to(ck, &format!("{p}.qf1"));
-        self.qf2.save_to(ck, &format!("{p}.qf2"));
-        self.qf1_target.save_to(ck, &format!("{p}.qf1_target"));
-        self.qf2_target.save_to(ck, &format!("{p}.qf2_target"));
+        // Tensor names qf1, qf2 (and _target, _opt) as checkpoints have always had them.
+        for (i, q) in self.qf.iter().enumerate() {
+            q.save_to(ck, &format!("{p}.qf{}", i + 1));
+        }
+        for (i, q) in self.qf_target.iter().enumerate() {
+            q.save_to(ck, &format!("{p}.qf{}_target", i + 1));
+        }
         self.actor_opt.save_to(ck, &format!("{p}.actor_opt"));
-        self.qf1_opt.save_to(ck, &format!("{p}.qf1_opt"));
-        self.qf2_opt.save_to(ck, &format!("{p}.qf2_opt"));
+        for (i, opt) in self.qf_opt.iter().enumerate() {
+            opt.save_to(ck, &format!("{p}.qf{}_opt", i + 1));
+        }
         self.temperature_opt
             .save_to(ck, &format!("{p}.temperature_opt"));
         ck.put_f32(&format!("{p}.log_temperature"), &[self.log_temperature]);
@@ -587,13 +583,16 @@ impl<N: Net + super::checkpoint::Persist> super::checkpoint::Persist for Sac<N> 
     }
     fn load_from(&mut self, ck: &super::checkpoint::Checkpoint, p: &str) -> Result<()> {
         self.actor.load_from(ck, &format!("{p}.actor"))?;
-        self.qf1.load_from(ck, &format!("{p}.qf1"))?;
-        self.qf2.load_from(ck, &format!("{p}.qf2"))?;
-        self.qf1_target.load_from(ck, &format!("{p}.qf1_target"))?;
-        self.qf2_target.load_from(ck, &format!("{p}.qf2_target"))?;
+        for (i, q) in self.qf.iter_mut().enumerate() {
+            q.load_from(ck, &format!("{p}.qf{}", i + 1))?;
+        }
+        for (i, q) in self.qf_target.iter_mut().enumerate() {
+            q.load_from(ck, &format!("{p}.qf{}_target", i + 1))?;
+        }
         self.actor_opt.load_from(ck, &format!("{p}.actor_opt"))?;
-        self.qf1_opt.load_from(ck, &format!("{p}.qf1_opt"))?;
-        self.qf2_opt.load_from(ck, &format!("{p}.qf2_opt"))?;
+        for (i, opt) in self.qf_opt.iter_mut().enumerate() {
+            opt.load_from(ck, &format!("{p}.qf{}_opt", i + 1))?;
+        }
         self.temperature_opt
             .load_from(ck, &format!("{p}.temperature_opt"))?;
         self.log_temperature = ck.f32(&format!("{p}.log_temperature"), Some(1))?[0];
