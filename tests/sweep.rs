@@ -724,9 +724,9 @@ fn the_paper_bf16_profile_is_the_paper_budget_in_bf16() {
 fn a_merge_never_drops_rows_of_jobs_whose_files_are_absent() {
     let dir = tmpdir("kept");
     let results = dir.join("results");
-    let run = |cmd: &str| {
+    let run = |cmd: &str, file: &Path| {
         let mut c = bin();
-        c.args([cmd, "sweeps/smoke.yaml", "--profile", "smoke"]);
+        c.arg(cmd).arg(file).args(["--profile", "smoke"]);
         if cmd == "sweep" {
             c.args(["--progress", "never"]);
         }
@@ -734,8 +734,9 @@ fn a_merge_never_drops_rows_of_jobs_whose_files_are_absent() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         String::from_utf8_lossy(&o.stdout).into_owned()
     };
-    run("sweep");
-    let exp = SweepFile::load(Path::new("sweeps/smoke.yaml"))
+    let smoke = Path::new("sweeps/smoke.yaml");
+    run("sweep", smoke);
+    let exp = SweepFile::load(smoke)
         .unwrap()
         .expand("smoke", "sweeps/smoke.yaml")
         .unwrap();
@@ -753,7 +754,7 @@ fn a_merge_never_drops_rows_of_jobs_whose_files_are_absent() {
     );
     // A record whose training job file was lost (its rows live on in the merged curves).
     std::fs::remove_file(layout.result(&train.id)).unwrap();
-    let out = run("collect");
+    let out = run("collect", smoke);
     assert!(
         out.contains(&format!("kept {} as it is", curves.display())) && out.contains("1 job(s)"),
         "{out}"
@@ -777,15 +778,7 @@ fn a_merge_never_drops_rows_of_jobs_whose_files_are_absent() {
         text.replace("schemes: [sac, a2c,", "schemes: [a2c,"),
     )
     .unwrap();
-    let o = bin()
-        .args(["collect"])
-        .arg(&edited)
-        .args(["--profile", "smoke", "--results"])
-        .arg(&results)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let out = String::from_utf8_lossy(&o.stdout);
+    let out = run("collect", &edited);
     assert!(
         out.contains(&format!("wrote {}", curves.display())),
         "{out}"
