@@ -51,6 +51,8 @@ struct Node {
     slot: usize,
     /// Cost so far.
     cost: f64,
+    /// The cost a path ending here is ranked by (cost plus the terminal term), computed once.
+    rank: f64,
     /// The first slot's plan of the path.
     first: usize,
 }
@@ -99,23 +101,22 @@ impl KfLookahead {
         if !plan.senses {
             cost += self.config.sensing_penalty * k;
         }
+        let rank = self.terminal(cost, &aoi);
         Node {
             uav: plan.uav,
             aoi,
             generation,
             slot: n,
             cost,
+            rank,
             first,
         }
     }
 
-    fn terminal(&self, node: &Node) -> f64 {
-        let w: f64 = node
-            .aoi
-            .iter()
-            .map(|&a| (a as f64) * (a as f64 + 2.0))
-            .sum();
-        node.cost + self.config.terminal_weight * w
+    /// `cost` plus the Max-Weight terminal term of ages `aoi`.
+    fn terminal(&self, cost: f64, aoi: &[u32]) -> f64 {
+        let w: f64 = aoi.iter().map(|&a| (a as f64) * (a as f64 + 2.0)).sum();
+        cost + self.config.terminal_weight * w
     }
 
     /// The plan for the environment's next slot.
@@ -131,6 +132,7 @@ impl KfLookahead {
             generation: env.generation(),
             slot: env.slots_done(),
             cost: 0.0,
+            rank: 0.0,
             first: 0,
         };
         let mut frontier = vec![root];
@@ -167,7 +169,7 @@ impl KfLookahead {
                 }
             }
             // Cheapest first; ties go to the earlier candidate (stable sort), as in KF-GREEDY.
-            next.sort_by(|a, b| self.terminal(a).total_cmp(&self.terminal(b)));
+            next.sort_by(|a, b| a.rank.total_cmp(&b.rank));
             if depth + 1 < horizon {
                 next.truncate(self.config.beam_width.max(1));
             }
@@ -176,10 +178,10 @@ impl KfLookahead {
         let best = frontier[0].first;
         // Among first moves whose best leaf ties, the one that needs less power (KF-GREEDY's
         // last criterion).
-        let best_cost = self.terminal(&frontier[0]);
+        let best_cost = frontier[0].rank;
         let chosen = frontier
             .iter()
-            .filter(|n| self.terminal(n) == best_cost)
+            .filter(|n| n.rank == best_cost)
             .map(|n| n.first)
             .min_by(|&a, &b| {
                 self.roots[a]
@@ -259,6 +261,7 @@ mod tests {
             generation: 4,
             slot: 5,
             cost: 0.0,
+            rank: 0.0,
             first: 0,
         };
         let plan = Plan {
