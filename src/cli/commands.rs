@@ -410,7 +410,7 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
             },
             p.describe_cost(jobs),
         );
-        let summary = run_sweep(exp, &layout, &opts)?;
+        let summary = run_sweep(exp, &layout, &opts, &p)?;
         // A shard's tables would be partial: `collect` merges once every shard is done. So
         // would a sweep a stop request interrupted: its tables stay as they were.
         let not_done = if shard.is_none() && summary.interrupted.is_empty() {

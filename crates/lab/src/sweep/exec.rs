@@ -101,13 +101,20 @@ pub fn shard_jobs(jobs: &[Job], shard: Option<(usize, usize)>) -> Vec<Job> {
         .collect()
 }
 
-/// Runs the jobs of `exp` that are not done (all of them with `force`). Training jobs run
-/// first; a job whose training failed is recorded as failed too. Errors here are about the
+/// Runs the jobs of `exp` that are not done (all of them with `force`), weighing progress by
+/// `plan`'s estimates (the plan of the same jobs: `plan(&shard_jobs(..), layout, force)`, which
+/// the caller has already printed). Training jobs run first; a job whose training failed is
+/// recorded as failed too. Errors here are about the
 /// results directory itself; job failures go into the summary and `failed/<id>.txt`.
 ///
 /// Longer than a screen: the per-job closure (claim, dependency check, run on its own thread,
 /// record) shares the summary, reporter and stop flag with the scheduling loop around it.
-pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<Summary> {
+pub fn run_sweep(
+    exp: &Expanded,
+    layout: &Layout,
+    opts: &ExecOptions,
+    plan: &super::plan::Plan,
+) -> Result<Summary> {
     std::fs::create_dir_all(layout.root.join("jobs"))
         .map_err(|e| Error::io(layout.root.join("jobs"), e))?;
     remove_stale_temporaries(&layout.root);
@@ -124,8 +131,7 @@ pub fn run_sweep(exp: &Expanded, layout: &Layout, opts: &ExecOptions) -> Result<
         .num_threads(opts.jobs.max(1))
         .build()
         .map_err(|e| Error::param("jobs", opts.jobs, e.to_string()))?;
-    let costs = super::plan::plan(&jobs, layout, opts.force).cost_s;
-    let reporter = Reporter::new(opts.progress, costs, opts.jobs.max(1));
+    let reporter = Reporter::new(opts.progress, plan.cost_s.clone(), opts.jobs.max(1));
     let fail = |job: &Job, msg: String| {
         record_failure(layout, job, &msg);
         reporter.finished(job, "FAILED");
