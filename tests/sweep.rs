@@ -788,3 +788,72 @@ fn a_merge_never_drops_rows_of_jobs_whose_files_are_absent() {
     assert!(schemes.iter().flatten().all(|s| s != "sac"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn an_external_schemes_job_files_are_merged_only_when_declared_for_the_sweep() {
+    use uav_isac::eval::{episodes_frame, Actor};
+    use uav_isac::results::table::Table;
+    use uav_isac::schemes::external;
+    use uav_isac::sweep::collect::collect;
+    use uav_isac::sweep::job::write_result;
+    let dir = tmpdir("external");
+    let text = "name: t\nbase:\n  n_slots: 6\naxes:\n  k_users: [3, 4]\nschemes: [kf-rand]\n";
+    let file = dir.join("t.yaml");
+    std::fs::write(&file, text).unwrap();
+    let exp = sweep(text).expand("smoke", "test.yaml").unwrap();
+    let layout = Layout::new(dir.join("results"));
+    let ran = bin()
+        .arg("sweep")
+        .arg(&file)
+        .args(["--profile", "smoke", "--progress", "never", "--results"])
+        .arg(&layout.root)
+        .output()
+        .unwrap();
+    assert!(
+        ran.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ran.stderr)
+    );
+    let ext = exp.external_jobs("mine");
+    assert_eq!(ext.len(), 2, "one evaluation per grid point");
+    // Its ids differ from the sweep's own jobs and from another external name's.
+    assert!(ext
+        .iter()
+        .all(|(j, _)| exp.jobs.iter().all(|o| o.id != j.id)));
+    assert_ne!(ext[0].0.id, exp.external_jobs("other")[0].0.id);
+    // Stand-in results: the greedy planner's episodes, written under the external name.
+    let greedy = Actor::load("kf-greedy".parse().unwrap(), None).unwrap();
+    for (job, _) in &ext {
+        let stats = greedy
+            .evaluate(&job.spec.params, job.spec.episodes)
+            .unwrap();
+        let mut df = episodes_frame("mine", &stats).unwrap();
+        write_result(job, &layout, &mut df, 0.0).unwrap();
+    }
+    let rows_of = |name: &str| {
+        let t = Table::sweep_eval(&layout.root, "t").unwrap();
+        t.strs("scheme")
+            .unwrap()
+            .iter()
+            .filter(|s| *s == name)
+            .count()
+    };
+    collect(&exp, &layout).unwrap();
+    assert_eq!(rows_of("mine"), 0, "undeclared: not merged");
+    external::declare(&layout.root, "mine", "Mine", "other-sweep").unwrap();
+    collect(&exp, &layout).unwrap();
+    assert_eq!(rows_of("mine"), 0, "declared for another sweep: not merged");
+    external::declare(&layout.root, "mine", "Mine", "t").unwrap();
+    let c = collect(&exp, &layout).unwrap();
+    assert_eq!((c.written.len(), c.missing), (1, 0));
+    assert_eq!(rows_of("mine"), 2 * 3);
+    let t = Table::sweep_eval(&layout.root, "t").unwrap();
+    assert!(t.schemes().is_ok());
+    std::fs::remove_file(external::path(&layout.root)).unwrap();
+    let e = t.schemes().unwrap_err().to_string();
+    assert!(
+        e.contains("unknown scheme `mine`") && e.contains("external.yaml"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -2,6 +2,8 @@
 //! The Python package (`uav_isac`) wraps these in Gymnasium's `Env` / `VectorEnv`; everything
 //! numeric happens here, on the same code the command line runs.
 
+mod external;
+
 use std::path::PathBuf;
 
 use numpy::prelude::*;
@@ -531,7 +533,25 @@ fn evaluate_callable<'py>(
         )));
     }
     let p = resolve(SystemParams::default(), params)?;
-    let mut env = IsacEnv::new(p).map_err(py_err)?;
+    let stats = run_callable(py, policy, p, episodes)?;
+    let out = PyDict::new(py);
+    out.set_item("scheme", vec![scheme; stats.len()])?;
+    out.set_item("seed", stats.iter().map(|s| s.seed).collect::<Vec<_>>())?;
+    for (name, values) in episode_columns(&stats) {
+        out.set_item(name, values)?;
+    }
+    Ok(out)
+}
+
+/// The episodes 100, 101, … of `policy` (a callable `obs -> action`) at `params`, through the
+/// one episode loop; a failure of the callable is one `ValueError` naming episode and slot.
+fn run_callable(
+    py: Python<'_>,
+    policy: &Bound<'_, PyAny>,
+    params: SystemParams,
+    episodes: usize,
+) -> PyResult<Vec<uav_isac::episode::EpisodeStats>> {
+    let mut env = IsacEnv::new(params).map_err(py_err)?;
     let (obs_dim, act_dim) = (env.obs_dim(), env.act_dim());
     let mut obs = vec![0.0f32; obs_dim];
     let mut stats = Vec::with_capacity(episodes);
@@ -596,13 +616,7 @@ fn evaluate_callable<'py>(
             }
         }
     }
-    let out = PyDict::new(py);
-    out.set_item("scheme", vec![scheme; stats.len()])?;
-    out.set_item("seed", stats.iter().map(|s| s.seed).collect::<Vec<_>>())?;
-    for (name, values) in episode_columns(&stats) {
-        out.set_item(name, values)?;
-    }
-    Ok(out)
+    Ok(stats)
 }
 
 /// The observation's layout at `k_users`: (name, start, count, stride, doc) for each part, in
@@ -647,6 +661,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PolicyHandle>()?;
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate_callable, m)?)?;
+    m.add_function(wrap_pyfunction!(external::evaluate_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(observation_layout, m)?)?;
     m.add_function(wrap_pyfunction!(action_layout, m)?)?;
     m.add_function(wrap_pyfunction!(schemes, m)?)?;

@@ -47,3 +47,38 @@ def test_sb3_trains_a_few_hundred_steps_and_acts(algo):
     assert terminated and not truncated and steps == 60, steps  # n_slots (Table I)
     assert np.isfinite(total)
     assert np.all(np.asarray(info["aoi"]) >= 1)
+
+
+def test_a_trained_ppo_joins_the_smoke_record_and_its_figures(tmp_path):
+    """A tiny PPO per K, put in a two-point users sweep at the smoke profile by
+    `uav_isac.evaluate_sweep`: the merged table, the AoI figure and the summary hold it."""
+    import os
+    import subprocess
+
+    import polars as pl
+
+    bin_ = os.environ.get("UAV_ISAC_BIN", "uav-isac")
+    sweep = tmp_path / "users.yaml"
+    sweep.write_text(
+        "name: users\nbase:\n  n_slots: 10\naxes:\n  k_users: [3, 4]\nschemes: [kf-greedy, bound]\n"
+    )
+    results, figures = tmp_path / "results", tmp_path / "figures"
+    subprocess.run([bin_, "sweep", str(sweep), "--profile", "smoke", "--results", str(results)], check=True)
+
+    def make_policy(point):
+        env = gymnasium.make("uav_isac/Isac-v0", k_users=point["k_users"], n_slots=10)
+        model = sb3.PPO("MlpPolicy", env, n_steps=64, batch_size=32, n_epochs=1, seed=0, device="cpu",
+                        policy_kwargs=dict(net_arch=[16, 16]))
+        return model.learn(total_timesteps=128)
+
+    out = uav_isac.evaluate_sweep(sweep, make_policy, "ppo-mine", "PPO (mine)", results, profile="smoke")
+    assert out["evaluated"] == 2
+    table = pl.read_parquet(results / "users.parquet")
+    assert table.filter(pl.col("scheme") == "ppo-mine").height == 2 * 3
+    subprocess.run([bin_, "figures", "--results", str(results), "--out", str(figures)], check=True)
+    assert "PPO (mine)" in (figures / "aoi_vs_users.svg").read_text()
+    summary = subprocess.run(
+        [bin_, "summary", "users", "--param", "k_users", "--results", str(results)],
+        check=True, capture_output=True, text=True,
+    ).stdout
+    assert "PPO (mine)" in summary

@@ -14,6 +14,7 @@ from ._core import Policy, parameters, schemes
 from ._core import action_layout as _action_layout
 from ._core import evaluate as _evaluate
 from ._core import evaluate_callable as _evaluate_callable
+from ._core import evaluate_sweep as _evaluate_sweep
 from ._core import observation_layout as _observation_layout
 from .env import IsacEnv, IsacVectorEnv
 
@@ -23,6 +24,7 @@ __all__ = [
     "Policy",
     "action_layout",
     "evaluate",
+    "evaluate_sweep",
     "obs_layout",
     "parameters",
     "schemes",
@@ -87,9 +89,7 @@ def evaluate(policy, episodes=100, threads=None, scheme=None, **params):
     """
     import os
 
-    if hasattr(policy, "predict") and not isinstance(policy, Policy):
-        model = policy
-        policy = lambda obs: model.predict(obs, deterministic=True)[0]  # noqa: E731
+    policy = _as_callable(policy)
     if callable(policy):
         return _table(_evaluate_callable(policy, scheme or "custom", episodes, **params))
     name, run_dir = str(policy), None
@@ -97,6 +97,49 @@ def evaluate(policy, episodes=100, threads=None, scheme=None, **params):
         run_dir = name
         name = _algo_of_run(run_dir)
     return _table(_evaluate(name, run_dir, episodes, threads, **params))
+
+
+def _as_callable(policy):
+    """A Stable-Baselines3 model (anything with ``predict``) as a callable ``obs -> action``;
+    anything else as it is."""
+    if hasattr(policy, "predict") and not isinstance(policy, Policy):
+        model = policy
+        return lambda obs: model.predict(obs, deterministic=True)[0]
+    return policy
+
+
+def evaluate_sweep(sweep, make_policy, scheme, label, results="results", profile="quick", force=False):
+    """Put your own policy in our tables and figures: evaluate ``make_policy(point)`` at every
+    grid point of sweep file ``sweep`` on the evaluation episodes of ``profile`` (the episodes
+    every scheme of the sweep is evaluated on), as scheme ``scheme`` with legend label
+    ``label``.
+
+    ``point`` is a dict of the point's swept values, and ``k_users`` always (the observation
+    and action sizes depend on it: ``obs_layout(point["k_users"])``). ``make_policy`` returns
+    a callable ``obs -> action`` or a Stable-Baselines3 model, as ``evaluate`` takes.
+
+    Each point's result is written to ``<results>/jobs/<id>.parquet`` as a sweep job's is
+    (its id hashes the point's parameters, the scheme name and the episodes), the scheme is
+    declared in ``<results>/external.yaml`` and the sweep's tables are merged, so
+    ``uav-isac figures``, ``summary`` and ``docs`` show it beside ours, drawn with an
+    automatic style; later merges (``uav-isac sweep``, ``collect``) keep it. A point already
+    evaluated is kept unless ``force``. ``scheme`` is lowercase letters, digits and ``-``,
+    not a registered scheme's name.
+
+    Returns a dict: ``evaluated`` and ``already_done`` (points), ``tables`` (the merge's
+    lines). A policy that raises, returns the wrong length or a non-finite number raises one
+    ``ValueError`` naming the point, the episode and the slot; the points evaluated before it
+    are kept, and the tables are not merged.
+    """
+    return _evaluate_sweep(
+        str(sweep),
+        lambda point: _as_callable(make_policy(point)),
+        scheme,
+        label,
+        str(results),
+        profile,
+        force,
+    )
 
 
 def _algo_of_run(run_dir):

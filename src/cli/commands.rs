@@ -551,7 +551,9 @@ pub fn figures(a: FiguresArgs) -> Result<()> {
 /// `uav-isac verify`: one line per job (or table), then `identical=I differ=D`; non-zero exit
 /// on any difference or on a job that could not be rerun.
 pub fn verify(a: VerifyArgs) -> Result<()> {
-    use uav_isac::sweep::verify::{compare_tables, done_job_ids, draw, jobs_by_id, verify_job};
+    use uav_isac::sweep::verify::{
+        compare_tables, done_job_ids, draw, is_external, jobs_by_id, verify_job,
+    };
     let VerifyArgs {
         sample,
         seed,
@@ -614,7 +616,17 @@ pub fn verify(a: VerifyArgs) -> Result<()> {
     let layout = Layout::new(&results);
     let specs = jobs_by_id(&sweeps)?;
     let chosen: Vec<String> = if jobs.is_empty() {
-        let done = done_job_ids(&layout)?;
+        let declared = uav_isac::schemes::external::declared(&results)?;
+        let (external, done): (Vec<String>, Vec<String>) = done_job_ids(&layout)?
+            .into_iter()
+            .partition(|id| is_external(&layout, id, &declared));
+        if !external.is_empty() {
+            println!(
+                "external={}: evaluations of schemes declared in {} (evaluated outside uav-isac, not rerun)",
+                external.len(),
+                uav_isac::schemes::external::path(&results).display()
+            );
+        }
         let eligible: Vec<&String> = done
             .iter()
             .filter(|id| match budget_s {

@@ -91,7 +91,9 @@ pub fn aoi_by_scheme(t: &Table, param: &str) -> Result<SchemeSeries> {
 /// value of `param`.
 pub fn aoi_markdown(t: &Table, param: &str) -> Result<String> {
     let data = aoi_by_scheme(t, param)?;
-    let rows: Vec<(String, String)> = crate::schemes::Scheme::all()
+    let rows: Vec<(String, String)> = t
+        .shown()?
+        .into_iter()
         .filter(|s| data.contains_key(s.name()))
         .map(|s| (s.name().to_string(), s.label().to_string()))
         .collect();
@@ -148,8 +150,14 @@ pub fn paired_markdown(t: &Table, param: &str, a: &str, b: &str) -> Result<Strin
     if diffs.is_empty() {
         return Err(t.err(format!("no rows of scheme {a}")));
     }
-    let label =
-        |s: &str| -> Result<&'static str> { Ok(s.parse::<crate::schemes::Scheme>()?.label()) };
+    let shown = t.shown()?;
+    let label = |s: &str| -> Result<&str> {
+        shown
+            .iter()
+            .find(|x| x.name() == s)
+            .map(|x| x.label())
+            .ok_or_else(|| t.err(format!("unknown scheme `{s}`")))
+    };
     let mut out = format!(
         "| {param} | {} − {} (mean ± 95 % CI over paired episodes) | episodes |\n|---|---|---|\n",
         label(a)?,
@@ -227,7 +235,7 @@ pub fn gap_markdown(t: &Table, param: &str) -> Result<String> {
         .map(|&x| at(&floor, x).map_or("–".into(), |p| format!("{:.3}", p.1)))
         .collect();
     out.push_str(&format!("| lower bound (AoI) | {} |\n", cells.join(" | ")));
-    for s in crate::schemes::Scheme::all().filter(|s| gaps.contains_key(s.name())) {
+    for s in t.shown()?.iter().filter(|s| gaps.contains_key(s.name())) {
         let cells: Vec<String> = xs
             .iter()
             .map(|&x| match (at(&gaps[s.name()], x), at(&aoi[s.name()], x)) {
@@ -306,7 +314,7 @@ pub fn seeds_markdown(t: &Table, param: &str, value: f64) -> Result<String> {
             .push(y[i]);
     }
     let mut out = String::from("| scheme | mean AoI | per training seed |\n|---|---|---|\n");
-    for scheme in crate::schemes::Scheme::all() {
+    for scheme in t.shown()? {
         let Some(runs) = by_scheme.get(scheme.name()) else {
             continue;
         };
@@ -369,7 +377,7 @@ pub fn keep_best_markdown(t: &Table, param: &str) -> Result<String> {
     let mut out = format!(
         "| scheme | {param} | runs | validation AoI, final policy | validation AoI, keep-best policy | final − keep-best | runs that kept their first validated policy |\n|---|---|---|---|---|---|---|\n"
     );
-    for s in crate::schemes::Scheme::all() {
+    for s in t.shown()? {
         let mut rows: Vec<(f64, &Outcomes)> = cells
             .iter()
             .filter(|((name, _), _)| *name == s.name())

@@ -7,14 +7,15 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
+use super::data::SchemeSeries;
 use super::data::{aoi_by_scheme, gaps_by_scheme, smooth, sweep_base_params};
 use super::draw::*;
-use super::style::{register_font, series_color, SIZE_PX};
+use super::style::{register_font, series_color, shown_style, SIZE_PX};
 use super::FigureDef;
 use crate::results::columns::{curve, job, snapshot as snap, trace};
 use crate::results::table::Table;
 use crate::results::SweepTable;
-use crate::schemes::Scheme;
+use crate::schemes::{Scheme, Shown};
 use uav_isac_sim::error::{Error, Result};
 
 /// Renders `$draw` (a closure taking `&DrawingArea<_, Shift>`) to `<out>/<name>.png` and `.svg`,
@@ -140,8 +141,27 @@ fn aoi_vs(
 ) -> Result<Vec<PathBuf>> {
     register_font();
     let t = Table::sweep_eval(results, fig.sweep)?;
-    let data = aoi_by_scheme(&t, param)?;
-    both!(out, fig.name, |root| draw_aoi_vs(root, &data, x_desc))
+    let series = scheme_series(&t.shown()?, &aoi_by_scheme(&t, param)?);
+    both!(out, fig.name, |root| draw_series_vs(
+        root,
+        &series,
+        x_desc,
+        "Average AoI (slots)"
+    ))
+}
+
+/// One line per scheme of `data`, in legend order, each in its look (the bound as a floor).
+fn scheme_series(shown: &[Shown], data: &SchemeSeries) -> Vec<Series> {
+    shown
+        .iter()
+        .filter(|s| data.contains_key(s.name()))
+        .map(|s| Series {
+            label: s.label().to_string(),
+            style: shown_style(s),
+            points: data[s.name()].clone(),
+            floor: s.is_bound(),
+        })
+        .collect()
 }
 
 pub fn aoi_vs_gamma_th(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
@@ -171,19 +191,10 @@ pub fn aoi_vs_any_k(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<P
     let t = Table::sweep_eval(results, fig.sweep)?;
     let data = aoi_by_scheme(&t, "k_users")?;
     let rsac: Scheme = "rsac".parse()?;
-    let mut series: Vec<Series> = Scheme::all()
-        .filter(|s| data.contains_key(s.name()))
-        .map(|s| Series {
-            label: if s.name() == rsac.name() {
-                format!("{}, trained once (K = 3…15)", s.label())
-            } else {
-                s.label().to_string()
-            },
-            style: super::style::scheme_style(s),
-            points: data[s.name()].clone(),
-            floor: s.is_bound(),
-        })
-        .collect();
+    let mut series = scheme_series(&t.shown()?, &data);
+    for s in series.iter_mut().filter(|s| s.label == rsac.label()) {
+        s.label = format!("{}, trained once (K = 3…15)", rsac.label());
+    }
     let users = Table::sweep_eval(results, "users")?;
     if let Some(per_k) = aoi_by_scheme(&users, "k_users")?.remove(rsac.name()) {
         series.push(Series {
@@ -211,14 +222,13 @@ pub fn aoi_vs_any_k(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<P
 /// every K, not the users sweep's, so it is left out).
 pub fn aoi_gap_vs_users(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     register_font();
-    let mut data = gaps_by_scheme(&Table::sweep_eval(results, fig.sweep)?, "k_users")?;
+    let users = Table::sweep_eval(results, fig.sweep)?;
+    let mut data = gaps_by_scheme(&users, "k_users")?;
     let ks: Vec<f64> = data.values().flatten().map(|p| p.0).collect();
     if let Ok(any_k) = Table::sweep_eval(results, "any_k") {
         for (name, points) in gaps_by_scheme(&any_k, "k_users")? {
-            let Ok(s) = name.parse::<Scheme>() else {
-                continue;
-            };
-            if s.is_learned() {
+            // One policy for every K (R-SAC), or an external scheme's, which may be either.
+            if name.parse::<Scheme>().map_or(true, |s| s.is_learned()) {
                 continue;
             }
             let entry = data.entry(name).or_default();
@@ -226,14 +236,9 @@ pub fn aoi_gap_vs_users(fig: &FigureDef, results: &Path, out: &Path) -> Result<V
             entry.sort_by(|a, b| a.0.total_cmp(&b.0));
         }
     }
-    let series: Vec<Series> = Scheme::all()
-        .filter(|s| data.contains_key(s.name()))
-        .map(|s| Series {
-            label: s.label().to_string(),
-            style: super::style::scheme_style(s),
-            points: data[s.name()].clone(),
-            floor: false,
-        })
+    let series: Vec<Series> = scheme_series(&users.shown()?, &data)
+        .into_iter()
+        .map(|s| Series { floor: false, ..s })
         .collect();
     // The planners' gaps are a fraction of a slot, the paper's schemes' up to tens: a second
     // panel shows the schemes that stay within `NEAR_SLOTS` of the bound at every K, on their

@@ -3,7 +3,7 @@
 
 use plotters::prelude::*;
 
-use crate::schemes::Scheme;
+use crate::schemes::{Scheme, Shown};
 
 /// 3.5 in × 2.6 in at 600 dpi.
 pub const SIZE_PX: (u32, u32) = (2100, 1560);
@@ -80,6 +80,25 @@ pub fn scheme_style(scheme: Scheme) -> SchemeStyle {
         .unwrap_or_else(|| panic!("scheme {scheme} has no entry in SCHEME_STYLES"))
 }
 
+/// The automatic looks of external schemes (`schemes::external`), in declaration order: each
+/// differs from every registered scheme's in colour and dash (a test checks it); past the
+/// last, they repeat.
+const EXTERNAL_STYLES: [SchemeStyle; 4] = [
+    style((220, 0, 120), Marker::Triangle, (50, 10)),
+    style((90, 150, 0), Marker::Diamond, (16, 4)),
+    style((30, 60, 110), Marker::Cross, (60, 20)),
+    style((170, 110, 90), Marker::Circle, (8, 8)),
+];
+
+/// How a shown scheme is drawn: a registered one in its own style, an external one in the
+/// automatic style of its place among the declared ones.
+pub fn shown_style(scheme: &Shown) -> SchemeStyle {
+    match scheme {
+        Shown::Registered(s) => scheme_style(*s),
+        Shown::External(_, i) => EXTERNAL_STYLES[i % EXTERNAL_STYLES.len()],
+    }
+}
+
 /// A sequence of distinct colours for series that are not schemes (parameter values).
 pub fn series_color(i: usize) -> RGBColor {
     const C: [RGBColor; 6] = [
@@ -112,6 +131,18 @@ mod tests {
                     sa.color != sb.color && sa.dash != sb.dash,
                     "{a} and {b} must differ in colour and dash"
                 );
+            }
+            for (i, e) in EXTERNAL_STYLES.iter().enumerate() {
+                let sa = scheme_style(a);
+                assert!(
+                    sa.color != e.color && sa.dash != e.dash,
+                    "{a} and external style {i}"
+                );
+            }
+        }
+        for (i, a) in EXTERNAL_STYLES.iter().enumerate() {
+            for b in &EXTERNAL_STYLES[i + 1..] {
+                assert!(a.color != b.color && a.dash != b.dash);
             }
         }
     }

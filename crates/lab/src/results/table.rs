@@ -66,20 +66,33 @@ impl Table {
             .collect()
     }
 
-    /// The `scheme` column, every entry a registered scheme (an unknown one is an error, so
-    /// no scheme silently drops out of a figure or a summary).
+    /// The `scheme` column, every entry a registered scheme or an external one the table's
+    /// results directory declares (any other is an error, so no scheme silently drops out of
+    /// a figure or a summary).
     pub fn schemes(&self) -> Result<Vec<String>> {
         let names = self.strs(super::columns::job::SCHEME)?;
+        let known = crate::schemes::shown(self.root())?;
         if let Some(bad) = names
             .iter()
-            .find(|n| n.parse::<crate::schemes::Scheme>().is_err())
+            .find(|n| !known.iter().any(|s| s.name() == n.as_str()))
         {
             return Err(self.err(format!(
-                "unknown scheme `{bad}` (registered: {})",
-                crate::schemes::Scheme::valid_names()
+                "unknown scheme `{bad}` (registered: {}; a scheme evaluated elsewhere is declared in {})",
+                crate::schemes::Scheme::valid_names(),
+                crate::schemes::external::path(self.root()).display()
             )));
         }
         Ok(names)
+    }
+
+    /// The results directory the table is in.
+    pub fn root(&self) -> &Path {
+        self.path.parent().unwrap_or(Path::new("."))
+    }
+
+    /// The schemes this table's results directory shows, in legend order.
+    pub fn shown(&self) -> Result<Vec<crate::schemes::Shown>> {
+        crate::schemes::shown(self.root())
     }
 
     /// A string column.

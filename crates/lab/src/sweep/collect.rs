@@ -90,8 +90,7 @@ fn cell(v: &Value) -> Cell {
 fn annotate(df: &mut DataFrame, exp: &Expanded, id: &str, path: &std::path::Path) -> Result<()> {
     let h = df.height();
     let job = exp
-        .jobs
-        .iter()
+        .merged_jobs()
         .find(|j| j.id == id)
         .expect("job of this sweep");
     let mut cols = vec![
@@ -128,8 +127,11 @@ fn annotate(df: &mut DataFrame, exp: &Expanded, id: &str, path: &std::path::Path
     Ok(())
 }
 
-/// Merges the done jobs of `exp` into `<root>/<name>*.parquet`.
+/// Merges the done jobs of `exp` into `<root>/<name>*.parquet`, with the evaluations of the
+/// external schemes `<root>/external.yaml` declares for this sweep.
 pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
+    let declared = crate::schemes::external::declared(&layout.root)?;
+    let exp = &exp.clone().with_external(&declared);
     let mut out = Collected::default();
     let mut meta = vec![
         (meta::CRATE_VERSION, crate_version()),
@@ -150,7 +152,7 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
         let mut merged: Option<DataFrame> = None;
         let mut any = false;
         let mut absent = Vec::new();
-        for job in exp.jobs.iter().filter(|j| j.spec.kind == kind) {
+        for job in exp.merged_jobs().filter(|j| j.spec.kind == kind) {
             any = true;
             let path = layout.result(&job.id);
             if !path.exists() {

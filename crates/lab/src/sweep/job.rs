@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use polars::prelude::DataFrame;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
@@ -166,7 +167,6 @@ pub fn run_job(
     ckpt: &CheckpointOptions,
 ) -> Result<()> {
     let spec = &job.spec;
-    let out = layout.result(&job.id);
     let started = std::time::Instant::now();
     let mut cost_s = None;
     let mut df = match spec.kind {
@@ -217,15 +217,22 @@ pub fn run_job(
             df
         }
     };
-    let _ = df.rechunk_mut();
     let cost_s = cost_s.unwrap_or_else(|| started.elapsed().as_secs_f64());
+    write_result(job, layout, &mut df, cost_s)
+}
+
+/// Writes `df` as done job `job`'s result file (atomically: the job is done when it appears),
+/// with its id, specification, the crate version and what it cost (`cost_s` core-seconds).
+/// The sweep's jobs and an external scheme's evaluations (written by a binding) alike.
+pub fn write_result(job: &Job, layout: &Layout, df: &mut DataFrame, cost_s: f64) -> Result<()> {
+    let _ = df.rechunk_mut();
     let meta = vec![
         (meta::JOB_ID, job.id.clone()),
-        (meta::JOB_SPEC, uav_isac_sim::yaml::to_string(spec)),
+        (meta::JOB_SPEC, uav_isac_sim::yaml::to_string(&job.spec)),
         (meta::CRATE_VERSION, crate_version()),
         (meta::COST_S, format!("{cost_s}")),
     ];
-    crate::results::parquet::write_parquet(&out, &mut df, &meta)
+    crate::results::parquet::write_parquet(&layout.result(&job.id), df, &meta)
 }
 
 /// A job's actor: a baseline, or the trained actor of the job it depends on.

@@ -172,6 +172,58 @@ pub struct Expanded {
     pub spec_yaml: String,
     /// The profile the jobs were expanded at.
     pub profile: String,
+    /// Evaluation jobs of declared external schemes (`Expanded::with_external`): merged into
+    /// the tables like the others, never run by the sweep (a binding writes them).
+    pub external: Vec<Job>,
+}
+
+impl Expanded {
+    /// Adds the evaluation jobs of the external schemes declared for this sweep: one per grid
+    /// point, specified as a baseline's evaluation there (the point's parameters, the
+    /// profile's evaluation episodes, seed 0), so its id says which episodes it holds.
+    pub fn with_external(mut self, schemes: &[crate::schemes::external::ExternalScheme]) -> Self {
+        for ext in schemes.iter().filter(|e| e.sweeps.contains(&self.name)) {
+            for (job, point) in self.external_jobs(&ext.name) {
+                if !self.external.iter().any(|j| j.id == job.id) {
+                    self.points.insert(job.id.clone(), point);
+                    self.external.push(job);
+                }
+            }
+        }
+        self
+    }
+
+    /// The evaluation job of external scheme `name` at each grid point, with the point, in
+    /// the sweep's point order. A point's parameters are those of its evaluation jobs (a
+    /// KF-RAND-only reading reset as for every other scheme).
+    pub fn external_jobs(&self, name: &str) -> Vec<(Job, Point)> {
+        let mut out: Vec<(Job, Point)> = Vec::new();
+        for job in self.jobs.iter().filter(|j| j.spec.kind == JobKind::Eval) {
+            let Some(point) = self.points.get(&job.id) else {
+                continue;
+            };
+            if out.iter().any(|(_, p)| p == point) {
+                continue;
+            }
+            let params = crate::schemes::job_params(name, &job.spec.params);
+            let ext = Job::new(JobSpec {
+                kind: JobKind::Eval,
+                scheme: name.to_string(),
+                params,
+                seed: 0,
+                episodes: job.spec.episodes,
+                learner: None,
+                depends_on: None,
+            });
+            out.push((ext, point.clone()));
+        }
+        out
+    }
+
+    /// Every job whose result the tables merge: the sweep's and the external schemes'.
+    pub fn merged_jobs(&self) -> impl Iterator<Item = &Job> {
+        self.jobs.iter().chain(&self.external)
+    }
 }
 
 impl SweepFile {
@@ -588,6 +640,7 @@ impl SweepFile {
             points,
             spec_yaml: yaml::to_string(self),
             profile: profile_name.to_string(),
+            external: Vec::new(),
         })
     }
 }

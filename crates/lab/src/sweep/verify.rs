@@ -14,6 +14,7 @@ use super::spec::SweepFile;
 use crate::results::meta;
 use crate::results::parquet::{read_parquet, read_parquet_key_values};
 use crate::runs::CheckpointOptions;
+use crate::schemes::external::ExternalScheme;
 use uav_isac_sim::error::{Error, Result};
 
 /// Metadata that records the machine (a job's cost in seconds) or the checkout (the merged
@@ -89,6 +90,19 @@ pub fn done_job_ids(layout: &Layout) -> Result<Vec<String>> {
         .collect();
     ids.sort();
     Ok(ids)
+}
+
+/// Whether done job `id` of `layout` is an evaluation of a declared external scheme (its
+/// recorded specification names one): evaluated outside uav-isac, so not rerunnable here.
+pub fn is_external(layout: &Layout, id: &str, declared: &[ExternalScheme]) -> bool {
+    let spec = crate::results::parquet::read_parquet_metadata(&layout.result(id), meta::JOB_SPEC)
+        .ok()
+        .flatten();
+    spec.and_then(|text| {
+        let v: uav_isac_sim::yaml::Value = uav_isac_sim::yaml::parse(&text, id).ok()?;
+        v.get("scheme")?.as_str().map(str::to_string)
+    })
+    .is_some_and(|scheme| declared.iter().any(|e| e.name == scheme))
 }
 
 /// `None` when the tables at `a` and `b` hold the same data and metadata (but

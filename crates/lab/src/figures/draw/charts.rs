@@ -5,24 +5,6 @@ use plotters::prelude::*;
 
 use super::*;
 
-/// Average AoI vs a swept parameter, every scheme, 95 % CI error bars.
-pub(crate) fn draw_aoi_vs<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    data: &SchemeSeries,
-    x_desc: &str,
-) -> Result<()> {
-    let series: Vec<Series> = Scheme::all()
-        .filter(|s| data.contains_key(s.name()))
-        .map(|s| Series {
-            label: s.label().to_string(),
-            style: crate::figures::style::scheme_style(s),
-            points: data[s.name()].clone(),
-            floor: s.is_bound(),
-        })
-        .collect();
-    draw_series_vs(root, &series, x_desc, "Average AoI (slots)")
-}
-
 /// One line of an "AoI versus a parameter" chart: its legend label, look and (x, mean, CI).
 #[derive(Clone)]
 pub(crate) struct Series {

@@ -13,9 +13,7 @@ use plotters::coord::ranged1d::Ranged;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use super::data::SchemeSeries;
 use super::style::{font, series_color, Marker};
-use crate::schemes::Scheme;
 use uav_isac_sim::error::{Error, Result};
 
 /// A drawing error (`figures::render` names the figure).

@@ -2,7 +2,10 @@
 //! the command line, in sweep files, job specifications and result tables), its label, its
 //! place in legends and tables, and what acts (a learning algorithm, or a baseline policy).
 //! Adding a scheme is its own file plus one entry in [`REGISTRY`] and one in the figures'
-//! `SCHEME_STYLES`.
+//! `SCHEME_STYLES`. Schemes evaluated outside uav-isac are declared per results directory
+//! ([`external`]).
+
+pub mod external;
 
 use std::fmt;
 use std::str::FromStr;
@@ -86,6 +89,16 @@ pub static REGISTRY: [SchemeDef; 9] = [
     },
 ];
 
+/// The parameters a job of scheme `name` (registered or external) is specified by
+/// ([`Scheme::job_params`]).
+pub fn job_params(name: &str, params: &SystemParams) -> SystemParams {
+    let mut p = params.clone();
+    if name != "kf-rand" {
+        p.kf_rand_sensing = KfRandSensing::Threshold;
+    }
+    p
+}
+
 /// A registered scheme; compares and orders by its place in [`REGISTRY`].
 #[derive(Clone, Copy)]
 pub struct Scheme(usize);
@@ -149,11 +162,7 @@ impl Scheme {
     /// has (`kf_rand_sensing`) is reset, for every other scheme, to the value left out of the
     /// serialised form, so that adding it changed no other scheme's job ids.
     pub fn job_params(self, params: &SystemParams) -> SystemParams {
-        let mut p = params.clone();
-        if self.name() != "kf-rand" {
-            p.kf_rand_sensing = KfRandSensing::Threshold;
-        }
-        p
+        job_params(self.name(), params)
     }
 
     /// The registered scheme of this algorithm.
@@ -162,6 +171,50 @@ impl Scheme {
             .find(|s| s.algo() == Some(algo))
             .expect("every algorithm is a registered scheme")
     }
+}
+
+/// A scheme as tables and legends show it: a registered one, or an external one that a
+/// results directory declares (the `usize` is its place among them, for its automatic style).
+#[derive(Clone, Debug)]
+pub enum Shown {
+    Registered(Scheme),
+    External(external::ExternalScheme, usize),
+}
+
+impl Shown {
+    pub fn name(&self) -> &str {
+        match self {
+            Shown::Registered(s) => s.name(),
+            Shown::External(e, _) => &e.name,
+        }
+    }
+    pub fn label(&self) -> &str {
+        match self {
+            Shown::Registered(s) => s.label(),
+            Shown::External(e, _) => &e.label,
+        }
+    }
+    /// The lower bound (drawn as a floor).
+    pub fn is_bound(&self) -> bool {
+        matches!(self, Shown::Registered(s) if s.is_bound())
+    }
+    /// One of our learned schemes (an external scheme's training is not ours to know).
+    pub fn is_learned(&self) -> bool {
+        matches!(self, Shown::Registered(s) if s.is_learned())
+    }
+}
+
+/// Every scheme the tables of results directory `root` may hold, in legend and table order:
+/// the registered ones, then the external schemes declared there.
+pub fn shown(root: &std::path::Path) -> Result<Vec<Shown>> {
+    let mut all: Vec<Shown> = Scheme::all().map(Shown::Registered).collect();
+    all.extend(
+        external::declared(root)?
+            .into_iter()
+            .enumerate()
+            .map(|(i, e)| Shown::External(e, i)),
+    );
+    Ok(all)
 }
 
 impl PartialEq for Scheme {
