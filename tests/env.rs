@@ -23,7 +23,18 @@ fn trajectory_scenario() -> SystemParams {
 /// Episode `seed`'s target path at `p`'s endpoints: 60 slots at 15 m/s.
 fn target_path_of(p: &SystemParams, seed: u64, path: &mut Vec<[f64; 2]>) {
     let rng = &mut episode_rng(seed, STREAM_TARGET);
-    target_trajectory(p.target_start_m, p.target_end_m, 60, 15.0, rng, path);
+    let none = &mut episode_rng(seed, 99);
+    target_trajectory(
+        p.target_start_m,
+        p.target_end_m,
+        60,
+        15.0,
+        rng,
+        0.0,
+        none,
+        p.area_m,
+        path,
+    );
 }
 
 #[test]

@@ -118,13 +118,17 @@ fn every_figure_has_its_sweep() {
 #[test]
 fn every_parameter_is_documented_and_settable() {
     let p = SystemParams::default();
-    let fields = uav_isac::yaml::field_names(&p);
+    let mut fields = uav_isac::yaml::field_names(&p);
+    for (name, _) in SystemParams::left_out_at_default() {
+        assert!(!fields.iter().any(|f| f == name), "{name} is serialised");
+        fields.push(name.to_string());
+    }
     for name in &fields {
         assert!(
             PARAM_DOCS.iter().any(|d| d.0 == name),
             "{name} has no PARAM_DOCS row"
         );
-        let value = uav_isac::yaml::field(&p, name).unwrap();
+        let value = p.value(name).unwrap();
         let mut q = p.clone();
         q.set_value(name, value)
             .unwrap_or_else(|e| panic!("{name}: {e}"));

@@ -69,9 +69,16 @@ fn noise_limited_count(dv: &Derived, d2_min: &[f64], need: &mut Vec<f64>) -> usi
 /// area). The maximum over a continuum is bounded by a grid: for a cell of half-diagonal r
 /// around q₀, every point q of it has |q − u_k| ≥ |q₀ − u_k| − r, so the count at those
 /// smaller distances bounds the count anywhere in the cell.
+///
+/// With Rician channels (model uncertainty) a faded channel may be stronger than its line of
+/// sight, so the noise-limited count no longer bounds anything: c[n] is the degrees-of-freedom
+/// count alone, which holds for every channel.
 pub fn capacities(p: &SystemParams, dv: &Derived, uav_start: Xy, users: &[Xy]) -> Vec<usize> {
     let k = users.len();
     let dof = capacity_dof(dv.m_elems, dv.gamma_th, k);
+    if dv.rician_k.is_some() {
+        return vec![dof; p.n_slots];
+    }
     let side = p.area_m / GRID_CELLS as f64;
     let half_diag = side * std::f64::consts::FRAC_1_SQRT_2;
     let h2 = p.altitude_m * p.altitude_m;

@@ -110,6 +110,27 @@ pub struct SystemParams {
     pub kf_rand_jitter_m: f64,
     /// KF-RAND: how the sensing beam's logit is set, `drawn` (default) or `threshold`.
     pub kf_rand_sensing: KfRandSensing,
+    /// Model uncertainty: per-axis standard deviation of the target's white-noise acceleration
+    /// (0, the default, is the paper's path; docs/MODEL.md, "Model uncertainty"). Left out of
+    /// the serialised form at 0, so no job id changed.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub target_accel_std_mps2: f64,
+    /// Model uncertainty: Rician K-factor of the user channels (None, the default, is the
+    /// paper's pure line of sight); the scattered part is drawn per slot.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rician_k_db: Option<f64>,
+    /// Model uncertainty: the target's RCS fluctuation, 0 (constant, the paper) or 1 (Swerling
+    /// I: exponential per slot with mean `rcs_m2`).
+    #[serde(skip_serializing_if = "is_zero_u8")]
+    pub rcs_swerling: u8,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+fn is_zero_u8(v: &u8) -> bool {
+    *v == 0
 }
 
 impl Default for SystemParams {
@@ -150,6 +171,9 @@ impl Default for SystemParams {
             kf_rand_sigma_logit: 1.0,
             kf_rand_jitter_m: 5.0,
             kf_rand_sensing: KfRandSensing::Drawn,
+            target_accel_std_mps2: 0.0,
+            rician_k_db: None,
+            rcs_swerling: 0,
         }
     }
 }
@@ -260,6 +284,21 @@ pub const PARAM_DOCS: &[(&str, &str, &str)] = &[
         "-",
         "KF-RAND sensing logit: drawn (like the users') or threshold (fixed at τ = 0)",
     ),
+    (
+        "target_accel_std_mps2",
+        "m/s²",
+        "σ_a, per-axis std of the target's white-noise acceleration (0 = the paper; 0..=100)",
+    ),
+    (
+        "rician_k_db",
+        "dB",
+        "K-factor of Rician user channels, scattered part per slot (null = line of sight; -30..=60)",
+    ),
+    (
+        "rcs_swerling",
+        "-",
+        "target RCS fluctuation: 0 constant (the paper) or 1 Swerling I (exponential per slot)",
+    ),
 ];
 
 /// Linear quantities derived from [`SystemParams`] once, so no equation converts units.
@@ -291,6 +330,8 @@ pub struct Derived {
     pub uav_step_max_m: f64,
     /// V_max^T δt, the largest target displacement per slot.
     pub target_step_max_m: f64,
+    /// The Rician K-factor, linear (None: line of sight).
+    pub rician_k: Option<f64>,
 }
 
 /// dB → linear power ratio.
@@ -345,6 +386,26 @@ impl SystemParams {
             yaml::parse_value(value)
                 .map_err(|e| Error::param(name, value, format!("not a YAML value: {e}")))?,
         )
+    }
+
+    /// The parameters that the serialised form leaves out at their defaults (added after job
+    /// ids existed, so that no id changed), with those defaults.
+    pub fn left_out_at_default() -> [(&'static str, yaml::Value); 3] {
+        [
+            ("target_accel_std_mps2", yaml::Value::from(0.0)),
+            ("rician_k_db", yaml::Value::Null),
+            ("rcs_swerling", yaml::Value::from(0)),
+        ]
+    }
+
+    /// Parameter `name`'s value as YAML (None: no such parameter).
+    pub fn value(&self, name: &str) -> Option<yaml::Value> {
+        yaml::field(self, name).or_else(|| {
+            Self::left_out_at_default()
+                .into_iter()
+                .find(|(n, _)| *n == name)
+                .map(|(_, v)| v)
+        })
     }
 
     /// Sets one parameter from a YAML value (used by `--set` and by sweep files).
@@ -426,6 +487,27 @@ impl SystemParams {
         positive("logit_scale", self.logit_scale)?;
         non_negative("kf_rand_sigma_logit", self.kf_rand_sigma_logit)?;
         non_negative("kf_rand_jitter_m", self.kf_rand_jitter_m)?;
+        if !(0.0..=100.0).contains(&self.target_accel_std_mps2) {
+            return Err(Error::param(
+                "target_accel_std_mps2",
+                self.target_accel_std_mps2,
+                "valid range 0..=100 (0: the paper's path)",
+            ));
+        }
+        if let Some(k) = self.rician_k_db.filter(|k| !(-30.0..=60.0).contains(k)) {
+            return Err(Error::param(
+                "rician_k_db",
+                k,
+                "valid range -30..=60 dB, or null for pure line of sight (the paper)",
+            ));
+        }
+        if self.rcs_swerling > 1 {
+            return Err(Error::param(
+                "rcs_swerling",
+                self.rcs_swerling,
+                "valid cases 0 (constant RCS, the paper) and 1 (Swerling I)",
+            ));
+        }
         let inside = |p: &[f64; 2]| {
             p.iter()
                 .all(|c| c.is_finite() && *c >= 0.0 && *c <= self.area_m)
@@ -484,6 +566,7 @@ impl SystemParams {
             snr_th: crate::physics::radar::snr_threshold(sigma0_m, self.sigma_req_m),
             uav_step_max_m: self.uav_speed_max_mps * self.slot_s,
             target_step_max_m: self.target_speed_max_mps * self.slot_s,
+            rician_k: self.rician_k_db.map(db_to_lin),
         }
     }
 
@@ -491,7 +574,7 @@ impl SystemParams {
     pub fn to_annotated_yaml(&self) -> String {
         let mut out = String::new();
         for (name, unit, doc) in PARAM_DOCS {
-            let v = yaml::field(self, name).expect("PARAM_DOCS names fields");
+            let v = self.value(name).expect("PARAM_DOCS names fields");
             out.push_str(&format!(
                 "{name}: {}  # [{unit}] {doc}\n",
                 yaml::to_inline(&v)

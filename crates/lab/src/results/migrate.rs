@@ -54,3 +54,10 @@ pub fn job_learner_sections(learner: Option<&AlgoConfig>) -> uav_isac_sim::yaml:
     }
     m
 }
+
+/// The instruction-set level a training job file was trained at: its `trained_isa` entry, or
+/// for a file written before that entry (0.2.0) `x86-64-v4`, the level of every machine the
+/// records were trained on until then.
+pub fn trained_isa(recorded: Option<String>) -> String {
+    recorded.unwrap_or_else(|| "x86-64-v4".to_string())
+}

@@ -73,6 +73,10 @@ pub mod meta {
     /// Machine-dependent, so the one metadata key `verify` does not compare; it prices a
     /// sweep's plan and selects what `verify --budget-s` reruns.
     pub const COST_S: &str = "cost_s";
+    /// A training job's result: the instruction-set level of the f32 kernels it trained with
+    /// (`uav_isac_rl::nn::linalg::f32_kernel_isa`). Job files written before the key were all
+    /// trained at `x86-64-v4` ([`super::migrate::trained_isa`]).
+    pub const TRAINED_ISA: &str = "trained_isa";
     /// A run directory's curve: the run's configuration (YAML).
     pub const CONFIG: &str = "config";
     /// `evaluate --out` and `trace --out`: the parameters (YAML).

@@ -222,16 +222,21 @@ pub fn run_job(
 }
 
 /// Writes `df` as done job `job`'s result file (atomically: the job is done when it appears),
-/// with its id, specification, the crate version and what it cost (`cost_s` core-seconds).
+/// with its id, specification, the crate version, what it cost (`cost_s` core-seconds) and, for
+/// a training, the instruction-set level of its kernels.
 /// The sweep's jobs and an external scheme's evaluations (written by a binding) alike.
 pub fn write_result(job: &Job, layout: &Layout, df: &mut DataFrame, cost_s: f64) -> Result<()> {
     let _ = df.rechunk_mut();
-    let meta = vec![
+    let mut meta = vec![
         (meta::JOB_ID, job.id.clone()),
         (meta::JOB_SPEC, uav_isac_sim::yaml::to_string(&job.spec)),
         (meta::CRATE_VERSION, crate_version()),
         (meta::COST_S, format!("{cost_s}")),
     ];
+    if job.spec.kind == JobKind::Train {
+        let isa = uav_isac_rl::nn::linalg::f32_kernel_isa().to_string();
+        meta.push((meta::TRAINED_ISA, isa));
+    }
     crate::results::parquet::write_parquet(&layout.result(&job.id), df, &meta)
 }
 

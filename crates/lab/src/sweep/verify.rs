@@ -19,7 +19,9 @@ use uav_isac_sim::error::{Error, Result};
 
 /// Metadata that records the machine (a job's cost in seconds) or the checkout (the merged
 /// tables' commit): not part of what a rerun must reproduce.
-pub const UNCOMPARED_META: [&str; 2] = [meta::COST_S, meta::GIT_COMMIT];
+/// A training's instruction-set level is checked before its rerun ([`verify_job`]), so it is
+/// not compared either.
+pub const UNCOMPARED_META: [&str; 3] = [meta::COST_S, meta::GIT_COMMIT, meta::TRAINED_ISA];
 
 /// The jobs the sweep files in `sweeps` (`*.yaml`) define at any of their profiles, by id:
 /// the specifications a committed job file is rerun from.
@@ -225,6 +227,23 @@ pub fn verify_job(job: &Job, layout: &Layout, scratch: &Path) -> Result<Option<S
     }
     // Read it before the rerun, so a corrupt file is reported as such and costs nothing.
     read_parquet(&committed)?;
+    if job.spec.kind == JobKind::Train {
+        let recorded = crate::results::migrate::trained_isa(
+            crate::results::parquet::read_parquet_metadata(&committed, meta::TRAINED_ISA)?,
+        );
+        let here = uav_isac_rl::nn::linalg::f32_kernel_isa();
+        if recorded != here {
+            return Err(Error::param(
+                "trained_isa",
+                &recorded,
+                format!(
+                    "this training ran {recorded} kernels and this CPU runs {here} ones, whose \
+                     products differ in their last bits (docs/MODEL.md, \"Bit-identity\"): rerun it \
+                     on a {recorded} CPU"
+                ),
+            ));
+        }
+    }
     let rerun = Layout::new(scratch);
     std::fs::create_dir_all(scratch.join("jobs")).map_err(|e| Error::io(scratch, e))?;
     if let Some(dep) = &job.spec.depends_on {

@@ -6,6 +6,24 @@ use gemm::{gemm, Parallelism};
 use super::product::Output;
 use super::Precision;
 
+/// The instruction-set level whose f32 micro-kernels gemm runs on this CPU: `x86-64-v4`
+/// (AVX-512), `x86-64-v3` (AVX2 + FMA) or `baseline`. Training products round differently in
+/// their last bits at different levels (docs/MODEL.md, "Bit-identity"), so a training's job
+/// file records it and `verify` reruns a training only at the level it was made at.
+pub fn f32_kernel_isa() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            return "x86-64-v4";
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            return "x86-64-v3";
+        }
+    }
+    "baseline"
+}
+
 /// Below this size in any dimension a product stays f32 even at `Precision::Bf16`: the tile
 /// unit pads every dimension to 32, so a thin product (a critic's one output) costs more in
 /// bf16 than gemm takes in f32, and gains nothing.

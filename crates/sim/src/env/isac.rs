@@ -17,7 +17,7 @@ use super::observation::{
 };
 use super::{Env, StepOutcome};
 use crate::beamforming::power::{power_shares, schedule};
-use crate::env::scenario::{episode_rng, Scenario, STREAM_MEASUREMENT};
+use crate::env::scenario::{episode_rng, Scenario, STREAM_FADING, STREAM_MEASUREMENT, STREAM_RCS};
 use crate::error::{Error, Result};
 use crate::params::{lin_to_db, Derived, SystemParams};
 use crate::physics::aoi::AoiTracker;
@@ -112,6 +112,10 @@ pub struct IsacEnv {
     derived: Derived,
     scenario: Scenario,
     meas_rng: ChaCha8Rng,
+    /// Model uncertainty: the users' scattered channel parts and the target's RCS per slot
+    /// (drawn only when `rician_k_db` / `rcs_swerling` ask for them).
+    fading_rng: ChaCha8Rng,
+    rcs_rng: ChaCha8Rng,
     uav: Xy,
     kf: KalmanFilter,
     aoi: AoiTracker,
@@ -143,6 +147,8 @@ impl IsacEnv {
         let zero = C64::new(0.0, 0.0);
         let mut env = IsacEnv {
             meas_rng: episode_rng(0, STREAM_MEASUREMENT),
+            fading_rng: episode_rng(0, STREAM_FADING),
+            rcs_rng: episode_rng(0, STREAM_RCS),
             uav: scenario.uav_start,
             kf,
             aoi: AoiTracker::new(k),
@@ -164,6 +170,8 @@ impl IsacEnv {
     pub fn reset_episode(&mut self, seed: u64) {
         self.scenario.generate(&self.params, &self.derived, seed);
         self.meas_rng = episode_rng(seed, STREAM_MEASUREMENT);
+        self.fading_rng = episode_rng(seed, STREAM_FADING);
+        self.rcs_rng = episode_rng(seed, STREAM_RCS);
         self.uav = self.scenario.uav_start;
         self.kf = KalmanFilter::new(
             self.scenario.kf_state,
@@ -364,18 +372,28 @@ impl IsacEnv {
             .directions(p, dv, &info.scheduled, n_sched, &info.rho_users);
         self.links
             .beams_and_sinr(dv, &info.rho_users, &mut info.sinr);
+        // Rician channels: the beams were formed on the channels' means; the SINR is realised
+        // on the faded channels.
+        self.links
+            .faded_sinr(dv, &mut self.fading_rng, &mut info.sinr);
 
         // Radar toward the true target.
         let target = self.scenario.target[i];
         let (psi, theta, dist) = aod_angles(self.uav, p.altitude_m, target);
         steering_vector(psi, theta, p.mx, p.my, &mut self.a_target);
         info.g_af = array_factor_gain(&self.a_target, &self.v_target);
+        // Swerling I: the slot's RCS is exponential with mean σ_T (planners keep σ_T).
+        let rcs_m2 = if p.rcs_swerling == 1 {
+            p.rcs_m2 * self.rcs_rng.sample::<f64, _>(rand_distr::Exp1)
+        } else {
+            p.rcs_m2
+        };
         info.p_r_w = received_power_w(
             info.rho_target * dv.p_max_w,
             dv.g_elem,
             info.g_af,
             dv.wavelength_m,
-            p.rcs_m2,
+            rcs_m2,
             dist,
         );
         info.snr_p = snr_p(info.p_r_w, p.n_pulses, dv.radar_noise_w);

@@ -2,7 +2,12 @@
 //! user, RZF beams at given power shares, and the users' SINR. The environment's step and
 //! planners that try candidate decisions (KF-GREEDY) use this one implementation, so a
 //! planner's SINR is exactly the one the slot will have: the channels are deterministic
-//! line-of-sight functions of positions the agent observes.
+//! line-of-sight functions of positions the agent observes. With Rician channels (model
+//! uncertainty) `h` is the channel's mean, what the transmitter knows from positions; the
+//! slot's realised SINR comes from [`UserLinks::faded_sinr`].
+
+use rand::Rng;
+use rand_distr::StandardNormal;
 
 use crate::beamforming::rzf::{rzf_alpha, RzfWorkspace};
 use crate::params::{Derived, SystemParams};
@@ -17,8 +22,11 @@ pub struct UserLinks {
     /// Per user: (distance_m, ψ, ϑ) from the UAV position of the last [`UserLinks::channels`].
     pub geometry: Vec<[f64; 3]>,
     steer: Vec<C64>,
-    /// h_k, row k of M entries.
+    /// h_k, row k of M entries: the line-of-sight channel of Eq. (channel), or with Rician
+    /// channels its mean √(κ/(κ+1)) h_k.
     pub h: Vec<C64>,
+    /// The realised Rician channels of the last [`UserLinks::faded_sinr`].
+    pub h_faded: Vec<C64>,
     /// Unit-norm RZF directions v_k (zero rows for unscheduled users).
     pub v: Vec<C64>,
     /// Beams w_k = √(ρ_k P_max) v_k.
@@ -34,6 +42,7 @@ impl UserLinks {
             geometry: vec![[0.0; 3]; k_users],
             steer: vec![zero; m],
             h: vec![zero; k_users * m],
+            h_faded: Vec::new(),
             v: vec![zero; k_users * m],
             w: vec![zero; k_users * m],
             rzf: RzfWorkspace::new(k_users, m),
@@ -47,7 +56,10 @@ impl UserLinks {
             let (psi, theta, dist) = aod_angles(uav, p.altitude_m, *user);
             self.geometry[k] = [dist, psi, theta];
             steering_vector(psi, theta, p.mx, p.my, &mut self.steer);
-            let beta = friis_gain(dv.g_elem, dv.g_user, dv.wavelength_m, dist);
+            let mut beta = friis_gain(dv.g_elem, dv.g_user, dv.wavelength_m, dist);
+            if let Some(kappa) = dv.rician_k {
+                beta *= kappa / (kappa + 1.0);
+            }
             channel_vector(
                 beta,
                 dist,
@@ -87,5 +99,26 @@ impl UserLinks {
             }
         }
         sinr(&self.h, &self.w, m, dv.noise_w, sinr_out);
+    }
+
+    /// Rician channels (model uncertainty): each user's realised channel is its mean `h_k`
+    /// plus a scattered part √(β_k/(κ+1)) g with g ~ CN(0, I_M) drawn from `rng` for every
+    /// user every slot (block fading), so E‖h‖² is the line-of-sight M β_k and the K-factor is
+    /// κ. Writes the SINR that the beams of [`UserLinks::beams_and_sinr`] realise.
+    pub fn faded_sinr(&mut self, dv: &Derived, rng: &mut impl Rng, sinr_out: &mut [f64]) {
+        let Some(kappa) = dv.rician_k else {
+            return;
+        };
+        let m = self.m;
+        self.h_faded.clone_from(&self.h);
+        for (k, geo) in self.geometry.iter().enumerate() {
+            let beta = friis_gain(dv.g_elem, dv.g_user, dv.wavelength_m, geo[0]);
+            let s = (beta / (kappa + 1.0) / 2.0).sqrt();
+            for h in &mut self.h_faded[k * m..(k + 1) * m] {
+                let (re, im): (f64, f64) = (rng.sample(StandardNormal), rng.sample(StandardNormal));
+                *h += C64::new(s * re, s * im);
+            }
+        }
+        sinr(&self.h_faded, &self.w, m, dv.noise_w, sinr_out);
     }
 }

@@ -17,6 +17,12 @@ pub const STREAM_LAYOUT: u64 = 0;
 pub const STREAM_TARGET: u64 = 1;
 pub const STREAM_START: u64 = 2;
 pub const STREAM_MEASUREMENT: u64 = 3;
+/// Model uncertainty (docs/MODEL.md, "Model uncertainty"): the target's acceleration, the
+/// users' scattered channel parts and the target's RCS, each drawn only when its parameter
+/// departs from the paper, on a stream of its own so the paper's quantities stay the same.
+pub const STREAM_TARGET_ACCEL: u64 = 4;
+pub const STREAM_FADING: u64 = 5;
+pub const STREAM_RCS: u64 = 6;
 
 /// The RNG of stream `stream` of episode `seed`.
 pub fn episode_rng(seed: u64, stream: u64) -> ChaCha8Rng {
@@ -40,17 +46,27 @@ pub fn uniform_layout(k_users: usize, area_m: f64, rng: &mut impl Rng, out: &mut
 /// for the default p_0 → p_N in 59 s at 15 m/s), the target moves straight toward p_N at
 /// V_max^T: the speed cap is kept and the terminal point is not reached. docs/MODEL.md explains
 /// both departures from the paper's formulas.
+///
+/// With `accel_step_std_m` > 0 (σ_a δt², model uncertainty) the target also carries a velocity
+/// deviation that integrates white-noise acceleration, u ← u + σ_a δt² ξ with ξ ~ N(0, I₂)
+/// from `accel_rng`; the move is d + ω + u, shortened to V_max^T δt when longer and kept in
+/// [0, `area_m`]². At 0 the path is the paper's, bit for bit.
+#[allow(clippy::too_many_arguments)]
 pub fn target_trajectory(
     start: Xy,
     end: Xy,
     n_slots: usize,
     step_max_m: f64,
     rng: &mut impl Rng,
+    accel_step_std_m: f64,
+    accel_rng: &mut impl Rng,
+    area_m: f64,
     out: &mut Vec<Xy>,
 ) {
     out.clear();
     out.push(start);
     let mut p = start;
+    let devs = velocity_deviations(n_slots - 1, accel_step_std_m, accel_rng);
     for i in 0..n_slots - 1 {
         let moves_left = (n_slots - 1 - i) as f64;
         let mut d = [(end[0] - p[0]) / moves_left, (end[1] - p[1]) / moves_left];
@@ -64,9 +80,39 @@ pub fn target_trajectory(
             let r = (step_max_m - dn) * u.sqrt();
             omega = [r * phi.cos(), r * phi.sin()];
         }
-        p = [p[0] + d[0] + omega[0], p[1] + d[1] + omega[1]];
+        if let Some(dev) = devs.get(i) {
+            let mut step = [d[0] + omega[0] + dev[0], d[1] + omega[1] + dev[1]];
+            let len = norm2(step);
+            if len > step_max_m {
+                step = [step[0] * step_max_m / len, step[1] * step_max_m / len];
+            }
+            p = [
+                (p[0] + step[0]).clamp(0.0, area_m),
+                (p[1] + step[1]).clamp(0.0, area_m),
+            ];
+        } else {
+            p = [p[0] + d[0] + omega[0], p[1] + d[1] + omega[1]];
+        }
         out.push(p);
     }
+}
+
+/// The target's velocity deviation u (metres per slot) on each of `moves` moves: a random walk
+/// u ← u + `accel_step_std_m` ξ, ξ ~ N(0, I₂), from `rng` (white-noise acceleration; model
+/// uncertainty). Empty when `accel_step_std_m` is 0: the paper's path.
+pub fn velocity_deviations(moves: usize, accel_step_std_m: f64, rng: &mut impl Rng) -> Vec<Xy> {
+    if accel_step_std_m <= 0.0 {
+        return Vec::new();
+    }
+    let mut u = [0.0, 0.0];
+    (0..moves)
+        .map(|_| {
+            for v in &mut u {
+                *v += accel_step_std_m * rng.sample::<f64, _>(StandardNormal);
+            }
+            u
+        })
+        .collect()
 }
 
 /// Whether the end point is reachable from the start within N−1 moves at V_max^T.
@@ -172,6 +218,9 @@ impl Scenario {
             params.n_slots,
             derived.target_step_max_m,
             &mut episode_rng(seed, STREAM_TARGET),
+            params.target_accel_std_mps2 * params.slot_s * params.slot_s,
+            &mut episode_rng(seed, STREAM_TARGET_ACCEL),
+            params.area_m,
             &mut self.target,
         );
         let mut rng = episode_rng(seed, STREAM_START);
