@@ -64,6 +64,56 @@ fn evaluation_table_of(dir: &Path, sweep: &str, param: &str, values: &[f64], sch
     );
 }
 
+/// The mismatch sweep's table: the paper's point and one level of each kind of uncertainty at
+/// K = 6 and 12, `rician_k_db` as text (null among numbers).
+fn mismatch_table(dir: &Path) {
+    let levels: [(f64, &str, f64); 5] = [
+        (0.0, "null", 0.0),
+        (2.0, "null", 0.0),
+        (0.0, "10", 0.0),
+        (0.0, "0", 0.0),
+        (0.0, "null", 1.0),
+    ];
+    let (mut s, mut k, mut acc, mut ric, mut sw, mut aoi, mut seed, mut ts) = (
+        vec![],
+        vec![],
+        vec![],
+        vec![],
+        vec![],
+        vec![],
+        vec![],
+        vec![],
+    );
+    for (si, scheme) in ["sac", "kf-greedy", "bound"].iter().enumerate() {
+        for kv in [6.0, 12.0] {
+            for (li, l) in levels.iter().enumerate() {
+                for e in 0..5 {
+                    s.push(scheme.to_string());
+                    k.push(kv);
+                    (acc.push(l.0), ric.push(l.1.to_string()), sw.push(l.2));
+                    aoi.push(1.0 + si as f64 + 0.3 * li as f64 + 0.05 * e as f64);
+                    seed.push(100 + e as i64);
+                    ts.push(if *scheme == "sac" { 0 } else { -1 });
+                }
+            }
+        }
+    }
+    write(
+        dir,
+        "mismatch.parquet",
+        vec![
+            Column::new("scheme".into(), s),
+            Column::new("k_users".into(), k),
+            Column::new("target_accel_std_mps2".into(), acc),
+            Column::new("rician_k_db".into(), ric),
+            Column::new("rcs_swerling".into(), sw),
+            Column::new("mean_aoi".into(), aoi),
+            Column::new("seed".into(), seed),
+            Column::new("train_seed".into(), ts),
+        ],
+    );
+}
+
 fn curves_table(dir: &Path, sweep: &str, param: &str, values: &[f64]) {
     let (mut s, mut x, mut steps, mut ret, mut seed) = (vec![], vec![], vec![], vec![], vec![]);
     for scheme in ["sac", "a2c"] {
@@ -208,6 +258,7 @@ fn every_figure_renders_to_png_and_svg() {
     curves_table(&results, "upa", "mx", &[2.0, 4.0, 6.0]);
     traces_table(&results);
     snapshot_table(&results);
+    mismatch_table(&results);
     let out = results.join("figs");
     let written = render(&results, &out, None).unwrap();
     assert_eq!(written.len(), 2 * FIGURES.len());
@@ -219,6 +270,7 @@ fn every_figure_renders_to_png_and_svg() {
         let (w, h) = match fig.name {
             "snapshots" => (4200, 4200),
             "aoi_gap_vs_users" => (4200, 1560),
+            "aoi_vs_mismatch" => (6300, 3120),
             _ => (2100, 1560),
         };
         assert_eq!(u32::from_be_bytes(png[16..20].try_into().unwrap()), w);
@@ -277,6 +329,14 @@ fn every_figure_renders_to_png_and_svg() {
                 "12.0 dB",
                 "no beam",
                 "P_r = 12.0 dBm",
+            ],
+            "aoi_vs_mismatch" => &[
+                "Target acceleration σ_a (m/s²), K = 6",
+                "Rician K-factor (dB; LoS: line of sight), K = 12",
+                "RCS fluctuation (Swerling case), K = 12",
+                "LoS",
+                "KF-GREEDY (ours)",
+                "Lower bound",
             ],
             other => panic!("untested figure {other}"),
         };

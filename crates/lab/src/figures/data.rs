@@ -435,3 +435,112 @@ mod tests {
         assert!(e.to_string().contains("no rows of scheme sac"), "{e}");
     }
 }
+
+/// The kinds of model uncertainty of the `mismatch` sweep: (column, axis title, the column's
+/// value in the paper's model), in panel order (docs/MODEL.md, "Model uncertainty").
+pub const MISMATCH_AXES: [(&str, &str, &str); 3] = [
+    (
+        "target_accel_std_mps2",
+        "Target acceleration σ_a (m/s²)",
+        "0",
+    ),
+    (
+        "rician_k_db",
+        "Rician K-factor (dB; LoS: line of sight)",
+        "null",
+    ),
+    ("rcs_swerling", "RCS fluctuation (Swerling case)", "0"),
+];
+
+/// Per kind of uncertainty (in [`MISMATCH_AXES`] order) at `k_users` users: its levels from the
+/// paper's model (first) to the most severe, each as (tick label, mean AoI ± 95 % CI per
+/// scheme). A row belongs to a kind when that column departs from the paper and the others do
+/// not; the paper's rows are every kind's first level. Severity grows with σ_a and the
+/// Swerling case, and as the K-factor falls.
+pub fn mismatch_levels(t: &Table, k_users: f64) -> Result<Vec<Vec<(String, SchemeSeries)>>> {
+    let (schemes, k, y) = (t.schemes()?, t.f64s("k_users")?, t.f64s("mean_aoi")?);
+    let seeds = t.f64s("train_seed")?;
+    // Every column as text (rician_k_db is text: null among numbers).
+    let cols: Vec<Vec<String>> = MISMATCH_AXES
+        .iter()
+        .map(|(c, _, _)| match t.f64s(c) {
+            Ok(v) => Ok(v.iter().map(|x| format!("{x}")).collect()),
+            Err(_) => t.strs(c),
+        })
+        .collect::<Result<_>>()?;
+    let departs = |a: usize, i: usize| cols[a][i] != MISMATCH_AXES[a].2;
+    let severity = |a: usize, v: &str| -> f64 {
+        match (a, v.parse::<f64>()) {
+            (_, Err(_)) => f64::NEG_INFINITY,
+            (1, Ok(x)) => -x,
+            (_, Ok(x)) => x,
+        }
+    };
+    let mut out = Vec::new();
+    for a in 0..MISMATCH_AXES.len() {
+        let rows: Vec<usize> = (0..t.height())
+            .filter(|&i| k[i] == k_users)
+            .filter(|&i| (0..MISMATCH_AXES.len()).all(|b| b == a || !departs(b, i)))
+            .collect();
+        let mut levels: Vec<String> = rows.iter().map(|&i| cols[a][i].clone()).collect();
+        levels.sort_by(|u, v| severity(a, u).total_cmp(&severity(a, v)));
+        levels.dedup();
+        let mut axis = Vec::new();
+        for level in levels {
+            let at: Vec<usize> = rows
+                .iter()
+                .copied()
+                .filter(|&i| cols[a][i] == level)
+                .collect();
+            let pick = |v: &[f64]| at.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+            let names: Vec<String> = at.iter().map(|&i| schemes[i].clone()).collect();
+            let data =
+                mean_ci_by_scheme(&names, &vec![0.0; at.len()], &pick(&y), Some(&pick(&seeds)));
+            let label = if level == "null" {
+                "LoS".to_string()
+            } else {
+                level
+            };
+            axis.push((label, data));
+        }
+        out.push(axis);
+    }
+    Ok(out)
+}
+
+/// A Markdown table of the `mismatch` sweep at `k_users` users: one row per scheme, one column
+/// per level of each kind of uncertainty (the paper's model first), mean AoI ± 95 % CI.
+pub fn mismatch_markdown(t: &Table, k_users: f64) -> Result<String> {
+    let axes = mismatch_levels(t, k_users)?;
+    let mut head = vec!["paper".to_string()];
+    let mut cells: Vec<Vec<&SchemeSeries>> = vec![];
+    let paper = axes.iter().find_map(|a| a.first().map(|l| &l.1));
+    cells.push(paper.into_iter().collect());
+    let short = ["σ_a", "K", "Swerling"];
+    for (a, axis) in axes.iter().enumerate() {
+        for (label, data) in axis.iter().skip(1) {
+            head.push(format!("{} {label}", short[a]));
+            cells.push(vec![data]);
+        }
+    }
+    let mut out = format!(
+        "| scheme | {} |\n|---|{}\n",
+        head.join(" | "),
+        "---|".repeat(head.len())
+    );
+    for s in t.shown()? {
+        let row: Vec<String> = cells
+            .iter()
+            .map(|c| {
+                c.first()
+                    .and_then(|d| d.get(s.name()))
+                    .and_then(|v| v.first())
+                    .map_or("–".into(), |p| format!("{:.2} ± {:.2}", p.1, p.2))
+            })
+            .collect();
+        if row.iter().any(|c| c != "–") {
+            out.push_str(&format!("| {} | {} |\n", s.label(), row.join(" | ")));
+        }
+    }
+    Ok(out)
+}

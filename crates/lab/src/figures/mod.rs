@@ -89,6 +89,12 @@ pub const FIGURES: &[FigureDef] = &[
         render: plots::aoi_vs_any_k,
         sweep: "any_k",
     },
+    FigureDef {
+        name: "aoi_vs_mismatch",
+        paper: "ours: average AoI under model uncertainty (target acceleration, Rician channels, Swerling I)",
+        render: plots::aoi_vs_mismatch,
+        sweep: "mismatch",
+    },
 ];
 
 /// What [`render_available`] did: the files written, and each figure it could not draw with

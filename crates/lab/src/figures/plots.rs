@@ -216,6 +216,48 @@ pub fn aoi_vs_any_k(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<P
     ))
 }
 
+/// Average AoI under model uncertainty (the `mismatch` sweep): a row of panels per K, one
+/// panel per kind of uncertainty, its levels from the paper's model (first tick) to severe.
+pub fn aoi_vs_mismatch(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
+    register_font();
+    let t = Table::sweep_eval(results, fig.sweep)?;
+    let shown = t.shown()?;
+    let mut ks = t.f64s("k_users")?;
+    ks.sort_by(f64::total_cmp);
+    ks.dedup();
+    let mut panels = Vec::new();
+    for &k in &ks {
+        let axes = super::data::mismatch_levels(&t, k)?;
+        let row: Vec<(Vec<Series>, Vec<String>, String)> = axes
+            .into_iter()
+            .zip(super::data::MISMATCH_AXES)
+            .map(|(levels, (_, title, _))| {
+                let ticks = levels.iter().map(|l| l.0.clone()).collect();
+                let mut data: SchemeSeries = BTreeMap::new();
+                for (i, (_, d)) in levels.into_iter().enumerate() {
+                    for (name, points) in d {
+                        let entry = data.entry(name).or_default();
+                        entry.extend(points.into_iter().map(|p| (i as f64, p.1, p.2)));
+                    }
+                }
+                (
+                    scheme_series(&shown, &data),
+                    ticks,
+                    format!("{title}, K = {k}"),
+                )
+            })
+            .collect();
+        panels.push(row);
+    }
+    let cols = panels.iter().map(Vec::len).max().unwrap_or(1) as u32;
+    let size = (cols * SIZE_PX.0, panels.len().max(1) as u32 * SIZE_PX.1);
+    both_sized!(out, fig.name, size, |root| draw_grid_vs(
+        root,
+        &panels,
+        "Average AoI (slots)"
+    ))
+}
+
 /// Each scheme's gap to the lower bound (AoI − bound on the same episodes, 95 % intervals)
 /// against K: the users sweep at K = 3…15 with every scheme, and the any_k sweep's
 /// non-learned schemes at the K the users sweep does not have (its R-SAC is one policy for

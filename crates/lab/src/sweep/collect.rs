@@ -86,8 +86,27 @@ fn cell(v: &Value) -> Cell {
     }
 }
 
-/// Adds constant columns (job id, scheme, seed, swept parameters) to one job's frame.
-fn annotate(df: &mut DataFrame, exp: &Expanded, id: &str, path: &std::path::Path) -> Result<()> {
+/// The swept parameters that some grid point gives a value that is not a number (a `null`
+/// among numbers, a name): their columns are text at every point, so that every job's frame
+/// has the same column types.
+fn text_columns(exp: &Expanded) -> std::collections::BTreeSet<String> {
+    exp.points
+        .values()
+        .flatten()
+        .filter(|(_, v)| matches!(cell(v), Cell::Text(_)))
+        .map(|(name, _)| name.clone())
+        .collect()
+}
+
+/// Adds constant columns (job id, scheme, seed, swept parameters) to one job's frame; the
+/// swept parameters of `text` as their inline YAML.
+fn annotate(
+    df: &mut DataFrame,
+    exp: &Expanded,
+    text: &std::collections::BTreeSet<String>,
+    id: &str,
+    path: &std::path::Path,
+) -> Result<()> {
     let h = df.height();
     let job = exp
         .merged_jobs()
@@ -115,7 +134,9 @@ fn annotate(df: &mut DataFrame, exp: &Expanded, id: &str, path: &std::path::Path
     }
     if let Some(point) = exp.points.get(id) {
         for (name, v) in point {
+            let as_text = || vec![uav_isac_sim::yaml::to_inline(v); h];
             cols.push(match cell(v) {
+                Cell::Num(_) if text.contains(name) => Column::new(name.as_str().into(), as_text()),
                 Cell::Num(x) => Column::new(name.as_str().into(), vec![x; h]),
                 Cell::Text(t) => Column::new(name.as_str().into(), vec![t; h]),
             });
@@ -142,6 +163,7 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
     if let Some(c) = git_commit() {
         meta.push((meta::GIT_COMMIT, c));
     }
+    let text = text_columns(exp);
     for table in SweepTable::ALL {
         let kind = match table {
             SweepTable::Eval => JobKind::Eval,
@@ -164,7 +186,7 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
             if kind == JobKind::Train {
                 df = migrate::job_curve(df, &path)?;
             }
-            annotate(&mut df, exp, &job.id, &path)?;
+            annotate(&mut df, exp, &text, &job.id, &path)?;
             match &mut merged {
                 None => merged = Some(df),
                 Some(m) => {

@@ -23,6 +23,18 @@ pub(crate) fn draw_series_vs<DB: DrawingBackend>(
     x_desc: &str,
     y_desc: &str,
 ) -> Result<()> {
+    draw_series_ticked(root, series, x_desc, y_desc, None)
+}
+
+/// [`draw_series_vs`] with the i-th category's tick labelled `ticks[i]` (its x value when
+/// `ticks` is None).
+pub(crate) fn draw_series_ticked<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    series: &[Series],
+    x_desc: &str,
+    y_desc: &str,
+    ticks: Option<&[String]>,
+) -> Result<()> {
     let xs: Vec<f64> = {
         let mut v: Vec<f64> = series.iter().flat_map(|s| &s.points).map(|p| p.0).collect();
         v.sort_by(f64::total_cmp);
@@ -54,8 +66,9 @@ pub(crate) fn draw_series_vs<DB: DrawingBackend>(
         .x_labels(xs.len().max(2))
         .x_label_formatter(&|x| {
             let i = x.round();
-            match xs.get(i as usize) {
-                Some(v) if (x - i).abs() < 1e-6 && i >= 0.0 => format!("{v}"),
+            match (xs.get(i as usize), ticks.and_then(|t| t.get(i as usize))) {
+                (Some(_), Some(t)) if (x - i).abs() < 1e-6 && i >= 0.0 => t.clone(),
+                (Some(v), None) if (x - i).abs() < 1e-6 && i >= 0.0 => format!("{v}"),
                 _ => String::new(),
             }
         })
@@ -149,6 +162,23 @@ pub(crate) fn draw_panels_vs<DB: DrawingBackend>(
     let (left, right) = root.split_horizontally(root.dim_in_pixel().0 / 2);
     draw_series_vs(&left, series[0], x_desc, y_desc[0])?;
     draw_series_vs(&right, series[1], x_desc, y_desc[1])
+}
+
+/// A grid of [`draw_series_ticked`] charts: `panels[r][c]` = (series, ticks, x title) in row
+/// r, column c, all with y title `y_desc`.
+pub(crate) fn draw_grid_vs<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    panels: &[Vec<(Vec<Series>, Vec<String>, String)>],
+    y_desc: &str,
+) -> Result<()> {
+    let cols = panels.iter().map(Vec::len).max().unwrap_or(1);
+    let areas = root.split_evenly((panels.len(), cols));
+    for (r, row) in panels.iter().enumerate() {
+        for (c, (series, ticks, x_desc)) in row.iter().enumerate() {
+            draw_series_ticked(&areas[r * cols + c], series, x_desc, y_desc, Some(ticks))?;
+        }
+    }
+    Ok(())
 }
 
 /// One training-curve series: label, colour index, dashed?, points and band (lo, hi).
