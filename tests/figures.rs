@@ -90,7 +90,9 @@ fn mismatch_table(dir: &Path) {
                 for e in 0..5 {
                     s.push(scheme.to_string());
                     k.push(kv);
-                    (acc.push(l.0), ric.push(l.1.to_string()), sw.push(l.2));
+                    acc.push(l.0);
+                    ric.push(l.1.to_string());
+                    sw.push(l.2);
                     aoi.push(1.0 + si as f64 + 0.3 * li as f64 + 0.05 * e as f64);
                     seed.push(100 + e as i64);
                     ts.push(if *scheme == "sac" { 0 } else { -1 });

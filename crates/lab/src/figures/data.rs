@@ -408,34 +408,6 @@ pub fn keep_best_markdown(t: &Table, param: &str) -> Result<String> {
     Ok(out)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use polars::prelude::*;
-
-    #[test]
-    fn paired_differences_pair_episodes_by_seed() {
-        // KF-GREEDY and R-SAC on the same three episodes; R-SAC 0.1 lower on each, though the
-        // episodes differ by far more than that.
-        let df = df!(
-            "scheme" => ["kf-greedy", "kf-greedy", "kf-greedy", "rsac", "rsac", "rsac"],
-            "seed" => [100i64, 101, 102, 102, 100, 101],
-            "train_seed" => [-1i64, -1, -1, 0, 0, 0],
-            "k_users" => [6.0, 6.0, 6.0, 6.0, 6.0, 6.0],
-            "mean_aoi" => [1.0, 3.0, 5.0, 4.9, 0.9, 2.9],
-        )
-        .unwrap();
-        let t = Table {
-            df,
-            path: "t.parquet".into(),
-        };
-        let md = paired_markdown(&t, "k_users", "rsac", "kf-greedy").unwrap();
-        assert!(md.contains("| 6 | -0.100 ± 0.000 | 3 |"), "{md}");
-        let e = paired_markdown(&t, "k_users", "sac", "kf-greedy").unwrap_err();
-        assert!(e.to_string().contains("no rows of scheme sac"), "{e}");
-    }
-}
-
 /// The kinds of model uncertainty of the `mismatch` sweep: (column, axis title, the column's
 /// value in the paper's model), in panel order (docs/MODEL.md, "Model uncertainty").
 pub const MISMATCH_AXES: [(&str, &str, &str); 3] = [
@@ -477,12 +449,12 @@ pub fn mismatch_levels(t: &Table, k_users: f64) -> Result<Vec<Vec<(String, Schem
         }
     };
     let mut out = Vec::new();
-    for a in 0..MISMATCH_AXES.len() {
+    for (a, col) in cols.iter().enumerate() {
         let rows: Vec<usize> = (0..t.height())
             .filter(|&i| k[i] == k_users)
             .filter(|&i| (0..MISMATCH_AXES.len()).all(|b| b == a || !departs(b, i)))
             .collect();
-        let mut levels: Vec<String> = rows.iter().map(|&i| cols[a][i].clone()).collect();
+        let mut levels: Vec<String> = rows.iter().map(|&i| col[i].clone()).collect();
         levels.sort_by(|u, v| severity(a, u).total_cmp(&severity(a, v)));
         levels.dedup();
         let mut axis = Vec::new();
@@ -543,4 +515,32 @@ pub fn mismatch_markdown(t: &Table, k_users: f64) -> Result<String> {
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use polars::prelude::*;
+
+    #[test]
+    fn paired_differences_pair_episodes_by_seed() {
+        // KF-GREEDY and R-SAC on the same three episodes; R-SAC 0.1 lower on each, though the
+        // episodes differ by far more than that.
+        let df = df!(
+            "scheme" => ["kf-greedy", "kf-greedy", "kf-greedy", "rsac", "rsac", "rsac"],
+            "seed" => [100i64, 101, 102, 102, 100, 101],
+            "train_seed" => [-1i64, -1, -1, 0, 0, 0],
+            "k_users" => [6.0, 6.0, 6.0, 6.0, 6.0, 6.0],
+            "mean_aoi" => [1.0, 3.0, 5.0, 4.9, 0.9, 2.9],
+        )
+        .unwrap();
+        let t = Table {
+            df,
+            path: "t.parquet".into(),
+        };
+        let md = paired_markdown(&t, "k_users", "rsac", "kf-greedy").unwrap();
+        assert!(md.contains("| 6 | -0.100 ± 0.000 | 3 |"), "{md}");
+        let e = paired_markdown(&t, "k_users", "sac", "kf-greedy").unwrap_err();
+        assert!(e.to_string().contains("no rows of scheme sac"), "{e}");
+    }
 }

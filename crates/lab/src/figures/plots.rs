@@ -228,7 +228,7 @@ pub fn aoi_vs_mismatch(fig: &FigureDef, results: &Path, out: &Path) -> Result<Ve
     let mut panels = Vec::new();
     for &k in &ks {
         let axes = super::data::mismatch_levels(&t, k)?;
-        let row: Vec<(Vec<Series>, Vec<String>, String)> = axes
+        let row: Vec<Panel> = axes
             .into_iter()
             .zip(super::data::MISMATCH_AXES)
             .map(|(levels, (_, title, _))| {

@@ -164,11 +164,14 @@ pub(crate) fn draw_panels_vs<DB: DrawingBackend>(
     draw_series_vs(&right, series[1], x_desc, y_desc[1])
 }
 
+/// One panel of [`draw_grid_vs`]: its lines, its category ticks and its x axis title.
+pub(crate) type Panel = (Vec<Series>, Vec<String>, String);
+
 /// A grid of [`draw_series_ticked`] charts: `panels[r][c]` = (series, ticks, x title) in row
 /// r, column c, all with y title `y_desc`.
 pub(crate) fn draw_grid_vs<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
-    panels: &[Vec<(Vec<Series>, Vec<String>, String)>],
+    panels: &[Vec<Panel>],
     y_desc: &str,
 ) -> Result<()> {
     let cols = panels.iter().map(Vec::len).max().unwrap_or(1);
