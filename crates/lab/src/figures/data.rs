@@ -488,10 +488,10 @@ pub fn mismatch_markdown(t: &Table, k_users: f64) -> Result<String> {
     let mut cells: Vec<Vec<&SchemeSeries>> = vec![];
     let paper = axes.iter().find_map(|a| a.first().map(|l| &l.1));
     cells.push(paper.into_iter().collect());
-    let short = ["σ_a", "K", "Swerling"];
+    let (prefix, unit) = (["σ_a = ", "κ = ", "Swerling "], [" m/s²", " dB", ""]);
     for (a, axis) in axes.iter().enumerate() {
         for (label, data) in axis.iter().skip(1) {
-            head.push(format!("{} {label}", short[a]));
+            head.push(format!("{}{label}{}", prefix[a], unit[a]));
             cells.push(vec![data]);
         }
     }
