@@ -59,6 +59,20 @@ fn evaluate_prints_mean_and_ci_last_and_writes_parquet() {
     let aoi = df.column("mean_aoi").unwrap().f64().unwrap();
     let mean = (0..8).map(|i| aoi.get(i).unwrap()).sum::<f64>() / 8.0;
     assert!((mean - m).abs() < 1e-5);
+    // --validation: the training's validation episodes, never the reported 100, 101, …
+    let val = dir.join("v.parquet");
+    let o = bin()
+        .args(["evaluate", "--scheme", "kf-rand", "--episodes", "3"])
+        .args(["--validation", "--out"])
+        .arg(&val)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let df = uav_isac::results::parquet::read_parquet(&val).unwrap();
+    let seeds = df.column("seed").unwrap().i64().unwrap();
+    let base = uav_isac::agents::validation::VALIDATION_SEED_BASE as i64;
+    let got: Vec<i64> = (0..3).map(|i| seeds.get(i).unwrap()).collect();
+    assert_eq!(got, [base, base + 1, base + 2]);
 }
 
 #[test]

@@ -109,6 +109,10 @@ pub struct EvaluateArgs {
     /// Number of episodes (seeds 100 .. 100 + episodes - 1), 1..=100000.
     #[arg(long, default_value_t = 100)]
     pub episodes: usize,
+    /// Run on the validation episodes instead (seeds 2^32, 2^32 + 1, …, the ones training
+    /// validates on, disjoint from 100–199): for tuning a scheme without the reported episodes.
+    #[arg(long)]
+    pub validation: bool,
     /// Write one row per episode to this Parquet file.
     #[arg(long, value_name = "FILE.parquet")]
     pub out: Option<PathBuf>,

@@ -39,6 +39,7 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
         scheme,
         policy,
         episodes,
+        validation,
         out,
         threads,
         p,
@@ -47,6 +48,12 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
         (1..=100_000).contains(&episodes),
         "invalid --episodes {episodes}: valid range 1..=100000"
     );
+    let seeds: Vec<u64> = if validation {
+        let base = uav_isac::agents::validation::VALIDATION_SEED_BASE;
+        (0..episodes as u64).map(|i| base + i).collect()
+    } else {
+        uav_isac::episode::eval_seeds(episodes)
+    };
     if let Some(path) = &out {
         anyhow::ensure!(
             path.extension().is_some_and(|e| e == "parquet"),
@@ -60,7 +67,7 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
         .context("building the thread pool")?;
     let actor = Actor::load(scheme, policy.as_deref())?;
     let params = p.resolve_over(actor.base_params())?;
-    let stats = pool.install(|| actor.evaluate(&params, episodes))?;
+    let stats = pool.install(|| actor.evaluate_on(&params, &seeds))?;
     let name = scheme.name();
     let (mean, ci) = summarize(&stats);
     if let Some(path) = out {

@@ -144,8 +144,14 @@ impl Actor {
     /// current rayon pool; the result does not depend on its size). The lower bound's rows
     /// come from `sim::bound`.
     pub fn evaluate(&self, params: &SystemParams, episodes: usize) -> Result<Vec<EpisodeStats>> {
+        self.evaluate_on(params, &eval_seeds(episodes))
+    }
+
+    /// [`Actor::evaluate`] on the episodes of `seeds` (validation episodes, for tuning a
+    /// scheme without looking at the reported ones).
+    pub fn evaluate_on(&self, params: &SystemParams, seeds: &[u64]) -> Result<Vec<EpisodeStats>> {
         self.check_params(params)?;
-        let seeds = eval_seeds(episodes);
+        let seeds = seeds.to_vec();
         match self {
             Actor::Baseline(s) if s.is_bound() => evaluate_bound(params, &seeds),
             Actor::Baseline(s) => {

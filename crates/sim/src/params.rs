@@ -123,6 +123,19 @@ pub struct SystemParams {
     /// I: exponential per slot with mean `rcs_m2`).
     #[serde(skip_serializing_if = "is_zero_u8")]
     pub rcs_swerling: u8,
+    /// KF-GREEDY and KF-LOOKAHEAD: margin on Γ_th for the users they serve (0, the default:
+    /// exactly Γ_th, which the paper's exact channels allow; under model uncertainty a margin
+    /// pays). Left out of the serialised form at 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub planner_sinr_margin_db: f64,
+    /// KF-GREEDY and KF-LOOKAHEAD: margin on SNR_th at the predicted target (default 3 dB,
+    /// `baselines::kf_greedy::SENSING_MARGIN_DB`). Left out of the serialised form at 3.
+    #[serde(skip_serializing_if = "is_default_sensing_margin")]
+    pub planner_sensing_margin_db: f64,
+}
+
+fn is_default_sensing_margin(v: &f64) -> bool {
+    *v == crate::baselines::kf_greedy::SENSING_MARGIN_DB
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -174,6 +187,8 @@ impl Default for SystemParams {
             target_accel_std_mps2: 0.0,
             rician_k_db: None,
             rcs_swerling: 0,
+            planner_sinr_margin_db: 0.0,
+            planner_sensing_margin_db: crate::baselines::kf_greedy::SENSING_MARGIN_DB,
         }
     }
 }
@@ -299,6 +314,16 @@ pub const PARAM_DOCS: &[(&str, &str, &str)] = &[
         "-",
         "target RCS fluctuation: 0 constant (the paper) or 1 Swerling I (exponential per slot)",
     ),
+    (
+        "planner_sinr_margin_db",
+        "dB",
+        "KF-GREEDY/KF-LOOKAHEAD margin on Γ_th for served users (0..=20)",
+    ),
+    (
+        "planner_sensing_margin_db",
+        "dB",
+        "KF-GREEDY/KF-LOOKAHEAD margin on SNR_th at the predicted target (0..=20)",
+    ),
 ];
 
 /// Linear quantities derived from [`SystemParams`] once, so no equation converts units.
@@ -332,6 +357,8 @@ pub struct Derived {
     pub target_step_max_m: f64,
     /// The Rician K-factor, linear (None: line of sight).
     pub rician_k: Option<f64>,
+    /// The planners' margin on Γ_th, linear (1 at the default 0 dB).
+    pub planner_sinr_margin: f64,
 }
 
 /// dB → linear power ratio.
@@ -390,11 +417,16 @@ impl SystemParams {
 
     /// The parameters that the serialised form leaves out at their defaults (added after job
     /// ids existed, so that no id changed), with those defaults.
-    pub fn left_out_at_default() -> [(&'static str, yaml::Value); 3] {
+    pub fn left_out_at_default() -> [(&'static str, yaml::Value); 5] {
         [
             ("target_accel_std_mps2", yaml::Value::from(0.0)),
             ("rician_k_db", yaml::Value::Null),
             ("rcs_swerling", yaml::Value::from(0)),
+            ("planner_sinr_margin_db", yaml::Value::from(0.0)),
+            (
+                "planner_sensing_margin_db",
+                yaml::Value::from(crate::baselines::kf_greedy::SENSING_MARGIN_DB),
+            ),
         ]
     }
 
@@ -501,6 +533,14 @@ impl SystemParams {
                 "valid range -30..=60 dB, or null for pure line of sight (the paper)",
             ));
         }
+        for (name, v) in [
+            ("planner_sinr_margin_db", self.planner_sinr_margin_db),
+            ("planner_sensing_margin_db", self.planner_sensing_margin_db),
+        ] {
+            if !(0.0..=20.0).contains(&v) {
+                return Err(Error::param(name, v, "valid range 0..=20 dB"));
+            }
+        }
         if self.rcs_swerling > 1 {
             return Err(Error::param(
                 "rcs_swerling",
@@ -567,6 +607,7 @@ impl SystemParams {
             uav_step_max_m: self.uav_speed_max_mps * self.slot_s,
             target_step_max_m: self.target_speed_max_mps * self.slot_s,
             rician_k: self.rician_k_db.map(db_to_lin),
+            planner_sinr_margin: db_to_lin(self.planner_sinr_margin_db),
         }
     }
 

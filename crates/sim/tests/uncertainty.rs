@@ -226,3 +226,48 @@ fn the_bound_stays_below_the_planner_under_every_uncertainty() {
         }
     }
 }
+
+#[test]
+fn a_planner_sinr_margin_serves_users_above_the_threshold_by_it() {
+    // In the paper's model the planned SINR is the realised one, so every user KF-GREEDY
+    // serves with a 3 dB margin decodes at Γ_th + 3 dB; at the default 0 dB the planner is
+    // unchanged (its decisions are those of a plain KF-GREEDY run).
+    let margin = with(&["planner_sinr_margin_db=3", "n_slots=20"]);
+    let gamma = margin.derived().gamma_th;
+    let mut env = IsacEnv::new(margin.clone()).unwrap();
+    env.reset_episode(100);
+    let (mut policy, mut d, mut served) = (KfGreedy::default(), Decision::new(6), 0);
+    while !env.done() {
+        policy.decide(&env, &mut d);
+        env.step_decision(&d).unwrap();
+        let i = env.info();
+        // (A slot where nobody gains schedules user 0 with a vanishing share: not served.)
+        for k in (0..6).filter(|&k| i.scheduled[k] && i.rho_users[k] > 1e-9) {
+            assert!(
+                i.sinr[k] >= gamma * 1.995,
+                "user {k}: {}",
+                i.sinr[k] / gamma
+            );
+            served += 1;
+        }
+    }
+    assert!(served > 20, "{served} users served");
+    let plain = SystemParams {
+        n_slots: 20,
+        ..SystemParams::default()
+    };
+    let explicit = with(&[
+        "planner_sinr_margin_db=0",
+        "planner_sensing_margin_db=3",
+        "n_slots=20",
+    ]);
+    assert_eq!(episode(&plain, 100), episode(&explicit, 100));
+    let e = SystemParams::default()
+        .with_overrides(&["planner_sinr_margin_db=-1".to_string()])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("planner_sinr_margin_db") && e.contains("0..=20"),
+        "{e}"
+    );
+}

@@ -21,10 +21,12 @@ use crate::params::{db_to_lin, Derived, SystemParams};
 use crate::physics::radar::{received_power_w, snr_p};
 use crate::physics::Xy;
 
-/// Margin on SNR_th at the predicted target, dB: covers the array-gain and range loss toward
-/// the true target, which is off the prediction by the KF's error.
+/// Margin on SNR_th at the predicted target, dB, by default (`planner_sensing_margin_db`):
+/// covers the array-gain and range loss toward the true target, which is off the prediction
+/// by the KF's error.
 pub const SENSING_MARGIN_DB: f64 = 3.0;
-/// Relative margin on Γ_th for the served users (the SINR itself is exact; this is rounding).
+/// Relative margin on Γ_th for the served users against rounding (the SINR itself is exact in
+/// the paper's model; `planner_sinr_margin_db` adds a margin for model uncertainty).
 const SINR_MARGIN: f64 = 1.0 + 1e-6;
 /// Fixed-point iterations of the minimum-power computation before a set counts as infeasible.
 const POWER_ITERS: usize = 200;
@@ -137,7 +139,7 @@ impl KfGreedy {
                 };
             }
         }
-        let target = dv.gamma_th * SINR_MARGIN;
+        let target = dv.gamma_th * dv.planner_sinr_margin * SINR_MARGIN;
         let mut rho = vec![0.0; k_users];
         let mut next = vec![0.0; k_users];
         for _ in 0..POWER_ITERS {
@@ -318,7 +320,7 @@ impl KfGreedy {
         );
         let mut chosen: Option<Plan> = None;
         for q in candidates {
-            let plan = self.plan_at(env, q, &reduction, SENSING_MARGIN_DB, None);
+            let plan = self.plan_at(env, q, &reduction, p.planner_sensing_margin_db, None);
             if chosen.as_ref().is_none_or(|c| better(&plan, c)) {
                 chosen = Some(plan);
             }

@@ -156,7 +156,7 @@ impl KfLookahead {
                         &at,
                         q,
                         &reduction,
-                        super::kf_greedy::SENSING_MARGIN_DB,
+                        p.planner_sensing_margin_db,
                         None,
                     );
                     let first = if depth == 0 {

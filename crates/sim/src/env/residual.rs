@@ -13,7 +13,7 @@
 use super::isac::{Decision, IsacEnv};
 use super::observation::{scale_aoi, scale_coord, scale_db_margin, scale_variance};
 use super::{Env, StepOutcome};
-use crate::baselines::kf_greedy::{KfGreedy, Plan, Residual, SENSING_MARGIN_DB};
+use crate::baselines::kf_greedy::{KfGreedy, Plan, Residual};
 use crate::error::{Error, Result};
 use crate::params::{lin_to_db, SystemParams};
 use crate::physics::geometry::aod_angles;
@@ -24,7 +24,8 @@ pub const GLOBAL_FEATURES: usize = 19;
 pub const USER_FEATURES: usize = 10;
 /// Actions before the per-user ones: the move residual (x, y) and the margin residual.
 pub const GLOBAL_ACTIONS: usize = 3;
-/// The margin residual at ±1, dB (the margin lies in SENSING_MARGIN_DB ± this).
+/// The margin residual at ±1, dB (the margin lies in the planner's sensing margin,
+/// `planner_sensing_margin_db`, ± this).
 pub const MARGIN_RESIDUAL_DB: f64 = 3.0;
 /// A user's priority residual at ±1, in slots of AoI reduction.
 pub const PRIORITY_RESIDUAL_SLOTS: f64 = 3.0;
@@ -62,7 +63,7 @@ pub fn residual_of_action(env: &IsacEnv, action: &[f32]) -> Result<Residual> {
     let step = env.derived().uav_step_max_m;
     Ok(Residual {
         move_m: [a(0) * step, a(1) * step],
-        margin_db: SENSING_MARGIN_DB + a(2) * MARGIN_RESIDUAL_DB,
+        margin_db: env.params().planner_sensing_margin_db + a(2) * MARGIN_RESIDUAL_DB,
         priority: (0..k)
             .map(|i| a(GLOBAL_ACTIONS + i) * PRIORITY_RESIDUAL_SLOTS)
             .collect(),
