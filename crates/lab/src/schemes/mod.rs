@@ -90,14 +90,24 @@ pub static REGISTRY: [SchemeDef; 9] = [
 ];
 
 /// The parameters a job of scheme `name` (registered or external) is specified by
-/// ([`Scheme::job_params`]).
+/// ([`Scheme::job_params`]). The planners' margins matter only to the schemes that plan
+/// (KF-GREEDY, KF-LOOKAHEAD and R-SAC, which corrects KF-GREEDY); every other scheme's job
+/// has them at their defaults, so tuning them changes no other job.
 pub fn job_params(name: &str, params: &SystemParams) -> SystemParams {
     let mut p = params.clone();
     if name != "kf-rand" {
         p.kf_rand_sensing = KfRandSensing::Threshold;
     }
+    if !PLANNING.contains(&name) {
+        let d = SystemParams::default();
+        p.planner_sinr_margin_db = d.planner_sinr_margin_db;
+        p.planner_sensing_margin_db = d.planner_sensing_margin_db;
+    }
     p
 }
+
+/// The schemes whose decisions the planners' margins change.
+const PLANNING: [&str; 3] = ["kf-greedy", "kf-lookahead", "rsac"];
 
 /// A registered scheme; compares and orders by its place in [`REGISTRY`].
 #[derive(Clone, Copy)]
