@@ -76,11 +76,11 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
             crate::figures::data::gap_markdown(&t, param).map_err(|e| e.to_string())
         }
         ["observation"] => Ok(observation_markdown()),
-        ["mismatch", k_users] => {
+        ["mismatch", sweep, k_users] => {
             let k: f64 = k_users
                 .parse()
                 .map_err(|_| format!("`{k_users}` is not a number of users"))?;
-            let t = crate::results::table::Table::sweep_eval(results, "mismatch")
+            let t = crate::results::table::Table::sweep_eval(results, sweep)
                 .map_err(|e| e.to_string())?;
             crate::figures::data::mismatch_markdown(&t, k).map_err(|e| e.to_string())
         }
@@ -136,7 +136,7 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
             "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM [NAME=VALUE,...]`, \
              `aoi-by SWEEP PARAM COL,... NAME=VALUE,...`, \
              `seeds SWEEP PARAM VALUE`, `paired SWEEP PARAM SCHEME_A SCHEME_B`, \
-             `gap SWEEP PARAM`, `keep-best SWEEP PARAM`, `mismatch K`, `observation` and \
+             `gap SWEEP PARAM`, `keep-best SWEEP PARAM`, `mismatch SWEEP K`, `observation` and \
              `learn BUDGETS FILE...`"
         )),
     }
