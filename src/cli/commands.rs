@@ -48,9 +48,8 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
         (1..=100_000).contains(&episodes),
         "invalid --episodes {episodes}: valid range 1..=100000"
     );
-    let seeds: Vec<u64> = if validation {
-        let base = uav_isac::agents::validation::VALIDATION_SEED_BASE;
-        (0..episodes as u64).map(|i| base + i).collect()
+    let seeds = if validation {
+        uav_isac::agents::validation::validation_seeds(episodes)
     } else {
         uav_isac::episode::eval_seeds(episodes)
     };

@@ -62,12 +62,10 @@ pub struct Workload {
 /// agents' action box (`baselines::action_box`), at the defaults and at points no sweep file
 /// uses: one `name value ± ci` line per point and reading.
 pub fn expressible(episodes: usize) -> Result<Vec<String>> {
-    use uav_isac_rl::agents::validation::VALIDATION_SEED_BASE;
+    use uav_isac_rl::agents::validation::validation_seeds;
     use uav_isac_sim::baselines::{action_box::ThroughActionBox, kf_greedy::KfGreedy};
     use uav_isac_sim::episode::{evaluate, summarize};
-    let seeds: Vec<u64> = (0..episodes as u64)
-        .map(|i| VALIDATION_SEED_BASE + i)
-        .collect();
+    let seeds = validation_seeds(episodes);
     let points = [
         ("default", vec![]),
         ("k10", vec![("k_users", "10")]),
@@ -411,7 +409,7 @@ pub fn planners(
     points: &[(&str, Vec<(&str, &str)>)],
     timing: bool,
 ) -> Result<Vec<String>> {
-    use uav_isac_rl::agents::validation::VALIDATION_SEED_BASE;
+    use uav_isac_rl::agents::validation::validation_seeds;
     use uav_isac_sim::baselines::{kf_greedy::KfGreedy, kf_lookahead::KfLookahead};
     use uav_isac_sim::bound::evaluate_bound;
     use uav_isac_sim::episode::{eval_seeds, evaluate};
@@ -445,9 +443,7 @@ pub fn planners(
         out.push(format!("kf_lookahead_s_per_100_episodes_k15 {l:.2}"));
         Ok(())
     })?;
-    let seeds: Vec<u64> = (0..episodes as u64)
-        .map(|i| VALIDATION_SEED_BASE + i)
-        .collect();
+    let seeds = validation_seeds(episodes);
     for (label, sets) in points {
         let mut p = SystemParams::default();
         for (name, v) in sets {

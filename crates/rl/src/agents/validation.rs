@@ -13,6 +13,13 @@ use uav_isac_sim::error::Result;
 /// (100…) and below the training seeds (2⁴⁰ + …).
 pub const VALIDATION_SEED_BASE: u64 = 1 << 32;
 
+/// The seeds of the first `episodes` validation episodes (for tuning a scheme on them).
+pub fn validation_seeds(episodes: usize) -> Vec<u64> {
+    (0..episodes as u64)
+        .map(|i| VALIDATION_SEED_BASE + i)
+        .collect()
+}
+
 /// How often and how long to validate, and whether the run returns its best-validated policy.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
