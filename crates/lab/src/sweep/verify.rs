@@ -97,6 +97,10 @@ pub fn done_job_ids(layout: &Layout) -> Result<Vec<String>> {
 /// Whether done job `id` of `layout` is an evaluation of a declared external scheme (its
 /// recorded specification names one): evaluated outside uav-isac, so not rerunnable here.
 pub fn is_external(layout: &Layout, id: &str, declared: &[ExternalScheme]) -> bool {
+    // Nothing declared: no job file needs reading.
+    if declared.is_empty() {
+        return false;
+    }
     let spec = crate::results::parquet::read_parquet_metadata(&layout.result(id), meta::JOB_SPEC)
         .ok()
         .flatten();
