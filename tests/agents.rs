@@ -194,7 +194,7 @@ fn run_directory_round_trip() {
         learning_starts: 60,
         ..SacConfig::default()
     };
-    let cfg = run_config(AlgoConfig::Sac(sac), SystemParams::default(), 4, 0).unwrap();
+    let cfg = run_config(AlgoConfig::new(sac), SystemParams::default(), 4, 0).unwrap();
     let outcome = train_to_dir(&cfg, &dir, &mut |_| {}, &CheckpointOptions::default()).unwrap();
     let (mut loaded, loaded_cfg) = LearnedPolicy::load(&dir).unwrap();
     assert_eq!(loaded_cfg, cfg);
@@ -241,7 +241,7 @@ fn a2c_with_observation_normalisation_round_trips() {
         normalize_reward: true,
         ..A2cConfig::default()
     };
-    let cfg = run_config(AlgoConfig::A2c(a2c), SystemParams::default(), 6, 0).unwrap();
+    let cfg = run_config(AlgoConfig::new(a2c), SystemParams::default(), 6, 0).unwrap();
     let outcome = train_to_dir(&cfg, &dir, &mut |_| {}, &CheckpointOptions::default()).unwrap();
     let (mut loaded, _) = LearnedPolicy::load(&dir).unwrap();
     assert!(

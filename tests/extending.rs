@@ -6,15 +6,17 @@ use std::path::Path;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use uav_isac::agents::algo::TensorSpec;
 use uav_isac::agents::checkpoint::{Checkpoint, Persist};
-use uav_isac::agents::driver::{drive, Checkpointing, Feed, Hooks, Learner};
-use uav_isac::agents::policy::LearnedPolicy;
+use uav_isac::agents::driver::{drive, Checkpointing, Feed, Hooks, Learner, Trained};
+use uav_isac::agents::policy::{LearnedPolicy, RunConfig};
 use uav_isac::agents::validation::Validation;
-use uav_isac::agents::{Algo, AlgoConfig};
+use uav_isac::agents::{Algo, AlgoConfig, Algorithm, Hyperparams};
 use uav_isac::env::pendulum::Pendulum;
 use uav_isac::env::Env;
 use uav_isac::figures::FIGURES;
 use uav_isac::nn::Mlp;
+use uav_isac::nn::Precision;
 use uav_isac::params::{SystemParams, PARAM_DOCS};
 use uav_isac::schemes::Scheme;
 
@@ -54,7 +56,7 @@ fn every_scheme_is_complete() {
 /// run directory holds, which must match what training writes.
 #[test]
 fn every_learner_is_registered_everywhere() {
-    for algo in Algo::ALL {
+    for algo in uav_isac::agents::BUILTIN {
         let cfg = algo.default_config();
         assert_eq!(cfg.algo(), algo);
         assert_eq!(algo.name().parse::<Algo>().unwrap(), algo);
@@ -69,24 +71,17 @@ fn every_learner_is_registered_everywhere() {
             std::process::id()
         ));
         let _ = std::fs::remove_dir_all(&dir);
-        let small = match cfg {
-            AlgoConfig::Sac(c) => AlgoConfig::Sac(uav_isac::agents::sac::SacConfig {
-                hidden: vec![8, 8],
-                batch_size: 8,
-                learning_starts: 5,
-                ..c
-            }),
-            AlgoConfig::A2c(c) => AlgoConfig::A2c(uav_isac::agents::a2c::A2cConfig {
-                hidden: vec![8, 8],
-                ..c
-            }),
-            AlgoConfig::Rsac(c) => AlgoConfig::Rsac(uav_isac::agents::rsac::RsacConfig {
-                hidden: vec![8],
-                embed: 4,
-                batch_size: 8,
-                ..c
-            }),
-        };
+        // Small networks and batches, set by name as a sweep file or `--hp` would.
+        let mut small = cfg.with_profile(Some(&[8]), None);
+        for (name, v) in [
+            ("batch_size", "8"),
+            ("learning_starts", "5"),
+            ("embed", "4"),
+        ] {
+            if let Ok(c) = small.with_field(name, uav_isac::yaml::parse_value(v).unwrap()) {
+                small = c;
+            }
+        }
         let params = SystemParams {
             n_slots: 10,
             ..SystemParams::default()
@@ -153,10 +148,11 @@ struct RandomSearch<E> {
     rng: ChaCha8Rng,
     steps: usize,
     seed_base: u64,
+    step_size: f32,
 }
 
 impl<E: Env> RandomSearch<E> {
-    fn new(env: E, seed: u64) -> Self {
+    fn new(env: E, seed: u64, step_size: f64) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let policy = Mlp::new(&[env.obs_dim(), env.act_dim()], &mut rng);
         RandomSearch {
@@ -166,8 +162,162 @@ impl<E: Env> RandomSearch<E> {
             rng,
             steps: 0,
             seed_base: 7_000,
+            step_size: step_size as f32,
         }
     }
+}
+
+/// The toy learner's hyperparameters.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct RandomSearchConfig {
+    /// Half-width of the uniform perturbation of every parameter.
+    step_size: f64,
+    /// Periodic validation and keep-best.
+    validation: Validation,
+}
+
+impl Default for RandomSearchConfig {
+    fn default() -> Self {
+        RandomSearchConfig {
+            step_size: 0.1,
+            validation: Validation {
+                every_episodes: 2,
+                episodes: 2,
+                keep_best: true,
+            },
+        }
+    }
+}
+
+/// The toy learner in the registry: its own file (here) and one `register` call.
+struct RandomSearchAlgorithm;
+
+const RANDOM_SEARCH: Algo = Algo::of(&RandomSearchAlgorithm);
+
+impl Hyperparams for RandomSearchConfig {
+    const ALGO: Algo = RANDOM_SEARCH;
+    fn hidden(&self) -> &[usize] {
+        &[]
+    }
+    fn validation(&self) -> &Validation {
+        &self.validation
+    }
+    fn validation_mut(&mut self) -> &mut Validation {
+        &mut self.validation
+    }
+    fn set_profile(&mut self, _hidden: Option<&[usize]>, _precision: Option<Precision>) {}
+    fn validate_values(&self) -> uav_isac::Result<()> {
+        if !(self.step_size > 0.0 && self.step_size.is_finite()) {
+            return Err(uav_isac::Error::param(
+                "randsearch.step_size",
+                self.step_size,
+                "must be finite and > 0",
+            ));
+        }
+        self.validation.validate("randsearch")
+    }
+    fn validate(&self) -> uav_isac::Result<()> {
+        self.validate_values()
+    }
+}
+
+impl Algorithm for RandomSearchAlgorithm {
+    type Config = RandomSearchConfig;
+    type Agent = (Mlp, usize);
+    const NAME: &'static str = "randsearch";
+
+    fn deterministic(mu: f32) -> f32 {
+        mu.clamp(-1.0, 1.0)
+    }
+    fn actor_outputs(act_dim: usize) -> usize {
+        act_dim
+    }
+    fn train<E: Env + Clone + 'static>(
+        cfg: &RandomSearchConfig,
+        env: &E,
+        max_steps: usize,
+        seed: u64,
+        hooks: Hooks,
+    ) -> uav_isac::Result<Trained<(Mlp, usize)>> {
+        let learner = RandomSearch::new(env.clone(), seed, cfg.step_size);
+        let t = drive(learner, env.clone(), &cfg.validation, max_steps, hooks)?;
+        Ok(Trained {
+            agent: (t.agent, env.act_dim()),
+            records: t.records,
+            resumed_at: t.resumed_at,
+        })
+    }
+    fn policy((actor, act_dim): &(Mlp, usize)) -> LearnedPolicy {
+        LearnedPolicy::new(RANDOM_SEARCH, actor.clone(), *act_dim)
+    }
+    fn save((actor, _): &(Mlp, usize), path: &Path) -> uav_isac::Result<()> {
+        let mut t = uav_isac::nn::store::Tensors::new();
+        uav_isac::nn::store::mlp_tensors("actor", actor, &mut t);
+        uav_isac::nn::store::save(path, &t)
+    }
+    fn policy_tensors(_: &RandomSearchConfig, obs_dim: usize, act_dim: usize) -> Vec<TensorSpec> {
+        uav_isac::agents::algo::mlp_tensors("actor", &[obs_dim, act_dim])
+    }
+    fn load_policy(
+        _: &RandomSearchConfig,
+        run: &RunConfig,
+        tensors: &uav_isac::nn::store::Tensors,
+        path: &Path,
+    ) -> uav_isac::Result<LearnedPolicy> {
+        LearnedPolicy::load_mlp(run, tensors, path)
+    }
+}
+
+/// Registered once, the toy learner is a learner like the built-in ones: trained on the ISAC
+/// environment into a run directory, its `config.yaml` naming it, its policy loaded back and
+/// checked against its manifest, and its section and episodes read from a sweep file.
+#[test]
+fn a_registered_learner_trains_saves_and_loads_like_a_built_in_one() {
+    let sweep = |learner: &str| {
+        format!(
+            "name: toy\nschemes: [kf-rand]\nprofiles:\n  tiny: {{{learner}_episodes: 3, eval_episodes: 2}}\n{learner}: {{step_size: 0.5}}\n"
+        )
+    };
+    let unregistered = uav_isac::sweep::SweepFile::from_str(&sweep("unknownsearch"), "toy.yaml")
+        .expect_err("an unregistered learner's keys are refused")
+        .to_string();
+    assert!(unregistered.contains("unknownsearch"), "{unregistered}");
+    uav_isac::agents::register(RANDOM_SEARCH).unwrap();
+    uav_isac::agents::register(RANDOM_SEARCH).expect("registering twice is a no-op");
+    assert_eq!("randsearch".parse::<Algo>().unwrap(), RANDOM_SEARCH);
+    let file = uav_isac::sweep::SweepFile::from_str(&sweep("randsearch"), "toy.yaml").unwrap();
+    assert_eq!(
+        file.profiles()["tiny"]
+            .episodes(RANDOM_SEARCH, "tiny")
+            .unwrap(),
+        3
+    );
+    assert_eq!(
+        file.overrides(RANDOM_SEARCH)["step_size"].as_f64(),
+        Some(0.5)
+    );
+
+    let cfg = AlgoConfig::new(RandomSearchConfig::default())
+        .with_assignments(&["step_size=0.2".to_string()])
+        .unwrap();
+    let params = SystemParams {
+        n_slots: 8,
+        ..SystemParams::default()
+    };
+    let run = uav_isac::agents::run::run_config(cfg, params, 4, 1).unwrap();
+    let dir = std::env::temp_dir().join(format!("uav-isac-ext-toy-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let outcome =
+        uav_isac::runs::train_to_dir(&run, &dir, &mut |_| {}, &Default::default()).unwrap();
+    assert_eq!(outcome.records.len(), 4);
+    let text = std::fs::read_to_string(dir.join("config.yaml")).unwrap();
+    assert!(text.starts_with("algo: randsearch\n"), "{text}");
+    assert!(text.contains("randsearch:\n  step_size: 0.2"), "{text}");
+    let (policy, loaded) = LearnedPolicy::load(&dir).unwrap();
+    assert_eq!(policy.algo, RANDOM_SEARCH);
+    assert_eq!(loaded, run);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 impl<E: Env> Learner for RandomSearch<E> {
@@ -177,9 +327,9 @@ impl<E: Env> Learner for RandomSearch<E> {
     fn advance(&mut self, max_steps: usize, feed: &mut Feed) -> uav_isac::Result<()> {
         let mut trial = self.policy.clone();
         for p in trial.params.iter_mut() {
-            *p += 0.1 * self.rng.random_range(-1.0f32..1.0);
+            *p += self.step_size * self.rng.random_range(-1.0f32..1.0);
         }
-        let mut actor = LearnedPolicy::new(Algo::A2c, trial.clone(), self.env.act_dim());
+        let mut actor = LearnedPolicy::new(RANDOM_SEARCH, trial.clone(), self.env.act_dim());
         let (mut obs, mut next, mut action) = (
             vec![0f32; self.env.obs_dim()],
             vec![0f32; self.env.obs_dim()],
@@ -228,7 +378,7 @@ impl<E: Env> Learner for RandomSearch<E> {
         self.policy_of(&self.policy)
     }
     fn policy_of(&self, p: &Mlp) -> LearnedPolicy {
-        LearnedPolicy::new(Algo::A2c, p.clone(), self.env.act_dim())
+        LearnedPolicy::new(RANDOM_SEARCH, p.clone(), self.env.act_dim())
     }
     fn finish(self, best: Option<Mlp>) -> Mlp {
         best.unwrap_or(self.policy)
@@ -250,7 +400,7 @@ fn a_third_learner_runs_under_the_one_driver() {
             probe: None,
         };
         drive(
-            RandomSearch::new(Pendulum::default(), 3),
+            RandomSearch::new(Pendulum::default(), 3, 0.1),
             Pendulum::default(),
             &validation,
             steps,

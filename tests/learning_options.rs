@@ -127,7 +127,7 @@ fn validation_records_scores_and_keep_best_returns_the_best_actor() {
         .map(|r| r.eval_return)
         .fold(f64::NEG_INFINITY, f64::max);
     // The returned actor scores exactly the best validation return on the same episodes.
-    let mut policy = LearnedPolicy::new(Algo::Sac, t.agent.actor.clone(), t.agent.act_dim);
+    let mut policy = LearnedPolicy::new(Algo::SAC, t.agent.actor.clone(), t.agent.act_dim);
     let mut venv = IsacEnv::new(p.clone()).unwrap();
     let again = mean(
         &evaluate_returns(&mut venv, v.episodes, VALIDATION_SEED_BASE, |o, a| {

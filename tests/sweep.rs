@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use uav_isac::agents::Algo;
 use uav_isac::sweep::exec::{parse_shard, shard_jobs};
 use uav_isac::sweep::job::Layout;
 use uav_isac::sweep::{JobKind, SweepFile};
@@ -139,7 +140,7 @@ fn the_algorithm1_users_sweep_is_configs_sac_paper() {
     let text = std::fs::read_to_string(root.join("configs/sac_paper.yaml")).unwrap();
     let paper: std::collections::BTreeMap<String, serde_yaml::Value> =
         serde_yaml::from_str(&text).unwrap();
-    assert_eq!(sweep.sac, paper);
+    assert_eq!(sweep.overrides(Algo::SAC), &paper);
     assert!(sweep.schemes.contains(&"sac".to_string()));
     let e = sweep.expand("quick", "users_algorithm1.yaml").unwrap();
     let trainings = e
@@ -169,13 +170,13 @@ fn a_learner_sections_hp_file_applies_first_and_its_errors_name_both_files() {
         SweepFile::load(&f)
     };
     let s = load("  hp_file: ../hp.yaml\n  gamma: 0.95\n").unwrap();
-    let get = |k: &str| s.sac[k].as_f64().unwrap();
+    let get = |k: &str| s.overrides(Algo::SAC)[k].as_f64().unwrap();
     assert_eq!(
         (get("batch_size"), get("gamma")),
         (64.0, 0.95),
         "the section's keys win"
     );
-    assert!(!s.sac.contains_key("hp_file"));
+    assert!(!s.overrides(Algo::SAC).contains_key("hp_file"));
     let e = load("  gamma: 0.95\n  hp_file: missing.yaml\n")
         .unwrap_err()
         .to_string();
@@ -695,7 +696,6 @@ fn semantic_errors_name_the_line_of_the_key_and_suggest_a_name() {
 /// `paper-bf16`: the paper's budget (10,000 episodes) with bf16 products; `paper` stays f32.
 #[test]
 fn the_paper_bf16_profile_is_the_paper_budget_in_bf16() {
-    use uav_isac::agents::AlgoConfig;
     use uav_isac::nn::Precision;
     let s = sweep("name: p\naxes:\n  k_users: [6]\nschemes: [sac, rsac]\n");
     for (profile, precision) in [("paper-bf16", Precision::Bf16), ("paper", Precision::F32)] {
@@ -707,14 +707,13 @@ fn the_paper_bf16_profile_is_the_paper_budget_in_bf16() {
             .collect();
         assert_eq!(train.len(), 2);
         for j in train {
-            match j.spec.learner.as_ref().unwrap() {
-                AlgoConfig::Sac(c) => {
-                    assert_eq!((j.spec.episodes, c.precision), (10_000, precision))
-                }
-                AlgoConfig::Rsac(c) => {
-                    assert_eq!((j.spec.episodes, c.precision), (1_000, precision))
-                }
-                other => panic!("unexpected learner {other:?}"),
+            let learner = j.spec.learner.as_ref().unwrap();
+            if let Some(c) = learner.get::<uav_isac::agents::sac::SacConfig>() {
+                assert_eq!((j.spec.episodes, c.precision), (10_000, precision))
+            } else if let Some(c) = learner.get::<uav_isac::agents::rsac::RsacConfig>() {
+                assert_eq!((j.spec.episodes, c.precision), (1_000, precision))
+            } else {
+                panic!("unexpected learner {learner:?}")
             }
         }
     }

@@ -10,7 +10,7 @@ use super::slurm::submit_slurm;
 use uav_isac::agents::driver::{evaluate_returns, Hooks};
 use uav_isac::agents::run::run_config;
 use uav_isac::agents::train::EpisodeRecord;
-use uav_isac::agents::{Algo, AlgoConfig, TrainedAgent};
+use uav_isac::agents::{Algo, AlgoConfig};
 use uav_isac::env::pendulum::Pendulum;
 use uav_isac::episode::summarize;
 use uav_isac::eval::{episodes_frame, Actor};
@@ -259,22 +259,9 @@ pub fn pendulum(a: PendulumArgs) -> Result<()> {
         checkpointing: None,
         probe: None,
     };
-    let returns = match learner.train(&env, steps, seed, hooks)?.agent {
-        TrainedAgent::Sac(mut agent) => {
-            evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| {
-                agent.act(o, true, a)
-            })?
-        }
-        TrainedAgent::A2c(mut agent) => {
-            // The agent's own running statistics, as in training.
-            let mut net = vec![0f32; uav_isac::env::Env::obs_dim(&env)];
-            evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| {
-                agent.prepare(o, &mut net);
-                agent.act(&net, 1, true, a)
-            })?
-        }
-        TrainedAgent::Rsac(_) => unreachable!("R-SAC refuses a non-ISAC environment"),
-    };
+    // The trained agent's deterministic policy, as `evaluate` runs a saved one.
+    let mut policy = learner.train(&env, steps, seed, hooks)?.agent.policy();
+    let returns = evaluate_returns(&mut env, 10, PENDULUM_EVAL_SEED, |o, a| policy.act(o, a))?;
     let (m, ci) = (
         uav_isac::stats::mean(&returns),
         uav_isac::stats::ci95_half_width(&returns),

@@ -229,7 +229,7 @@ pub fn policy_inference_us(
     let (od, ad) = isac_dims(params)?;
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     let mut policy = LearnedPolicy::new(
-        Algo::Sac,
+        Algo::SAC,
         Mlp::new(&[od, hidden, hidden, 2 * ad], &mut rng),
         ad,
     );

@@ -40,12 +40,12 @@ pub fn job_params_form<S: serde::Serializer>(
 /// Algorithms whose key every job specification carries, null unless the job trains it: the
 /// form of every job id since the two learners existed. A later algorithm's key appears only in
 /// its own training jobs, so adding one changes no existing id.
-const KEYED_IN_EVERY_JOB: [Algo; 2] = [Algo::Sac, Algo::A2c];
+const KEYED_IN_EVERY_JOB: [Algo; 2] = [Algo::SAC, Algo::A2C];
 
 /// The learner sections of a job specification, in registry order.
 pub fn job_learner_sections(learner: Option<&AlgoConfig>) -> uav_isac_sim::yaml::Mapping {
     let mut m = uav_isac_sim::yaml::Mapping::new();
-    for algo in Algo::ALL {
+    for algo in Algo::all() {
         let own = learner.filter(|c| c.algo() == algo);
         if own.is_some() || KEYED_IN_EVERY_JOB.contains(&algo) {
             let v = own.map_or(uav_isac_sim::yaml::Value::Null, |c| c.to_section());

@@ -45,12 +45,12 @@ pub static REGISTRY: [SchemeDef; 9] = [
     SchemeDef {
         name: "sac",
         label: "SAC (proposed)",
-        acts: Acts::Learned(Algo::Sac),
+        acts: Acts::Learned(Algo::SAC),
     },
     SchemeDef {
         name: "a2c",
         label: "A2C",
-        acts: Acts::Learned(Algo::A2c),
+        acts: Acts::Learned(Algo::A2C),
     },
     SchemeDef {
         name: "sags",
@@ -80,7 +80,7 @@ pub static REGISTRY: [SchemeDef; 9] = [
     SchemeDef {
         name: "rsac",
         label: "R-SAC (ours)",
-        acts: Acts::Learned(Algo::Rsac),
+        acts: Acts::Learned(Algo::RSAC),
     },
     SchemeDef {
         name: "bound",
@@ -292,7 +292,7 @@ mod tests {
 
     #[test]
     fn every_algorithm_is_a_scheme_and_baselines_make_policies() {
-        for algo in Algo::ALL {
+        for algo in Algo::all() {
             assert_eq!(Scheme::of_algo(algo).name(), algo.name());
         }
         for s in Scheme::all() {

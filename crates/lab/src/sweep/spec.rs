@@ -17,46 +17,121 @@ use uav_isac_sim::yaml::{self, Value};
 
 /// Training and evaluation budget of a profile.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "ProfileForm", into = "ProfileForm")]
 pub struct Profile {
-    /// SAC training episodes per job.
-    pub sac_episodes: usize,
-    /// A2C training episodes per job (A2C is cheap per step and needs many more).
-    pub a2c_episodes: usize,
-    /// R-SAC training episodes per job (null: a tenth of `sac_episodes`, at least 1; it starts
-    /// from the planner, and a step costs more: the planner plans every slot).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rsac_episodes: Option<usize>,
+    /// Training episodes per job, by learner name. A learner the profile names none for takes
+    /// what its algorithm derives (R-SAC: a tenth of SAC's, at least 1; it starts from the
+    /// planner, and a step costs more), or its jobs are an error.
+    pub episodes: BTreeMap<String, usize>,
     /// Evaluation episodes (seeds 100, 101, …).
     pub eval_episodes: usize,
     /// Replicate training seeds 0..seeds (overrides the file's `seeds` when given).
-    #[serde(default)]
     pub seeds: Option<usize>,
-    /// Hidden widths of both agents' networks (default: each algorithm's own).
-    #[serde(default)]
+    /// Hidden widths of every learner's networks (default: each algorithm's own).
     pub hidden: Option<Vec<usize>>,
-    /// Precision of both agents' training products (default: each algorithm's own, f32).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Precision of every learner's training products (default: each algorithm's own, f32).
     pub precision: Option<Precision>,
 }
 
-impl Profile {
-    /// Training episodes of `algo`'s jobs.
-    pub fn episodes(&self, algo: Algo) -> usize {
-        match algo {
-            Algo::Sac => self.sac_episodes,
-            Algo::A2c => self.a2c_episodes,
-            Algo::Rsac => self.rsac_episodes.unwrap_or(self.sac_episodes / 10).max(1),
+/// The suffix of a learner's episodes key in a profile (`sac_episodes`).
+const EPISODES_SUFFIX: &str = "_episodes";
+
+/// A profile as written: each learner's episodes as `<name>_episodes` (the form of every
+/// sweep file and table so far) or in one `episodes: {<name>: n}` map.
+#[derive(Serialize, Deserialize)]
+struct ProfileForm {
+    #[serde(default, skip_serializing)]
+    episodes: BTreeMap<String, usize>,
+    /// `<name>_episodes` keys, in registry order when written (and, read, any other key:
+    /// refused).
+    #[serde(flatten)]
+    keyed: yaml::Mapping,
+    eval_episodes: usize,
+    #[serde(default)]
+    seeds: Option<usize>,
+    #[serde(default)]
+    hidden: Option<Vec<usize>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    precision: Option<Precision>,
+}
+
+impl TryFrom<ProfileForm> for Profile {
+    type Error = String;
+    fn try_from(f: ProfileForm) -> std::result::Result<Self, String> {
+        let mut episodes = f.episodes;
+        for name in episodes.keys() {
+            name.parse::<Algo>()
+                .map_err(|e| format!("episodes.{name}: {e}"))?;
         }
+        for (key, v) in f.keyed {
+            let key = yaml::to_inline(&key);
+            let learner = key
+                .strip_suffix(EPISODES_SUFFIX)
+                .filter(|n| n.parse::<Algo>().is_ok())
+                .ok_or_else(|| {
+                    let keyed: Vec<String> = Algo::all()
+                        .iter()
+                        .map(|a| format!("{}{EPISODES_SUFFIX}", a.name()))
+                        .collect();
+                    format!(
+                        "unknown field `{key}`; valid fields: episodes, {}, eval_episodes, seeds, hidden, precision",
+                        keyed.join(", ")
+                    )
+                })?;
+            let n = yaml::from_value::<usize>(v).map_err(|e| format!("{key}: {e}"))?;
+            if episodes.insert(learner.to_string(), n).is_some() {
+                return Err(format!("{key}: also given in episodes.{learner}"));
+            }
+        }
+        Ok(Profile {
+            episodes,
+            eval_episodes: f.eval_episodes,
+            seeds: f.seeds,
+            hidden: f.hidden,
+            precision: f.precision,
+        })
+    }
+}
+
+impl From<Profile> for ProfileForm {
+    fn from(p: Profile) -> Self {
+        let mut keyed = yaml::Mapping::new();
+        for algo in Algo::all() {
+            if let Some(&n) = p.episodes.get(algo.name()) {
+                keyed.insert(format!("{}{EPISODES_SUFFIX}", algo.name()).into(), n.into());
+            }
+        }
+        ProfileForm {
+            episodes: BTreeMap::new(),
+            keyed,
+            eval_episodes: p.eval_episodes,
+            seeds: p.seeds,
+            hidden: p.hidden,
+            precision: p.precision,
+        }
+    }
+}
+
+impl Profile {
+    /// Training episodes of `algo`'s jobs; an error naming the profile when it gives none.
+    pub fn episodes(&self, algo: Algo, profile: &str) -> Result<usize> {
+        algo.episodes(&self.episodes).ok_or_else(|| {
+            Error::param(
+                &format!("profiles.{profile}.{}{EPISODES_SUFFIX}", algo.name()),
+                "none",
+                "the profile names no training episodes for this learner",
+            )
+        })
     }
 }
 
 /// The built-in profiles; a sweep file may override them or add its own.
 pub fn builtin_profiles() -> BTreeMap<String, Profile> {
-    let p = |sac, a2c, eval, seeds, hidden: Option<Vec<usize>>| Profile {
-        sac_episodes: sac,
-        a2c_episodes: a2c,
-        rsac_episodes: None,
+    let p = |sac: usize, a2c: usize, eval, seeds, hidden: Option<Vec<usize>>| Profile {
+        episodes: BTreeMap::from([
+            (Algo::SAC.name().to_string(), sac),
+            (Algo::A2C.name().to_string(), a2c),
+        ]),
         eval_episodes: eval,
         seeds,
         hidden,
@@ -90,7 +165,6 @@ pub fn builtin_profiles() -> BTreeMap<String, Profile> {
 
 /// A sweep file as written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct SweepFile {
     /// Name of the sweep: names its tables `results/<name>.parquet`.
     pub name: String,
@@ -123,17 +197,12 @@ pub struct SweepFile {
     /// Profiles added to (or replacing) the built-in smoke, quick and paper.
     #[serde(default)]
     pub profiles: BTreeMap<String, Profile>,
-    /// SAC hyperparameter overrides. In any learner section, `hp_file: PATH` (relative to
-    /// the sweep file) names a file as `--hp-file` reads it; its keys apply first, the
-    /// section's own after them, so the job ids are those of the keys written out.
-    #[serde(default)]
-    pub sac: BTreeMap<String, Value>,
-    /// A2C hyperparameter overrides.
-    #[serde(default)]
-    pub a2c: BTreeMap<String, Value>,
-    /// R-SAC hyperparameter overrides.
-    #[serde(default)]
-    pub rsac: BTreeMap<String, Value>,
+    /// Each learner's hyperparameter overrides, under its name (`sac:`, `a2c:`, `rsac:`). In
+    /// any learner section, `hp_file: PATH` (relative to the sweep file) names a file as
+    /// `--hp-file` reads it; its keys apply first, the section's own after them, so the job ids
+    /// are those of the keys written out.
+    #[serde(flatten)]
+    pub learners: LearnerSections,
     /// Parameters at which the learned schemes train, overriding the point's: each trains
     /// once there (one job for every point) and is evaluated at every point. Only a scheme
     /// that runs at any number of users may train at another `k_users` than it is evaluated.
@@ -226,29 +295,72 @@ impl Expanded {
     }
 }
 
-impl SweepFile {
-    /// The file's hyperparameter overrides of `algo` (its `sac:` or `a2c:` section).
-    pub fn overrides(&self, algo: Algo) -> &BTreeMap<String, Value> {
-        match algo {
-            Algo::Sac => &self.sac,
-            Algo::A2c => &self.a2c,
-            Algo::Rsac => &self.rsac,
+/// The top-level keys of a sweep file besides the learners' sections.
+const SWEEP_FILE_FIELDS: &str = "name, description, base, axes, paired, schemes, seeds, \
+                                 trace_seeds, snapshot_slot, profiles, train_at";
+
+/// The learners' sections of a sweep file: each registered learner's hyperparameter overrides
+/// under its name. Written in registry order, the built-in learners' always (the form of every
+/// table's recorded sweep so far), another's when given; read, any other key is an error.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LearnerSections(BTreeMap<String, BTreeMap<String, Value>>);
+
+impl Serialize for LearnerSections {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let empty = BTreeMap::new();
+        let mut m = s.serialize_map(None)?;
+        for algo in Algo::all() {
+            let given = self.0.get(algo.name());
+            if given.is_some() || uav_isac_rl::agents::BUILTIN.contains(&algo) {
+                m.serialize_entry(algo.name(), given.unwrap_or(&empty))?;
+            }
         }
+        m.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for LearnerSections {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        use serde::de::Error as _;
+        let raw = BTreeMap::<String, Value>::deserialize(d)?;
+        let mut sections = BTreeMap::new();
+        for (key, v) in raw {
+            if key.parse::<Algo>().is_err() {
+                return Err(D::Error::custom(format!(
+                    "unknown field `{key}`; valid fields: {SWEEP_FILE_FIELDS}, or a learner's \
+                     section ({})",
+                    Algo::names()
+                )));
+            }
+            let section = match v {
+                Value::Null => BTreeMap::new(),
+                v => yaml::from_value(v).map_err(|e| {
+                    D::Error::custom(format!("{key}: a map of hyperparameters: {e}"))
+                })?,
+            };
+            sections.insert(key, section);
+        }
+        Ok(LearnerSections(sections))
+    }
+}
+
+impl SweepFile {
+    /// The file's hyperparameter overrides of `algo` (its section; empty when none).
+    pub fn overrides(&self, algo: Algo) -> &BTreeMap<String, Value> {
+        static EMPTY: BTreeMap<String, Value> = BTreeMap::new();
+        self.learners.0.get(algo.name()).unwrap_or(&EMPTY)
     }
 
     fn overrides_mut(&mut self, algo: Algo) -> &mut BTreeMap<String, Value> {
-        match algo {
-            Algo::Sac => &mut self.sac,
-            Algo::A2c => &mut self.a2c,
-            Algo::Rsac => &mut self.rsac,
-        }
+        self.learners.0.entry(algo.name().to_string()).or_default()
     }
 
     /// Replaces each learner section's `hp_file:` by the keys of the file it names (every key
     /// checked as `--hp-file` checks it), the section's own keys after them.
     fn inline_hp_files(&mut self, origin: &str) -> Result<()> {
         let dir = Path::new(origin).parent().unwrap_or(Path::new(""));
-        for algo in Algo::ALL {
+        for algo in Algo::all() {
             let Some(value) = self.overrides(algo).get(HP_FILE_KEY).cloned() else {
                 continue;
             };
@@ -274,7 +386,7 @@ impl SweepFile {
     }
 }
 
-/// The learner-section key naming a hyperparameter file (`SweepFile::sac`).
+/// The learner-section key naming a hyperparameter file (`SweepFile::learners`).
 pub const HP_FILE_KEY: &str = "hp_file";
 
 impl SweepFile {
@@ -437,7 +549,7 @@ impl SweepFile {
     fn learners(&self, profile: &Profile, origin: &str) -> Result<Vec<AlgoConfig>> {
         let at = |key: String, e: Error| self.located(origin, &key, e.to_string());
         let mut learners = Vec::new();
-        for algo in Algo::ALL {
+        for algo in Algo::all() {
             let mut c = algo
                 .default_config()
                 .with_profile(profile.hidden.as_deref(), profile.precision);
@@ -573,15 +685,28 @@ impl SweepFile {
                     vec![None]
                 };
                 let train_params = self.train_params(&params, parsed, origin)?;
+                let episodes = match algo {
+                    Some(algo) => {
+                        Some(
+                            profile
+                                .episodes(algo, profile_name)
+                                .map_err(|e| Error::Yaml {
+                                    path: origin.to_string(),
+                                    message: e.to_string(),
+                                })?,
+                        )
+                    }
+                    None => None,
+                };
                 for seed in run_seeds {
-                    let train = algo.zip(seed).map(|(algo, s)| {
+                    let train = algo.zip(seed).zip(episodes).map(|((algo, s), episodes)| {
                         let learner = learners.iter().find(|c| c.algo() == algo).cloned();
                         Job::new(JobSpec {
                             kind: JobKind::Train,
                             scheme: scheme.clone(),
                             params: train_params.clone(),
                             seed: s,
-                            episodes: profile.episodes(algo),
+                            episodes,
                             learner,
                             depends_on: None,
                         })

@@ -409,3 +409,105 @@ impl super::checkpoint::Persist for A2c {
         Ok(())
     }
 }
+
+/// A2C in the learners' registry (`a2c`): MLP networks on the paper's observation, `n_envs`
+/// clones of the environment in lockstep.
+pub struct A2cAlgorithm;
+
+impl super::algo::Hyperparams for A2cConfig {
+    const ALGO: super::Algo = super::Algo::A2C;
+    fn hidden(&self) -> &[usize] {
+        &self.hidden
+    }
+    fn validation(&self) -> &Validation {
+        &self.validation
+    }
+    fn validation_mut(&mut self) -> &mut Validation {
+        &mut self.validation
+    }
+    fn set_profile(&mut self, hidden: Option<&[usize]>, precision: Option<Precision>) {
+        if let Some(h) = hidden {
+            self.hidden = h.to_vec();
+        }
+        if let Some(p) = precision {
+            self.precision = p;
+        }
+    }
+    fn validate_values(&self) -> Result<()> {
+        A2cConfig::validate_values(self)
+    }
+    fn validate(&self) -> Result<()> {
+        A2cConfig::validate(self)
+    }
+}
+
+impl super::algo::Algorithm for A2cAlgorithm {
+    type Config = A2cConfig;
+    type Agent = A2c;
+    const NAME: &'static str = "a2c";
+
+    fn deterministic(mu: f32) -> f32 {
+        mu.clamp(-1.0, 1.0)
+    }
+    fn actor_outputs(act_dim: usize) -> usize {
+        act_dim
+    }
+    /// Whole rollouts of n_steps × n_envs, at least `max_steps` steps. Validation (and the
+    /// probe) run after the first update at which another `validation.every_episodes`
+    /// episodes have finished; the validation return is stored in the latest record.
+    fn train<E: uav_isac_sim::env::Env + Clone + 'static>(
+        cfg: &A2cConfig,
+        env: &E,
+        max_steps: usize,
+        seed: u64,
+        hooks: super::driver::Hooks,
+    ) -> Result<super::driver::Trained<A2c>> {
+        let agent = A2c::new(cfg.clone(), env.obs_dim(), env.act_dim(), seed)?;
+        let validation = agent.cfg.validation.clone();
+        let learner = super::on_policy::A2cLearner::new(agent, env, seed);
+        super::driver::drive(learner, env.clone(), &validation, max_steps, hooks)
+    }
+    /// Its actor and observation statistics.
+    fn policy(agent: &A2c) -> super::policy::LearnedPolicy {
+        let mut p =
+            super::policy::LearnedPolicy::new(super::Algo::A2C, agent.actor.clone(), agent.act_dim);
+        p.obs_norm = agent.obs_norm.as_ref().map(|n| n.frozen());
+        p
+    }
+    /// The networks and log σ (and the observation statistics with `normalize_obs`).
+    fn save(agent: &A2c, path: &std::path::Path) -> Result<()> {
+        use crate::nn::store::{self, F32Tensor, Tensors};
+        let mut t = Tensors::new();
+        store::mlp_tensors("actor", &agent.actor, &mut t);
+        store::mlp_tensors("value", &agent.value, &mut t);
+        if let Some(n) = &agent.obs_norm {
+            let frozen = n.frozen();
+            t.insert("obs_norm.mean".into(), F32Tensor::vector(&frozen.mean));
+            t.insert("obs_norm.std".into(), F32Tensor::vector(&frozen.std));
+        }
+        t.insert("log_std".into(), F32Tensor::vector(&agent.log_std));
+        store::save(path, &t)
+    }
+    fn policy_tensors(
+        cfg: &A2cConfig,
+        obs_dim: usize,
+        act_dim: usize,
+    ) -> Vec<super::algo::TensorSpec> {
+        use super::algo::{mlp_sizes, mlp_tensors};
+        let mut t = mlp_tensors("actor", &mlp_sizes(obs_dim, &cfg.hidden, act_dim));
+        t.extend(mlp_tensors("value", &mlp_sizes(obs_dim, &cfg.hidden, 1)));
+        t.push(("log_std".into(), vec![act_dim], true));
+        for stat in ["obs_norm.mean", "obs_norm.std"] {
+            t.push((stat.into(), vec![obs_dim], cfg.normalize_obs));
+        }
+        t
+    }
+    fn load_policy(
+        _cfg: &A2cConfig,
+        run: &super::policy::RunConfig,
+        tensors: &crate::nn::store::Tensors,
+        path: &std::path::Path,
+    ) -> Result<super::policy::LearnedPolicy> {
+        super::policy::LearnedPolicy::load_mlp(run, tensors, path)
+    }
+}

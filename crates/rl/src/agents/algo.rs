@@ -1,284 +1,368 @@
-//! The learning algorithms' registry: each algorithm's name, its configuration as one variant of
-//! [`AlgoConfig`], how it trains (its [`Learner`](super::driver::Learner) under the one driver)
-//! and what of it is saved. Every per-algorithm choice outside an algorithm's own files is made
-//! here; adding a learner is its files plus one arm in each match below.
+//! The learning algorithms' registry. A learner is one implementation of [`Algorithm`] (its
+//! name, configuration type, environment, training through the one driver, saved tensors and
+//! their manifest, its policy for evaluation), in its own file, and one line in [`BUILTIN`] (or
+//! one [`register`] call, for a learner outside this crate). Everything else — `config.yaml`,
+//! job specifications, profiles, sweep files, the CLI — reaches a learner through its [`Algo`]
+//! handle and its type-erased [`AlgoConfig`], and never names one.
 
+use std::any::Any;
+use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::RwLock;
 
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use super::a2c::{A2c, A2cConfig};
+use super::a2c::A2cAlgorithm;
 use super::driver::{Hooks, Trained};
-use super::policy::{a2c_policy, save_a2c, save_rsac, save_sac, LearnedPolicy};
-use super::rsac::{run_rsac, RsacConfig};
-use super::sac::{Sac, SacConfig};
-use super::train::{run_a2c, run_sac};
+use super::policy::{LearnedPolicy, RunConfig};
+use super::rsac::RsacAlgorithm;
+use super::sac::SacAlgorithm;
 use super::validation::Validation;
-use crate::nn::{Precision, SetNet};
-use uav_isac_sim::env::Env;
+use crate::nn::store::Tensors;
+use crate::nn::Precision;
+use uav_isac_sim::env::{Env, IsacEnv, StepOutcome};
 use uav_isac_sim::error::{Error, Result};
+use uav_isac_sim::params::SystemParams;
+use uav_isac_sim::yaml::{self, Value};
 
-/// The learning algorithms, by their command-line names.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Algo {
-    Sac,
-    A2c,
-    Rsac,
+/// One tensor a policy file holds: its name, its shape, and whether it must be there.
+pub type TensorSpec = (String, Vec<usize>, bool);
+
+/// An algorithm's hyperparameters: one struct with a documented default for every field, read
+/// from and written to its section of a file (serde), and what the registry needs of it.
+pub trait Hyperparams:
+    std::fmt::Debug + Clone + PartialEq + Default + Serialize + DeserializeOwned + Send + Sync + 'static
+{
+    /// The algorithm these configure.
+    const ALGO: Algo;
+    /// Hidden layer widths of the actor (and critics).
+    fn hidden(&self) -> &[usize];
+    /// Periodic validation and keep-best.
+    fn validation(&self) -> &Validation;
+    fn validation_mut(&mut self) -> &mut Validation;
+    /// Applies a profile's network widths and precision (None: keep).
+    fn set_profile(&mut self, hidden: Option<&[usize]>, precision: Option<Precision>);
+    /// Checks every value, whatever the machine; errors name `<algo>.<field>`.
+    fn validate_values(&self) -> Result<()>;
+    /// [`Hyperparams::validate_values`] and whether this machine can train with them.
+    fn validate(&self) -> Result<()>;
 }
 
+/// A learning algorithm, as every layer that is not its own sees it.
+pub trait Algorithm: Send + Sync + 'static {
+    /// Its hyperparameters.
+    type Config: Hyperparams;
+    /// The trained agent a run returns.
+    type Agent: Send + 'static;
+    /// Its name on the command line, in files, in job specifications and scheme names.
+    const NAME: &'static str;
+    /// Whether its policies run at any number of users, not only at the K they trained at.
+    const RUNS_AT_ANY_K: bool = false;
+
+    /// The deterministic action component of an actor's mean output (tanh for a squashed
+    /// Gaussian, a clip for a plain one).
+    fn deterministic(mu: f32) -> f32;
+    /// Width of an MLP actor's output for actions of `act_dim`.
+    fn actor_outputs(act_dim: usize) -> usize;
+    /// Training episodes when a profile names none for it, from the episodes it names (None:
+    /// the profile must name them).
+    fn derived_episodes(_named: &BTreeMap<String, usize>) -> Option<usize> {
+        None
+    }
+    /// The observation and action lengths of its environment at `params`.
+    fn dims(_cfg: &Self::Config, params: &SystemParams) -> Result<(usize, usize)> {
+        let env = IsacEnv::new(params.clone())?;
+        Ok((env.obs_dim(), env.act_dim()))
+    }
+    /// Trains for `max_steps` steps on the ISAC environment it learns on at `params`.
+    fn train_isac(
+        cfg: &Self::Config,
+        params: &SystemParams,
+        max_steps: usize,
+        seed: u64,
+        hooks: Hooks,
+    ) -> Result<Trained<Self::Agent>> {
+        Self::train(cfg, &IsacEnv::new(params.clone())?, max_steps, seed, hooks)
+    }
+    /// Trains on `env` for `max_steps` steps under the one driver (same seed: bit-identical).
+    fn train<E: Env + Clone + 'static>(
+        cfg: &Self::Config,
+        env: &E,
+        max_steps: usize,
+        seed: u64,
+        hooks: Hooks,
+    ) -> Result<Trained<Self::Agent>>;
+    /// The deterministic policy of a trained agent.
+    fn policy(agent: &Self::Agent) -> LearnedPolicy;
+    /// Writes the agent's networks to `path` (safetensors), as [`Algorithm::policy_tensors`]
+    /// lists them.
+    fn save(agent: &Self::Agent, path: &Path) -> Result<()>;
+    /// Every tensor `policy.safetensors` holds for `cfg` at these dimensions (loading checks a
+    /// file against it).
+    fn policy_tensors(cfg: &Self::Config, obs_dim: usize, act_dim: usize) -> Vec<TensorSpec>;
+    /// The policy of checked tensors (`run` is the run's `config.yaml`).
+    fn load_policy(
+        cfg: &Self::Config,
+        run: &RunConfig,
+        tensors: &Tensors,
+        path: &Path,
+    ) -> Result<LearnedPolicy>;
+}
+
+/// Every built-in learner, in the order of help texts: one line per learner.
+pub const BUILTIN: [Algo; 3] = [
+    Algo::of(&SacAlgorithm),
+    Algo::of(&A2cAlgorithm),
+    Algo::of(&RsacAlgorithm),
+];
+
+/// Learners registered at run time (outside this crate), after the built-in ones.
+static REGISTERED: RwLock<Vec<Algo>> = RwLock::new(Vec::new());
+
+/// Adds a learner defined outside this crate, so that files and the command line name it.
+/// Registering a learner twice is a no-op; another learner under a taken name is an error.
+pub fn register(algo: Algo) -> Result<()> {
+    let mut extra = REGISTERED.write().unwrap_or_else(|e| e.into_inner());
+    match Algo::all_in(&extra)
+        .into_iter()
+        .find(|a| a.name() == algo.name())
+    {
+        Some(a) if std::ptr::addr_eq(a.0, algo.0) => Ok(()),
+        Some(_) => Err(Error::param(
+            "algo",
+            algo.name(),
+            "another learner is registered under this name",
+        )),
+        None => {
+            extra.push(algo);
+            Ok(())
+        }
+    }
+}
+
+/// A learning algorithm: a handle on its registered [`Algorithm`] (equal, hashed, written and
+/// read by name).
+#[derive(Clone, Copy)]
+pub struct Algo(&'static dyn Erased);
+
 impl Algo {
-    /// Every algorithm, in the order of help texts.
-    pub const ALL: [Algo; 3] = [Algo::Sac, Algo::A2c, Algo::Rsac];
+    /// SAC (Algorithm 1).
+    pub const SAC: Algo = BUILTIN[0];
+    /// A2C (Section IV-A's second learned scheme).
+    pub const A2C: Algo = BUILTIN[1];
+    /// R-SAC (the residual learner on the planner).
+    pub const RSAC: Algo = BUILTIN[2];
+
+    /// The handle of an algorithm.
+    pub const fn of<A: Algorithm>(algorithm: &'static A) -> Algo {
+        Algo(algorithm)
+    }
+
+    /// Every registered algorithm, the built-in ones first.
+    pub fn all() -> Vec<Algo> {
+        Self::all_in(&REGISTERED.read().unwrap_or_else(|e| e.into_inner()))
+    }
+
+    fn all_in(extra: &[Algo]) -> Vec<Algo> {
+        BUILTIN.iter().chain(extra).copied().collect()
+    }
 
     pub fn name(self) -> &'static str {
-        match self {
-            Algo::Sac => "sac",
-            Algo::A2c => "a2c",
-            Algo::Rsac => "rsac",
-        }
+        self.0.name()
     }
 
     /// Whether its policies run at any number of users (R-SAC's set networks), not only at the
     /// K they trained at.
     pub fn runs_at_any_k(self) -> bool {
-        matches!(self, Algo::Rsac)
+        self.0.runs_at_any_k()
     }
 
     /// The deterministic action component of an actor output: SAC's tanh(μ), A2C's clip(μ).
     pub fn deterministic(self, mu: f32) -> f32 {
-        match self {
-            Algo::Sac | Algo::Rsac => mu.tanh(),
-            Algo::A2c => mu.clamp(-1.0, 1.0),
-        }
+        self.0.deterministic(mu)
     }
 
     /// The algorithm's default configuration.
     pub fn default_config(self) -> AlgoConfig {
-        match self {
-            Algo::Sac => AlgoConfig::Sac(SacConfig::default()),
-            Algo::A2c => AlgoConfig::A2c(A2cConfig::default()),
-            Algo::Rsac => AlgoConfig::Rsac(RsacConfig::default()),
-        }
+        self.0.default_config()
+    }
+
+    /// Its training episodes in a profile that names `named` (by algorithm name); None when
+    /// the profile names none for it and it derives none.
+    pub fn episodes(self, named: &BTreeMap<String, usize>) -> Option<usize> {
+        named
+            .get(self.name())
+            .copied()
+            .or_else(|| self.0.derived_episodes(named))
+    }
+
+    /// The policy of a run's checked tensors.
+    pub(crate) fn load_policy(
+        self,
+        run: &RunConfig,
+        tensors: &Tensors,
+        path: &Path,
+    ) -> Result<LearnedPolicy> {
+        self.0.load_policy(run, tensors, path)
+    }
+
+    /// The names of every registered algorithm, for error messages.
+    pub fn names() -> String {
+        let names: Vec<_> = Self::all().iter().map(|a| a.name()).collect();
+        names.join(", ")
+    }
+}
+
+impl PartialEq for Algo {
+    fn eq(&self, other: &Self) -> bool {
+        self.name() == other.name()
+    }
+}
+
+impl Eq for Algo {}
+
+impl std::hash::Hash for Algo {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.name().hash(state)
+    }
+}
+
+impl std::fmt::Debug for Algo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::fmt::Display for Algo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
 impl std::str::FromStr for Algo {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        Algo::ALL
+        Algo::all()
             .into_iter()
             .find(|a| a.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<_> = Algo::ALL.iter().map(|a| a.name()).collect();
-                Error::param("algo", s, format!("valid algorithms: {}", names.join(", ")))
-            })
+            .ok_or_else(|| Error::param("algo", s, format!("valid algorithms: {}", Algo::names())))
     }
 }
 
-/// One algorithm and its hyperparameters.
-#[derive(Debug, Clone, PartialEq)]
-pub enum AlgoConfig {
-    Sac(SacConfig),
-    A2c(A2cConfig),
-    Rsac(RsacConfig),
+impl Serialize for Algo {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for Algo {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        name.parse().map_err(|_| {
+            serde::de::Error::custom(format!(
+                "unknown algorithm `{name}`; valid algorithms: {}",
+                Algo::names()
+            ))
+        })
+    }
+}
+
+/// One algorithm and its hyperparameters (of the algorithm's own [`Hyperparams`] type).
+pub struct AlgoConfig {
+    algo: Algo,
+    /// Always of `algo`'s configuration type: only [`AlgoConfig::new`] builds one.
+    hp: Box<dyn Any + Send + Sync>,
 }
 
 impl AlgoConfig {
-    pub fn algo(&self) -> Algo {
-        match self {
-            AlgoConfig::Sac(_) => Algo::Sac,
-            AlgoConfig::A2c(_) => Algo::A2c,
-            AlgoConfig::Rsac(_) => Algo::Rsac,
+    /// A configuration of its algorithm.
+    pub fn new<C: Hyperparams>(hp: C) -> Self {
+        AlgoConfig {
+            algo: C::ALGO,
+            hp: Box::new(hp),
         }
+    }
+
+    pub fn algo(&self) -> Algo {
+        self.algo
+    }
+
+    /// The hyperparameters, when they are of type `C`.
+    pub fn get<C: Hyperparams>(&self) -> Option<&C> {
+        self.hp.downcast_ref()
     }
 
     /// Checks every hyperparameter and whether this machine can train with them; errors name
     /// `<algo>.<field>`.
     pub fn validate(&self) -> Result<()> {
-        match self {
-            AlgoConfig::Sac(c) => c.validate(),
-            AlgoConfig::A2c(c) => c.validate(),
-            AlgoConfig::Rsac(c) => c.validate(),
-        }
+        self.algo.0.validate(self)
     }
 
     /// Checks every hyperparameter, whatever the machine (a job specification is valid
     /// anywhere; `validate` adds the machine before training).
     pub fn validate_values(&self) -> Result<()> {
-        match self {
-            AlgoConfig::Sac(c) => c.validate_values(),
-            AlgoConfig::A2c(c) => c.validate_values(),
-            AlgoConfig::Rsac(c) => c.validate_values(),
-        }
+        self.algo.0.validate_values(self)
     }
 
     /// The hidden layer widths of the actor (and critics).
     pub fn hidden(&self) -> &[usize] {
-        match self {
-            AlgoConfig::Sac(c) => &c.hidden,
-            AlgoConfig::A2c(c) => &c.hidden,
-            AlgoConfig::Rsac(c) => &c.hidden,
-        }
+        self.algo.0.hidden(self)
     }
 
     pub fn validation(&self) -> &Validation {
-        match self {
-            AlgoConfig::Sac(c) => &c.validation,
-            AlgoConfig::A2c(c) => &c.validation,
-            AlgoConfig::Rsac(c) => &c.validation,
-        }
+        self.algo.0.validation(self)
     }
 
     pub fn validation_mut(&mut self) -> &mut Validation {
-        match self {
-            AlgoConfig::Sac(c) => &mut c.validation,
-            AlgoConfig::A2c(c) => &mut c.validation,
-            AlgoConfig::Rsac(c) => &mut c.validation,
-        }
+        self.algo.0.validation_mut(self)
     }
 
-    /// Width of the actor's output for actions of `act_dim`: SAC's (μ, log σ), A2C's μ.
+    /// Width of an MLP actor's output for actions of `act_dim`: SAC's (μ, log σ), A2C's μ.
     pub fn actor_outputs(&self, act_dim: usize) -> usize {
-        match self {
-            AlgoConfig::Sac(_) | AlgoConfig::Rsac(_) => 2 * act_dim,
-            AlgoConfig::A2c(_) => act_dim,
-        }
+        self.algo.0.actor_outputs(act_dim)
     }
 
     /// Every tensor `policy.safetensors` holds for this configuration at these dimensions:
     /// name, shape, and whether it must be there (A2C's observation statistics exist only
     /// with `normalize_obs`). Loading checks a file against it.
-    pub fn policy_tensors(
-        &self,
-        obs_dim: usize,
-        act_dim: usize,
-    ) -> Vec<(String, Vec<usize>, bool)> {
-        let sizes = |i: usize, o: usize| [vec![i], self.hidden().to_vec(), vec![o]].concat();
-        let mlp = |prefix: &str, sizes: Vec<usize>| -> Vec<(String, Vec<usize>, bool)> {
-            (0..sizes.len() - 1)
-                .flat_map(|l| {
-                    [
-                        (
-                            format!("{prefix}.{l}.weight"),
-                            vec![sizes[l + 1], sizes[l]],
-                            true,
-                        ),
-                        (format!("{prefix}.{l}.bias"), vec![sizes[l + 1]], true),
-                    ]
-                })
-                .collect()
-        };
-        let set = |prefix: &str, n: &SetNet| -> Vec<(String, Vec<usize>, bool)> {
-            n.parts()
-                .into_iter()
-                .flat_map(|(part, m)| mlp(&format!("{prefix}.{part}"), m.sizes))
-                .collect()
-        };
-        let mut t = match self {
-            AlgoConfig::Rsac(c) => set("actor", &c.networks(0)[0]),
-            _ => mlp("actor", sizes(obs_dim, self.actor_outputs(act_dim))),
-        };
-        match self {
-            AlgoConfig::Rsac(c) => {
-                let critic = &c.networks(0)[1];
-                for p in ["qf1", "qf2", "qf1_target", "qf2_target"] {
-                    t.extend(set(p, critic));
-                }
-                t.push(("log_temperature".into(), vec![1], true));
-                t
-            }
-            AlgoConfig::Sac(_) => {
-                for p in ["qf1", "qf2", "qf1_target", "qf2_target"] {
-                    t.extend(mlp(p, sizes(obs_dim + act_dim, 1)));
-                }
-                t.push(("log_temperature".into(), vec![1], true));
-                t
-            }
-            AlgoConfig::A2c(c) => {
-                t.extend(mlp("value", sizes(obs_dim, 1)));
-                t.push(("log_std".into(), vec![act_dim], true));
-                for stat in ["obs_norm.mean", "obs_norm.std"] {
-                    t.push((stat.into(), vec![obs_dim], c.normalize_obs));
-                }
-                t
-            }
-        }
+    pub fn policy_tensors(&self, obs_dim: usize, act_dim: usize) -> Vec<TensorSpec> {
+        self.algo.0.policy_tensors(self, obs_dim, act_dim)
+    }
+
+    /// The observation and action lengths a run of this configuration has at `params`.
+    pub fn dims(&self, params: &SystemParams) -> Result<(usize, usize)> {
+        self.algo.0.dims(self, params)
     }
 
     /// The configuration as its section of a file (the value under `sac:` or `a2c:` in
     /// `config.yaml`, a job specification or a sweep file).
-    pub fn to_section(&self) -> uav_isac_sim::yaml::Value {
-        let keep = |_: &str, _: &uav_isac_sim::yaml::Value| false;
-        match self {
-            AlgoConfig::Sac(c) => uav_isac_sim::yaml::to_value_without(c, keep),
-            AlgoConfig::A2c(c) => uav_isac_sim::yaml::to_value_without(c, keep),
-            AlgoConfig::Rsac(c) => uav_isac_sim::yaml::to_value_without(c, keep),
-        }
+    pub fn to_section(&self) -> Value {
+        self.algo.0.to_section(self)
     }
 
     /// `algo`'s configuration from its section; a bad field is an error naming it.
-    pub fn from_section(
-        algo: Algo,
-        v: uav_isac_sim::yaml::Value,
-    ) -> std::result::Result<Self, String> {
-        use uav_isac_sim::yaml::from_value;
-        let err = |e: String| format!("{}: {e}", algo.name());
-        Ok(match algo {
-            Algo::Sac => AlgoConfig::Sac(from_value(v).map_err(err)?),
-            Algo::A2c => AlgoConfig::A2c(from_value(v).map_err(err)?),
-            Algo::Rsac => AlgoConfig::Rsac(from_value(v).map_err(err)?),
-        })
+    pub fn from_section(algo: Algo, v: Value) -> std::result::Result<Self, String> {
+        algo.0
+            .parse_section(v)
+            .map_err(|e| format!("{}: {e}", algo.name()))
     }
 
     /// Applies a profile's network widths and precision (None: keep).
     pub fn with_profile(mut self, hidden: Option<&[usize]>, precision: Option<Precision>) -> Self {
-        let (h, p) = match &mut self {
-            AlgoConfig::Sac(c) => (&mut c.hidden, &mut c.precision),
-            AlgoConfig::A2c(c) => (&mut c.hidden, &mut c.precision),
-            AlgoConfig::Rsac(c) => (&mut c.hidden, &mut c.precision),
-        };
-        if let Some(hidden) = hidden {
-            *h = hidden.to_vec();
-        }
-        if let Some(precision) = precision {
-            *p = precision;
-        }
+        self.algo.0.set_profile(&mut self, hidden, precision);
         self
     }
 
     /// Sets hyperparameter `name` from YAML (a sweep file's `<algo>.<name>`).
-    pub fn with_field(&self, name: &str, v: uav_isac_sim::yaml::Value) -> Result<Self> {
-        let prefix = format!("{}.", self.algo().name());
-        Ok(match self {
-            AlgoConfig::Sac(c) => {
-                AlgoConfig::Sac(uav_isac_sim::yaml::with_field(c, name, v, &prefix, "")?)
-            }
-            AlgoConfig::A2c(c) => {
-                AlgoConfig::A2c(uav_isac_sim::yaml::with_field(c, name, v, &prefix, "")?)
-            }
-            AlgoConfig::Rsac(c) => {
-                AlgoConfig::Rsac(uav_isac_sim::yaml::with_field(c, name, v, &prefix, "")?)
-            }
-        })
+    pub fn with_field(&self, name: &str, v: Value) -> Result<Self> {
+        self.algo.0.with_field(self, name, v)
     }
 
     /// `name=value` overrides (values in YAML syntax, as `--set` for system parameters);
     /// unknown names and bad values name the algorithm.
     pub fn with_assignments(self, sets: &[String]) -> Result<Self> {
-        let prefix = format!("{}.", self.algo().name());
-        let hint = "--hp batch_size=128";
-        Ok(match self {
-            AlgoConfig::Sac(c) => AlgoConfig::Sac(uav_isac_sim::yaml::apply_assignments(
-                c, sets, &prefix, hint,
-            )?),
-            AlgoConfig::A2c(c) => AlgoConfig::A2c(uav_isac_sim::yaml::apply_assignments(
-                c, sets, &prefix, hint,
-            )?),
-            AlgoConfig::Rsac(c) => AlgoConfig::Rsac(uav_isac_sim::yaml::apply_assignments(
-                c, sets, &prefix, hint,
-            )?),
-        })
+        self.algo.0.with_assignments(&self, sets)
     }
 
     /// `algo`'s configuration read from a YAML file (`--hp-file`), every key checked.
@@ -289,85 +373,320 @@ impl AlgoConfig {
 
     /// `algo`'s configuration parsed from YAML text, every key checked; errors name `origin`.
     pub fn from_yaml(algo: Algo, text: &str, origin: &str) -> Result<Self> {
-        use uav_isac_sim::yaml::parse;
-        Ok(match algo {
-            Algo::Sac => AlgoConfig::Sac(parse(text, origin)?),
-            Algo::A2c => AlgoConfig::A2c(parse(text, origin)?),
-            Algo::Rsac => AlgoConfig::Rsac(parse(text, origin)?),
-        })
+        algo.0.parse_yaml(text, origin)
     }
 
-    /// Trains on `env` for `max_steps` steps under the one driver. R-SAC trains only on the
-    /// residual environment (`uav_isac_sim::env::residual::ResidualEnv`): on another it is an
-    /// error before any step.
-    pub fn train<E: Env + Clone>(
+    /// Trains on the ISAC environment the algorithm learns on at `params`, for `max_steps`
+    /// steps under the one driver.
+    pub fn train_isac(
+        &self,
+        params: &SystemParams,
+        max_steps: usize,
+        seed: u64,
+        hooks: Hooks,
+    ) -> Result<Trained<TrainedAgent>> {
+        self.algo.0.train_isac(self, params, max_steps, seed, hooks)
+    }
+
+    /// Trains on any environment (Pendulum, a test's) for `max_steps` steps under the one
+    /// driver. R-SAC trains only on the residual ISAC environment: on another it is an error
+    /// before any step.
+    pub fn train<E: Env + Clone + 'static>(
         &self,
         env: &E,
         max_steps: usize,
         seed: u64,
         hooks: Hooks,
     ) -> Result<Trained<TrainedAgent>> {
-        Ok(match self {
-            AlgoConfig::Sac(c) => boxed(
-                run_sac(env, c.clone(), max_steps, seed, hooks)?,
-                TrainedAgent::Sac,
-            ),
-            AlgoConfig::A2c(c) => boxed(
-                run_a2c(env, c.clone(), max_steps, seed, hooks)?,
-                TrainedAgent::A2c,
-            ),
-            AlgoConfig::Rsac(c) => {
-                let like = &c.networks(0)[0];
-                let rows = like.rows_of(env.obs_dim());
-                if rows.map(uav_isac_sim::env::residual::act_dim) != Some(env.act_dim()) {
-                    return Err(Error::param(
-                        "algo",
-                        "rsac",
-                        "R-SAC corrects the ISAC planner: it trains on the residual ISAC \
-                         environment only",
-                    ));
-                }
-                boxed(
-                    run_rsac(env, c, max_steps, seed, hooks)?,
-                    TrainedAgent::Rsac,
-                )
-            }
-        })
+        let env = BoxedEnv(Box::new(env.clone()));
+        self.algo.0.train_on(self, &env, max_steps, seed, hooks)
     }
 }
 
-/// The trained agent of either algorithm.
-pub enum TrainedAgent {
-    Sac(Box<Sac>),
-    A2c(Box<A2c>),
-    Rsac(Box<Sac<SetNet>>),
+impl Clone for AlgoConfig {
+    fn clone(&self) -> Self {
+        self.algo.0.clone_config(self)
+    }
+}
+
+impl PartialEq for AlgoConfig {
+    fn eq(&self, other: &Self) -> bool {
+        self.algo == other.algo && self.algo.0.config_eq(self, other)
+    }
+}
+
+impl std::fmt::Debug for AlgoConfig {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.algo.0.debug_config(self, f)
+    }
+}
+
+/// A trained agent of any algorithm.
+pub struct TrainedAgent {
+    algo: Algo,
+    /// Always of `algo`'s agent type.
+    agent: Box<dyn Any + Send>,
 }
 
 impl TrainedAgent {
+    pub fn algo(&self) -> Algo {
+        self.algo
+    }
+
     /// The deterministic policy of the trained actor.
     pub fn policy(&self) -> LearnedPolicy {
-        match self {
-            TrainedAgent::Sac(a) => LearnedPolicy::new(Algo::Sac, a.actor.clone(), a.act_dim),
-            TrainedAgent::A2c(a) => a2c_policy(a),
-            TrainedAgent::Rsac(a) => LearnedPolicy::residual(a.actor.clone()),
-        }
+        self.algo.0.policy(self)
     }
 
     /// Writes the agent's networks to `path` (safetensors).
     pub fn save_policy(&self, path: &Path) -> Result<()> {
-        match self {
-            TrainedAgent::Sac(a) => save_sac(path, a),
-            TrainedAgent::A2c(a) => save_a2c(path, a),
-            TrainedAgent::Rsac(a) => save_rsac(path, a),
-        }
+        self.algo.0.save(self, path)
+    }
+
+    /// The agent, when it is of type `A`.
+    pub fn get<A: 'static>(&self) -> Option<&A> {
+        self.agent.downcast_ref()
     }
 }
 
-/// Wraps a run's agent as a [`TrainedAgent`].
-fn boxed<A>(t: Trained<A>, wrap: fn(Box<A>) -> TrainedAgent) -> Trained<TrainedAgent> {
+/// An environment behind a box, so that one non-generic entry point trains any of them.
+pub struct BoxedEnv(Box<dyn CloneEnv>);
+
+/// An environment that clones into a box.
+trait CloneEnv: Env {
+    fn box_clone(&self) -> Box<dyn CloneEnv>;
+}
+
+impl<E: Env + Clone + 'static> CloneEnv for E {
+    fn box_clone(&self) -> Box<dyn CloneEnv> {
+        Box::new(self.clone())
+    }
+}
+
+impl Clone for BoxedEnv {
+    fn clone(&self) -> Self {
+        BoxedEnv(self.0.box_clone())
+    }
+}
+
+impl Env for BoxedEnv {
+    fn obs_dim(&self) -> usize {
+        self.0.obs_dim()
+    }
+    fn act_dim(&self) -> usize {
+        self.0.act_dim()
+    }
+    fn reset(&mut self, seed: u64, obs: &mut [f32]) {
+        self.0.reset(seed, obs)
+    }
+    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome> {
+        self.0.step(action, obs)
+    }
+}
+
+/// [`Algorithm`] with its types erased, so that one handle type reaches every learner.
+trait Erased: Send + Sync {
+    fn name(&self) -> &'static str;
+    fn runs_at_any_k(&self) -> bool;
+    fn deterministic(&self, mu: f32) -> f32;
+    fn actor_outputs(&self, act_dim: usize) -> usize;
+    fn derived_episodes(&self, named: &BTreeMap<String, usize>) -> Option<usize>;
+    fn default_config(&self) -> AlgoConfig;
+    fn clone_config(&self, c: &AlgoConfig) -> AlgoConfig;
+    fn config_eq(&self, a: &AlgoConfig, b: &AlgoConfig) -> bool;
+    fn debug_config(&self, c: &AlgoConfig, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result;
+    fn validate(&self, c: &AlgoConfig) -> Result<()>;
+    fn validate_values(&self, c: &AlgoConfig) -> Result<()>;
+    fn hidden<'a>(&self, c: &'a AlgoConfig) -> &'a [usize];
+    fn validation<'a>(&self, c: &'a AlgoConfig) -> &'a Validation;
+    fn validation_mut<'a>(&self, c: &'a mut AlgoConfig) -> &'a mut Validation;
+    fn set_profile(&self, c: &mut AlgoConfig, hidden: Option<&[usize]>, p: Option<Precision>);
+    fn to_section(&self, c: &AlgoConfig) -> Value;
+    fn parse_section(&self, v: Value) -> std::result::Result<AlgoConfig, String>;
+    fn parse_yaml(&self, text: &str, origin: &str) -> Result<AlgoConfig>;
+    fn with_field(&self, c: &AlgoConfig, name: &str, v: Value) -> Result<AlgoConfig>;
+    fn with_assignments(&self, c: &AlgoConfig, sets: &[String]) -> Result<AlgoConfig>;
+    fn dims(&self, c: &AlgoConfig, params: &SystemParams) -> Result<(usize, usize)>;
+    fn policy_tensors(&self, c: &AlgoConfig, obs_dim: usize, act_dim: usize) -> Vec<TensorSpec>;
+    fn train_isac(
+        &self,
+        c: &AlgoConfig,
+        params: &SystemParams,
+        max_steps: usize,
+        seed: u64,
+        hooks: Hooks,
+    ) -> Result<Trained<TrainedAgent>>;
+    fn train_on(
+        &self,
+        c: &AlgoConfig,
+        env: &BoxedEnv,
+        max_steps: usize,
+        seed: u64,
+        hooks: Hooks,
+    ) -> Result<Trained<TrainedAgent>>;
+    fn policy(&self, a: &TrainedAgent) -> LearnedPolicy;
+    fn save(&self, a: &TrainedAgent, path: &Path) -> Result<()>;
+    fn load_policy(&self, run: &RunConfig, tensors: &Tensors, path: &Path)
+        -> Result<LearnedPolicy>;
+}
+
+/// The configuration of `c` as `A`'s type (the handle and the box always agree).
+fn typed<A: Algorithm>(c: &AlgoConfig) -> &A::Config {
+    c.hp.downcast_ref()
+        .expect("an AlgoConfig holds its algorithm's configuration")
+}
+
+fn typed_mut<A: Algorithm>(c: &mut AlgoConfig) -> &mut A::Config {
+    c.hp.downcast_mut()
+        .expect("an AlgoConfig holds its algorithm's configuration")
+}
+
+fn agent_of<A: Algorithm>(a: &TrainedAgent) -> &A::Agent {
+    a.agent
+        .downcast_ref()
+        .expect("a TrainedAgent holds its algorithm's agent")
+}
+
+/// A run's agent wrapped as a [`TrainedAgent`].
+fn erased_run<A: Algorithm>(t: Trained<A::Agent>) -> Trained<TrainedAgent> {
     Trained {
-        agent: wrap(Box::new(t.agent)),
+        agent: TrainedAgent {
+            algo: <A::Config as Hyperparams>::ALGO,
+            agent: Box::new(t.agent),
+        },
         records: t.records,
         resumed_at: t.resumed_at,
     }
+}
+
+impl<A: Algorithm> Erased for A {
+    fn name(&self) -> &'static str {
+        A::NAME
+    }
+    fn runs_at_any_k(&self) -> bool {
+        A::RUNS_AT_ANY_K
+    }
+    fn deterministic(&self, mu: f32) -> f32 {
+        A::deterministic(mu)
+    }
+    fn actor_outputs(&self, act_dim: usize) -> usize {
+        A::actor_outputs(act_dim)
+    }
+    fn derived_episodes(&self, named: &BTreeMap<String, usize>) -> Option<usize> {
+        A::derived_episodes(named)
+    }
+    fn default_config(&self) -> AlgoConfig {
+        AlgoConfig::new(A::Config::default())
+    }
+    fn clone_config(&self, c: &AlgoConfig) -> AlgoConfig {
+        AlgoConfig::new(typed::<A>(c).clone())
+    }
+    fn config_eq(&self, a: &AlgoConfig, b: &AlgoConfig) -> bool {
+        match (a.get::<A::Config>(), b.get::<A::Config>()) {
+            (Some(a), Some(b)) => a == b,
+            _ => false,
+        }
+    }
+    fn debug_config(&self, c: &AlgoConfig, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Debug::fmt(typed::<A>(c), f)
+    }
+    fn validate(&self, c: &AlgoConfig) -> Result<()> {
+        typed::<A>(c).validate()
+    }
+    fn validate_values(&self, c: &AlgoConfig) -> Result<()> {
+        typed::<A>(c).validate_values()
+    }
+    fn hidden<'a>(&self, c: &'a AlgoConfig) -> &'a [usize] {
+        typed::<A>(c).hidden()
+    }
+    fn validation<'a>(&self, c: &'a AlgoConfig) -> &'a Validation {
+        typed::<A>(c).validation()
+    }
+    fn validation_mut<'a>(&self, c: &'a mut AlgoConfig) -> &'a mut Validation {
+        typed_mut::<A>(c).validation_mut()
+    }
+    fn set_profile(&self, c: &mut AlgoConfig, hidden: Option<&[usize]>, p: Option<Precision>) {
+        typed_mut::<A>(c).set_profile(hidden, p)
+    }
+    fn to_section(&self, c: &AlgoConfig) -> Value {
+        yaml::to_value_without(typed::<A>(c), |_, _| false)
+    }
+    fn parse_section(&self, v: Value) -> std::result::Result<AlgoConfig, String> {
+        Ok(AlgoConfig::new(yaml::from_value::<A::Config>(v)?))
+    }
+    fn parse_yaml(&self, text: &str, origin: &str) -> Result<AlgoConfig> {
+        Ok(AlgoConfig::new(yaml::parse::<A::Config>(text, origin)?))
+    }
+    fn with_field(&self, c: &AlgoConfig, name: &str, v: Value) -> Result<AlgoConfig> {
+        let prefix = format!("{}.", A::NAME);
+        let hp = yaml::with_field(typed::<A>(c), name, v, &prefix, "")?;
+        Ok(AlgoConfig::new(hp))
+    }
+    fn with_assignments(&self, c: &AlgoConfig, sets: &[String]) -> Result<AlgoConfig> {
+        let prefix = format!("{}.", A::NAME);
+        let hp =
+            yaml::apply_assignments(typed::<A>(c).clone(), sets, &prefix, "--hp batch_size=128")?;
+        Ok(AlgoConfig::new(hp))
+    }
+    fn dims(&self, c: &AlgoConfig, params: &SystemParams) -> Result<(usize, usize)> {
+        A::dims(typed::<A>(c), params)
+    }
+    fn policy_tensors(&self, c: &AlgoConfig, obs_dim: usize, act_dim: usize) -> Vec<TensorSpec> {
+        A::policy_tensors(typed::<A>(c), obs_dim, act_dim)
+    }
+    fn train_isac(
+        &self,
+        c: &AlgoConfig,
+        params: &SystemParams,
+        max_steps: usize,
+        seed: u64,
+        hooks: Hooks,
+    ) -> Result<Trained<TrainedAgent>> {
+        A::train_isac(typed::<A>(c), params, max_steps, seed, hooks).map(erased_run::<A>)
+    }
+    fn train_on(
+        &self,
+        c: &AlgoConfig,
+        env: &BoxedEnv,
+        max_steps: usize,
+        seed: u64,
+        hooks: Hooks,
+    ) -> Result<Trained<TrainedAgent>> {
+        A::train(typed::<A>(c), env, max_steps, seed, hooks).map(erased_run::<A>)
+    }
+    fn policy(&self, a: &TrainedAgent) -> LearnedPolicy {
+        A::policy(agent_of::<A>(a))
+    }
+    fn save(&self, a: &TrainedAgent, path: &Path) -> Result<()> {
+        A::save(agent_of::<A>(a), path)
+    }
+    fn load_policy(
+        &self,
+        run: &RunConfig,
+        tensors: &Tensors,
+        path: &Path,
+    ) -> Result<LearnedPolicy> {
+        A::load_policy(typed::<A>(&run.learner), run, tensors, path)
+    }
+}
+
+/// The tensors of an MLP named `prefix` with layer `sizes`: each layer's weight and bias.
+pub fn mlp_tensors(prefix: &str, sizes: &[usize]) -> Vec<TensorSpec> {
+    (0..sizes.len() - 1)
+        .flat_map(|l| {
+            [
+                (
+                    format!("{prefix}.{l}.weight"),
+                    vec![sizes[l + 1], sizes[l]],
+                    true,
+                ),
+                (format!("{prefix}.{l}.bias"), vec![sizes[l + 1]], true),
+            ]
+        })
+        .collect()
+}
+
+/// Layer sizes of an MLP from `input` through `hidden` to `output`.
+pub fn mlp_sizes(input: usize, hidden: &[usize], output: usize) -> Vec<usize> {
+    [vec![input], hidden.to_vec(), vec![output]].concat()
 }

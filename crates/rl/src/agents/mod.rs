@@ -70,4 +70,4 @@ pub(crate) fn norm_sq(xs: &[f32]) -> f64 {
     xs.iter().map(|&x| (x as f64) * (x as f64)).sum()
 }
 
-pub use algo::{Algo, AlgoConfig, TrainedAgent};
+pub use algo::{register, Algo, AlgoConfig, Algorithm, Hyperparams, TrainedAgent, BUILTIN};

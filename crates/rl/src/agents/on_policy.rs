@@ -3,10 +3,12 @@
 //! normalisation and bootstrapping through time limits; generalised advantage estimation turns
 //! the rollout into one update. One [`Learner::advance`] is one rollout and its update.
 
+use super::a2c::A2cAlgorithm;
 use super::a2c::{A2c, Rollout};
+use super::algo::Algorithm;
 use super::checkpoint::{Checkpoint, Persist};
 use super::driver::{at_step, train_episode_seed, Feed, Learner};
-use super::policy::{a2c_policy, LearnedPolicy};
+use super::policy::LearnedPolicy;
 use crate::nn::norm::RunningNorm;
 use uav_isac_sim::env::{Env, VecEnv};
 use uav_isac_sim::error::Result;
@@ -245,11 +247,11 @@ impl<E: Env> Learner for A2cLearner<E> {
     }
 
     fn policy(&self) -> LearnedPolicy {
-        a2c_policy(&self.agent)
+        A2cAlgorithm::policy(&self.agent)
     }
 
     fn policy_of(&self, agent: &A2c) -> LearnedPolicy {
-        a2c_policy(agent)
+        A2cAlgorithm::policy(agent)
     }
 
     fn finish(self, best: Option<A2c>) -> A2c {

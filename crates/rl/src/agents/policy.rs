@@ -6,7 +6,6 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::a2c::A2c;
 use super::checkpoint::Persist;
 use super::sac::Sac;
 use super::{Algo, AlgoConfig};
@@ -109,16 +108,7 @@ impl RunConfig {
 
     /// The observation and action lengths a run of this configuration has at `params`.
     pub fn dims(learner: &AlgoConfig, params: &SystemParams) -> Result<(usize, usize)> {
-        Ok(match learner {
-            AlgoConfig::Rsac(c) => {
-                let rows = c.k_mix().map_or(params.k_users, |m| m.hi);
-                (residual::obs_dim(rows), residual::act_dim(rows))
-            }
-            _ => {
-                let env = IsacEnv::new(params.clone())?;
-                (env.obs_dim(), env.act_dim())
-            }
-        })
+        learner.dims(params)
     }
 
     /// Layer sizes of the actor (an MLP actor's).
@@ -213,18 +203,8 @@ fn check_tensors(cfg: &RunConfig, tensors: &Tensors, path: &Path) -> Result<()> 
     Ok(())
 }
 
-/// Writes the SAC networks and temperature to `path`.
-pub fn save_sac(path: &Path, agent: &Sac) -> Result<()> {
-    save_sac_like(path, agent, store::mlp_tensors)
-}
-
-/// Writes the R-SAC networks and temperature to `path` (each set network as its parts' layers).
-pub fn save_rsac(path: &Path, agent: &Sac<SetNet>) -> Result<()> {
-    save_sac_like(path, agent, store::set_net_tensors)
-}
-
-/// A SAC agent's five networks (each by `tensors`) and its temperature.
-fn save_sac_like<N: Net>(
+/// Writes a SAC agent's five networks (each by `tensors`) and its temperature to `path`.
+pub fn save_sac_like<N: Net>(
     path: &Path,
     agent: &Sac<N>,
     tensors: fn(&str, &N, &mut Tensors),
@@ -246,25 +226,15 @@ fn save_sac_like<N: Net>(
     store::save(path, &t)
 }
 
-/// Writes the A2C networks and log σ to `path`.
-pub fn save_a2c(path: &Path, agent: &A2c) -> Result<()> {
-    let mut t = Tensors::new();
-    store::mlp_tensors("actor", &agent.actor, &mut t);
-    store::mlp_tensors("value", &agent.value, &mut t);
-    if let Some(n) = &agent.obs_norm {
-        let frozen = n.frozen();
-        t.insert("obs_norm.mean".into(), F32Tensor::vector(&frozen.mean));
-        t.insert("obs_norm.std".into(), F32Tensor::vector(&frozen.std));
+/// Fails, naming the file, when a loaded actor has a parameter that is not finite.
+pub fn check_finite_params(params: &[f32], path: &Path) -> Result<()> {
+    if params.iter().any(|p| !p.is_finite()) {
+        return Err(Error::NonFinite {
+            quantity: "actor parameter".into(),
+            location: path.display().to_string(),
+        });
     }
-    t.insert("log_std".into(), F32Tensor::vector(&agent.log_std));
-    store::save(path, &t)
-}
-
-/// The deterministic policy of an A2C agent: its actor and observation statistics.
-pub fn a2c_policy(a: &A2c) -> LearnedPolicy {
-    let mut p = LearnedPolicy::new(Algo::A2c, a.actor.clone(), a.act_dim);
-    p.obs_norm = a.obs_norm.as_ref().map(|n| n.frozen());
-    p
+    Ok(())
 }
 
 /// A network that can act as a trained policy: SAC's MLP actor, R-SAC's set actor.
@@ -274,7 +244,7 @@ pub trait ActorNet: Net + Persist {
 
 impl ActorNet for Mlp {
     fn learned_policy(&self, act_dim: usize) -> LearnedPolicy {
-        LearnedPolicy::new(Algo::Sac, self.clone(), act_dim)
+        LearnedPolicy::new(Algo::SAC, self.clone(), act_dim)
     }
 }
 
@@ -316,23 +286,15 @@ impl LearnedPolicy {
         let path = dir.join("policy.safetensors");
         let tensors = store::load(&path)?;
         check_tensors(&cfg, &tensors, &path)?;
-        let finite = |params: &[f32]| {
-            if params.iter().any(|p| !p.is_finite()) {
-                return Err(Error::NonFinite {
-                    quantity: "actor parameter".into(),
-                    location: path.display().to_string(),
-                });
-            }
-            Ok(())
-        };
-        if let AlgoConfig::Rsac(c) = &cfg.learner {
-            let like = &c.networks(0)[0];
-            let actor = store::set_net_from_tensors("actor", like, &tensors, &path)?;
-            finite(&actor.params)?;
-            return Ok((LearnedPolicy::residual(actor), cfg));
-        }
-        let actor = store::mlp_from_tensors("actor", &cfg.actor_sizes(), &tensors, &path)?;
-        finite(&actor.params)?;
+        let policy = cfg.algo().load_policy(&cfg, &tensors, &path)?;
+        Ok((policy, cfg))
+    }
+
+    /// The policy of an MLP actor on the paper's observation, with the observation statistics
+    /// when the file has them (SAC's and A2C's files).
+    pub fn load_mlp(cfg: &RunConfig, tensors: &Tensors, path: &Path) -> Result<Self> {
+        let actor = store::mlp_from_tensors("actor", &cfg.actor_sizes(), tensors, path)?;
+        check_finite_params(&actor.params, path)?;
         let mut policy = LearnedPolicy::new(cfg.algo(), actor, cfg.act_dim);
         if let (Some(m), Some(sd)) = (tensors.get("obs_norm.mean"), tensors.get("obs_norm.std")) {
             let (mean, std) = (m.data.clone(), sd.data.clone());
@@ -340,11 +302,11 @@ impl LearnedPolicy {
                 && std.len() == cfg.obs_dim
                 && std.iter().all(|x| *x > 0.0);
             if !ok || mean.iter().any(|x| !x.is_finite()) {
-                return Err(Error::tensor(&path, "malformed obs_norm tensors"));
+                return Err(Error::tensor(path, "malformed obs_norm tensors"));
             }
             policy.obs_norm = Some(FrozenNorm { mean, std });
         }
-        Ok((policy, cfg))
+        Ok(policy)
     }
 
     /// The policy of an MLP actor on the paper's observation.
@@ -355,7 +317,7 @@ impl LearnedPolicy {
 
     /// R-SAC's policy: the set actor correcting the planner (its action length follows K).
     pub fn residual(actor: SetNet) -> Self {
-        Self::with_network(Algo::Rsac, Network::Set(actor), 0, Vec::new())
+        Self::with_network(Algo::RSAC, Network::Set(actor), 0, Vec::new())
     }
 
     fn with_network(algo: Algo, actor: Network, act_dim: usize, obs: Vec<f32>) -> Self {

@@ -17,15 +17,23 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use std::path::Path;
+
+use super::algo::{mlp_tensors, TensorSpec};
 use super::driver::{drive, Hooks, Trained};
 use super::off_policy::SacLearner;
+use super::policy::{LearnedPolicy, RunConfig};
 use super::sac::{Sac, SacConfig};
 use super::validation::Validation;
 use super::{check_precision, hyper_err};
+use crate::nn::store::Tensors;
 use crate::nn::{Precision, SetNet, SetShape};
-use uav_isac_sim::env::residual::{KMix, GLOBAL_ACTIONS, GLOBAL_FEATURES, USER_FEATURES};
+use uav_isac_sim::env::residual::{
+    self, KMix, ResidualEnv, GLOBAL_ACTIONS, GLOBAL_FEATURES, USER_FEATURES,
+};
 use uav_isac_sim::env::Env;
 use uav_isac_sim::error::{Error, Result};
+use uav_isac_sim::params::SystemParams;
 
 /// Every R-SAC hyperparameter (SAC's, the set networks', the residual start's).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -212,18 +220,125 @@ impl RsacConfig {
     }
 }
 
-/// Trains R-SAC on `env` (a `ResidualEnv`) for `max_steps` steps under the one driver.
-pub fn run_rsac<E: Env + Clone>(
-    env: &E,
-    cfg: &RsacConfig,
-    max_steps: usize,
-    seed: u64,
-    hooks: Hooks,
-) -> Result<Trained<Sac<SetNet>>> {
-    cfg.validate()?;
-    let nets = cfg.networks(seed);
-    let agent = Sac::from_nets(cfg.sac(), env.obs_dim(), env.act_dim(), nets, seed)?;
-    let validation = agent.cfg.validation.clone();
-    let learner = SacLearner::new(agent, env.clone(), seed, max_steps);
-    drive(learner, env.clone(), &validation, max_steps, hooks)
+/// R-SAC in the learners' registry (`rsac`): set networks on the residual ISAC environment,
+/// whose policies run at any number of users.
+pub struct RsacAlgorithm;
+
+impl super::algo::Hyperparams for RsacConfig {
+    const ALGO: super::Algo = super::Algo::RSAC;
+    fn hidden(&self) -> &[usize] {
+        &self.hidden
+    }
+    fn validation(&self) -> &Validation {
+        &self.validation
+    }
+    fn validation_mut(&mut self) -> &mut Validation {
+        &mut self.validation
+    }
+    fn set_profile(&mut self, hidden: Option<&[usize]>, precision: Option<Precision>) {
+        if let Some(h) = hidden {
+            self.hidden = h.to_vec();
+        }
+        if let Some(p) = precision {
+            self.precision = p;
+        }
+    }
+    fn validate_values(&self) -> Result<()> {
+        RsacConfig::validate_values(self)
+    }
+    fn validate(&self) -> Result<()> {
+        RsacConfig::validate(self)
+    }
+}
+
+impl super::algo::Algorithm for RsacAlgorithm {
+    type Config = RsacConfig;
+    type Agent = Sac<SetNet>;
+    const NAME: &'static str = "rsac";
+    const RUNS_AT_ANY_K: bool = true;
+
+    fn deterministic(mu: f32) -> f32 {
+        mu.tanh()
+    }
+    fn actor_outputs(act_dim: usize) -> usize {
+        2 * act_dim
+    }
+    /// A tenth of SAC's, at least 1: it starts from the planner, and a step costs more (the
+    /// planner plans every slot).
+    fn derived_episodes(named: &std::collections::BTreeMap<String, usize>) -> Option<usize> {
+        named
+            .get(super::Algo::SAC.name())
+            .map(|&sac| (sac / 10).max(1))
+    }
+    /// The residual environment's, at the largest K of the training mix.
+    fn dims(cfg: &RsacConfig, params: &SystemParams) -> Result<(usize, usize)> {
+        let rows = cfg.k_mix().map_or(params.k_users, |m| m.hi);
+        Ok((residual::obs_dim(rows), residual::act_dim(rows)))
+    }
+    fn train_isac(
+        cfg: &RsacConfig,
+        params: &SystemParams,
+        max_steps: usize,
+        seed: u64,
+        hooks: Hooks,
+    ) -> Result<Trained<Sac<SetNet>>> {
+        let env = ResidualEnv::new(params.clone(), cfg.k_mix())?;
+        Self::train(cfg, &env, max_steps, seed, hooks)
+    }
+    /// On the residual ISAC environment only: on another it is an error before any step.
+    fn train<E: Env + Clone + 'static>(
+        cfg: &RsacConfig,
+        env: &E,
+        max_steps: usize,
+        seed: u64,
+        hooks: Hooks,
+    ) -> Result<Trained<Sac<SetNet>>> {
+        cfg.validate()?;
+        let nets = cfg.networks(seed);
+        let rows = nets[0].rows_of(env.obs_dim());
+        if rows.map(residual::act_dim) != Some(env.act_dim()) {
+            return Err(Error::param(
+                "algo",
+                "rsac",
+                "R-SAC corrects the ISAC planner: it trains on the residual ISAC environment only",
+            ));
+        }
+        let agent = Sac::from_nets(cfg.sac(), env.obs_dim(), env.act_dim(), nets, seed)?;
+        let validation = agent.cfg.validation.clone();
+        let learner = SacLearner::new(agent, env.clone(), seed, max_steps);
+        drive(learner, env.clone(), &validation, max_steps, hooks)
+    }
+    fn policy(agent: &Sac<SetNet>) -> LearnedPolicy {
+        LearnedPolicy::residual(agent.actor.clone())
+    }
+    /// Each set network as its parts' layers.
+    fn save(agent: &Sac<SetNet>, path: &Path) -> Result<()> {
+        super::policy::save_sac_like(path, agent, crate::nn::store::set_net_tensors)
+    }
+    fn policy_tensors(cfg: &RsacConfig, _obs: usize, _act: usize) -> Vec<TensorSpec> {
+        let set = |prefix: &str, n: &SetNet| -> Vec<TensorSpec> {
+            n.parts()
+                .into_iter()
+                .flat_map(|(part, m)| mlp_tensors(&format!("{prefix}.{part}"), &m.sizes))
+                .collect()
+        };
+        let [actor, critic, _] = cfg.networks(0);
+        let mut t = set("actor", &actor);
+        for p in ["qf1", "qf2", "qf1_target", "qf2_target"] {
+            t.extend(set(p, &critic));
+        }
+        t.push(("log_temperature".into(), vec![1], true));
+        t
+    }
+    fn load_policy(
+        cfg: &RsacConfig,
+        _run: &RunConfig,
+        tensors: &Tensors,
+        path: &Path,
+    ) -> Result<LearnedPolicy> {
+        let like = &cfg.networks(0)[0];
+        let actor = crate::nn::store::set_net_from_tensors("actor", like, tensors, path)?;
+        super::policy::check_finite_params(&actor.params, path)?;
+        Ok(LearnedPolicy::residual(actor))
+    }
 }

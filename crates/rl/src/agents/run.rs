@@ -5,8 +5,6 @@ use super::curve::EpisodeRecord;
 use super::driver::{Checkpointing, Hooks, Probe, Trained};
 use super::policy::RunConfig;
 use super::{AlgoConfig, TrainedAgent};
-use uav_isac_sim::env::residual::ResidualEnv;
-use uav_isac_sim::env::IsacEnv;
 use uav_isac_sim::error::{Error, Result};
 
 /// A finished run: its curve and its agent.
@@ -53,14 +51,5 @@ pub fn train(
         checkpointing,
         probe,
     };
-    match &cfg.learner {
-        AlgoConfig::Rsac(c) => {
-            let env = ResidualEnv::new(cfg.params.clone(), c.k_mix())?;
-            cfg.learner.train(&env, steps, cfg.seed, hooks)
-        }
-        _ => {
-            let env = IsacEnv::new(cfg.params.clone())?;
-            cfg.learner.train(&env, steps, cfg.seed, hooks)
-        }
-    }
+    cfg.learner.train_isac(&cfg.params, steps, cfg.seed, hooks)
 }

@@ -601,3 +601,86 @@ impl<N: Net + super::checkpoint::Persist> super::checkpoint::Persist for Sac<N> 
         Ok(())
     }
 }
+
+/// SAC in the learners' registry (`sac`): MLP networks on the paper's observation.
+pub struct SacAlgorithm;
+
+impl super::algo::Hyperparams for SacConfig {
+    const ALGO: super::Algo = super::Algo::SAC;
+    fn hidden(&self) -> &[usize] {
+        &self.hidden
+    }
+    fn validation(&self) -> &Validation {
+        &self.validation
+    }
+    fn validation_mut(&mut self) -> &mut Validation {
+        &mut self.validation
+    }
+    fn set_profile(&mut self, hidden: Option<&[usize]>, precision: Option<Precision>) {
+        if let Some(h) = hidden {
+            self.hidden = h.to_vec();
+        }
+        if let Some(p) = precision {
+            self.precision = p;
+        }
+    }
+    fn validate_values(&self) -> Result<()> {
+        SacConfig::validate_values(self)
+    }
+    fn validate(&self) -> Result<()> {
+        SacConfig::validate(self)
+    }
+}
+
+impl super::algo::Algorithm for SacAlgorithm {
+    type Config = SacConfig;
+    type Agent = Sac;
+    const NAME: &'static str = "sac";
+
+    fn deterministic(mu: f32) -> f32 {
+        mu.tanh()
+    }
+    fn actor_outputs(act_dim: usize) -> usize {
+        2 * act_dim
+    }
+    fn train<E: uav_isac_sim::env::Env + Clone + 'static>(
+        cfg: &SacConfig,
+        env: &E,
+        max_steps: usize,
+        seed: u64,
+        hooks: super::driver::Hooks,
+    ) -> Result<super::driver::Trained<Sac>> {
+        let agent = Sac::new(cfg.clone(), env.obs_dim(), env.act_dim(), seed)?;
+        let validation = agent.cfg.validation.clone();
+        let learner = super::off_policy::SacLearner::new(agent, env.clone(), seed, max_steps);
+        super::driver::drive(learner, env.clone(), &validation, max_steps, hooks)
+    }
+    fn policy(agent: &Sac) -> super::policy::LearnedPolicy {
+        super::policy::LearnedPolicy::new(super::Algo::SAC, agent.actor.clone(), agent.act_dim)
+    }
+    fn save(agent: &Sac, path: &std::path::Path) -> Result<()> {
+        super::policy::save_sac_like(path, agent, crate::nn::store::mlp_tensors)
+    }
+    fn policy_tensors(
+        cfg: &SacConfig,
+        obs_dim: usize,
+        act_dim: usize,
+    ) -> Vec<super::algo::TensorSpec> {
+        use super::algo::{mlp_sizes, mlp_tensors};
+        let mut t = mlp_tensors("actor", &mlp_sizes(obs_dim, &cfg.hidden, 2 * act_dim));
+        let critic = mlp_sizes(obs_dim + act_dim, &cfg.hidden, 1);
+        for p in ["qf1", "qf2", "qf1_target", "qf2_target"] {
+            t.extend(mlp_tensors(p, &critic));
+        }
+        t.push(("log_temperature".into(), vec![1], true));
+        t
+    }
+    fn load_policy(
+        _cfg: &SacConfig,
+        run: &super::policy::RunConfig,
+        tensors: &crate::nn::store::Tensors,
+        path: &std::path::Path,
+    ) -> Result<super::policy::LearnedPolicy> {
+        super::policy::LearnedPolicy::load_mlp(run, tensors, path)
+    }
+}
