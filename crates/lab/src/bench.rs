@@ -6,6 +6,7 @@ use std::time::Instant;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use uav_isac_rl::agents::sac::SacNetwork;
 use uav_isac_rl::nn::Precision;
 use uav_isac_sim::env::{Env, IsacEnv};
 use uav_isac_sim::error::{Error, Result};
@@ -107,22 +108,29 @@ fn median(mut xs: Vec<f64>) -> f64 {
     xs[xs.len() / 2]
 }
 
-/// SAC updates per second on random batches at the ISAC dimensions of `params`.
-pub fn sac_updates_per_s(params: &SystemParams, w: Workload, updates: usize) -> Result<f64> {
+/// SAC updates per second on random batches at the ISAC dimensions of `params`, on the fast
+/// path's networks or, with `network` = `candle-mlp`, the same MLP written with candle-nn.
+pub fn sac_updates_per_s(
+    params: &SystemParams,
+    w: Workload,
+    network: uav_isac_rl::agents::sac::SacNetwork,
+    updates: usize,
+) -> Result<f64> {
     let Workload {
         hidden,
         precision,
         runs,
     } = w;
     use uav_isac_rl::agents::replay::Batch;
-    use uav_isac_rl::agents::sac::{Sac, SacConfig};
+    use uav_isac_rl::agents::sac::{Sac, SacConfig, SacNetwork};
     let (od, ad) = isac_dims(params)?;
     let cfg = SacConfig {
         hidden: vec![hidden, hidden],
         precision,
+        network,
         ..SacConfig::paper()
     };
-    let mut agent = Sac::new(cfg.clone(), od, ad, 0)?;
+    let agent = Sac::new(cfg.clone(), od, ad, 0)?;
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut batch = Batch::new(cfg.batch_size, od, ad);
     for v in [&mut batch.obs, &mut batch.next_obs, &mut batch.act] {
@@ -132,13 +140,29 @@ pub fn sac_updates_per_s(params: &SystemParams, w: Workload, updates: usize) -> 
         .reward
         .iter_mut()
         .for_each(|x| *x = -rng.random_range(1.0..5.0));
-    median_rate(runs, || {
-        let start = Instant::now();
-        for _ in 0..updates {
-            agent.update(&batch)?;
-        }
-        Ok(updates as f64 / start.elapsed().as_secs_f64())
-    })
+    fn rate<N: uav_isac_rl::nn::Net>(
+        mut agent: Sac<N>,
+        batch: &Batch,
+        updates: usize,
+        runs: usize,
+    ) -> Result<f64> {
+        median_rate(runs, || {
+            let start = Instant::now();
+            for _ in 0..updates {
+                agent.update(batch)?;
+            }
+            Ok(updates as f64 / start.elapsed().as_secs_f64())
+        })
+    }
+    match network {
+        SacNetwork::Mlp => rate(agent, &batch, updates, runs),
+        SacNetwork::CandleMlp => rate(
+            agent.map_nets(|m| uav_isac_rl::nn::CandleNet::from_mlp(&m)),
+            &batch,
+            updates,
+            runs,
+        ),
+    }
 }
 
 /// Steady-state training throughput of SAC on the ISAC environment with Algorithm 1's
@@ -341,16 +365,18 @@ pub fn train_report(
             (128, 1000.0, 2000.0),
             (256, 500.0, 1000.0),
         ] {
-            let u = sac_updates_per_s(
-                params,
-                Workload {
-                    hidden: h,
-                    precision,
-                    runs,
-                },
-                n(updates),
-            )?;
+            let w = Workload {
+                hidden: h,
+                precision,
+                runs,
+            };
+            let u = sac_updates_per_s(params, w, SacNetwork::Mlp, n(updates))?;
             out.push((format!("sac_updates_per_s_h{h}{suffix}"), format!("{u:.1}")));
+            if precision == Precision::F32 {
+                // The same update through candle-nn and its autograd (nn::candle_net).
+                let c = sac_updates_per_s(params, w, SacNetwork::CandleMlp, n(updates / 4.0))?;
+                out.push((format!("sac_updates_per_s_h{h}_candle"), format!("{c:.1}")));
+            }
             let s = sac_env_steps_per_s(
                 params,
                 Workload {

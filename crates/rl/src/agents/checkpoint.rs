@@ -236,6 +236,17 @@ macro_rules! persist_net {
 }
 persist_net!(Mlp, crate::nn::SetNet);
 
+impl<M: crate::nn::CandleModel> Persist for crate::nn::CandleNet<M> {
+    fn save_to(&self, ck: &mut Checkpoint, prefix: &str) {
+        ck.put_f32(prefix, &self.params);
+    }
+    fn load_from(&mut self, ck: &Checkpoint, prefix: &str) -> Result<()> {
+        let p = ck.f32(prefix, Some(self.params.len()))?;
+        self.params.copy_from_slice(p);
+        Ok(())
+    }
+}
+
 impl Persist for Adam {
     fn save_to(&self, ck: &mut Checkpoint, prefix: &str) {
         ck.put_f32(&format!("{prefix}.m"), &self.m);

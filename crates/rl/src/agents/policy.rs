@@ -248,6 +248,12 @@ impl ActorNet for Mlp {
     }
 }
 
+impl ActorNet for crate::nn::CandleNet<crate::nn::CandleMlp> {
+    fn learned_policy(&self, act_dim: usize) -> LearnedPolicy {
+        LearnedPolicy::new(Algo::SAC, self.to_mlp(), act_dim)
+    }
+}
+
 impl ActorNet for SetNet {
     fn learned_policy(&self, _act_dim: usize) -> LearnedPolicy {
         LearnedPolicy::residual(self.clone())

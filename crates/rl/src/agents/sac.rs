@@ -77,6 +77,28 @@ pub struct SacConfig {
     /// written); for a residual policy, a pull toward the policy it corrects.
     #[serde(skip_serializing_if = "is_zero_f64")]
     pub action_l2: f64,
+    /// The networks: `mlp` (the fast path: hand-written gradients, f32 or bf16) or `candle-mlp`
+    /// (the same MLP written with candle-nn and trained through candle's autograd: slower, f32
+    /// only; `nn::candle_net`). Both start from the same weights and save the same tensors.
+    #[serde(skip_serializing_if = "SacNetwork::is_mlp")]
+    pub network: SacNetwork,
+}
+
+/// The networks a SAC agent trains.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SacNetwork {
+    /// [`Mlp`]: hand-written forward and backward passes.
+    #[default]
+    Mlp,
+    /// [`crate::nn::CandleMlp`]: candle-nn layers and candle's autograd.
+    CandleMlp,
+}
+
+impl SacNetwork {
+    fn is_mlp(&self) -> bool {
+        *self == SacNetwork::Mlp
+    }
 }
 
 /// Options at their Algorithm 1 value are left out of the serialised form, so adding one does
@@ -142,6 +164,7 @@ impl SacConfig {
             precision: Precision::F32,
             actor_burn_in: 0,
             action_l2: 0.0,
+            network: SacNetwork::Mlp,
         }
     }
 
@@ -212,6 +235,13 @@ impl SacConfig {
         if !(self.reward_scale > 0.0 && self.reward_scale.is_finite()) {
             return e("reward_scale", &self.reward_scale, "must be finite and > 0");
         }
+        if self.network == SacNetwork::CandleMlp && self.precision != Precision::F32 {
+            return e(
+                "network",
+                &"candle-mlp",
+                "runs in f32 only (precision: f32)",
+            );
+        }
         self.validation.validate("sac")
     }
 }
@@ -279,6 +309,30 @@ impl Sac {
 }
 
 impl<N: Net> Sac<N> {
+    /// The agent with each network converted by `f`: optimiser states, temperature, random
+    /// stream and update count kept, caches fresh.
+    pub fn map_nets<M: Net>(self, f: impl Fn(N) -> M) -> Sac<M> {
+        let [q1, q2] = self.qf;
+        let [t1, t2] = self.qf_target;
+        Sac {
+            cfg: self.cfg,
+            obs_dim: self.obs_dim,
+            act_dim: self.act_dim,
+            actor: f(self.actor),
+            qf: [f(q1), f(q2)],
+            qf_target: [f(t1), f(t2)],
+            log_temperature: self.log_temperature,
+            target_entropy: self.target_entropy,
+            actor_opt: self.actor_opt,
+            qf_opt: self.qf_opt,
+            temperature_opt: self.temperature_opt,
+            rng: self.rng,
+            ws: Workspace::default(),
+            act_cache: M::Cache::default(),
+            updates: self.updates,
+        }
+    }
+
     /// An agent with these initial networks ([actor, critic 1, critic 2]); target critics =
     /// critics; the agent's own random stream from `seed`.
     pub fn from_nets(
@@ -650,10 +704,26 @@ impl super::algo::Algorithm for SacAlgorithm {
         seed: u64,
         hooks: super::driver::Hooks,
     ) -> Result<super::driver::Trained<Sac>> {
+        use super::driver::{drive, Trained};
+        use super::off_policy::SacLearner;
         let agent = Sac::new(cfg.clone(), env.obs_dim(), env.act_dim(), seed)?;
         let validation = agent.cfg.validation.clone();
-        let learner = super::off_policy::SacLearner::new(agent, env.clone(), seed, max_steps);
-        super::driver::drive(learner, env.clone(), &validation, max_steps, hooks)
+        match cfg.network {
+            SacNetwork::Mlp => {
+                let learner = SacLearner::new(agent, env.clone(), seed, max_steps);
+                drive(learner, env.clone(), &validation, max_steps, hooks)
+            }
+            SacNetwork::CandleMlp => {
+                let agent = agent.map_nets(|m| crate::nn::CandleNet::from_mlp(&m));
+                let learner = SacLearner::new(agent, env.clone(), seed, max_steps);
+                let t = drive(learner, env.clone(), &validation, max_steps, hooks)?;
+                Ok(Trained {
+                    agent: t.agent.map_nets(|n| n.to_mlp()),
+                    records: t.records,
+                    resumed_at: t.resumed_at,
+                })
+            }
+        }
     }
     fn policy(agent: &Sac) -> super::policy::LearnedPolicy {
         super::policy::LearnedPolicy::new(super::Algo::SAC, agent.actor.clone(), agent.act_dim)

@@ -4,11 +4,14 @@
 //! it needs. Matrix products go through the `gemm` crate (the kernels candle uses on CPU), or
 //! in bf16 through the AMX kernel of `amx.rs` when a network's [`Precision`] asks for it.
 //! Tensors are read and written with the `safetensors` crate (byte for byte as candle writes
-//! them); candle itself is not used here, only as the reference the gradients are tested
-//! against (`tests/gradients.rs`).
+//! them). candle is the reference the gradients are tested against
+//! (`crates/rl/tests/rl/gradients.rs`) and, in `candle_net.rs`, the autograd of networks
+//! written with candle-nn that train through the same agents (slower; for trying
+//! architectures).
 
 #[cfg(target_arch = "x86_64")]
 pub mod amx;
+pub mod candle_net;
 pub mod kernels;
 pub mod linalg;
 pub mod mlp;
@@ -20,6 +23,7 @@ pub mod product;
 pub mod set_net;
 pub mod store;
 
+pub use candle_net::{CandleCache, CandleMlp, CandleModel, CandleNet};
 pub use mlp::{Mlp, MlpCache};
 pub use net::{Net, NetCache};
 pub use optim::{Adam, GradClip, RmsProp};

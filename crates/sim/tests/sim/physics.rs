@@ -1,15 +1,15 @@
 //! Each equation of Section II against values worked by hand (the arithmetic is in the
 //! comments, in dB where that is how one would check it on paper).
 
-use uav_isac::params::{db_to_lin, lin_to_db, SystemParams};
-use uav_isac::physics::aoi::{aoi_next, generation_time, AoiTracker};
-use uav_isac::physics::channel::friis_gain;
-use uav_isac::physics::geometry::{aod_angles, norm_sqr, steering_vector};
-use uav_isac::physics::kalman::KalmanFilter;
-use uav_isac::physics::radar::{
+use uav_isac_sim::params::{db_to_lin, lin_to_db, SystemParams};
+use uav_isac_sim::physics::aoi::{aoi_next, generation_time, AoiTracker};
+use uav_isac_sim::physics::channel::friis_gain;
+use uav_isac_sim::physics::geometry::{aod_angles, norm_sqr, steering_vector};
+use uav_isac_sim::physics::kalman::KalmanFilter;
+use uav_isac_sim::physics::radar::{
     array_factor_gain, received_power_w, sigma0_m, snr_p, snr_threshold, thermal_noise_w,
 };
-use uav_isac::physics::C64;
+use uav_isac_sim::physics::C64;
 
 fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * b.abs().max(1e-300)

@@ -7,8 +7,8 @@
 use candle_core::{Device, Tensor, Var};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use uav_isac::agents::squashed_gaussian;
-use uav_isac::nn::{Mlp, MlpCache, Precision};
+use uav_isac_rl::agents::squashed_gaussian;
+use uav_isac_rl::nn::{Mlp, MlpCache, Precision};
 
 fn rel_err(a: &[f32], b: &[f32]) -> f32 {
     let num: f32 = a
@@ -285,7 +285,7 @@ fn bf16_set_net_backward_matches_candle_autograd_within_bf16_rounding() {
 }
 
 fn check_set_net(precision: Precision, tol_forward: f32, tol_grad: f32) {
-    use uav_isac::nn::{Net, NetCache, SetNet, SetNetCache, SetShape};
+    use uav_isac_rl::nn::{Net, NetCache, SetNet, SetNetCache, SetShape};
     let dev = Device::Cpu;
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     let (batch, k) = (13, 7);

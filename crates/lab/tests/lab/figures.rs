@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
-use uav_isac::figures::{render, FIGURES};
+use uav_isac_lab::figures::{render, FIGURES};
 
 fn tmpdir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("uav-isac-fig-{name}-{}", std::process::id()));
@@ -18,8 +18,12 @@ fn write(dir: &Path, file: &str, cols: Vec<Column>) {
     // As `collect` writes them: the sweep's specification rides along (figures derive values
     // such as the SNR_th line from its base parameters).
     let spec = "name: test\nbase:\n  bandwidth_hz: 1.0e8\nschemes: [sac]\n".to_string();
-    uav_isac::results::parquet::write_parquet(&dir.join(file), &mut df, &[("sweep_spec", spec)])
-        .unwrap();
+    uav_isac_lab::results::parquet::write_parquet(
+        &dir.join(file),
+        &mut df,
+        &[("sweep_spec", spec)],
+    )
+    .unwrap();
 }
 
 fn evaluation_table(dir: &Path, sweep: &str, param: &str, values: &[f64]) {
@@ -393,7 +397,7 @@ fn missing_or_malformed_tables_are_clear_errors() {
 
 #[test]
 fn intervals_are_across_training_seeds_when_there_are_several() {
-    use uav_isac::figures::data::mean_ci_by_scheme;
+    use uav_isac_lab::figures::data::mean_ci_by_scheme;
     // Three training seeds whose means are 2, 3, 4, each over 50 near-identical episodes.
     let (mut schemes, mut x, mut y, mut seeds) = (vec![], vec![], vec![], vec![]);
     for (seed, level) in [(0.0, 2.0), (1.0, 3.0), (2.0, 4.0)] {
@@ -419,8 +423,8 @@ fn intervals_are_across_training_seeds_when_there_are_several() {
 
 #[test]
 fn keep_best_tables_compare_final_and_best_validation_and_count_kept_starts() {
-    use uav_isac::figures::data::keep_best_markdown;
-    use uav_isac::results::table::Table;
+    use uav_isac_lab::figures::data::keep_best_markdown;
+    use uav_isac_lab::results::table::Table;
     let dir = tmpdir("keep-best");
     // Two R-SAC runs at x = 1: one improves then falls back (best at its second validation),
     // one never beats its first validation (a tie later keeps the first); one SAC run at x = 2.

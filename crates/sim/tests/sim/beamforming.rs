@@ -3,10 +3,10 @@
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use uav_isac::beamforming::power::{power_shares, schedule};
-use uav_isac::beamforming::rzf::{rzf_alpha, RzfWorkspace};
-use uav_isac::physics::geometry::{inner, steering_from_direction_cosines};
-use uav_isac::physics::C64;
+use uav_isac_sim::beamforming::power::{power_shares, schedule};
+use uav_isac_sim::beamforming::rzf::{rzf_alpha, RzfWorkspace};
+use uav_isac_sim::physics::geometry::{inner, steering_from_direction_cosines};
+use uav_isac_sim::physics::C64;
 
 #[test]
 fn scheduling_threshold_and_argmax_fallback() {

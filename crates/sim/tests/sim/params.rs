@@ -1,6 +1,6 @@
 //! Parameters: defaults of Table I, YAML, `--set`, validation messages.
 
-use uav_isac::{Error, SystemParams};
+use uav_isac_sim::{Error, SystemParams};
 
 #[test]
 fn defaults_are_table_one() {
@@ -125,7 +125,7 @@ fn yaml_errors_name_file_and_line() {
 #[test]
 fn annotated_yaml_lists_every_parameter_with_units() {
     let text = SystemParams::default().to_annotated_yaml();
-    for (name, unit, _) in uav_isac::params::PARAM_DOCS {
+    for (name, unit, _) in uav_isac_sim::params::PARAM_DOCS {
         let line = text
             .lines()
             .find(|l| l.starts_with(&format!("{name}:")))

@@ -3,16 +3,16 @@
 //! and that Algorithm 1's configuration serialises as before (job ids unchanged).
 
 use rand::SeedableRng;
-use uav_isac::agents::a2c::A2cConfig;
-use uav_isac::agents::policy::LearnedPolicy;
-use uav_isac::agents::replay::{Batch, NStep, ReplayBuffer};
-use uav_isac::agents::sac::SacConfig;
-use uav_isac::agents::train::{evaluate_returns, train_a2c, train_sac, EpisodeRecord};
-use uav_isac::agents::validation::{Validation, VALIDATION_SEED_BASE};
-use uav_isac::agents::Algo;
-use uav_isac::env::IsacEnv;
-use uav_isac::stats::mean;
-use uav_isac::SystemParams;
+use uav_isac_rl::agents::a2c::A2cConfig;
+use uav_isac_rl::agents::policy::LearnedPolicy;
+use uav_isac_rl::agents::replay::{Batch, NStep, ReplayBuffer};
+use uav_isac_rl::agents::sac::SacConfig;
+use uav_isac_rl::agents::train::{evaluate_returns, train_a2c, train_sac, EpisodeRecord};
+use uav_isac_rl::agents::validation::{Validation, VALIDATION_SEED_BASE};
+use uav_isac_rl::agents::Algo;
+use uav_isac_sim::env::IsacEnv;
+use uav_isac_sim::stats::mean;
+use uav_isac_sim::SystemParams;
 
 /// Pushes a 5-step episode (observation i = [i], reward i + 1) through an n-step window and
 /// returns every stored transition (obs, reward, next_obs, done, discount), in order.
@@ -256,20 +256,21 @@ fn options_are_validated_with_their_names() {
 
 #[test]
 fn algorithm_1_serialises_without_the_new_options() {
-    let yaml = serde_yaml::to_string(&SacConfig::paper()).unwrap();
+    let yaml = uav_isac_sim::yaml::to_string(&SacConfig::paper());
     for key in ["n_step", "reward_scale", "validation"] {
         assert!(!yaml.contains(key), "{key} in {yaml}");
     }
     // The defaults are not Algorithm 1, and say so in their serialised form.
-    let yaml = serde_yaml::to_string(&SacConfig::default()).unwrap();
+    let yaml = uav_isac_sim::yaml::to_string(&SacConfig::default());
     assert_ne!(SacConfig::default(), SacConfig::paper());
     assert!(yaml.contains("validation"), "{yaml}");
 }
 
 #[test]
 fn shipped_paper_configuration_is_algorithm_1() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/sac_paper.yaml");
-    let cfg: SacConfig = uav_isac::yaml::parse_file(&path).unwrap();
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/sac_paper.yaml");
+    let cfg: SacConfig = uav_isac_sim::yaml::parse_file(&path).unwrap();
     assert_eq!(cfg, SacConfig::paper());
 }
 
@@ -293,7 +294,7 @@ fn a2c_learning_rate_annealing_is_deterministic_and_changes_the_run() {
     assert_ne!(a.actor.params, c.actor.params);
     // Off in Stable-Baselines3's recipe, and then left out of the serialised form (its job
     // ids unchanged); on in the defaults.
-    let yaml = serde_yaml::to_string(&A2cConfig::sb3()).unwrap();
+    let yaml = uav_isac_sim::yaml::to_string(&A2cConfig::sb3());
     assert!(
         !yaml.contains("lr_anneal") && !yaml.contains("validation"),
         "{yaml}"
