@@ -72,7 +72,7 @@ pub fn evaluate_sweep<'py>(
         let started = std::time::Instant::now();
         let stats =
             run_callable(py, &policy, job.spec.params.clone(), job.spec.episodes).map_err(|e| {
-                let shown = uav_isac::sweep::spec::show_point(&point);
+                let shown = uav_isac::sweep::expand::show_point(&point);
                 let wrapped = PyValueError::new_err(format!(
                     "{scheme} at {}: {}",
                     if shown.is_empty() {

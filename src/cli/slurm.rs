@@ -8,7 +8,7 @@ use uav_isac::sweep::job::Layout;
 /// `sweep --slurm`: writes the scripts and submits them or prints the commands; with
 /// `--dry-run` only prints the scripts.
 pub fn submit_slurm(
-    exp: &uav_isac::sweep::spec::Expanded,
+    exp: &uav_isac::sweep::expand::Expanded,
     file: &std::path::Path,
     profile: &str,
     layout: &Layout,

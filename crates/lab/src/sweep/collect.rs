@@ -8,8 +8,8 @@ use std::path::PathBuf;
 
 use polars::prelude::*;
 
+use super::expand::Expanded;
 use super::job::{JobKind, Layout};
-use super::spec::Expanded;
 use crate::results::columns::job as columns;
 use crate::results::{crate_version, meta, migrate, SweepTable};
 use uav_isac_sim::error::{Error, Result};

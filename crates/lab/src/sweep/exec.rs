@@ -14,10 +14,10 @@ use rayon::prelude::*;
 
 pub use super::claim::remove_stale_temporaries;
 use super::claim::{claim_or_wait, heartbeat};
+use super::expand::{show_point, Expanded};
 use super::job::{run_job, Job, JobKind, Layout};
 pub use super::progress::ProgressMode;
 use super::progress::Reporter;
-use super::spec::{show_point, Expanded};
 use crate::runs::CheckpointOptions;
 use uav_isac_sim::error::{Error, Result};
 

@@ -12,8 +12,8 @@
 use std::path::{Path, PathBuf};
 
 use super::exec::{group_keys, shard_jobs};
+use super::expand::Expanded;
 use super::job::Layout;
-use super::spec::Expanded;
 use uav_isac_sim::error::{Error, Result};
 
 /// Exit code of a sweep stopped after checkpointing (the task requeues itself on it).

@@ -1,167 +1,20 @@
-//! Sweep files and their expansion: `base` overrides, `axes` (cross product), `paired` groups of
-//! lists that vary together, `schemes`, replicate `seeds` and named budget `profiles` → a list of
-//! [`JobSpec`]s, fully resolved (stage two of the configuration: derived values once, here).
+//! Sweep files as written: `base` overrides, `axes` (cross product), `paired` groups of lists
+//! that vary together, `schemes`, replicate `seeds`, budget `profiles` ([`super::profile`]),
+//! each learner's section, and every check of them with the line of the key at fault; their
+//! expansion into jobs is [`super::expand`].
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::job::{Job, JobKind, JobSpec};
+use super::expand::Point;
+use super::profile::{builtin_profiles, Profile};
 use crate::schemes::Scheme;
 use uav_isac_rl::agents::{Algo, AlgoConfig};
-use uav_isac_rl::nn::Precision;
 use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
 use uav_isac_sim::yaml::{self, Value};
-
-/// Training and evaluation budget of a profile.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "ProfileForm", into = "ProfileForm")]
-pub struct Profile {
-    /// Training episodes per job, by learner name. A learner the profile names none for takes
-    /// what its algorithm derives (R-SAC: a tenth of SAC's, at least 1; it starts from the
-    /// planner, and a step costs more), or its jobs are an error.
-    pub episodes: BTreeMap<String, usize>,
-    /// Evaluation episodes (seeds 100, 101, …).
-    pub eval_episodes: usize,
-    /// Replicate training seeds 0..seeds (overrides the file's `seeds` when given).
-    pub seeds: Option<usize>,
-    /// Hidden widths of every learner's networks (default: each algorithm's own).
-    pub hidden: Option<Vec<usize>>,
-    /// Precision of every learner's training products (default: each algorithm's own, f32).
-    pub precision: Option<Precision>,
-}
-
-/// The suffix of a learner's episodes key in a profile (`sac_episodes`).
-const EPISODES_SUFFIX: &str = "_episodes";
-
-/// A profile as written: each learner's episodes as `<name>_episodes` (the form of every
-/// sweep file and table so far) or in one `episodes: {<name>: n}` map.
-#[derive(Serialize, Deserialize)]
-struct ProfileForm {
-    #[serde(default, skip_serializing)]
-    episodes: BTreeMap<String, usize>,
-    /// `<name>_episodes` keys, in registry order when written (and, read, any other key:
-    /// refused).
-    #[serde(flatten)]
-    keyed: yaml::Mapping,
-    eval_episodes: usize,
-    #[serde(default)]
-    seeds: Option<usize>,
-    #[serde(default)]
-    hidden: Option<Vec<usize>>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    precision: Option<Precision>,
-}
-
-impl TryFrom<ProfileForm> for Profile {
-    type Error = String;
-    fn try_from(f: ProfileForm) -> std::result::Result<Self, String> {
-        let mut episodes = f.episodes;
-        for name in episodes.keys() {
-            name.parse::<Algo>()
-                .map_err(|e| format!("episodes.{name}: {e}"))?;
-        }
-        for (key, v) in f.keyed {
-            let key = yaml::to_inline(&key);
-            let learner = key
-                .strip_suffix(EPISODES_SUFFIX)
-                .filter(|n| n.parse::<Algo>().is_ok())
-                .ok_or_else(|| {
-                    let keyed: Vec<String> = Algo::all()
-                        .iter()
-                        .map(|a| format!("{}{EPISODES_SUFFIX}", a.name()))
-                        .collect();
-                    format!(
-                        "unknown field `{key}`; valid fields: episodes, {}, eval_episodes, seeds, hidden, precision",
-                        keyed.join(", ")
-                    )
-                })?;
-            let n = yaml::from_value::<usize>(v).map_err(|e| format!("{key}: {e}"))?;
-            if episodes.insert(learner.to_string(), n).is_some() {
-                return Err(format!("{key}: also given in episodes.{learner}"));
-            }
-        }
-        Ok(Profile {
-            episodes,
-            eval_episodes: f.eval_episodes,
-            seeds: f.seeds,
-            hidden: f.hidden,
-            precision: f.precision,
-        })
-    }
-}
-
-impl From<Profile> for ProfileForm {
-    fn from(p: Profile) -> Self {
-        let mut keyed = yaml::Mapping::new();
-        for algo in Algo::all() {
-            if let Some(&n) = p.episodes.get(algo.name()) {
-                keyed.insert(format!("{}{EPISODES_SUFFIX}", algo.name()).into(), n.into());
-            }
-        }
-        ProfileForm {
-            episodes: BTreeMap::new(),
-            keyed,
-            eval_episodes: p.eval_episodes,
-            seeds: p.seeds,
-            hidden: p.hidden,
-            precision: p.precision,
-        }
-    }
-}
-
-impl Profile {
-    /// Training episodes of `algo`'s jobs; an error naming the profile when it gives none.
-    pub fn episodes(&self, algo: Algo, profile: &str) -> Result<usize> {
-        algo.episodes(&self.episodes).ok_or_else(|| {
-            Error::param(
-                &format!("profiles.{profile}.{}{EPISODES_SUFFIX}", algo.name()),
-                "none",
-                "the profile names no training episodes for this learner",
-            )
-        })
-    }
-}
-
-/// The built-in profiles; a sweep file may override them or add its own.
-pub fn builtin_profiles() -> BTreeMap<String, Profile> {
-    let p = |sac: usize, a2c: usize, eval, seeds, hidden: Option<Vec<usize>>| Profile {
-        episodes: BTreeMap::from([
-            (Algo::SAC.name().to_string(), sac),
-            (Algo::A2C.name().to_string(), a2c),
-        ]),
-        eval_episodes: eval,
-        seeds,
-        hidden,
-        precision: None,
-    };
-    // smoke: one seed and tiny networks, every code path in seconds. quick and paper use the
-    // file's seeds.
-    BTreeMap::from([
-        ("smoke".to_string(), p(4, 8, 3, Some(1), Some(vec![16, 16]))),
-        ("quick".to_string(), p(5_000, 100_000, 100, None, None)),
-        // quick with bf16 products on the AMX unit (an error on CPUs without it).
-        (
-            "quick-bf16".to_string(),
-            Profile {
-                precision: Some(Precision::Bf16),
-                ..p(5_000, 100_000, 100, None, None)
-            },
-        ),
-        ("paper".to_string(), p(10_000, 10_000, 100, None, None)),
-        // The paper's budget with bf16 products on the AMX unit (an error on CPUs without it:
-        // use `paper`, the same protocol in f32).
-        (
-            "paper-bf16".to_string(),
-            Profile {
-                precision: Some(Precision::Bf16),
-                ..p(10_000, 10_000, 100, None, None)
-            },
-        ),
-    ])
-}
 
 /// A sweep file as written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -224,75 +77,6 @@ impl SweepFile {
 
 fn default_seeds() -> Vec<u64> {
     vec![0]
-}
-
-/// One grid point: the swept parameters' values, in a fixed order.
-pub type Point = Vec<(String, Value)>;
-
-/// The sweep expanded: its jobs and, per evaluation or trace job, the grid point.
-#[derive(Debug, Clone)]
-pub struct Expanded {
-    pub name: String,
-    pub jobs: Vec<Job>,
-    /// Swept parameter names (table columns), in order.
-    pub swept: Vec<String>,
-    /// Grid point of every job id.
-    pub points: BTreeMap<String, Point>,
-    pub spec_yaml: String,
-    /// The profile the jobs were expanded at.
-    pub profile: String,
-    /// Evaluation jobs of declared external schemes (`Expanded::with_external`): merged into
-    /// the tables like the others, never run by the sweep (a binding writes them).
-    pub external: Vec<Job>,
-}
-
-impl Expanded {
-    /// Adds the evaluation jobs of the external schemes declared for this sweep: one per grid
-    /// point, specified as a baseline's evaluation there (the point's parameters, the
-    /// profile's evaluation episodes, seed 0), so its id says which episodes it holds.
-    pub fn with_external(mut self, schemes: &[crate::schemes::external::ExternalScheme]) -> Self {
-        for ext in schemes.iter().filter(|e| e.sweeps.contains(&self.name)) {
-            for (job, point) in self.external_jobs(&ext.name) {
-                if !self.external.iter().any(|j| j.id == job.id) {
-                    self.points.insert(job.id.clone(), point);
-                    self.external.push(job);
-                }
-            }
-        }
-        self
-    }
-
-    /// The evaluation job of external scheme `name` at each grid point, with the point, in
-    /// the sweep's point order. A point's parameters are those of its evaluation jobs (a
-    /// KF-RAND-only reading reset as for every other scheme).
-    pub fn external_jobs(&self, name: &str) -> Vec<(Job, Point)> {
-        let mut out: Vec<(Job, Point)> = Vec::new();
-        for job in self.jobs.iter().filter(|j| j.spec.kind == JobKind::Eval) {
-            let Some(point) = self.points.get(&job.id) else {
-                continue;
-            };
-            if out.iter().any(|(_, p)| p == point) {
-                continue;
-            }
-            let params = crate::schemes::job_params(name, &job.spec.params);
-            let ext = Job::new(JobSpec {
-                kind: JobKind::Eval,
-                scheme: name.to_string(),
-                params,
-                seed: 0,
-                episodes: job.spec.episodes,
-                learner: None,
-                depends_on: None,
-            });
-            out.push((ext, point.clone()));
-        }
-        out
-    }
-
-    /// Every job whose result the tables merge: the sweep's and the external schemes'.
-    pub fn merged_jobs(&self) -> impl Iterator<Item = &Job> {
-        self.jobs.iter().chain(&self.external)
-    }
 }
 
 /// The top-level keys of a sweep file besides the learners' sections.
@@ -407,7 +191,7 @@ impl SweepFile {
     }
 
     /// Where parameter `name` is set in the file: `axes`, `paired` or `base`.
-    fn section_of(&self, name: &str) -> &'static str {
+    pub(super) fn section_of(&self, name: &str) -> &'static str {
         if self.axes.contains_key(name) {
             "axes"
         } else if self.paired.iter().any(|g| g.contains_key(name)) {
@@ -418,7 +202,7 @@ impl SweepFile {
     }
 
     /// An error about `key` (`section.name`, or a top-level key) at its line of the file.
-    fn located(&self, origin: &str, key: &str, message: String) -> Error {
+    pub(super) fn located(&self, origin: &str, key: &str, message: String) -> Error {
         let key = key.split(' ').next().unwrap_or(key);
         let (section, name) = match key.split_once('.') {
             Some((s, n)) => (Some(s), n),
@@ -543,234 +327,8 @@ impl SweepFile {
         }
         points
     }
-
-    /// Every algorithm's configuration at `profile`: defaults, the profile's widths and
-    /// precision, then the file's overrides, validated (errors name the file's key).
-    fn learners(&self, profile: &Profile, origin: &str) -> Result<Vec<AlgoConfig>> {
-        let at = |key: String, e: Error| self.located(origin, &key, e.to_string());
-        let mut learners = Vec::new();
-        for algo in Algo::all() {
-            let mut c = algo
-                .default_config()
-                .with_profile(profile.hidden.as_deref(), profile.precision);
-            for (name, v) in self.overrides(algo) {
-                c = c
-                    .with_field(name, v.clone())
-                    .map_err(|e| at(format!("{}.{name}", algo.name()), e))?;
-            }
-            // The values only: a specification is valid on any machine, so collect, verify and
-            // dry runs work where the training could not (`sweep` checks the machine for the
-            // trainings it is about to run).
-            c.validate_values().map_err(|e| at(algo.name().into(), e))?;
-            learners.push(c);
-        }
-        Ok(learners)
-    }
-
-    /// The parameters at `point`, validated; an invalid value names its key in `base:` or an
-    /// axis, and the point.
-    /// The parameters a learned scheme trains at for a point at `params` (`train_at`
-    /// applied); a scheme that runs only at its training K may not change `k_users`.
-    fn train_params(
-        &self,
-        params: &SystemParams,
-        scheme: Scheme,
-        origin: &str,
-    ) -> Result<SystemParams> {
-        let mut train = params.clone();
-        for (name, v) in &self.train_at {
-            train
-                .set_value(name, v.clone())
-                .and_then(|_| train.validate())
-                .map_err(|e| self.located(origin, &format!("train_at.{name}"), e.to_string()))?;
-        }
-        let any_k = scheme.algo().is_some_and(Algo::runs_at_any_k);
-        if scheme.is_learned() && !any_k && train.k_users != params.k_users {
-            return Err(self.located(
-                origin,
-                "train_at.k_users",
-                format!(
-                    "{scheme} runs only at the K it trained at (k_users = {}), not at {}; only \
-                     rsac trains once for any K",
-                    train.k_users, params.k_users
-                ),
-            ));
-        }
-        Ok(train)
-    }
-
-    fn point_params(
-        &self,
-        base: &SystemParams,
-        point: &Point,
-        origin: &str,
-    ) -> Result<SystemParams> {
-        let at = |key: String, e: Error| self.located(origin, &key, e.to_string());
-        let mut params = base.clone();
-        for (name, v) in point {
-            params
-                .set_value(name, v.clone())
-                .map_err(|e| at(format!("{}.{name}", self.section_of(name)), e))?;
-        }
-        params.validate().map_err(|e| match &e {
-            Error::InvalidParam { name, .. } => {
-                let key = format!("{}.{name}", self.section_of(name));
-                let label = show_point(point);
-                let label = if label.is_empty() {
-                    "the base point".into()
-                } else {
-                    label
-                };
-                self.located(origin, &key, format!("at {label}: {e}"))
-            }
-            _ => at(format!("point {}", show_point(point)), e),
-        })?;
-        Ok(params)
-    }
-
-    /// Expands into jobs at `profile`; every parameter and hyperparameter is resolved and
-    /// validated here, so a bad value fails before anything runs.
-    ///
-    /// Longer than a screen: resolution (profile, base, hyperparameters) and the nested
-    /// point × scheme × seed expansion with their job kinds are kept in one reading order,
-    /// the order in which job ids are made.
-    pub fn expand(&self, profile_name: &str, origin: &str) -> Result<Expanded> {
-        let profiles = self.profiles();
-        let profile = profiles.get(profile_name).ok_or_else(|| Error::Yaml {
-            path: origin.to_string(),
-            message: format!(
-                "unknown profile {profile_name:?}; valid profiles: {}",
-                profiles.keys().cloned().collect::<Vec<_>>().join(", ")
-            ),
-        })?;
-        let at = |key: String, e: Error| self.located(origin, &key, e.to_string());
-        let base = self
-            .base_params()
-            .map_err(|(name, e)| at(format!("base.{name}"), e))?;
-        let learners = self.learners(profile, origin)?;
-        let seeds: Vec<u64> = match profile.seeds {
-            Some(n) => (0..n as u64).collect(),
-            None => self.seeds.clone(),
-        };
-        let swept: Vec<String> = self
-            .points()
-            .first()
-            .map(|p| p.iter().map(|(n, _)| n.clone()).collect())
-            .unwrap_or_default();
-        let mut jobs: Vec<Job> = Vec::new();
-        let mut points = BTreeMap::new();
-        let mut push = |job: Job, point: &Point, jobs: &mut Vec<Job>| {
-            points.insert(job.id.clone(), point.clone());
-            if !jobs.iter().any(|j| j.id == job.id) {
-                jobs.push(job);
-            }
-        };
-        for point in self.points() {
-            let params = self.point_params(&base, &point, origin)?;
-            if let Some(slot) = self.snapshot_slot.filter(|&s| s >= params.n_slots) {
-                let reason = format!("must be < n_slots = {}", params.n_slots);
-                return Err(at(
-                    "snapshot_slot".into(),
-                    Error::param("snapshot_slot", slot, reason),
-                ));
-            }
-            for scheme in &self.schemes {
-                let parsed: Scheme = scheme.parse()?;
-                let params = parsed.job_params(&params);
-                let algo = parsed.algo();
-                let learned = algo.is_some();
-                let run_seeds: Vec<Option<u64>> = if learned {
-                    seeds.iter().map(|&s| Some(s)).collect()
-                } else {
-                    vec![None]
-                };
-                let train_params = self.train_params(&params, parsed, origin)?;
-                let episodes = match algo {
-                    Some(algo) => {
-                        Some(
-                            profile
-                                .episodes(algo, profile_name)
-                                .map_err(|e| Error::Yaml {
-                                    path: origin.to_string(),
-                                    message: e.to_string(),
-                                })?,
-                        )
-                    }
-                    None => None,
-                };
-                for seed in run_seeds {
-                    let train = algo.zip(seed).zip(episodes).map(|((algo, s), episodes)| {
-                        let learner = learners.iter().find(|c| c.algo() == algo).cloned();
-                        Job::new(JobSpec {
-                            kind: JobKind::Train,
-                            scheme: scheme.clone(),
-                            params: train_params.clone(),
-                            seed: s,
-                            episodes,
-                            learner,
-                            depends_on: None,
-                        })
-                    });
-                    let depends_on = train.as_ref().map(|t| t.id.clone());
-                    if let Some(t) = train {
-                        push(t, &point, &mut jobs);
-                    }
-                    let eval = Job::new(JobSpec {
-                        kind: JobKind::Eval,
-                        scheme: scheme.clone(),
-                        params: params.clone(),
-                        seed: seed.unwrap_or(0),
-                        episodes: profile.eval_episodes,
-                        learner: None,
-                        depends_on: depends_on.clone(),
-                    });
-                    push(eval, &point, &mut jobs);
-                    // The lower bound has an evaluation only: nothing acts, so no trajectory.
-                    let trace_seeds: &[u64] = if parsed.is_bound() {
-                        &[]
-                    } else {
-                        &self.trace_seeds
-                    };
-                    for &ts in trace_seeds {
-                        let trace = Job::new(JobSpec {
-                            kind: JobKind::Trace,
-                            scheme: scheme.clone(),
-                            params: params.clone(),
-                            seed: ts,
-                            episodes: 1,
-                            learner: None,
-                            depends_on: depends_on.clone(),
-                        });
-                        push(trace, &point, &mut jobs);
-                        if let Some(slot) = self.snapshot_slot {
-                            let snap = Job::new(JobSpec {
-                                kind: JobKind::Snapshot,
-                                scheme: scheme.clone(),
-                                params: params.clone(),
-                                seed: ts,
-                                episodes: slot,
-                                learner: None,
-                                depends_on: depends_on.clone(),
-                            });
-                            push(snap, &point, &mut jobs);
-                        }
-                    }
-                }
-            }
-        }
-        Ok(Expanded {
-            name: self.name.clone(),
-            jobs,
-            swept,
-            points,
-            spec_yaml: yaml::to_string(self),
-            profile: profile_name.to_string(),
-            external: Vec::new(),
-        })
-    }
 }
 
-/// `name=value, …` of a grid point.
 /// The 1-based line of key `name` in `text`: under top-level `section:` when given (a deeper
 /// indented line, or a `- name:` item of a list such as `paired`), else a top-level key.
 fn key_line(text: &str, section: Option<&str>, name: &str) -> Option<usize> {
@@ -801,12 +359,4 @@ fn key_line(text: &str, section: Option<&str>, name: &str) -> Option<usize> {
         }
     }
     .map(|i| i + 1)
-}
-
-pub fn show_point(point: &Point) -> String {
-    point
-        .iter()
-        .map(|(n, v)| format!("{n}={}", yaml::to_inline(v)))
-        .collect::<Vec<_>>()
-        .join(", ")
 }
