@@ -414,32 +414,7 @@ impl super::checkpoint::Persist for A2c {
 /// clones of the environment in lockstep.
 pub struct A2cAlgorithm;
 
-impl super::algo::Hyperparams for A2cConfig {
-    const ALGO: super::Algo = super::Algo::A2C;
-    fn hidden(&self) -> &[usize] {
-        &self.hidden
-    }
-    fn validation(&self) -> &Validation {
-        &self.validation
-    }
-    fn validation_mut(&mut self) -> &mut Validation {
-        &mut self.validation
-    }
-    fn set_profile(&mut self, hidden: Option<&[usize]>, precision: Option<Precision>) {
-        if let Some(h) = hidden {
-            self.hidden = h.to_vec();
-        }
-        if let Some(p) = precision {
-            self.precision = p;
-        }
-    }
-    fn validate_values(&self) -> Result<()> {
-        A2cConfig::validate_values(self)
-    }
-    fn validate(&self) -> Result<()> {
-        A2cConfig::validate(self)
-    }
-}
+super::algo::hyperparams!(A2cConfig, super::Algo::A2C);
 
 impl super::algo::Algorithm for A2cAlgorithm {
     type Config = A2cConfig;

@@ -49,6 +49,44 @@ pub trait Hyperparams:
     fn validate(&self) -> Result<()>;
 }
 
+/// [`Hyperparams`] for a configuration struct with the fields every built-in learner has
+/// (`hidden`, `validation`, `precision`) and its own `validate_values` and `validate`.
+macro_rules! hyperparams {
+    ($config:ty, $algo:expr) => {
+        impl $crate::agents::algo::Hyperparams for $config {
+            const ALGO: $crate::agents::Algo = $algo;
+            fn hidden(&self) -> &[usize] {
+                &self.hidden
+            }
+            fn validation(&self) -> &$crate::agents::validation::Validation {
+                &self.validation
+            }
+            fn validation_mut(&mut self) -> &mut $crate::agents::validation::Validation {
+                &mut self.validation
+            }
+            fn set_profile(
+                &mut self,
+                hidden: Option<&[usize]>,
+                precision: Option<$crate::nn::Precision>,
+            ) {
+                if let Some(h) = hidden {
+                    self.hidden = h.to_vec();
+                }
+                if let Some(p) = precision {
+                    self.precision = p;
+                }
+            }
+            fn validate_values(&self) -> uav_isac_sim::error::Result<()> {
+                <$config>::validate_values(self)
+            }
+            fn validate(&self) -> uav_isac_sim::error::Result<()> {
+                <$config>::validate(self)
+            }
+        }
+    };
+}
+pub(crate) use hyperparams;
+
 /// A learning algorithm, as every layer that is not its own sees it.
 pub trait Algorithm: Send + Sync + 'static {
     /// Its hyperparameters.

@@ -224,32 +224,7 @@ impl RsacConfig {
 /// whose policies run at any number of users.
 pub struct RsacAlgorithm;
 
-impl super::algo::Hyperparams for RsacConfig {
-    const ALGO: super::Algo = super::Algo::RSAC;
-    fn hidden(&self) -> &[usize] {
-        &self.hidden
-    }
-    fn validation(&self) -> &Validation {
-        &self.validation
-    }
-    fn validation_mut(&mut self) -> &mut Validation {
-        &mut self.validation
-    }
-    fn set_profile(&mut self, hidden: Option<&[usize]>, precision: Option<Precision>) {
-        if let Some(h) = hidden {
-            self.hidden = h.to_vec();
-        }
-        if let Some(p) = precision {
-            self.precision = p;
-        }
-    }
-    fn validate_values(&self) -> Result<()> {
-        RsacConfig::validate_values(self)
-    }
-    fn validate(&self) -> Result<()> {
-        RsacConfig::validate(self)
-    }
-}
+super::algo::hyperparams!(RsacConfig, super::Algo::RSAC);
 
 impl super::algo::Algorithm for RsacAlgorithm {
     type Config = RsacConfig;

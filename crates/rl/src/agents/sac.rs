@@ -659,32 +659,7 @@ impl<N: Net + super::checkpoint::Persist> super::checkpoint::Persist for Sac<N> 
 /// SAC in the learners' registry (`sac`): MLP networks on the paper's observation.
 pub struct SacAlgorithm;
 
-impl super::algo::Hyperparams for SacConfig {
-    const ALGO: super::Algo = super::Algo::SAC;
-    fn hidden(&self) -> &[usize] {
-        &self.hidden
-    }
-    fn validation(&self) -> &Validation {
-        &self.validation
-    }
-    fn validation_mut(&mut self) -> &mut Validation {
-        &mut self.validation
-    }
-    fn set_profile(&mut self, hidden: Option<&[usize]>, precision: Option<Precision>) {
-        if let Some(h) = hidden {
-            self.hidden = h.to_vec();
-        }
-        if let Some(p) = precision {
-            self.precision = p;
-        }
-    }
-    fn validate_values(&self) -> Result<()> {
-        SacConfig::validate_values(self)
-    }
-    fn validate(&self) -> Result<()> {
-        SacConfig::validate(self)
-    }
-}
+super::algo::hyperparams!(SacConfig, super::Algo::SAC);
 
 impl super::algo::Algorithm for SacAlgorithm {
     type Config = SacConfig;

@@ -2,6 +2,7 @@
 //! outputs and gradients as `Mlp` on the same weights, and SAC through it learns Pendulum into
 //! the band the fast path reaches.
 
+use crate::rel_err;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use uav_isac_rl::agents::sac::{SacConfig, SacNetwork};
@@ -9,17 +10,6 @@ use uav_isac_rl::agents::train::{evaluate_returns, train_sac};
 use uav_isac_rl::nn::{CandleNet, Mlp, MlpCache, Net, NetCache};
 use uav_isac_sim::env::pendulum::Pendulum;
 use uav_isac_sim::stats::mean;
-
-fn rel_err(a: &[f32], b: &[f32]) -> f32 {
-    let num: f32 = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| (x - y) * (x - y))
-        .sum::<f32>()
-        .sqrt();
-    let den: f32 = b.iter().map(|y| y * y).sum::<f32>().sqrt().max(1e-12);
-    num / den
-}
 
 #[test]
 fn candle_mlp_agrees_with_the_fast_path_forward_and_backward() {

@@ -4,22 +4,12 @@
 //! our safetensors files store it), so our layers are checked against the library's, not
 //! against a second hand-built copy.
 
+use crate::rel_err;
 use candle_core::{Device, Tensor, Var};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use uav_isac_rl::agents::squashed_gaussian;
 use uav_isac_rl::nn::{Mlp, MlpCache, Precision};
-
-fn rel_err(a: &[f32], b: &[f32]) -> f32 {
-    let num: f32 = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| (x - y) * (x - y))
-        .sum::<f32>()
-        .sqrt();
-    let den: f32 = b.iter().map(|y| y * y).sum::<f32>().sqrt().max(1e-12);
-    num / den
-}
 
 /// The gradient of `v` in `grads`, flattened.
 fn grad_of(grads: &candle_core::backprop::GradStore, v: &Var) -> Vec<f32> {
