@@ -106,11 +106,6 @@ impl RunConfig {
         self.learner.algo()
     }
 
-    /// The observation and action lengths a run of this configuration has at `params`.
-    pub fn dims(learner: &AlgoConfig, params: &SystemParams) -> Result<(usize, usize)> {
-        learner.dims(params)
-    }
-
     /// Layer sizes of the actor (an MLP actor's).
     pub fn actor_sizes(&self) -> Vec<usize> {
         let out = self.learner.actor_outputs(self.act_dim);
@@ -143,7 +138,7 @@ impl RunConfig {
     /// hyperparameters are valid: a hand-edited `config.yaml` (another K, say) is refused
     /// before any weight is read.
     pub fn check(&self) -> Result<()> {
-        let (obs_dim, act_dim) = Self::dims(&self.learner, &self.params)?;
+        let (obs_dim, act_dim) = self.learner.dims(&self.params)?;
         for (name, recorded, actual) in [
             ("obs_dim", self.obs_dim, obs_dim),
             ("act_dim", self.act_dim, act_dim),

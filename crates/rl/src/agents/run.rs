@@ -18,7 +18,7 @@ pub fn run_config(
     seed: u64,
 ) -> Result<RunConfig> {
     learner.validate()?;
-    let (obs_dim, act_dim) = RunConfig::dims(&learner, &params)?;
+    let (obs_dim, act_dim) = learner.dims(&params)?;
     if !(1..=10_000_000).contains(&episodes) {
         return Err(Error::param(
             "episodes",
