@@ -195,3 +195,99 @@ fn corrupted_checkpoints_are_clear_errors() {
         );
     }
 }
+
+/// The mean AoI `evaluate` prints for `args`.
+fn evaluated_aoi(args: &[&str], dir: &Path) -> f64 {
+    let o = bin()
+        .arg("evaluate")
+        .args(args)
+        .arg("--policy")
+        .arg(dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let line = out.lines().find(|l| l.starts_with("mean_aoi=")).unwrap();
+    line["mean_aoi=".len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap()
+}
+
+#[test]
+fn a_run_keeps_its_final_policy_beside_the_returned_one() {
+    use polars::prelude::*;
+    let root = tmpdir("final");
+    let run = root.join("a2c");
+    // A2C at K = 3 with two validation points, of which keep-best keeps the first.
+    let o = bin()
+        .args(["train", "--algo", "a2c", "--episodes", "30", "--seed", "1"])
+        .args([
+            "--set",
+            "n_slots=20",
+            "--set",
+            "k_users=3",
+            "--progress",
+            "never",
+        ])
+        .args(["--hp", "hidden=[16, 16]"])
+        .args([
+            "--hp",
+            "validation={every_episodes: 5, episodes: 3, keep_best: true}",
+        ])
+        .arg("--out")
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let curve = ParquetReader::new(std::fs::File::open(run.join("curve.parquet")).unwrap())
+        .finish()
+        .unwrap();
+    let scores: Vec<f64> = curve
+        .column("eval_mean_aoi")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .into_no_null_iter()
+        .filter(|v| v.is_finite())
+        .collect();
+    let best = scores.iter().copied().fold(f64::INFINITY, f64::min);
+    let last = *scores.last().unwrap();
+    assert!(
+        best < last,
+        "this run's last validation is its best: {scores:?}"
+    );
+    // On the episodes training validated on, each file scores what the curve recorded for it.
+    let validation = ["--scheme", "a2c", "--validation", "--episodes", "3"];
+    let returned = evaluated_aoi(&validation, &run);
+    let fin = evaluated_aoi(&[&validation[..], &["--final"]].concat(), &run);
+    assert!(
+        (returned - best).abs() < 1e-5,
+        "returned {returned}, kept {best}"
+    );
+    assert!(
+        (fin - last).abs() < 1e-5,
+        "final {fin}, last validation {last}"
+    );
+    // Held-out episodes are other episodes than those.
+    let holdout = ["--scheme", "a2c", "--holdout", "--episodes", "3", "--final"];
+    assert_ne!(evaluated_aoi(&holdout, &run), fin);
+    // A run directory without the final policy says which file is missing.
+    std::fs::remove_file(run.join("final_policy.safetensors")).unwrap();
+    let o = bin()
+        .args([
+            "evaluate",
+            "--scheme",
+            "a2c",
+            "--episodes",
+            "1",
+            "--final",
+            "--policy",
+        ])
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert_clear_error(&o, &["final_policy.safetensors"], "final policy missing");
+}

@@ -111,8 +111,17 @@ pub struct EvaluateArgs {
     pub episodes: usize,
     /// Run on the validation episodes instead (seeds 2^32, 2^32 + 1, …, the ones training
     /// validates on, disjoint from 100–199): for tuning a scheme without the reported episodes.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "holdout")]
     pub validation: bool,
+    /// Run on the held-out validation episodes instead (seeds 2^32 + 2^20, …): disjoint from
+    /// 100–199 and from the episodes training's keep-best selects on; for judging a run's
+    /// final policy against the one it returned.
+    #[arg(long)]
+    pub holdout: bool,
+    /// Evaluate the run directory's final policy (final_policy.safetensors: the actor as
+    /// training ended) instead of the one it returned (policy.safetensors).
+    #[arg(long = "final", requires = "policy")]
+    pub final_policy: bool,
     /// Write one row per episode to this Parquet file.
     #[arg(long, value_name = "FILE.parquet")]
     pub out: Option<PathBuf>,

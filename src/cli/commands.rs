@@ -8,6 +8,7 @@ use anyhow::{Context, Result};
 use super::args::*;
 use super::slurm::submit_slurm;
 use uav_isac::agents::driver::{evaluate_returns, Hooks};
+use uav_isac::agents::policy::PolicyFile;
 use uav_isac::agents::run::run_config;
 use uav_isac::agents::train::EpisodeRecord;
 use uav_isac::agents::{Algo, AlgoConfig};
@@ -40,6 +41,8 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
         policy,
         episodes,
         validation,
+        holdout,
+        final_policy,
         out,
         threads,
         p,
@@ -50,6 +53,8 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
     );
     let seeds = if validation {
         uav_isac::agents::validation::validation_seeds(episodes)
+    } else if holdout {
+        uav_isac::agents::validation::holdout_seeds(episodes)
     } else {
         uav_isac::episode::eval_seeds(episodes)
     };
@@ -64,7 +69,12 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
         .num_threads(threads.unwrap_or(0))
         .build()
         .context("building the thread pool")?;
-    let actor = Actor::load(scheme, policy.as_deref())?;
+    let which = if final_policy {
+        PolicyFile::Final
+    } else {
+        PolicyFile::Returned
+    };
+    let actor = Actor::load_file(scheme, policy.as_deref(), which)?;
     let params = p.resolve_over(actor.base_params())?;
     let stats = pool.install(|| actor.evaluate_on(&params, &seeds))?;
     let name = scheme.name();
@@ -138,7 +148,7 @@ pub fn train(a: TrainArgs) -> Result<()> {
         .map(|r| -r.episode_return / cfg.params.n_slots as f64)
         .collect();
     println!(
-        "wrote {}/policy.safetensors, config.yaml, curve.parquet",
+        "wrote {}/policy.safetensors, final_policy.safetensors, config.yaml, curve.parquet",
         out.display()
     );
     println!("train_mean_aoi_last50={:.4}", uav_isac::stats::mean(&last));

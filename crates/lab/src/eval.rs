@@ -8,7 +8,7 @@ use polars::prelude::*;
 
 use crate::results::columns::eval as c;
 use crate::schemes::Scheme;
-use uav_isac_rl::agents::policy::LearnedPolicy;
+use uav_isac_rl::agents::policy::{LearnedPolicy, PolicyFile};
 use uav_isac_sim::baselines::Policy;
 use uav_isac_sim::bound::evaluate_bound;
 use uav_isac_sim::episode::{eval_seeds, evaluate, EpisodeStats};
@@ -72,6 +72,12 @@ impl Actor {
     /// The actor of `scheme`: a baseline (no `run_dir`), or the policy in `run_dir`, which
     /// must hold a run of the scheme's algorithm.
     pub fn load(scheme: Scheme, run_dir: Option<&Path>) -> Result<Self> {
+        Self::load_file(scheme, run_dir, PolicyFile::Returned)
+    }
+
+    /// As [`Actor::load`], with the run directory's policy file `which` (the returned or the
+    /// final policy).
+    pub fn load_file(scheme: Scheme, run_dir: Option<&Path>, which: PolicyFile) -> Result<Self> {
         match (scheme.algo(), run_dir) {
             (None, None) => Ok(Actor::Baseline(scheme)),
             (None, Some(dir)) => Err(Error::param(
@@ -85,7 +91,7 @@ impl Actor {
                 format!("{scheme} needs the run directory of a trained policy"),
             )),
             (Some(algo), Some(dir)) => {
-                let (policy, cfg) = LearnedPolicy::load(dir)?;
+                let (policy, cfg) = LearnedPolicy::load_file(dir, which)?;
                 if policy.algo != algo {
                     return Err(Error::param(
                         "policy",

@@ -1,5 +1,6 @@
 //! Run directories: a training run start to finish — train as its [`RunConfig`] says and write
-//! `policy.safetensors`, `config.yaml` and `curve.parquet` into the directory, only when
+//! `policy.safetensors` (the policy the run returned), `final_policy.safetensors` (the actor as
+//! training ended), `config.yaml` and `curve.parquet` into the directory, only when
 //! training succeeded, each file atomically. While it trains, the run keeps
 //! `checkpoint.safetensors` there and resumes from it when started again; the checkpoint is
 //! removed once the run's files are written.
@@ -12,7 +13,7 @@ use std::time::Duration;
 use polars::prelude::*;
 
 use uav_isac_rl::agents::driver::Checkpointing;
-use uav_isac_rl::agents::policy::RunConfig;
+use uav_isac_rl::agents::policy::{PolicyFile, RunConfig};
 use uav_isac_rl::agents::run::{train, TrainOutcome};
 use uav_isac_rl::agents::train::EpisodeRecord;
 use uav_isac_sim::error::{Error, Result};
@@ -69,8 +70,9 @@ pub fn curve_frame(records: &[EpisodeRecord], n_slots: usize) -> Result<DataFram
     DataFrame::new_infer_height(columns).map_err(|e| Error::table("<curve>", e))
 }
 
-/// Trains and writes the run directory: `config.yaml`, `curve.parquet`, `policy.safetensors`
-/// (last, so a directory with a policy is a finished run). Resumes from the directory's
+/// Trains and writes the run directory: `config.yaml`, `curve.parquet`,
+/// `final_policy.safetensors`, `policy.safetensors` (last, so a directory with a policy is a
+/// finished run). Resumes from the directory's
 /// checkpoint when there is one. If training fails nothing but the checkpoint is written.
 pub fn train_to_dir(
     cfg: &RunConfig,
@@ -97,7 +99,12 @@ pub fn train_to_dir(
         &mut curve,
         &[(crate::results::meta::CONFIG, yaml)],
     )?;
-    outcome.agent.save_policy(&dir.join("policy.safetensors"))?;
+    outcome
+        .final_policy
+        .save(&dir.join(PolicyFile::Final.file_name()))?;
+    outcome
+        .agent
+        .save_policy(&dir.join(PolicyFile::Returned.file_name()))?;
     match std::fs::remove_file(&checkpointing.path) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
             return Err(Error::io(&checkpointing.path, e))

@@ -15,6 +15,7 @@ use crate::results::meta;
 use crate::results::parquet::{read_parquet, read_parquet_key_values};
 use crate::runs::CheckpointOptions;
 use crate::schemes::external::ExternalScheme;
+use uav_isac_rl::agents::policy::PolicyFile;
 use uav_isac_sim::error::{Error, Result};
 
 /// Metadata that records the machine (a job's cost in seconds) or the checkout (the merged
@@ -274,11 +275,14 @@ pub fn verify_job(job: &Job, layout: &Layout, scratch: &Path) -> Result<Option<S
         return Ok(Some(d));
     }
     if job.spec.kind == JobKind::Train {
-        let policy = |l: &Layout| l.run_dir(&job.id).join("policy.safetensors");
-        if policy(layout).exists() {
-            let read = |p: PathBuf| std::fs::read(&p).map_err(|e| Error::io(&p, e));
-            if read(policy(layout))? != read(policy(&rerun))? {
-                return Ok(Some("policy.safetensors differs".into()));
+        // Trainings recorded before final policies were written have only the returned one.
+        for file in [PolicyFile::Returned, PolicyFile::Final] {
+            let policy = |l: &Layout| l.run_dir(&job.id).join(file.file_name());
+            if policy(layout).exists() {
+                let read = |p: PathBuf| std::fs::read(&p).map_err(|e| Error::io(&p, e));
+                if read(policy(layout))? != read(policy(&rerun))? {
+                    return Ok(Some(format!("{} differs", file.file_name())));
+                }
             }
         }
     }

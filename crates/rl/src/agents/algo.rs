@@ -592,6 +592,7 @@ fn erased_run<A: Algorithm>(t: Trained<A::Agent>) -> Trained<TrainedAgent> {
             algo: <A::Config as Hyperparams>::ALGO,
             agent: Box::new(t.agent),
         },
+        final_policy: t.final_policy,
         records: t.records,
         resumed_at: t.resumed_at,
     }

@@ -55,7 +55,11 @@ impl Checkpointing {
 /// A finished training run.
 #[derive(Debug, Clone)]
 pub struct Trained<A> {
+    /// The agent the run returns: keep-best's snapshot in place when validation kept one.
     pub agent: A,
+    /// The deterministic policy as training ended, whatever keep-best kept (so that the final
+    /// and the kept policy can be judged side by side).
+    pub final_policy: LearnedPolicy,
     pub records: Vec<EpisodeRecord>,
     /// Finished episodes at the checkpoint this run resumed from (None: a fresh start).
     pub resumed_at: Option<usize>,
@@ -292,6 +296,7 @@ pub fn drive<L: Learner, E: Env>(
         }
     }
     Ok(Trained {
+        final_policy: learner.policy(),
         agent: learner.finish(s.best.map(|b| b.snapshot)),
         records: s.records,
         resumed_at,

@@ -160,10 +160,11 @@ impl RunConfig {
     }
 }
 
-/// Checks the tensors of `path` against what `cfg` says the file holds: every expected name
-/// present with its shape, nothing else.
-fn check_tensors(cfg: &RunConfig, tensors: &Tensors, path: &Path) -> Result<()> {
-    let expected = cfg.learner.policy_tensors(cfg.obs_dim, cfg.act_dim);
+/// Checks the tensors of `path` against what `cfg` says the file `which` holds: every
+/// expected name present with its shape, nothing else.
+fn check_tensors(cfg: &RunConfig, tensors: &Tensors, path: &Path, which: PolicyFile) -> Result<()> {
+    let mut expected = cfg.learner.policy_tensors(cfg.obs_dim, cfg.act_dim);
+    expected.retain(|(name, _, _)| which.holds(name));
     for (name, shape, required) in &expected {
         match tensors.get(name) {
             None if *required => {
@@ -280,15 +281,61 @@ pub struct LearnedPolicy {
     action: Vec<f32>,
 }
 
+/// The two policies a run directory holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PolicyFile {
+    /// `policy.safetensors`: the whole agent the run returned (keep-best's snapshot when
+    /// validation kept one); what evaluation, traces and snapshots load.
+    Returned,
+    /// `final_policy.safetensors`: the actor as training ended (and its observation
+    /// statistics), to judge beside the returned one.
+    Final,
+}
+
+impl PolicyFile {
+    pub fn file_name(self) -> &'static str {
+        match self {
+            PolicyFile::Returned => "policy.safetensors",
+            PolicyFile::Final => "final_policy.safetensors",
+        }
+    }
+
+    /// Whether this file holds the tensor `name` of the run's manifest: all of them, or the
+    /// actor's and the observation statistics.
+    fn holds(self, name: &str) -> bool {
+        self == PolicyFile::Returned || name.starts_with("actor.") || name.starts_with("obs_norm.")
+    }
+}
+
 impl LearnedPolicy {
     /// Loads `DIR/config.yaml` and `DIR/policy.safetensors`.
     pub fn load(dir: &Path) -> Result<(Self, RunConfig)> {
+        Self::load_file(dir, PolicyFile::Returned)
+    }
+
+    /// Loads `DIR/config.yaml` and the policy file `which`.
+    pub fn load_file(dir: &Path, which: PolicyFile) -> Result<(Self, RunConfig)> {
         let cfg = RunConfig::load(dir)?;
-        let path = dir.join("policy.safetensors");
+        let path = dir.join(which.file_name());
         let tensors = store::load(&path)?;
-        check_tensors(&cfg, &tensors, &path)?;
+        check_tensors(&cfg, &tensors, &path, which)?;
         let policy = cfg.algo().load_policy(&cfg, &tensors, &path)?;
         Ok((policy, cfg))
+    }
+
+    /// Writes the actor (and the observation statistics) to `path`: a
+    /// [`PolicyFile::Final`] file, read back by [`LearnedPolicy::load_file`].
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let mut t = Tensors::new();
+        match &self.actor {
+            Network::Mlp(m) => store::mlp_tensors("actor", m, &mut t),
+            Network::Set(n) => store::set_net_tensors("actor", n, &mut t),
+        }
+        if let Some(n) = &self.obs_norm {
+            t.insert("obs_norm.mean".into(), F32Tensor::vector(&n.mean));
+            t.insert("obs_norm.std".into(), F32Tensor::vector(&n.std));
+        }
+        store::save(path, &t)
     }
 
     /// The policy of an MLP actor on the paper's observation, with the observation statistics

@@ -694,6 +694,7 @@ impl super::algo::Algorithm for SacAlgorithm {
                 let t = drive(learner, env.clone(), &validation, max_steps, hooks)?;
                 Ok(Trained {
                     agent: t.agent.map_nets(|n| n.to_mlp()),
+                    final_policy: t.final_policy,
                     records: t.records,
                     resumed_at: t.resumed_at,
                 })

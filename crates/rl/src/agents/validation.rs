@@ -20,6 +20,19 @@ pub fn validation_seeds(episodes: usize) -> Vec<u64> {
         .collect()
 }
 
+/// Held-out validation episode `i` uses seed `HOLDOUT_SEED_BASE + i`: disjoint from the
+/// evaluation seeds and from the validation episodes a run selects its kept policy on (at
+/// most 100 000 of them), so that the kept policy and the final one are judged on episodes
+/// neither was chosen on.
+pub const HOLDOUT_SEED_BASE: u64 = VALIDATION_SEED_BASE + (1 << 20);
+
+/// The seeds of the first `episodes` held-out validation episodes.
+pub fn holdout_seeds(episodes: usize) -> Vec<u64> {
+    (0..episodes as u64)
+        .map(|i| HOLDOUT_SEED_BASE + i)
+        .collect()
+}
+
 /// How often and how long to validate, and whether the run returns its best-validated policy.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
