@@ -5,13 +5,15 @@
 //! modules it re-exports under one name: the simulator ([`uav_isac_sim`]: [`params`],
 //! [`physics`], [`beamforming`], [`env`], [`baselines`], [`episode`]), the learning layer
 //! ([`uav_isac_rl`]: [`nn`], [`agents`]) and the experiment layer ([`uav_isac_lab`]:
-//! [`schemes`], [`eval`], [`runs`], [`results`], [`sweep`], [`figures`], …).
+//! [`schemes`], [`eval`], [`runs`], [`results`], [`sweep`], [`figures`], …). [`Error`] is the
+//! experiment layer's, which wraps the learning layer's ([`error::RlError`]), which wraps the
+//! simulator's ([`error::SimError`]).
 
 pub use uav_isac_lab::{
     animate, bench, docs, eval, figures, learn_bench, results, runs, schemes, sweep, trace,
 };
+pub use uav_isac_lab::{error, Error, Result};
 pub use uav_isac_rl::{agents, nn};
 pub use uav_isac_sim::{
-    baselines, beamforming, bound, env, episode, error, io, params, physics, stats, yaml, Error,
-    Result, SystemParams,
+    baselines, beamforming, bound, env, episode, io, params, physics, stats, yaml, SystemParams,
 };

@@ -38,10 +38,10 @@ fn main() {
     };
     if let Err(e) = result {
         let interrupted = e.downcast_ref::<SweepInterrupted>().is_some()
-            || matches!(
-                e.downcast_ref::<uav_isac::Error>(),
-                Some(uav_isac::Error::Interrupted { .. })
-            );
+            || e.downcast_ref::<uav_isac::Error>()
+                .is_some_and(uav_isac::Error::is_interrupted)
+            || e.downcast_ref::<uav_isac::error::RlError>()
+                .is_some_and(uav_isac::error::RlError::is_interrupted);
         if interrupted {
             eprintln!("stopped: {e:#}");
             std::process::exit(EXIT_INTERRUPTED);

@@ -137,7 +137,7 @@ impl Env for PoisonedPendulum {
     fn reset(&mut self, seed: u64, obs: &mut [f32]) {
         self.inner.reset(seed, obs)
     }
-    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> uav_isac::Result<StepOutcome> {
+    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> uav_isac::error::SimResult<StepOutcome> {
         self.steps += 1;
         let mut out = self.inner.step(action, obs)?;
         if self.steps >= self.poison_at {

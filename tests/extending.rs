@@ -14,6 +14,7 @@ use uav_isac::agents::validation::Validation;
 use uav_isac::agents::{Algo, AlgoConfig, Algorithm, Hyperparams};
 use uav_isac::env::pendulum::Pendulum;
 use uav_isac::env::Env;
+use uav_isac::error::{RlError, RlResult};
 use uav_isac::figures::FIGURES;
 use uav_isac::nn::Mlp;
 use uav_isac::nn::Precision;
@@ -207,9 +208,9 @@ impl Hyperparams for RandomSearchConfig {
         &mut self.validation
     }
     fn set_profile(&mut self, _hidden: Option<&[usize]>, _precision: Option<Precision>) {}
-    fn validate_values(&self) -> uav_isac::Result<()> {
+    fn validate_values(&self) -> RlResult<()> {
         if !(self.step_size > 0.0 && self.step_size.is_finite()) {
-            return Err(uav_isac::Error::param(
+            return Err(RlError::param(
                 "randsearch.step_size",
                 self.step_size,
                 "must be finite and > 0",
@@ -217,7 +218,7 @@ impl Hyperparams for RandomSearchConfig {
         }
         self.validation.validate("randsearch")
     }
-    fn validate(&self) -> uav_isac::Result<()> {
+    fn validate(&self) -> RlResult<()> {
         self.validate_values()
     }
 }
@@ -239,11 +240,12 @@ impl Algorithm for RandomSearchAlgorithm {
         max_steps: usize,
         seed: u64,
         hooks: Hooks,
-    ) -> uav_isac::Result<Trained<(Mlp, usize)>> {
+    ) -> RlResult<Trained<(Mlp, usize)>> {
         let learner = RandomSearch::new(env.clone(), seed, cfg.step_size);
         let t = drive(learner, env.clone(), &cfg.validation, max_steps, hooks)?;
         Ok(Trained {
             agent: (t.agent, env.act_dim()),
+            final_policy: t.final_policy,
             records: t.records,
             resumed_at: t.resumed_at,
         })
@@ -251,7 +253,7 @@ impl Algorithm for RandomSearchAlgorithm {
     fn policy((actor, act_dim): &(Mlp, usize)) -> LearnedPolicy {
         LearnedPolicy::new(RANDOM_SEARCH, actor.clone(), *act_dim)
     }
-    fn save((actor, _): &(Mlp, usize), path: &Path) -> uav_isac::Result<()> {
+    fn save((actor, _): &(Mlp, usize), path: &Path) -> RlResult<()> {
         let mut t = uav_isac::nn::store::Tensors::new();
         uav_isac::nn::store::mlp_tensors("actor", actor, &mut t);
         uav_isac::nn::store::save(path, &t)
@@ -264,7 +266,7 @@ impl Algorithm for RandomSearchAlgorithm {
         run: &RunConfig,
         tensors: &uav_isac::nn::store::Tensors,
         path: &Path,
-    ) -> uav_isac::Result<LearnedPolicy> {
+    ) -> RlResult<LearnedPolicy> {
         LearnedPolicy::load_mlp(run, tensors, path)
     }
 }
@@ -324,7 +326,7 @@ impl<E: Env> Learner for RandomSearch<E> {
     type Snapshot = Mlp;
     type Agent = Mlp;
 
-    fn advance(&mut self, max_steps: usize, feed: &mut Feed) -> uav_isac::Result<()> {
+    fn advance(&mut self, max_steps: usize, feed: &mut Feed) -> RlResult<()> {
         let mut trial = self.policy.clone();
         for p in trial.params.iter_mut() {
             *p += self.step_size * self.rng.random_range(-1.0f32..1.0);
@@ -364,7 +366,7 @@ impl<E: Env> Learner for RandomSearch<E> {
         self.rng.save_to(ck, "rng");
         ck.put_f64("best_return", &[self.best_return]);
     }
-    fn load_from(&mut self, ck: &Checkpoint, _episodes: usize) -> uav_isac::Result<()> {
+    fn load_from(&mut self, ck: &Checkpoint, _episodes: usize) -> RlResult<()> {
         self.policy.load_from(ck, "policy")?;
         self.rng.load_from(ck, "rng")?;
         self.best_return = ck.f64("best_return", Some(1))?[0];
@@ -429,7 +431,7 @@ fn a_third_learner_runs_under_the_one_driver() {
         fingerprint: "random search".into(),
     };
     let err = run(Some(&ck)).expect_err("the stop flag interrupts the run");
-    assert!(matches!(err, uav_isac::Error::Interrupted { .. }), "{err}");
+    assert!(matches!(err, RlError::Interrupted { .. }), "{err}");
     stop.store(false, std::sync::atomic::Ordering::Relaxed);
     let resumed = run(Some(&ck)).unwrap();
     assert_eq!(resumed.resumed_at, Some(1));

@@ -12,7 +12,8 @@ use uav_isac::agents::sac::SacConfig;
 use uav_isac::agents::train::{train_a2c, train_sac, Checkpointing, EpisodeRecord};
 use uav_isac::agents::validation::Validation;
 use uav_isac::env::IsacEnv;
-use uav_isac::{Error, SystemParams};
+use uav_isac::error::RlError as Error;
+use uav_isac::SystemParams;
 
 /// Sets `flag` (as a signal handler would) when episode `episode` ends.
 fn stop_at(flag: &AtomicBool, episode: usize) -> impl FnMut(&EpisodeRecord) + '_ {

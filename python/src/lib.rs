@@ -20,14 +20,19 @@ use uav_isac::params::lin_to_db;
 use uav_isac::schemes::Scheme;
 use uav_isac::SystemParams;
 
-/// A library error as a Python exception: bad values are `ValueError`s with the CLI's message.
-fn py_err(e: uav_isac::Error) -> PyErr {
-    match e {
-        uav_isac::Error::InvalidParam { .. }
-        | uav_isac::Error::UnknownParam { .. }
-        | uav_isac::Error::Yaml { .. }
-        | uav_isac::Error::Shape { .. } => PyValueError::new_err(e.to_string()),
-        other => PyRuntimeError::new_err(other.to_string()),
+/// An error of any layer as a Python exception: bad values are `ValueError`s with the CLI's
+/// message.
+fn py_err(e: impl Into<uav_isac::Error>) -> PyErr {
+    use uav_isac::error::SimError;
+    let e = e.into();
+    match e.sim() {
+        Some(
+            SimError::InvalidParam { .. }
+            | SimError::UnknownParam { .. }
+            | SimError::Yaml { .. }
+            | SimError::Shape { .. },
+        ) => PyValueError::new_err(e.to_string()),
+        _ => PyRuntimeError::new_err(e.to_string()),
     }
 }
 
@@ -565,7 +570,7 @@ fn run_callable(
                 let slot = env.slots_done();
                 let fail = |failure: &mut Option<(usize, PyErr)>, e: PyErr| {
                     *failure = Some((slot, e));
-                    uav_isac::Error::param("policy", "the callable", "failed")
+                    uav_isac::error::SimError::param("policy", "the callable", "failed")
                 };
                 env.observe(&mut obs);
                 let out = policy

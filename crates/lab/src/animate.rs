@@ -7,6 +7,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
+use crate::error::{Error, Result};
 use crate::eval::Actor;
 use crate::figures::draw::pe;
 use crate::figures::frame::{FrameRenderer, FRAME_PX};
@@ -14,7 +15,6 @@ use crate::figures::style::scheme_style;
 use crate::schemes::Scheme;
 use uav_isac_sim::baselines::Policy;
 use uav_isac_sim::env::{Decision, IsacEnv};
-use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
 
 /// One panel: a scheme, what acts for it, and its environment and renderer.
@@ -98,7 +98,7 @@ pub fn animate(
             root.present().map_err(pe)?;
             frames += 1;
         }
-        Ok(())
+        Ok::<(), Error>(())
     })?;
     Ok(frames)
 }

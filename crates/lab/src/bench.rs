@@ -6,10 +6,10 @@ use std::time::Instant;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::error::{Error, Result};
 use uav_isac_rl::agents::sac::SacNetwork;
 use uav_isac_rl::nn::Precision;
 use uav_isac_sim::env::{Env, IsacEnv};
-use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
 
 /// Environment steps per second with uniform-random actions, median of `runs` runs of
@@ -314,7 +314,7 @@ pub fn checkpoint_io(
         read.push(start.elapsed().as_secs_f64());
     }
     let bytes = std::fs::metadata(&path)
-        .map_err(|e| uav_isac_sim::error::Error::io(&path, e))?
+        .map_err(|e| crate::error::Error::io(&path, e))?
         .len();
     let _ = std::fs::remove_file(&path);
     Ok((bytes, median(write), median(read)))
@@ -459,12 +459,16 @@ pub fn planners(
         if !timing {
             return Ok(());
         }
-        let b = timed(&|| evaluate_bound(&k15, &seeds).map(|_| ()))?;
+        let b = timed(&|| Ok(evaluate_bound(&k15, &seeds).map(|_| ())?))?;
         out.push(format!("bound_s_per_100_episodes_k15 {b:.2}"));
-        let g = timed(&|| evaluate(&k15, &seeds, || Box::new(KfGreedy::default())).map(|_| ()))?;
+        let g =
+            timed(&|| Ok(evaluate(&k15, &seeds, || Box::new(KfGreedy::default())).map(|_| ())?))?;
         out.push(format!("kf_greedy_s_per_100_episodes_k15 {g:.2}"));
         let l = timed(&|| {
-            evaluate(&k15, &seeds, || Box::new(KfLookahead::new(config.clone()))).map(|_| ())
+            Ok(
+                evaluate(&k15, &seeds, || Box::new(KfLookahead::new(config.clone())))
+                    .map(|_| ())?,
+            )
         })?;
         out.push(format!("kf_lookahead_s_per_100_episodes_k15 {l:.2}"));
         Ok(())

@@ -31,8 +31,8 @@
 
 use std::path::Path;
 
+use crate::error::{Error, Result};
 use crate::learn_bench::{baseline_level, budget_table, point_labels, read_points, BenchPoint};
-use uav_isac_sim::error::{Error, Result};
 
 /// The opening marker's prefix and suffix, and the closing marker.
 pub const BEGIN: &str = "<!-- table: ";

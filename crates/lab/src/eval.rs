@@ -6,13 +6,13 @@ use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
+use crate::error::{Error, Result};
 use crate::results::columns::eval as c;
 use crate::schemes::Scheme;
 use uav_isac_rl::agents::policy::{LearnedPolicy, PolicyFile};
 use uav_isac_sim::baselines::Policy;
 use uav_isac_sim::bound::evaluate_bound;
 use uav_isac_sim::episode::{eval_seeds, evaluate, EpisodeStats};
-use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
 
 /// The per-episode statistics after `scheme` and `seed`, as (column name, values): the one
@@ -158,7 +158,7 @@ impl Actor {
     pub fn evaluate_on(&self, params: &SystemParams, seeds: &[u64]) -> Result<Vec<EpisodeStats>> {
         self.check_params(params)?;
         let seeds = seeds.to_vec();
-        match self {
+        let stats = match self {
             Actor::Baseline(s) if s.is_bound() => evaluate_bound(params, &seeds),
             Actor::Baseline(s) => {
                 let s = *s;
@@ -169,6 +169,7 @@ impl Actor {
             Actor::Learned { policy, .. } => evaluate(params, &seeds, || {
                 Box::new(policy.clone()) as Box<dyn Policy>
             }),
-        }
+        };
+        Ok(stats?)
     }
 }

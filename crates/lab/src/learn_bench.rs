@@ -9,15 +9,16 @@
 use polars::prelude::*;
 use rayon::prelude::*;
 
+use crate::error::{Error, Result};
 use crate::results::columns::bench_learn as b;
 use crate::schemes::Scheme;
 use uav_isac_rl::agents::policy::{LearnedPolicy, RunConfig};
 use uav_isac_rl::agents::run::train;
 use uav_isac_rl::agents::train::EpisodeRecord;
+use uav_isac_rl::Result as RlResult;
 use uav_isac_sim::baselines::Policy;
 use uav_isac_sim::env::IsacEnv;
 use uav_isac_sim::episode::{eval_seeds, run_episode};
-use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
 use uav_isac_sim::stats::{ci95_half_width, mean};
 
@@ -59,7 +60,11 @@ impl BenchPoint {
 }
 
 /// The AoI of `policy` on each evaluation episode 100, 101, …, on the calling thread.
-fn episode_aoi(env: &mut IsacEnv, policy: &mut dyn Policy, episodes: usize) -> Result<Vec<f64>> {
+fn episode_aoi(
+    env: &mut IsacEnv,
+    policy: &mut dyn Policy,
+    episodes: usize,
+) -> uav_isac_sim::Result<Vec<f64>> {
     eval_seeds(episodes)
         .into_iter()
         .map(|seed| Ok(run_episode(env, policy, seed, |_| {})?.mean_aoi))
@@ -78,7 +83,7 @@ pub fn run_one(
     let mut env = IsacEnv::new(cfg.params.clone())?;
     let n = cfg.params.n_slots as f64;
     let mut points = Vec::new();
-    let mut probe = |r: &EpisodeRecord, policy: &mut LearnedPolicy| -> Result<bool> {
+    let mut probe = |r: &EpisodeRecord, policy: &mut LearnedPolicy| -> RlResult<bool> {
         points.push(LearnPoint {
             point: label.to_string(),
             train_seed: cfg.seed,

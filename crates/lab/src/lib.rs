@@ -6,6 +6,7 @@
 pub mod animate;
 pub mod bench;
 pub mod docs;
+pub mod error;
 pub mod eval;
 pub mod figures;
 pub mod learn_bench;
@@ -14,3 +15,5 @@ pub mod runs;
 pub mod schemes;
 pub mod sweep;
 pub mod trace;
+
+pub use error::{Error, Result};

@@ -12,11 +12,11 @@ use std::time::Duration;
 
 use polars::prelude::*;
 
+use crate::error::{Error, Result};
 use uav_isac_rl::agents::driver::Checkpointing;
 use uav_isac_rl::agents::policy::{PolicyFile, RunConfig};
 use uav_isac_rl::agents::run::{train, TrainOutcome};
 use uav_isac_rl::agents::train::EpisodeRecord;
-use uav_isac_sim::error::{Error, Result};
 
 /// How a run directory's training checkpoints itself. Execution settings only: the result is
 /// the same whatever they are.

@@ -7,10 +7,10 @@ use polars::prelude::*;
 
 use crate::results::columns::{snapshot as s, trace as c};
 
+use crate::error::{Error, Result};
 use uav_isac_sim::baselines::Policy;
 use uav_isac_sim::env::IsacEnv;
 use uav_isac_sim::episode::run_episode;
-use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
 
 /// Column names of a trace, in order.

@@ -4,4 +4,7 @@
 //! checkpoints and their policies on disk.
 
 pub mod agents;
+pub mod error;
 pub mod nn;
+
+pub use error::{Error, Result};

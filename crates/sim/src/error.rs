@@ -1,11 +1,13 @@
-//! The library's error type: every fallible public function returns [`Result`].
+//! The simulator's error type: every fallible public function of this crate returns
+//! [`Result`]. The layers above wrap it in their own (`uav_isac_rl::Error`,
+//! `uav_isac_lab::Error`).
 //!
 //! Messages are written for the person who typed the bad value: they name the parameter (or
 //! file, or key) and the valid range, so the binary can print them unchanged.
 
 use std::path::PathBuf;
 
-/// Everything that can go wrong in the library.
+/// Everything that can go wrong in the simulator.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A parameter is outside its valid range or inconsistent with another one.
@@ -30,30 +32,9 @@ pub enum Error {
     /// cause), so a printed cause chain says it once.
     #[error("{path}: {err}")]
     Io { path: PathBuf, err: std::io::Error },
-    /// A Parquet/DataFrame failure on a named file (or `<what>` for a table being built).
-    #[error("{path}: {message}")]
-    Table { path: PathBuf, message: String },
-    /// A tensor (safetensors) that cannot be written, read or used.
-    #[error("{path}: {message}")]
-    Tensor { path: PathBuf, message: String },
-    /// A figure that cannot be drawn.
-    #[error("figure {figure}: drawing failed: {message}")]
-    Plot { figure: String, message: String },
-    /// A thread pool that cannot be built.
-    #[error("thread pool: {message}")]
-    Pool { message: String },
-    /// A generated-table marker in a Markdown file that cannot be used (`FILE:LINE`).
-    #[error("{location}: {message}")]
-    DocTable { location: String, message: String },
     /// A non-finite value appeared where a finite one is required.
     #[error("non-finite {quantity} at {location}")]
     NonFinite { quantity: String, location: String },
-    /// A training checkpoint that cannot be written, read or used for this run.
-    #[error("checkpoint {path}: {message}")]
-    Checkpoint { path: PathBuf, message: String },
-    /// Training stopped on request (SIGTERM, SIGUSR1, SIGINT) after saving a checkpoint.
-    #[error("interrupted after episode {episode}; state saved in {checkpoint} (run the same command again to resume)")]
-    Interrupted { checkpoint: PathBuf, episode: usize },
     /// An action or observation buffer of the wrong length.
     #[error("{what}: expected length {expected}, got {got}")]
     Shape {
@@ -63,7 +44,7 @@ pub enum Error {
     },
 }
 
-/// The library's result type.
+/// The simulator's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
@@ -72,33 +53,6 @@ impl Error {
             name: name.to_string(),
             value: value.to_string(),
             reason: reason.into(),
-        }
-    }
-
-    pub fn table(path: impl Into<PathBuf>, e: impl std::fmt::Display) -> Self {
-        Error::Table {
-            path: path.into(),
-            message: e.to_string(),
-        }
-    }
-
-    pub fn tensor(path: impl Into<PathBuf>, e: impl std::fmt::Display) -> Self {
-        Error::Tensor {
-            path: path.into(),
-            message: e.to_string(),
-        }
-    }
-
-    pub fn plot(figure: &str, e: impl std::fmt::Debug) -> Self {
-        Error::Plot {
-            figure: figure.to_string(),
-            message: format!("{e:?}"),
-        }
-    }
-
-    pub fn pool(e: impl std::fmt::Display) -> Self {
-        Error::Pool {
-            message: e.to_string(),
         }
     }
 

@@ -3,8 +3,8 @@
 
 use std::collections::BTreeMap;
 
+use crate::error::Result;
 use crate::results::table::Table;
-use uav_isac_sim::error::Result;
 use uav_isac_sim::stats::{ci95_half_width, mean};
 
 /// The base parameters of the sweep that wrote `t` (its `sweep_spec` metadata): values derived
@@ -15,8 +15,7 @@ pub fn sweep_base_params(t: &Table) -> Result<uav_isac_sim::SystemParams> {
         .ok_or_else(|| t.err("no `sweep_spec` metadata (not a sweep table)"))?;
     let origin = format!("{} (sweep_spec)", t.path.display());
     let file: crate::sweep::SweepFile = uav_isac_sim::yaml::parse(&spec, &origin)?;
-    file.base_params()
-        .map_err(|(name, e)| t.err(format!("base.{name}: {e}")))
+    file.base_params(&origin)
 }
 
 /// Per scheme, sorted by x: (x, mean of y, 95 % CI half-width of y).

@@ -11,8 +11,8 @@ use plotters::prelude::*;
 
 use super::draw::pe;
 use super::style::{font, register_font};
+use crate::error::Result;
 use uav_isac_sim::env::IsacEnv;
-use uav_isac_sim::error::Result;
 use uav_isac_sim::params::lin_to_db;
 use uav_isac_sim::physics::Xy;
 

@@ -10,7 +10,7 @@ pub mod style;
 
 use std::path::{Path, PathBuf};
 
-use uav_isac_sim::error::{Error, Result};
+use crate::error::{Error, Result};
 
 /// A figure: its file stem, the paper figure it reproduces, the sweep that feeds it, and the
 /// function that draws it (so a registered figure cannot lack one).

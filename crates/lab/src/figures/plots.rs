@@ -12,11 +12,11 @@ use super::data::{aoi_by_scheme, gaps_by_scheme, smooth, sweep_base_params};
 use super::draw::*;
 use super::style::{register_font, series_color, shown_style, SIZE_PX};
 use super::FigureDef;
+use crate::error::{Error, Result};
 use crate::results::columns::{curve, job, snapshot as snap, trace};
 use crate::results::table::Table;
 use crate::results::SweepTable;
 use crate::schemes::{Scheme, Shown};
-use uav_isac_sim::error::{Error, Result};
 
 /// Renders `$draw` (a closure taking `&DrawingArea<_, Shift>`) to `<out>/<name>.png` and `.svg`,
 /// each through a temporary file and a rename. The closure text is expanded once per backend.

@@ -7,8 +7,8 @@ use std::path::Path;
 use polars::prelude::*;
 
 use super::columns::curve;
+use crate::error::{Error, Result};
 use uav_isac_rl::agents::{Algo, AlgoConfig};
-use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::{KfRandSensing, SystemParams};
 
 /// A training job's curve as the merged `_curves` table holds it.

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use polars::prelude::*;
 
-use uav_isac_sim::error::{Error, Result};
+use crate::error::{Error, Result};
 use uav_isac_sim::io::write_atomic;
 
 /// Writes `df` as Parquet at `path` atomically, with string key-value metadata. The table is

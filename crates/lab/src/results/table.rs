@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 
 use super::SweepTable;
-use uav_isac_sim::error::{Error, Result};
+use crate::error::{Error, Result};
 
 /// A loaded table and where it came from (for error messages).
 pub struct Table {

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::Scheme;
-use uav_isac_sim::error::{Error, Result};
+use crate::error::{Error, Result};
 
 /// The declarations' file in a results directory.
 pub const FILE: &str = "external.yaml";
@@ -96,10 +96,8 @@ pub fn declared(root: &Path) -> Result<Vec<ExternalScheme>> {
     decls
         .into_iter()
         .map(|(name, d)| {
-            validate(&name, &d.label).map_err(|e| Error::Yaml {
-                path: file.display().to_string(),
-                message: format!("entry `{name}`: {e}"),
-            })?;
+            validate(&name, &d.label)
+                .map_err(|e| Error::yaml(file.display(), format!("entry `{name}`: {e}")))?;
             Ok(ExternalScheme {
                 name,
                 label: d.label,

@@ -10,13 +10,13 @@ pub mod external;
 use std::fmt;
 use std::str::FromStr;
 
+use crate::error::{Error, Result};
 use uav_isac_rl::agents::Algo;
 use uav_isac_sim::baselines::Policy;
 use uav_isac_sim::baselines::{
     kf_follow::KfFollow, kf_greedy::KfGreedy, kf_lookahead::KfLookahead, kf_rand::KfRand,
     sags::Sags,
 };
-use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::{KfRandSensing, SystemParams};
 
 /// What acts for a scheme.

@@ -10,7 +10,7 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant, SystemTime};
 
 use super::job::Layout;
-use uav_isac_sim::error::{Error, Result};
+use crate::error::{Error, Result};
 
 /// A live holder refreshes its claims' modification time this often…
 const CLAIM_HEARTBEAT: Duration = Duration::from_secs(30);

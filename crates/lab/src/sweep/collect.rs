@@ -10,9 +10,9 @@ use polars::prelude::*;
 
 use super::expand::Expanded;
 use super::job::{JobKind, Layout};
+use crate::error::{Error, Result};
 use crate::results::columns::job as columns;
 use crate::results::{crate_version, meta, migrate, SweepTable};
-use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::yaml::Value;
 
 /// Paths written and jobs not (yet) done.

@@ -18,8 +18,8 @@ use super::expand::{show_point, Expanded};
 use super::job::{run_job, Job, JobKind, Layout};
 pub use super::progress::ProgressMode;
 use super::progress::Reporter;
+use crate::error::{Error, Result};
 use crate::runs::CheckpointOptions;
-use uav_isac_sim::error::{Error, Result};
 
 #[derive(Debug, Clone)]
 pub struct ExecOptions {
@@ -258,7 +258,7 @@ fn run_isolated(job: &Job, layout: &Layout, reporter: &Reporter, opts: &ExecOpti
     });
     match result {
         Ok(Ok(())) => Outcome::Done,
-        Ok(Err(e @ Error::Interrupted { .. })) => Outcome::Interrupted(e),
+        Ok(Err(e)) if e.is_interrupted() => Outcome::Interrupted(e),
         Ok(Err(e)) => Outcome::Failed(e.to_string()),
         Err(p) => Outcome::Failed(format!(
             "panicked: {}",

@@ -7,9 +7,9 @@ use std::collections::BTreeMap;
 use super::job::{Job, JobKind, JobSpec};
 use super::profile::Profile;
 use super::spec::SweepFile;
+use crate::error::{Error, Result, SimError};
 use crate::schemes::Scheme;
 use uav_isac_rl::agents::{Algo, AlgoConfig};
-use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
 use uav_isac_sim::yaml::{self, Value};
 
@@ -86,7 +86,7 @@ impl SweepFile {
     /// Every algorithm's configuration at `profile`: defaults, the profile's widths and
     /// precision, then the file's overrides, validated (errors name the file's key).
     fn learners(&self, profile: &Profile, origin: &str) -> Result<Vec<AlgoConfig>> {
-        let at = |key: String, e: Error| self.located(origin, &key, e.to_string());
+        let at = |key: String, e: &dyn std::fmt::Display| self.located(origin, &key, e.to_string());
         let mut learners = Vec::new();
         for algo in Algo::all() {
             let mut c = algo
@@ -95,12 +95,13 @@ impl SweepFile {
             for (name, v) in self.overrides(algo) {
                 c = c
                     .with_field(name, v.clone())
-                    .map_err(|e| at(format!("{}.{name}", algo.name()), e))?;
+                    .map_err(|e| at(format!("{}.{name}", algo.name()), &e))?;
             }
             // The values only: a specification is valid on any machine, so collect, verify and
             // dry runs work where the training could not (`sweep` checks the machine for the
             // trainings it is about to run).
-            c.validate_values().map_err(|e| at(algo.name().into(), e))?;
+            c.validate_values()
+                .map_err(|e| at(algo.name().into(), &e))?;
             learners.push(c);
         }
         Ok(learners)
@@ -144,15 +145,15 @@ impl SweepFile {
         point: &Point,
         origin: &str,
     ) -> Result<SystemParams> {
-        let at = |key: String, e: Error| self.located(origin, &key, e.to_string());
+        let at = |key: String, e: &dyn std::fmt::Display| self.located(origin, &key, e.to_string());
         let mut params = base.clone();
         for (name, v) in point {
             params
                 .set_value(name, v.clone())
-                .map_err(|e| at(format!("{}.{name}", self.section_of(name)), e))?;
+                .map_err(|e| at(format!("{}.{name}", self.section_of(name)), &e))?;
         }
         params.validate().map_err(|e| match &e {
-            Error::InvalidParam { name, .. } => {
+            SimError::InvalidParam { name, .. } => {
                 let key = format!("{}.{name}", self.section_of(name));
                 let label = show_point(point);
                 let label = if label.is_empty() {
@@ -162,7 +163,7 @@ impl SweepFile {
                 };
                 self.located(origin, &key, format!("at {label}: {e}"))
             }
-            _ => at(format!("point {}", show_point(point)), e),
+            _ => at(format!("point {}", show_point(point)), &e),
         })?;
         Ok(params)
     }
@@ -175,17 +176,13 @@ impl SweepFile {
     /// the order in which job ids are made.
     pub fn expand(&self, profile_name: &str, origin: &str) -> Result<Expanded> {
         let profiles = self.profiles();
-        let profile = profiles.get(profile_name).ok_or_else(|| Error::Yaml {
-            path: origin.to_string(),
-            message: format!(
-                "unknown profile {profile_name:?}; valid profiles: {}",
-                profiles.keys().cloned().collect::<Vec<_>>().join(", ")
-            ),
+        let profile = profiles.get(profile_name).ok_or_else(|| {
+            let valid = profiles.keys().cloned().collect::<Vec<_>>().join(", ");
+            let message = format!("unknown profile {profile_name:?}; valid profiles: {valid}");
+            Error::yaml(origin, message)
         })?;
-        let at = |key: String, e: Error| self.located(origin, &key, e.to_string());
-        let base = self
-            .base_params()
-            .map_err(|(name, e)| at(format!("base.{name}"), e))?;
+        let at = |key: String, e: &dyn std::fmt::Display| self.located(origin, &key, e.to_string());
+        let base = self.base_params(origin)?;
         let learners = self.learners(profile, origin)?;
         let seeds: Vec<u64> = match profile.seeds {
             Some(n) => (0..n as u64).collect(),
@@ -210,7 +207,7 @@ impl SweepFile {
                 let reason = format!("must be < n_slots = {}", params.n_slots);
                 return Err(at(
                     "snapshot_slot".into(),
-                    Error::param("snapshot_slot", slot, reason),
+                    &Error::param("snapshot_slot", slot, reason),
                 ));
             }
             for scheme in &self.schemes {
@@ -225,16 +222,11 @@ impl SweepFile {
                 };
                 let train_params = self.train_params(&params, parsed, origin)?;
                 let episodes = match algo {
-                    Some(algo) => {
-                        Some(
-                            profile
-                                .episodes(algo, profile_name)
-                                .map_err(|e| Error::Yaml {
-                                    path: origin.to_string(),
-                                    message: e.to_string(),
-                                })?,
-                        )
-                    }
+                    Some(algo) => Some(
+                        profile
+                            .episodes(algo, profile_name)
+                            .map_err(|e| Error::yaml(origin, e))?,
+                    ),
                     None => None,
                 };
                 for seed in run_seeds {

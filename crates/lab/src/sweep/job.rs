@@ -8,13 +8,13 @@ use polars::prelude::DataFrame;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
+use crate::error::{Error, Result};
 use crate::eval::{episodes_frame, Actor};
 use crate::results::columns::curve;
 use crate::results::{crate_version, meta};
 use crate::runs::{curve_frame, train_to_dir, CheckpointOptions};
 use crate::schemes::Scheme;
 use uav_isac_rl::agents::{Algo, AlgoConfig};
-use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

@@ -6,9 +6,9 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Error, Result};
 use uav_isac_rl::agents::Algo;
 use uav_isac_rl::nn::Precision;
-use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::yaml;
 
 /// Training and evaluation budget of a profile.

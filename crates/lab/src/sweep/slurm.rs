@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use super::exec::{group_keys, shard_jobs};
 use super::expand::Expanded;
 use super::job::Layout;
-use uav_isac_sim::error::{Error, Result};
+use crate::error::{Error, Result};
 
 /// Exit code of a sweep stopped after checkpointing (the task requeues itself on it).
 pub const EXIT_INTERRUPTED: i32 = 75;

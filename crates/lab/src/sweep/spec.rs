@@ -10,9 +10,9 @@ use serde::{Deserialize, Serialize};
 
 use super::expand::Point;
 use super::profile::{builtin_profiles, Profile};
+use crate::error::{Error, Result};
 use crate::schemes::Scheme;
 use uav_isac_rl::agents::{Algo, AlgoConfig};
-use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
 use uav_isac_sim::yaml::{self, Value};
 
@@ -64,12 +64,13 @@ pub struct SweepFile {
 }
 
 impl SweepFile {
-    /// The defaults with the file's `base:` overrides (the parameter that failed, if one did).
-    pub fn base_params(&self) -> std::result::Result<SystemParams, (String, Error)> {
+    /// The defaults with the file's `base:` overrides; a bad one is an error at its line of
+    /// the file `origin`.
+    pub fn base_params(&self, origin: &str) -> Result<SystemParams> {
         let mut base = SystemParams::default();
         for (name, v) in &self.base {
             base.set_value(name, v.clone())
-                .map_err(|e| (name.clone(), e))?;
+                .map_err(|e| self.located(origin, &format!("base.{name}"), e.to_string()))?;
         }
         Ok(base)
     }
@@ -208,14 +209,11 @@ impl SweepFile {
             Some((s, n)) => (Some(s), n),
             None => (None, key.split('[').next().unwrap_or(key)),
         };
-        let line = key_line(&self.source, section, name);
-        Error::Yaml {
-            path: match line {
-                Some(l) => format!("{origin}:{l}"),
-                None => origin.to_string(),
-            },
-            message: format!("{key}: {message}"),
-        }
+        let path = match key_line(&self.source, section, name) {
+            Some(l) => format!("{origin}:{l}"),
+            None => origin.to_string(),
+        };
+        Error::yaml(path, format!("{key}: {message}"))
     }
 
     fn check(&self, origin: &str) -> Result<()> {

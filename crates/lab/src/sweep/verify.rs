@@ -11,12 +11,12 @@ use polars::prelude::*;
 
 use super::job::{run_job, Job, JobKind, Layout};
 use super::spec::SweepFile;
+use crate::error::{Error, Result};
 use crate::results::meta;
 use crate::results::parquet::{read_parquet, read_parquet_key_values};
 use crate::runs::CheckpointOptions;
 use crate::schemes::external::ExternalScheme;
 use uav_isac_rl::agents::policy::PolicyFile;
-use uav_isac_sim::error::{Error, Result};
 
 /// Metadata that records the machine (a job's cost in seconds) or the checkout (the merged
 /// tables' commit): not part of what a rerun must reproduce.

@@ -11,9 +11,9 @@ use serde::{Deserialize, Serialize};
 use super::curve::UpdateMeans;
 use super::validation::Validation;
 use super::{check_all_finite, check_finite, check_precision, hyper_err};
+use crate::error::Result;
 use crate::nn::norm::RunningNorm;
 use crate::nn::{GradClip, Mlp, MlpCache, Precision, RmsProp};
-use uav_isac_sim::error::Result;
 
 const HALF_LN_2PI: f32 = 0.918_938_5;
 

@@ -19,10 +19,10 @@ use super::policy::{LearnedPolicy, RunConfig};
 use super::rsac::RsacAlgorithm;
 use super::sac::SacAlgorithm;
 use super::validation::Validation;
+use crate::error::{Error, Result};
 use crate::nn::store::Tensors;
 use crate::nn::Precision;
 use uav_isac_sim::env::{Env, IsacEnv, StepOutcome};
-use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
 use uav_isac_sim::yaml::{self, Value};
 
@@ -76,10 +76,10 @@ macro_rules! hyperparams {
                     self.precision = p;
                 }
             }
-            fn validate_values(&self) -> uav_isac_sim::error::Result<()> {
+            fn validate_values(&self) -> crate::error::Result<()> {
                 <$config>::validate_values(self)
             }
-            fn validate(&self) -> uav_isac_sim::error::Result<()> {
+            fn validate(&self) -> crate::error::Result<()> {
                 <$config>::validate(self)
             }
         }
@@ -517,7 +517,7 @@ impl Env for BoxedEnv {
     fn reset(&mut self, seed: u64, obs: &mut [f32]) {
         self.0.reset(seed, obs)
     }
-    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome> {
+    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> uav_isac_sim::Result<StepOutcome> {
         self.0.step(action, obs)
     }
 }

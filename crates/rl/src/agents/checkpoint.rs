@@ -20,8 +20,8 @@ use safetensors::tensor::{Dtype, SafeTensors, View};
 #[cfg(target_endian = "big")]
 compile_error!("checkpoints assume a little-endian machine");
 
+use crate::error::{Error, Result};
 use crate::nn::{Adam, Mlp, RmsProp};
-use uav_isac_sim::error::{Error, Result};
 
 const FINGERPRINT_KEY: &str = "run_fingerprint";
 const FORMAT_KEY: &str = "uav_isac_checkpoint";

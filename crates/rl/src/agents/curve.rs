@@ -3,7 +3,7 @@
 //! row averages. The one place that lists the fields ([`CURVE_FIELDS`]).
 
 use super::checkpoint::{Checkpoint, Persist};
-use uav_isac_sim::error::Result;
+use crate::error::Result;
 
 /// One row of a training curve (its fields and columns: [`CURVE_FIELDS`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

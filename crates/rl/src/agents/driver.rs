@@ -12,8 +12,8 @@ use super::checkpoint::{Checkpoint, Persist};
 use super::curve::{load_records, save_records, EpisodeRecord, UpdateMeans, Window};
 use super::policy::LearnedPolicy;
 use super::validation::{CpuClock, Validation, VALIDATION_SEED_BASE};
+use crate::error::{Error, Result, SimError};
 use uav_isac_sim::env::Env;
-use uav_isac_sim::error::{Error, Result};
 
 /// Training episode seeds start here, far from the evaluation seeds 100…199.
 pub const TRAIN_SEED_BASE: u64 = 1 << 40;
@@ -137,12 +137,11 @@ impl Feed<'_> {
 }
 
 /// Adds the environment step to a non-finite error's location.
-pub fn at_step(e: Error, step: usize) -> Error {
-    match e {
-        Error::NonFinite { quantity, location } => Error::NonFinite {
-            quantity,
-            location: format!("{location} (environment step {step})"),
-        },
+pub fn at_step(e: impl Into<Error>, step: usize) -> Error {
+    match e.into() {
+        Error::Sim(SimError::NonFinite { quantity, location }) => {
+            Error::non_finite(quantity, format!("{location} (environment step {step})"))
+        }
         other => other,
     }
 }

@@ -22,7 +22,7 @@ pub mod squashed_gaussian;
 pub mod train;
 pub mod validation;
 
-use uav_isac_sim::error::{Error, Result};
+use crate::error::{Error, Result};
 
 /// An `Error::InvalidParam` naming the algorithm and the hyperparameter.
 pub(crate) fn hyper_err(
@@ -52,10 +52,7 @@ pub(crate) fn check_finite(x: f64, quantity: &str, update: u64) -> Result<()> {
     if x.is_finite() {
         Ok(())
     } else {
-        Err(Error::NonFinite {
-            quantity: quantity.to_string(),
-            location: format!("update {update}"),
-        })
+        Err(Error::non_finite(quantity, format!("update {update}")))
     }
 }
 

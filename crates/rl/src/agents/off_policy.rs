@@ -11,9 +11,9 @@ use super::driver::{at_step, train_episode_seed, Feed, Learner};
 use super::policy::{ActorNet, LearnedPolicy};
 use super::replay::{Batch, NStep, ReplayBuffer};
 use super::sac::Sac;
+use crate::error::Result;
 use crate::nn::Mlp;
 use uav_isac_sim::env::Env;
-use uav_isac_sim::error::Result;
 
 /// A SAC agent with its environment, replay buffer and random streams.
 pub struct SacLearner<E, N: ActorNet = Mlp> {

@@ -9,9 +9,9 @@ use super::algo::Algorithm;
 use super::checkpoint::{Checkpoint, Persist};
 use super::driver::{at_step, train_episode_seed, Feed, Learner};
 use super::policy::LearnedPolicy;
+use crate::error::Result;
 use crate::nn::norm::RunningNorm;
 use uav_isac_sim::env::{Env, VecEnv};
-use uav_isac_sim::error::Result;
 
 /// Buffers of one rollout besides the update's [`Rollout`]: per-row rewards, done flags and
 /// values, and the network inputs and actions of one step of every environment.

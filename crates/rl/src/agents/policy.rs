@@ -9,13 +9,13 @@ use serde::{Deserialize, Serialize};
 use super::checkpoint::Persist;
 use super::sac::Sac;
 use super::{Algo, AlgoConfig};
+use crate::error::{Error, Result};
 use crate::nn::norm::FrozenNorm;
 use crate::nn::store::{self, F32Tensor, Tensors};
 use crate::nn::{Mlp, MlpCache, Net, SetNet, SetNetCache};
 use uav_isac_sim::baselines::Policy;
 use uav_isac_sim::env::residual::{self, Corrector};
 use uav_isac_sim::env::{Decision, Env, IsacEnv};
-use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
 
 /// Everything needed to rebuild a trained agent and its environment (`config.yaml`).
@@ -127,10 +127,7 @@ impl RunConfig {
             ));
         }
         let cfg: RunConfig = uav_isac_sim::yaml::parse_file(&path)?;
-        cfg.check().map_err(|e| Error::Yaml {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        cfg.check().map_err(|e| Error::yaml(path.display(), e))?;
         Ok(cfg)
     }
 
@@ -225,10 +222,10 @@ pub fn save_sac_like<N: Net>(
 /// Fails, naming the file, when a loaded actor has a parameter that is not finite.
 pub fn check_finite_params(params: &[f32], path: &Path) -> Result<()> {
     if params.iter().any(|p| !p.is_finite()) {
-        return Err(Error::NonFinite {
-            quantity: "actor parameter".into(),
-            location: path.display().to_string(),
-        });
+        return Err(Error::non_finite(
+            "actor parameter",
+            path.display().to_string(),
+        ));
     }
     Ok(())
 }

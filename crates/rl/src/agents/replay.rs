@@ -129,7 +129,7 @@ impl super::checkpoint::Persist for ReplayBuffer {
         &mut self,
         ck: &super::checkpoint::Checkpoint,
         prefix: &str,
-    ) -> uav_isac_sim::error::Result<()> {
+    ) -> crate::error::Result<()> {
         let lpc = ck.u64s(&format!("{prefix}.len_pos_capacity"), Some(3))?;
         let (n, pos, cap) = (lpc[0] as usize, lpc[1] as usize, lpc[2] as usize);
         if cap != self.capacity || n > cap || pos >= cap.max(1) {

@@ -26,13 +26,13 @@ use super::policy::{LearnedPolicy, RunConfig};
 use super::sac::{Sac, SacConfig};
 use super::validation::Validation;
 use super::{check_precision, hyper_err};
+use crate::error::{Error, Result, SimError};
 use crate::nn::store::Tensors;
 use crate::nn::{Precision, SetNet, SetShape};
 use uav_isac_sim::env::residual::{
     self, KMix, ResidualEnv, GLOBAL_ACTIONS, GLOBAL_FEATURES, USER_FEATURES,
 };
 use uav_isac_sim::env::Env;
-use uav_isac_sim::error::{Error, Result};
 use uav_isac_sim::params::SystemParams;
 
 /// Every R-SAC hyperparameter (SAC's, the set networks', the residual start's).
@@ -169,15 +169,11 @@ impl RsacConfig {
         }
         // SAC's checks, their errors named as this section's keys.
         self.sac().validate_values().map_err(|err| match err {
-            Error::InvalidParam {
+            Error::Sim(SimError::InvalidParam {
                 name,
                 value,
                 reason,
-            } => Error::InvalidParam {
-                name: name.replacen("sac.", "rsac.", 1),
-                value,
-                reason,
-            },
+            }) => Error::param(&name.replacen("sac.", "rsac.", 1), value, reason),
             other => other,
         })
     }

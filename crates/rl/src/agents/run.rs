@@ -5,7 +5,7 @@ use super::curve::EpisodeRecord;
 use super::driver::{Checkpointing, Hooks, Probe, Trained};
 use super::policy::RunConfig;
 use super::{AlgoConfig, TrainedAgent};
-use uav_isac_sim::error::{Error, Result};
+use crate::error::{Error, Result};
 
 /// A finished run: its curve and its agent.
 pub type TrainOutcome = Trained<TrainedAgent>;

@@ -16,8 +16,8 @@ use super::replay::Batch;
 use super::squashed_gaussian;
 use super::validation::Validation;
 use super::{check_all_finite, check_finite, check_precision, hyper_err, norm_sq};
+use crate::error::Result;
 use crate::nn::{Adam, Mlp, Net, NetCache, Precision};
-use uav_isac_sim::error::Result;
 
 /// Every SAC hyperparameter. Defaults: the paper's where it gives them (γ, learning rates, η_s),
 /// Stable-Baselines3's otherwise.

@@ -6,8 +6,8 @@ use super::a2c::{A2c, A2cAlgorithm, A2cConfig};
 use super::algo::Algorithm;
 use super::driver::Hooks;
 use super::sac::{Sac, SacAlgorithm, SacConfig};
+use crate::error::Result;
 use uav_isac_sim::env::Env;
-use uav_isac_sim::error::Result;
 
 pub use super::curve::{CurveColumn, CurveField, EpisodeRecord, UpdateMeans, CURVE_FIELDS};
 pub use super::driver::{

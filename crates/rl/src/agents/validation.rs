@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::hyper_err;
-use uav_isac_sim::error::Result;
+use crate::error::Result;
 
 /// Validation episode `i` uses seed `VALIDATION_SEED_BASE + i`: far from the evaluation seeds
 /// (100…) and below the training seeds (2⁴⁰ + …).

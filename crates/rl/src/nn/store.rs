@@ -10,7 +10,7 @@ use std::path::Path;
 use safetensors::tensor::{Dtype, SafeTensors, View};
 
 use super::{Mlp, SetNet};
-use uav_isac_sim::error::{Error, Result};
+use crate::error::{Error, Result};
 
 /// An f32 tensor of a policy file: its shape and its values in row-major order.
 #[derive(Debug, Clone, PartialEq)]

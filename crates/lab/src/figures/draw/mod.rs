@@ -14,7 +14,7 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::style::{font, series_color, Marker};
-use uav_isac_sim::error::{Error, Result};
+use crate::error::{Error, Result};
 
 /// A drawing error (`figures::render` names the figure).
 pub(crate) fn pe<E: std::fmt::Debug>(e: E) -> Error {
