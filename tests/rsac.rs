@@ -343,3 +343,31 @@ fn a_sweep_trains_rsac_once_for_every_k_and_refuses_it_for_sac() {
     );
     assert!(e.contains("only rsac trains once for any K"), "{e}");
 }
+
+/// R-SAC's configuration embeds SAC's: its file form keeps the R-SAC keys in their order (the
+/// job ids), reads back to the same configuration, and a SAC field R-SAC does not expose,
+/// set in code, is refused rather than silently left out of the file.
+#[test]
+fn rsac_config_embeds_sacs_and_refuses_what_its_file_cannot_say() {
+    let cfg = RsacConfig::default();
+    let text = uav_isac::yaml::to_string(&cfg);
+    let keys: Vec<&str> = text
+        .lines()
+        .filter(|l| !l.starts_with([' ', '-']))
+        .filter_map(|l| l.split(':').next())
+        .collect();
+    assert_eq!(&keys[..4], &["hidden", "embed", "k_users_train", "gamma"]);
+    assert_eq!(keys.last(), Some(&"precision"));
+    assert!(!keys.contains(&"learning_starts") && !keys.contains(&"n_step"));
+    let back: RsacConfig = uav_isac::yaml::parse(&text, "rsac.yaml").unwrap();
+    assert_eq!(back, cfg);
+    assert_eq!(cfg.sac.learning_starts, 0);
+    cfg.validate_values().unwrap();
+    let mut hidden = cfg.clone();
+    hidden.sac.n_step = 3;
+    let err = hidden.validate_values().unwrap_err().to_string();
+    assert!(
+        err.contains("rsac.sac") && err.contains("n_step 1"),
+        "{err}"
+    );
+}

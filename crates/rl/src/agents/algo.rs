@@ -52,17 +52,18 @@ pub trait Hyperparams:
 /// [`Hyperparams`] for a configuration struct with the fields every built-in learner has
 /// (`hidden`, `validation`, `precision`) and its own `validate_values` and `validate`.
 macro_rules! hyperparams {
-    ($config:ty, $algo:expr) => {
+    // `$inner`: the field holding hidden, validation and precision, when not the config.
+    ($config:ty, $algo:expr $(, $inner:ident)?) => {
         impl $crate::agents::algo::Hyperparams for $config {
             const ALGO: $crate::agents::Algo = $algo;
             fn hidden(&self) -> &[usize] {
-                &self.hidden
+                &self$(.$inner)?.hidden
             }
             fn validation(&self) -> &$crate::agents::validation::Validation {
-                &self.validation
+                &self$(.$inner)?.validation
             }
             fn validation_mut(&mut self) -> &mut $crate::agents::validation::Validation {
-                &mut self.validation
+                &mut self$(.$inner)?.validation
             }
             fn set_profile(
                 &mut self,
@@ -70,10 +71,10 @@ macro_rules! hyperparams {
                 precision: Option<$crate::nn::Precision>,
             ) {
                 if let Some(h) = hidden {
-                    self.hidden = h.to_vec();
+                    self$(.$inner)?.hidden = h.to_vec();
                 }
                 if let Some(p) = precision {
-                    self.precision = p;
+                    self$(.$inner)?.precision = p;
                 }
             }
             fn validate_values(&self) -> crate::error::Result<()> {

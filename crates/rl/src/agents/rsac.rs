@@ -35,106 +35,175 @@ use uav_isac_sim::env::residual::{
 use uav_isac_sim::env::Env;
 use uav_isac_sim::params::SystemParams;
 
-/// Every R-SAC hyperparameter (SAC's, the set networks', the residual start's).
+/// Every R-SAC hyperparameter: SAC's update, which R-SAC runs on its set networks, with the
+/// set networks' width and the residual start's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(from = "RsacConfigFile", into = "RsacConfigFile")]
 pub struct RsacConfig {
-    /// Hidden widths of the per-user encoder and of the head (ReLU), actor and critics.
-    pub hidden: Vec<usize>,
+    /// The SAC update. Its hidden widths are the per-user encoder's and the head's (ReLU),
+    /// actor and critics. A file sets the fields of [`RsacConfigFile`]; the others are fixed:
+    /// `learning_starts` 0 (no uniform warm-up: the actor explores around the planner from
+    /// the first step) and SAC's paper values ([`RsacConfig::validate_values`] refuses others).
+    pub sac: SacConfig,
     /// E, width of a user's embedding (the pooled context is 2E: mean and max).
     pub embed: usize,
     /// Training episodes draw K uniformly from [lo, hi] (null: the parameters' k_users).
     pub k_users_train: Option<[usize; 2]>,
-    /// γ, discount factor.
-    pub gamma: f64,
-    /// Actor learning rate.
-    pub lr_actor: f64,
-    /// Critic learning rate.
-    pub lr_critic: f64,
-    /// Temperature learning rate.
-    pub lr_temperature: f64,
-    /// Soft-update coefficient of the target critics.
-    pub tau: f64,
-    /// Mini-batch size.
-    pub batch_size: usize,
-    /// Replay capacity.
-    pub buffer_size: usize,
-    /// Environment steps between update rounds.
-    pub update_every: usize,
-    /// Gradient steps per update round.
-    pub gradient_steps: usize,
-    /// κ_0, initial temperature.
-    pub init_temperature: f64,
-    /// Target entropy; `null` means −dim(A).
-    pub target_entropy: Option<f64>,
     /// Initial log σ of the actor (its bias): the exploration around the planner at the start.
     pub init_log_std: f64,
-    /// Updates that train the critics alone before the actor moves.
-    pub actor_burn_in: usize,
-    /// λ of the penalty λ·E‖a‖² that pulls the actor toward the zero residual (the planner).
-    pub action_l2: f64,
-    /// Periodic validation and best-policy selection.
-    pub validation: Validation,
-    /// Matrix products: `f32`, or `bf16` on AMX.
-    pub precision: Precision,
 }
 
 impl Default for RsacConfig {
     fn default() -> Self {
         RsacConfig {
-            hidden: vec![64],
+            sac: SacConfig {
+                hidden: vec![64],
+                gamma: 0.95,
+                lr_actor: 3e-4,
+                lr_critic: 1e-3,
+                lr_temperature: 1e-3,
+                tau: 0.01,
+                batch_size: 128,
+                buffer_size: 1_000_000,
+                update_every: 2,
+                gradient_steps: 1,
+                init_temperature: 0.05,
+                target_entropy: None,
+                actor_burn_in: 1000,
+                action_l2: 0.1,
+                validation: Validation {
+                    every_episodes: 10,
+                    episodes: 20,
+                    keep_best: true,
+                },
+                precision: Precision::F32,
+                ..fixed_sac()
+            },
             embed: 32,
             k_users_train: None,
-            gamma: 0.95,
-            lr_actor: 3e-4,
-            lr_critic: 1e-3,
-            lr_temperature: 1e-3,
-            tau: 0.01,
-            batch_size: 128,
-            buffer_size: 1_000_000,
-            update_every: 2,
-            gradient_steps: 1,
-            init_temperature: 0.05,
-            target_entropy: None,
             init_log_std: -1.5,
-            actor_burn_in: 1000,
-            action_l2: 0.1,
-            validation: Validation {
-                every_episodes: 10,
-                episodes: 20,
-                keep_best: true,
+        }
+    }
+}
+
+/// The SAC configuration whose fields R-SAC does not expose: SAC's paper values, and no
+/// uniform warm-up.
+fn fixed_sac() -> SacConfig {
+    SacConfig {
+        learning_starts: 0,
+        ..SacConfig::paper()
+    }
+}
+
+/// An R-SAC section as files and job specifications write it: its keys in this order, so the
+/// job ids of R-SAC runs are those of every earlier version. The SAC fields are
+/// [`SacConfig`]'s of the same name.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RsacConfigFile {
+    /// Hidden widths of the per-user encoder and of the head (ReLU), actor and critics.
+    hidden: Vec<usize>,
+    /// E, width of a user's embedding.
+    embed: usize,
+    /// Training episodes draw K uniformly from [lo, hi] (null: the parameters' k_users).
+    k_users_train: Option<[usize; 2]>,
+    /// γ, discount factor.
+    gamma: f64,
+    /// Actor learning rate.
+    lr_actor: f64,
+    /// Critic learning rate.
+    lr_critic: f64,
+    /// Temperature learning rate.
+    lr_temperature: f64,
+    /// Soft-update coefficient of the target critics.
+    tau: f64,
+    /// Mini-batch size.
+    batch_size: usize,
+    /// Replay capacity.
+    buffer_size: usize,
+    /// Environment steps between update rounds.
+    update_every: usize,
+    /// Gradient steps per update round.
+    gradient_steps: usize,
+    /// κ_0, initial temperature.
+    init_temperature: f64,
+    /// Target entropy; `null` means −dim(A).
+    target_entropy: Option<f64>,
+    /// Initial log σ of the actor (its bias): the exploration around the planner at the start.
+    init_log_std: f64,
+    /// Updates that train the critics alone before the actor moves.
+    actor_burn_in: usize,
+    /// λ of the penalty λ·E‖a‖² that pulls the actor toward the zero residual (the planner).
+    action_l2: f64,
+    /// Periodic validation and best-policy selection.
+    validation: Validation,
+    /// Matrix products: `f32`, or `bf16` on AMX.
+    precision: Precision,
+}
+
+impl Default for RsacConfigFile {
+    fn default() -> Self {
+        RsacConfig::default().into()
+    }
+}
+
+impl From<RsacConfig> for RsacConfigFile {
+    fn from(c: RsacConfig) -> Self {
+        let s = c.sac;
+        RsacConfigFile {
+            hidden: s.hidden,
+            embed: c.embed,
+            k_users_train: c.k_users_train,
+            gamma: s.gamma,
+            lr_actor: s.lr_actor,
+            lr_critic: s.lr_critic,
+            lr_temperature: s.lr_temperature,
+            tau: s.tau,
+            batch_size: s.batch_size,
+            buffer_size: s.buffer_size,
+            update_every: s.update_every,
+            gradient_steps: s.gradient_steps,
+            init_temperature: s.init_temperature,
+            target_entropy: s.target_entropy,
+            init_log_std: c.init_log_std,
+            actor_burn_in: s.actor_burn_in,
+            action_l2: s.action_l2,
+            validation: s.validation,
+            precision: s.precision,
+        }
+    }
+}
+
+impl From<RsacConfigFile> for RsacConfig {
+    fn from(f: RsacConfigFile) -> Self {
+        RsacConfig {
+            sac: SacConfig {
+                hidden: f.hidden,
+                gamma: f.gamma,
+                lr_actor: f.lr_actor,
+                lr_critic: f.lr_critic,
+                lr_temperature: f.lr_temperature,
+                tau: f.tau,
+                batch_size: f.batch_size,
+                buffer_size: f.buffer_size,
+                update_every: f.update_every,
+                gradient_steps: f.gradient_steps,
+                init_temperature: f.init_temperature,
+                target_entropy: f.target_entropy,
+                actor_burn_in: f.actor_burn_in,
+                action_l2: f.action_l2,
+                validation: f.validation,
+                precision: f.precision,
+                ..fixed_sac()
             },
-            precision: Precision::F32,
+            embed: f.embed,
+            k_users_train: f.k_users_train,
+            init_log_std: f.init_log_std,
         }
     }
 }
 
 impl RsacConfig {
-    /// The SAC update's configuration (no uniform warm-up: the actor explores around the
-    /// planner from the first step).
-    pub fn sac(&self) -> SacConfig {
-        SacConfig {
-            hidden: self.hidden.clone(),
-            gamma: self.gamma,
-            lr_actor: self.lr_actor,
-            lr_critic: self.lr_critic,
-            lr_temperature: self.lr_temperature,
-            tau: self.tau,
-            batch_size: self.batch_size,
-            buffer_size: self.buffer_size,
-            learning_starts: 0,
-            update_every: self.update_every,
-            gradient_steps: self.gradient_steps,
-            init_temperature: self.init_temperature,
-            target_entropy: self.target_entropy,
-            validation: self.validation.clone(),
-            precision: self.precision,
-            actor_burn_in: self.actor_burn_in,
-            action_l2: self.action_l2,
-            ..SacConfig::paper()
-        }
-    }
-
     /// The training mix of K, if any.
     pub fn k_mix(&self) -> Option<KMix> {
         self.k_users_train.map(|[lo, hi]| KMix { lo, hi })
@@ -143,7 +212,7 @@ impl RsacConfig {
     /// Checks every value and whether this machine can train at `precision` (bf16 needs AMX).
     pub fn validate(&self) -> Result<()> {
         self.validate_values()?;
-        check_precision("rsac", self.precision)
+        check_precision("rsac", self.sac.precision)
     }
 
     /// Checks every value, whatever the machine; the error names `rsac.<parameter>` and the
@@ -151,8 +220,8 @@ impl RsacConfig {
     /// adds the machine before training.
     pub fn validate_values(&self) -> Result<()> {
         let e = |n: &str, v: &dyn std::fmt::Display, r: &str| Err(hyper_err("rsac", n, v, r));
-        if self.hidden.is_empty() || self.hidden.iter().any(|&h| h == 0 || h > 4096) {
-            let h = format!("{:?}", self.hidden);
+        if self.sac.hidden.is_empty() || self.sac.hidden.iter().any(|&h| h == 0 || h > 4096) {
+            let h = format!("{:?}", self.sac.hidden);
             return e("hidden", &h, "one or more widths in 1..=4096");
         }
         if !(1..=4096).contains(&self.embed) {
@@ -167,8 +236,29 @@ impl RsacConfig {
         if !(self.init_log_std.is_finite() && (-20.0..=2.0).contains(&self.init_log_std)) {
             return e("init_log_std", &self.init_log_std, "must lie in [-20, 2]");
         }
+        // The SAC fields a file cannot set are at their fixed values (else the file form,
+        // and so the job id, would not say what trains).
+        let exposed = RsacConfig::from(RsacConfigFile::from(self.clone()));
+        if exposed.sac != self.sac {
+            let fixed = fixed_sac();
+            return e(
+                "sac",
+                &"a configuration",
+                &format!(
+                    "only the keys of an rsac section may differ from R-SAC's fixed SAC values \
+                     (learning_starts {}, log_std_min {}, log_std_max {}, actor_uses_min_q {}, \
+                     n_step {}, reward_scale {}, network mlp)",
+                    fixed.learning_starts,
+                    fixed.log_std_min,
+                    fixed.log_std_max,
+                    fixed.actor_uses_min_q,
+                    fixed.n_step,
+                    fixed.reward_scale
+                ),
+            );
+        }
         // SAC's checks, their errors named as this section's keys.
-        self.sac().validate_values().map_err(|err| match err {
+        self.sac.validate_values().map_err(|err| match err {
             Error::Sim(SimError::InvalidParam {
                 name,
                 value,
@@ -202,7 +292,8 @@ impl RsacConfig {
             ..shape
         };
         let mut net = |s: SetShape| {
-            SetNet::new(s, &self.hidden, self.embed, &mut init).with_precision(self.precision)
+            SetNet::new(s, &self.sac.hidden, self.embed, &mut init)
+                .with_precision(self.sac.precision)
         };
         let mut actor = net(shape);
         let log_std = self.init_log_std as f32;
@@ -220,7 +311,7 @@ impl RsacConfig {
 /// whose policies run at any number of users.
 pub struct RsacAlgorithm;
 
-super::algo::hyperparams!(RsacConfig, super::Algo::RSAC);
+super::algo::hyperparams!(RsacConfig, super::Algo::RSAC, sac);
 
 impl super::algo::Algorithm for RsacAlgorithm {
     type Config = RsacConfig;
@@ -274,7 +365,7 @@ impl super::algo::Algorithm for RsacAlgorithm {
                 "R-SAC corrects the ISAC planner: it trains on the residual ISAC environment only",
             ));
         }
-        let agent = Sac::from_nets(cfg.sac(), env.obs_dim(), env.act_dim(), nets, seed)?;
+        let agent = Sac::from_nets(cfg.sac.clone(), env.obs_dim(), env.act_dim(), nets, seed)?;
         let validation = agent.cfg.validation.clone();
         let learner = SacLearner::new(agent, env.clone(), seed, max_steps);
         drive(learner, env.clone(), &validation, max_steps, hooks)
