@@ -6,8 +6,9 @@ mod cli;
 
 use clap::Parser;
 
-use cli::args::{Cli, Command, SweepInterrupted};
+use cli::args::{Cli, Command};
 use cli::commands;
+use cli::runtime::SweepInterrupted;
 /// Exit code of a run stopped by SIGTERM/SIGUSR1/SIGINT after saving its checkpoint
 /// (EX_TEMPFAIL: "try again"); the Slurm scripts requeue a task that exits with it.
 use uav_isac::sweep::slurm::EXIT_INTERRUPTED;

@@ -16,7 +16,8 @@ use uav_isac::sweep::job::{write_result, Layout};
 use uav_isac::sweep::SweepFile;
 use uav_isac::yaml::Value;
 
-use crate::{py_err, run_callable};
+use crate::convert::py_err;
+use crate::policy::run_callable;
 
 /// A grid value for Python: a number as float (an integer as int), anything else as its YAML.
 fn py_value(py: Python<'_>, v: &Value) -> PyResult<Py<PyAny>> {

@@ -2,7 +2,8 @@
 
 use anyhow::{Context, Result};
 
-use super::args::{checkpoint_interval, SlurmArgs};
+use super::args::SlurmArgs;
+use super::runtime::checkpoint_interval;
 use uav_isac::sweep::job::Layout;
 
 /// `sweep --slurm`: writes the scripts and submits them or prints the commands; with

@@ -254,7 +254,11 @@ pub fn verify_job(job: &Job, layout: &Layout, scratch: &Path) -> Result<Option<S
     if let Some(dep) = &job.spec.depends_on {
         let (from, to) = (layout.run_dir(dep), rerun.run_dir(dep));
         std::fs::create_dir_all(&to).map_err(|e| Error::io(&to, e))?;
-        for name in ["config.yaml", "policy.safetensors"] {
+        for name in [
+            "config.yaml",
+            "policy.safetensors",
+            "final_policy.safetensors",
+        ] {
             let src = from.join(name);
             if name == "policy.safetensors" && !src.exists() {
                 return Err(Error::io(
@@ -287,6 +291,36 @@ pub fn verify_job(job: &Job, layout: &Layout, scratch: &Path) -> Result<Option<S
         }
     }
     Ok(None)
+}
+
+/// The merged tables of two results directories compared bit for bit: per table file name
+/// (those of either directory, in order), None when identical, else the first difference (a
+/// table absent from one directory, or one that cannot be read, is a difference).
+pub fn compare_dirs(ours: &Path, theirs: &Path) -> Result<Vec<(String, Option<String>)>> {
+    let tables = |dir: &Path| -> Result<Vec<String>> {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .map_err(|e| Error::io(dir, e))?
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".parquet") && !n.starts_with('.'))
+            .collect();
+        names.sort();
+        Ok(names)
+    };
+    let (a, b) = (tables(ours)?, tables(theirs)?);
+    let mut out = Vec::new();
+    for name in a.iter().chain(b.iter().filter(|n| !a.contains(n))) {
+        let (x, y) = (ours.join(name), theirs.join(name));
+        let difference = match (x.exists(), y.exists()) {
+            (true, true) => compare_tables(&x, &y).unwrap_or_else(|e| Some(e.to_string())),
+            (present_here, _) => {
+                let missing = if present_here { theirs } else { ours };
+                Some(format!("not in {}", missing.display()))
+            }
+        };
+        out.push((name.clone(), difference));
+    }
+    Ok(out)
 }
 
 /// `n` of `ids` (all when there are fewer) drawn without replacement by a generator seeded with
