@@ -711,7 +711,7 @@ fn the_paper_bf16_profile_is_the_paper_budget_in_bf16() {
             if let Some(c) = learner.get::<uav_isac::agents::sac::SacConfig>() {
                 assert_eq!((j.spec.episodes, c.precision), (10_000, precision))
             } else if let Some(c) = learner.get::<uav_isac::agents::rsac::RsacConfig>() {
-                assert_eq!((j.spec.episodes, c.precision), (1_000, precision))
+                assert_eq!((j.spec.episodes, c.sac.precision), (1_000, precision))
             } else {
                 panic!("unexpected learner {learner:?}")
             }
@@ -855,4 +855,65 @@ fn an_external_schemes_job_files_are_merged_only_when_declared_for_the_sweep() {
         "{e}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn holdout_jobs_judge_each_trainings_returned_and_final_policy_on_held_out_episodes() {
+    let dir = tmpdir("holdout");
+    let f = dir.join("h.yaml");
+    let text = "name: h\naxes:\n  gamma_th_db: [0, 10]\nschemes: [sac, kf-rand]\nholdout_episodes: 3\nsac:\n  learning_starts: 20\n  batch_size: 16\n";
+    std::fs::write(&f, text).unwrap();
+    // Without the key the same sweep has the same jobs, and none of them is a holdout.
+    let plain = sweep(&text.replace("holdout_episodes: 3\n", ""))
+        .expand("smoke", "p")
+        .unwrap();
+    let e = SweepFile::load(&f).unwrap().expand("smoke", "h").unwrap();
+    let holdouts: Vec<_> = e
+        .jobs
+        .iter()
+        .filter(|j| j.spec.kind == JobKind::Holdout)
+        .collect();
+    assert_eq!(holdouts.len(), 2, "one per training and point");
+    assert_eq!(e.jobs.len(), plain.jobs.len() + 2);
+    assert!(plain.jobs.iter().all(|j| e.jobs.contains(j)));
+    let zero = text.replace("holdout_episodes: 3", "holdout_episodes: 0");
+    let err = SweepFile::from_str(&zero, "z.yaml")
+        .and_then(|s| s.expand("smoke", "z.yaml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("z.yaml:5") && err.contains("holdout_episodes"),
+        "{err}"
+    );
+    let results = dir.join("results");
+    let o = bin()
+        .arg("sweep")
+        .arg(&f)
+        .args(["--profile", "smoke", "--progress", "never", "--results"])
+        .arg(&results)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = uav_isac::results::parquet::read_parquet(&results.join("h_holdout.parquet")).unwrap();
+    assert_eq!(t.height(), 2 * 2 * 3, "2 points x 2 policies x 3 episodes");
+    let policies: Vec<&str> = t
+        .column("policy")
+        .unwrap()
+        .str()
+        .unwrap()
+        .iter()
+        .flatten()
+        .collect();
+    assert_eq!(policies.iter().filter(|p| **p == "final").count(), 6);
+    let seeds = t.column("seed").unwrap().i64().unwrap();
+    let base = uav_isac::agents::validation::HOLDOUT_SEED_BASE as i64;
+    assert!(seeds
+        .into_no_null_iter()
+        .all(|s| (base..base + 3).contains(&s)));
+    let md = uav_isac::docs::render("holdout h gamma_th_db", &results).unwrap();
+    assert_eq!(md.lines().count(), 2 + 2, "{md}");
+    assert!(
+        md.contains("| SAC (proposed) | 0 | 1 |") && md.contains("| SAC (proposed) | 10 | 1 |"),
+        "{md}"
+    );
 }

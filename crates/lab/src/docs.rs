@@ -20,7 +20,9 @@
 //! episodes, with its share of the scheme's distance to the floor 1; `keep-best SWEEP PARAM`
 //! is, per learned scheme and point, the validation AoI of the final policy beside the one
 //! keep-best returned and how many runs kept their first validated policy (from
-//! `results/SWEEP_curves.parquet`); `observation` is the observation's feature table
+//! `results/SWEEP_curves.parquet`); `holdout SWEEP PARAM,...` is, per learned scheme and point
+//! (the PARAM columns), the held-out AoI of each training's returned and final policy and
+//! their paired difference (from `results/SWEEP_holdout.parquet`); `observation` is the observation's feature table
 //! (`uav_isac_sim::env::observation::FEATURES`, which `observe()` and the bounds also read);
 //! `learn BUDGETS FILE...` is the
 //! time-to-quality table of `bench learn --out` files (`BUDGETS` in core-seconds, comma
@@ -93,6 +95,16 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
             .map_err(|e| e.to_string())?;
             crate::figures::data::keep_best_markdown(&t, param).map_err(|e| e.to_string())
         }
+        ["holdout", sweep, params] => {
+            let t = crate::results::table::Table::sweep(
+                results,
+                crate::results::SweepTable::Holdout,
+                sweep,
+            )
+            .map_err(|e| e.to_string())?;
+            let params: Vec<&str> = params.split(',').collect();
+            crate::figures::data::holdout_markdown(&t, &params).map_err(|e| e.to_string())
+        }
         ["paired", sweep, param, a, b] => {
             let t = crate::results::table::Table::sweep_eval(results, sweep)
                 .map_err(|e| e.to_string())?;
@@ -136,7 +148,8 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
             "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM [NAME=VALUE,...]`, \
              `aoi-by SWEEP PARAM COL,... NAME=VALUE,...`, \
              `seeds SWEEP PARAM VALUE`, `paired SWEEP PARAM SCHEME_A SCHEME_B`, \
-             `gap SWEEP PARAM`, `keep-best SWEEP PARAM`, `mismatch SWEEP K`, `observation` and \
+             `gap SWEEP PARAM`, `keep-best SWEEP PARAM`, `holdout SWEEP PARAM,...`, \
+             `mismatch SWEEP K`, `observation` and \
              `learn BUDGETS FILE...`"
         )),
     }

@@ -407,6 +407,82 @@ pub fn keep_best_markdown(t: &Table, param: &str) -> Result<String> {
     Ok(out)
 }
 
+/// Each training's returned (keep-best's) and final policy on the held-out validation
+/// episodes, from a sweep's holdout table (`t`): per learned scheme and point (the columns
+/// `params`), the mean AoI of each policy, the paired difference final − returned (per
+/// episode, then per run) ± its 95 % interval — over runs when there are several, else over
+/// the run's episodes — and how many runs' final policy did better.
+pub fn holdout_markdown(t: &Table, params: &[&str]) -> Result<String> {
+    use crate::results::columns::holdout::POLICY;
+    let (schemes, seeds, policy) = (t.schemes()?, t.f64s("train_seed")?, t.strs(POLICY)?);
+    let (episode, aoi) = (t.f64s("seed")?, t.f64s("mean_aoi")?);
+    let cols: Vec<Vec<String>> = params
+        .iter()
+        .map(|c| match t.f64s(c) {
+            Ok(v) => Ok(v.iter().map(|x| format!("{x}")).collect()),
+            Err(_) => t.strs(c),
+        })
+        .collect::<Result<_>>()?;
+    // (scheme, point) → run seed → episode → [returned, final].
+    type Runs = BTreeMap<u64, BTreeMap<u64, [f64; 2]>>;
+    let mut cells: BTreeMap<(String, Vec<String>), Runs> = BTreeMap::new();
+    for i in 0..t.height() {
+        let slot = match policy[i].as_str() {
+            "returned" => 0,
+            "final" => 1,
+            other => return Err(t.err(format!("unknown {POLICY} `{other}`"))),
+        };
+        let point = cols.iter().map(|c| c[i].clone()).collect();
+        cells
+            .entry((schemes[i].clone(), point))
+            .or_default()
+            .entry(seeds[i].to_bits())
+            .or_default()
+            .entry(episode[i].to_bits())
+            .or_insert([f64::NAN; 2])[slot] = aoi[i];
+    }
+    if cells.is_empty() {
+        return Err(t.err("no held-out judgements"));
+    }
+    let mut out = format!(
+        "| scheme | {} | runs | held-out AoI, returned policy | held-out AoI, final policy | final − returned | runs whose final policy did better |\n|---|{}---|---|---|---|---|\n",
+        params.join(" | "),
+        "---|".repeat(params.len())
+    );
+    for s in t.shown()? {
+        for ((_, point), runs) in cells.iter().filter(|((n, _), _)| n == s.name()) {
+            // Per run: its mean returned and final AoI and its per-episode differences.
+            let mut per_run = Vec::new();
+            for episodes in runs.values() {
+                if let Some(e) = episodes.values().find(|v| v.iter().any(|x| x.is_nan())) {
+                    return Err(t.err(format!("an episode with one policy only: {e:?}")));
+                }
+                let col = |k: usize| episodes.values().map(|v| v[k]).collect::<Vec<f64>>();
+                let diffs: Vec<f64> = episodes.values().map(|v| v[1] - v[0]).collect();
+                per_run.push((mean(&col(0)), mean(&col(1)), diffs));
+            }
+            let run_diffs: Vec<f64> = per_run.iter().map(|r| mean(&r.2)).collect();
+            let ci = if per_run.len() > 1 {
+                ci95_half_width(&run_diffs)
+            } else {
+                ci95_half_width(&per_run[0].2)
+            };
+            let better = run_diffs.iter().filter(|d| **d < 0.0).count();
+            out.push_str(&format!(
+                "| {} | {} | {} | {:.3} | {:.3} | {:+.3} ± {ci:.3} | {better} of {} |\n",
+                s.label(),
+                point.join(" | "),
+                per_run.len(),
+                mean(&per_run.iter().map(|r| r.0).collect::<Vec<_>>()),
+                mean(&per_run.iter().map(|r| r.1).collect::<Vec<_>>()),
+                mean(&run_diffs),
+                per_run.len()
+            ));
+        }
+    }
+    Ok(out)
+}
+
 /// The kinds of model uncertainty of the `mismatch` sweep: (column, axis title, the column's
 /// value in the paper's model), in panel order (docs/MODEL.md, "Model uncertainty").
 pub const MISMATCH_AXES: [(&str, &str, &str); 3] = [

@@ -23,6 +23,22 @@ pub mod eval {
     pub const EPISODE_RETURN: &str = "episode_return";
 }
 
+/// Held-out judgements of trainings: the evaluation table's columns and which policy.
+pub mod holdout {
+    use uav_isac_rl::agents::policy::PolicyFile;
+
+    /// `returned` (the policy the training returned: keep-best's) or `final`.
+    pub const POLICY: &str = "policy";
+
+    /// The `policy` column's value for `which`.
+    pub fn policy_name(which: PolicyFile) -> &'static str {
+        match which {
+            PolicyFile::Returned => "returned",
+            PolicyFile::Final => "final",
+        }
+    }
+}
+
 /// Training curves: one row per training episode (the curve columns read by figures).
 pub mod curve {
     pub const EPISODE: &str = "episode";

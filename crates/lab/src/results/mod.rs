@@ -23,14 +23,17 @@ pub enum SweepTable {
     Traces,
     /// Snapshots: topology and EIRP at one slot.
     Snapshots,
+    /// Held-out judgements: one row per training, policy and held-out episode.
+    Holdout,
 }
 
 impl SweepTable {
-    pub const ALL: [SweepTable; 4] = [
+    pub const ALL: [SweepTable; 5] = [
         SweepTable::Eval,
         SweepTable::Curves,
         SweepTable::Traces,
         SweepTable::Snapshots,
+        SweepTable::Holdout,
     ];
 
     pub fn suffix(self) -> &'static str {
@@ -39,6 +42,7 @@ impl SweepTable {
             SweepTable::Curves => "_curves.parquet",
             SweepTable::Traces => "_traces.parquet",
             SweepTable::Snapshots => "_snapshots.parquet",
+            SweepTable::Holdout => "_holdout.parquet",
         }
     }
 

@@ -126,7 +126,8 @@ fn annotate(
             ],
         ),
     ];
-    if job.spec.kind != JobKind::Eval {
+    // Evaluation frames carry their scheme already.
+    if !matches!(job.spec.kind, JobKind::Eval | JobKind::Holdout) {
         cols.push(Column::new(
             columns::SCHEME.into(),
             vec![job.spec.scheme.as_str(); h],
@@ -170,6 +171,7 @@ pub fn collect(exp: &Expanded, layout: &Layout) -> Result<Collected> {
             SweepTable::Curves => JobKind::Train,
             SweepTable::Traces => JobKind::Trace,
             SweepTable::Snapshots => JobKind::Snapshot,
+            SweepTable::Holdout => JobKind::Holdout,
         };
         let mut merged: Option<DataFrame> = None;
         let mut any = false;

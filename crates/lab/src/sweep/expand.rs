@@ -256,6 +256,18 @@ impl SweepFile {
                         depends_on: depends_on.clone(),
                     });
                     push(eval, &point, &mut jobs);
+                    if let (Some(n), Some(dep)) = (self.holdout_episodes, &depends_on) {
+                        let holdout = Job::new(JobSpec {
+                            kind: JobKind::Holdout,
+                            scheme: scheme.clone(),
+                            params: params.clone(),
+                            seed: seed.unwrap_or(0),
+                            episodes: n,
+                            learner: None,
+                            depends_on: Some(dep.clone()),
+                        });
+                        push(holdout, &point, &mut jobs);
+                    }
                     // The lower bound has an evaluation only: nothing acts, so no trajectory.
                     let trace_seeds: &[u64] = if parsed.is_bound() {
                         &[]

@@ -4,16 +4,17 @@
 
 use std::path::PathBuf;
 
-use polars::prelude::DataFrame;
+use polars::prelude::{Column, DataFrame};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::error::{Error, Result};
 use crate::eval::{episodes_frame, Actor};
-use crate::results::columns::curve;
+use crate::results::columns::{curve, holdout};
 use crate::results::{crate_version, meta};
 use crate::runs::{curve_frame, train_to_dir, CheckpointOptions};
 use crate::schemes::Scheme;
+use uav_isac_rl::agents::policy::PolicyFile;
 use uav_isac_rl::agents::{Algo, AlgoConfig};
 use uav_isac_sim::params::SystemParams;
 
@@ -28,6 +29,9 @@ pub enum JobKind {
     Trace,
     /// Topology and EIRP footprint at slot `episodes` of evaluation episode `seed`.
     Snapshot,
+    /// A training's returned and final policies on `episodes` held-out validation episodes;
+    /// result: one row per policy (column `policy`) and episode.
+    Holdout,
 }
 
 impl JobKind {
@@ -38,6 +42,7 @@ impl JobKind {
             JobKind::Eval => "eval",
             JobKind::Trace => "trace",
             JobKind::Snapshot => "snapshot",
+            JobKind::Holdout => "holdout",
         }
     }
 }
@@ -203,6 +208,24 @@ pub fn run_job(
             progress(spec.episodes, spec.episodes);
             episodes_frame(&spec.scheme, &stats)?
         }
+        JobKind::Holdout => {
+            let seeds = uav_isac_rl::agents::validation::holdout_seeds(spec.episodes);
+            let mut frames = Vec::new();
+            for which in [PolicyFile::Returned, PolicyFile::Final] {
+                let actor = actor_of_file(spec, layout, which)?;
+                let stats = single_threaded(|| actor.evaluate_on(&spec.params, &seeds))??;
+                let mut df = episodes_frame(&spec.scheme, &stats)?;
+                let name = holdout::policy_name(which);
+                df.with_column(Column::new(holdout::POLICY.into(), vec![name; df.height()]))
+                    .map_err(|e| Error::table("<holdout>", e))?;
+                frames.push(df);
+            }
+            progress(spec.episodes, spec.episodes);
+            let mut df = frames.remove(0);
+            df.vstack_mut(&frames[0])
+                .map_err(|e| Error::table("<holdout>", e))?;
+            df
+        }
         JobKind::Trace => {
             let mut policy = actor_for(spec, layout)?.make()?;
             let df = crate::trace::trace_episode(&spec.params, policy.as_mut(), spec.seed)?;
@@ -242,6 +265,11 @@ pub fn write_result(job: &Job, layout: &Layout, df: &mut DataFrame, cost_s: f64)
 
 /// A job's actor: a baseline, or the trained actor of the job it depends on.
 fn actor_for(spec: &JobSpec, layout: &Layout) -> Result<Actor> {
+    actor_of_file(spec, layout, PolicyFile::Returned)
+}
+
+/// As [`actor_for`], with the training's policy file `which`.
+fn actor_of_file(spec: &JobSpec, layout: &Layout, which: PolicyFile) -> Result<Actor> {
     let scheme: Scheme = spec.scheme.parse()?;
     let dir = match (scheme.is_learned(), &spec.depends_on) {
         (true, Some(dep)) => Some(layout.run_dir(dep)),
@@ -254,7 +282,7 @@ fn actor_for(spec: &JobSpec, layout: &Layout) -> Result<Actor> {
         }
         (false, _) => None,
     };
-    Actor::load(scheme, dir.as_deref())
+    Actor::load_file(scheme, dir.as_deref(), which)
 }
 
 /// Runs `f` on a fresh one-thread pool: a job is single-threaded whatever pool it is run from.

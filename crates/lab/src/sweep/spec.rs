@@ -47,6 +47,12 @@ pub struct SweepFile {
     /// Also write the topology and EIRP footprint of this slot (0-based) of each trace seed.
     #[serde(default)]
     pub snapshot_slot: Option<usize>,
+    /// Also judge every training's two policies, the one it returned (keep-best's) and the
+    /// final one, on this many held-out validation episodes at each point it is evaluated at
+    /// (a `holdout` job per training and point; `<name>_holdout.parquet`). Absent: no such
+    /// jobs, and the file's recorded form is as before the key existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub holdout_episodes: Option<usize>,
     /// Profiles added to (or replacing) the built-in smoke, quick and paper.
     #[serde(default)]
     pub profiles: BTreeMap<String, Profile>,
@@ -82,7 +88,8 @@ fn default_seeds() -> Vec<u64> {
 
 /// The top-level keys of a sweep file besides the learners' sections.
 const SWEEP_FILE_FIELDS: &str = "name, description, base, axes, paired, schemes, seeds, \
-                                 trace_seeds, snapshot_slot, profiles, train_at";
+                                 trace_seeds, snapshot_slot, holdout_episodes, profiles, \
+                                 train_at";
 
 /// The learners' sections of a sweep file: each registered learner's hyperparameter overrides
 /// under its name. Written in registry order, the built-in learners' always (the form of every
@@ -257,6 +264,9 @@ impl SweepFile {
         }
         if self.seeds.is_empty() {
             return bad("seeds", "empty list".into());
+        }
+        if let Some(n) = self.holdout_episodes.filter(|n| !(1..=100_000).contains(n)) {
+            return bad("holdout_episodes", format!("{n}: valid range 1..=100000"));
         }
         for (name, values) in &self.axes {
             if values.is_empty() {
