@@ -29,9 +29,15 @@ struct Panel {
 #[derive(Debug, Clone, Copy)]
 pub enum Output {
     /// Every slot, as a GIF at this many frames per second.
-    Gif { fps: u32 },
+    Gif {
+        /// Frames per second.
+        fps: u32,
+    },
     /// The state after this many slots, as one PNG.
-    Still { slot: usize },
+    Still {
+        /// Slots played before the frame.
+        slot: usize,
+    },
 }
 
 /// Writes episode `seed` of each `(scheme, actor)` at `params` to `out`; returns the number of

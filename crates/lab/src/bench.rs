@@ -54,8 +54,11 @@ fn median_rate(runs: usize, mut f: impl FnMut() -> Result<f64>) -> Result<f64> {
 /// products in `precision`, timed `runs` times (the median is reported).
 #[derive(Debug, Clone, Copy)]
 pub struct Workload {
+    /// Hidden width of each of the two layers.
     pub hidden: usize,
+    /// Precision of the matrix products.
     pub precision: Precision,
+    /// Timed runs (the median is reported).
     pub runs: usize,
 }
 

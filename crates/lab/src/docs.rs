@@ -39,6 +39,7 @@ use crate::learn_bench::{baseline_level, budget_table, point_labels, read_points
 /// The opening marker's prefix and suffix, and the closing marker.
 pub const BEGIN: &str = "<!-- table: ";
 const BEGIN_END: &str = " -->";
+/// The line that ends a generated table.
 pub const END: &str = "<!-- /table -->";
 
 /// Evaluation episodes behind the baselines' levels in `learn` tables (seeds 100…199).

@@ -17,16 +17,34 @@ pub enum Error {
     Rl(#[from] RlError),
     /// A Parquet/DataFrame failure on a named file (or `<what>` for a table being built).
     #[error("{path}: {message}")]
-    Table { path: PathBuf, message: String },
+    Table {
+        /// The file (or `<what>` for a table being built).
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// A figure that cannot be drawn.
     #[error("figure {figure}: drawing failed: {message}")]
-    Plot { figure: String, message: String },
+    Plot {
+        /// The figure's name.
+        figure: String,
+        /// The drawing backend's error.
+        message: String,
+    },
     /// A thread pool that cannot be built.
     #[error("thread pool: {message}")]
-    Pool { message: String },
+    Pool {
+        /// Why it could not be built.
+        message: String,
+    },
     /// A generated-table marker in a Markdown file that cannot be used (`FILE:LINE`).
     #[error("{location}: {message}")]
-    DocTable { location: String, message: String },
+    DocTable {
+        /// `FILE:LINE` of the marker.
+        location: String,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// The experiment layer's result type.

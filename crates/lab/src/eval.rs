@@ -59,11 +59,15 @@ pub fn episodes_frame(scheme: &str, stats: &[EpisodeStats]) -> Result<DataFrame>
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum Actor {
+    /// A baseline: the scheme makes its own policy.
     Baseline(Scheme),
+    /// A trained policy of a run directory.
     Learned {
+        /// The deterministic policy.
         policy: LearnedPolicy,
         /// The run directory and the parameters it was trained at.
         dir: PathBuf,
+        /// The parameters it trained at.
         trained: Box<SystemParams>,
     },
 }

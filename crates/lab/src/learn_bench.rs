@@ -27,7 +27,9 @@ use uav_isac_sim::stats::{ci95_half_width, mean};
 pub struct LearnPoint {
     /// The grid point's label (e.g. `default`, `sigma_req_m=0.1`).
     pub point: String,
+    /// The run's training seed.
     pub train_seed: u64,
+    /// Training episodes done at this validation point.
     pub episode: usize,
     /// Core-seconds of training (validation included) at this point.
     pub cpu_s: f64,
@@ -40,7 +42,9 @@ pub struct LearnPoint {
 /// A grid point to benchmark: a label and its system parameters.
 #[derive(Debug, Clone)]
 pub struct BenchPoint {
+    /// The point's label (`default`, `name=value,...`).
     pub label: String,
+    /// Its system parameters.
     pub params: SystemParams,
 }
 

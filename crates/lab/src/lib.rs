@@ -3,6 +3,10 @@
 //! contract ([`results`]), the sweep orchestrator ([`sweep`]), the paper's [`figures`], the
 //! generated tables of the docs ([`docs`]) and the benchmarks ([`bench`], [`learn_bench`]).
 
+// Every public item is documented (clippy -D warnings in `make test` makes a missing doc an
+// error).
+#![warn(missing_docs)]
+
 pub mod animate;
 pub mod bench;
 pub mod docs;

@@ -15,13 +15,28 @@ pub enum Error {
     Sim(#[from] SimError),
     /// A tensor (safetensors) that cannot be written, read or used.
     #[error("{path}: {message}")]
-    Tensor { path: PathBuf, message: String },
+    Tensor {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// A training checkpoint that cannot be written, read or used for this run.
     #[error("checkpoint {path}: {message}")]
-    Checkpoint { path: PathBuf, message: String },
+    Checkpoint {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// Training stopped on request (SIGTERM, SIGUSR1, SIGINT) after saving a checkpoint.
     #[error("interrupted after episode {episode}; state saved in {checkpoint} (run the same command again to resume)")]
-    Interrupted { checkpoint: PathBuf, episode: usize },
+    Interrupted {
+        /// Where the state was saved.
+        checkpoint: PathBuf,
+        /// Finished episodes at the stop.
+        episode: usize,
+    },
 }
 
 /// The learning layer's result type.

@@ -3,6 +3,10 @@
 //! AMX tiles), [`agents`] SAC (Algorithm 1) and A2C under one training driver, their
 //! checkpoints and their policies on disk.
 
+// Every public item is documented (clippy -D warnings in `make test` makes a missing doc an
+// error).
+#![warn(missing_docs)]
+
 pub mod agents;
 pub mod error;
 pub mod nn;

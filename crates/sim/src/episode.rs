@@ -21,6 +21,7 @@ pub fn eval_seeds(episodes: usize) -> Vec<u64> {
 /// What one episode yields for the result tables.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EpisodeStats {
+    /// The episode's seed.
     pub seed: u64,
     /// Δ̄, the time-averaged AoI over users and slots.
     pub mean_aoi: f64,

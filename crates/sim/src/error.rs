@@ -13,33 +13,57 @@ pub enum Error {
     /// A parameter is outside its valid range or inconsistent with another one.
     #[error("invalid parameter `{name}` = {value}: {reason}")]
     InvalidParam {
+        /// The parameter (or `section.key`).
         name: String,
+        /// The value given, as text.
         value: String,
+        /// Why it is invalid, with the valid range.
         reason: String,
     },
     /// A `--set` name or YAML key that no parameter has (`hint`: " (did you mean …?)" when a
     /// valid name is close).
     #[error("unknown parameter `{name}`{hint}; valid names: {valid}")]
     UnknownParam {
+        /// The name given.
         name: String,
+        /// " (did you mean …?)", or empty.
         hint: String,
+        /// The valid names, comma separated.
         valid: String,
     },
     /// A YAML document that does not parse or does not match the expected shape.
     #[error("{path}: {message}")]
-    Yaml { path: String, message: String },
+    Yaml {
+        /// The file (`FILE:LINE` when the line is known) or the document's origin.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
     /// An I/O failure on a named file. The OS error is part of the message (not a separate
     /// cause), so a printed cause chain says it once.
     #[error("{path}: {err}")]
-    Io { path: PathBuf, err: std::io::Error },
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        err: std::io::Error,
+    },
     /// A non-finite value appeared where a finite one is required.
     #[error("non-finite {quantity} at {location}")]
-    NonFinite { quantity: String, location: String },
+    NonFinite {
+        /// What was not finite (a loss, a gradient, a parameter, an action).
+        quantity: String,
+        /// Where: an update, an environment step, a file.
+        location: String,
+    },
     /// An action or observation buffer of the wrong length.
     #[error("{what}: expected length {expected}, got {got}")]
     Shape {
+        /// The buffer.
         what: &'static str,
+        /// The length it must have.
         expected: usize,
+        /// The length it had.
         got: usize,
     },
 }
@@ -48,6 +72,7 @@ pub enum Error {
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
+    /// A parameter `name` whose `value` is invalid for `reason`.
     pub fn param(name: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
         Error::InvalidParam {
             name: name.to_string(),
@@ -76,6 +101,7 @@ impl Error {
         }
     }
 
+    /// An I/O failure on the file `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),

@@ -7,6 +7,10 @@
 //! [`baselines::Policy`] trait, and [`episode`] one evaluation episode of a policy. Modelling
 //! choices where the paper is silent are in docs/MODEL.md.
 
+// Every public item is documented (clippy -D warnings in `make test` makes a missing doc an
+// error).
+#![warn(missing_docs)]
+
 pub mod baselines;
 pub mod beamforming;
 pub mod bound;

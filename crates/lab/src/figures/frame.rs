@@ -29,12 +29,15 @@ const TEXT: f64 = 0.3;
 /// far (the renderer keeps it across slots).
 #[derive(Debug, Clone)]
 pub struct FrameRenderer {
+    /// The scheme's label, in the frame's corner.
     pub label: String,
+    /// The scheme's colour, for the UAV and its path.
     pub color: RGBColor,
     trail: Vec<Xy>,
 }
 
 impl FrameRenderer {
+    /// A renderer labelled `label`, drawing in `color`.
     pub fn new(label: impl Into<String>, color: RGBColor) -> Self {
         FrameRenderer {
             label: label.into(),

@@ -15,9 +15,13 @@ use crate::error::{Error, Result};
 /// A figure: its file stem, the paper figure it reproduces, the sweep that feeds it, and the
 /// function that draws it (so a registered figure cannot lack one).
 pub struct FigureDef {
+    /// The figure's file name (without extension).
     pub name: &'static str,
+    /// The paper's figure it reproduces (or `ours`).
     pub paper: &'static str,
+    /// The sweep whose tables it reads.
     pub sweep: &'static str,
+    /// Draws it from the tables into the output directory.
     pub render: plots::Render,
 }
 
@@ -101,7 +105,9 @@ pub const FIGURES: &[FigureDef] = &[
 /// the reason (a missing table names the sweep that produces it).
 #[derive(Debug, Default)]
 pub struct Rendered {
+    /// Files written.
     pub written: Vec<PathBuf>,
+    /// Figures not drawn, with why.
     pub skipped: Vec<(&'static str, Error)>,
 }
 

@@ -164,9 +164,11 @@ fn scheme_series(shown: &[Shown], data: &SchemeSeries) -> Vec<Series> {
         .collect()
 }
 
+/// Average AoI against Γ_th (Fig. aoi_vs_gamma_th).
 pub fn aoi_vs_gamma_th(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     aoi_vs(fig, results, out, "gamma_th_db", "SINR threshold Γ_th (dB)")
 }
+/// Average AoI against σ_req (Fig. aoi_vs_sigma_req).
 pub fn aoi_vs_sigma_req(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     aoi_vs(
         fig,
@@ -176,9 +178,11 @@ pub fn aoi_vs_sigma_req(fig: &FigureDef, results: &Path, out: &Path) -> Result<V
         "Position accuracy threshold σ_req (m)",
     )
 }
+/// Average AoI against the UPA size M (Fig. aoi_vs_upa).
 pub fn aoi_vs_upa(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     aoi_vs(fig, results, out, "mx", "UPA size M_x = M_y")
 }
+/// Average AoI against the number of users K (Fig. aoi_vs_users).
 pub fn aoi_vs_users(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     aoi_vs(fig, results, out, "k_users", "Number of users K")
 }
@@ -318,11 +322,13 @@ fn training(
     both!(out, fig.name, |root| draw_curves(root, &curves))
 }
 
+/// Training curves of the Γ_th sweep.
 pub fn training_gamma_th(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     training(fig, results, out, "gamma_th_db", |v| {
         format!("Γ_th = {v} dB")
     })
 }
+/// Training curves of the UPA sweep.
 pub fn training_upa(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     training(fig, results, out, "mx", |v| format!("{v}×{v}"))
 }
@@ -357,6 +363,7 @@ fn sac_traces(fig: &FigureDef, results: &Path) -> Result<SacTraces> {
     })
 }
 
+/// UAV and target trajectories of one episode per scheme.
 pub fn trajectories(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     register_font();
     let SacTraces {
@@ -445,6 +452,7 @@ pub fn snr_sinr_vs_sigma_req(fig: &FigureDef, results: &Path, out: &Path) -> Res
     both!(out, fig.name, |root| draw_snr_sinr(root, &rows))
 }
 
+/// Topology and EIRP footprint at one slot per scheme.
 pub fn snapshots(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     register_font();
     let t = Table::sweep(results, SweepTable::Snapshots, fig.sweep)?;

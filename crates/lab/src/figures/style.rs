@@ -9,6 +9,7 @@ use crate::schemes::{Scheme, Shown};
 pub const SIZE_PX: (u32, u32) = (2100, 1560);
 /// 8 pt at 600 dpi.
 pub const FONT_PX: f64 = 67.0;
+/// The font family of every figure.
 pub const FONT: &str = "serif";
 static FONT_BYTES: &[u8] = include_bytes!("../../../../assets/fonts/DejaVuSerif.ttf");
 
@@ -25,18 +26,26 @@ pub fn register_font() {
 /// Marker shapes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Marker {
+    /// A filled circle.
     Circle,
+    /// A filled square.
     Square,
+    /// A triangle pointing up.
     Triangle,
+    /// A triangle pointing down.
     TriangleDown,
+    /// A diamond.
     Diamond,
+    /// A cross.
     Cross,
 }
 
 /// How one scheme is drawn.
 #[derive(Debug, Clone, Copy)]
 pub struct SchemeStyle {
+    /// The scheme's colour.
     pub color: RGBColor,
+    /// The scheme's marker.
     pub marker: Marker,
     /// Dash length and gap in px (0 = solid).
     pub dash: (u32, u32),
@@ -112,6 +121,7 @@ pub fn series_color(i: usize) -> RGBColor {
     C[i % C.len()]
 }
 
+/// The figures' font at `scale` × the base size.
 pub fn font(scale: f64) -> TextStyle<'static> {
     (FONT, FONT_PX * scale).into_font().color(&BLACK)
 }

@@ -28,6 +28,7 @@ pub enum SweepTable {
 }
 
 impl SweepTable {
+    /// Every table, in the order `collect` writes them.
     pub const ALL: [SweepTable; 5] = [
         SweepTable::Eval,
         SweepTable::Curves,
@@ -36,6 +37,7 @@ impl SweepTable {
         SweepTable::Holdout,
     ];
 
+    /// What follows the sweep's name in the table's file name.
     pub fn suffix(self) -> &'static str {
         match self {
             SweepTable::Eval => ".parquet",
@@ -65,12 +67,14 @@ pub mod meta {
     pub const GIT_COMMIT: &str = "git_commit";
     /// Merged tables: the sweep's name and its specification (YAML).
     pub const SWEEP: &str = "sweep";
+    /// Merged tables: the sweep's specification (YAML).
     pub const SWEEP_SPEC: &str = "sweep_spec";
     /// Merged tables: the budget profile their jobs ran at (`quick` for the committed record;
     /// figures drawn from another profile say which in a corner).
     pub const PROFILE: &str = "profile";
     /// A job's result: its id and canonical specification (YAML).
     pub const JOB_ID: &str = "job_id";
+    /// A job's result: its canonical specification (YAML).
     pub const JOB_SPEC: &str = "job_spec";
     /// A job's result: the seconds of one core its run took (a training: its wall time over
     /// every resume, validations included; other jobs: the wall time of their one thread).

@@ -10,7 +10,9 @@ use crate::error::{Error, Result};
 
 /// A loaded table and where it came from (for error messages).
 pub struct Table {
+    /// The rows.
     pub df: DataFrame,
+    /// The file they were read from.
     pub path: PathBuf,
 }
 
@@ -142,6 +144,7 @@ impl Table {
         super::parquet::read_parquet_metadata(&self.path, key)
     }
 
+    /// Number of rows.
     pub fn height(&self) -> usize {
         self.df.height()
     }

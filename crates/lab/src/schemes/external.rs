@@ -31,7 +31,9 @@ pub struct Declaration {
 pub struct ExternalScheme {
     /// Name in job specifications and tables (`ppo-mine`).
     pub name: String,
+    /// Label in legends and tables.
     pub label: String,
+    /// The sweeps it was evaluated on.
     pub sweeps: Vec<String>,
 }
 

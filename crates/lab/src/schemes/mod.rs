@@ -37,6 +37,7 @@ pub struct SchemeDef {
     pub name: &'static str,
     /// Label in legends and tables.
     pub label: &'static str,
+    /// What acts for it: a baseline, a learner or the bound.
     pub acts: Acts,
 }
 
@@ -125,9 +126,11 @@ impl Scheme {
     fn def(self) -> &'static SchemeDef {
         &REGISTRY[self.0]
     }
+    /// Its name in job specifications and tables.
     pub fn name(self) -> &'static str {
         self.def().name
     }
+    /// Its label in legends and tables.
     pub fn label(self) -> &'static str {
         self.def().label
     }
@@ -142,6 +145,7 @@ impl Scheme {
     pub fn is_bound(self) -> bool {
         matches!(self.def().acts, Acts::Bound)
     }
+    /// Whether it trains (a learner's scheme).
     pub fn is_learned(self) -> bool {
         self.algo().is_some()
     }
@@ -187,17 +191,21 @@ impl Scheme {
 /// results directory declares (the `usize` is its place among them, for its automatic style).
 #[derive(Clone, Debug)]
 pub enum Shown {
+    /// A scheme of the registry.
     Registered(Scheme),
+    /// A declared external scheme and its place among them.
     External(external::ExternalScheme, usize),
 }
 
 impl Shown {
+    /// Its name in tables.
     pub fn name(&self) -> &str {
         match self {
             Shown::Registered(s) => s.name(),
             Shown::External(e, _) => &e.name,
         }
     }
+    /// Its label in legends and tables.
     pub fn label(&self) -> &str {
         match self {
             Shown::Registered(s) => s.label(),

@@ -18,6 +18,7 @@ use uav_isac_sim::yaml::Value;
 /// Paths written and jobs not (yet) done.
 #[derive(Debug, Clone, Default)]
 pub struct Collected {
+    /// Tables written.
     pub written: Vec<PathBuf>,
     /// Tables that already held what the merge gives (left untouched).
     pub unchanged: Vec<PathBuf>,
@@ -25,6 +26,7 @@ pub struct Collected {
     /// files are absent here (with how many such jobs): a merge never loses what it cannot
     /// rebuild.
     pub kept: Vec<(PathBuf, usize)>,
+    /// Jobs of the sweep that are not done.
     pub missing: usize,
 }
 

@@ -21,6 +21,7 @@ use super::progress::Reporter;
 use crate::error::{Error, Result};
 use crate::runs::CheckpointOptions;
 
+/// How a sweep runs: workers, reruns, its shard, progress and checkpoints.
 #[derive(Debug, Clone)]
 pub struct ExecOptions {
     /// Worker threads (each job runs single-threaded on one).
@@ -29,6 +30,7 @@ pub struct ExecOptions {
     pub force: bool,
     /// `Some((i, n))`: run only the i-th of n disjoint slices.
     pub shard: Option<(usize, usize)>,
+    /// Progress bars or plain lines.
     pub progress: ProgressMode,
     /// Without bars, a plain progress line this often (zero: none).
     pub progress_every: std::time::Duration,
@@ -39,7 +41,9 @@ pub struct ExecOptions {
 /// What a sweep run did.
 #[derive(Debug, Clone, Default)]
 pub struct Summary {
+    /// Jobs this run finished.
     pub ran: Vec<String>,
+    /// Jobs that were done before it started.
     pub already_done: usize,
     /// (job id, label, message)
     pub failed: Vec<(String, String, String)>,
@@ -51,6 +55,7 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// Whether every job it was given is done.
     pub fn ok(&self) -> bool {
         self.failed.is_empty() && self.claimed_elsewhere.is_empty() && self.interrupted.is_empty()
     }

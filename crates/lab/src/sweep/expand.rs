@@ -19,12 +19,15 @@ pub type Point = Vec<(String, Value)>;
 /// The sweep expanded: its jobs and, per evaluation or trace job, the grid point.
 #[derive(Debug, Clone)]
 pub struct Expanded {
+    /// The sweep's name.
     pub name: String,
+    /// Its jobs, in the order their ids are made.
     pub jobs: Vec<Job>,
     /// Swept parameter names (table columns), in order.
     pub swept: Vec<String>,
     /// Grid point of every job id.
     pub points: BTreeMap<String, Point>,
+    /// The sweep file as resolved (YAML), recorded in the merged tables.
     pub spec_yaml: String,
     /// The profile the jobs were expanded at.
     pub profile: String,

@@ -18,6 +18,7 @@ use uav_isac_rl::agents::policy::PolicyFile;
 use uav_isac_rl::agents::{Algo, AlgoConfig};
 use uav_isac_sim::params::SystemParams;
 
+/// What a job does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum JobKind {
@@ -51,8 +52,11 @@ impl JobKind {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(into = "JobSpecForm")]
 pub struct JobSpec {
+    /// What it does.
     pub kind: JobKind,
+    /// The scheme it trains, evaluates or traces.
     pub scheme: String,
+    /// The system parameters it runs at.
     pub params: SystemParams,
     /// Train: the run seed. Eval: the training seed of a learned scheme (0 for baselines).
     /// Trace: the evaluation episode seed.
@@ -98,11 +102,14 @@ impl From<JobSpec> for JobSpecForm {
 /// A job with its id.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Job {
+    /// The first 16 hex digits of the SHA-256 of its canonical specification.
     pub id: String,
+    /// Its specification.
     pub spec: JobSpec,
 }
 
 impl Job {
+    /// The job of `spec`, its id computed.
     pub fn new(spec: JobSpec) -> Self {
         let canonical = uav_isac_sim::yaml::to_string(&spec);
         let digest = Sha256::digest(canonical.as_bytes());
@@ -128,10 +135,12 @@ impl Job {
 /// The results directory's layout.
 #[derive(Debug, Clone)]
 pub struct Layout {
+    /// The results directory.
     pub root: PathBuf,
 }
 
 impl Layout {
+    /// The layout of the results directory `root`.
     pub fn new(root: impl Into<PathBuf>) -> Self {
         Layout { root: root.into() }
     }
@@ -143,12 +152,15 @@ impl Layout {
     pub fn run_dir(&self, id: &str) -> PathBuf {
         self.root.join("runs").join(id)
     }
+    /// A failed job's record (`failed/<id>.txt`).
     pub fn failed(&self, id: &str) -> PathBuf {
         self.root.join("failed").join(format!("{id}.txt"))
     }
+    /// A running job's claim (`claims/<id>.claim`).
     pub fn claim(&self, id: &str) -> PathBuf {
         self.root.join("claims").join(format!("{id}.claim"))
     }
+    /// Whether job `id` is done (its result exists).
     pub fn is_done(&self, id: &str) -> bool {
         self.result(id).exists()
     }

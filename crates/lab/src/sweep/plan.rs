@@ -12,11 +12,15 @@ use crate::results::parquet::read_parquet_key_values;
 /// The jobs of a sweep by status, with the estimated cost of the pending ones.
 #[derive(Debug, Clone, Default)]
 pub struct Plan {
+    /// Jobs in all.
     pub total: usize,
+    /// Jobs done.
     pub done: usize,
     /// Pending jobs whose last attempt failed (`failed/<id>.txt`).
     pub failed: usize,
+    /// Jobs not done.
     pub pending: usize,
+    /// Trainings among them.
     pub pending_trainings: usize,
     /// Estimated core-seconds of each pending job (a job with no finished like it gets the
     /// median estimate of its kind, else one second).

@@ -19,6 +19,7 @@ use crate::error::{Error, Result};
 pub enum ProgressMode {
     /// Bars when stderr is a terminal, plain log lines otherwise.
     Auto,
+    /// Bars always (drawn to stderr).
     Always,
     /// Plain log lines only.
     Never,

@@ -22,6 +22,7 @@ pub const EXIT_INTERRUPTED: i32 = 75;
 /// The sbatch settings of a submission.
 #[derive(Debug, Clone)]
 pub struct SlurmOptions {
+    /// Partition to submit to (`--partition`).
     pub partition: Option<String>,
     /// Account to charge (`--account`), when the cluster asks for one.
     pub account: Option<String>,
@@ -77,6 +78,7 @@ pub fn parse_time(s: &str) -> Result<String> {
 }
 
 impl SlurmOptions {
+    /// Checks each value; errors name the option.
     pub fn validate(&self) -> Result<()> {
         parse_time(&self.time)?;
         for (key, v) in [("partition", &self.partition), ("account", &self.account)] {
@@ -129,22 +131,28 @@ impl SlurmOptions {
 pub struct SlurmPlan {
     /// `RESULTS/slurm/<sweep>/`.
     pub dir: PathBuf,
+    /// The job array's sbatch script.
     pub array_script: String,
+    /// The merge step's sbatch script (after the array).
     pub collect_script: String,
     /// Shard indices with jobs left (the array's task ids).
     pub tasks: Vec<usize>,
+    /// Shards the sweep is split into.
     pub n_shards: usize,
     /// Jobs not done, over all shards.
     pub pending_jobs: usize,
 }
 
 impl SlurmPlan {
+    /// Where the array's script is written.
     pub fn array_path(&self) -> PathBuf {
         self.dir.join("array.sbatch")
     }
+    /// Where the merge step's script is written.
     pub fn collect_path(&self) -> PathBuf {
         self.dir.join("collect.sbatch")
     }
+    /// The tasks' log directory.
     pub fn logs(&self) -> PathBuf {
         self.dir.join("logs")
     }

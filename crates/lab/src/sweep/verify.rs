@@ -28,6 +28,7 @@ pub const UNCOMPARED_META: [&str; 3] = [meta::COST_S, meta::GIT_COMMIT, meta::TR
 /// the specifications a committed job file is rerun from.
 #[derive(Debug, Default)]
 pub struct Specs {
+    /// Every job of every sweep file at every profile, by id.
     pub jobs: BTreeMap<String, Job>,
     /// (file, profile, reason) of each expansion this machine cannot make, e.g. bf16 profiles
     /// on a CPU without AMX: their jobs cannot be rerun here.

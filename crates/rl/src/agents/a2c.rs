@@ -174,19 +174,26 @@ impl A2cConfig {
 /// One on-policy batch: n_steps × n_envs rows.
 #[derive(Debug, Clone, Default)]
 pub struct Rollout {
+    /// Rows (n_steps × n_envs).
     pub size: usize,
+    /// The observations, row-major.
     pub obs: Vec<f32>,
     /// The sampled (unclipped) actions.
     pub actions: Vec<f32>,
     /// Return targets for the value function.
     pub returns: Vec<f32>,
+    /// Advantage estimates (GAE), one per row.
     pub advantages: Vec<f32>,
 }
 
+/// An A2C agent: actor, value network, log σ, optimisers and its own RNG.
 #[derive(Debug, Clone)]
 pub struct A2c {
+    /// Its hyperparameters.
     pub cfg: A2cConfig,
+    /// Length of an observation.
     pub obs_dim: usize,
+    /// Length of an action.
     pub act_dim: usize,
     /// s ↦ μ.
     pub actor: Mlp,
@@ -207,6 +214,7 @@ pub struct A2c {
     d_v: Vec<f32>,
     /// Observation statistics when `normalize_obs`.
     pub obs_norm: Option<RunningNorm>,
+    /// Updates done so far.
     pub updates: u64,
 }
 
@@ -223,6 +231,7 @@ impl A2c {
         }
     }
 
+    /// Fresh networks for `obs_dim` → `act_dim` from `seed`; `cfg` is checked first.
     pub fn new(cfg: A2cConfig, obs_dim: usize, act_dim: usize, seed: u64) -> Result<Self> {
         cfg.validate()?;
         let mut init = ChaCha8Rng::seed_from_u64(seed);

@@ -40,6 +40,7 @@ pub trait Hyperparams:
     fn hidden(&self) -> &[usize];
     /// Periodic validation and keep-best.
     fn validation(&self) -> &Validation;
+    /// The periodic validation, to change.
     fn validation_mut(&mut self) -> &mut Validation;
     /// Applies a profile's network widths and precision (None: keep).
     fn set_profile(&mut self, hidden: Option<&[usize]>, precision: Option<Precision>);
@@ -207,6 +208,7 @@ impl Algo {
         BUILTIN.iter().chain(extra).copied().collect()
     }
 
+    /// The learner's name (`sac`, `a2c`, `rsac`, or a registered one's).
     pub fn name(self) -> &'static str {
         self.0.name()
     }
@@ -323,6 +325,7 @@ impl AlgoConfig {
         }
     }
 
+    /// The learner this configuration is of.
     pub fn algo(&self) -> Algo {
         self.algo
     }
@@ -349,10 +352,12 @@ impl AlgoConfig {
         self.algo.0.hidden(self)
     }
 
+    /// Its periodic validation and keep-best.
     pub fn validation(&self) -> &Validation {
         self.algo.0.validation(self)
     }
 
+    /// Its periodic validation and keep-best, to change.
     pub fn validation_mut(&mut self) -> &mut Validation {
         self.algo.0.validation_mut(self)
     }
@@ -468,6 +473,7 @@ pub struct TrainedAgent {
 }
 
 impl TrainedAgent {
+    /// The learner that trained the agent.
     pub fn algo(&self) -> Algo {
         self.algo
     }

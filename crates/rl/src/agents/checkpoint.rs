@@ -80,19 +80,24 @@ pub struct Checkpoint {
 }
 
 impl Checkpoint {
+    /// An empty checkpoint.
     pub fn new() -> Self {
         Self::default()
     }
 
+    /// Stores the f32 array `x` under `name`.
     pub fn put_f32(&mut self, name: &str, x: &[f32]) {
         self.arrays.insert(name.into(), Array::F32(x.to_vec()));
     }
+    /// Stores the f64 array `x` under `name`.
     pub fn put_f64(&mut self, name: &str, x: &[f64]) {
         self.arrays.insert(name.into(), Array::F64(x.to_vec()));
     }
+    /// Stores the u64 array `x` under `name`.
     pub fn put_u64s(&mut self, name: &str, x: &[u64]) {
         self.arrays.insert(name.into(), Array::U64(x.to_vec()));
     }
+    /// Stores the number `x` under `name`.
     pub fn put_u64(&mut self, name: &str, x: u64) {
         self.put_u64s(name, &[x]);
     }
@@ -132,21 +137,25 @@ impl Checkpoint {
             _ => Err(self.error(format!("array `{name}` is not f32"))),
         }
     }
+    /// The f64 array `name` (of length `len` when given), else an error naming it.
     pub fn f64(&self, name: &str, len: Option<usize>) -> Result<&[f64]> {
         match self.get(name)? {
             Array::F64(x) => self.check_len(name, x.len(), len).map(|_| &x[..]),
             _ => Err(self.error(format!("array `{name}` is not f64"))),
         }
     }
+    /// The u64 array `name` (of length `len` when given), else an error naming it.
     pub fn u64s(&self, name: &str, len: Option<usize>) -> Result<&[u64]> {
         match self.get(name)? {
             Array::U64(x) => self.check_len(name, x.len(), len).map(|_| &x[..]),
             _ => Err(self.error(format!("array `{name}` is not u64"))),
         }
     }
+    /// The number `name`, else an error naming it.
     pub fn u64(&self, name: &str) -> Result<u64> {
         Ok(self.u64s(name, Some(1))?[0])
     }
+    /// The number `name` as a count, else an error naming it.
     pub fn usize(&self, name: &str) -> Result<usize> {
         let v = self.u64(name)?;
         usize::try_from(v).map_err(|_| self.error(format!("`{name}` = {v} does not fit usize")))
@@ -213,7 +222,9 @@ impl Checkpoint {
 
 /// State that can be written into and restored from a [`Checkpoint`] under a name prefix.
 pub trait Persist {
+    /// Writes the state under names starting with `prefix`.
     fn save_to(&self, ck: &mut Checkpoint, prefix: &str);
+    /// Reads back what [`Persist::save_to`] wrote under `prefix`.
     fn load_from(&mut self, ck: &Checkpoint, prefix: &str) -> Result<()>;
 }
 

@@ -8,11 +8,15 @@ use crate::error::Result;
 /// One row of a training curve (its fields and columns: [`CURVE_FIELDS`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EpisodeRecord {
+    /// 0-based index of the episode in the run.
     pub episode: usize,
     /// Environment steps done when the episode ended.
     pub env_steps: usize,
+    /// Sum of the episode's rewards.
     pub episode_return: f64,
+    /// Steps of the episode.
     pub length: usize,
+    /// Wall-clock seconds since the run started (over every resume).
     pub wall_s: f64,
     /// Core-seconds the run's thread had spent when the episode ended (validation included).
     pub cpu_s: f64,
@@ -21,6 +25,7 @@ pub struct EpisodeRecord {
     pub eval_return: f64,
     /// Means over the updates since the previous record (NaN when there were none).
     pub updates_mean: UpdateMeans,
+    /// Updates since the previous record.
     pub updates: usize,
 }
 
@@ -118,9 +123,13 @@ pub enum CurveColumn {
 /// One field of [`EpisodeRecord`]: its name in checkpoints (`records.<name>`), how to read and
 /// write it, and its columns in the curve table (`curve.parquet`, the sweeps' `_curves`).
 pub struct CurveField {
+    /// Its name in checkpoints.
     pub name: &'static str,
+    /// Reads it from a record.
     pub get: fn(&EpisodeRecord) -> f64,
+    /// Writes it into a record.
     pub set: fn(&mut EpisodeRecord, f64),
+    /// Its columns in the curve table.
     pub columns: &'static [CurveColumn],
 }
 

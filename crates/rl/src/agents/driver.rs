@@ -60,6 +60,7 @@ pub struct Trained<A> {
     /// The deterministic policy as training ended, whatever keep-best kept (so that the final
     /// and the kept policy can be judged side by side).
     pub final_policy: LearnedPolicy,
+    /// One record per finished episode.
     pub records: Vec<EpisodeRecord>,
     /// Finished episodes at the checkpoint this run resumed from (None: a fresh start).
     pub resumed_at: Option<usize>,
@@ -91,6 +92,7 @@ pub trait Learner {
     fn save_to(&self, ck: &mut Checkpoint);
     /// Restores what [`Learner::save_to`] wrote; `episodes` is the number of finished episodes.
     fn load_from(&mut self, ck: &Checkpoint, episodes: usize) -> Result<()>;
+    /// What keep-best would keep of the learner as it is now.
     fn snapshot(&self) -> Self::Snapshot;
     /// The deterministic policy of the learner as it is now.
     fn policy(&self) -> LearnedPolicy;
@@ -218,8 +220,11 @@ impl<T: Persist + Clone> State<T> {
 
 /// The run's hooks: every finished episode, every validation point, and checkpointing.
 pub struct Hooks<'a, 'p> {
+    /// Sees every finished episode's record.
     pub on_episode: &'a mut dyn FnMut(&EpisodeRecord),
+    /// Where and how often the run checkpoints (None: never).
     pub checkpointing: Option<&'a Checkpointing>,
+    /// Sees each validation point (None: nothing does).
     pub probe: Option<&'a mut Probe<'p>>,
 }
 

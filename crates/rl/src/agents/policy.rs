@@ -22,11 +22,17 @@ use uav_isac_sim::params::SystemParams;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "RunConfigFile", into = "RunConfigFile")]
 pub struct RunConfig {
+    /// The run's seed.
     pub seed: u64,
+    /// Training episodes.
     pub episodes: usize,
+    /// Length of an observation.
     pub obs_dim: usize,
+    /// Length of an action.
     pub act_dim: usize,
+    /// The system parameters of the environment.
     pub params: SystemParams,
+    /// The learner and its hyperparameters.
     pub learner: AlgoConfig,
     /// Crate version that trained it.
     pub version: String,
@@ -102,6 +108,7 @@ impl From<RunConfig> for RunConfigFile {
 }
 
 impl RunConfig {
+    /// The learner of the run.
     pub fn algo(&self) -> Algo {
         self.learner.algo()
     }
@@ -117,6 +124,7 @@ impl RunConfig {
         .concat()
     }
 
+    /// Reads and checks `DIR/config.yaml`.
     pub fn load(dir: &Path) -> Result<Self> {
         let path = dir.join("config.yaml");
         if !path.is_file() {
@@ -232,6 +240,7 @@ pub fn check_finite_params(params: &[f32], path: &Path) -> Result<()> {
 
 /// A network that can act as a trained policy: SAC's MLP actor, R-SAC's set actor.
 pub trait ActorNet: Net + Persist {
+    /// The deterministic policy of this actor (`act_dim`: the action's length).
     fn learned_policy(&self, act_dim: usize) -> LearnedPolicy;
 }
 
@@ -257,14 +266,18 @@ impl ActorNet for SetNet {
 /// residual observation (with the planner it corrects).
 #[derive(Debug, Clone)]
 pub enum Network {
+    /// An MLP actor (SAC, A2C).
     Mlp(Mlp),
+    /// R-SAC's set actor.
     Set(SetNet),
 }
 
 /// A trained actor acting deterministically: tanh(μ) for SAC and R-SAC, clip(μ) for A2C.
 #[derive(Debug, Clone)]
 pub struct LearnedPolicy {
+    /// The learner that trained the actor (it says how a mean becomes an action).
     pub algo: Algo,
+    /// The actor's network.
     pub actor: Network,
     /// Observation mean and standard deviation when the agent normalised its inputs.
     pub obs_norm: Option<FrozenNorm>,
@@ -290,6 +303,7 @@ pub enum PolicyFile {
 }
 
 impl PolicyFile {
+    /// The file's name in a run directory.
     pub fn file_name(self) -> &'static str {
         match self {
             PolicyFile::Returned => "policy.safetensors",

@@ -9,10 +9,15 @@ use rand::Rng;
 /// A mini-batch of transitions, row-major.
 #[derive(Debug, Clone, Default)]
 pub struct Batch {
+    /// Rows.
     pub size: usize,
+    /// s, row-major.
     pub obs: Vec<f32>,
+    /// a, row-major.
     pub act: Vec<f32>,
+    /// r, one per row.
     pub reward: Vec<f32>,
+    /// s′, row-major.
     pub next_obs: Vec<f32>,
     /// 1 for a terminal s′ (no bootstrap), 0 otherwise — truncation is not terminal.
     pub done: Vec<f32>,
@@ -21,6 +26,7 @@ pub struct Batch {
 }
 
 impl Batch {
+    /// A zeroed batch of `size` rows.
     pub fn new(size: usize, obs_dim: usize, act_dim: usize) -> Self {
         Batch {
             size,
@@ -34,6 +40,7 @@ impl Batch {
     }
 }
 
+/// A ring buffer of transitions (FIFO once full), sampled uniformly.
 #[derive(Debug, Clone)]
 pub struct ReplayBuffer {
     obs_dim: usize,
@@ -50,6 +57,7 @@ pub struct ReplayBuffer {
 }
 
 impl ReplayBuffer {
+    /// An empty buffer of `capacity` transitions.
     pub fn new(capacity: usize, obs_dim: usize, act_dim: usize) -> Self {
         ReplayBuffer {
             obs_dim,
@@ -66,9 +74,11 @@ impl ReplayBuffer {
         }
     }
 
+    /// Transitions stored.
     pub fn len(&self) -> usize {
         self.len
     }
+    /// Whether nothing is stored.
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
@@ -166,6 +176,7 @@ pub struct NStep {
 }
 
 impl NStep {
+    /// An n-step window with discount `gamma`.
     pub fn new(n: usize, gamma: f64) -> Self {
         NStep {
             n: n.max(1),

@@ -271,8 +271,11 @@ struct Workspace<C> {
 /// A SAC agent: networks (MLPs, or any [`Net`]), optimisers, temperature and its own RNG.
 #[derive(Debug, Clone)]
 pub struct Sac<N: Net = Mlp> {
+    /// Its hyperparameters.
     pub cfg: SacConfig,
+    /// Length of an observation.
     pub obs_dim: usize,
+    /// Length of an action.
     pub act_dim: usize,
     /// π_θ: s ↦ [μ, log σ].
     pub actor: N,
@@ -282,6 +285,7 @@ pub struct Sac<N: Net = Mlp> {
     pub qf_target: [N; 2],
     /// log κ (optimised in log space so κ stays positive).
     pub log_temperature: f32,
+    /// The entropy the temperature steers toward.
     pub target_entropy: f32,
     actor_opt: Adam,
     qf_opt: [Adam; 2],

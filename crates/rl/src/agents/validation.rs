@@ -61,6 +61,7 @@ impl Validation {
         keep_best: false,
     };
 
+    /// Whether the run validates at all.
     pub fn enabled(&self) -> bool {
         self.every_episodes > 0
     }
@@ -123,12 +124,14 @@ pub struct CpuClock {
 }
 
 impl CpuClock {
+    /// A clock that reads `done_s` now.
     pub fn resumed_at(done_s: f64) -> Self {
         CpuClock {
             origin: thread_cpu_s() - done_s.max(0.0),
             excluded: 0.0,
         }
     }
+    /// Core-seconds counted so far.
     pub fn elapsed_s(&self) -> f64 {
         thread_cpu_s() - self.origin - self.excluded
     }

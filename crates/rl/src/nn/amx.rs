@@ -71,7 +71,9 @@ fn detect() -> Result<(), &'static str> {
 /// transpose of a row-major matrix with row stride `s` (element (r, c) at `c * s + r`).
 #[derive(Clone, Copy)]
 pub enum Layout {
+    /// Row-major, with this row stride.
     Rows(usize),
+    /// The transpose of a row-major matrix with this row stride.
     Cols(usize),
 }
 

@@ -64,7 +64,9 @@ impl CandleModel for CandleMlp {
 /// the optimisers, Polyak averaging and checkpoints).
 #[derive(Debug, Clone)]
 pub struct CandleNet<M: CandleModel> {
+    /// The candle module (shapes and forward pass).
     pub model: M,
+    /// Its parameters, in the order of the module's shapes.
     pub params: Vec<f32>,
     ranges: Vec<(Range<usize>, Vec<usize>)>,
 }

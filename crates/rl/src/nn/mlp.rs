@@ -11,6 +11,7 @@ use super::Precision;
 /// An MLP with layer sizes `sizes` = [input, hidden…, output].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mlp {
+    /// Layer sizes [input, hidden…, output].
     pub sizes: Vec<usize>,
     /// All weights and biases, layer after layer.
     pub params: Vec<f32>,
@@ -23,6 +24,7 @@ pub struct Mlp {
 /// Activations of one forward pass, kept for the backward pass; reused across calls.
 #[derive(Debug, Clone, Default)]
 pub struct MlpCache {
+    /// Rows of the last forward pass.
     pub batch: usize,
     /// acts[0] is the input, acts[l+1] the output of layer l (after ReLU for hidden layers).
     pub acts: Vec<Vec<f32>>,
@@ -79,15 +81,19 @@ impl Mlp {
         Mlp { precision, ..self }
     }
 
+    /// Number of parameters.
     pub fn n_params(&self) -> usize {
         self.params.len()
     }
+    /// Number of layers (weight matrices).
     pub fn n_layers(&self) -> usize {
         self.sizes.len() - 1
     }
+    /// Length of an input row.
     pub fn input_dim(&self) -> usize {
         self.sizes[0]
     }
+    /// Length of an output row.
     pub fn output_dim(&self) -> usize {
         *self.sizes.last().unwrap()
     }
@@ -167,9 +173,13 @@ fn layer_ranges(
 /// An MLP's layers inside a parameter buffer that may hold more than this MLP.
 #[derive(Clone, Copy)]
 pub struct Layers<'a> {
+    /// Layer sizes [input, hidden…, output].
     pub sizes: &'a [usize],
+    /// Offset of each layer's weight in `params`.
     pub offsets: &'a [usize],
+    /// The buffer holding the layers.
     pub params: &'a [f32],
+    /// Precision of the matrix products.
     pub precision: Precision,
 }
 

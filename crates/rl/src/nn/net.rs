@@ -16,7 +16,9 @@ pub trait NetCache: Default + Clone + Debug + Send {
 
 /// A differentiable network with its parameters in one flat buffer.
 pub trait Net: Clone + Debug + Send {
+    /// The activations a forward pass keeps for the backward pass.
     type Cache: NetCache;
+    /// The outputs for `batch` rows of `input` into `cache`.
     fn forward(&self, input: &[f32], batch: usize, cache: &mut Self::Cache);
     /// ∂L/∂θ accumulated into `grad_params`, ∂L/∂input written into `grad_input` (each when
     /// given) from ∂L/∂output of the last forward.
@@ -27,8 +29,11 @@ pub trait Net: Clone + Debug + Send {
         grad_params: Option<&mut [f32]>,
         grad_input: Option<&mut [f32]>,
     );
+    /// The parameters.
     fn params(&self) -> &[f32];
+    /// The parameters, to change.
     fn params_mut(&mut self) -> &mut [f32];
+    /// Number of parameters.
     fn n_params(&self) -> usize {
         self.params().len()
     }

@@ -10,12 +10,16 @@ pub const CLIP: f64 = 10.0;
 /// Running mean and variance (parallel Welford), per feature.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunningNorm {
+    /// Mean per feature.
     pub mean: Vec<f64>,
+    /// Variance per feature.
     pub var: Vec<f64>,
+    /// Samples seen (with the initial ε).
     pub count: f64,
 }
 
 impl RunningNorm {
+    /// Statistics of `dim` features before any sample.
     pub fn new(dim: usize) -> Self {
         RunningNorm {
             mean: vec![0.0; dim],
@@ -74,7 +78,9 @@ impl RunningNorm {
 /// Fixed standardisation of a trained policy's observations.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrozenNorm {
+    /// Mean per feature.
     pub mean: Vec<f32>,
+    /// Standard deviation per feature.
     pub std: Vec<f32>,
 }
 

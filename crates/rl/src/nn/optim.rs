@@ -5,16 +5,24 @@
 /// Adam (Kingma & Ba) with PyTorch's defaults β = (0.9, 0.999), ε = 1e-8, no weight decay.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Adam {
+    /// Learning rate.
     pub lr: f32,
+    /// β₁, decay of the first moment.
     pub beta1: f32,
+    /// β₂, decay of the second moment.
     pub beta2: f32,
+    /// ε of the denominator.
     pub eps: f32,
+    /// First-moment estimate per parameter.
     pub m: Vec<f32>,
+    /// Second-moment estimate per parameter.
     pub v: Vec<f32>,
+    /// Steps taken.
     pub t: u64,
 }
 
 impl Adam {
+    /// Adam for `n_params` parameters at learning rate `lr`.
     pub fn new(n_params: usize, lr: f32) -> Self {
         Adam {
             lr,
@@ -48,13 +56,18 @@ impl Adam {
 /// RMSprop: v ← α v + (1 − α) g², θ ← θ − lr g / (√v + ε).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RmsProp {
+    /// Learning rate.
     pub lr: f32,
+    /// α, decay of the squared-gradient average.
     pub alpha: f32,
+    /// ε of the denominator.
     pub eps: f32,
+    /// Squared-gradient average per parameter.
     pub v: Vec<f32>,
 }
 
 impl RmsProp {
+    /// RMSprop for `n_params` parameters.
     pub fn new(n_params: usize, lr: f32, alpha: f32, eps: f32) -> Self {
         RmsProp {
             lr,
@@ -64,6 +77,7 @@ impl RmsProp {
         }
     }
 
+    /// One step of `params` along `grads`.
     pub fn step(&mut self, params: &mut [f32], grads: &[f32]) {
         assert_eq!(params.len(), self.v.len());
         super::kernels::rmsprop_update(params, grads, &mut self.v, [self.alpha, self.lr, self.eps]);

@@ -5,15 +5,19 @@
 
 use serde::{Deserialize, Serialize};
 
+/// The precision of the training updates' matrix products (parameters stay f32).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Precision {
     #[default]
+    /// f32 throughout (every CPU).
     F32,
+    /// bf16 products with f32 accumulation, on AMX tiles.
     Bf16,
 }
 
 impl Precision {
+    /// Whether this is f32.
     pub fn is_f32(&self) -> bool {
         *self == Precision::F32
     }

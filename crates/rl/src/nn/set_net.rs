@@ -41,6 +41,7 @@ pub struct SetShape {
 /// A Deep-Sets network: encoder φ, head ρ, row head ψ, parameters in one flat buffer.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SetNet {
+    /// Its inputs' and outputs' widths.
     pub shape: SetShape,
     /// φ's sizes [F + Xr, hidden…, E].
     pub encoder_sizes: Vec<usize>,
@@ -49,7 +50,9 @@ pub struct SetNet {
     /// ψ's sizes [E + C, hidden…, groups·Or] (empty without row outputs).
     pub row_head_sizes: Vec<usize>,
     offsets: [Vec<usize>; 3],
+    /// Every part's weights and biases.
     pub params: Vec<f32>,
+    /// Precision of the matrix products.
     pub precision: Precision,
 }
 
@@ -151,6 +154,7 @@ impl SetNet {
         SetNet { precision, ..self }
     }
 
+    /// E, the width of a row's embedding.
     pub fn embed_dim(&self) -> usize {
         *self.encoder_sizes.last().unwrap()
     }

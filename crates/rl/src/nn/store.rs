@@ -15,7 +15,9 @@ use crate::error::{Error, Result};
 /// An f32 tensor of a policy file: its shape and its values in row-major order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct F32Tensor {
+    /// Its shape.
     pub shape: Vec<usize>,
+    /// Its values, row-major.
     pub data: Vec<f32>,
 }
 

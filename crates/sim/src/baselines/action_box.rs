@@ -8,12 +8,14 @@ use crate::env::{Decision, IsacEnv};
 
 /// `inner`, acting through the agents' action box.
 pub struct ThroughActionBox<P> {
+    /// The policy whose decisions go through the action box.
     pub inner: P,
     action: Vec<f32>,
     planned: Decision,
 }
 
 impl<P: Policy> ThroughActionBox<P> {
+    /// `inner` acting through the action box.
     pub fn new(inner: P) -> Self {
         ThroughActionBox {
             inner,

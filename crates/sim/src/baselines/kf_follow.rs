@@ -5,6 +5,7 @@
 use super::{toward, Policy};
 use crate::env::{Decision, IsacEnv};
 
+/// KF-FOLLOW (stateless).
 #[derive(Debug, Clone, Default)]
 pub struct KfFollow;
 

@@ -41,9 +41,12 @@ pub struct Plan {
     pub uav: Xy,
     /// The radar's share meets SNR_th (with the margin) at the predicted target.
     pub senses: bool,
+    /// The AoI reduction (slots, summed over the served users) the plan delivers.
     pub aoi_reduction: u64,
     /// ρ_T needed (radar) plus the users' minimum shares; less is an easier slot.
     pub power_needed: f64,
+    /// ρ_T, the radar's power share: what sensing with the margin needs, 10⁻⁹ when the plan
+    /// does not sense.
     pub rho_target: f64,
     /// Minimum shares of the served users (0 for the others).
     pub rho_users: Vec<f64>,
@@ -56,7 +59,9 @@ pub struct Plan {
 /// shares are then planned again. [`Residual::zero`] is the planner itself.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Residual {
+    /// Displacement of the planned UAV position (m).
     pub move_m: Xy,
+    /// The sensing margin (dB) in place of [`SENSING_MARGIN_DB`].
     pub margin_db: f64,
     /// One value per user.
     pub priority: Vec<f64>,
@@ -72,6 +77,7 @@ impl Residual {
         }
     }
 
+    /// Whether this is the planner's own decision ([`Residual::zero`]).
     pub fn is_zero(&self) -> bool {
         self.move_m == [0.0, 0.0]
             && self.margin_db == SENSING_MARGIN_DB
@@ -79,6 +85,7 @@ impl Residual {
     }
 }
 
+/// KF-GREEDY: its RZF workspace, sized at the first slot.
 #[derive(Debug, Clone, Default)]
 pub struct KfGreedy {
     links: Option<UserLinks>,
@@ -246,7 +253,9 @@ impl KfGreedy {
 /// What a plan for one slot depends on besides the UAV position and the AoI reductions.
 #[derive(Debug, Clone, Copy)]
 pub struct PlanInputs<'a> {
+    /// The system parameters.
     pub params: &'a SystemParams,
+    /// The quantities derived from them.
     pub derived: &'a Derived,
     /// The users' positions.
     pub users: &'a [Xy],

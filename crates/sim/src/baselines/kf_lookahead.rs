@@ -57,8 +57,10 @@ struct Node {
     first: usize,
 }
 
+/// KF-LOOKAHEAD: its configuration and the KF-GREEDY planner each slot's plan comes from.
 #[derive(Debug, Clone, Default)]
 pub struct KfLookahead {
+    /// Horizon, beam width and the weights of the path cost.
     pub config: LookaheadConfig,
     greedy: KfGreedy,
     /// Plans of the first slot's candidates, by index.
@@ -66,6 +68,7 @@ pub struct KfLookahead {
 }
 
 impl KfLookahead {
+    /// The planner with `config`.
     pub fn new(config: LookaheadConfig) -> Self {
         KfLookahead {
             config,

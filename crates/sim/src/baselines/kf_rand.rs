@@ -16,6 +16,7 @@ use crate::params::KfRandSensing;
 /// Stream of the episode seed reserved for KF-RAND's own draws.
 const STREAM_POLICY: u64 = 16;
 
+/// KF-RAND: its own random stream, seeded by the episode.
 #[derive(Debug, Clone)]
 pub struct KfRand {
     rng: ChaCha8Rng,

@@ -4,6 +4,7 @@
 use super::{toward, Policy};
 use crate::env::{Decision, IsacEnv};
 
+/// SAGS (stateless).
 #[derive(Debug, Clone, Default)]
 pub struct Sags;
 

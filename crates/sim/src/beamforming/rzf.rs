@@ -27,6 +27,7 @@ pub struct RzfWorkspace {
 }
 
 impl RzfWorkspace {
+    /// A workspace for `k_users` users and `m` antennas.
     pub fn new(k_users: usize, m: usize) -> Self {
         RzfWorkspace {
             m,

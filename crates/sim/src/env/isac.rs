@@ -40,6 +40,7 @@ pub struct Decision {
 }
 
 impl Decision {
+    /// The zero decision for `k_users` users.
     pub fn new(k_users: usize) -> Self {
         Decision {
             dp_m: [0.0, 0.0],
@@ -55,12 +56,17 @@ impl Decision {
 pub struct SlotInfo {
     /// 0-based index of the slot (the paper's n − 1).
     pub slot: usize,
+    /// The UAV's position after the slot's move (m).
     pub uav_m: Xy,
+    /// The target's true position in the slot (m).
     pub target_m: Xy,
     /// The position the sensing beam was steered at (KF prediction for the slot).
     pub beam_m: Xy,
+    /// ρ_T, the sensing beam's power share.
     pub rho_target: f64,
+    /// ρ_k, each user's power share (0 when not served).
     pub rho_users: Vec<f64>,
+    /// Whether each user was scheduled.
     pub scheduled: Vec<bool>,
     /// Γ_k, linear.
     pub sinr: Vec<f64>,
@@ -188,9 +194,11 @@ impl IsacEnv {
         self.update_geometry();
     }
 
+    /// The system parameters of the environment.
     pub fn params(&self) -> &SystemParams {
         &self.params
     }
+    /// The quantities derived from the parameters.
     pub fn derived(&self) -> &Derived {
         &self.derived
     }
@@ -198,15 +206,19 @@ impl IsacEnv {
     pub fn info(&self) -> &SlotInfo {
         &self.info
     }
+    /// The UAV's current position (m).
     pub fn uav(&self) -> Xy {
         self.uav
     }
+    /// The users' positions (m).
     pub fn users(&self) -> &[Xy] {
         &self.scenario.users
     }
+    /// The target's true position in every slot of the episode (m).
     pub fn target_path(&self) -> &[Xy] {
         &self.scenario.target
     }
+    /// Each user's current AoI Δ_k (slots).
     pub fn aoi(&self) -> &[u32] {
         &self.aoi.aoi
     }
@@ -219,6 +231,7 @@ impl IsacEnv {
     pub fn time_average_aoi(&self) -> f64 {
         self.aoi.time_average()
     }
+    /// The Kalman filter tracking the target.
     pub fn kf(&self) -> &KalmanFilter {
         &self.kf
     }
@@ -226,6 +239,7 @@ impl IsacEnv {
     pub fn slots_done(&self) -> usize {
         self.slot
     }
+    /// Whether the episode's N slots are done.
     pub fn done(&self) -> bool {
         self.slot >= self.params.n_slots
     }

@@ -35,6 +35,7 @@ pub struct UserLinks {
 }
 
 impl UserLinks {
+    /// Links for `k_users` users and `m` antennas, all zero.
     pub fn new(k_users: usize, m: usize) -> Self {
         let zero = C64::new(0.0, 0.0);
         UserLinks {

@@ -43,9 +43,13 @@ pub fn scale_aoi(aoi: f64) -> f64 {
 /// are consecutive, so feature j of every user is `start = 2 + j`, `stride = 5`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Part {
+    /// The part's name (a feature's, or an action's).
     pub name: &'static str,
+    /// Index of its first entry.
     pub start: usize,
+    /// Number of entries.
     pub count: usize,
+    /// Distance between consecutive entries.
     pub stride: usize,
     /// What the entries mean and how they are scaled.
     pub doc: &'static str,
@@ -67,18 +71,31 @@ impl Part {
 /// The quantity a feature holds; [`crate::env::IsacEnv::observe`] computes each.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Quantity {
+    /// The UAV's position.
     UavXy,
+    /// Each user's 3-D distance from the UAV.
     UserDistance,
+    /// Each user's azimuth ψ_k.
     UserAzimuth,
+    /// Each user's elevation ϑ_k.
     UserElevation,
+    /// Each user's SINR margin over Γ_th in the last slot.
     UserSinrMargin,
+    /// Each user's AoI Δ_k.
     UserAoi,
+    /// The Kalman position estimate of the target.
     KfXy,
+    /// The Kalman velocity estimate of the target.
     KfVelocity,
+    /// The radar SNR's margin over SNR_th in the last slot.
     SnrPMargin,
+    /// The Kalman covariance's diagonal.
     KfVariance,
+    /// The Kalman covariance's trace.
     KfVarianceTotal,
+    /// The mean AoI over users.
     MeanAoi,
+    /// The fraction of the episode's slots completed.
     SlotFraction,
 }
 
@@ -120,13 +137,17 @@ impl Bound {
 /// mean and how they are scaled, and their bounds.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Feature {
+    /// What the feature holds.
     pub quantity: Quantity,
+    /// Its name (`observation_layout`, the docs' table).
     pub name: &'static str,
     /// One entry per user (the per-user features of one user are consecutive).
     pub per_user: bool,
     /// Entries of a feature that is not per user.
     pub entries: usize,
+    /// What the entries mean and how they are scaled.
     pub doc: &'static str,
+    /// The entries' bounds (`observation_bounds`).
     pub bound: Bound,
 }
 

@@ -12,12 +12,19 @@ use rand_chacha::ChaCha8Rng;
 use super::{Env, StepOutcome};
 use crate::error::{Error, Result};
 
+/// Top angular speed (rad/s), Gymnasium's.
 pub const MAX_SPEED: f64 = 8.0;
+/// Top torque (N·m).
 pub const MAX_TORQUE: f64 = 2.0;
+/// Integration step (s).
 pub const DT: f64 = 0.05;
+/// Gravity (m/s²).
 pub const G: f64 = 10.0;
+/// Mass of the pendulum (kg).
 pub const MASS: f64 = 1.0;
+/// Length of the pendulum (m).
 pub const LENGTH: f64 = 1.0;
+/// Steps per episode (Gymnasium's `TimeLimit`).
 pub const TIME_LIMIT: usize = 200;
 
 /// θ wrapped to [−π, π) with a floored modulo (Gymnasium's `angle_normalize`).
@@ -26,9 +33,12 @@ pub fn angle_normalize(x: f64) -> f64 {
     (x + PI).rem_euclid(2.0 * PI) - PI
 }
 
+/// Gymnasium's Pendulum-v1, the agents' reference task.
 #[derive(Debug, Clone)]
 pub struct Pendulum {
+    /// θ, the angle from upright (rad).
     pub theta: f64,
+    /// θ̇, the angular speed (rad/s).
     pub theta_dot: f64,
     steps: usize,
 }

@@ -183,7 +183,9 @@ impl Corrector {
 /// (`lo == hi`: always that K).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct KMix {
+    /// The fewest users of an episode.
     pub lo: usize,
+    /// The most users of an episode.
     pub hi: usize,
 }
 

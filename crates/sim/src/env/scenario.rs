@@ -14,14 +14,19 @@ use crate::physics::{norm2, Xy};
 
 /// Stream ids of the episode seed (see module doc).
 pub const STREAM_LAYOUT: u64 = 0;
+/// The target's path.
 pub const STREAM_TARGET: u64 = 1;
+/// The UAV's start.
 pub const STREAM_START: u64 = 2;
+/// The radar's measurement noise.
 pub const STREAM_MEASUREMENT: u64 = 3;
 /// Model uncertainty (docs/MODEL.md, "Model uncertainty"): the target's acceleration, the
 /// users' scattered channel parts and the target's RCS, each drawn only when its parameter
 /// departs from the paper, on a stream of its own so the paper's quantities stay the same.
 pub const STREAM_TARGET_ACCEL: u64 = 4;
+/// The users' scattered channel parts (Rician fading).
 pub const STREAM_FADING: u64 = 5;
+/// The target's RCS (Swerling I).
 pub const STREAM_RCS: u64 = 6;
 
 /// The RNG of stream `stream` of episode `seed`.
@@ -179,10 +184,15 @@ pub fn kf_prior(
 /// Everything an episode needs that does not depend on the policy.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
+    /// The users' positions (m).
     pub users: Vec<Xy>,
+    /// The target's true position in every slot (m).
     pub target: Vec<Xy>,
+    /// The UAV's start (m).
     pub uav_start: Xy,
+    /// The Kalman filter's initial state (x, y, v_x, v_y).
     pub kf_state: Vector4<f64>,
+    /// The Kalman filter's initial covariance.
     pub kf_cov: Matrix4<f64>,
 }
 

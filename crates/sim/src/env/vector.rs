@@ -28,15 +28,19 @@ impl<E: Env + Clone> VecEnv<E> {
 }
 
 impl<E: Env> VecEnv<E> {
+    /// Number of copies.
     pub fn len(&self) -> usize {
         self.envs.len()
     }
+    /// Whether there is no copy.
     pub fn is_empty(&self) -> bool {
         self.envs.is_empty()
     }
+    /// Length of one copy's observation.
     pub fn obs_dim(&self) -> usize {
         self.obs_dim
     }
+    /// Length of one copy's action.
     pub fn act_dim(&self) -> usize {
         self.envs[0].act_dim()
     }
@@ -52,6 +56,7 @@ impl<E: Env> VecEnv<E> {
     pub fn seed(&self, i: usize) -> u64 {
         self.seeds[i]
     }
+    /// Copy i.
     pub fn env(&self, i: usize) -> &E {
         &self.envs[i]
     }
