@@ -26,6 +26,17 @@ fn slow_sweep(f: &Path, jobs: usize, results: &Path) -> Command {
     c
 }
 
+/// `uav-isac sweep F --profile P --results DIR`, no progress display, run to its end.
+fn run_sweep(f: &Path, profile: &str, results: &Path) -> std::process::Output {
+    bin()
+        .arg("sweep")
+        .arg(f)
+        .args(["--profile", profile, "--progress", "never", "--results"])
+        .arg(results)
+        .output()
+        .unwrap()
+}
+
 fn tmpdir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("uav-isac-sweep-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -320,13 +331,7 @@ fn every_shipped_sweep_runs_at_the_smoke_profile() {
     files.sort();
     assert!(files.len() >= 7, "{files:?}");
     for f in files {
-        let o = bin()
-            .arg("sweep")
-            .arg(&f)
-            .args(["--profile", "smoke", "--progress", "never", "--results"])
-            .arg(&results)
-            .output()
-            .unwrap();
+        let o = run_sweep(&f, "smoke", &results);
         assert!(
             o.status.success(),
             "{}: {}",
@@ -387,13 +392,7 @@ fn a_killed_sweep_resumes_and_runs_every_job_exactly_once() {
     for (name, _) in &before {
         uav_isac::results::parquet::read_parquet(&results.join("jobs").join(name)).unwrap();
     }
-    let o = bin()
-        .arg("sweep")
-        .arg(&f)
-        .args(["--profile", "slow", "--progress", "never", "--results"])
-        .arg(&results)
-        .output()
-        .unwrap();
+    let o = run_sweep(&f, "slow", &results);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -471,15 +470,7 @@ fn a_failed_job_is_recorded_and_the_rest_goes_on() {
     let f = dir.join("f.yaml");
     std::fs::write(&f, "name: f\naxes:\n  gamma_th_db: [0, 10]\nschemes: [sac, kf-rand]\nsac:\n  learning_starts: 20\n  batch_size: 16\n").unwrap();
     let results = dir.join("results");
-    let run = || {
-        bin()
-            .arg("sweep")
-            .arg(&f)
-            .args(["--profile", "smoke", "--progress", "never", "--results"])
-            .arg(&results)
-            .output()
-            .unwrap()
-    };
+    let run = || run_sweep(&f, "smoke", &results);
     assert!(run().status.success());
     // Break one trained policy and forget the evaluations that used it.
     let e = SweepFile::load(&f).unwrap().expand("smoke", "f").unwrap();
@@ -801,13 +792,7 @@ fn an_external_schemes_job_files_are_merged_only_when_declared_for_the_sweep() {
     std::fs::write(&file, text).unwrap();
     let exp = sweep(text).expand("smoke", "test.yaml").unwrap();
     let layout = Layout::new(dir.join("results"));
-    let ran = bin()
-        .arg("sweep")
-        .arg(&file)
-        .args(["--profile", "smoke", "--progress", "never", "--results"])
-        .arg(&layout.root)
-        .output()
-        .unwrap();
+    let ran = run_sweep(&file, "smoke", &layout.root);
     assert!(
         ran.status.success(),
         "{}",
@@ -886,13 +871,7 @@ fn holdout_jobs_judge_each_trainings_returned_and_final_policy_on_held_out_episo
         "{err}"
     );
     let results = dir.join("results");
-    let o = bin()
-        .arg("sweep")
-        .arg(&f)
-        .args(["--profile", "smoke", "--progress", "never", "--results"])
-        .arg(&results)
-        .output()
-        .unwrap();
+    let o = run_sweep(&f, "smoke", &results);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let t = uav_isac::results::parquet::read_parquet(&results.join("h_holdout.parquet")).unwrap();
     assert_eq!(t.height(), 2 * 2 * 3, "2 points x 2 policies x 3 episodes");
