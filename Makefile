@@ -25,10 +25,10 @@ lint:
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --workspace --all-targets --locked -- -D warnings
 
-# tests/isa.rs runs the binary under qemu as an AVX2 CPU (Debian's qemu-user, installed here
+# tests/integration/isa.rs runs the binary under qemu as an AVX2 CPU (Debian's qemu-user, installed here
 # when apt-get can; without it that test skips, saying why).
 test-unit:
-	@command -v qemu-x86_64 >/dev/null || { apt-get update -qq && apt-get install -y -qq qemu-user; } >/dev/null 2>&1 || echo "qemu-user not installed: tests/isa.rs will skip"
+	@command -v qemu-x86_64 >/dev/null || { apt-get update -qq && apt-get install -y -qq qemu-user; } >/dev/null 2>&1 || echo "qemu-user not installed: tests/integration/isa.rs will skip"
 	$(CARGO) test --release --locked
 
 # The Python package (python/): its own virtual environment, the package built by maturin into
@@ -77,7 +77,7 @@ reproduce: build
 	$(BIN) verify --results results --against $(REPRODUCE)
 
 # The generated tables of README.md and docs/ (REPRODUCTION, LEARNING, MODEL), from the committed results
-# (tests/docs.rs fails when they disagree).
+# (tests/integration/docs.rs fails when they disagree).
 docs: build
 	$(BIN) docs --results results
 

@@ -48,7 +48,7 @@ fn candle_mlp_agrees_with_the_fast_path_forward_and_backward() {
 
 #[test]
 fn sac_through_candle_learns_pendulum_into_the_fast_paths_band() {
-    // The fast path's Pendulum check (tests/agents.rs): [64, 64], lr 1e-3, 8000 steps.
+    // The fast path's Pendulum check (tests/integration/agents.rs): [64, 64], lr 1e-3, 8000 steps.
     let cfg = SacConfig {
         hidden: vec![64, 64],
         lr_actor: 1e-3,

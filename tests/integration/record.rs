@@ -3,20 +3,14 @@
 //! plan line and dry-run counts, and `figures` drawing what exists and marking a non-record
 //! profile.
 
-#[allow(dead_code)]
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-use common::bin;
+use crate::common::{self, bin};
 use uav_isac::results::{meta, parquet::read_parquet_metadata};
 
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("uav-isac-record-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::tmpdir("record", name)
 }
 
 fn root() -> &'static Path {

@@ -1,6 +1,7 @@
 //! Training checkpoints: a run stopped (by the stop flag, SIGTERM or SIGKILL) and started again
 //! ends bit-identical to the uninterrupted run — agent, curve and result files.
 
+use crate::common::{self, bin};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -25,14 +26,7 @@ fn stop_at(flag: &AtomicBool, episode: usize) -> impl FnMut(&EpisodeRecord) + '_
 }
 
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("uav-isac-resume-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_uav-isac"))
+    common::tmpdir("resume", name)
 }
 
 /// Everything of a curve but the wall clock, as bits.

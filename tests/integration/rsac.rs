@@ -1,7 +1,7 @@
 //! R-SAC: its networks ignore the order and the number of users, its untrained policy is the
 //! planner, and a policy trained on a mix of K runs at any K.
 
-mod common;
+use crate::common;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -5,14 +5,10 @@
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-mod common;
-use common::bin;
+use crate::common::{self, bin};
 
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("uav-isac-rundirs-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::tmpdir("rundirs", name)
 }
 
 /// A tiny finished run of `algo` with hidden widths `h`.

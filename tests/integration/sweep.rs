@@ -1,6 +1,7 @@
 //! The sweep orchestrator: expansion, dedupe, resume after SIGKILL, failure isolation,
 //! concurrent sweeps, bad input, and the smoke profile of every shipped sweep.
 
+use crate::common::{self, bin};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -8,10 +9,6 @@ use uav_isac::agents::Algo;
 use uav_isac::sweep::exec::{parse_shard, shard_jobs};
 use uav_isac::sweep::job::Layout;
 use uav_isac::sweep::{JobKind, SweepFile};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_uav-isac"))
-}
 
 /// `uav-isac sweep F --profile slow --jobs N --results DIR`, no progress display.
 fn slow_sweep(f: &Path, jobs: usize, results: &Path) -> Command {
@@ -38,10 +35,7 @@ fn run_sweep(f: &Path, profile: &str, results: &Path) -> std::process::Output {
 }
 
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("uav-isac-sweep-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::tmpdir("sweep", name)
 }
 
 fn sweep(text: &str) -> SweepFile {

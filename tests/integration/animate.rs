@@ -11,14 +11,10 @@ use uav_isac::figures::frame::{FrameRenderer, FRAME_PX};
 use uav_isac::schemes::Scheme;
 use uav_isac::SystemParams;
 
-mod common;
-use common::bin;
+use crate::common::{self, bin};
 
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("uav-isac-animate-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::tmpdir("animate", name)
 }
 
 fn animate(args: &[&str], out: &Path) -> Output {
