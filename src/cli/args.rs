@@ -9,6 +9,7 @@ use clap::{Args, Parser, Subcommand};
 use uav_isac::agents::Algo;
 use uav_isac::schemes::Scheme;
 use uav_isac::sweep::exec::ProgressMode;
+use uav_isac::sweep::JobKind;
 use uav_isac::SystemParams;
 
 #[derive(Parser)]
@@ -256,6 +257,11 @@ pub struct SweepArgs {
     /// finished job of the sweep.
     #[arg(long, value_name = "SCHEME,...", value_delimiter = ',')]
     pub only_schemes: Vec<Scheme>,
+    /// Run only jobs of these kinds (comma separated: train, eval, trace, snapshot, holdout),
+    /// e.g. `holdout` to judge finished trainings while others are still to run; a job whose
+    /// training is not done is recorded as failed, as it would be otherwise.
+    #[arg(long, value_name = "KIND,...", value_delimiter = ',')]
+    pub only_kinds: Vec<JobKind>,
     /// Progress display: auto (bars on a terminal, log lines otherwise), always, never.
     #[arg(long, default_value = "auto")]
     pub progress: ProgressMode,

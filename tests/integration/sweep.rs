@@ -889,4 +889,76 @@ fn holdout_jobs_judge_each_trainings_returned_and_final_policy_on_held_out_episo
         md.contains("| SAC (proposed) | 0 | 1 |") && md.contains("| SAC (proposed) | 10 | 1 |"),
         "{md}"
     );
+
+    // A training recorded before runs kept their final policy: its holdout job judges the
+    // returned policy alone, and the table says the final one was not kept. `--only-kinds`
+    // reruns just that job.
+    let old = holdouts
+        .iter()
+        .find(|j| j.spec.params.gamma_th_db == 0.0)
+        .unwrap();
+    let dep = old.spec.depends_on.clone().unwrap();
+    std::fs::remove_file(
+        results
+            .join("runs")
+            .join(&dep)
+            .join("final_policy.safetensors"),
+    )
+    .unwrap();
+    std::fs::remove_file(results.join("jobs").join(format!("{}.parquet", old.id))).unwrap();
+    let curve = std::fs::metadata(results.join("jobs").join(format!("{dep}.parquet")))
+        .unwrap()
+        .modified()
+        .unwrap();
+    let o = bin()
+        .args([
+            "sweep",
+            f.to_str().unwrap(),
+            "--profile",
+            "smoke",
+            "--progress",
+            "never",
+        ])
+        .args([
+            "--only-kinds",
+            "holdout",
+            "--results",
+            results.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = uav_isac::results::parquet::read_parquet(&results.join("h_holdout.parquet")).unwrap();
+    assert_eq!(
+        t.height(),
+        2 * 2 * 3 - 3,
+        "the old training's final policy is not judged"
+    );
+    let md = uav_isac::docs::render("holdout h gamma_th_db", &results).unwrap();
+    assert!(
+        md.contains("| SAC (proposed) | 0 | 1 (final kept by 0) | ") && md.contains("not kept"),
+        "{md}"
+    );
+    let after = std::fs::metadata(results.join("jobs").join(format!("{dep}.parquet")));
+    assert_eq!(
+        after.unwrap().modified().unwrap(),
+        curve,
+        "no training reran"
+    );
+    let o = bin()
+        .args([
+            "sweep",
+            f.to_str().unwrap(),
+            "--profile",
+            "smoke",
+            "--dry-run",
+        ])
+        .args(["--only-kinds", "holdout,audit"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("audit") && err.contains("holdout"),
+        "{err}"
+    );
 }

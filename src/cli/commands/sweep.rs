@@ -23,6 +23,7 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         dry_run,
         shard,
         only_schemes,
+        only_kinds,
         progress,
         progress_every,
         checkpoint_every,
@@ -44,6 +45,19 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
                 only_schemes
                     .iter()
                     .map(|s| s.name())
+                    .collect::<Vec<_>>()
+                    .join(","),
+                file.display()
+            );
+        }
+        if !only_kinds.is_empty() {
+            run.jobs.retain(|j| only_kinds.contains(&j.spec.kind));
+            anyhow::ensure!(
+                !run.jobs.is_empty(),
+                "--only-kinds {}: {} has no jobs of these kinds",
+                only_kinds
+                    .iter()
+                    .map(|k| k.name())
                     .collect::<Vec<_>>()
                     .join(","),
                 file.display()

@@ -451,32 +451,56 @@ pub fn holdout_markdown(t: &Table, params: &[&str]) -> Result<String> {
     );
     for s in t.shown()? {
         for ((_, point), runs) in cells.iter().filter(|((n, _), _)| n == s.name()) {
-            // Per run: its mean returned and final AoI and its per-episode differences.
-            let mut per_run = Vec::new();
+            // Per run: its mean returned AoI and, where the run kept its final policy, the
+            // final one's mean and the per-episode differences. Runs recorded before final
+            // policies were kept have returned rows only.
+            let mut returned = Vec::new();
+            let mut finals: Vec<(f64, Vec<f64>)> = Vec::new();
             for episodes in runs.values() {
-                if let Some(e) = episodes.values().find(|v| v.iter().any(|x| x.is_nan())) {
-                    return Err(t.err(format!("an episode with one policy only: {e:?}")));
-                }
                 let col = |k: usize| episodes.values().map(|v| v[k]).collect::<Vec<f64>>();
-                let diffs: Vec<f64> = episodes.values().map(|v| v[1] - v[0]).collect();
-                per_run.push((mean(&col(0)), mean(&col(1)), diffs));
+                if episodes.values().any(|v| v[0].is_nan()) {
+                    return Err(t.err("an episode with a final policy but no returned one"));
+                }
+                returned.push(mean(&col(0)));
+                match episodes.values().filter(|v| v[1].is_nan()).count() {
+                    0 => finals.push((
+                        mean(&col(1)),
+                        episodes.values().map(|v| v[1] - v[0]).collect(),
+                    )),
+                    n if n == episodes.len() => {}
+                    _ => return Err(t.err("a run with a final policy on some episodes only")),
+                }
             }
-            let run_diffs: Vec<f64> = per_run.iter().map(|r| mean(&r.2)).collect();
-            let ci = if per_run.len() > 1 {
-                ci95_half_width(&run_diffs)
+            let runs_cell = if finals.len() == returned.len() {
+                returned.len().to_string()
             } else {
-                ci95_half_width(&per_run[0].2)
+                format!("{} (final kept by {})", returned.len(), finals.len())
             };
-            let better = run_diffs.iter().filter(|d| **d < 0.0).count();
+            let (final_cell, diff_cell, better_cell) = if finals.is_empty() {
+                let none = "—".to_string();
+                ("not kept".to_string(), none.clone(), none)
+            } else {
+                let run_diffs: Vec<f64> = finals.iter().map(|r| mean(&r.1)).collect();
+                let ci = if finals.len() > 1 {
+                    ci95_half_width(&run_diffs)
+                } else {
+                    ci95_half_width(&finals[0].1)
+                };
+                let better = run_diffs.iter().filter(|d| **d < 0.0).count();
+                (
+                    format!(
+                        "{:.3}",
+                        mean(&finals.iter().map(|r| r.0).collect::<Vec<_>>())
+                    ),
+                    format!("{:+.3} ± {ci:.3}", mean(&run_diffs)),
+                    format!("{better} of {}", finals.len()),
+                )
+            };
             out.push_str(&format!(
-                "| {} | {} | {} | {:.3} | {:.3} | {:+.3} ± {ci:.3} | {better} of {} |\n",
+                "| {} | {} | {runs_cell} | {:.3} | {final_cell} | {diff_cell} | {better_cell} |\n",
                 s.label(),
                 point.join(" | "),
-                per_run.len(),
-                mean(&per_run.iter().map(|r| r.0).collect::<Vec<_>>()),
-                mean(&per_run.iter().map(|r| r.1).collect::<Vec<_>>()),
-                mean(&run_diffs),
-                per_run.len()
+                mean(&returned),
             ));
         }
     }

@@ -36,7 +36,17 @@ pub enum JobKind {
 }
 
 impl JobKind {
-    /// The kind as job specifications write it (`train`, `eval`, `trace`, `snapshot`).
+    /// Every kind, in the order job specifications list them.
+    pub const ALL: [JobKind; 5] = [
+        JobKind::Train,
+        JobKind::Eval,
+        JobKind::Trace,
+        JobKind::Snapshot,
+        JobKind::Holdout,
+    ];
+
+    /// The kind as job specifications write it (`train`, `eval`, `trace`, `snapshot`,
+    /// `holdout`).
     pub fn name(self) -> &'static str {
         match self {
             JobKind::Train => "train",
@@ -45,6 +55,19 @@ impl JobKind {
             JobKind::Snapshot => "snapshot",
             JobKind::Holdout => "holdout",
         }
+    }
+}
+
+impl std::str::FromStr for JobKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        JobKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| {
+                let valid: Vec<&str> = JobKind::ALL.iter().map(|k| k.name()).collect();
+                Error::param("job kind", s, format!("valid kinds: {}", valid.join(", ")))
+            })
     }
 }
 
@@ -224,6 +247,12 @@ pub fn run_job(
             let seeds = uav_isac_rl::agents::validation::holdout_seeds(spec.episodes);
             let mut frames = Vec::new();
             for which in [PolicyFile::Returned, PolicyFile::Final] {
+                // A training recorded before runs kept their final policy has only the
+                // returned one; its held-out rows say so by having no `final` policy.
+                let kept = |dep: &String| layout.run_dir(dep).join(which.file_name()).exists();
+                if which == PolicyFile::Final && !spec.depends_on.as_ref().is_some_and(kept) {
+                    continue;
+                }
                 let actor = actor_of_file(spec, layout, which)?;
                 let stats = single_threaded(|| actor.evaluate_on(&spec.params, &seeds))??;
                 let mut df = episodes_frame(&spec.scheme, &stats)?;
@@ -234,8 +263,9 @@ pub fn run_job(
             }
             progress(spec.episodes, spec.episodes);
             let mut df = frames.remove(0);
-            df.vstack_mut(&frames[0])
-                .map_err(|e| Error::table("<holdout>", e))?;
+            for f in &frames {
+                df.vstack_mut(f).map_err(|e| Error::table("<holdout>", e))?;
+            }
             df
         }
         JobKind::Trace => {
