@@ -945,6 +945,44 @@ fn holdout_jobs_judge_each_trainings_returned_and_final_policy_on_held_out_episo
         curve,
         "no training reran"
     );
+    // A holdout job whose training is not done waits, rather than failing.
+    let other = holdouts
+        .iter()
+        .find(|j| j.spec.params.gamma_th_db == 10.0)
+        .unwrap();
+    let other_dep = other.spec.depends_on.clone().unwrap();
+    std::fs::remove_file(results.join("jobs").join(format!("{other_dep}.parquet"))).unwrap();
+    std::fs::remove_file(results.join("jobs").join(format!("{}.parquet", other.id))).unwrap();
+    let o = bin()
+        .args([
+            "sweep",
+            f.to_str().unwrap(),
+            "--profile",
+            "smoke",
+            "--progress",
+            "never",
+        ])
+        .args([
+            "--only-kinds",
+            "holdout",
+            "--results",
+            results.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success() && err.contains("1 job(s)") && err.contains("wait"),
+        "{err}"
+    );
+    assert!(!results
+        .join("failed")
+        .join(format!("{}.txt", other.id))
+        .exists());
+    assert!(!results
+        .join("jobs")
+        .join(format!("{other_dep}.parquet"))
+        .exists());
     let o = bin()
         .args([
             "sweep",

@@ -52,9 +52,24 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         }
         if !only_kinds.is_empty() {
             run.jobs.retain(|j| only_kinds.contains(&j.spec.kind));
+            // A job whose training neither is done nor runs now would only fail: it waits.
+            let ids: std::collections::HashSet<String> =
+                run.jobs.iter().map(|j| j.id.clone()).collect();
+            let before = run.jobs.len();
+            run.jobs.retain(|j| match &j.spec.depends_on {
+                Some(dep) => ids.contains(dep) || Layout::new(&results).is_done(dep),
+                None => true,
+            });
+            if run.jobs.len() < before {
+                eprintln!(
+                    "{}: {} job(s) of these kinds wait for a training that is not done; left pending",
+                    file.display(),
+                    before - run.jobs.len()
+                );
+            }
             anyhow::ensure!(
                 !run.jobs.is_empty(),
-                "--only-kinds {}: {} has no jobs of these kinds",
+                "--only-kinds {}: {} has no jobs of these kinds ready to run",
                 only_kinds
                     .iter()
                     .map(|k| k.name())
