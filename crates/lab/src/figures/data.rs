@@ -450,7 +450,24 @@ pub fn holdout_markdown(t: &Table, params: &[&str]) -> Result<String> {
         "---|".repeat(params.len())
     );
     for s in t.shown()? {
-        for ((_, point), runs) in cells.iter().filter(|((n, _), _)| n == s.name()) {
+        // Points in numeric order of their values (`null` and other words after numbers).
+        let mut rows: Vec<_> = cells.iter().filter(|((n, _), _)| n == s.name()).collect();
+        rows.sort_by(|((_, a), _), ((_, b), _)| {
+            let key = |v: &String| v.parse::<f64>().map_err(|_| v.clone());
+            let (ka, kb): (Vec<_>, Vec<_>) =
+                (a.iter().map(key).collect(), b.iter().map(key).collect());
+            ka.iter()
+                .zip(&kb)
+                .map(|(x, y)| match (x, y) {
+                    (Ok(x), Ok(y)) => x.total_cmp(y),
+                    (Ok(_), Err(_)) => std::cmp::Ordering::Less,
+                    (Err(_), Ok(_)) => std::cmp::Ordering::Greater,
+                    (Err(x), Err(y)) => x.cmp(y),
+                })
+                .find(|o| o.is_ne())
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        for ((_, point), runs) in rows {
             // Per run: its mean returned AoI and, where the run kept its final policy, the
             // final one's mean and the per-episode differences. Runs recorded before final
             // policies were kept have returned rows only.
