@@ -11,13 +11,21 @@ RESULTS ?= $(call DIR_OF,results)
 FIGURES ?= $(call DIR_OF,figures)
 SWEEPS := gamma_th sigma_req upa users trajectories snapshot seeds kf_rand_readings any_k
 
-.PHONY: build test lint test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard users-algorithm1 paper-record docs verify reproduce
+.PHONY: build test test-build lint test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard users-algorithm1 paper-record docs verify reproduce
 
 build:
 	$(CARGO) build --release --locked
 
 # Tests run in release: the physics and the agents are numeric code, 10-50x slower unoptimised.
-test: lint test-unit test-python test-slurm
+# The lints' check build (target/debug) and the tests' release build share no artifact and
+# lock different directories, so they run side by side: on a cold cache the release build's
+# critical path (polars, then the workspace) leaves a core idle that the lints use.
+test:
+	$(MAKE) --no-print-directory -j2 --output-sync=target lint test-build
+	$(MAKE) --no-print-directory test-unit test-python test-slurm
+
+test-build:
+	$(CARGO) test --release --locked --no-run
 
 # Formatting and lints, warnings as errors (rustfmt and clippy; installed by rustup when absent).
 lint:
