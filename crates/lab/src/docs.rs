@@ -53,71 +53,68 @@ fn marker_err(file: &str, line: usize, message: impl Into<String>) -> Error {
     }
 }
 
+/// A marker's text that names no table it can render.
+fn spec_err(message: String) -> Error {
+    Error::DocSpec { message }
+}
+
 /// The Markdown table that `spec` (the marker's text) names.
-pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String> {
+pub fn render(spec: &str, results: &Path) -> Result<String> {
     let words: Vec<&str> = spec.split_whitespace().collect();
     match words.as_slice() {
         ["aoi", sweep, param, rest @ ..] if rest.len() <= 1 => {
-            let t = crate::results::table::Table::sweep_eval(results, sweep)
-                .map_err(|e| e.to_string())?;
+            let t = crate::results::table::Table::sweep_eval(results, sweep)?;
             let t = match rest.first() {
-                Some(filter) => t.filtered(filter).map_err(|e| e.to_string())?,
+                Some(filter) => t.filtered(filter)?,
                 None => t,
             };
-            crate::figures::data::aoi_markdown(&t, param).map_err(|e| e.to_string())
+            crate::figures::data::aoi_markdown(&t, param)
         }
         ["aoi-by", sweep, param, by, filter] => {
             let t = crate::results::table::Table::sweep_eval(results, sweep)
-                .and_then(|t| t.filtered(filter))
-                .map_err(|e| e.to_string())?;
+                .and_then(|t| t.filtered(filter))?;
             let by: Vec<&str> = by.split(',').collect();
-            crate::figures::data::aoi_markdown_by(&t, param, &by).map_err(|e| e.to_string())
+            crate::figures::data::aoi_markdown_by(&t, param, &by)
         }
         ["gap", sweep, param] => {
-            let t = crate::results::table::Table::sweep_eval(results, sweep)
-                .map_err(|e| e.to_string())?;
-            crate::figures::data::gap_markdown(&t, param).map_err(|e| e.to_string())
+            let t = crate::results::table::Table::sweep_eval(results, sweep)?;
+            crate::figures::data::gap_markdown(&t, param)
         }
         ["observation"] => Ok(observation_markdown()),
         ["mismatch", sweep, k_users] => {
             let k: f64 = k_users
                 .parse()
-                .map_err(|_| format!("`{k_users}` is not a number of users"))?;
-            let t = crate::results::table::Table::sweep_eval(results, sweep)
-                .map_err(|e| e.to_string())?;
-            crate::figures::data::mismatch_markdown(&t, k).map_err(|e| e.to_string())
+                .map_err(|_| spec_err(format!("`{k_users}` is not a number of users")))?;
+            let t = crate::results::table::Table::sweep_eval(results, sweep)?;
+            crate::figures::data::mismatch_markdown(&t, k)
         }
         ["keep-best", sweep, param] => {
             let t = crate::results::table::Table::sweep(
                 results,
                 crate::results::SweepTable::Curves,
                 sweep,
-            )
-            .map_err(|e| e.to_string())?;
-            crate::figures::data::keep_best_markdown(&t, param).map_err(|e| e.to_string())
+            )?;
+            crate::figures::data::keep_best_markdown(&t, param)
         }
         ["holdout", sweep, params] => {
             let t = crate::results::table::Table::sweep(
                 results,
                 crate::results::SweepTable::Holdout,
                 sweep,
-            )
-            .map_err(|e| e.to_string())?;
+            )?;
             let params: Vec<&str> = params.split(',').collect();
-            crate::figures::data::holdout_markdown(&t, &params).map_err(|e| e.to_string())
+            crate::figures::data::holdout_markdown(&t, &params)
         }
         ["paired", sweep, param, a, b] => {
-            let t = crate::results::table::Table::sweep_eval(results, sweep)
-                .map_err(|e| e.to_string())?;
-            crate::figures::data::paired_markdown(&t, param, a, b).map_err(|e| e.to_string())
+            let t = crate::results::table::Table::sweep_eval(results, sweep)?;
+            crate::figures::data::paired_markdown(&t, param, a, b)
         }
         ["seeds", sweep, param, value] => {
             let value: f64 = value
                 .parse()
-                .map_err(|_| format!("`{value}` is not a number ({param}'s value)"))?;
-            let t = crate::results::table::Table::sweep_eval(results, sweep)
-                .map_err(|e| e.to_string())?;
-            crate::figures::data::seeds_markdown(&t, param, value).map_err(|e| e.to_string())
+                .map_err(|_| spec_err(format!("`{value}` is not a number ({param}'s value)")))?;
+            let t = crate::results::table::Table::sweep_eval(results, sweep)?;
+            crate::figures::data::seeds_markdown(&t, param, value)
         }
         ["learn", budgets, files @ ..] if !files.is_empty() => {
             let budgets_s: Vec<f64> = budgets
@@ -129,10 +126,14 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
                         .filter(|v| *v > 0.0 && v.is_finite())
                 })
                 .collect::<Option<_>>()
-                .ok_or_else(|| format!("budgets `{budgets}`: comma-separated core-seconds > 0"))?;
+                .ok_or_else(|| {
+                    spec_err(format!(
+                        "budgets `{budgets}`: comma-separated core-seconds > 0"
+                    ))
+                })?;
             let mut points = Vec::new();
             for f in files {
-                points.extend(read_points(&results.join(f)).map_err(|e| e.to_string())?);
+                points.extend(read_points(&results.join(f))?);
             }
             let levels = point_labels(&points)
                 .iter()
@@ -141,18 +142,17 @@ pub fn render(spec: &str, results: &Path) -> std::result::Result<String, String>
                     let level = |s: &str| baseline_level(s, &bp.params, BASELINE_EPISODES);
                     Ok([level("kf-rand")?, level("kf-greedy")?])
                 })
-                .collect::<Result<Vec<_>>>()
-                .map_err(|e| e.to_string())?;
+                .collect::<Result<Vec<_>>>()?;
             Ok(budget_table(&points, &budgets_s, &levels))
         }
-        _ => Err(format!(
+        _ => Err(spec_err(format!(
             "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM [NAME=VALUE,...]`, \
              `aoi-by SWEEP PARAM COL,... NAME=VALUE,...`, \
              `seeds SWEEP PARAM VALUE`, `paired SWEEP PARAM SCHEME_A SCHEME_B`, \
              `gap SWEEP PARAM`, `keep-best SWEEP PARAM`, `holdout SWEEP PARAM,...`, \
              `mismatch SWEEP K`, `observation` and \
              `learn BUDGETS FILE...`"
-        )),
+        ))),
     }
 }
 
@@ -197,7 +197,7 @@ pub fn refresh(text: &str, file: &str, results: &Path) -> Result<(String, Vec<us
             .find(|&j| lines[j] == END || lines[j].starts_with(BEGIN))
             .filter(|&j| lines[j] == END)
             .ok_or_else(|| marker_err(file, i + 1, format!("table marker without `{END}`")))?;
-        let table = render(spec, results).map_err(|m| marker_err(file, i + 1, m))?;
+        let table = render(spec, results).map_err(|e| marker_err(file, i + 1, e.to_string()))?;
         let old: String = lines[i + 1..end].iter().map(|l| format!("{l}\n")).collect();
         if old != table {
             changed.push(i + 1);

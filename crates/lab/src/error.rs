@@ -37,6 +37,12 @@ pub enum Error {
         /// Why it could not be built.
         message: String,
     },
+    /// A generated table's specification (a marker's text) that names no table.
+    #[error("{message}")]
+    DocSpec {
+        /// What is wrong with it.
+        message: String,
+    },
     /// A generated-table marker in a Markdown file that cannot be used (`FILE:LINE`).
     #[error("{location}: {message}")]
     DocTable {
