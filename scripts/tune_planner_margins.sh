@@ -4,17 +4,24 @@
 # --validation: seeds 2^32, ..., never the reported 100-199). Writes every grid value to
 # results/tuning/planner_margins.tsv and prints the best pair per point (least mean AoI; a tie
 # goes to the smaller margins). Usage: scripts/tune_planner_margins.sh [BIN] [JOBS]
+# Other points (e.g. sweeps/moonshot.yaml's): TUNE_K="8" TUNE_POINTS="rician_k_db=2 ..."
+# TUNE_OUT=results/tuning/FILE.tsv scripts/tune_planner_margins.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN="${1:-${CARGO_TARGET_DIR:-/var/tmp/uav-isac-target}/release/uav-isac}"
 JOBS="${2:-2}"
-OUT=results/tuning/planner_margins.tsv
-POINTS=(
-  "target_accel_std_mps2=0.5" "target_accel_std_mps2=1" "target_accel_std_mps2=2"
-  "target_accel_std_mps2=4" "rician_k_db=10" "rician_k_db=3" "rician_k_db=0" "rcs_swerling=1"
-)
+OUT="${TUNE_OUT:-results/tuning/planner_margins.tsv}"
+if [ -n "${TUNE_POINTS:-}" ]; then
+  read -r -a POINTS <<<"$TUNE_POINTS"
+else
+  POINTS=(
+    "target_accel_std_mps2=0.5" "target_accel_std_mps2=1" "target_accel_std_mps2=2"
+    "target_accel_std_mps2=4" "rician_k_db=10" "rician_k_db=3" "rician_k_db=0" "rcs_swerling=1"
+  )
+fi
+read -r -a KS <<<"${TUNE_K:-6 12}"
 tasks=()
-for k in 6 12; do
+for k in "${KS[@]}"; do
   for point in "${POINTS[@]}"; do
     for sinr in 0 3 6 10 13 16; do
       for sensing in 3 6 10; do
