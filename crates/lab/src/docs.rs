@@ -14,9 +14,9 @@
 //! rows where every NAME equals VALUE; `aoi-by SWEEP PARAM COL,... NAME=VALUE,...` is the
 //! same with a row per combination of the COL values (e.g. a baseline's readings) instead of
 //! per scheme; `seeds SWEEP PARAM VALUE` is a training-seed replication at the point
-//! PARAM = VALUE (mean over seeds and each seed's); `paired SWEEP PARAM A B` is scheme A's AoI
-//! minus scheme B's on the same evaluation episodes, per value of PARAM, with its 95 %
-//! interval; `gap SWEEP PARAM` is every scheme's AoI minus the lower bound's on the same
+//! PARAM = VALUE (mean over seeds and each seed's); `paired SWEEP PARAM A B [NAME=VALUE,...]` is scheme
+//! A's AoI minus scheme B's on the same evaluation episodes, per value of PARAM, with its 95 %
+//! interval, optionally on the rows where every NAME equals VALUE; `gap SWEEP PARAM` is every scheme's AoI minus the lower bound's on the same
 //! episodes, with its share of the scheme's distance to the floor 1; `keep-best SWEEP PARAM`
 //! is, per learned scheme and point, the validation AoI of the final policy beside the one
 //! keep-best returned and how many runs kept their first validated policy (from
@@ -105,8 +105,12 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
             let params: Vec<&str> = params.split(',').collect();
             crate::figures::data::holdout_markdown(&t, &params)
         }
-        ["paired", sweep, param, a, b] => {
+        ["paired", sweep, param, a, b, rest @ ..] if rest.len() <= 1 => {
             let t = crate::results::table::Table::sweep_eval(results, sweep)?;
+            let t = match rest.first() {
+                Some(filter) => t.filtered(filter)?,
+                None => t,
+            };
             crate::figures::data::paired_markdown(&t, param, a, b)
         }
         ["seeds", sweep, param, value] => {
@@ -148,7 +152,7 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
         _ => Err(spec_err(format!(
             "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM [NAME=VALUE,...]`, \
              `aoi-by SWEEP PARAM COL,... NAME=VALUE,...`, \
-             `seeds SWEEP PARAM VALUE`, `paired SWEEP PARAM SCHEME_A SCHEME_B`, \
+             `seeds SWEEP PARAM VALUE`, `paired SWEEP PARAM SCHEME_A SCHEME_B [NAME=VALUE,...]`, \
              `gap SWEEP PARAM`, `keep-best SWEEP PARAM`, `holdout SWEEP PARAM,...`, \
              `mismatch SWEEP K`, `observation` and \
              `learn BUDGETS FILE...`"

@@ -129,22 +129,26 @@ pub fn aoi_markdown_by(t: &Table, param: &str, by: &[&str]) -> Result<String> {
 /// see the same layouts and target paths, so this interval is far narrower than the two
 /// schemes' own intervals, which include the spread between episodes.
 pub fn paired_markdown(t: &Table, param: &str, a: &str, b: &str) -> Result<String> {
-    let (schemes, x, y) = (t.schemes()?, t.f64s(param)?, t.f64s("mean_aoi")?);
+    let (schemes, x, y) = (
+        t.schemes()?,
+        point_labels(t, &[param])?,
+        t.f64s("mean_aoi")?,
+    );
     let (seed, train) = (t.f64s("seed")?, t.f64s("train_seed")?);
     // (x, eval seed) → b's AoI; then a's rows, each with its own training seed.
-    let mut base: BTreeMap<(u64, u64), f64> = BTreeMap::new();
+    let mut base: BTreeMap<(&[String], u64), f64> = BTreeMap::new();
     for i in (0..y.len()).filter(|&i| schemes[i] == b) {
-        base.insert((x[i].to_bits(), seed[i] as u64), y[i]);
+        base.insert((&x[i][..], seed[i] as u64), y[i]);
     }
-    let mut diffs: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
+    let mut diffs: BTreeMap<&[String], Vec<f64>> = BTreeMap::new();
     for i in (0..y.len()).filter(|&i| schemes[i] == a) {
-        let Some(yb) = base.get(&(x[i].to_bits(), seed[i] as u64)) else {
+        let Some(yb) = base.get(&(&x[i][..], seed[i] as u64)) else {
             return Err(t.err(format!(
                 "{a}'s episode {} (training seed {}) at {param} = {} has no {b} episode",
-                seed[i], train[i], x[i]
+                seed[i], train[i], x[i][0]
             )));
         };
-        diffs.entry(x[i].to_bits()).or_default().push(y[i] - yb);
+        diffs.entry(&x[i][..]).or_default().push(y[i] - yb);
     }
     if diffs.is_empty() {
         return Err(t.err(format!("no rows of scheme {a}")));
@@ -162,16 +166,48 @@ pub fn paired_markdown(t: &Table, param: &str, a: &str, b: &str) -> Result<Strin
         label(a)?,
         label(b)?
     );
-    for (xb, d) in &diffs {
+    let mut rows: Vec<_> = diffs.into_iter().collect();
+    rows.sort_by(|(p, _), (q, _)| point_order(p, q));
+    for (xb, d) in &rows {
         out.push_str(&format!(
             "| {} | {:+.3} ± {:.3} | {} |\n",
-            f64::from_bits(*xb),
+            xb[0],
             mean(d),
             ci95_half_width(d),
             d.len()
         ));
     }
     Ok(out)
+}
+
+/// Each row's values of the `params` columns as text (numbers as Rust prints them, text and
+/// `null` as written), the key of a table row per grid point.
+fn point_labels(t: &Table, params: &[&str]) -> Result<Vec<Vec<String>>> {
+    let cols: Vec<Vec<String>> = params
+        .iter()
+        .map(|c| match t.f64s(c) {
+            Ok(v) => Ok(v.iter().map(|x| format!("{x}")).collect()),
+            Err(_) => t.strs(c),
+        })
+        .collect::<Result<_>>()?;
+    Ok((0..t.height())
+        .map(|i| cols.iter().map(|c| c[i].clone()).collect())
+        .collect())
+}
+
+/// Grid points in numeric order of their values (`null` and other words after numbers).
+fn point_order(a: &[String], b: &[String]) -> std::cmp::Ordering {
+    let key = |v: &String| v.parse::<f64>().map_err(|_| v.clone());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| match (key(x), key(y)) {
+            (Ok(x), Ok(y)) => x.total_cmp(&y),
+            (Ok(_), Err(_)) => std::cmp::Ordering::Less,
+            (Err(_), Ok(_)) => std::cmp::Ordering::Greater,
+            (Err(x), Err(y)) => x.cmp(&y),
+        })
+        .find(|o| o.is_ne())
+        .unwrap_or(std::cmp::Ordering::Equal)
 }
 
 /// Each scheme's gap to the lower bound per value of `param`: AoI − bound on the same episode,
@@ -416,13 +452,7 @@ pub fn holdout_markdown(t: &Table, params: &[&str]) -> Result<String> {
     use crate::results::columns::holdout::POLICY;
     let (schemes, seeds, policy) = (t.schemes()?, t.f64s("train_seed")?, t.strs(POLICY)?);
     let (episode, aoi) = (t.f64s("seed")?, t.f64s("mean_aoi")?);
-    let cols: Vec<Vec<String>> = params
-        .iter()
-        .map(|c| match t.f64s(c) {
-            Ok(v) => Ok(v.iter().map(|x| format!("{x}")).collect()),
-            Err(_) => t.strs(c),
-        })
-        .collect::<Result<_>>()?;
+    let points = point_labels(t, params)?;
     // (scheme, point) → run seed → episode → [returned, final].
     type Runs = BTreeMap<u64, BTreeMap<u64, [f64; 2]>>;
     let mut cells: BTreeMap<(String, Vec<String>), Runs> = BTreeMap::new();
@@ -432,9 +462,8 @@ pub fn holdout_markdown(t: &Table, params: &[&str]) -> Result<String> {
             "final" => 1,
             other => return Err(t.err(format!("unknown {POLICY} `{other}`"))),
         };
-        let point = cols.iter().map(|c| c[i].clone()).collect();
         cells
-            .entry((schemes[i].clone(), point))
+            .entry((schemes[i].clone(), points[i].clone()))
             .or_default()
             .entry(seeds[i].to_bits())
             .or_default()
@@ -450,23 +479,8 @@ pub fn holdout_markdown(t: &Table, params: &[&str]) -> Result<String> {
         "---|".repeat(params.len())
     );
     for s in t.shown()? {
-        // Points in numeric order of their values (`null` and other words after numbers).
         let mut rows: Vec<_> = cells.iter().filter(|((n, _), _)| n == s.name()).collect();
-        rows.sort_by(|((_, a), _), ((_, b), _)| {
-            let key = |v: &String| v.parse::<f64>().map_err(|_| v.clone());
-            let (ka, kb): (Vec<_>, Vec<_>) =
-                (a.iter().map(key).collect(), b.iter().map(key).collect());
-            ka.iter()
-                .zip(&kb)
-                .map(|(x, y)| match (x, y) {
-                    (Ok(x), Ok(y)) => x.total_cmp(y),
-                    (Ok(_), Err(_)) => std::cmp::Ordering::Less,
-                    (Err(_), Ok(_)) => std::cmp::Ordering::Greater,
-                    (Err(x), Err(y)) => x.cmp(y),
-                })
-                .find(|o| o.is_ne())
-                .unwrap_or(std::cmp::Ordering::Equal)
-        });
+        rows.sort_by(|((_, a), _), ((_, b), _)| point_order(a, b));
         for ((_, point), runs) in rows {
             // Per run: its mean returned AoI and, where the run kept its final policy, the
             // final one's mean and the per-episode differences. Runs recorded before final
@@ -658,5 +672,37 @@ mod tests {
         assert!(md.contains("| 6 | -0.100 ± 0.000 | 3 |"), "{md}");
         let e = paired_markdown(&t, "k_users", "sac", "kf-greedy").unwrap_err();
         assert!(e.to_string().contains("no rows of scheme sac"), "{e}");
+    }
+
+    #[test]
+    fn paired_rows_follow_the_values_in_numeric_order_with_null_last_and_filters_apply() {
+        // A parameter written as text (rician_k_db: a number or null), at two numbers of
+        // users; the filter keeps K = 6.
+        let df = df!(
+            "scheme" => ["kf-greedy", "a2c", "kf-greedy", "a2c", "kf-greedy", "a2c", "kf-greedy", "a2c"],
+            "seed" => [100i64, 100, 100, 100, 100, 100, 100, 100],
+            "train_seed" => [-1i64, 0, -1, 0, -1, 0, -1, 0],
+            "k_users" => [6.0, 6.0, 6.0, 6.0, 6.0, 6.0, 12.0, 12.0],
+            "rician_k_db" => ["10", "10", "null", "null", "3", "3", "3", "3"],
+            "mean_aoi" => [2.0, 1.5, 1.0, 1.25, 4.0, 2.5, 9.0, 1.0],
+        )
+        .unwrap();
+        let t = Table {
+            df,
+            path: "t.parquet".into(),
+        }
+        .filtered("k_users=6")
+        .unwrap();
+        let md = paired_markdown(&t, "rician_k_db", "a2c", "kf-greedy").unwrap();
+        let rows: Vec<&str> = md.lines().skip(2).collect();
+        assert_eq!(
+            rows,
+            [
+                "| 3 | -1.500 ± 0.000 | 1 |",
+                "| 10 | -0.500 ± 0.000 | 1 |",
+                "| null | +0.250 ± 0.000 | 1 |"
+            ],
+            "{md}"
+        );
     }
 }
