@@ -135,20 +135,35 @@ pub fn paired_markdown(t: &Table, param: &str, a: &str, b: &str) -> Result<Strin
         t.f64s("mean_aoi")?,
     );
     let (seed, train) = (t.f64s("seed")?, t.f64s("train_seed")?);
-    // (x, eval seed) → b's AoI; then a's rows, each with its own training seed.
-    let mut base: BTreeMap<(&[String], u64), f64> = BTreeMap::new();
+    // (x, eval seed) → b's AoI per b's training run; then a's rows, each with its own
+    // training seed, paired with b's only run (a baseline) or with b's run of the same seed.
+    let mut base: BTreeMap<(&[String], u64), BTreeMap<u64, f64>> = BTreeMap::new();
     for i in (0..y.len()).filter(|&i| schemes[i] == b) {
-        base.insert((&x[i][..], seed[i] as u64), y[i]);
+        base.entry((&x[i][..], seed[i] as u64))
+            .or_default()
+            .insert(train[i].to_bits(), y[i]);
     }
-    let mut diffs: BTreeMap<&[String], Vec<f64>> = BTreeMap::new();
+    // Per value of `param`, per training run of a: its paired differences.
+    let mut diffs: BTreeMap<&[String], BTreeMap<u64, Vec<f64>>> = BTreeMap::new();
     for i in (0..y.len()).filter(|&i| schemes[i] == a) {
-        let Some(yb) = base.get(&(&x[i][..], seed[i] as u64)) else {
+        let yb = base
+            .get(&(&x[i][..], seed[i] as u64))
+            .and_then(|runs| match runs.len() {
+                1 => runs.values().next(),
+                _ => runs.get(&train[i].to_bits()),
+            });
+        let Some(yb) = yb else {
             return Err(t.err(format!(
                 "{a}'s episode {} (training seed {}) at {param} = {} has no {b} episode",
                 seed[i], train[i], x[i][0]
             )));
         };
-        diffs.entry(&x[i][..]).or_default().push(y[i] - yb);
+        diffs
+            .entry(&x[i][..])
+            .or_default()
+            .entry(train[i].to_bits())
+            .or_default()
+            .push(y[i] - yb);
     }
     if diffs.is_empty() {
         return Err(t.err(format!("no rows of scheme {a}")));
@@ -162,20 +177,34 @@ pub fn paired_markdown(t: &Table, param: &str, a: &str, b: &str) -> Result<Strin
             .ok_or_else(|| t.err(format!("unknown scheme `{s}`")))
     };
     let mut out = format!(
-        "| {param} | {} − {} (mean ± 95 % CI over paired episodes) | episodes |\n|---|---|---|\n",
+        "| {param} | {} − {} (mean ± 95 % CI) | over |\n|---|---|---|\n",
         label(a)?,
         label(b)?
     );
     let mut rows: Vec<_> = diffs.into_iter().collect();
     rows.sort_by(|(p, _), (q, _)| point_order(p, q));
-    for (xb, d) in &rows {
-        out.push_str(&format!(
-            "| {} | {:+.3} ± {:.3} | {} |\n",
-            xb[0],
-            mean(d),
-            ci95_half_width(d),
-            d.len()
-        ));
+    for (xb, runs) in &rows {
+        // One run: the interval is over its paired episodes. Several: the training run is
+        // the unit of replication, so each run's mean difference is one sample.
+        let (m, ci, over) = match runs.values().collect::<Vec<_>>().as_slice() {
+            [d] => (
+                mean(d),
+                ci95_half_width(d),
+                format!("{} paired episodes", d.len()),
+            ),
+            all => {
+                let per_run: Vec<f64> = all.iter().map(|d| mean(d)).collect();
+                let n: Vec<usize> = all.iter().map(|d| d.len()).collect();
+                let each = if n.iter().all(|k| *k == n[0]) {
+                    format!("{}", n[0])
+                } else {
+                    format!("{}–{}", n.iter().min().unwrap(), n.iter().max().unwrap())
+                };
+                let over = format!("{} training runs, {each} paired episodes each", all.len());
+                (mean(&per_run), ci95_half_width(&per_run), over)
+            }
+        };
+        out.push_str(&format!("| {} | {m:+.3} ± {ci:.3} | {over} |\n", xb[0]));
     }
     Ok(out)
 }
@@ -669,9 +698,53 @@ mod tests {
             path: "t.parquet".into(),
         };
         let md = paired_markdown(&t, "k_users", "rsac", "kf-greedy").unwrap();
-        assert!(md.contains("| 6 | -0.100 ± 0.000 | 3 |"), "{md}");
+        assert!(
+            md.contains("| 6 | -0.100 ± 0.000 | 3 paired episodes |"),
+            "{md}"
+        );
         let e = paired_markdown(&t, "k_users", "sac", "kf-greedy").unwrap_err();
         assert!(e.to_string().contains("no rows of scheme sac"), "{e}");
+    }
+
+    #[test]
+    fn paired_differences_of_several_training_runs_have_an_interval_across_runs() {
+        // Two R-SAC runs on the same two episodes: run 0 is 0.1 below KF-GREEDY on each, run 1
+        // 0.3 below. Pooling the four differences would give a narrow interval; across the
+        // runs' means (−0.1, −0.3) it is t(1) · 0.1414 / √2 = 1.271.
+        let df = df!(
+            "scheme" => ["kf-greedy", "kf-greedy", "rsac", "rsac", "rsac", "rsac"],
+            "seed" => [100i64, 101, 100, 101, 100, 101],
+            "train_seed" => [-1i64, -1, 0, 0, 1, 1],
+            "k_users" => [6.0, 6.0, 6.0, 6.0, 6.0, 6.0],
+            "mean_aoi" => [1.0, 3.0, 0.9, 2.9, 0.7, 2.7],
+        )
+        .unwrap();
+        let t = Table {
+            df,
+            path: "t.parquet".into(),
+        };
+        let md = paired_markdown(&t, "k_users", "rsac", "kf-greedy").unwrap();
+        assert!(
+            md.contains("| 6 | -0.200 ± 1.271 | 2 training runs, 2 paired episodes each |"),
+            "{md}"
+        );
+        // Both learned, two runs each: run s of one is paired with run s of the other (not
+        // every run with whichever of the other's runs came last).
+        let df = df!(
+            "scheme" => ["sac", "sac", "sac", "sac", "a2c", "a2c", "a2c", "a2c"],
+            "seed" => [100i64, 101, 100, 101, 100, 101, 100, 101],
+            "train_seed" => [0i64, 0, 1, 1, 0, 0, 1, 1],
+            "k_users" => [6.0; 8],
+            "mean_aoi" => [1.0, 2.0, 1.0, 2.0, 1.5, 2.5, 3.0, 4.0],
+        )
+        .unwrap();
+        let t = Table {
+            df,
+            path: "t.parquet".into(),
+        };
+        let md = paired_markdown(&t, "k_users", "sac", "a2c").unwrap();
+        // Runs' mean differences −0.5 and −2.0: mean −1.25, t(1) · 1.0607 / √2 = 9.530.
+        assert!(md.contains("| 6 | -1.250 ± 9.530 |"), "{md}");
     }
 
     #[test]
@@ -698,9 +771,9 @@ mod tests {
         assert_eq!(
             rows,
             [
-                "| 3 | -1.500 ± 0.000 | 1 |",
-                "| 10 | -0.500 ± 0.000 | 1 |",
-                "| null | +0.250 ± 0.000 | 1 |"
+                "| 3 | -1.500 ± 0.000 | 1 paired episodes |",
+                "| 10 | -0.500 ± 0.000 | 1 paired episodes |",
+                "| null | +0.250 ± 0.000 | 1 paired episodes |"
             ],
             "{md}"
         );
