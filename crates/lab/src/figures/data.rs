@@ -212,13 +212,7 @@ pub fn paired_markdown(t: &Table, param: &str, a: &str, b: &str) -> Result<Strin
 /// Each row's values of the `params` columns as text (numbers as Rust prints them, text and
 /// `null` as written), the key of a table row per grid point.
 fn point_labels(t: &Table, params: &[&str]) -> Result<Vec<Vec<String>>> {
-    let cols: Vec<Vec<String>> = params
-        .iter()
-        .map(|c| match t.f64s(c) {
-            Ok(v) => Ok(v.iter().map(|x| format!("{x}")).collect()),
-            Err(_) => t.strs(c),
-        })
-        .collect::<Result<_>>()?;
+    let cols: Vec<Vec<String>> = params.iter().map(|c| t.labels(c)).collect::<Result<_>>()?;
     Ok((0..t.height())
         .map(|i| cols.iter().map(|c| c[i].clone()).collect())
         .collect())

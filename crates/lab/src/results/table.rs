@@ -112,6 +112,23 @@ impl Table {
             .collect()
     }
 
+    /// Column `name` as text, one entry per row: numbers as Rust prints them, text as
+    /// written, a missing value as `null` (how a grid value of `null` reads in a table).
+    pub fn labels(&self, name: &str) -> Result<Vec<String>> {
+        let column = self.column(name)?;
+        if column.dtype().is_primitive_numeric() {
+            let c = column
+                .cast(&DataType::Float64)
+                .map_err(|e| self.err(format!("column `{name}`: {e}")))?;
+            let ca = c.f64().map_err(|e| self.err(e))?;
+            Ok((0..ca.len())
+                .map(|i| ca.get(i).map_or("null".to_string(), |x| format!("{x}")))
+                .collect())
+        } else {
+            self.strs(name)
+        }
+    }
+
     /// The rows where every `name=value` of the comma-separated `filter` holds (numbers compared
     /// as numbers, anything else as text).
     pub fn filtered(&self, filter: &str) -> Result<Table> {
@@ -121,11 +138,14 @@ impl Table {
                 .split_once('=')
                 .ok_or_else(|| self.err(format!("filter `{cond}`: expected NAME=VALUE")))?;
             let column = self.column(name)?;
-            let hits: Vec<bool> =
-                match (column.dtype().is_primitive_numeric(), value.parse::<f64>()) {
-                    (true, Ok(v)) => self.f64s(name)?.iter().map(|x| *x == v).collect(),
-                    _ => self.strs(name)?.iter().map(|x| x == value).collect(),
-                };
+            let hits: Vec<bool> = self
+                .labels(name)?
+                .iter()
+                .map(|x| match (x.parse::<f64>(), value.parse::<f64>()) {
+                    (Ok(x), Ok(v)) if column.dtype().is_primitive_numeric() => x == v,
+                    _ => x == value,
+                })
+                .collect();
             keep.iter_mut().zip(hits).for_each(|(k, h)| *k &= h);
         }
         let mask = BooleanChunked::from_slice("keep".into(), &keep);
