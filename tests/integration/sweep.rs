@@ -906,27 +906,30 @@ fn holdout_jobs_judge_each_trainings_returned_and_final_policy_on_held_out_episo
     )
     .unwrap();
     std::fs::remove_file(results.join("jobs").join(format!("{}.parquet", old.id))).unwrap();
+    let only_holdouts = || {
+        bin()
+            .args([
+                "sweep",
+                f.to_str().unwrap(),
+                "--profile",
+                "smoke",
+                "--progress",
+                "never",
+            ])
+            .args([
+                "--only-kinds",
+                "holdout",
+                "--results",
+                results.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap()
+    };
     let curve = std::fs::metadata(results.join("jobs").join(format!("{dep}.parquet")))
         .unwrap()
         .modified()
         .unwrap();
-    let o = bin()
-        .args([
-            "sweep",
-            f.to_str().unwrap(),
-            "--profile",
-            "smoke",
-            "--progress",
-            "never",
-        ])
-        .args([
-            "--only-kinds",
-            "holdout",
-            "--results",
-            results.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let o = only_holdouts();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let t = uav_isac::results::parquet::read_parquet(&results.join("h_holdout.parquet")).unwrap();
     assert_eq!(
@@ -953,23 +956,7 @@ fn holdout_jobs_judge_each_trainings_returned_and_final_policy_on_held_out_episo
     let other_dep = other.spec.depends_on.clone().unwrap();
     std::fs::remove_file(results.join("jobs").join(format!("{other_dep}.parquet"))).unwrap();
     std::fs::remove_file(results.join("jobs").join(format!("{}.parquet", other.id))).unwrap();
-    let o = bin()
-        .args([
-            "sweep",
-            f.to_str().unwrap(),
-            "--profile",
-            "smoke",
-            "--progress",
-            "never",
-        ])
-        .args([
-            "--only-kinds",
-            "holdout",
-            "--results",
-            results.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let o = only_holdouts();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         o.status.success() && err.contains("1 job(s)") && err.contains("wait"),
