@@ -31,6 +31,7 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
     } = a;
     // Every file is resolved before anything runs: a bad one fails the command up front.
     // `full` keeps every job for the merged tables; `sweeps` holds the jobs to run.
+    let layout = Layout::new(&results);
     let (mut sweeps, mut full) = (Vec::new(), Vec::new());
     for file in &files {
         let sweep = SweepFile::load(file)?;
@@ -57,7 +58,7 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
                 run.jobs.iter().map(|j| j.id.clone()).collect();
             let before = run.jobs.len();
             run.jobs.retain(|j| match &j.spec.depends_on {
-                Some(dep) => ids.contains(dep) || Layout::new(&results).is_done(dep),
+                Some(dep) => ids.contains(dep) || layout.is_done(dep),
                 None => true,
             });
             if run.jobs.len() < before {
@@ -81,7 +82,6 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         sweeps.push(run);
         full.push(exp);
     }
-    let layout = Layout::new(&results);
     if slurm.slurm {
         anyhow::ensure!(
             shard.is_none(),
