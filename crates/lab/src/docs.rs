@@ -88,13 +88,14 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
             let t = crate::results::table::Table::sweep_eval(results, sweep)?;
             crate::figures::data::mismatch_markdown(&t, k)
         }
-        ["keep-best", sweep, param] => {
+        ["keep-best", sweep, params] => {
             let t = crate::results::table::Table::sweep(
                 results,
                 crate::results::SweepTable::Curves,
                 sweep,
             )?;
-            crate::figures::data::keep_best_markdown(&t, param)
+            let params: Vec<&str> = params.split(',').collect();
+            crate::figures::data::keep_best_markdown(&t, &params)
         }
         ["holdout", sweep, params] => {
             let t = crate::results::table::Table::sweep(

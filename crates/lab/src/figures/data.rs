@@ -396,53 +396,51 @@ pub fn seeds_markdown(t: &Table, param: &str, value: f64) -> Result<String> {
     Ok(out)
 }
 
-/// What keep-best changed, from a sweep's training curves (`t`): per learned scheme and value
-/// of `param`, the validation AoI of each run's final policy and of the policy keep-best
-/// returned (the best validation point, the earliest on ties, as the driver keeps it), their
-/// difference ± its 95 % interval over runs, and how many runs returned their first validated
-/// policy — for R-SAC, whose actor has not moved by then, the untrained planner.
-pub fn keep_best_markdown(t: &Table, param: &str) -> Result<String> {
+/// What keep-best changed, from a sweep's training curves (`t`): per learned scheme and point
+/// (the columns `params`), the validation AoI of each run's final policy and of the policy
+/// keep-best returned (the best validation point, the earliest on ties, as the driver keeps
+/// it), their difference ± its 95 % interval over runs, and how many runs returned their first
+/// validated policy — for R-SAC, whose actor has not moved by then, the untrained planner.
+pub fn keep_best_markdown(t: &Table, params: &[&str]) -> Result<String> {
     let (schemes, jobs) = (t.schemes()?, t.strs("job_id")?);
-    let (x, episode) = (t.f64s(param)?, t.f64s("episode")?);
+    let (points, episode) = (point_labels(t, params)?, t.f64s("episode")?);
     let val = t.f64s(crate::results::columns::curve::EVAL_MEAN_AOI)?;
     // Per run: its scheme, point and validation points (episode, AoI).
-    type Run<'a> = (&'a str, f64, Vec<(f64, f64)>);
+    type Run<'a> = (&'a str, &'a [String], Vec<(f64, f64)>);
     let mut runs: BTreeMap<&str, Run> = BTreeMap::new();
     for i in (0..val.len()).filter(|&i| val[i].is_finite()) {
         runs.entry(jobs[i].as_str())
-            .or_insert((schemes[i].as_str(), x[i], Vec::new()))
+            .or_insert((schemes[i].as_str(), &points[i], Vec::new()))
             .2
             .push((episode[i], val[i]));
     }
     if runs.is_empty() {
         return Err(t.err("no validation points (eval_mean_aoi) in any run"));
     }
-    // (scheme, x) → per run (final, keep-best, kept its first).
+    // (scheme, point) → per run (final, keep-best, kept its first).
     type Outcomes = Vec<(f64, f64, bool)>;
-    let mut cells: BTreeMap<(&str, u64), Outcomes> = BTreeMap::new();
-    for (scheme, xv, mut points) in runs.into_values() {
-        points.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let best = points
+    let mut cells: BTreeMap<(&str, &[String]), Outcomes> = BTreeMap::new();
+    for (scheme, point, mut vals) in runs.into_values() {
+        vals.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let best = vals
             .iter()
             .enumerate()
-            .fold(0, |b, (i, p)| if p.1 < points[b].1 { i } else { b });
-        let last = points[points.len() - 1].1;
+            .fold(0, |b, (i, p)| if p.1 < vals[b].1 { i } else { b });
+        let last = vals[vals.len() - 1].1;
         cells
-            .entry((scheme, xv.to_bits()))
+            .entry((scheme, point))
             .or_default()
-            .push((last, points[best].1, best == 0));
+            .push((last, vals[best].1, best == 0));
     }
     let mut out = format!(
-        "| scheme | {param} | runs | validation AoI, final policy | validation AoI, keep-best policy | final − keep-best | runs that kept their first validated policy |\n|---|---|---|---|---|---|---|\n"
+        "| scheme | {} | runs | validation AoI, final policy | validation AoI, keep-best policy | final − keep-best | runs that kept their first validated policy |\n|---|{}---|---|---|---|---|\n",
+        params.join(" | "),
+        "---|".repeat(params.len())
     );
     for s in t.shown()? {
-        let mut rows: Vec<(f64, &Outcomes)> = cells
-            .iter()
-            .filter(|((name, _), _)| *name == s.name())
-            .map(|((_, xb), v)| (f64::from_bits(*xb), v))
-            .collect();
-        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for (xv, v) in rows {
+        let mut rows: Vec<_> = cells.iter().filter(|((n, _), _)| *n == s.name()).collect();
+        rows.sort_by(|((_, a), _), ((_, b), _)| point_order(a, b));
+        for ((_, point), v) in rows {
             let finals: Vec<f64> = v.iter().map(|r| r.0).collect();
             let bests: Vec<f64> = v.iter().map(|r| r.1).collect();
             let diffs: Vec<f64> = v.iter().map(|r| r.0 - r.1).collect();
@@ -452,8 +450,9 @@ pub fn keep_best_markdown(t: &Table, param: &str) -> Result<String> {
                 String::new()
             };
             out.push_str(&format!(
-                "| {} | {xv} | {} | {:.3} | {:.3} | {:+.3}{spread} | {} of {} |\n",
+                "| {} | {} | {} | {:.3} | {:.3} | {:+.3}{spread} | {} of {} |\n",
                 s.label(),
+                point.join(" | "),
                 v.len(),
                 mean(&finals),
                 mean(&bests),

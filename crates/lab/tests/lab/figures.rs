@@ -428,19 +428,21 @@ fn keep_best_tables_compare_final_and_best_validation_and_count_kept_starts() {
     let dir = tmpdir("keep-best");
     // Two R-SAC runs at x = 1: one improves then falls back (best at its second validation),
     // one never beats its first validation (a tie later keeps the first); one SAC run at x = 2.
-    // Rows between validations carry NaN.
-    let runs: [(&str, &str, f64, &[f64]); 3] = [
-        ("a", "rsac", 1.0, &[1.20, 1.10, 1.30]),
-        ("b", "rsac", 1.0, &[1.15, 1.15, 1.40]),
-        ("c", "sac", 2.0, &[3.0, 2.0, 2.5]),
+    // Rows between validations carry NaN. A second parameter `q` separates the two R-SAC runs.
+    let runs: [(&str, &str, f64, f64, &[f64]); 3] = [
+        ("a", "rsac", 1.0, 5.0, &[1.20, 1.10, 1.30]),
+        ("b", "rsac", 1.0, 7.0, &[1.15, 1.15, 1.40]),
+        ("c", "sac", 2.0, 5.0, &[3.0, 2.0, 2.5]),
     ];
     let (mut job, mut s, mut x, mut ep, mut val) = (vec![], vec![], vec![], vec![], vec![]);
-    for (id, scheme, xv, points) in runs {
+    let mut q = vec![];
+    for (id, scheme, xv, qv, points) in runs {
         for (i, &v) in points.iter().enumerate() {
             for (e, y) in [(2 * i, f64::NAN), (2 * i + 1, v)] {
                 job.push(id.to_string());
                 s.push(scheme.to_string());
                 x.push(xv);
+                q.push(qv);
                 ep.push(e as i64);
                 val.push(y);
             }
@@ -453,12 +455,13 @@ fn keep_best_tables_compare_final_and_best_validation_and_count_kept_starts() {
             Column::new("job_id".into(), job),
             Column::new("scheme".into(), s),
             Column::new("p".into(), x),
+            Column::new("q".into(), q),
             Column::new("episode".into(), ep),
             Column::new("eval_mean_aoi".into(), val),
         ],
     );
     let t = Table::load(&dir, "kb_curves.parquet", "kb").unwrap();
-    let md = keep_best_markdown(&t, "p").unwrap();
+    let md = keep_best_markdown(&t, &["p"]).unwrap();
     let rows: Vec<&str> = md.lines().skip(2).collect();
     assert_eq!(rows.len(), 2, "{md}");
     // SAC first (the registry's order): final 2.5, best 2.0.
@@ -472,5 +475,19 @@ fn keep_best_tables_compare_final_and_best_validation_and_count_kept_starts() {
         "{md}"
     );
     assert!(rows[1].ends_with("| 1 of 2 |"), "{md}");
+    // Over (p, q) each R-SAC run is its own point, in numeric order of q.
+    let md = keep_best_markdown(&t, &["p", "q"]).unwrap();
+    let rows: Vec<&str> = md.lines().collect();
+    assert!(rows[0].starts_with("| scheme | p | q | runs |"), "{md}");
+    assert_eq!(rows[1], "|---|---|---|---|---|---|---|---|", "{md}");
+    assert_eq!(
+        &rows[2..],
+        [
+            "| SAC (proposed) | 2 | 5 | 1 | 2.500 | 2.000 | +0.500 | 0 of 1 |",
+            "| R-SAC (ours) | 1 | 5 | 1 | 1.300 | 1.100 | +0.200 | 0 of 1 |",
+            "| R-SAC (ours) | 1 | 7 | 1 | 1.400 | 1.150 | +0.250 | 1 of 1 |",
+        ],
+        "{md}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
