@@ -8,8 +8,11 @@ use rand_chacha::ChaCha8Rng;
 use uav_isac::agents::policy::LearnedPolicy;
 use uav_isac::agents::rsac::RsacConfig;
 use uav_isac::baselines::kf_greedy::KfGreedy;
+use uav_isac::baselines::kf_lookahead::KfLookahead;
 use uav_isac::baselines::Policy;
-use uav_isac::env::residual::{obs_dim, ResidualEnv, GLOBAL_FEATURES, USER_FEATURES};
+use uav_isac::env::residual::{
+    act_dim, obs_dim, ResidualBase, ResidualEnv, GLOBAL_FEATURES, USER_FEATURES,
+};
 use uav_isac::env::{Decision, Env, IsacEnv};
 use uav_isac::nn::{Net, NetCache, SetNet};
 use uav_isac::SystemParams;
@@ -207,6 +210,56 @@ fn the_untrained_policy_is_the_planner_on_recorded_states() {
 }
 
 #[test]
+fn on_kf_lookahead_the_untrained_policy_and_the_zero_residual_are_kf_lookahead() {
+    for (k, seed) in [(6, 103), (9, 104)] {
+        let params = SystemParams {
+            k_users: k,
+            ..SystemParams::default()
+        };
+        // The policy on recorded states.
+        let mut env = IsacEnv::new(params.clone()).unwrap();
+        env.reset_episode(seed);
+        let [actor, _, _] = RsacConfig::default().networks(seed);
+        let mut policy = LearnedPolicy::residual(actor).correcting(ResidualBase::KfLookahead);
+        let (mut planner, mut greedy) = (KfLookahead::default(), KfGreedy::default());
+        let mut differs_from_greedy = false;
+        while !env.done() {
+            let (mut mine, mut theirs, mut g) =
+                (Decision::new(k), Decision::new(k), Decision::new(k));
+            policy.decide(&env, &mut mine);
+            planner.decide(&env, &mut theirs);
+            greedy.decide(&env, &mut g);
+            assert_eq!(mine, theirs, "K = {k}, slot {}", env.slots_done());
+            differs_from_greedy |= g != theirs;
+            env.step_decision(&theirs).unwrap();
+        }
+        // Else this test could not tell the two bases apart.
+        assert!(
+            differs_from_greedy,
+            "K = {k}: KF-LOOKAHEAD planned as KF-GREEDY"
+        );
+        // The residual environment stepped with zero actions, beside KF-LOOKAHEAD.
+        let mut residual = ResidualEnv::new(params.clone(), None)
+            .unwrap()
+            .correcting(ResidualBase::KfLookahead);
+        let mut reference = IsacEnv::new(params).unwrap();
+        let mut obs = vec![0f32; residual.obs_dim()];
+        residual.reset(seed, &mut obs);
+        reference.reset_episode(seed);
+        let zero = vec![0f32; act_dim(k)];
+        let mut planner = KfLookahead::default();
+        while !reference.done() {
+            let mut d = Decision::new(k);
+            planner.decide(&reference, &mut d);
+            reference.step_decision(&d).unwrap();
+            residual.step(&zero, &mut obs).unwrap();
+            assert_eq!(residual.isac().aoi(), reference.aoi(), "K = {k}");
+            assert_eq!(residual.isac().uav(), reference.uav(), "K = {k}");
+        }
+    }
+}
+
+#[test]
 fn the_residual_environment_pads_a_mix_of_k() {
     let mix = uav_isac::env::residual::KMix { lo: 3, hi: 9 };
     let mut env = ResidualEnv::new(SystemParams::default(), Some(mix)).unwrap();
@@ -368,6 +421,24 @@ fn rsac_config_embeds_sacs_and_refuses_what_its_file_cannot_say() {
     let err = hidden.validate_values().unwrap_err().to_string();
     assert!(
         err.contains("rsac.sac") && err.contains("n_step 1"),
+        "{err}"
+    );
+    // The planner key is written only when it is not KF-GREEDY (so earlier job ids hold), and
+    // read back; an unknown planner is an error naming the valid ones.
+    let on_lookahead = RsacConfig {
+        planner: ResidualBase::KfLookahead,
+        ..cfg.clone()
+    };
+    let text = uav_isac::yaml::to_string(&on_lookahead);
+    assert!(text.ends_with("planner: kf-lookahead\n"), "{text}");
+    let back: RsacConfig = uav_isac::yaml::parse(&text, "rsac.yaml").unwrap();
+    assert_eq!(back, on_lookahead);
+    let bad = text.replace("kf-lookahead", "kf-rand");
+    let err = uav_isac::yaml::parse::<RsacConfig>(&bad, "rsac.yaml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("rsac.yaml") && err.contains("kf-greedy") && err.contains("kf-lookahead"),
         "{err}"
     );
 }

@@ -13,6 +13,7 @@ use super::replay::{Batch, NStep, ReplayBuffer};
 use super::sac::Sac;
 use crate::error::Result;
 use crate::nn::Mlp;
+use uav_isac_sim::env::residual::ResidualBase;
 use uav_isac_sim::env::Env;
 
 /// A SAC agent with its environment, replay buffer and random streams.
@@ -33,6 +34,8 @@ pub struct SacLearner<E, N: ActorNet = Mlp> {
     step: usize,
     /// The environment must be reset from the next episode's seed before it steps.
     at_episode_start: bool,
+    /// The planner a residual (set-network) policy corrects, when not KF-GREEDY.
+    base: ResidualBase,
 }
 
 impl<E: Env, N: ActorNet> SacLearner<E, N> {
@@ -56,10 +59,18 @@ impl<E: Env, N: ActorNet> SacLearner<E, N> {
             action: vec![0.0; ad],
             step: 0,
             at_episode_start: true,
+            base: ResidualBase::default(),
             agent,
             env,
             seed,
         }
+    }
+
+    /// This learner with its policies correcting `base`'s plans (R-SAC on the residual
+    /// environment of the same base).
+    pub fn correcting(mut self, base: ResidualBase) -> Self {
+        self.base = base;
+        self
     }
 
     /// One gradient step per `gradient_steps` on replayed batches, when the schedule says so.
@@ -166,7 +177,12 @@ impl<E: Env, N: ActorNet> Learner for SacLearner<E, N> {
     }
 
     fn policy_of(&self, actor: &N) -> LearnedPolicy {
-        actor.learned_policy(self.agent.act_dim)
+        let policy = actor.learned_policy(self.agent.act_dim);
+        if self.base.is_default() {
+            policy
+        } else {
+            policy.correcting(self.base)
+        }
     }
 
     fn finish(mut self, best: Option<N>) -> Sac<N> {

@@ -14,7 +14,7 @@ use crate::nn::norm::FrozenNorm;
 use crate::nn::store::{self, F32Tensor, Tensors};
 use crate::nn::{Mlp, MlpCache, Net, SetNet, SetNetCache};
 use uav_isac_sim::baselines::Policy;
-use uav_isac_sim::env::residual::{self, Corrector};
+use uav_isac_sim::env::residual::{self, Corrector, ResidualBase};
 use uav_isac_sim::env::{Decision, Env, IsacEnv};
 use uav_isac_sim::params::SystemParams;
 
@@ -374,9 +374,16 @@ impl LearnedPolicy {
         Self::with_network(algo, Network::Mlp(actor), act_dim, obs)
     }
 
-    /// R-SAC's policy: the set actor correcting the planner (its action length follows K).
+    /// R-SAC's policy: the set actor correcting KF-GREEDY (its action length follows K).
     pub fn residual(actor: SetNet) -> Self {
         Self::with_network(Algo::RSAC, Network::Set(actor), 0, Vec::new())
+    }
+
+    /// This policy's residual correcting `base`'s plans (R-SAC's; no effect on an MLP actor,
+    /// which acts without a planner).
+    pub fn correcting(mut self, base: ResidualBase) -> Self {
+        self.corrector = Corrector::new(base);
+        self
     }
 
     fn with_network(algo: Algo, actor: Network, act_dim: usize, obs: Vec<f32>) -> Self {

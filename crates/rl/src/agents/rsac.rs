@@ -1,5 +1,6 @@
 //! R-SAC (ours, not in the paper; docs/MODEL.md, "R-SAC"): SAC that learns a correction to the
-//! KF-GREEDY planner, with networks whose size does not depend on K.
+//! KF-GREEDY planner (or to KF-LOOKAHEAD, `planner`), with networks whose size does not depend
+//! on K.
 //!
 //! - **Residual on the planner** (Silver et al. 2018, "Residual Policy Learning"): the action is
 //!   a [`Residual`](uav_isac_sim::baselines::kf_greedy::Residual) of the planner's decision
@@ -30,7 +31,7 @@ use crate::error::{Error, Result, SimError};
 use crate::nn::store::Tensors;
 use crate::nn::{Precision, SetNet, SetShape};
 use uav_isac_sim::env::residual::{
-    self, KMix, ResidualEnv, GLOBAL_ACTIONS, GLOBAL_FEATURES, USER_FEATURES,
+    self, KMix, ResidualBase, ResidualEnv, GLOBAL_ACTIONS, GLOBAL_FEATURES, USER_FEATURES,
 };
 use uav_isac_sim::env::Env;
 use uav_isac_sim::params::SystemParams;
@@ -51,6 +52,8 @@ pub struct RsacConfig {
     pub k_users_train: Option<[usize; 2]>,
     /// Initial log σ of the actor (its bias): the exploration around the planner at the start.
     pub init_log_std: f64,
+    /// The planner whose plan the residual corrects: `kf-greedy` or `kf-lookahead`.
+    pub planner: ResidualBase,
 }
 
 impl Default for RsacConfig {
@@ -82,6 +85,7 @@ impl Default for RsacConfig {
             embed: 32,
             k_users_train: None,
             init_log_std: -1.5,
+            planner: ResidualBase::KfGreedy,
         }
     }
 }
@@ -96,8 +100,8 @@ fn fixed_sac() -> SacConfig {
 }
 
 /// An R-SAC section as files and job specifications write it: its keys in this order, so the
-/// job ids of R-SAC runs are those of every earlier version. The SAC fields are
-/// [`SacConfig`]'s of the same name.
+/// job ids of R-SAC runs are those of every earlier version (`planner` is written only when it
+/// is not the default). The SAC fields are [`SacConfig`]'s of the same name.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RsacConfigFile {
@@ -139,6 +143,9 @@ pub struct RsacConfigFile {
     validation: Validation,
     /// Matrix products: `f32`, or `bf16` on AMX.
     precision: Precision,
+    /// The planner the residual corrects: `kf-greedy` (default) or `kf-lookahead`.
+    #[serde(skip_serializing_if = "ResidualBase::is_default")]
+    planner: ResidualBase,
 }
 
 impl Default for RsacConfigFile {
@@ -170,6 +177,7 @@ impl From<RsacConfig> for RsacConfigFile {
             action_l2: s.action_l2,
             validation: s.validation,
             precision: s.precision,
+            planner: c.planner,
         }
     }
 }
@@ -199,6 +207,7 @@ impl From<RsacConfigFile> for RsacConfig {
             embed: f.embed,
             k_users_train: f.k_users_train,
             init_log_std: f.init_log_std,
+            planner: f.planner,
         }
     }
 }
@@ -344,7 +353,7 @@ impl super::algo::Algorithm for RsacAlgorithm {
         seed: u64,
         hooks: Hooks,
     ) -> Result<Trained<Sac<SetNet>>> {
-        let env = ResidualEnv::new(params.clone(), cfg.k_mix())?;
+        let env = ResidualEnv::new(params.clone(), cfg.k_mix())?.correcting(cfg.planner);
         Self::train(cfg, &env, max_steps, seed, hooks)
     }
     /// On the residual ISAC environment only: on another it is an error before any step.
@@ -367,9 +376,12 @@ impl super::algo::Algorithm for RsacAlgorithm {
         }
         let agent = Sac::from_nets(cfg.sac.clone(), env.obs_dim(), env.act_dim(), nets, seed)?;
         let validation = agent.cfg.validation.clone();
-        let learner = SacLearner::new(agent, env.clone(), seed, max_steps);
+        let learner = SacLearner::new(agent, env.clone(), seed, max_steps).correcting(cfg.planner);
         drive(learner, env.clone(), &validation, max_steps, hooks)
     }
+    /// The actor on KF-GREEDY's plans: the agent alone does not say which planner it trained
+    /// on. The training's own policies and [`RsacAlgorithm::load_policy`]'s correct the
+    /// configured `planner`.
     fn policy(agent: &Sac<SetNet>) -> LearnedPolicy {
         LearnedPolicy::residual(agent.actor.clone())
     }
@@ -401,6 +413,6 @@ impl super::algo::Algorithm for RsacAlgorithm {
         let like = &cfg.networks(0)[0];
         let actor = crate::nn::store::set_net_from_tensors("actor", like, tensors, path)?;
         super::policy::check_finite_params(&actor.params, path)?;
-        Ok(LearnedPolicy::residual(actor))
+        Ok(LearnedPolicy::residual(actor).correcting(cfg.planner))
     }
 }

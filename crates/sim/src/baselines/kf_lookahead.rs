@@ -128,7 +128,13 @@ impl KfLookahead {
         let beam0 = env.next_beam_position();
         let s = env.kf().state;
         let v = [s[2] * p.slot_s, s[3] * p.slot_s];
-        let horizon = self.config.horizon.max(1).min(p.n_slots - env.slots_done());
+        // At least one slot: after the episode's last slot R-SAC's environment still plans
+        // once, for the observation a time limit bootstraps from.
+        let horizon = self
+            .config
+            .horizon
+            .min(p.n_slots.saturating_sub(env.slots_done()))
+            .max(1);
         let root = Node {
             uav: env.uav(),
             aoi: env.aoi().to_vec(),

@@ -1,5 +1,6 @@
 //! The environment of R-SAC (ours, not in the paper; docs/MODEL.md, "R-SAC"): the agent corrects
-//! KF-GREEDY's decision instead of making one. Each slot the planner plans; the observation is
+//! a planner's decision instead of making one — KF-GREEDY's, or KF-LOOKAHEAD's
+//! ([`ResidualBase`]). Each slot the planner plans; the observation is
 //! the state seen by the planner — global features, then one row per user, padded to a fixed
 //! number of rows with absent users marked — and the planner's plan; the action in
 //! [−1, 1]^(3 + rows) is a [`Residual`]: a displacement of the planned UAV position (units of
@@ -14,6 +15,7 @@ use super::isac::{Decision, IsacEnv};
 use super::observation::{scale_aoi, scale_coord, scale_db_margin, scale_variance};
 use super::{Env, StepOutcome};
 use crate::baselines::kf_greedy::{KfGreedy, Plan, Residual};
+use crate::baselines::kf_lookahead::KfLookahead;
 use crate::error::{Error, Result};
 use crate::params::{lin_to_db, SystemParams};
 use crate::physics::geometry::aod_angles;
@@ -130,11 +132,33 @@ pub fn observe(env: &IsacEnv, plan: &Plan, reduction: &[u64], user_rows: usize, 
     }
 }
 
+/// The planner whose plan the residual corrects. A correction is planned again with
+/// KF-GREEDY's one-slot plan at the displaced position (`KfGreedy::corrected`) whatever the
+/// base; the zero residual is the base's own plan.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ResidualBase {
+    /// KF-GREEDY's plan (R-SAC as first built).
+    #[default]
+    KfGreedy,
+    /// KF-LOOKAHEAD's plan, with its default settings (the `kf-lookahead` scheme's).
+    KfLookahead,
+}
+
+impl ResidualBase {
+    /// Whether this is the default base, KF-GREEDY (a file leaves the key out then).
+    pub fn is_default(&self) -> bool {
+        *self == ResidualBase::KfGreedy
+    }
+}
+
 /// The planner, its plan of the current slot, and the decision buffer: what both the training
 /// environment and a trained policy need to act through residuals.
 #[derive(Debug, Clone)]
 pub struct Corrector {
     planner: KfGreedy,
+    /// KF-LOOKAHEAD when it is the base.
+    lookahead: Option<KfLookahead>,
     plan: Option<Plan>,
     reduction: Vec<u64>,
     decision: Decision,
@@ -142,19 +166,36 @@ pub struct Corrector {
 
 impl Default for Corrector {
     fn default() -> Self {
+        Corrector::new(ResidualBase::KfGreedy)
+    }
+}
+
+impl Corrector {
+    /// The corrector of `base`'s plans.
+    pub fn new(base: ResidualBase) -> Self {
         Corrector {
             planner: KfGreedy::default(),
+            lookahead: (base == ResidualBase::KfLookahead).then(KfLookahead::default),
             plan: None,
             reduction: Vec::new(),
             decision: Decision::new(0),
         }
     }
-}
 
-impl Corrector {
+    /// The planner whose plans this corrects.
+    pub fn base(&self) -> ResidualBase {
+        match self.lookahead {
+            Some(_) => ResidualBase::KfLookahead,
+            None => ResidualBase::KfGreedy,
+        }
+    }
+
     /// Plans the next slot of `env` and writes its observation.
     pub fn observe(&mut self, env: &IsacEnv, user_rows: usize, obs: &mut [f32]) {
-        let plan = self.planner.plan(env);
+        let plan = match &mut self.lookahead {
+            Some(l) => l.plan(env),
+            None => self.planner.plan(env),
+        };
         self.reduction = KfGreedy::reductions(env);
         observe(env, &plan, &self.reduction, user_rows, obs);
         self.plan = Some(plan);
@@ -204,7 +245,7 @@ impl KMix {
 }
 
 /// The residual MDP on top of [`IsacEnv`]: observation of [`observe`] with `mix.hi` rows,
-/// action of [`residual_of_action`], the ISAC reward.
+/// action of [`residual_of_action`] on the base planner's plan, the ISAC reward.
 #[derive(Debug, Clone)]
 pub struct ResidualEnv {
     params: SystemParams,
@@ -251,6 +292,12 @@ impl ResidualEnv {
             env,
             corrector: Corrector::default(),
         })
+    }
+
+    /// This environment with the residual correcting `base`'s plans.
+    pub fn correcting(mut self, base: ResidualBase) -> Self {
+        self.corrector = Corrector::new(base);
+        self
     }
 
     /// The ISAC environment of the current episode.
