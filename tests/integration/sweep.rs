@@ -847,13 +847,15 @@ fn holdout_jobs_judge_each_trainings_returned_and_final_policy_on_held_out_episo
         .expand("smoke", "p")
         .unwrap();
     let e = SweepFile::load(&f).unwrap().expand("smoke", "h").unwrap();
-    let holdouts: Vec<_> = e
+    let (holdouts, baselines): (Vec<_>, Vec<_>) = e
         .jobs
         .iter()
         .filter(|j| j.spec.kind == JobKind::Holdout)
-        .collect();
+        .partition(|j| j.spec.depends_on.is_some());
     assert_eq!(holdouts.len(), 2, "one per training and point");
-    assert_eq!(e.jobs.len(), plain.jobs.len() + 2);
+    assert_eq!(baselines.len(), 2, "one per baseline and point");
+    assert!(baselines.iter().all(|j| j.spec.scheme == "kf-rand"));
+    assert_eq!(e.jobs.len(), plain.jobs.len() + 4);
     assert!(plain.jobs.iter().all(|j| e.jobs.contains(j)));
     let zero = text.replace("holdout_episodes: 3", "holdout_episodes: 0");
     let err = SweepFile::from_str(&zero, "z.yaml")
@@ -868,7 +870,11 @@ fn holdout_jobs_judge_each_trainings_returned_and_final_policy_on_held_out_episo
     let o = run_sweep(&f, "smoke", &results);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let t = uav_isac::results::parquet::read_parquet(&results.join("h_holdout.parquet")).unwrap();
-    assert_eq!(t.height(), 2 * 2 * 3, "2 points x 2 policies x 3 episodes");
+    assert_eq!(
+        t.height(),
+        2 * 2 * 3 + 2 * 3,
+        "2 points x (2 policies + the baseline) x 3 episodes"
+    );
     let policies: Vec<&str> = t
         .column("policy")
         .unwrap()
@@ -878,6 +884,7 @@ fn holdout_jobs_judge_each_trainings_returned_and_final_policy_on_held_out_episo
         .flatten()
         .collect();
     assert_eq!(policies.iter().filter(|p| **p == "final").count(), 6);
+    assert_eq!(policies.iter().filter(|p| **p == "baseline").count(), 6);
     let seeds = t.column("seed").unwrap().i64().unwrap();
     let base = uav_isac::agents::validation::HOLDOUT_SEED_BASE as i64;
     assert!(seeds
@@ -889,6 +896,22 @@ fn holdout_jobs_judge_each_trainings_returned_and_final_policy_on_held_out_episo
         md.contains("| SAC (proposed) | 0 | 1 |") && md.contains("| SAC (proposed) | 10 | 1 |"),
         "{md}"
     );
+    // Both policies against the best (here the only) baseline on the same episodes: the
+    // returned policy's difference is its AoI minus KF-RAND's.
+    let row = md.lines().nth(2).unwrap();
+    let cells: Vec<&str> = row.split(" | ").collect();
+    assert!(cells[7].starts_with("KF-RAND ("), "{row}");
+    let num = |c: &str| {
+        let first = c.split(' ').next().unwrap();
+        first.trim_matches(['(', ')']).parse::<f64>().unwrap()
+    };
+    let kf_rand = num(cells[7].trim_start_matches("KF-RAND "));
+    let diff = num(cells[8]);
+    assert!(
+        (num(cells[3]) - kf_rand - diff).abs() < 2e-3,
+        "returned − best baseline is the difference of the means: {row}"
+    );
+    assert!(cells[9].contains(" ± "), "{row}");
 
     // A training recorded before runs kept their final policy: its holdout job judges the
     // returned policy alone, and the table says the final one was not kept. `--only-kinds`
@@ -934,7 +957,7 @@ fn holdout_jobs_judge_each_trainings_returned_and_final_policy_on_held_out_episo
     let t = uav_isac::results::parquet::read_parquet(&results.join("h_holdout.parquet")).unwrap();
     assert_eq!(
         t.height(),
-        2 * 2 * 3 - 3,
+        2 * 2 * 3 + 2 * 3 - 3,
         "the old training's final policy is not judged"
     );
     let md = uav_isac::docs::render("holdout h gamma_th_db", &results).unwrap();

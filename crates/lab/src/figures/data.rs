@@ -469,19 +469,32 @@ pub fn keep_best_markdown(t: &Table, params: &[&str]) -> Result<String> {
 /// episodes, from a sweep's holdout table (`t`): per learned scheme and point (the columns
 /// `params`), the mean AoI of each policy, the paired difference final − returned (per
 /// episode, then per run) ± its 95 % interval — over runs when there are several, else over
-/// the run's episodes — and how many runs' final policy did better.
+/// the run's episodes — and how many runs' final policy did better. Where baselines were
+/// judged on the same episodes (`policy` = `baseline`), each policy's paired difference to the
+/// best of them at that point (the lowest mean on these episodes, which favours the baseline).
 pub fn holdout_markdown(t: &Table, params: &[&str]) -> Result<String> {
-    use crate::results::columns::holdout::POLICY;
+    use crate::results::columns::holdout::{BASELINE, POLICY};
     let (schemes, seeds, policy) = (t.schemes()?, t.f64s("train_seed")?, t.strs(POLICY)?);
     let (episode, aoi) = (t.f64s("seed")?, t.f64s("mean_aoi")?);
     let points = point_labels(t, params)?;
     // (scheme, point) → run seed → episode → [returned, final].
     type Runs = BTreeMap<u64, BTreeMap<u64, [f64; 2]>>;
     let mut cells: BTreeMap<(String, Vec<String>), Runs> = BTreeMap::new();
+    // point → baseline → episode → AoI.
+    type Refs = BTreeMap<String, BTreeMap<u64, f64>>;
+    let mut refs: BTreeMap<Vec<String>, Refs> = BTreeMap::new();
     for i in 0..t.height() {
         let slot = match policy[i].as_str() {
             "returned" => 0,
             "final" => 1,
+            BASELINE => {
+                refs.entry(points[i].clone())
+                    .or_default()
+                    .entry(schemes[i].clone())
+                    .or_default()
+                    .insert(episode[i].to_bits(), aoi[i]);
+                continue;
+            }
             other => return Err(t.err(format!("unknown {POLICY} `{other}`"))),
         };
         cells
@@ -493,14 +506,21 @@ pub fn holdout_markdown(t: &Table, params: &[&str]) -> Result<String> {
             .or_insert([f64::NAN; 2])[slot] = aoi[i];
     }
     if cells.is_empty() {
-        return Err(t.err("no held-out judgements"));
+        return Err(t.err("no held-out judgements of a training"));
     }
+    let shown = t.shown()?;
+    let label_of = |name: &str| {
+        shown
+            .iter()
+            .find(|s| s.name() == name)
+            .map_or(name.to_string(), |s| s.label().to_string())
+    };
     let mut out = format!(
-        "| scheme | {} | runs | held-out AoI, returned policy | held-out AoI, final policy | final − returned | runs whose final policy did better |\n|---|{}---|---|---|---|---|\n",
+        "| scheme | {} | runs | held-out AoI, returned policy | held-out AoI, final policy | final − returned | runs whose final policy did better | best baseline | returned − best baseline | final − best baseline |\n|---|{}---|---|---|---|---|---|---|---|\n",
         params.join(" | "),
         "---|".repeat(params.len())
     );
-    for s in t.shown()? {
+    for s in &shown {
         let mut rows: Vec<_> = cells.iter().filter(|((n, _), _)| n == s.name()).collect();
         rows.sort_by(|((_, a), _), ((_, b), _)| point_order(a, b));
         for ((_, point), runs) in rows {
@@ -529,28 +549,47 @@ pub fn holdout_markdown(t: &Table, params: &[&str]) -> Result<String> {
             } else {
                 format!("{} (final kept by {})", returned.len(), finals.len())
             };
+            let none = "—".to_string();
             let (final_cell, diff_cell, better_cell) = if finals.is_empty() {
-                let none = "—".to_string();
-                ("not kept".to_string(), none.clone(), none)
+                ("not kept".to_string(), none.clone(), none.clone())
             } else {
                 let run_diffs: Vec<f64> = finals.iter().map(|r| mean(&r.1)).collect();
-                let ci = if finals.len() > 1 {
-                    ci95_half_width(&run_diffs)
-                } else {
-                    ci95_half_width(&finals[0].1)
-                };
                 let better = run_diffs.iter().filter(|d| **d < 0.0).count();
                 (
                     format!(
                         "{:.3}",
                         mean(&finals.iter().map(|r| r.0).collect::<Vec<_>>())
                     ),
-                    format!("{:+.3} ± {ci:.3}", mean(&run_diffs)),
+                    paired_cell(&finals.iter().map(|r| r.1.clone()).collect::<Vec<_>>()),
                     format!("{better} of {}", finals.len()),
                 )
             };
+            let (best_cell, ret_ref, fin_ref) = match best_baseline(refs.get(point), runs) {
+                Some((name, reference)) => {
+                    // Per run, each policy's per-episode difference to the baseline.
+                    let against = |k: usize| -> Vec<Vec<f64>> {
+                        runs.values()
+                            .filter(|e| e.values().all(|v| !v[k].is_nan()))
+                            .map(|e| e.iter().map(|(ep, v)| v[k] - reference[ep]).collect())
+                            .collect()
+                    };
+                    let finals = against(1);
+                    let fin = if finals.is_empty() {
+                        none.clone()
+                    } else {
+                        paired_cell(&finals)
+                    };
+                    let m = mean(&reference.values().copied().collect::<Vec<_>>());
+                    (
+                        format!("{} ({m:.3})", label_of(name)),
+                        paired_cell(&against(0)),
+                        fin,
+                    )
+                }
+                None => (none.clone(), none.clone(), none),
+            };
             out.push_str(&format!(
-                "| {} | {} | {runs_cell} | {:.3} | {final_cell} | {diff_cell} | {better_cell} |\n",
+                "| {} | {} | {runs_cell} | {:.3} | {final_cell} | {diff_cell} | {better_cell} | {best_cell} | {ret_ref} | {fin_ref} |\n",
                 s.label(),
                 point.join(" | "),
                 mean(&returned),
@@ -558,6 +597,47 @@ pub fn holdout_markdown(t: &Table, params: &[&str]) -> Result<String> {
         }
     }
     Ok(out)
+}
+
+/// A paired difference's cell from each run's per-episode differences: the mean over runs of
+/// their means ± its 95 % interval, across runs when there are several, else across the one
+/// run's episodes.
+fn paired_cell(runs: &[Vec<f64>]) -> String {
+    let run_means: Vec<f64> = runs.iter().map(|d| mean(d)).collect();
+    let ci = if runs.len() > 1 {
+        ci95_half_width(&run_means)
+    } else {
+        ci95_half_width(&runs[0])
+    };
+    format!("{:+.3} ± {ci:.3}", mean(&run_means))
+}
+
+/// The baseline with the lowest mean AoI among those judged on every episode of every run of
+/// `runs` (the first in name order on a tie), and its AoI per episode.
+fn best_baseline<'a>(
+    refs: Option<&'a BTreeMap<String, BTreeMap<u64, f64>>>,
+    runs: &BTreeMap<u64, BTreeMap<u64, [f64; 2]>>,
+) -> Option<(&'a str, &'a BTreeMap<u64, f64>)> {
+    let covers =
+        |r: &BTreeMap<u64, f64>| runs.values().all(|e| e.keys().all(|k| r.contains_key(k)));
+    refs?
+        .iter()
+        .filter(|(_, r)| covers(r))
+        .map(|(n, r)| {
+            (
+                n.as_str(),
+                r,
+                mean(&r.values().copied().collect::<Vec<_>>()),
+            )
+        })
+        .fold(
+            None,
+            |best: Option<(&str, &BTreeMap<u64, f64>, f64)>, c| match best {
+                Some(b) if b.2 <= c.2 => Some(b),
+                _ => Some(c),
+            },
+        )
+        .map(|(n, r, _)| (n, r))
 }
 
 /// The kinds of model uncertainty of the `mismatch` sweep: (column, axis title, the column's

@@ -37,8 +37,11 @@ pub mod eval {
 pub mod holdout {
     use uav_isac_rl::agents::policy::PolicyFile;
 
-    /// `returned` (the policy the training returned: keep-best's) or `final`.
+    /// `returned` (the policy the training returned: keep-best's), `final`, or [`BASELINE`].
     pub const POLICY: &str = "policy";
+
+    /// The `policy` of a baseline's rows: its one policy, the reference on the same episodes.
+    pub const BASELINE: &str = "baseline";
 
     /// The `policy` column's value for `which`.
     pub fn policy_name(which: PolicyFile) -> &'static str {

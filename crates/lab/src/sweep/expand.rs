@@ -259,7 +259,10 @@ impl SweepFile {
                         depends_on: depends_on.clone(),
                     });
                     push(eval, &point, &mut jobs);
-                    if let (Some(n), Some(dep)) = (self.holdout_episodes, &depends_on) {
+                    // On the held-out episodes: each training's two policies, and every
+                    // baseline as the reference they are judged against.
+                    let judged = learned || !parsed.is_bound();
+                    if let Some(n) = self.holdout_episodes.filter(|_| judged) {
                         let holdout = Job::new(JobSpec {
                             kind: JobKind::Holdout,
                             scheme: scheme.clone(),
@@ -267,7 +270,7 @@ impl SweepFile {
                             seed: seed.unwrap_or(0),
                             episodes: n,
                             learner: None,
-                            depends_on: Some(dep.clone()),
+                            depends_on: depends_on.clone(),
                         });
                         push(holdout, &point, &mut jobs);
                     }

@@ -243,6 +243,18 @@ pub fn run_job(
             progress(spec.episodes, spec.episodes);
             episodes_frame(&spec.scheme, &stats)?
         }
+        JobKind::Holdout if spec.depends_on.is_none() => {
+            // A baseline: its one policy, the reference the trainings' are judged against.
+            let seeds = uav_isac_rl::agents::validation::holdout_seeds(spec.episodes);
+            let actor = actor_for(spec, layout)?;
+            let stats = single_threaded(|| actor.evaluate_on(&spec.params, &seeds))??;
+            progress(spec.episodes, spec.episodes);
+            let mut df = episodes_frame(&spec.scheme, &stats)?;
+            let name = vec![holdout::BASELINE; df.height()];
+            df.with_column(Column::new(holdout::POLICY.into(), name))
+                .map_err(|e| Error::table("<holdout>", e))?;
+            df
+        }
         JobKind::Holdout => {
             let seeds = uav_isac_rl::agents::validation::holdout_seeds(spec.episodes);
             let mut frames = Vec::new();

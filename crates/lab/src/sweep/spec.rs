@@ -48,9 +48,10 @@ pub struct SweepFile {
     #[serde(default)]
     pub snapshot_slot: Option<usize>,
     /// Also judge every training's two policies, the one it returned (keep-best's) and the
-    /// final one, on this many held-out validation episodes at each point it is evaluated at
-    /// (a `holdout` job per training and point; `<name>_holdout.parquet`). Absent: no such
-    /// jobs, and the file's recorded form is as before the key existed.
+    /// final one, on this many held-out validation episodes at each point it is evaluated at,
+    /// beside every baseline on the same episodes (a `holdout` job per training and point, and
+    /// per baseline and point; `<name>_holdout.parquet`). Absent: no such jobs, and the file's
+    /// recorded form is as before the key existed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub holdout_episodes: Option<usize>,
     /// Profiles added to (or replacing) the built-in smoke, quick and paper.
