@@ -4,7 +4,9 @@
 # as sweeps/mismatch.yaml's on 40 validation episodes at each point
 # (TUNE_K=8 TUNE_POINTS=... scripts/tune_planner_margins.sh → results/tuning/moonshot_margins.tsv).
 # Each training's returned and final policy are also judged on 100 held-out validation
-# episodes (docs/REPRODUCTION.md, "Where learning matters").
+# episodes (docs/REPRODUCTION.md, "Where learning matters"). The learners are A2C and R-SAC:
+# SAC's fifteen runs would cost about ten core-hours at the quick budget, and the mismatch
+# sweep already has one SAC run at every level.
 name: moonshot
 description: Learned schemes against tuned planners under severe model uncertainty, K = 8, five training seeds; 4×4 UPA, σ_req = 1 m, Γ_th = 10 dB.
 paired:
@@ -14,6 +16,6 @@ paired:
     target_accel_std_mps2:     [0, 0, 3]
     planner_sinr_margin_db:    [13, 0, 0]
     planner_sensing_margin_db: [10, 10, 6]
-schemes: [sac, a2c, kf-rand, kf-greedy, kf-lookahead, rsac, bound]
+schemes: [a2c, kf-rand, kf-greedy, kf-lookahead, rsac, bound]
 seeds: [0, 1, 2, 3, 4]
 holdout_episodes: 100
