@@ -259,7 +259,7 @@ pub struct SweepArgs {
     pub only_schemes: Vec<Scheme>,
     /// Run only jobs of these kinds (comma separated: train, eval, trace, snapshot, holdout),
     /// e.g. `holdout` to judge finished trainings while others are still to run; a job whose
-    /// training is not done is recorded as failed, as it would be otherwise.
+    /// training is neither done nor selected is left pending (the command says how many).
     #[arg(long, value_name = "KIND,...", value_delimiter = ',')]
     pub only_kinds: Vec<JobKind>,
     /// Progress display: auto (bars on a terminal, log lines otherwise), always, never.
