@@ -17,12 +17,15 @@
 //! PARAM = VALUE (mean over seeds and each seed's); `paired SWEEP PARAM A B [NAME=VALUE,...]` is scheme
 //! A's AoI minus scheme B's on the same evaluation episodes, per value of PARAM, with its 95 %
 //! interval, optionally on the rows where every NAME equals VALUE; `gap SWEEP PARAM` is every scheme's AoI minus the lower bound's on the same
-//! episodes, with its share of the scheme's distance to the floor 1; `keep-best SWEEP PARAM`
+//! episodes, with its share of the scheme's distance to the floor 1; `best SWEEP PARAM,...
+//! [NAME=VALUE,...]` is, per point, the best learned scheme against the best baseline, paired,
+//! with which of them wins; `keep-best SWEEP PARAM,...`
 //! is, per learned scheme and point, the validation AoI of the final policy beside the one
 //! keep-best returned and how many runs kept their first validated policy (from
 //! `results/SWEEP_curves.parquet`); `holdout SWEEP PARAM,...` is, per learned scheme and point
 //! (the PARAM columns), the held-out AoI of each training's returned and final policy and
-//! their paired difference (from `results/SWEEP_holdout.parquet`); `observation` is the observation's feature table
+//! their paired difference, and each one's paired difference to the best baseline judged on
+//! the same episodes (from `results/SWEEP_holdout.parquet`); `observation` is the observation's feature table
 //! (`uav_isac_sim::env::observation::FEATURES`, which `observe()` and the bounds also read);
 //! `learn BUDGETS FILE...` is the
 //! time-to-quality table of `bench learn --out` files (`BUDGETS` in core-seconds, comma
@@ -97,6 +100,15 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
             let params: Vec<&str> = params.split(',').collect();
             crate::figures::data::keep_best_markdown(&t, &params)
         }
+        ["best", sweep, params, rest @ ..] if rest.len() <= 1 => {
+            let t = crate::results::table::Table::sweep_eval(results, sweep)?;
+            let t = match rest.first() {
+                Some(filter) => t.filtered(filter)?,
+                None => t,
+            };
+            let params: Vec<&str> = params.split(',').collect();
+            crate::figures::data::best_markdown(&t, &params)
+        }
         ["holdout", sweep, params] => {
             let t = crate::results::table::Table::sweep(
                 results,
@@ -154,7 +166,8 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
             "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM [NAME=VALUE,...]`, \
              `aoi-by SWEEP PARAM COL,... NAME=VALUE,...`, \
              `seeds SWEEP PARAM VALUE`, `paired SWEEP PARAM SCHEME_A SCHEME_B [NAME=VALUE,...]`, \
-             `gap SWEEP PARAM`, `keep-best SWEEP PARAM`, `holdout SWEEP PARAM,...`, \
+             `gap SWEEP PARAM`, `best SWEEP PARAM,... [NAME=VALUE,...]`, \
+             `keep-best SWEEP PARAM,...`, `holdout SWEEP PARAM,...`, \
              `mismatch SWEEP K`, `observation` and \
              `learn BUDGETS FILE...`"
         ))),

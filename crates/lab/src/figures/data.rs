@@ -129,42 +129,8 @@ pub fn aoi_markdown_by(t: &Table, param: &str, by: &[&str]) -> Result<String> {
 /// see the same layouts and target paths, so this interval is far narrower than the two
 /// schemes' own intervals, which include the spread between episodes.
 pub fn paired_markdown(t: &Table, param: &str, a: &str, b: &str) -> Result<String> {
-    let (schemes, x, y) = (
-        t.schemes()?,
-        point_labels(t, &[param])?,
-        t.f64s("mean_aoi")?,
-    );
-    let (seed, train) = (t.f64s("seed")?, t.f64s("train_seed")?);
-    // (x, eval seed) → b's AoI per b's training run; then a's rows, each with its own
-    // training seed, paired with b's only run (a baseline) or with b's run of the same seed.
-    let mut base: BTreeMap<(&[String], u64), BTreeMap<u64, f64>> = BTreeMap::new();
-    for i in (0..y.len()).filter(|&i| schemes[i] == b) {
-        base.entry((&x[i][..], seed[i] as u64))
-            .or_default()
-            .insert(train[i].to_bits(), y[i]);
-    }
-    // Per value of `param`, per training run of a: its paired differences.
-    let mut diffs: BTreeMap<&[String], BTreeMap<u64, Vec<f64>>> = BTreeMap::new();
-    for i in (0..y.len()).filter(|&i| schemes[i] == a) {
-        let yb = base
-            .get(&(&x[i][..], seed[i] as u64))
-            .and_then(|runs| match runs.len() {
-                1 => runs.values().next(),
-                _ => runs.get(&train[i].to_bits()),
-            });
-        let Some(yb) = yb else {
-            return Err(t.err(format!(
-                "{a}'s episode {} (training seed {}) at {param} = {} has no {b} episode",
-                seed[i], train[i], x[i][0]
-            )));
-        };
-        diffs
-            .entry(&x[i][..])
-            .or_default()
-            .entry(train[i].to_bits())
-            .or_default()
-            .push(y[i] - yb);
-    }
+    let points = point_labels(t, &[param])?;
+    let diffs = paired_differences(t, &points, a, b)?;
     if diffs.is_empty() {
         return Err(t.err(format!("no rows of scheme {a}")));
     }
@@ -184,27 +150,158 @@ pub fn paired_markdown(t: &Table, param: &str, a: &str, b: &str) -> Result<Strin
     let mut rows: Vec<_> = diffs.into_iter().collect();
     rows.sort_by(|(p, _), (q, _)| point_order(p, q));
     for (xb, runs) in &rows {
-        // One run: the interval is over its paired episodes. Several: the training run is
-        // the unit of replication, so each run's mean difference is one sample.
-        let (m, ci, over) = match runs.values().collect::<Vec<_>>().as_slice() {
-            [d] => (
-                mean(d),
-                ci95_half_width(d),
-                format!("{} paired episodes", d.len()),
-            ),
-            all => {
-                let per_run: Vec<f64> = all.iter().map(|d| mean(d)).collect();
-                let n: Vec<usize> = all.iter().map(|d| d.len()).collect();
-                let each = if n.iter().all(|k| *k == n[0]) {
-                    format!("{}", n[0])
-                } else {
-                    format!("{}–{}", n.iter().min().unwrap(), n.iter().max().unwrap())
-                };
-                let over = format!("{} training runs, {each} paired episodes each", all.len());
-                (mean(&per_run), ci95_half_width(&per_run), over)
-            }
-        };
+        let (m, ci, over) = paired_summary(runs);
         out.push_str(&format!("| {} | {m:+.3} ± {ci:.3} | {over} |\n", xb[0]));
+    }
+    Ok(out)
+}
+
+/// Per training run (its seed's bits): the per-episode paired differences.
+type RunDiffs = BTreeMap<u64, Vec<f64>>;
+
+/// Per point (`points`, one per row of `t`) and training run of scheme `a`: its per-episode
+/// differences a − b, each of a's episodes paired with b's only run (a baseline) or with b's
+/// run of the same training seed.
+fn paired_differences<'p>(
+    t: &Table,
+    points: &'p [Vec<String>],
+    a: &str,
+    b: &str,
+) -> Result<BTreeMap<&'p [String], RunDiffs>> {
+    let (schemes, y) = (t.schemes()?, t.f64s("mean_aoi")?);
+    let (seed, train) = (t.f64s("seed")?, t.f64s("train_seed")?);
+    // (point, eval seed) → b's AoI per b's training run.
+    let mut base: BTreeMap<(&[String], u64), BTreeMap<u64, f64>> = BTreeMap::new();
+    for i in (0..y.len()).filter(|&i| schemes[i] == b) {
+        base.entry((&points[i][..], seed[i] as u64))
+            .or_default()
+            .insert(train[i].to_bits(), y[i]);
+    }
+    let mut diffs: BTreeMap<&[String], RunDiffs> = BTreeMap::new();
+    for i in (0..y.len()).filter(|&i| schemes[i] == a) {
+        let yb = base
+            .get(&(&points[i][..], seed[i] as u64))
+            .and_then(|runs| match runs.len() {
+                1 => runs.values().next(),
+                _ => runs.get(&train[i].to_bits()),
+            });
+        let Some(yb) = yb else {
+            return Err(t.err(format!(
+                "{a}'s episode {} (training seed {}) at {} has no {b} episode",
+                seed[i],
+                train[i],
+                points[i].join(", ")
+            )));
+        };
+        diffs
+            .entry(&points[i][..])
+            .or_default()
+            .entry(train[i].to_bits())
+            .or_default()
+            .push(y[i] - yb);
+    }
+    Ok(diffs)
+}
+
+/// Mean ± 95 % half-width of paired differences, and over what. One run: over its paired
+/// episodes. Several: the training run is the unit of replication, so each run's mean
+/// difference is one sample.
+fn paired_summary(runs: &RunDiffs) -> (f64, f64, String) {
+    match runs.values().collect::<Vec<_>>().as_slice() {
+        [d] => (
+            mean(d),
+            ci95_half_width(d),
+            format!("{} paired episodes", d.len()),
+        ),
+        all => {
+            let per_run: Vec<f64> = all.iter().map(|d| mean(d)).collect();
+            let n: Vec<usize> = all.iter().map(|d| d.len()).collect();
+            let each = if n.iter().all(|k| *k == n[0]) {
+                format!("{}", n[0])
+            } else {
+                format!("{}–{}", n.iter().min().unwrap(), n.iter().max().unwrap())
+            };
+            let over = format!("{} training runs, {each} paired episodes each", all.len());
+            (mean(&per_run), ci95_half_width(&per_run), over)
+        }
+    }
+}
+
+/// Which wins at each point (the columns `params`): the learned scheme and the baseline (not
+/// the bound) with the lowest mean AoI there — a learned scheme's mean over its runs' means —
+/// and the paired difference of the two ± its 95 % interval, as [`paired_markdown`] pairs them.
+/// The verdict is `learned` when the interval lies below 0, `baseline` when above, else
+/// `level`. Both are picked on the same episodes they are compared on, which flatters each a
+/// little; the paired tables of named schemes do not pick.
+pub fn best_markdown(t: &Table, params: &[&str]) -> Result<String> {
+    let (schemes, y, train) = (t.schemes()?, t.f64s("mean_aoi")?, t.f64s("train_seed")?);
+    let points = point_labels(t, params)?;
+    let shown = t.shown()?;
+    // point → scheme → training run → AoI per episode.
+    type Runs = BTreeMap<u64, Vec<f64>>;
+    let mut cells: BTreeMap<&[String], BTreeMap<&str, Runs>> = BTreeMap::new();
+    for i in 0..y.len() {
+        cells
+            .entry(&points[i][..])
+            .or_default()
+            .entry(schemes[i].as_str())
+            .or_default()
+            .entry(train[i].to_bits())
+            .or_default()
+            .push(y[i]);
+    }
+    let score = |runs: &Runs| mean(&runs.values().map(|v| mean(v)).collect::<Vec<_>>());
+    let best = |at: &BTreeMap<&str, Runs>, learned: bool| {
+        shown
+            .iter()
+            .filter(|s| !s.is_bound() && s.is_learned() == learned)
+            .filter_map(|s| at.get(s.name()).map(|r| (s, score(r))))
+            .fold(
+                None,
+                |b: Option<(&crate::schemes::Shown, f64)>, c| match b {
+                    Some(b) if b.1 <= c.1 => Some(b),
+                    _ => Some(c),
+                },
+            )
+    };
+    let mut out = format!(
+        "| {} | best learned | best baseline | learned − baseline (mean ± 95 % CI) | over | verdict |\n|{}---|---|---|---|---|\n",
+        params.join(" | "),
+        "---|".repeat(params.len())
+    );
+    let mut rows: Vec<_> = cells.iter().collect();
+    rows.sort_by(|(p, _), (q, _)| point_order(p, q));
+    for (point, at) in rows {
+        let cell = |s: Option<(&crate::schemes::Shown, f64)>| {
+            s.map_or("—".to_string(), |(s, m)| {
+                format!("{} ({m:.2})", s.label())
+            })
+        };
+        let (l, b) = (best(at, true), best(at, false));
+        let (diff, over, verdict) = match (l, b) {
+            (Some((l, _)), Some((b, _))) => {
+                let diffs = paired_differences(t, &points, l.name(), b.name())?;
+                let runs = diffs
+                    .get(point)
+                    .ok_or_else(|| t.err(format!("no paired episodes at {}", point.join(", "))))?;
+                let (m, ci, over) = paired_summary(runs);
+                let verdict = if m + ci < 0.0 {
+                    "learned"
+                } else if m - ci > 0.0 {
+                    "baseline"
+                } else {
+                    "level"
+                };
+                (format!("{m:+.3} ± {ci:.3}"), over, verdict.to_string())
+            }
+            _ => ("—".into(), "—".into(), "—".into()),
+        };
+        out.push_str(&format!(
+            "| {} | {} | {} | {diff} | {over} | {verdict} |\n",
+            point.join(" | "),
+            cell(l),
+            cell(b)
+        ));
     }
     Ok(out)
 }
@@ -818,6 +915,61 @@ mod tests {
         let md = paired_markdown(&t, "k_users", "sac", "a2c").unwrap();
         // Runs' mean differences −0.5 and −2.0: mean −1.25, t(1) · 1.0607 / √2 = 9.530.
         assert!(md.contains("| 6 | -1.250 ± 9.530 |"), "{md}");
+    }
+
+    #[test]
+    fn best_tables_pair_the_best_learned_scheme_with_the_best_baseline_and_say_who_wins() {
+        // Two episodes per point. K = 6: SAC (the better learned scheme) 0.5 below KF-GREEDY
+        // (the better baseline) on each; K = 9: baselines only; K = 12: SAC 1 above; K = 15:
+        // A2C above on one episode, below on the other. The bound is lowest everywhere and is
+        // never the baseline.
+        let mut rows: Vec<(&str, i64, i64, f64, f64)> = Vec::new();
+        for (k, scheme, run, aoi) in [
+            (6.0, "kf-greedy", -1, [1.0, 3.0]),
+            (6.0, "kf-lookahead", -1, [1.1, 3.1]),
+            (6.0, "kf-rand", -1, [5.0, 5.0]),
+            (6.0, "sac", 0, [0.5, 2.5]),
+            (6.0, "a2c", 0, [2.0, 4.0]),
+            (6.0, "bound", -1, [0.1, 0.1]),
+            (9.0, "kf-greedy", -1, [1.0, 1.0]),
+            (12.0, "kf-greedy", -1, [2.0, 2.0]),
+            (12.0, "sac", 0, [3.0, 3.0]),
+            (12.0, "bound", -1, [1.0, 1.0]),
+            (15.0, "kf-greedy", -1, [1.0, 3.0]),
+            (15.0, "a2c", 0, [1.5, 2.5]),
+        ] {
+            for (e, y) in aoi.into_iter().enumerate() {
+                rows.push((scheme, 100 + e as i64, run, k, y));
+            }
+        }
+        let df = df!(
+            "scheme" => rows.iter().map(|r| r.0).collect::<Vec<_>>(),
+            "seed" => rows.iter().map(|r| r.1).collect::<Vec<_>>(),
+            "train_seed" => rows.iter().map(|r| r.2).collect::<Vec<_>>(),
+            "k_users" => rows.iter().map(|r| r.3).collect::<Vec<_>>(),
+            "mean_aoi" => rows.iter().map(|r| r.4).collect::<Vec<_>>(),
+        )
+        .unwrap();
+        let t = Table {
+            df,
+            path: "t.parquet".into(),
+        };
+        let md = best_markdown(&t, &["k_users"]).unwrap();
+        let lines: Vec<&str> = md.lines().skip(2).collect();
+        assert_eq!(
+            lines[..3],
+            [
+                "| 6 | SAC (proposed) (1.50) | KF-GREEDY (ours) (2.00) | -0.500 ± 0.000 | 2 paired episodes | learned |",
+                "| 9 | — | KF-GREEDY (ours) (1.00) | — | — | — |",
+                "| 12 | SAC (proposed) (3.00) | KF-GREEDY (ours) (2.00) | +1.000 ± 0.000 | 2 paired episodes | baseline |",
+            ],
+            "{md}"
+        );
+        assert!(
+            lines[3].starts_with("| 15 | A2C (2.00) | KF-GREEDY (ours) (2.00) | +0.000 ± ")
+                && lines[3].ends_with("| level |"),
+            "{md}"
+        );
     }
 
     #[test]
