@@ -866,6 +866,32 @@ fn holdout_jobs_judge_each_trainings_returned_and_final_policy_on_held_out_episo
         err.contains("z.yaml:5") && err.contains("holdout_episodes"),
         "{err}"
     );
+    // The smoke profile caps the held-out episodes at 3 (a smoke sweep stays seconds); quick
+    // takes the file's 100. A profile's own cap must be in range.
+    let shipped =
+        SweepFile::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/moonshot.yaml"))
+            .unwrap();
+    for (profile, n) in [("smoke", 3), ("quick", 100)] {
+        let e = shipped.expand(profile, "moonshot.yaml").unwrap();
+        let held: Vec<usize> = e
+            .jobs
+            .iter()
+            .filter(|j| j.spec.kind == JobKind::Holdout)
+            .map(|j| j.spec.episodes)
+            .collect();
+        assert!(
+            !held.is_empty() && held.iter().all(|&h| h == n),
+            "{profile}: {held:?}"
+        );
+    }
+    let capped = format!("{text}profiles:\n  tiny:\n    sac_episodes: 4\n    a2c_episodes: 8\n    eval_episodes: 3\n    holdout_episodes: 0\n");
+    let err = SweepFile::from_str(&capped, "c.yaml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("c.yaml") && err.contains("holdout_episodes: 0: valid range 1..=100000"),
+        "{err}"
+    );
     let results = dir.join("results");
     let o = run_sweep(&f, "smoke", &results);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -262,7 +262,10 @@ impl SweepFile {
                     // On the held-out episodes: each training's two policies, and every
                     // baseline as the reference they are judged against.
                     let judged = learned || !parsed.is_bound();
-                    if let Some(n) = self.holdout_episodes.filter(|_| judged) {
+                    let held_out = self
+                        .holdout_episodes
+                        .map(|n| profile.holdout_episodes.map_or(n, |cap| n.min(cap)));
+                    if let Some(n) = held_out.filter(|_| judged) {
                         let holdout = Job::new(JobSpec {
                             kind: JobKind::Holdout,
                             scheme: scheme.clone(),

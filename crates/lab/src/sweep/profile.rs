@@ -27,6 +27,9 @@ pub struct Profile {
     pub hidden: Option<Vec<usize>>,
     /// Precision of every learner's training products (default: each algorithm's own, f32).
     pub precision: Option<Precision>,
+    /// At most this many held-out episodes per `holdout` job: caps a sweep file's
+    /// `holdout_episodes` (smoke: 3, so a smoke sweep stays seconds; none elsewhere).
+    pub holdout_episodes: Option<usize>,
 }
 
 /// The suffix of a learner's episodes key in a profile (`sac_episodes`).
@@ -49,11 +52,16 @@ struct ProfileForm {
     hidden: Option<Vec<usize>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     precision: Option<Precision>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    holdout_episodes: Option<usize>,
 }
 
 impl TryFrom<ProfileForm> for Profile {
     type Error = String;
     fn try_from(f: ProfileForm) -> std::result::Result<Self, String> {
+        if let Some(n) = f.holdout_episodes.filter(|n| !(1..=100_000).contains(n)) {
+            return Err(format!("holdout_episodes: {n}: valid range 1..=100000"));
+        }
         let mut episodes = f.episodes;
         for name in episodes.keys() {
             name.parse::<Algo>()
@@ -70,7 +78,7 @@ impl TryFrom<ProfileForm> for Profile {
                         .map(|a| format!("{}{EPISODES_SUFFIX}", a.name()))
                         .collect();
                     format!(
-                        "unknown field `{key}`; valid fields: episodes, {}, eval_episodes, seeds, hidden, precision",
+                        "unknown field `{key}`; valid fields: episodes, {}, eval_episodes, seeds, hidden, precision, holdout_episodes",
                         keyed.join(", ")
                     )
                 })?;
@@ -85,6 +93,7 @@ impl TryFrom<ProfileForm> for Profile {
             seeds: f.seeds,
             hidden: f.hidden,
             precision: f.precision,
+            holdout_episodes: f.holdout_episodes,
         })
     }
 }
@@ -104,6 +113,7 @@ impl From<Profile> for ProfileForm {
             seeds: p.seeds,
             hidden: p.hidden,
             precision: p.precision,
+            holdout_episodes: p.holdout_episodes,
         }
     }
 }
@@ -132,11 +142,18 @@ pub fn builtin_profiles() -> BTreeMap<String, Profile> {
         seeds,
         hidden,
         precision: None,
+        holdout_episodes: None,
     };
     // smoke: one seed and tiny networks, every code path in seconds. quick and paper use the
     // file's seeds.
     BTreeMap::from([
-        ("smoke".to_string(), p(4, 8, 3, Some(1), Some(vec![16, 16]))),
+        (
+            "smoke".to_string(),
+            Profile {
+                holdout_episodes: Some(3),
+                ..p(4, 8, 3, Some(1), Some(vec![16, 16]))
+            },
+        ),
         ("quick".to_string(), p(5_000, 100_000, 100, None, None)),
         // quick with bf16 products on the AMX unit (an error on CPUs without it).
         (
