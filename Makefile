@@ -10,6 +10,9 @@ DIR_OF = $(if $(filter quick,$(PROFILE)),$(1),$(1)/$(patsubst paper-bf16,paper,$
 RESULTS ?= $(call DIR_OF,results)
 FIGURES ?= $(call DIR_OF,figures)
 SWEEPS := gamma_th sigma_req upa users trajectories snapshot seeds kf_rand_readings any_k
+# Sweeps of the quick record only (their trainings are not planned at the paper's budget).
+QUICK_SWEEPS := mismatch mismatch_nominal
+ALL_SWEEPS = $(SWEEPS) $(if $(filter quick,$(PROFILE)),$(QUICK_SWEEPS))
 
 .PHONY: build test test-build lint test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard users-algorithm1 paper-record docs verify reproduce
 
@@ -65,7 +68,7 @@ test-slurm: build
 # Every figure family's sweep at $(PROFILE); resumable (rerun to continue after an interruption).
 # On a clone of the committed record every job is done: this only checks and re-merges.
 sweeps: build
-	$(BIN) sweep $(SWEEPS:%=sweeps/%.yaml) --profile $(PROFILE) --results $(RESULTS)
+	$(BIN) sweep $(ALL_SWEEPS:%=sweeps/%.yaml) --profile $(PROFILE) --results $(RESULTS)
 
 figures: sweeps
 	$(BIN) figures --results $(RESULTS) --out $(FIGURES)
@@ -77,11 +80,11 @@ SEED ?= 0
 verify: build
 	$(BIN) verify --results results --sample 5 --budget-s 60 --seed $(SEED)
 
-# The whole quick record from scratch into $(REPRODUCE) (hours: about 5 core-hours of
-# training), then every merged table compared with the committed one.
+# The whole quick record from scratch into $(REPRODUCE) (about 15 core-hours of training, 10
+# of them the mismatch sweep's), then every merged table compared with the committed one.
 REPRODUCE ?= results/reproduce
 reproduce: build
-	$(BIN) sweep $(SWEEPS:%=sweeps/%.yaml) sweeps/seeds_hard.yaml --profile quick --results $(REPRODUCE)
+	$(BIN) sweep $(SWEEPS:%=sweeps/%.yaml) $(QUICK_SWEEPS:%=sweeps/%.yaml) sweeps/seeds_hard.yaml --profile quick --results $(REPRODUCE)
 	$(BIN) verify --results results --against $(REPRODUCE)
 
 # The generated tables of README.md and docs/ (REPRODUCTION, LEARNING, MODEL), from the committed results

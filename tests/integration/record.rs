@@ -66,6 +66,43 @@ fn kind_of(job: &Path) -> String {
     v["kind"].as_str().unwrap().to_string()
 }
 
+/// `make figures` on a fresh clone only checks and re-merges: every job of its quick sweeps
+/// (the Makefile's `SWEEPS` and `QUICK_SWEEPS`) is in the committed record.
+#[test]
+fn every_job_of_the_main_jobs_sweeps_is_committed() {
+    let makefile = std::fs::read_to_string(root().join("Makefile")).unwrap();
+    let names: Vec<&str> = makefile
+        .lines()
+        .filter_map(|l| {
+            l.strip_prefix("SWEEPS := ")
+                .or_else(|| l.strip_prefix("QUICK_SWEEPS := "))
+        })
+        .flat_map(|l| l.split_whitespace())
+        .collect();
+    assert!(
+        names.contains(&"users") && names.contains(&"mismatch"),
+        "{names:?}"
+    );
+    let o = bin()
+        .arg("sweep")
+        .args(
+            names
+                .iter()
+                .map(|n| root().join(format!("sweeps/{n}.yaml"))),
+        )
+        .args(["--profile", "quick", "--dry-run", "--results"])
+        .arg(root().join("results"))
+        .output()
+        .unwrap();
+    let out = text(&o);
+    assert!(o.status.success(), "{out}");
+    let summaries: Vec<&str> = out.lines().filter(|l| l.starts_with("jobs=")).collect();
+    assert_eq!(summaries.len(), names.len(), "{out}");
+    for s in summaries {
+        assert!(s.contains(" pending=0 ") && s.contains(" failed=0 "), "{s}");
+    }
+}
+
 #[test]
 fn every_done_training_of_a_committed_record_has_its_policy() {
     let mut missing = Vec::new();
