@@ -72,7 +72,7 @@ pub(crate) fn draw_series_ticked<DB: DrawingBackend>(
                 _ => String::new(),
             }
         })
-        .y_label_formatter(&|y| format!("{y:.decimals$}"))
+        .y_label_formatter(&|y| format!("{y:.*}", tick_decimals(*y, decimals)))
         .draw()
         .map_err(pe)?;
     for (s, pts) in series.iter().zip(&indexed).filter(|(s, _)| s.floor) {
@@ -358,4 +358,15 @@ mod tests {
         assert_eq!(super::power_of_ten(1.0), "10⁰");
         assert_eq!(super::power_of_ten(300.0), "");
     }
+}
+
+/// Decimals for a tick label at `y`: at least `min`, and as many (up to 2) as the value needs,
+/// so ticks half a unit apart do not print the same label twice.
+fn tick_decimals(y: f64, min: usize) -> usize {
+    (min..=2)
+        .find(|&d| {
+            let scaled = y * 10f64.powi(d as i32);
+            (scaled - scaled.round()).abs() < 1e-6
+        })
+        .unwrap_or(2)
 }
