@@ -348,6 +348,17 @@ pub(crate) fn power_of_ten(x: f64) -> String {
     format!("10{}{digits}", if e < 0 { "⁻" } else { "" })
 }
 
+/// Decimals for a tick label at `y`: at least `min`, and as many (up to 2) as the value needs,
+/// so ticks half a unit apart do not print the same label twice.
+fn tick_decimals(y: f64, min: usize) -> usize {
+    (min..=2)
+        .find(|&d| {
+            let scaled = y * 10f64.powi(d as i32);
+            (scaled - scaled.round()).abs() < 1e-6
+        })
+        .unwrap_or(2)
+}
+
 #[cfg(test)]
 mod tests {
     #[test]
@@ -358,15 +369,4 @@ mod tests {
         assert_eq!(super::power_of_ten(1.0), "10⁰");
         assert_eq!(super::power_of_ten(300.0), "");
     }
-}
-
-/// Decimals for a tick label at `y`: at least `min`, and as many (up to 2) as the value needs,
-/// so ticks half a unit apart do not print the same label twice.
-fn tick_decimals(y: f64, min: usize) -> usize {
-    (min..=2)
-        .find(|&d| {
-            let scaled = y * 10f64.powi(d as i32);
-            (scaled - scaled.round()).abs() < 1e-6
-        })
-        .unwrap_or(2)
 }
