@@ -196,6 +196,10 @@ impl SweepFile {
             .first()
             .map(|p| p.iter().map(|(n, _)| n.clone()).collect())
             .unwrap_or_default();
+        // The file's held-out episodes, capped by the profile's.
+        let held_out = self
+            .holdout_episodes
+            .map(|n| profile.holdout_episodes.map_or(n, |cap| n.min(cap)));
         let mut jobs: Vec<Job> = Vec::new();
         let mut points = BTreeMap::new();
         let mut push = |job: Job, point: &Point, jobs: &mut Vec<Job>| {
@@ -262,9 +266,6 @@ impl SweepFile {
                     // On the held-out episodes: each training's two policies, and every
                     // baseline as the reference they are judged against.
                     let judged = learned || !parsed.is_bound();
-                    let held_out = self
-                        .holdout_episodes
-                        .map(|n| profile.holdout_episodes.map_or(n, |cap| n.min(cap)));
                     if let Some(n) = held_out.filter(|_| judged) {
                         let holdout = Job::new(JobSpec {
                             kind: JobKind::Holdout,

@@ -243,32 +243,31 @@ pub fn run_job(
             progress(spec.episodes, spec.episodes);
             episodes_frame(&spec.scheme, &stats)?
         }
-        JobKind::Holdout if spec.depends_on.is_none() => {
-            // A baseline: its one policy, the reference the trainings' are judged against.
-            let seeds = uav_isac_rl::agents::validation::holdout_seeds(spec.episodes);
-            let actor = actor_for(spec, layout)?;
-            let stats = single_threaded(|| actor.evaluate_on(&spec.params, &seeds))??;
-            progress(spec.episodes, spec.episodes);
-            let mut df = episodes_frame(&spec.scheme, &stats)?;
-            let name = vec![holdout::BASELINE; df.height()];
-            df.with_column(Column::new(holdout::POLICY.into(), name))
-                .map_err(|e| Error::table("<holdout>", e))?;
-            df
-        }
         JobKind::Holdout => {
             let seeds = uav_isac_rl::agents::validation::holdout_seeds(spec.episodes);
-            let mut frames = Vec::new();
-            for which in [PolicyFile::Returned, PolicyFile::Final] {
-                // A training recorded before runs kept their final policy has only the
-                // returned one; its held-out rows say so by having no `final` policy.
-                let kept = |dep: &String| layout.run_dir(dep).join(which.file_name()).exists();
-                if which == PolicyFile::Final && !spec.depends_on.as_ref().is_some_and(kept) {
-                    continue;
+            // What is judged: a baseline's one policy (the reference), or a training's
+            // returned policy and its final one. A training recorded before runs kept their
+            // final policy has only the returned one; its held-out rows say so by having no
+            // `final` policy.
+            let judged = match &spec.depends_on {
+                None => vec![(actor_for(spec, layout)?, holdout::BASELINE)],
+                Some(dep) => {
+                    let mut judged = Vec::new();
+                    for which in [PolicyFile::Returned, PolicyFile::Final] {
+                        let kept = layout.run_dir(dep).join(which.file_name()).exists();
+                        if which == PolicyFile::Final && !kept {
+                            continue;
+                        }
+                        let actor = actor_of_file(spec, layout, which)?;
+                        judged.push((actor, holdout::policy_name(which)));
+                    }
+                    judged
                 }
-                let actor = actor_of_file(spec, layout, which)?;
+            };
+            let mut frames = Vec::new();
+            for (actor, name) in judged {
                 let stats = single_threaded(|| actor.evaluate_on(&spec.params, &seeds))??;
                 let mut df = episodes_frame(&spec.scheme, &stats)?;
-                let name = holdout::policy_name(which);
                 df.with_column(Column::new(holdout::POLICY.into(), vec![name; df.height()]))
                     .map_err(|e| Error::table("<holdout>", e))?;
                 frames.push(df);
