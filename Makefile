@@ -12,6 +12,9 @@ FIGURES ?= $(call DIR_OF,figures)
 SWEEPS := gamma_th sigma_req upa users trajectories snapshot seeds kf_rand_readings any_k
 # Sweeps of the quick record only (their trainings are not planned at the paper's budget).
 QUICK_SWEEPS := mismatch mismatch_nominal
+# The quick record's other sweeps, kept out of `make figures` for time: replications and
+# held-out judgements (`make reproduce` reruns them too).
+RECORD_SWEEPS := seeds_hard moonshot rsac_holdout rsac_lookahead seeds_holdout
 ALL_SWEEPS = $(SWEEPS) $(if $(filter quick,$(PROFILE)),$(QUICK_SWEEPS))
 
 .PHONY: build test test-build lint test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard users-algorithm1 paper-record docs verify reproduce
@@ -80,11 +83,12 @@ SEED ?= 0
 verify: build
 	$(BIN) verify --results results --sample 5 --budget-s 60 --seed $(SEED)
 
-# The whole quick record from scratch into $(REPRODUCE) (about 15 core-hours of training, 10
-# of them the mismatch sweep's), then every merged table compared with the committed one.
+# The whole quick record from scratch into $(REPRODUCE), then every merged table compared with
+# the committed one. The committed jobs' `cost_s` sum to ≈ 27 core-hours for SWEEPS and
+# QUICK_SWEEPS (9 the mismatch sweep's) and ≈ 13 for RECORD_SWEEPS, measured beside other work.
 REPRODUCE ?= results/reproduce
 reproduce: build
-	$(BIN) sweep $(SWEEPS:%=sweeps/%.yaml) $(QUICK_SWEEPS:%=sweeps/%.yaml) sweeps/seeds_hard.yaml --profile quick --results $(REPRODUCE)
+	$(BIN) sweep $(SWEEPS:%=sweeps/%.yaml) $(QUICK_SWEEPS:%=sweeps/%.yaml) $(RECORD_SWEEPS:%=sweeps/%.yaml) --profile quick --results $(REPRODUCE)
 	$(BIN) verify --results results --against $(REPRODUCE)
 
 # The generated tables of README.md and docs/ (REPRODUCTION, LEARNING, MODEL), from the committed results

@@ -66,19 +66,25 @@ fn kind_of(job: &Path) -> String {
     v["kind"].as_str().unwrap().to_string()
 }
 
+/// The sweep names of the Makefile's lists `lists` (lines `NAME := a b c`).
+fn makefile_sweeps(lists: &[&str]) -> Vec<String> {
+    let makefile = std::fs::read_to_string(root().join("Makefile")).unwrap();
+    makefile
+        .lines()
+        .filter_map(|l| {
+            let (name, value) = l.split_once(" := ")?;
+            lists.contains(&name).then_some(value)
+        })
+        .flat_map(|v| v.split_whitespace().map(str::to_string))
+        .collect()
+}
+
 /// `make figures` on a fresh clone only checks and re-merges: every job of its quick sweeps
 /// (the Makefile's `SWEEPS` and `QUICK_SWEEPS`) is in the committed record.
 #[test]
 fn every_job_of_the_main_jobs_sweeps_is_committed() {
-    let makefile = std::fs::read_to_string(root().join("Makefile")).unwrap();
-    let names: Vec<&str> = makefile
-        .lines()
-        .filter_map(|l| {
-            l.strip_prefix("SWEEPS := ")
-                .or_else(|| l.strip_prefix("QUICK_SWEEPS := "))
-        })
-        .flat_map(|l| l.split_whitespace())
-        .collect();
+    let names = makefile_sweeps(&["SWEEPS", "QUICK_SWEEPS"]);
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
     assert!(
         names.contains(&"users") && names.contains(&"mismatch"),
         "{names:?}"
@@ -101,6 +107,38 @@ fn every_job_of_the_main_jobs_sweeps_is_committed() {
     for s in summaries {
         assert!(s.contains(" pending=0 ") && s.contains(" failed=0 "), "{s}");
     }
+}
+
+/// `make reproduce` compares every merged table of the quick record with its reproduction, so
+/// it must rerun every sweep that wrote one: a table whose sweep it leaves out would fail the
+/// comparison as missing after hours of training.
+#[test]
+fn make_reproduce_reruns_every_sweep_of_the_quick_record() {
+    let reproduced = makefile_sweeps(&["SWEEPS", "QUICK_SWEEPS", "RECORD_SWEEPS"]);
+    let makefile = std::fs::read_to_string(root().join("Makefile")).unwrap();
+    assert!(
+        makefile
+            .contains("$(RECORD_SWEEPS:%=sweeps/%.yaml) --profile quick --results $(REPRODUCE)"),
+        "reproduce no longer runs RECORD_SWEEPS"
+    );
+    let mut missing = Vec::new();
+    let mut tables = 0;
+    for entry in std::fs::read_dir(root().join("results")).unwrap().flatten() {
+        let path = entry.path();
+        if path.extension().is_none_or(|x| x != "parquet") {
+            continue;
+        }
+        tables += 1;
+        let sweep = read_parquet_metadata(&path, meta::SWEEP).unwrap().unwrap();
+        if !reproduced.contains(&sweep) {
+            missing.push(format!("{} (sweep {sweep})", path.display()));
+        }
+    }
+    assert!(tables > 10, "{tables} merged tables in results/");
+    assert!(
+        missing.is_empty(),
+        "not rerun by make reproduce: {missing:?}"
+    );
 }
 
 #[test]
