@@ -85,7 +85,7 @@ verify: build
 
 # The whole quick record from scratch into $(REPRODUCE), then every merged table compared with
 # the committed one. The committed jobs' `cost_s` sum to ≈ 27 core-hours for SWEEPS and
-# QUICK_SWEEPS (9 the mismatch sweep's) and ≈ 13 for RECORD_SWEEPS, measured beside other work.
+# QUICK_SWEEPS (9 the mismatch sweep's) and ≈ 12 for RECORD_SWEEPS, measured beside other work.
 REPRODUCE ?= results/reproduce
 reproduce: build
 	$(BIN) sweep $(SWEEPS:%=sweeps/%.yaml) $(QUICK_SWEEPS:%=sweeps/%.yaml) $(RECORD_SWEEPS:%=sweeps/%.yaml) --profile quick --results $(REPRODUCE)
