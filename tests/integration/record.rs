@@ -283,6 +283,31 @@ fn a_job_of_another_model_epoch_is_stale_until_rerun() {
         Some(uav_isac::MODEL_EPOCH.to_string())
     );
     assert!(text(&sweep(&["--dry-run"])).contains(" stale=0 "));
+    // A scheme's own epoch counts the same way (the job records its scheme's).
+    let spec = read_parquet_metadata(&job, meta::JOB_SPEC)
+        .unwrap()
+        .unwrap();
+    let spec: serde_yaml::Value = serde_yaml::from_str(&spec).unwrap();
+    let scheme = spec["scheme"].as_str().unwrap().to_string();
+    assert_eq!(
+        read_parquet_metadata(&job, meta::SCHEME_EPOCH).unwrap(),
+        Some(uav_isac::schemes::Scheme::epoch_of(&scheme).to_string())
+    );
+    let mut df = read_parquet(&job).unwrap();
+    let kv: Vec<(String, String)> = read_parquet_key_values(&job)
+        .unwrap()
+        .into_iter()
+        .filter_map(|(k, v)| Some((k, v?)))
+        .filter(|(k, _)| k != meta::SCHEME_EPOCH && !k.starts_with("ARROW"))
+        .collect();
+    let mut kv: Vec<(&str, String)> = kv.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
+    kv.push((meta::SCHEME_EPOCH, "0".into()));
+    write_parquet(&job, &mut df, &kv).unwrap();
+    let out = text(&sweep(&["--dry-run"]));
+    assert!(
+        out.contains(&format!("{id} stale")) && out.contains(" stale=1 "),
+        "{out}"
+    );
     std::fs::remove_dir_all(&results).unwrap();
 }
 

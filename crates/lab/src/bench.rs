@@ -463,7 +463,10 @@ pub fn planners(
             return Ok(());
         }
         let b = timed(&|| Ok(evaluate_bound(&k15, &seeds).map(|_| ())?))?;
-        out.push(format!("bound_s_per_100_episodes_k15 {b:.2}"));
+        out.push(format!(
+            "bound_s_per_100_episodes_k15 {b:.2} ({:.2} s per episode)",
+            b / 100.0
+        ));
         let g =
             timed(&|| Ok(evaluate(&k15, &seeds, || Box::new(KfGreedy::default())).map(|_| ())?))?;
         out.push(format!("kf_greedy_s_per_100_episodes_k15 {g:.2}"));

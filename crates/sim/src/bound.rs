@@ -13,6 +13,8 @@
 //! With identical users and a per-slot capacity, serving the oldest users first is optimal
 //! ([`least_aoi`]), so the bound is computed exactly for the relaxed problem.
 
+pub mod dof;
+
 use crate::env::IsacEnv;
 use crate::episode::EpisodeStats;
 use crate::error::Result;
@@ -26,6 +28,16 @@ const ROUNDING: f64 = 1e-9;
 
 /// Cells per side of the grid that covers the area for the noise-limited capacity.
 pub const GRID_CELLS: usize = 64;
+
+/// The smallest half side of a cell that the geometric capacity's branch and bound splits.
+pub const MIN_HALF_CELL_M: f64 = 0.05;
+
+/// Cell evaluations the geometric capacity's branch and bound may spend per episode beyond
+/// its 64 × 64 base grid (about 0.13 ms each at K = 15 on one core); more only tightens.
+pub const CELL_BUDGET: usize = 50_000;
+
+/// The bound's own epoch (`SchemeDef::epoch` in the lab).
+pub const EPOCH: u32 = 1;
 
 /// The most users that any linear beamformer can bring to Γ_k ≥ Γ_th together with M
 /// antennas: in the dual uplink with MMSE receivers Σ_k Γ_k/(1+Γ_k) = tr(S(S+ξ²I)⁻¹) < M, so

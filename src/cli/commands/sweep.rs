@@ -133,13 +133,14 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
     let stale: Vec<String> = sweeps
         .iter()
         .flat_map(|e| shard_jobs(&e.jobs, shard))
-        .filter(|j| layout.is_stale(&j.id))
+        .filter(|j| layout.is_stale(j))
         .map(|j| format!("{} {}", j.id, j.label()))
         .collect();
     anyhow::ensure!(
         stale.is_empty() || force || rerun_stale,
-        "{} done job(s) ran at another model epoch than this build's ({}), e.g. {}: rerun them \
-         with --rerun-stale (the physics or a scheme changed since; CHANGELOG.md says how)",
+        "{} done job(s) ran at another model epoch than this build's ({}) or at another epoch of \
+         their scheme, e.g. {}: rerun them with --rerun-stale (the physics or a scheme changed \
+         since; CHANGELOG.md says how)",
         stale.len(),
         uav_isac::MODEL_EPOCH,
         stale[..stale.len().min(3)].join("; ")
@@ -189,7 +190,7 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         );
         if rerun_stale && !force {
             let mut again = exp.clone();
-            again.jobs.retain(|j| layout.is_stale(&j.id));
+            again.jobs.retain(|j| layout.is_stale(j));
             if !again.jobs.is_empty() {
                 let forced = ExecOptions {
                     force: true,

@@ -89,6 +89,10 @@ pub mod meta {
     /// A job file written before the key (0.2.0) ran at epoch 1
     /// ([`super::migrate::model_epoch`]). A done job of another epoch is `stale`.
     pub const MODEL_EPOCH: &str = "model_epoch";
+    /// Job files: the scheme's own epoch (`Scheme::epoch`) the job ran at. A job file
+    /// written before the key (0.2.0) ran at epoch 1 ([`super::migrate::model_epoch`] reads
+    /// both). A done job of another epoch is `stale`.
+    pub const SCHEME_EPOCH: &str = "scheme_epoch";
     /// A run directory's curve: the run's configuration (YAML).
     pub const CONFIG: &str = "config";
     /// `evaluate --out` and `trace --out`: the parameters (YAML).

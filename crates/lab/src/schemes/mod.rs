@@ -51,6 +51,10 @@ pub struct SchemeDef {
     pub acts: Acts,
     /// A baseline whose settings a file may give (`evaluate --settings`): how to read them.
     pub settings: Option<SettingsReader>,
+    /// Its own epoch, beside the simulator's `MODEL_EPOCH`: bumped (with a CHANGELOG line)
+    /// when what the scheme decides or computes changes while the simulator does not; a done
+    /// job of another epoch is stale. 1 unless the scheme says otherwise.
+    pub epoch: u32,
 }
 
 /// Every scheme, in legend and table order.
@@ -60,42 +64,49 @@ pub static REGISTRY: [SchemeDef; 10] = [
         label: "SAC (proposed)",
         acts: Acts::Learned(Algo::SAC),
         settings: None,
+        epoch: 1,
     },
     SchemeDef {
         name: "a2c",
         label: "A2C",
         acts: Acts::Learned(Algo::A2C),
         settings: None,
+        epoch: 1,
     },
     SchemeDef {
         name: "sags",
         label: "SAGS",
         acts: Acts::Baseline(|| Box::new(Sags)),
         settings: None,
+        epoch: 1,
     },
     SchemeDef {
         name: "kf-rand",
         label: "KF-RAND",
         acts: Acts::Baseline(|| Box::new(KfRand::default())),
         settings: None,
+        epoch: 1,
     },
     SchemeDef {
         name: "kf-follow",
         label: "KF-FOLLOW (ours)",
         acts: Acts::Baseline(|| Box::new(KfFollow)),
         settings: None,
+        epoch: 1,
     },
     SchemeDef {
         name: "kf-greedy",
         label: "KF-GREEDY (ours)",
         acts: Acts::Baseline(|| Box::new(KfGreedy::default())),
         settings: None,
+        epoch: 1,
     },
     SchemeDef {
         name: "kf-lookahead",
         label: "KF-LOOKAHEAD (ours)",
         acts: Acts::Baseline(|| Box::new(KfLookahead::default())),
         settings: None,
+        epoch: 1,
     },
     SchemeDef {
         name: "kf-robust",
@@ -107,18 +118,21 @@ pub static REGISTRY: [SchemeDef; 10] = [
                 Box::new(KfRobust::new(config.clone())) as Box<dyn Policy>
             }))
         }),
+        epoch: 1,
     },
     SchemeDef {
         name: "rsac",
         label: "R-SAC (ours)",
         acts: Acts::Learned(Algo::RSAC),
         settings: None,
+        epoch: 1,
     },
     SchemeDef {
         name: "bound",
         label: "Lower bound",
         acts: Acts::Bound,
         settings: None,
+        epoch: uav_isac_sim::bound::EPOCH,
     },
 ];
 
@@ -229,6 +243,18 @@ impl Scheme {
     /// serialised form, so that adding it changed no other scheme's job ids.
     pub fn job_params(self, params: &SystemParams) -> SystemParams {
         job_params(self.name(), params)
+    }
+
+    /// Its own epoch ([`SchemeDef::epoch`]).
+    pub fn epoch(self) -> u32 {
+        self.def().epoch
+    }
+
+    /// The epoch of scheme `name`'s jobs: a registered scheme's own, 1 for any other.
+    pub fn epoch_of(name: &str) -> u32 {
+        Scheme::all()
+            .find(|s| s.name() == name)
+            .map_or(1, |s| s.epoch())
     }
 
     /// The registered scheme of this algorithm.

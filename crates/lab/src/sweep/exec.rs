@@ -294,7 +294,7 @@ pub fn describe(exp: &Expanded, layout: &Layout, shard: Option<(usize, usize)>) 
     shard_jobs(&exp.jobs, shard)
         .iter()
         .map(|j| {
-            let status = if layout.is_stale(&j.id) {
+            let status = if layout.is_stale(j) {
                 "stale"
             } else if layout.is_done(&j.id) {
                 "done"

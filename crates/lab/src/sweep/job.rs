@@ -187,16 +187,21 @@ impl Layout {
     pub fn is_done(&self, id: &str) -> bool {
         self.result(id).exists()
     }
-    /// Whether done job `id` ran at another model epoch than this build's
-    /// (`uav_isac_sim::MODEL_EPOCH`): what it recorded may no longer be what the code gives.
-    /// A file whose epoch cannot be read counts as stale.
-    pub fn is_stale(&self, id: &str) -> bool {
-        let path = self.result(id);
-        path.exists()
-            && crate::results::parquet::read_parquet_metadata(&path, meta::MODEL_EPOCH)
+    /// Whether done `job` ran at another model epoch than this build's
+    /// (`uav_isac_sim::MODEL_EPOCH`) or at another epoch of its scheme (`Scheme::epoch`):
+    /// what it recorded may no longer be what the code gives. A file whose epochs cannot be
+    /// read counts as stale.
+    pub fn is_stale(&self, job: &Job) -> bool {
+        let path = self.result(&job.id);
+        let epoch = |key| {
+            crate::results::parquet::read_parquet_metadata(&path, key)
                 .ok()
                 .and_then(crate::results::migrate::model_epoch)
-                != Some(uav_isac_sim::MODEL_EPOCH)
+        };
+        path.exists()
+            && (epoch(meta::MODEL_EPOCH) != Some(uav_isac_sim::MODEL_EPOCH)
+                || epoch(meta::SCHEME_EPOCH)
+                    != Some(crate::schemes::Scheme::epoch_of(&job.spec.scheme)))
     }
     /// The seconds of one core that done job `id` took, as its result records them (None:
     /// not done, or written before costs were recorded).
@@ -320,6 +325,10 @@ pub fn write_result(job: &Job, layout: &Layout, df: &mut DataFrame, cost_s: f64)
         (meta::CRATE_VERSION, crate_version()),
         (meta::COST_S, format!("{cost_s}")),
         (meta::MODEL_EPOCH, uav_isac_sim::MODEL_EPOCH.to_string()),
+        (
+            meta::SCHEME_EPOCH,
+            crate::schemes::Scheme::epoch_of(&job.spec.scheme).to_string(),
+        ),
     ];
     if job.spec.kind == JobKind::Train {
         meta.push((meta::TRAINED_ISA, trained_isa_here(&job.spec)));

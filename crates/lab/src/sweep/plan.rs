@@ -106,7 +106,7 @@ pub fn plan(jobs: &[Job], layout: &Layout, force: bool) -> Plan {
     for job in jobs {
         if !force && layout.is_done(&job.id) {
             p.done += 1;
-            p.stale += layout.is_stale(&job.id) as usize;
+            p.stale += layout.is_stale(job) as usize;
             continue;
         }
         p.pending += 1;

@@ -238,15 +238,17 @@ pub fn verify_job(job: &Job, layout: &Layout, scratch: &Path) -> Result<Option<S
     }
     // Read it before the rerun, so a corrupt file is reported as such and costs nothing.
     read_parquet(&committed)?;
-    if layout.is_stale(&job.id) {
+    if layout.is_stale(job) {
         return Err(Error::param(
             "model_epoch",
             crate::results::parquet::read_parquet_metadata(&committed, meta::MODEL_EPOCH)?
                 .unwrap_or_else(|| "1".into()),
             format!(
-                "this job ran at another model epoch than this build's ({}): rerun it \
-                 (`sweep --rerun-stale`) instead of comparing",
-                uav_isac_sim::MODEL_EPOCH
+                "this job ran at another epoch than this build's (model epoch {}, {} epoch \
+                 {}): rerun it (`sweep --rerun-stale`) instead of comparing",
+                uav_isac_sim::MODEL_EPOCH,
+                job.spec.scheme,
+                crate::schemes::Scheme::epoch_of(&job.spec.scheme)
             ),
         ));
     }

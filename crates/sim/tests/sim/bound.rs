@@ -41,6 +41,9 @@ fn the_bound_is_below_every_baseline_on_every_episode() {
         (point(&["k_users=30"]), 4),
         (point(&["gamma_th_db=30", "k_users=9"]), 8),
         (point(&["mx=1", "my=1", "k_users=4", "gamma_th_db=0"]), 8),
+        // Where only the geometric capacity binds (the paper's array and power).
+        (point(&["k_users=12", "n_slots=30"]), 2),
+        (point(&["k_users=15", "n_slots=30"]), 2),
     ];
     let mut above_floor = 0;
     for (params, episodes) in &points {

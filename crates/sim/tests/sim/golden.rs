@@ -1,15 +1,16 @@
-//! Golden episodes: the first slots of fixed episodes at two parameter points (the paper's
-//! model, and every kind of model uncertainty at once), for every scheme the simulator holds
+//! Golden episodes: the first slots of fixed episodes at three parameter points (the paper's
+//! model, twelve users, and every kind of model uncertainty at once), for every scheme the simulator holds
 //! (the baselines and the bound), digested bit for bit — each slot's decision and what the
 //! slot realised (SINRs, radar SNR, sensing, every AoI). The digests are committed with the
-//! model epoch they belong to (`uav_isac_sim::MODEL_EPOCH`); a change to the physics or to a
-//! planner changes them, and then the epoch must change too (its doc says how to bless).
+//! model epoch they belong to (`uav_isac_sim::MODEL_EPOCH`) and each scheme's own epoch (1,
+//! the bound's `bound::EPOCH`); a change to the physics or to a planner changes them, and then
+//! an epoch must change too (the test's message says how to bless).
 
 use uav_isac_sim::baselines::{
     kf_follow::KfFollow, kf_greedy::KfGreedy, kf_lookahead::KfLookahead, kf_rand::KfRand,
     kf_robust::KfRobust, sags::Sags, Policy,
 };
-use uav_isac_sim::bound::episode_bound;
+use uav_isac_sim::bound::{episode_bound, EPOCH as BOUND_EPOCH};
 use uav_isac_sim::env::IsacEnv;
 use uav_isac_sim::episode::run_episode_with;
 use uav_isac_sim::params::SystemParams;
@@ -45,6 +46,15 @@ fn points() -> Vec<(&'static str, SystemParams)> {
                 ..SystemParams::default()
             },
         ),
+        // Where the bound's geometric capacity binds.
+        (
+            "crowded",
+            SystemParams {
+                k_users: 12,
+                n_slots: 12,
+                ..SystemParams::default()
+            },
+        ),
         (
             "uncertain",
             SystemParams {
@@ -76,8 +86,8 @@ fn policies() -> Vec<(&'static str, Make)> {
     ]
 }
 
-/// (scheme, point, digest) for every scheme and point.
-fn digests() -> Vec<(String, String, u64)> {
+/// (scheme, point, the scheme's epoch, digest) for every scheme and point.
+fn digests() -> Vec<(String, String, u32, u64)> {
     let mut out = Vec::new();
     for (point, params) in points() {
         let mut env = IsacEnv::new(params).unwrap();
@@ -115,7 +125,7 @@ fn digests() -> Vec<(String, String, u64)> {
                     d.f(dec.tau);
                 }
             }
-            out.push((scheme.to_string(), point.to_string(), d.0));
+            out.push((scheme.to_string(), point.to_string(), 1, d.0));
         }
         let mut d = Digest::new();
         for seed in SEEDS {
@@ -123,17 +133,22 @@ fn digests() -> Vec<(String, String, u64)> {
             d.f(aoi);
             capacity.iter().for_each(|&c| d.word(c as u64));
         }
-        out.push(("bound".to_string(), point.to_string(), d.0));
+        out.push(("bound".to_string(), point.to_string(), BOUND_EPOCH, d.0));
     }
     out
 }
 
-fn render(rows: &[(String, String, u64)]) -> String {
-    let mut s = format!("# model epoch {MODEL_EPOCH}\nscheme\tpoint\tdigest\n");
-    for (scheme, point, d) in rows {
-        s.push_str(&format!("{scheme}\t{point}\t{d:016x}\n"));
+fn render(rows: &[(String, String, u32, u64)]) -> String {
+    let mut s = format!("# model epoch {MODEL_EPOCH}\nscheme\tpoint\tepoch\tdigest\n");
+    for (scheme, point, epoch, d) in rows {
+        s.push_str(&format!("{scheme}\t{point}\t{epoch}\t{d:016x}\n"));
     }
     s
+}
+
+/// The epoch column of a rendered row.
+fn epoch_of(row: &str) -> Option<&str> {
+    row.split('\t').nth(2)
 }
 
 #[test]
@@ -155,15 +170,32 @@ fn golden_episodes_are_unchanged_within_a_model_epoch() {
         "MODEL_EPOCH is {MODEL_EPOCH} but the golden episodes are of epoch {epoch}: bless them \
          (UAV_ISAC_BLESS_GOLDEN=1 cargo test -p uav-isac-sim --test sim golden)"
     );
-    let changed: Vec<&str> = now
-        .lines()
-        .zip(committed.lines())
-        .filter(|(a, b)| a != b)
-        .map(|(a, _)| a)
+    assert_eq!(
+        now.lines().count(),
+        committed.lines().count(),
+        "the golden file's rows are not this build's schemes and points: bless it \
+         (UAV_ISAC_BLESS_GOLDEN=1 cargo test -p uav-isac-sim --test sim golden)"
+    );
+    let rows: Vec<(&str, &str)> = now.lines().zip(committed.lines()).skip(2).collect();
+    let new_epoch: Vec<&str> = rows
+        .iter()
+        .filter(|(a, b)| epoch_of(a) != epoch_of(b))
+        .map(|(a, _)| *a)
         .collect();
     assert!(
-        changed.is_empty() && now.lines().count() == committed.lines().count(),
-        "what these schemes decide or realise changed while MODEL_EPOCH is still {MODEL_EPOCH} \
-         (bump it, with a CHANGELOG line, and bless the golden file): {changed:?}"
+        new_epoch.is_empty(),
+        "a scheme's epoch changed: bless the golden file \
+         (UAV_ISAC_BLESS_GOLDEN=1 cargo test -p uav-isac-sim --test sim golden): {new_epoch:?}"
+    );
+    let changed: Vec<&str> = rows
+        .iter()
+        .filter(|(a, b)| a != b)
+        .map(|(a, _)| *a)
+        .collect();
+    assert!(
+        changed.is_empty(),
+        "what these schemes decide or realise changed while their epochs (MODEL_EPOCH \
+         {MODEL_EPOCH}, the scheme's own) did not (bump one, with a CHANGELOG line, and bless \
+         the golden file): {changed:?}"
     );
 }

@@ -4,6 +4,7 @@
 
 mod beamforming;
 mod bound;
+mod dof;
 mod golden;
 mod params;
 mod physics;
