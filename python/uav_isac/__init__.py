@@ -28,6 +28,7 @@ __all__ = [
     "obs_layout",
     "parameters",
     "schemes",
+    "obs_parts",
 ]
 
 register(id="uav_isac/Isac-v0", entry_point="uav_isac.env:IsacEnv")
@@ -46,6 +47,20 @@ def obs_layout(k_users):
     ``kf_variance_total``, ``mean_aoi``, ``slot_fraction`` (scalings: docs/MODEL.md,
     "Observation scaling"; ``obs_layout_docs`` says each in words)."""
     return _slices(_observation_layout(k_users))
+
+
+def obs_parts(obs, k_users):
+    """The named parts of observation ``obs`` made at ``k_users`` users, as ``obs_layout``
+    gives them (a dict of name -> array). An observation whose length is not that of K users
+    (5K + 14 entries) raises ``ValueError`` naming both, instead of slicing it at the wrong
+    places."""
+    expected = 5 * k_users + 14
+    if len(obs) != expected:
+        raise ValueError(
+            f"an observation of {len(obs)} entries is not one of K = {k_users} users "
+            f"(5K + 14 = {expected}): pass the K it was made at"
+        )
+    return {name: obs[part] for name, part in obs_layout(k_users).items()}
 
 
 def action_layout(k_users):
