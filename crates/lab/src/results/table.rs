@@ -170,15 +170,35 @@ impl Table {
     }
 }
 
-/// The table a figure needs, with a message naming the sweep that produces it when missing.
+/// The table a figure needs, with a message naming the command that produces it when
+/// missing: into the same results directory, at the profile its other tables were merged at.
 pub fn table_path(results: &Path, file: &str, sweep: &str) -> Result<PathBuf> {
     let p = results.join(file);
     if p.exists() {
-        Ok(p)
-    } else {
-        Err(Error::table(
-            p,
-            format!("missing; it is produced by `uav-isac sweep sweeps/{sweep}.yaml` (or `make figures`)"),
-        ))
+        return Ok(p);
     }
+    let profile = std::fs::read_dir(results)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|f| f.extension().is_some_and(|x| x == "parquet"))
+        .find_map(|f| {
+            super::parquet::read_parquet_metadata(&f, super::meta::PROFILE)
+                .ok()
+                .flatten()
+        });
+    let mut command = format!("`uav-isac sweep sweeps/{sweep}.yaml");
+    if let Some(profile) = profile.filter(|p| p != "quick") {
+        command.push_str(&format!(" --profile {profile}"));
+    }
+    if results == Path::new("results") {
+        command.push_str("` (or `make figures`)");
+    } else {
+        command.push_str(&format!(" --results {}`", results.display()));
+    }
+    Err(Error::table(
+        p,
+        format!("missing; it is produced by {command}"),
+    ))
 }
