@@ -3,70 +3,29 @@
 //! or anywhere in a cell; and the per-slot geometric capacities are at least what reachable
 //! positions attain.
 
-use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use uav_isac_sim::beamforming::feasibility::{optimal_beams_serve, rzf_serves, Servable};
 use uav_isac_sim::bound::dof::{geometric_capacities, DofModel, DofSolver, Search};
 use uav_isac_sim::params::SystemParams;
 use uav_isac_sim::physics::channel::{channel_vector, friis_gain};
 use uav_isac_sim::physics::geometry::{aod_angles, steering_vector};
 use uav_isac_sim::physics::{Xy, C64};
 
-/// The users' channels h_k / ξ (noise 1) from the simulator's own physics (uncentred
-/// steering vectors, the carrier phase), columns of an M × K matrix.
-fn channels(p: &SystemParams, q: Xy, users: &[Xy]) -> DMatrix<C64> {
+/// The users' channels h_k from the simulator's own physics (uncentred steering vectors,
+/// the carrier phase): K rows of M entries.
+fn channels(p: &SystemParams, q: Xy, users: &[Xy]) -> Vec<C64> {
     let dv = p.derived();
-    let mut h = DMatrix::zeros(dv.m_elems, users.len());
-    let (mut a, mut hk) = (
-        vec![C64::new(0.0, 0.0); dv.m_elems],
-        vec![C64::new(0.0, 0.0); dv.m_elems],
-    );
+    let m = dv.m_elems;
+    let mut h = vec![C64::new(0.0, 0.0); users.len() * m];
+    let mut a = vec![C64::new(0.0, 0.0); m];
     for (k, u) in users.iter().enumerate() {
         let (psi, theta, d) = aod_angles(q, p.altitude_m, *u);
         steering_vector(psi, theta, p.mx, p.my, &mut a);
-        let beta = friis_gain(dv.g_elem, dv.g_user, dv.wavelength_m, d) / dv.noise_w;
-        channel_vector(beta, d, dv.wavelength_m, &a, &mut hk);
-        h.set_column(k, &nalgebra::DVector::from_column_slice(&hk));
+        let beta = friis_gain(dv.g_elem, dv.g_user, dv.wavelength_m, d);
+        channel_vector(beta, d, dv.wavelength_m, &a, &mut h[k * m..(k + 1) * m]);
     }
     h
-}
-
-/// Minimum-power beamforming for `set` at SINR Γ in the dual uplink: Yates' fixed point
-/// q_k ← Γ / (h_kᴴ (I + Σ_{j≠k} q_j h_j h_jᴴ)⁻¹ h_k) from q = 0 (Schubert & Boche), which
-/// increases monotonically to the least powers when they exist. Some(true): served within
-/// `p_max_w`; Some(false): proven not (the total passed the budget); None: undecided.
-fn min_power_serves(h: &DMatrix<C64>, set: &[usize], gamma: f64, p_max_w: f64) -> Option<bool> {
-    let m = h.nrows();
-    let mut q = vec![0.0; set.len()];
-    for _ in 0..2000 {
-        let mut r = DMatrix::<C64>::identity(m, m);
-        for (qi, &k) in q.iter().zip(set) {
-            let hk = h.column(k);
-            r += hk * hk.adjoint() * C64::new(*qi, 0.0);
-        }
-        let inv = r.cholesky()?.inverse();
-        let mut next = q.clone();
-        for (i, &k) in set.iter().enumerate() {
-            let hk = h.column(k);
-            let t = (hk.adjoint() * &inv * hk)[(0, 0)].re;
-            // h_kᴴ R_{−k}⁻¹ h_k = t / (1 − q_k t) (Sherman–Morrison).
-            next[i] = gamma * (1.0 - q[i] * t) / t;
-        }
-        let total: f64 = next.iter().sum();
-        if total > p_max_w {
-            return Some(false);
-        }
-        let change = next
-            .iter()
-            .zip(&q)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
-        q = next;
-        if change <= 1e-12 * total.max(1e-300) {
-            return Some(true);
-        }
-    }
-    None
 }
 
 /// Over 10⁴ random instances (K ≤ 15, 4×4, 3×3 and 2×2 arrays, Γ_th 0–20 dB, users spread or
@@ -113,19 +72,19 @@ fn the_certificate_never_rules_out_a_set_that_minimum_power_beamforming_serves()
         let mut solver = DofSolver::new(DofModel::new(&dv, mx, my, p.altitude_m, &users));
         let cert = solver.point(q, 60).upper;
         let needed = size as f64 * dv.gamma_th / (1.0 + dv.gamma_th);
-        match min_power_serves(&h, &set, dv.gamma_th, dv.p_max_w) {
-            Some(true) => {
+        match optimal_beams_serve(&h, dv.m_elems, &set, dv.gamma_th, dv.noise_w, dv.p_max_w) {
+            Servable::Yes => {
                 served += 1;
                 assert!(
                     needed <= cert,
                     "instance {i}: a set of {size} is served at {q:?} but the certificate is {cert}"
                 );
             }
-            Some(false) => {
+            Servable::No => {
                 unservable += 1;
                 ruled_out += (needed > cert) as usize;
             }
-            None => undecided += 1,
+            Servable::Undecided => undecided += 1,
         }
     }
     eprintln!(
@@ -250,4 +209,74 @@ fn geometric_capacities_are_at_least_what_reachable_positions_attain() {
             c[n - 1]
         );
     }
+}
+
+/// How much of what optimal linear beams can serve the paper's action space can (RZF
+/// directions, any power split): over random (position, set) instances at the paper's 4 × 4
+/// array and Γ_th = 10 dB, RZF never serves a set that optimal beams cannot (it is one of
+/// them), and the share it does serve is printed per set size.
+#[test]
+fn rzf_serves_only_what_optimal_beams_serve_and_the_share_is_measured() {
+    let mut rng = ChaCha8Rng::seed_from_u64(46);
+    let p = SystemParams::default();
+    let dv = p.derived();
+    // (optimal serves, RZF serves too) by set size.
+    let mut by_size = [(0usize, 0usize); 16];
+    for i in 0..10_000 {
+        let k = rng.random_range(2..=15);
+        let spread = if i % 2 == 0 { p.area_m } else { 300.0 };
+        let centre = [
+            rng.random_range(0.0..p.area_m),
+            rng.random_range(0.0..p.area_m),
+        ];
+        let users: Vec<Xy> = (0..k)
+            .map(|_| {
+                let mut pick =
+                    |c: f64| (c + rng.random_range(-spread..spread) / 2.0).clamp(0.0, p.area_m);
+                [pick(centre[0]), pick(centre[1])]
+            })
+            .collect();
+        let q = [
+            rng.random_range(0.0..p.area_m),
+            rng.random_range(0.0..p.area_m),
+        ];
+        let size = rng.random_range(1..=k);
+        let mut set: Vec<usize> = (0..k).collect();
+        for j in 0..k {
+            set.swap(j, rng.random_range(j..k));
+        }
+        set.truncate(size);
+        let h = channels(&p, q, &users);
+        let m = dv.m_elems;
+        let optimal = optimal_beams_serve(&h, m, &set, dv.gamma_th, dv.noise_w, dv.p_max_w);
+        let rzf = rzf_serves(
+            &h,
+            m,
+            &set,
+            dv.gamma_th,
+            dv.noise_w,
+            dv.p_max_w,
+            p.rzf_alpha_floor,
+        );
+        assert!(
+            !(rzf == Servable::Yes && optimal == Servable::No),
+            "instance {i}: RZF serves a set of {size} that optimal beams cannot"
+        );
+        if optimal == Servable::Yes {
+            by_size[size].0 += 1;
+            by_size[size].1 += (rzf == Servable::Yes) as usize;
+        }
+    }
+    let (all, rzf): (usize, usize) = by_size.iter().fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    assert!(all >= 1000, "only {all} servable sets");
+    let shares: Vec<String> = by_size
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.0 > 0)
+        .map(|(n, c)| format!("{n}: {}/{}", c.1, c.0))
+        .collect();
+    eprintln!(
+        "RZF serves {rzf} of the {all} sets optimal beams serve; by set size {}",
+        shares.join(", ")
+    );
 }
