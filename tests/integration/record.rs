@@ -571,3 +571,94 @@ fn the_committed_figures_say_which_profile_they_show() {
         "figures/paper/aoi_vs_users.svg is unmarked"
     );
 }
+
+/// The bound is ≥ 1 and at most every scheme's AoI on every episode of every committed
+/// table, quick and paper budget: rows are matched by episode seed and the point's
+/// parameters (those that only a scheme's decisions read, the planners' margins and
+/// KF-RAND's readings, set aside: the bound holds for every policy at the point).
+#[test]
+fn the_bound_is_below_every_scheme_on_every_committed_episode() {
+    use std::collections::HashMap;
+    use uav_isac::results::parquet::read_parquet;
+    const ROW_COLUMNS: [&str; 10] = [
+        "scheme",
+        "seed",
+        "mean_aoi",
+        "mean_sinr_db",
+        "mean_snr_p_db",
+        "frac_sensed",
+        "frac_sinr_ok",
+        "episode_return",
+        "job_id",
+        "train_seed",
+    ];
+    let (mut tables, mut compared) = (0, 0usize);
+    for dir in ["results", "results/paper"] {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(root().join(dir))
+            .unwrap()
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "parquet"))
+            .collect();
+        files.sort();
+        for file in files {
+            let df = read_parquet(&file).unwrap();
+            let names: Vec<String> = df
+                .get_column_names()
+                .iter()
+                .map(|s| s.to_string())
+                .collect();
+            if !names.iter().any(|n| n == "mean_aoi") {
+                continue;
+            }
+            let scheme = df.column("scheme").unwrap().str().unwrap().clone();
+            if !(0..df.height()).any(|i| scheme.get(i) == Some("bound")) {
+                continue;
+            }
+            tables += 1;
+            let point: Vec<String> = names
+                .iter()
+                .filter(|n| {
+                    !ROW_COLUMNS.contains(&n.as_str())
+                        && !n.starts_with("planner_")
+                        && !n.starts_with("kf_rand_")
+                })
+                .cloned()
+                .collect();
+            let seed = df.column("seed").unwrap().i64().unwrap().clone();
+            let aoi = df.column("mean_aoi").unwrap().f64().unwrap().clone();
+            let key = |i: usize| -> String {
+                let mut k = format!("{:?}", seed.get(i));
+                for c in &point {
+                    k.push_str(&format!(" {c}={}", df.column(c).unwrap().get(i).unwrap()));
+                }
+                k
+            };
+            let mut bound = HashMap::new();
+            for i in 0..df.height() {
+                if scheme.get(i) == Some("bound") {
+                    let b = aoi.get(i).unwrap();
+                    assert!(b >= 1.0, "{}: bound {b} < 1 at {}", file.display(), key(i));
+                    bound.insert(key(i), b);
+                }
+            }
+            for i in 0..df.height() {
+                let s = scheme.get(i).unwrap();
+                if s == "bound" {
+                    continue;
+                }
+                if let Some(&b) = bound.get(&key(i)) {
+                    let a = aoi.get(i).unwrap();
+                    assert!(
+                        b <= a + 1e-12,
+                        "{}: the bound {b} is above {s}'s {a} at {}",
+                        file.display(),
+                        key(i)
+                    );
+                    compared += 1;
+                }
+            }
+        }
+    }
+    assert!(tables >= 10 && compared >= 10_000, "{tables} tables, {compared} rows compared");
+}
