@@ -211,7 +211,9 @@ mod tests {
     fn a_missing_tables_hint_names_the_results_directory() {
         let dir = std::env::temp_dir().join(format!("uav-isac-hint-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let e = table_path(&dir, "users.parquet", "users").unwrap_err().to_string();
+        let e = table_path(&dir, "users.parquet", "users")
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains(&format!("sweeps/users.yaml --results {}`", dir.display()))
                 && !e.contains("make figures"),
