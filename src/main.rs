@@ -13,6 +13,9 @@ use cli::runtime::SweepInterrupted;
 /// (EX_TEMPFAIL: "try again"); the Slurm scripts requeue a task that exits with it.
 use uav_isac::sweep::slurm::EXIT_INTERRUPTED;
 
+/// The environment variable that sets the f32 kernel level.
+const F32_KERNELS_VAR: &str = "UAV_ISAC_F32_KERNELS";
+
 fn main() {
     // Output piped into a reader that stops early (`| head`) ends the process as it ends any
     // Unix tool, instead of a panic in whichever thread printed next. A sweep ended so resumes
@@ -22,6 +25,15 @@ fn main() {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::parse();
+    // The f32 kernel level, for the whole process (`UAV_ISAC_F32_KERNELS`: auto, x86-64-v3,
+    // x86-64-v4; docs/USAGE.md); refused before any work when the CPU lacks it.
+    if let Some(level) = std::env::var_os(F32_KERNELS_VAR) {
+        let level = level.to_string_lossy();
+        if let Err(why) = uav_isac::nn::linalg::set_f32_kernel_level(&level) {
+            eprintln!("error: {F32_KERNELS_VAR}={level}: {why}");
+            std::process::exit(1);
+        }
+    }
     let result = match cli.command {
         Command::Params(a) => commands::params(a),
         Command::Evaluate(a) => commands::evaluate(a),

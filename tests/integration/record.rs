@@ -660,5 +660,54 @@ fn the_bound_is_below_every_scheme_on_every_committed_episode() {
             }
         }
     }
-    assert!(tables >= 10 && compared >= 10_000, "{tables} tables, {compared} rows compared");
+    assert!(
+        tables >= 10 && compared >= 10_000,
+        "{tables} tables, {compared} rows compared"
+    );
+}
+
+/// `UAV_ISAC_F32_KERNELS` sets the f32 kernel level for the whole process: trainings made
+/// at `x86-64-v3` record it on any CPU that has it (an AVX-512 one included), a level the CPU
+/// lacks or an unknown name is refused before any work, naming the variable.
+#[test]
+fn the_f32_kernel_level_is_chosen_by_the_environment() {
+    let results = tmpdir("kernels");
+    let o = bin()
+        .env("UAV_ISAC_F32_KERNELS", "x86-64-v3")
+        .arg("sweep")
+        .arg(root().join("sweeps/smoke.yaml"))
+        .args(["--profile", "smoke", "--progress", "never", "--results"])
+        .arg(&results)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let trainings: Vec<PathBuf> = job_files(&results)
+        .into_iter()
+        .filter(|j| kind_of(j) == "train")
+        .collect();
+    assert!(!trainings.is_empty());
+    for t in &trainings {
+        let isa = read_parquet_metadata(t, meta::TRAINED_ISA)
+            .unwrap()
+            .unwrap();
+        assert!(isa.starts_with("x86-64-v3"), "{}: {isa}", t.display());
+    }
+    let o = bin()
+        .env("UAV_ISAC_F32_KERNELS", "x86-64-v9")
+        .args(["params"])
+        .output()
+        .unwrap();
+    assert!(
+        !o.status.success() && text(&o).contains("UAV_ISAC_F32_KERNELS=x86-64-v9"),
+        "{}",
+        text(&o)
+    );
+    let avx512 = std::arch::is_x86_feature_detected!("avx512f");
+    let o = bin()
+        .env("UAV_ISAC_F32_KERNELS", "x86-64-v4")
+        .args(["params"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.success(), avx512, "{}", text(&o));
+    std::fs::remove_dir_all(&results).unwrap();
 }

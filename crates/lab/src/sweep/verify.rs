@@ -227,7 +227,8 @@ pub fn compare_frames(a: &DataFrame, b: &DataFrame) -> Option<String> {
 
 /// Reruns done job `job` of `layout` in the empty directory `scratch`, where the policy of the
 /// training it depends on is copied first, and compares its result with the committed one
-/// (for a training also the policy, when the record has it). `Ok(None)`: identical.
+/// (for a training also the policy, when the record has it), at the f32 kernel level the
+/// training recorded when this CPU has it. `Ok(None)`: identical.
 pub fn verify_job(job: &Job, layout: &Layout, scratch: &Path) -> Result<Option<String>> {
     let committed = layout.result(&job.id);
     if !committed.exists() {
@@ -252,11 +253,27 @@ pub fn verify_job(job: &Job, layout: &Layout, scratch: &Path) -> Result<Option<S
             ),
         ));
     }
+    // Set when this job's training reruns at another f32 kernel level: restores the
+    // process's level (the widest the CPU has) on every way out.
+    let mut _level_guard: Option<KernelLevelRestore> = None;
     if job.spec.kind == JobKind::Train {
         let recorded = crate::results::migrate::trained_isa(
             crate::results::parquet::read_parquet_metadata(&committed, meta::TRAINED_ISA)?,
             job.spec.learner.as_ref().map(|l| l.precision()),
         );
+        // A CPU that has the recorded f32 level reruns it, whatever its widest one.
+        let f32_recorded = recorded.split('+').next().unwrap_or_default().to_string();
+        if f32_recorded != uav_isac_rl::nn::linalg::f32_kernel_isa() {
+            let previous = uav_isac_rl::nn::linalg::f32_kernel_level();
+            if let Err(why) = uav_isac_rl::nn::linalg::set_f32_kernel_level(&f32_recorded) {
+                return Err(Error::param(
+                    "trained_isa",
+                    &recorded,
+                    format!("this training ran {recorded} kernels and {why}: rerun it on a {recorded} CPU"),
+                ));
+            }
+            _level_guard = Some(KernelLevelRestore(previous));
+        }
         let here = super::job::trained_isa_here(&job.spec);
         if recorded != here {
             return Err(Error::param(
@@ -355,4 +372,13 @@ pub fn draw(ids: &[String], n: usize, seed: u64) -> Vec<String> {
         .collect();
     picked.sort();
     picked
+}
+
+/// Restores the process's f32 kernel level when dropped (after a rerun at a recorded one).
+struct KernelLevelRestore(&'static str);
+
+impl Drop for KernelLevelRestore {
+    fn drop(&mut self) {
+        let _ = uav_isac_rl::nn::linalg::set_f32_kernel_level(self.0);
+    }
 }

@@ -52,7 +52,7 @@ unsafe fn rounded_copy(x: &[f32], s: Strides, rows: usize, cols: usize, out: &mu
 pub fn f32_kernel_isa() -> &'static str {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
+        if gemm_common::x86_v4_allowed() && std::arch::is_x86_feature_detected!("avx512f") {
             return "x86-64-v4";
         }
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
@@ -61,6 +61,64 @@ pub fn f32_kernel_isa() -> &'static str {
         }
     }
     "baseline"
+}
+
+/// The f32 kernel levels [`set_f32_kernel_level`] takes.
+pub const F32_KERNEL_LEVELS: [&str; 3] = ["auto", "x86-64-v3", "x86-64-v4"];
+
+/// The f32 kernel level set for the process: `auto` (the widest the CPU has) or `x86-64-v3`.
+pub fn f32_kernel_level() -> &'static str {
+    if gemm_common::x86_v4_allowed() {
+        "auto"
+    } else {
+        "x86-64-v3"
+    }
+}
+
+/// Sets the level of gemm's f32 kernels for every later product of the process: `auto` the
+/// widest the CPU has, `x86-64-v3` the AVX2/FMA kernels even on an AVX-512 CPU (so a record
+/// trained with them reruns bit for bit there), `x86-64-v4` the AVX-512 ones. Refused, naming
+/// what the CPU has, when the CPU lacks the level, or when the name is none of
+/// [`F32_KERNEL_LEVELS`].
+pub fn set_f32_kernel_level(level: &str) -> Result<(), String> {
+    let has = |f: &str| -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            match f {
+                "v4" => std::arch::is_x86_feature_detected!("avx512f"),
+                _ => {
+                    std::arch::is_x86_feature_detected!("avx2")
+                        && std::arch::is_x86_feature_detected!("fma")
+                }
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let _ = f;
+            false
+        }
+    };
+    let widest = if has("v4") {
+        "x86-64-v4"
+    } else if has("v3") {
+        "x86-64-v3"
+    } else {
+        "baseline"
+    };
+    let lacks = |l: &str| format!("this CPU has no {l} kernels (its widest level is {widest})");
+    match level {
+        "auto" => gemm_common::set_x86_v4_allowed(true),
+        "x86-64-v3" if has("v3") => gemm_common::set_x86_v4_allowed(false),
+        "x86-64-v4" if has("v4") => gemm_common::set_x86_v4_allowed(true),
+        "x86-64-v3" | "x86-64-v4" => return Err(lacks(level)),
+        other => {
+            return Err(format!(
+                "unknown f32 kernel level {other:?} (valid: {})",
+                F32_KERNEL_LEVELS.join(", ")
+            ))
+        }
+    }
+    Ok(())
 }
 
 /// Below this size in any dimension a product stays f32 even at `Precision::Bf16`: the tile
