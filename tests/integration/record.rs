@@ -215,11 +215,26 @@ fn the_planners_rerun_the_committed_record_bit_for_bit() {
     );
 }
 
+/// Rewrites job file `job` with metadata entry `key` set to `value` (as another version of
+/// the code would have written it).
+fn set_metadata(job: &Path, key: &str, value: &str) {
+    use uav_isac::results::parquet::{read_parquet, read_parquet_key_values, write_parquet};
+    let mut df = read_parquet(job).unwrap();
+    let kv: Vec<(String, String)> = read_parquet_key_values(job)
+        .unwrap()
+        .into_iter()
+        .filter_map(|(k, v)| Some((k, v?)))
+        .filter(|(k, _)| k != key && !k.starts_with("ARROW"))
+        .collect();
+    let mut kv: Vec<(&str, String)> = kv.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
+    kv.push((key, value.into()));
+    write_parquet(job, &mut df, &kv).unwrap();
+}
+
 /// A done job of another model epoch is `stale`: `--dry-run` names and counts it, a sweep and
 /// `verify` refuse it before any work and change nothing, `--rerun-stale` reruns it.
 #[test]
 fn a_job_of_another_model_epoch_is_stale_until_rerun() {
-    use uav_isac::results::parquet::{read_parquet, read_parquet_key_values, write_parquet};
     let results = tmpdir("stale");
     let o = smoke(&results, "0");
     assert!(o.status.success(), "{}", text(&o));
@@ -233,16 +248,7 @@ fn a_job_of_another_model_epoch_is_stale_until_rerun() {
         Some(uav_isac::MODEL_EPOCH.to_string())
     );
     // The same file as an earlier epoch wrote it.
-    let mut df = read_parquet(&job).unwrap();
-    let kv: Vec<(String, String)> = read_parquet_key_values(&job)
-        .unwrap()
-        .into_iter()
-        .filter_map(|(k, v)| Some((k, v?)))
-        .filter(|(k, _)| k != meta::MODEL_EPOCH && !k.starts_with("ARROW"))
-        .collect();
-    let mut kv: Vec<(&str, String)> = kv.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
-    kv.push((meta::MODEL_EPOCH, "0".into()));
-    write_parquet(&job, &mut df, &kv).unwrap();
+    set_metadata(&job, meta::MODEL_EPOCH, "0");
     let old = std::fs::read(&job).unwrap();
     let sweep = |extra: &[&str]| {
         bin()
@@ -293,16 +299,7 @@ fn a_job_of_another_model_epoch_is_stale_until_rerun() {
         read_parquet_metadata(&job, meta::SCHEME_EPOCH).unwrap(),
         Some(uav_isac::schemes::Scheme::epoch_of(&scheme).to_string())
     );
-    let mut df = read_parquet(&job).unwrap();
-    let kv: Vec<(String, String)> = read_parquet_key_values(&job)
-        .unwrap()
-        .into_iter()
-        .filter_map(|(k, v)| Some((k, v?)))
-        .filter(|(k, _)| k != meta::SCHEME_EPOCH && !k.starts_with("ARROW"))
-        .collect();
-    let mut kv: Vec<(&str, String)> = kv.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
-    kv.push((meta::SCHEME_EPOCH, "0".into()));
-    write_parquet(&job, &mut df, &kv).unwrap();
+    set_metadata(&job, meta::SCHEME_EPOCH, "0");
     let out = text(&sweep(&["--dry-run"]));
     assert!(
         out.contains(&format!("{id} stale")) && out.contains(" stale=1 "),

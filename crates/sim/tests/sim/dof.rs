@@ -28,6 +28,32 @@ fn channels(p: &SystemParams, q: Xy, users: &[Xy]) -> Vec<C64> {
     h
 }
 
+/// K users around a random centre (within `spread` per axis), a UAV position anywhere in the
+/// area and a random set of them, in that order of draws.
+fn random_instance(
+    rng: &mut ChaCha8Rng,
+    area_m: f64,
+    k: usize,
+    spread: f64,
+) -> (Vec<Xy>, Xy, Vec<usize>) {
+    let centre = [rng.random_range(0.0..area_m), rng.random_range(0.0..area_m)];
+    let users: Vec<Xy> = (0..k)
+        .map(|_| {
+            let mut pick =
+                |c: f64| (c + rng.random_range(-spread..spread) / 2.0).clamp(0.0, area_m);
+            [pick(centre[0]), pick(centre[1])]
+        })
+        .collect();
+    let q = [rng.random_range(0.0..area_m), rng.random_range(0.0..area_m)];
+    let size = rng.random_range(1..=k);
+    let mut set: Vec<usize> = (0..k).collect();
+    for j in 0..k {
+        set.swap(j, rng.random_range(j..k));
+    }
+    set.truncate(size);
+    (users, q, set)
+}
+
 /// Over 10⁴ random instances (K ≤ 15, 4×4, 3×3 and 2×2 arrays, Γ_th 0–20 dB, users spread or
 /// clustered) the certificate never rules out a set the exact solver serves; how often it
 /// also rules out what the solver proves unservable is printed (its tightness).
@@ -46,27 +72,8 @@ fn the_certificate_never_rules_out_a_set_that_minimum_power_beamforming_serves()
         } else {
             150.0
         };
-        let centre = [
-            rng.random_range(0.0..p.area_m),
-            rng.random_range(0.0..p.area_m),
-        ];
-        let users: Vec<Xy> = (0..k)
-            .map(|_| {
-                let mut pick =
-                    |c: f64| (c + rng.random_range(-spread..spread) / 2.0).clamp(0.0, p.area_m);
-                [pick(centre[0]), pick(centre[1])]
-            })
-            .collect();
-        let q = [
-            rng.random_range(0.0..p.area_m),
-            rng.random_range(0.0..p.area_m),
-        ];
-        let size = rng.random_range(1..=k);
-        let mut set: Vec<usize> = (0..k).collect();
-        for j in 0..k {
-            set.swap(j, rng.random_range(j..k));
-        }
-        set.truncate(size);
+        let (users, q, set) = random_instance(&mut rng, p.area_m, k, spread);
+        let size = set.len();
         let dv = p.derived();
         let h = channels(&p, q, &users);
         let mut solver = DofSolver::new(DofModel::new(&dv, mx, my, p.altitude_m, &users));
@@ -225,27 +232,8 @@ fn rzf_serves_only_what_optimal_beams_serve_and_the_share_is_measured() {
     for i in 0..10_000 {
         let k = rng.random_range(2..=15);
         let spread = if i % 2 == 0 { p.area_m } else { 300.0 };
-        let centre = [
-            rng.random_range(0.0..p.area_m),
-            rng.random_range(0.0..p.area_m),
-        ];
-        let users: Vec<Xy> = (0..k)
-            .map(|_| {
-                let mut pick =
-                    |c: f64| (c + rng.random_range(-spread..spread) / 2.0).clamp(0.0, p.area_m);
-                [pick(centre[0]), pick(centre[1])]
-            })
-            .collect();
-        let q = [
-            rng.random_range(0.0..p.area_m),
-            rng.random_range(0.0..p.area_m),
-        ];
-        let size = rng.random_range(1..=k);
-        let mut set: Vec<usize> = (0..k).collect();
-        for j in 0..k {
-            set.swap(j, rng.random_range(j..k));
-        }
-        set.truncate(size);
+        let (users, q, set) = random_instance(&mut rng, p.area_m, k, spread);
+        let size = set.len();
         let h = channels(&p, q, &users);
         let m = dv.m_elems;
         let optimal = optimal_beams_serve(&h, m, &set, dv.gamma_th, dv.noise_w, dv.p_max_w);
