@@ -576,19 +576,8 @@ fn the_committed_figures_say_which_profile_they_show() {
 #[test]
 fn the_bound_is_below_every_scheme_on_every_committed_episode() {
     use std::collections::HashMap;
+    use uav_isac::results::columns::eval::NOT_PARAMETERS as ROW_COLUMNS;
     use uav_isac::results::parquet::read_parquet;
-    const ROW_COLUMNS: [&str; 10] = [
-        "scheme",
-        "seed",
-        "mean_aoi",
-        "mean_sinr_db",
-        "mean_snr_p_db",
-        "frac_sensed",
-        "frac_sinr_ok",
-        "episode_return",
-        "job_id",
-        "train_seed",
-    ];
     let (mut tables, mut compared) = (0, 0usize);
     for dir in ["results", "results/paper"] {
         let mut files: Vec<PathBuf> = std::fs::read_dir(root().join(dir))

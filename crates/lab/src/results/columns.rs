@@ -31,6 +31,20 @@ pub mod eval {
     pub const FRAC_SINR_OK: &str = "frac_sinr_ok";
     /// The episode's return.
     pub const EPISODE_RETURN: &str = "episode_return";
+    /// Every column of a merged evaluation row that is not one of the grid point's
+    /// parameters: the episode's statistics and the sweep's annotations.
+    pub const NOT_PARAMETERS: [&str; 10] = [
+        SCHEME,
+        SEED,
+        MEAN_AOI,
+        MEAN_SINR_DB,
+        MEAN_SNR_P_DB,
+        FRAC_SENSED,
+        FRAC_SINR_OK,
+        EPISODE_RETURN,
+        super::job::JOB_ID,
+        super::job::TRAIN_SEED,
+    ];
 }
 
 /// Held-out judgements of trainings: the evaluation table's columns and which policy.
