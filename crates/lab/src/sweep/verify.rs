@@ -20,13 +20,14 @@ use uav_isac_rl::agents::policy::PolicyFile;
 
 /// Metadata that records the machine (a job's cost in seconds) or the checkout (the merged
 /// tables' commit): not part of what a rerun must reproduce.
-/// A training's instruction-set level is checked before its rerun ([`verify_job`]), so it is
-/// not compared either.
-pub const UNCOMPARED_META: [&str; 4] = [
+/// A training's instruction-set level and every job's epochs are checked before its rerun
+/// ([`verify_job`]), so they are not compared either.
+pub const UNCOMPARED_META: [&str; 5] = [
     meta::COST_S,
     meta::GIT_COMMIT,
     meta::TRAINED_ISA,
     meta::MODEL_EPOCH,
+    meta::SCHEME_EPOCH,
 ];
 
 /// The jobs the sweep files in `sweeps` (`*.yaml`) define at any of their profiles, by id:
