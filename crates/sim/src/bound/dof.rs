@@ -187,8 +187,7 @@ impl DofSolver {
             }
         }
         cholesky_in_place(&mut self.r, m);
-        let offsets: Vec<(f64, f64)> = self.model.offsets().collect();
-        for (i, &(ox, oy)) in offsets.iter().enumerate() {
+        for (i, (ox, oy)) in self.model.offsets().enumerate() {
             for kk in 0..k {
                 let a = self.a[kk * m + i];
                 self.y[i * cols + kk] = a;
@@ -215,9 +214,14 @@ impl DofSolver {
         f
     }
 
+    /// Σ_k λ_k g_k = tr W S_λ at the current λ and gradient.
+    fn lambda_dot_grad(&self) -> f64 {
+        self.lam.iter().zip(&self.grad).map(|(l, g)| l * g).sum()
+    }
+
     /// f at the current λ and the point certificate f − Σ λ_k g_k + max_k g_k.
     fn point_bounds(&self, f: f64) -> PointDof {
-        let lin: f64 = self.lam.iter().zip(&self.grad).map(|(l, g)| l * g).sum();
+        let lin = self.lambda_dot_grad();
         let gmax = self.grad.iter().cloned().fold(0.0, f64::max);
         PointDof {
             lower: f,
@@ -254,7 +258,7 @@ impl DofSolver {
                 best.upper = b.upper;
                 best_lam.copy_from_slice(&self.lam);
             }
-            let lin: f64 = self.lam.iter().zip(&self.grad).map(|(l, g)| l * g).sum();
+            let lin = self.lambda_dot_grad();
             if it == iters || !(lin > 0.0) {
                 break;
             }
@@ -315,7 +319,7 @@ impl DofSolver {
         let r_m = half_m * std::f64::consts::SQRT_2;
         let h = self.model.altitude_m;
         let c2 = self.model.taylor_c2();
-        let lin: f64 = self.lam.iter().zip(&self.grad).map(|(l, g)| l * g).sum();
+        let lin = self.lambda_dot_grad();
         let mut terms = Vec::with_capacity(k);
         for (kk, u) in self.model.users.iter().enumerate() {
             if skip == Some(kk) {
