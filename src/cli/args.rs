@@ -96,8 +96,8 @@ pub struct ParamsArgs {
 /// Evaluate a scheme on the standard episodes (layout seeds 100, 101, ...).
 #[derive(Args)]
 pub struct EvaluateArgs {
-    /// Scheme: sags, kf-rand, kf-follow, kf-greedy, kf-lookahead, kf-robust, bound (the lower bound), or
-    /// sac / a2c / rsac with --policy.
+    /// Scheme: sags, kf-rand, kf-follow, kf-greedy, kf-lookahead, kf-robust, kf-search, bound
+    /// (the lower bound), or sac / a2c / rsac with --policy.
     #[arg(long)]
     pub scheme: Scheme,
     /// Run directory of a trained policy (for --scheme sac|a2c). Its training parameters
@@ -122,7 +122,8 @@ pub struct EvaluateArgs {
     pub final_policy: bool,
     /// YAML file of the scheme's own settings, for a baseline that has them (kf-robust:
     /// `order`, `samples`, `pointing_margin_db`, `sensing_reliabilities`,
-    /// `miss_cost_per_user`; docs/MODEL.md, "Baselines"). Any subset; checked before any work.
+    /// `miss_cost_per_user`; kf-search: `budget`; docs/MODEL.md, "Baselines"). Any subset;
+    /// checked before any work.
     #[arg(long, value_name = "FILE", conflicts_with = "policy")]
     pub settings: Option<PathBuf>,
     /// Write one row per episode to this Parquet file.
@@ -506,12 +507,33 @@ pub enum BenchWhat {
         /// KF-LOOKAHEAD's cost of a slot without sensing (slots of age per user).
         #[arg(long)]
         sensing_penalty: Option<f64>,
+        /// KF-LOOKAHEAD's other user orders tried per move (KF-SEARCH's `tie_orders`).
+        #[arg(long, default_value_t = 0)]
+        tie_orders: usize,
+        /// KF-LOOKAHEAD's cost per unit of power share used in a predicted slot.
+        #[arg(long, default_value_t = 0.0)]
+        power_weight: f64,
         /// Points as `name:key=value,key=value` (default: the shipped validation points).
         #[arg(long = "point")]
         points: Vec<String>,
         /// Leave out the timings (only the validation points).
         #[arg(long)]
         no_timing: bool,
+    },
+    /// KF-SEARCH at growing budget levels on validation episodes (never the evaluation seeds)
+    /// at points no sweep file uses: per level its mean AoI, the paired difference to the
+    /// previous level (to KF-LOOKAHEAD for the first) with 95 % intervals, and seconds of one
+    /// thread per episode. Where the difference stops being negative is the plateau.
+    Search {
+        /// Validation episodes per point.
+        #[arg(long, default_value_t = 50)]
+        episodes: usize,
+        /// Budget levels, in order (each 1..=8).
+        #[arg(long, value_delimiter = ',', default_value = "1,2,3,4")]
+        budgets: Vec<u32>,
+        /// Points as `name:key=value,key=value` (default: the shipped validation points).
+        #[arg(long = "point")]
+        points: Vec<String>,
     },
     /// Environment steps per second with random actions, one thread, at K=6/M=16 and K=15/M=36.
     Env {

@@ -442,7 +442,7 @@ fn planner_settings_are_checked_before_any_work() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        !o.status.success() && err.contains("schemes with settings: kf-robust"),
+        !o.status.success() && err.contains("schemes with settings: kf-robust, kf-search"),
         "{err}"
     );
     std::fs::remove_dir_all(&dir).unwrap();

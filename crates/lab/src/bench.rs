@@ -504,12 +504,7 @@ pub fn planners(
     })?;
     let seeds = validation_seeds(episodes);
     for (label, sets) in points {
-        let mut p = SystemParams::default();
-        for (name, v) in sets {
-            let v = uav_isac_sim::yaml::parse_value(v).map_err(|e| Error::param(name, v, e))?;
-            p.set_value(name, v)?;
-        }
-        p.validate()?;
+        let p = point_params(sets)?;
         let aoi = |s: Vec<uav_isac_sim::episode::EpisodeStats>| -> Vec<f64> {
             s.iter().map(|e| e.mean_aoi).collect()
         };
@@ -531,4 +526,84 @@ pub fn planners(
         ));
     }
     Ok(out)
+}
+
+/// Points no sweep file uses where `bench search` finds KF-SEARCH's plateau: a small and a
+/// large K with line of sight and a Rician point (κ = 5 dB) between the mismatch sweep's.
+pub const SEARCH_VALIDATION_POINTS: [(&str, &[(&str, &str)]); 3] = [
+    ("k7", &[("k_users", "7")]),
+    ("k14", &[("k_users", "14")]),
+    ("k10_rician5", &[("k_users", "10"), ("rician_k_db", "5")]),
+];
+
+/// KF-SEARCH at growing budgets (`bench search`): at each point, on `episodes` validation
+/// episodes (never the evaluation seeds), KF-LOOKAHEAD's mean AoI and then, per budget level,
+/// KF-SEARCH's mean AoI, its paired difference to the previous level (to KF-LOOKAHEAD for the
+/// first) with 95 % intervals, and the seconds of one thread per episode. The plateau is the
+/// first level whose difference to the previous one is not below zero.
+pub fn search_budgets(
+    budgets: &[u32],
+    episodes: usize,
+    points: &[(&str, Vec<(&str, &str)>)],
+) -> Result<Vec<String>> {
+    use uav_isac_rl::agents::validation::validation_seeds;
+    use uav_isac_sim::baselines::kf_lookahead::KfLookahead;
+    use uav_isac_sim::baselines::kf_search::{KfSearch, SearchConfig};
+    use uav_isac_sim::episode::evaluate;
+    use uav_isac_sim::stats::{ci95_half_width, mean};
+    let configs: Vec<SearchConfig> = budgets
+        .iter()
+        .map(|&budget| {
+            let c = SearchConfig { budget };
+            c.validate().map(|_| c)
+        })
+        .collect::<std::result::Result<_, _>>()?;
+    let seeds = validation_seeds(episodes);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(Error::pool)?;
+    let mut out = Vec::new();
+    pool.install(|| -> Result<()> {
+        for (label, sets) in points {
+            let p = point_params(sets)?;
+            let aoi = |s: Vec<uav_isac_sim::episode::EpisodeStats>| -> Vec<f64> {
+                s.iter().map(|e| e.mean_aoi).collect()
+            };
+            let mut previous = aoi(evaluate(&p, &seeds, || Box::new(KfLookahead::default()))?);
+            out.push(format!(
+                "{label}: kf-lookahead {:.4} ± {:.4}",
+                mean(&previous),
+                ci95_half_width(&previous)
+            ));
+            for c in &configs {
+                let t = std::time::Instant::now();
+                let now = aoi(evaluate(&p, &seeds, || Box::new(KfSearch::new(c)))?);
+                let per_episode = t.elapsed().as_secs_f64() / episodes as f64;
+                let diff: Vec<f64> = now.iter().zip(&previous).map(|(a, b)| a - b).collect();
+                out.push(format!(
+                    "{label}: kf-search budget {} {:.4} ± {:.4}  paired difference to the previous {:+.4} ± {:.4}  {per_episode:.2} s per episode",
+                    c.budget,
+                    mean(&now),
+                    ci95_half_width(&now),
+                    mean(&diff),
+                    ci95_half_width(&diff)
+                ));
+                previous = now;
+            }
+        }
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+/// The default parameters with `sets` (name, YAML value) applied, validated.
+fn point_params(sets: &[(&str, &str)]) -> Result<SystemParams> {
+    let mut p = SystemParams::default();
+    for (name, v) in sets {
+        let v = uav_isac_sim::yaml::parse_value(v).map_err(|e| Error::param(name, v, e))?;
+        p.set_value(name, v)?;
+    }
+    p.validate()?;
+    Ok(p)
 }

@@ -28,9 +28,15 @@ pub fn bench(what: BenchWhat) -> Result<()> {
             beam_width,
             terminal_weight,
             sensing_penalty,
+            tie_orders,
+            power_weight,
             points,
             no_timing,
         } => {
+            anyhow::ensure!(
+                tie_orders <= 16,
+                "invalid --tie-orders {tie_orders}: valid range 0..=16"
+            );
             anyhow::ensure!(
                 (1..=10_000).contains(&episodes),
                 "invalid --episodes {episodes}: valid range 1..=10000"
@@ -64,50 +70,31 @@ pub fn bench(what: BenchWhat) -> Result<()> {
                 );
                 cfg.sensing_penalty = w;
             }
-            let parsed: Vec<(String, Vec<(String, String)>)> = if points.is_empty() {
-                benches::PLANNER_VALIDATION_POINTS
-                    .iter()
-                    .map(|(n, sets)| {
-                        (
-                            n.to_string(),
-                            sets.iter()
-                                .map(|(k, v)| (k.to_string(), v.to_string()))
-                                .collect(),
-                        )
-                    })
-                    .collect()
-            } else {
-                points
-                    .iter()
-                    .map(|s| {
-                        let (name, rest) = s.split_once(':').with_context(|| {
-                            format!("invalid --point {s}: expected name:key=value,key=value")
-                        })?;
-                        let sets = rest
-                            .split(',')
-                            .filter(|x| !x.is_empty())
-                            .map(|kv| {
-                                kv.split_once('=')
-                                    .map(|(k, v)| (k.to_string(), v.to_string()))
-                                    .with_context(|| {
-                                        format!("invalid --point {s}: {kv} is not key=value")
-                                    })
-                            })
-                            .collect::<Result<Vec<_>>>()?;
-                        Ok((name.to_string(), sets))
-                    })
-                    .collect::<Result<Vec<_>>>()?
-            };
-            let borrowed: Vec<(&str, Vec<(&str, &str)>)> = parsed
-                .iter()
-                .map(|(n, sets)| {
-                    (
-                        n.as_str(),
-                        sets.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect(),
-                    )
-                })
-                .collect();
+            anyhow::ensure!(
+                power_weight.is_finite() && power_weight >= 0.0,
+                "invalid --power-weight {power_weight}: must be finite and >= 0"
+            );
+            cfg.power_weight = power_weight;
+            cfg.tie_orders = tie_orders;
+            let parsed = parse_points(&points, &benches::PLANNER_VALIDATION_POINTS)?;
+            let borrowed = borrow_points(&parsed);
             for line in benches::planners(&cfg, episodes, &borrowed, !no_timing)? {
+                println!("{line}");
+            }
+            Ok(())
+        }
+        BenchWhat::Search {
+            episodes,
+            budgets,
+            points,
+        } => {
+            anyhow::ensure!(
+                (1..=10_000).contains(&episodes),
+                "invalid --episodes {episodes}: valid range 1..=10000"
+            );
+            anyhow::ensure!(!budgets.is_empty(), "--budgets: give at least one level");
+            let parsed = parse_points(&points, &benches::SEARCH_VALIDATION_POINTS)?;
+            for line in benches::search_budgets(&budgets, episodes, &borrow_points(&parsed))? {
                 println!("{line}");
             }
             Ok(())
@@ -123,6 +110,57 @@ pub fn bench(what: BenchWhat) -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// A point: its name and its (parameter, YAML value) settings.
+type Point = (String, Vec<(String, String)>);
+
+/// `--point name:key=value,key=value` options, or `defaults` when none is given.
+fn parse_points(points: &[String], defaults: &[(&str, &[(&str, &str)])]) -> Result<Vec<Point>> {
+    if points.is_empty() {
+        return Ok(defaults
+            .iter()
+            .map(|(n, sets)| {
+                (
+                    n.to_string(),
+                    sets.iter()
+                        .map(|(k, v)| (k.to_string(), v.to_string()))
+                        .collect(),
+                )
+            })
+            .collect());
+    }
+    points
+        .iter()
+        .map(|s| {
+            let (name, rest) = s.split_once(':').with_context(|| {
+                format!("invalid --point {s}: expected name:key=value,key=value")
+            })?;
+            let sets = rest
+                .split(',')
+                .filter(|x| !x.is_empty())
+                .map(|kv| {
+                    kv.split_once('=')
+                        .map(|(k, v)| (k.to_string(), v.to_string()))
+                        .with_context(|| format!("invalid --point {s}: {kv} is not key=value"))
+                })
+                .collect::<Result<Vec<_>>>()?;
+            Ok((name.to_string(), sets))
+        })
+        .collect()
+}
+
+/// The points as the library's borrowed form.
+fn borrow_points(parsed: &[Point]) -> Vec<(&str, Vec<(&str, &str)>)> {
+    parsed
+        .iter()
+        .map(|(n, sets)| {
+            (
+                n.as_str(),
+                sets.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect(),
+            )
+        })
+        .collect()
 }
 
 /// `uav-isac bench train`.

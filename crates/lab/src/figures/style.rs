@@ -61,7 +61,7 @@ const fn style(rgb: (u8, u8, u8), marker: Marker, dash: (u32, u32)) -> SchemeSty
 
 /// Each registered scheme's look, by scheme name (a test checks that every scheme has one and
 /// that they differ in colour and dash).
-pub const SCHEME_STYLES: [(&str, SchemeStyle); 10] = [
+pub const SCHEME_STYLES: [(&str, SchemeStyle); 11] = [
     ("sac", style((0, 0, 0), Marker::Circle, (0, 0))),
     ("a2c", style((0, 90, 181), Marker::Square, (40, 20))),
     ("sags", style((200, 30, 30), Marker::Triangle, (12, 12))),
@@ -76,6 +76,7 @@ pub const SCHEME_STYLES: [(&str, SchemeStyle); 10] = [
         style((0, 150, 170), Marker::Square, (30, 6)),
     ),
     ("kf-robust", style((170, 0, 60), Marker::Diamond, (18, 4))),
+    ("kf-search", style((60, 60, 200), Marker::Cross, (10, 3))),
     ("rsac", style((230, 120, 0), Marker::Circle, (4, 6))),
     // Drawn as a shaded floor (`draw_series_vs`), not as a policy's line.
     ("bound", style((110, 110, 110), Marker::Square, (2, 10))),

@@ -19,6 +19,7 @@ use uav_isac_sim::baselines::{
     kf_lookahead::KfLookahead,
     kf_rand::KfRand,
     kf_robust::{KfRobust, RobustConfig},
+    kf_search::{KfSearch, SearchConfig},
     sags::Sags,
 };
 use uav_isac_sim::params::{KfRandSensing, SystemParams};
@@ -58,7 +59,7 @@ pub struct SchemeDef {
 }
 
 /// Every scheme, in legend and table order.
-pub static REGISTRY: [SchemeDef; 10] = [
+pub static REGISTRY: [SchemeDef; 11] = [
     SchemeDef {
         name: "sac",
         label: "SAC (proposed)",
@@ -121,6 +122,18 @@ pub static REGISTRY: [SchemeDef; 10] = [
         epoch: 1,
     },
     SchemeDef {
+        name: "kf-search",
+        label: "KF-SEARCH (ours)",
+        acts: Acts::Baseline(|| Box::new(KfSearch::default())),
+        settings: Some(|text, origin| {
+            let config = SearchConfig::from_yaml(text, origin)?;
+            Ok(std::sync::Arc::new(move || {
+                Box::new(KfSearch::new(&config)) as Box<dyn Policy>
+            }))
+        }),
+        epoch: 1,
+    },
+    SchemeDef {
         name: "rsac",
         label: "R-SAC (ours)",
         acts: Acts::Learned(Algo::RSAC),
@@ -138,7 +151,7 @@ pub static REGISTRY: [SchemeDef; 10] = [
 
 /// The parameters a job of scheme `name` (registered or external) is specified by
 /// ([`Scheme::job_params`]). The planners' margins matter only to the schemes that plan
-/// (KF-GREEDY, KF-LOOKAHEAD and R-SAC, which corrects KF-GREEDY); every other scheme's job
+/// (KF-GREEDY, KF-LOOKAHEAD, KF-SEARCH and R-SAC, which corrects KF-GREEDY); every other scheme's job
 /// has them at their defaults, so tuning them changes no other job.
 pub fn job_params(name: &str, params: &SystemParams) -> SystemParams {
     let mut p = params.clone();
@@ -154,7 +167,7 @@ pub fn job_params(name: &str, params: &SystemParams) -> SystemParams {
 }
 
 /// The schemes whose decisions the planners' margins change.
-const PLANNING: [&str; 3] = ["kf-greedy", "kf-lookahead", "rsac"];
+const PLANNING: [&str; 4] = ["kf-greedy", "kf-lookahead", "kf-search", "rsac"];
 
 /// A registered scheme; compares and orders by its place in [`REGISTRY`].
 #[derive(Clone, Copy)]

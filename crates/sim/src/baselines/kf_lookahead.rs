@@ -13,9 +13,11 @@
 //! cheapest leaf is taken, and the plan is made again next slot (receding horizon).
 
 use super::kf_greedy::{KfGreedy, Plan, PlanInputs};
-use super::Policy;
+use super::{Policy, STREAM_PLANNER};
 use crate::env::{Decision, IsacEnv};
 use crate::physics::Xy;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 /// The look-ahead's settings (chosen on validation episodes, docs/MODEL.md).
 #[derive(Debug, Clone, PartialEq)]
@@ -28,6 +30,13 @@ pub struct LookaheadConfig {
     pub terminal_weight: f64,
     /// A predicted slot without sensing costs this many extra slots of age per user.
     pub sensing_penalty: f64,
+    /// Each candidate move is also tried with this many other orders of offering users a
+    /// place: users of equal AoI reduction in a random order instead of nearest first, so
+    /// that the set served can differ from KF-GREEDY's (KF-SEARCH's wider candidate set).
+    pub tie_orders: usize,
+    /// Each predicted slot also costs this many slots of age per unit of the power share it
+    /// uses (radar and users): KF-GREEDY's last criterion, least power, inside the path cost.
+    pub power_weight: f64,
 }
 
 impl Default for LookaheadConfig {
@@ -37,6 +46,8 @@ impl Default for LookaheadConfig {
             beam_width: 3,
             terminal_weight: 0.0,
             sensing_penalty: 2.0,
+            tie_orders: 0,
+            power_weight: 0.0,
         }
     }
 }
@@ -58,13 +69,22 @@ struct Node {
 }
 
 /// KF-LOOKAHEAD: its configuration and the KF-GREEDY planner each slot's plan comes from.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct KfLookahead {
     /// Horizon, beam width and the weights of the path cost.
     pub config: LookaheadConfig,
     greedy: KfGreedy,
     /// Plans of the first slot's candidates, by index.
     roots: Vec<Plan>,
+    /// The tie-breaking orders' generator at word 0 (stream `STREAM_PLANNER` of the episode
+    /// seed); every slot's orders are read at their own position.
+    rng: ChaCha8Rng,
+}
+
+impl Default for KfLookahead {
+    fn default() -> Self {
+        KfLookahead::new(LookaheadConfig::default())
+    }
 }
 
 impl KfLookahead {
@@ -72,7 +92,9 @@ impl KfLookahead {
     pub fn new(config: LookaheadConfig) -> Self {
         KfLookahead {
             config,
-            ..Default::default()
+            greedy: KfGreedy::default(),
+            roots: Vec::new(),
+            rng: ChaCha8Rng::seed_from_u64(0),
         }
     }
 
@@ -104,6 +126,10 @@ impl KfLookahead {
         if !plan.senses {
             cost += self.config.sensing_penalty * k;
         }
+        if self.config.power_weight > 0.0 {
+            let used = plan.rho_target + plan.rho_users.iter().sum::<f64>();
+            cost += self.config.power_weight * used;
+        }
         let rank = self.terminal(cost, &aoi);
         Node {
             uav: plan.uav,
@@ -120,6 +146,24 @@ impl KfLookahead {
     fn terminal(&self, cost: f64, aoi: &[u32]) -> f64 {
         let w: f64 = aoi.iter().map(|&a| (a as f64) * (a as f64 + 2.0)).sum();
         cost + self.config.terminal_weight * w
+    }
+
+    /// The user orders tried in slot `n` (1-based): KF-GREEDY's (None), then `tie_orders`
+    /// that break ties of reduction at random (a priority below one slot of reduction never
+    /// reorders users of different reductions). They depend on the episode and the slot
+    /// alone, so the orders a path assumes for a later slot are the ones the planner will
+    /// have there: a search over fresh draws at every replanning would pick paths for orders
+    /// it never gets (measured: worse than none).
+    fn orders(&self, n: usize, k: usize) -> Vec<Option<Vec<f64>>> {
+        let mut rng = self.rng.clone();
+        // Two 32-bit words per draw.
+        rng.set_word_pos((2 * k * self.config.tie_orders * n) as u128);
+        std::iter::once(None)
+            .chain(
+                (0..self.config.tie_orders)
+                    .map(|_| Some((0..k).map(|_| rng.random_range(0.0..0.5)).collect())),
+            )
+            .collect()
     }
 
     /// The plan for the environment's next slot.
@@ -157,24 +201,27 @@ impl KfLookahead {
                 users: env.users(),
                 beam,
             };
+            let orders = self.orders(env.slots_done() + depth + 1, p.k_users);
             let mut next = Vec::new();
             for node in &frontier {
                 let reduction = KfGreedy::reductions_at(node.slot + 1, node.generation, &node.aoi);
                 for q in KfGreedy::candidates(node.uav, beam, dv.uav_step_max_m, p.area_m) {
-                    let plan = self.greedy.plan_from(
-                        &at,
-                        q,
-                        &reduction,
-                        p.planner_sensing_margin_db,
-                        None,
-                    );
-                    let first = if depth == 0 {
-                        self.roots.push(plan.clone());
-                        self.roots.len() - 1
-                    } else {
-                        node.first
-                    };
-                    next.push(self.advance(node, &plan, first));
+                    for order in &orders {
+                        let plan = self.greedy.plan_from(
+                            &at,
+                            q,
+                            &reduction,
+                            p.planner_sensing_margin_db,
+                            order.as_deref(),
+                        );
+                        let first = if depth == 0 {
+                            self.roots.push(plan.clone());
+                            self.roots.len() - 1
+                        } else {
+                            node.first
+                        };
+                        next.push(self.advance(node, &plan, first));
+                    }
                 }
             }
             // Cheapest first; ties go to the earlier candidate (stable sort), as in KF-GREEDY.
@@ -203,7 +250,10 @@ impl KfLookahead {
 }
 
 impl Policy for KfLookahead {
-    fn reset(&mut self, _seed: u64) {}
+    fn reset(&mut self, seed: u64) {
+        self.rng = ChaCha8Rng::seed_from_u64(seed);
+        self.rng.set_stream(STREAM_PLANNER);
+    }
     fn decide(&mut self, env: &IsacEnv, out: &mut Decision) {
         let plan = self.plan(env);
         KfGreedy::write_decision(env, &plan, out);

@@ -25,16 +25,13 @@ use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use super::kf_greedy::{full_power_snr_at, min_rzf_shares, KfGreedy, Plan, SINR_MARGIN};
-use super::Policy;
+use super::{Policy, STREAM_PLANNER};
 use crate::env::links::UserLinks;
 use crate::env::{Decision, IsacEnv};
 use crate::error::{Error, Result};
 use crate::params::{db_to_lin, Derived, SystemParams};
 use crate::physics::channel::friis_gain;
 use crate::physics::{Xy, C64};
-
-/// Stream of the episode seed reserved for KF-ROBUST's Monte Carlo draws (KF-RAND has 16).
-const STREAM_PLANNER: u64 = 17;
 
 /// The order in which users are offered a place in the slot's set (docs/MODEL.md,
 /// "KF-ROBUST").

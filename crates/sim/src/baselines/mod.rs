@@ -1,5 +1,5 @@
 //! Policies that need no training: the paper's SAGS and KF-RAND (Section IV-A) and our
-//! KF-FOLLOW, KF-GREEDY, KF-LOOKAHEAD and KF-ROBUST. Each maps the environment's state to a [`Decision`] for the next
+//! KF-FOLLOW, KF-GREEDY, KF-LOOKAHEAD, KF-ROBUST and KF-SEARCH. Each maps the environment's state to a [`Decision`] for the next
 //! slot; their names and labels are registered in `uav_isac_lab::schemes`, their figure styles
 //! in `uav_isac_lab::figures::style`.
 
@@ -9,9 +9,15 @@ pub mod kf_greedy;
 pub mod kf_lookahead;
 pub mod kf_rand;
 pub mod kf_robust;
+pub mod kf_search;
 pub mod sags;
 
 use crate::env::{Decision, IsacEnv};
+
+/// Stream of the episode seed reserved for a planner's own draws (KF-ROBUST's Monte Carlo,
+/// KF-SEARCH's tie orders; KF-RAND has 16): each planner has its own generator, so sharing
+/// the stream couples nothing.
+pub(crate) const STREAM_PLANNER: u64 = 17;
 
 /// A policy acting on the ISAC environment through physical-unit decisions.
 pub trait Policy: Send {
