@@ -334,30 +334,71 @@ fn point_order(a: &[String], b: &[String]) -> std::cmp::Ordering {
 /// averaged (for a learned scheme with several training seeds, each seed's mean gap first,
 /// and the interval across seeds; otherwise across episodes), ± its 95 % interval.
 pub fn gaps_by_scheme(t: &Table, param: &str) -> Result<SchemeSeries> {
+    let bound = "bound";
+    let x = t.f64s(param)?;
+    let reference: BTreeMap<u64, String> = x.iter().map(|v| (v.to_bits(), bound.into())).collect();
+    if !t.schemes()?.iter().any(|s| s == bound) {
+        return Err(t.err("no rows of the lower bound (scheme `bound`)"));
+    }
+    gaps_to(t, param, &reference)
+}
+
+/// The best known policy at each value of `param`: the scheme (not the bound) of least mean
+/// AoI over the table's episodes (a learner's mean over its training seeds), the upper side
+/// of the sandwich [bound, best known] in which the optimum lies. Ties go to the earlier
+/// scheme in legend order.
+pub fn best_known(t: &Table, param: &str) -> Result<BTreeMap<u64, String>> {
+    let aoi = aoi_by_scheme(t, param)?;
+    let mut best: BTreeMap<u64, (f64, String)> = BTreeMap::new();
+    for s in t.shown()? {
+        if s.name() == "bound" {
+            continue;
+        }
+        for &(x, mean, _) in aoi.get(s.name()).into_iter().flatten() {
+            let slot = best.entry(x.to_bits()).or_insert((f64::INFINITY, String::new()));
+            if mean < slot.0 {
+                *slot = (mean, s.name().to_string());
+            }
+        }
+    }
+    Ok(best.into_iter().map(|(x, (_, s))| (x, s)).collect())
+}
+
+/// Each scheme's AoI less `reference`'s on the same episode, per value of `param`
+/// (`reference` maps a value's bits to a scheme; a learned reference counts as the mean over
+/// its training seeds on each episode). Averaged and with intervals as [`gaps_by_scheme`].
+pub fn gaps_to(
+    t: &Table,
+    param: &str,
+    reference: &BTreeMap<u64, String>,
+) -> Result<SchemeSeries> {
     let (schemes, x, y, seed) = (
         t.schemes()?,
         t.f64s(param)?,
         t.f64s("mean_aoi")?,
         t.f64s("seed")?,
     );
-    let bound = "bound";
-    let mut floor: BTreeMap<(u64, u64), f64> = BTreeMap::new();
-    for i in (0..y.len()).filter(|&i| schemes[i] == bound) {
-        floor.insert((x[i].to_bits(), seed[i] as u64), y[i]);
+    let mut sums: BTreeMap<(u64, u64), (f64, usize)> = BTreeMap::new();
+    for i in 0..y.len() {
+        if reference.get(&x[i].to_bits()) == Some(&schemes[i]) {
+            let e = sums.entry((x[i].to_bits(), seed[i] as u64)).or_default();
+            e.0 += y[i];
+            e.1 += 1;
+        }
     }
-    if floor.is_empty() {
-        return Err(t.err("no rows of the lower bound (scheme `bound`)"));
-    }
+    let floor: BTreeMap<(u64, u64), f64> =
+        sums.into_iter().map(|(k, (s, n))| (k, s / n as f64)).collect();
     let (mut names, mut xs, mut gaps, mut train) = (vec![], vec![], vec![], vec![]);
     let train_seed =
         t.df.column("train_seed")
             .is_ok()
             .then(|| t.f64s("train_seed"))
             .transpose()?;
-    for i in (0..y.len()).filter(|&i| schemes[i] != bound) {
+    for i in (0..y.len()).filter(|&i| schemes[i] != "bound") {
         let Some(b) = floor.get(&(x[i].to_bits(), seed[i] as u64)) else {
+            let against = reference.get(&x[i].to_bits()).map_or("–", |s| s.as_str());
             return Err(t.err(format!(
-                "{}'s episode {} at {param} = {} has no bound row",
+                "{}'s episode {} at {param} = {} has no row of {against}",
                 schemes[i], seed[i], x[i]
             )));
         };
@@ -374,39 +415,52 @@ pub fn gaps_by_scheme(t: &Table, param: &str) -> Result<SchemeSeries> {
     ))
 }
 
-/// A Markdown table of every scheme's gap to the lower bound ([`gaps_by_scheme`]): one row per
-/// scheme, one column per value of `param`, each cell the gap ± its 95 % interval, the bound
-/// itself in a first row, and in parentheses the gap's share of the scheme's distance to the
-/// floor 1, (AoI − bound)/(AoI − 1): the part of its excess age that the bound does not prove
-/// unavoidable.
+/// A Markdown table of the sandwich and every scheme's place in it: one column per value of
+/// `param`; a row of the lower bound, of the best known policy ([`best_known`]) and of the
+/// sandwich's width (best known − bound on the same episodes ± its 95 % interval: what is still
+/// unknown about the optimum); then per scheme its gap to the bound ± its interval ([`gaps_by_scheme`]), in
+/// parentheses the gap's share of its distance to the floor 1, (AoI − bound)/(AoI − 1), and
+/// after `·` its excess over the best known policy on the same episodes ± its interval.
 pub fn gap_markdown(t: &Table, param: &str) -> Result<String> {
     let gaps = gaps_by_scheme(t, param)?;
+    let best = best_known(t, param)?;
+    let over_best = gaps_to(t, param, &best)?;
     let aoi = aoi_by_scheme(t, param)?;
     let (xs, mut out) = table_head(&aoi, param, "scheme");
     let at = |v: &[(f64, f64, f64)], x: f64| v.iter().find(|p| p.0 == x).copied();
     let floor = aoi.get("bound").cloned().unwrap_or_default();
-    let cells: Vec<String> = xs
-        .iter()
-        .map(|&x| at(&floor, x).map_or("–".into(), |p| format!("{:.3}", p.1)))
-        .collect();
-    out.push_str(&format!("| lower bound (AoI) | {} |\n", cells.join(" | ")));
-    for s in t.shown()?.iter().filter(|s| gaps.contains_key(s.name())) {
-        let cells: Vec<String> = xs
-            .iter()
-            .map(|&x| match (at(&gaps[s.name()], x), at(&aoi[s.name()], x)) {
-                (Some(g), Some(a)) if a.1 > 1.0 => {
-                    format!(
-                        "{:+.3} ± {:.3} ({:.0} %)",
-                        g.1,
-                        g.2,
-                        100.0 * g.1 / (a.1 - 1.0)
-                    )
-                }
-                (Some(g), _) => format!("{:+.3} ± {:.3}", g.1, g.2),
-                _ => "–".into(),
-            })
-            .collect();
-        out.push_str(&format!("| {} | {} |\n", s.label(), cells.join(" | ")));
+    let shown = t.shown()?;
+    let row = |head: &str, cell: &dyn Fn(f64) -> Option<String>| -> String {
+        let cells: Vec<String> = xs.iter().map(|&x| cell(x).unwrap_or("–".into())).collect();
+        format!("| {head} | {} |\n", cells.join(" | "))
+    };
+    out.push_str(&row("lower bound (AoI)", &|x| {
+        at(&floor, x).map(|p| format!("{:.3}", p.1))
+    }));
+    let best_at = |x: f64| best.get(&x.to_bits());
+    out.push_str(&row("best known policy (AoI)", &|x| {
+        let name = best_at(x)?;
+        let a = at(&aoi[name.as_str()], x)?;
+        Some(format!("{:.3} ({name})", a.1))
+    }));
+    out.push_str(&row("sandwich width", &|x| {
+        let g = at(gaps.get(best_at(x)?.as_str())?, x)?;
+        Some(format!("{:.3} ± {:.3}", g.1, g.2))
+    }));
+    for s in shown.iter().filter(|s| gaps.contains_key(s.name())) {
+        out.push_str(&row(s.label(), &|x| {
+            let g = at(&gaps[s.name()], x)?;
+            let share = match at(&aoi[s.name()], x) {
+                Some(a) if a.1 > 1.0 => format!(" ({:.0} %)", 100.0 * g.1 / (a.1 - 1.0)),
+                _ => String::new(),
+            };
+            let excess = match at(&over_best[s.name()], x) {
+                _ if best_at(x).map(|b| b.as_str()) == Some(s.name()) => " · best".to_string(),
+                Some(e) => format!(" · {:+.3} ± {:.3}", e.1, e.2),
+                None => String::new(),
+            };
+            Some(format!("{:+.3} ± {:.3}{share}{excess}", g.1, g.2))
+        }));
     }
     Ok(out)
 }
@@ -968,6 +1022,51 @@ mod tests {
         assert!(
             lines[3].starts_with("| 15 | A2C (2.00) | KF-GREEDY (ours) (2.00) | +0.000 ± ")
                 && lines[3].ends_with("| level |"),
+            "{md}"
+        );
+    }
+
+    #[test]
+    fn the_gap_table_gives_the_sandwich_and_each_scheme_against_both_sides() {
+        // Two episodes at K = 6. KF-LOOKAHEAD (mean 1.3) is the best known policy, below
+        // KF-GREEDY (1.4) and SAC's two runs (means 1.2 and 1.6: 1.4 over runs).
+        let mut rows: Vec<(&str, i64, i64, f64)> = Vec::new();
+        for (scheme, run, aoi) in [
+            ("bound", -1, [1.0, 1.0]),
+            ("kf-greedy", -1, [1.2, 1.6]),
+            ("kf-lookahead", -1, [1.1, 1.5]),
+            ("sac", 0, [1.0, 1.4]),
+            ("sac", 1, [1.4, 1.8]),
+        ] {
+            for (e, y) in aoi.into_iter().enumerate() {
+                rows.push((scheme, 100 + e as i64, run, y));
+            }
+        }
+        let df = df!(
+            "scheme" => rows.iter().map(|r| r.0).collect::<Vec<_>>(),
+            "seed" => rows.iter().map(|r| r.1).collect::<Vec<_>>(),
+            "train_seed" => rows.iter().map(|r| r.2).collect::<Vec<_>>(),
+            "k_users" => vec![6.0; rows.len()],
+            "mean_aoi" => rows.iter().map(|r| r.3).collect::<Vec<_>>(),
+        )
+        .unwrap();
+        let t = Table {
+            df,
+            path: "t.parquet".into(),
+        };
+        let md = gap_markdown(&t, "k_users").unwrap();
+        let lines: Vec<&str> = md.lines().skip(2).collect();
+        // Intervals over two episodes or two runs: t(1) · 0.2828 / √2 = 2.541.
+        assert_eq!(
+            lines,
+            [
+                "| lower bound (AoI) | 1.000 |",
+                "| best known policy (AoI) | 1.300 (kf-lookahead) |",
+                "| sandwich width | 0.300 ± 2.541 |",
+                "| SAC (proposed) | +0.400 ± 2.541 (100 %) · +0.100 ± 2.541 |",
+                "| KF-GREEDY (ours) | +0.400 ± 2.541 (100 %) · +0.100 ± 0.000 |",
+                "| KF-LOOKAHEAD (ours) | +0.300 ± 2.541 (100 %) · best |",
+            ],
             "{md}"
         );
     }

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 
 use super::data::SchemeSeries;
-use super::data::{aoi_by_scheme, gaps_by_scheme, smooth, sweep_base_params};
+use super::data::{aoi_by_scheme, best_known, gaps_by_scheme, smooth, sweep_base_params};
 use super::draw::*;
 use super::style::{register_font, series_color, shown_style, SIZE_PX};
 use super::FigureDef;
@@ -265,12 +265,23 @@ pub fn aoi_vs_mismatch(fig: &FigureDef, results: &Path, out: &Path) -> Result<Ve
 /// Each scheme's gap to the lower bound (AoI − bound on the same episodes, 95 % intervals)
 /// against K: the users sweep at K = 3…15 with every scheme, and the any_k sweep's
 /// non-learned schemes at the K the users sweep does not have (its R-SAC is one policy for
-/// every K, not the users sweep's, so it is left out).
+/// every K, not the users sweep's, so it is left out). The sandwich is shaded from 0 up to
+/// the best known policy's gap at each K of the users sweep (`data::best_known`): the
+/// optimum's gap to the bound lies in it.
 pub fn aoi_gap_vs_users(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     register_font();
     let users = Table::sweep_eval(results, fig.sweep)?;
     let mut data = gaps_by_scheme(&users, "k_users")?;
     let ks: Vec<f64> = data.values().flatten().map(|p| p.0).collect();
+    let best = best_known(&users, "k_users")?;
+    let mut width: Vec<(f64, f64, f64)> = best
+        .iter()
+        .filter_map(|(x, name)| {
+            let x = f64::from_bits(*x);
+            data.get(name)?.iter().find(|p| p.0 == x).copied()
+        })
+        .collect();
+    width.sort_by(|a, b| a.0.total_cmp(&b.0));
     if let Ok(any_k) = Table::sweep_eval(results, "any_k") {
         for (name, points) in gaps_by_scheme(&any_k, "k_users")? {
             // One policy for every K (R-SAC), or an external scheme's, which may be either.
@@ -282,9 +293,18 @@ pub fn aoi_gap_vs_users(fig: &FigureDef, results: &Path, out: &Path) -> Result<V
             entry.sort_by(|a, b| a.0.total_cmp(&b.0));
         }
     }
-    let series: Vec<Series> = scheme_series(&users.shown()?, &data)
-        .into_iter()
-        .map(|s| Series { floor: false, ..s })
+    let sandwich = Series {
+        label: "optimum within (best known − bound)".into(),
+        style: super::style::scheme_style("bound".parse()?),
+        points: width,
+        floor: true,
+    };
+    let series: Vec<Series> = std::iter::once(sandwich)
+        .chain(
+            scheme_series(&users.shown()?, &data)
+                .into_iter()
+                .map(|s| Series { floor: false, ..s }),
+        )
         .collect();
     // The planners' gaps are a fraction of a slot, the paper's schemes' up to tens: a second
     // panel shows the schemes that stay within `NEAR_SLOTS` of the bound at every K, on their
