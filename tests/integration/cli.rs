@@ -381,27 +381,29 @@ fn bf16_without_amx_trains_and_an_unknown_precision_writes_nothing() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A planner's own settings (`evaluate --settings`, KF-ROBUST's): an unknown key, a sample
-/// count of 0 and a reliability target outside (0, 1) are each one clear error naming the key
-/// and its range, and nothing is written; a scheme without settings says which have them.
+/// A planner's own settings (`evaluate --settings`, KF-ROBUST's and KF-SEARCH's): an unknown
+/// key, a sample count of 0, a reliability target outside (0, 1) and a search budget of 0 are
+/// each one clear error naming the key and its range, and nothing is written; a scheme without settings says which have them.
 #[test]
 fn planner_settings_are_checked_before_any_work() {
     let dir = tmpdir("settings");
     std::fs::create_dir_all(&dir).unwrap();
-    for (name, yaml, needle) in [
-        ("unknown", "samples: 64\nhorizon: 3\n", "unknown field `horizon`"),
-        ("zero", "samples: 0\n", "kf-robust.samples` = 0: Monte Carlo draws per slot must be in 1..=100000"),
+    for (scheme, name, yaml, needle) in [
+        ("kf-robust", "unknown", "samples: 64\nhorizon: 3\n", "unknown field `horizon`"),
+        ("kf-robust", "zero", "samples: 0\n", "kf-robust.samples` = 0: Monte Carlo draws per slot must be in 1..=100000"),
         (
+            "kf-robust",
             "reliability",
             "sensing_reliabilities: [0.9, 1.5]\n",
             "kf-robust.sensing_reliabilities` = 1.5: each reliability target must be in the open interval (0, 1)",
         ),
+        ("kf-search", "budget", "budget: 0\n", "kf-search.budget` = 0: the budget level must be in 1..=8"),
     ] {
         let file = dir.join(format!("{name}.yaml"));
         std::fs::write(&file, yaml).unwrap();
         let out = dir.join(format!("{name}.parquet"));
         let o = bin()
-            .args(["evaluate", "--scheme", "kf-robust", "--episodes", "1", "--settings"])
+            .args(["evaluate", "--scheme", scheme, "--episodes", "1", "--settings"])
             .arg(&file)
             .arg("--out")
             .arg(&out)

@@ -539,13 +539,15 @@ pub const SEARCH_VALIDATION_POINTS: [(&str, &[(&str, &str)]); 3] = [
 /// KF-SEARCH at growing budgets (`bench search`): at each point, on `episodes` validation
 /// episodes (never the evaluation seeds), KF-LOOKAHEAD's mean AoI and then, per budget level,
 /// KF-SEARCH's mean AoI, its paired difference to the previous level (to KF-LOOKAHEAD for the
-/// first) with 95 % intervals, and the seconds of one thread per episode. The plateau is the
+/// first) with 95 % intervals, and the seconds of one thread per episode, each line given to
+/// `emit` as soon as it is measured (a study takes minutes per level). The plateau is the
 /// first level whose difference to the previous one is not below zero.
 pub fn search_budgets(
     budgets: &[u32],
     episodes: usize,
     points: &[(&str, Vec<(&str, &str)>)],
-) -> Result<Vec<String>> {
+    emit: &mut (dyn FnMut(String) + Send),
+) -> Result<()> {
     use uav_isac_rl::agents::validation::validation_seeds;
     use uav_isac_sim::baselines::kf_lookahead::KfLookahead;
     use uav_isac_sim::baselines::kf_search::{KfSearch, SearchConfig};
@@ -563,7 +565,6 @@ pub fn search_budgets(
         .num_threads(1)
         .build()
         .map_err(Error::pool)?;
-    let mut out = Vec::new();
     pool.install(|| -> Result<()> {
         for (label, sets) in points {
             let p = point_params(sets)?;
@@ -571,7 +572,7 @@ pub fn search_budgets(
                 s.iter().map(|e| e.mean_aoi).collect()
             };
             let mut previous = aoi(evaluate(&p, &seeds, || Box::new(KfLookahead::default()))?);
-            out.push(format!(
+            emit(format!(
                 "{label}: kf-lookahead {:.4} ± {:.4}",
                 mean(&previous),
                 ci95_half_width(&previous)
@@ -581,7 +582,7 @@ pub fn search_budgets(
                 let now = aoi(evaluate(&p, &seeds, || Box::new(KfSearch::new(c)))?);
                 let per_episode = t.elapsed().as_secs_f64() / episodes as f64;
                 let diff: Vec<f64> = now.iter().zip(&previous).map(|(a, b)| a - b).collect();
-                out.push(format!(
+                emit(format!(
                     "{label}: kf-search budget {} {:.4} ± {:.4}  paired difference to the previous {:+.4} ± {:.4}  {per_episode:.2} s per episode",
                     c.budget,
                     mean(&now),
@@ -593,8 +594,7 @@ pub fn search_budgets(
             }
         }
         Ok(())
-    })?;
-    Ok(out)
+    })
 }
 
 /// The default parameters with `sets` (name, YAML value) applied, validated.

@@ -94,9 +94,8 @@ pub fn bench(what: BenchWhat) -> Result<()> {
             );
             anyhow::ensure!(!budgets.is_empty(), "--budgets: give at least one level");
             let parsed = parse_points(&points, &benches::SEARCH_VALIDATION_POINTS)?;
-            for line in benches::search_budgets(&budgets, episodes, &borrow_points(&parsed))? {
-                println!("{line}");
-            }
+            let mut emit = |line: String| println!("{line}");
+            benches::search_budgets(&budgets, episodes, &borrow_points(&parsed), &mut emit)?;
             Ok(())
         }
         BenchWhat::Expressible { episodes } => {
