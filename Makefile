@@ -17,7 +17,7 @@ QUICK_SWEEPS := mismatch mismatch_nominal
 RECORD_SWEEPS := seeds_hard moonshot rsac_holdout rsac_lookahead seeds_holdout mild_accel
 ALL_SWEEPS = $(SWEEPS) $(if $(filter quick,$(PROFILE)),$(QUICK_SWEEPS))
 
-.PHONY: build test test-build lint test-unit test-slurm test-python test-sb3 figures sweeps bench bench-pytorch seeds-hard users-algorithm1 paper-record docs verify reproduce
+.PHONY: build test test-build lint test-unit test-slurm test-python test-verify test-sb3 figures sweeps bench bench-pytorch seeds-hard users-algorithm1 paper-record docs verify reproduce
 
 build:
 	$(CARGO) build --release --locked
@@ -28,7 +28,13 @@ build:
 # critical path (polars, then the workspace) leaves a core idle that the lints use.
 test:
 	$(MAKE) --no-print-directory -j2 --output-sync=target lint test-build
-	$(MAKE) --no-print-directory test-unit test-python test-slurm
+	$(MAKE) --no-print-directory test-unit test-python test-slurm test-verify
+
+# Three committed jobs of at most 20 core-seconds each, drawn by the commit (a different draw
+# for every commit), rerun from their specifications and compared bit for bit with the record.
+VERIFY_SEED ?= $(shell git rev-parse --short=8 HEAD 2>/dev/null | sed 's/^/0x/')
+test-verify: build
+	$(BIN) verify --results results --sample 3 --budget-s 20 --seed $$(( $(or $(VERIFY_SEED),0) ))
 
 test-build:
 	$(CARGO) test --release --locked --no-run

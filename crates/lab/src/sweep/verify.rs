@@ -226,6 +226,26 @@ pub fn compare_frames(a: &DataFrame, b: &DataFrame) -> Option<String> {
     None
 }
 
+/// Sets the f32 kernel level of the recorded `trained_isa` (`x86-64-v3+bf16-fma`: its part
+/// before `+`) when it is not the process's: a CPU that has the recorded level reruns it,
+/// whatever its widest one. The guard restores the previous level; an error when the CPU
+/// lacks the level.
+fn recorded_f32_level(recorded: &str) -> Result<Option<KernelLevelRestore>> {
+    let f32_recorded = recorded.split('+').next().unwrap_or_default();
+    if f32_recorded == uav_isac_rl::nn::linalg::f32_kernel_isa() {
+        return Ok(None);
+    }
+    let previous = uav_isac_rl::nn::linalg::f32_kernel_level();
+    uav_isac_rl::nn::linalg::set_f32_kernel_level(f32_recorded).map_err(|why| {
+        Error::param(
+            "trained_isa",
+            recorded,
+            format!("this training ran {recorded} kernels and {why}: rerun it on a {recorded} CPU"),
+        )
+    })?;
+    Ok(Some(KernelLevelRestore(previous)))
+}
+
 /// Reruns done job `job` of `layout` in the empty directory `scratch`, where the policy of the
 /// training it depends on is copied first, and compares its result with the committed one
 /// (for a training also the policy, when the record has it), at the f32 kernel level the
@@ -254,27 +274,27 @@ pub fn verify_job(job: &Job, layout: &Layout, scratch: &Path) -> Result<Option<S
             ),
         ));
     }
-    // Set when this job's training reruns at another f32 kernel level: restores the
-    // process's level (the widest the CPU has) on every way out.
+    // Set when this job reruns at another f32 kernel level: restores the process's level
+    // (the widest the CPU has) on every way out.
     let mut _level_guard: Option<KernelLevelRestore> = None;
+    if job.spec.kind != JobKind::Train {
+        // A learned policy's evaluation runs its forward passes at the kernels its training
+        // recorded (the records' evaluations ran where their trainings did).
+        if let Some(dep) = &job.spec.depends_on {
+            let training = layout.result(dep);
+            if let Some(recorded) =
+                crate::results::parquet::read_parquet_metadata(&training, meta::TRAINED_ISA)?
+            {
+                _level_guard = recorded_f32_level(&recorded)?;
+            }
+        }
+    }
     if job.spec.kind == JobKind::Train {
         let recorded = crate::results::migrate::trained_isa(
             crate::results::parquet::read_parquet_metadata(&committed, meta::TRAINED_ISA)?,
             job.spec.learner.as_ref().map(|l| l.precision()),
         );
-        // A CPU that has the recorded f32 level reruns it, whatever its widest one.
-        let f32_recorded = recorded.split('+').next().unwrap_or_default().to_string();
-        if f32_recorded != uav_isac_rl::nn::linalg::f32_kernel_isa() {
-            let previous = uav_isac_rl::nn::linalg::f32_kernel_level();
-            if let Err(why) = uav_isac_rl::nn::linalg::set_f32_kernel_level(&f32_recorded) {
-                return Err(Error::param(
-                    "trained_isa",
-                    &recorded,
-                    format!("this training ran {recorded} kernels and {why}: rerun it on a {recorded} CPU"),
-                ));
-            }
-            _level_guard = Some(KernelLevelRestore(previous));
-        }
+        _level_guard = recorded_f32_level(&recorded)?;
         let here = super::job::trained_isa_here(&job.spec);
         if recorded != here {
             return Err(Error::param(
