@@ -16,8 +16,10 @@
 //! per scheme; `seeds SWEEP PARAM VALUE` is a training-seed replication at the point
 //! PARAM = VALUE (mean over seeds and each seed's); `paired SWEEP PARAM A B [NAME=VALUE,...]` is scheme
 //! A's AoI minus scheme B's on the same evaluation episodes, per value of PARAM, with its 95 %
-//! interval, optionally on the rows where every NAME equals VALUE; `gap SWEEP PARAM` is every scheme's AoI minus the lower bound's on the same
-//! episodes, with its share of the scheme's distance to the floor 1; `best SWEEP PARAM,...
+//! interval, optionally on the rows where every NAME equals VALUE; `gap SWEEP PARAM` is the
+//! sandwich [bound, best known policy] and every scheme's AoI minus the lower bound's on the
+//! same episodes, with its share of the scheme's distance to the floor 1 and its excess over
+//! the best known policy; `sandwich SWEEP PARAM` its first three rows; `best SWEEP PARAM,...
 //! [NAME=VALUE,...]` is, per point, the best learned scheme against the best baseline, paired,
 //! with which of them wins; `keep-best SWEEP PARAM,...`
 //! is, per learned scheme and point, the validation AoI of the final policy beside the one
@@ -81,7 +83,11 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
         }
         ["gap", sweep, param] => {
             let t = crate::results::table::Table::sweep_eval(results, sweep)?;
-            crate::figures::data::gap_markdown(&t, param)
+            crate::figures::data::gap_markdown(&t, param, true)
+        }
+        ["sandwich", sweep, param] => {
+            let t = crate::results::table::Table::sweep_eval(results, sweep)?;
+            crate::figures::data::gap_markdown(&t, param, false)
         }
         ["observation"] => Ok(observation_markdown()),
         ["mismatch", sweep, k_users] => {
@@ -166,7 +172,7 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
             "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM [NAME=VALUE,...]`, \
              `aoi-by SWEEP PARAM COL,... NAME=VALUE,...`, \
              `seeds SWEEP PARAM VALUE`, `paired SWEEP PARAM SCHEME_A SCHEME_B [NAME=VALUE,...]`, \
-             `gap SWEEP PARAM`, `best SWEEP PARAM,... [NAME=VALUE,...]`, \
+             `gap SWEEP PARAM`, `sandwich SWEEP PARAM`, `best SWEEP PARAM,... [NAME=VALUE,...]`, \
              `keep-best SWEEP PARAM,...`, `holdout SWEEP PARAM,...`, \
              `mismatch SWEEP K`, `observation` and \
              `learn BUDGETS FILE...`"

@@ -421,7 +421,8 @@ pub fn gaps_to(
 /// unknown about the optimum); then per scheme its gap to the bound ± its interval ([`gaps_by_scheme`]), in
 /// parentheses the gap's share of its distance to the floor 1, (AoI − bound)/(AoI − 1), and
 /// after `·` its excess over the best known policy on the same episodes ± its interval.
-pub fn gap_markdown(t: &Table, param: &str) -> Result<String> {
+/// Without `schemes`, the sandwich's three rows alone.
+pub fn gap_markdown(t: &Table, param: &str, schemes: bool) -> Result<String> {
     let gaps = gaps_by_scheme(t, param)?;
     let best = best_known(t, param)?;
     let over_best = gaps_to(t, param, &best)?;
@@ -447,7 +448,10 @@ pub fn gap_markdown(t: &Table, param: &str) -> Result<String> {
         let g = at(gaps.get(best_at(x)?.as_str())?, x)?;
         Some(format!("{:.3} ± {:.3}", g.1, g.2))
     }));
-    for s in shown.iter().filter(|s| gaps.contains_key(s.name())) {
+    for s in shown
+        .iter()
+        .filter(|s| schemes && gaps.contains_key(s.name()))
+    {
         out.push_str(&row(s.label(), &|x| {
             let g = at(&gaps[s.name()], x)?;
             let share = match at(&aoi[s.name()], x) {
@@ -1054,7 +1058,7 @@ mod tests {
             df,
             path: "t.parquet".into(),
         };
-        let md = gap_markdown(&t, "k_users").unwrap();
+        let md = gap_markdown(&t, "k_users", true).unwrap();
         let lines: Vec<&str> = md.lines().skip(2).collect();
         // Intervals over two episodes or two runs: t(1) · 0.2828 / √2 = 2.541.
         assert_eq!(
@@ -1069,6 +1073,9 @@ mod tests {
             ],
             "{md}"
         );
+        let sandwich = gap_markdown(&t, "k_users", false).unwrap();
+        assert_eq!(sandwich.lines().count(), 5, "{sandwich}");
+        assert!(md.starts_with(&sandwich), "{sandwich}");
     }
 
     #[test]
