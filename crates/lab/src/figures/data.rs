@@ -355,7 +355,9 @@ pub fn best_known(t: &Table, param: &str) -> Result<BTreeMap<u64, String>> {
             continue;
         }
         for &(x, mean, _) in aoi.get(s.name()).into_iter().flatten() {
-            let slot = best.entry(x.to_bits()).or_insert((f64::INFINITY, String::new()));
+            let slot = best
+                .entry(x.to_bits())
+                .or_insert((f64::INFINITY, String::new()));
             if mean < slot.0 {
                 *slot = (mean, s.name().to_string());
             }
@@ -367,11 +369,7 @@ pub fn best_known(t: &Table, param: &str) -> Result<BTreeMap<u64, String>> {
 /// Each scheme's AoI less `reference`'s on the same episode, per value of `param`
 /// (`reference` maps a value's bits to a scheme; a learned reference counts as the mean over
 /// its training seeds on each episode). Averaged and with intervals as [`gaps_by_scheme`].
-pub fn gaps_to(
-    t: &Table,
-    param: &str,
-    reference: &BTreeMap<u64, String>,
-) -> Result<SchemeSeries> {
+pub fn gaps_to(t: &Table, param: &str, reference: &BTreeMap<u64, String>) -> Result<SchemeSeries> {
     let (schemes, x, y, seed) = (
         t.schemes()?,
         t.f64s(param)?,
@@ -386,8 +384,10 @@ pub fn gaps_to(
             e.1 += 1;
         }
     }
-    let floor: BTreeMap<(u64, u64), f64> =
-        sums.into_iter().map(|(k, (s, n))| (k, s / n as f64)).collect();
+    let floor: BTreeMap<(u64, u64), f64> = sums
+        .into_iter()
+        .map(|(k, (s, n))| (k, s / n as f64))
+        .collect();
     let (mut names, mut xs, mut gaps, mut train) = (vec![], vec![], vec![], vec![]);
     let train_seed =
         t.df.column("train_seed")
