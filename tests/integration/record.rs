@@ -174,6 +174,61 @@ fn every_done_training_of_a_committed_record_has_its_policy() {
     );
 }
 
+/// Every row of every merged table of a committed record (quick and paper) comes from a
+/// committed job file, and a learned scheme's rows from a training whose policy is committed:
+/// a table cannot hold results that nothing in the record backs or can verify.
+#[test]
+fn every_row_of_a_committed_table_is_backed_by_a_committed_job() {
+    use uav_isac::results::parquet::read_parquet;
+    let (mut rows, mut unbacked) = (0usize, Vec::new());
+    for record in ["results", "results/paper"] {
+        let dir = root().join(record);
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "parquet"))
+            .collect();
+        files.sort();
+        for file in files {
+            let df = read_parquet(&file).unwrap();
+            let Ok(ids) = df.column("job_id") else {
+                continue;
+            };
+            let ids = ids.str().unwrap();
+            let mut seen = std::collections::BTreeSet::new();
+            for id in ids.iter().flatten() {
+                rows += 1;
+                if !seen.insert(id.to_string()) {
+                    continue;
+                }
+                let job = dir.join("jobs").join(format!("{id}.parquet"));
+                if !job.exists() {
+                    unbacked.push(format!("{}: job {id} has no job file", file.display()));
+                    continue;
+                }
+                let spec = read_parquet_metadata(&job, meta::JOB_SPEC).unwrap().unwrap();
+                let v: serde_yaml::Value = serde_yaml::from_str(&spec).unwrap();
+                let training = if v["kind"].as_str() == Some("train") {
+                    Some(id.to_string())
+                } else {
+                    v["depends_on"].as_str().map(str::to_string)
+                };
+                if let Some(t) = training {
+                    if !dir.join("runs").join(&t).join("policy.safetensors").exists() {
+                        unbacked.push(format!(
+                            "{}: job {id} comes from training {t}, whose policy is not committed",
+                            file.display()
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    assert!(rows > 1000, "only {rows} rows with a job id in the committed tables");
+    assert!(unbacked.is_empty(), "{}", unbacked.join("\n"));
+}
+
 /// The planners in the paper's model decide as the committed record says, bit for bit: the
 /// users sweep's evaluations at K = 6 of KF-GREEDY, KF-LOOKAHEAD and KF-ROBUST (which share
 /// the minimum-power computation), rerun from their specifications by `verify`.

@@ -36,8 +36,8 @@ pub const MIN_HALF_CELL_M: f64 = 0.05;
 /// its 64 × 64 base grid (about 0.13 ms each at K = 15 on one core); more only tightens.
 pub const CELL_BUDGET: usize = 50_000;
 
-/// The bound's own epoch (`SchemeDef::epoch` in the lab).
-pub const EPOCH: u32 = 1;
+/// The bound's own epoch (`SchemeDef::epoch` in the lab): 2 since the geometric capacity.
+pub const EPOCH: u32 = 2;
 
 /// The most users that any linear beamformer can bring to Γ_k ≥ Γ_th together with M
 /// antennas: in the dual uplink with MMSE receivers Σ_k Γ_k/(1+Γ_k) = tr(S(S+ξ²I)⁻¹) < M, so
@@ -76,9 +76,9 @@ fn noise_limited_count(dv: &Derived, d2_min: &[f64], need: &mut Vec<f64>) -> usi
     count
 }
 
-/// c[n] for n = 1..N: the smaller of [`capacity_dof`] and the noise-limited count maximised
-/// over every UAV position reachable by slot n (within n v_max δt of `uav_start`, inside the
-/// area). The maximum over a continuum is bounded by a grid: for a cell of half-diagonal r
+/// c[n] for n = 1..N: the least of [`capacity_dof`], the geometric degrees of freedom
+/// ([`dof::geometric_capacities`]) and the noise-limited count maximised over every UAV
+/// position reachable by slot n (within n v_max δt of `uav_start`, inside the area). The maximum over a continuum is bounded by a grid: for a cell of half-diagonal r
 /// around q₀, every point q of it has |q − u_k| ≥ |q₀ − u_k| − r, so the count at those
 /// smaller distances bounds the count anywhere in the cell.
 ///
@@ -91,6 +91,18 @@ pub fn capacities(p: &SystemParams, dv: &Derived, uav_start: Xy, users: &[Xy]) -
     if dv.rician_k.is_some() {
         return vec![dof; p.n_slots];
     }
+    let geometric = dof::geometric_capacities(
+        dof::DofModel::new(dv, p.mx, p.my, p.altitude_m, users),
+        p.area_m,
+        uav_start,
+        dv.uav_step_max_m,
+        p.n_slots,
+        dof::Search {
+            base_cells: GRID_CELLS,
+            min_half_m: MIN_HALF_CELL_M,
+            budget: CELL_BUDGET,
+        },
+    );
     let side = p.area_m / GRID_CELLS as f64;
     let half_diag = side * std::f64::consts::FRAC_1_SQRT_2;
     let h2 = p.altitude_m * p.altitude_m;
@@ -121,7 +133,7 @@ pub fn capacities(p: &SystemParams, dv: &Derived, uav_start: Xy, users: &[Xy]) -
                 best = best.max(cells[next].1);
                 next += 1;
             }
-            best.min(dof)
+            best.min(dof).min(geometric[n - 1])
         })
         .collect()
 }

@@ -31,7 +31,7 @@ pub struct SearchConfig {
 
 impl Default for SearchConfig {
     fn default() -> Self {
-        SearchConfig { budget: 3 }
+        SearchConfig { budget: 2 }
     }
 }
 
@@ -127,11 +127,23 @@ mod tests {
     #[test]
     fn a_budget_outside_its_range_is_refused_by_name() {
         for text in ["budget: 0", "budget: 9"] {
-            let err = SearchConfig::from_yaml(text, "s.yaml").unwrap_err().to_string();
-            assert!(err.contains("kf-search.budget") && err.contains("1..=8"), "{err}");
+            let err = SearchConfig::from_yaml(text, "s.yaml")
+                .unwrap_err()
+                .to_string();
+            assert!(
+                err.contains("kf-search.budget") && err.contains("1..=8"),
+                "{err}"
+            );
         }
-        let err = SearchConfig::from_yaml("horizon: 3", "s.yaml").unwrap_err().to_string();
+        let err = SearchConfig::from_yaml("horizon: 3", "s.yaml")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("horizon"), "{err}");
-        assert_eq!(SearchConfig::from_yaml("budget: 2", "s.yaml").unwrap().budget, 2);
+        assert_eq!(
+            SearchConfig::from_yaml("budget: 2", "s.yaml")
+                .unwrap()
+                .budget,
+            2
+        );
     }
 }

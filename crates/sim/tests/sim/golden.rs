@@ -8,7 +8,7 @@
 
 use uav_isac_sim::baselines::{
     kf_follow::KfFollow, kf_greedy::KfGreedy, kf_lookahead::KfLookahead, kf_rand::KfRand,
-    kf_robust::KfRobust, sags::Sags, Policy,
+    kf_robust::KfRobust, kf_search::KfSearch, sags::Sags, Policy,
 };
 use uav_isac_sim::bound::{episode_bound, EPOCH as BOUND_EPOCH};
 use uav_isac_sim::env::IsacEnv;
@@ -83,6 +83,7 @@ fn policies() -> Vec<(&'static str, Make)> {
             Box::new(|| Box::new(KfLookahead::default())),
         ),
         ("kf-robust", Box::new(|| Box::new(KfRobust::default()))),
+        ("kf-search", Box::new(|| Box::new(KfSearch::default()))),
     ]
 }
 
