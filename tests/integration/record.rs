@@ -207,7 +207,9 @@ fn every_row_of_a_committed_table_is_backed_by_a_committed_job() {
                     unbacked.push(format!("{}: job {id} has no job file", file.display()));
                     continue;
                 }
-                let spec = read_parquet_metadata(&job, meta::JOB_SPEC).unwrap().unwrap();
+                let spec = read_parquet_metadata(&job, meta::JOB_SPEC)
+                    .unwrap()
+                    .unwrap();
                 let v: serde_yaml::Value = serde_yaml::from_str(&spec).unwrap();
                 let training = if v["kind"].as_str() == Some("train") {
                     Some(id.to_string())
@@ -215,7 +217,12 @@ fn every_row_of_a_committed_table_is_backed_by_a_committed_job() {
                     v["depends_on"].as_str().map(str::to_string)
                 };
                 if let Some(t) = training {
-                    if !dir.join("runs").join(&t).join("policy.safetensors").exists() {
+                    if !dir
+                        .join("runs")
+                        .join(&t)
+                        .join("policy.safetensors")
+                        .exists()
+                    {
                         unbacked.push(format!(
                             "{}: job {id} comes from training {t}, whose policy is not committed",
                             file.display()
@@ -225,7 +232,10 @@ fn every_row_of_a_committed_table_is_backed_by_a_committed_job() {
             }
         }
     }
-    assert!(rows > 1000, "only {rows} rows with a job id in the committed tables");
+    assert!(
+        rows > 1000,
+        "only {rows} rows with a job id in the committed tables"
+    );
     assert!(unbacked.is_empty(), "{}", unbacked.join("\n"));
 }
 
