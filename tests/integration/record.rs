@@ -49,8 +49,9 @@ fn verify(results: &Path, extra: &[&str]) -> Output {
         .unwrap()
 }
 
-fn job_files(results: &Path) -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(results.join("jobs"))
+/// The Parquet files directly in `dir`, sorted.
+fn parquet_files(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
         .unwrap()
         .flatten()
         .map(|e| e.path())
@@ -58,6 +59,10 @@ fn job_files(results: &Path) -> Vec<PathBuf> {
         .collect();
     v.sort();
     v
+}
+
+fn job_files(results: &Path) -> Vec<PathBuf> {
+    parquet_files(&results.join("jobs"))
 }
 
 fn kind_of(job: &Path) -> String {
@@ -183,14 +188,7 @@ fn every_row_of_a_committed_table_is_backed_by_a_committed_job() {
     let (mut rows, mut unbacked) = (0usize, Vec::new());
     for record in ["results", "results/paper"] {
         let dir = root().join(record);
-        let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-            .unwrap()
-            .flatten()
-            .map(|e| e.path())
-            .filter(|p| p.extension().is_some_and(|x| x == "parquet"))
-            .collect();
-        files.sort();
-        for file in files {
+        for file in parquet_files(&dir) {
             let df = read_parquet(&file).unwrap();
             let Ok(ids) = df.column("job_id") else {
                 continue;
@@ -645,14 +643,7 @@ fn the_bound_is_below_every_scheme_on_every_committed_episode() {
     use uav_isac::results::parquet::read_parquet;
     let (mut tables, mut compared) = (0, 0usize);
     for dir in ["results", "results/paper"] {
-        let mut files: Vec<PathBuf> = std::fs::read_dir(root().join(dir))
-            .unwrap()
-            .flatten()
-            .map(|e| e.path())
-            .filter(|p| p.extension().is_some_and(|x| x == "parquet"))
-            .collect();
-        files.sort();
-        for file in files {
+        for file in parquet_files(&root().join(dir)) {
             let df = read_parquet(&file).unwrap();
             let names: Vec<String> = df
                 .get_column_names()
