@@ -152,8 +152,8 @@ impl KfLookahead {
     /// that break ties of reduction at random (a priority below one slot of reduction never
     /// reorders users of different reductions). They depend on the episode and the slot
     /// alone, so the orders a path assumes for a later slot are the ones the planner will
-    /// have there: a search over fresh draws at every replanning would pick paths for orders
-    /// it never gets (measured: worse than none).
+    /// have there (fresh draws at every replanning measured no different; docs/MODEL.md,
+    /// "KF-SEARCH").
     fn orders(&self, n: usize, k: usize) -> Vec<Option<Vec<f64>>> {
         let mut rng = self.rng.clone();
         // Two 32-bit words per draw.
