@@ -425,7 +425,7 @@ pub struct SlurmArgs {
 #[derive(Args)]
 pub struct LearnArgs {
     /// Algorithm: sac or a2c.
-    #[arg(long, default_value = "sac")]
+    #[arg(long, default_value_t = Algo::SAC)]
     pub algo: Algo,
     /// Training seeds 0..N per point.
     #[arg(long, default_value_t = 3)]

@@ -304,14 +304,14 @@ pub fn checkpoint_io(
     for _ in 0..runs.max(1) {
         let start = Instant::now();
         let mut ck = Checkpoint::new();
-        agent.save_to(&mut ck, "sac");
+        agent.save_to(&mut ck, "agent");
         buffer.save_to(&mut ck, "replay");
         ck.save(&path, "bench")?;
         write.push(start.elapsed().as_secs_f64());
         let start = Instant::now();
         let ck = Checkpoint::load(&path, "bench")?;
         let mut a2 = agent.clone();
-        a2.load_from(&ck, "sac")?;
+        a2.load_from(&ck, "agent")?;
         let mut b2 = ReplayBuffer::new(transitions, od, ad);
         b2.load_from(&ck, "replay")?;
         read.push(start.elapsed().as_secs_f64());

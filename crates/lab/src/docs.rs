@@ -39,7 +39,7 @@
 use std::path::Path;
 
 use crate::error::{Error, Result};
-use crate::learn_bench::{baseline_level, budget_table, point_labels, read_points, BenchPoint};
+use crate::learn_bench::{budget_table, point_labels, read_points, reference_levels, BenchPoint};
 
 /// The opening marker's prefix and suffix, and the closing marker.
 pub const BEGIN: &str = "<!-- table: ";
@@ -162,8 +162,7 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
                 .iter()
                 .map(|label| {
                     let bp = BenchPoint::parse(label)?;
-                    let level = |s: &str| baseline_level(s, &bp.params, BASELINE_EPISODES);
-                    Ok([level("kf-rand")?, level("kf-greedy")?])
+                    reference_levels(&bp.params, BASELINE_EPISODES)
                 })
                 .collect::<Result<Vec<_>>>()?;
             Ok(budget_table(&points, &budgets_s, &levels))

@@ -144,6 +144,16 @@ pub fn baseline_level(scheme: &str, params: &SystemParams, episodes: usize) -> R
     Ok((mean(&aoi), ci95_half_width(&aoi)))
 }
 
+/// The reference levels a learning-budget table shows beside the learners: KF-RAND's and
+/// KF-GREEDY's mean AoI and 95 % half-width over `episodes` evaluation episodes at `params`.
+pub fn reference_levels(params: &SystemParams, episodes: usize) -> Result<[(f64, f64); 2]> {
+    use crate::schemes::{kf_greedy, kf_rand};
+    Ok([
+        baseline_level(kf_rand::SCHEME.name, params, episodes)?,
+        baseline_level(kf_greedy::SCHEME.name, params, episodes)?,
+    ])
+}
+
 /// The scores of the runs of `seeds` at `point` within `budget_s` (seeds whose first
 /// validation came later are left out).
 fn budget_scores(results: &[LearnPoint], point: &str, seeds: &[u64], budget_s: f64) -> Vec<f64> {

@@ -203,7 +203,7 @@ fn bench_env(steps: usize, runs: usize) -> Result<()> {
 
 /// `bench learn`: every (point, seed) run on its own thread, then the Markdown table.
 fn bench_learn(a: LearnArgs) -> Result<()> {
-    use uav_isac::learn_bench::{baseline_level, frame, run_all, table, BenchPoint};
+    use uav_isac::learn_bench::{frame, reference_levels, run_all, table, BenchPoint};
     let algo = a.algo;
     anyhow::ensure!(
         (1..=1000).contains(&a.seeds),
@@ -264,10 +264,9 @@ fn bench_learn(a: LearnArgs) -> Result<()> {
         println!("validation scores only: see --out");
         return Ok(());
     }
-    let level = |s: &str, bp: &BenchPoint| baseline_level(s, &bp.params, a.test_episodes);
     let levels: Vec<[(f64, f64); 2]> = points
         .iter()
-        .map(|bp| Ok([level("kf-rand", bp)?, level("kf-greedy", bp)?]))
+        .map(|bp| reference_levels(&bp.params, a.test_episodes))
         .collect::<uav_isac::Result<_>>()?;
     let seeds: Vec<u64> = (0..a.seeds as u64).collect();
     print!(

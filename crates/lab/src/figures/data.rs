@@ -334,7 +334,7 @@ fn point_order(a: &[String], b: &[String]) -> std::cmp::Ordering {
 /// averaged (for a learned scheme with several training seeds, each seed's mean gap first,
 /// and the interval across seeds; otherwise across episodes), ± its 95 % interval.
 pub fn gaps_by_scheme(t: &Table, param: &str) -> Result<SchemeSeries> {
-    let bound = "bound";
+    let bound = crate::schemes::bound::SCHEME.name;
     let x = t.f64s(param)?;
     let reference: BTreeMap<u64, String> = x.iter().map(|v| (v.to_bits(), bound.into())).collect();
     if !t.schemes()?.iter().any(|s| s == bound) {
@@ -351,7 +351,7 @@ pub fn best_known(t: &Table, param: &str) -> Result<BTreeMap<u64, String>> {
     let aoi = aoi_by_scheme(t, param)?;
     let mut best: BTreeMap<u64, (f64, String)> = BTreeMap::new();
     for s in t.shown()? {
-        if s.name() == "bound" {
+        if s.is_bound() {
             continue;
         }
         for &(x, mean, _) in aoi.get(s.name()).into_iter().flatten() {
@@ -394,7 +394,8 @@ pub fn gaps_to(t: &Table, param: &str, reference: &BTreeMap<u64, String>) -> Res
             .is_ok()
             .then(|| t.f64s("train_seed"))
             .transpose()?;
-    for i in (0..y.len()).filter(|&i| schemes[i] != "bound") {
+    let bound = crate::schemes::bound::SCHEME.name;
+    for i in (0..y.len()).filter(|&i| schemes[i] != bound) {
         let Some(b) = floor.get(&(x[i].to_bits(), seed[i] as u64)) else {
             let against = reference.get(&x[i].to_bits()).map_or("–", |s| s.as_str());
             return Err(t.err(format!(
@@ -429,7 +430,10 @@ pub fn gap_markdown(t: &Table, param: &str, schemes: bool) -> Result<String> {
     let aoi = aoi_by_scheme(t, param)?;
     let (xs, mut out) = table_head(&aoi, param, "scheme");
     let at = |v: &[(f64, f64, f64)], x: f64| v.iter().find(|p| p.0 == x).copied();
-    let floor = aoi.get("bound").cloned().unwrap_or_default();
+    let floor = aoi
+        .get(crate::schemes::bound::SCHEME.name)
+        .cloned()
+        .unwrap_or_default();
     let shown = t.shown()?;
     let row = |head: &str, cell: &dyn Fn(f64) -> Option<String>| -> String {
         let cells: Vec<String> = xs.iter().map(|&x| cell(x).unwrap_or("–".into())).collect();

@@ -16,7 +16,7 @@ use crate::error::{Error, Result};
 use crate::results::columns::{curve, job, snapshot as snap, trace};
 use crate::results::table::Table;
 use crate::results::SweepTable;
-use crate::schemes::{Scheme, Shown};
+use crate::schemes::{self, Scheme, Shown};
 
 /// Renders `$draw` (a closure taking `&DrawingArea<_, Shift>`) to `<out>/<name>.png` and `.svg`,
 /// each through a temporary file and a rename. The closure text is expanded once per backend.
@@ -50,7 +50,7 @@ macro_rules! both_sized {
 
 /// The schemes whose training the paper's training-curve figures show (R-SAC starts at the
 /// planner's return and stays there; its curves are in the `_curves` tables).
-const TRAINING_FIGURE_SCHEMES: [&str; 2] = ["sac", "a2c"];
+const TRAINING_FIGURE_SCHEMES: [&str; 2] = [schemes::sac::SCHEME.name, schemes::a2c::SCHEME.name];
 
 /// The training curves of SAC and A2C at every value of `param` in a `_curves` table.
 fn training_curves(t: &Table, param: &str, label: impl Fn(f64) -> String) -> Result<Vec<Curve>> {
@@ -120,7 +120,7 @@ fn training_curves(t: &Table, param: &str, label: impl Fn(f64) -> String) -> Res
                 label(f64::from_bits(*xb))
             ),
             color: series_color(ci),
-            dashed: s != "sac",
+            dashed: s != schemes::sac::SCHEME.name,
             points,
             band,
         });
@@ -194,7 +194,7 @@ pub fn aoi_vs_any_k(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<P
     register_font();
     let t = Table::sweep_eval(results, fig.sweep)?;
     let data = aoi_by_scheme(&t, "k_users")?;
-    let rsac: Scheme = "rsac".parse()?;
+    let rsac = Scheme::of(&schemes::rsac::SCHEME);
     let mut series = scheme_series(&t.shown()?, &data);
     for s in series.iter_mut().filter(|s| s.label == rsac.label()) {
         s.label = format!("{}, trained once (K = 3…15)", rsac.label());
@@ -295,7 +295,7 @@ pub fn aoi_gap_vs_users(fig: &FigureDef, results: &Path, out: &Path) -> Result<V
     }
     let sandwich = Series {
         label: "optimum within (best known − bound)".into(),
-        style: super::style::scheme_style("bound".parse()?),
+        style: schemes::bound::SCHEME.style,
         points: width,
         floor: true,
     };
@@ -366,7 +366,7 @@ fn sac_traces(fig: &FigureDef, results: &Path) -> Result<SacTraces> {
     let t = Table::sweep(results, SweepTable::Traces, fig.sweep)?;
     let (scheme, sigma) = (t.schemes()?, t.f64s("sigma_req_m")?);
     let mut by_sigma: BTreeMap<u64, Vec<usize>> = BTreeMap::new();
-    for i in (0..t.height()).filter(|&i| scheme[i] == "sac") {
+    for i in (0..t.height()).filter(|&i| scheme[i] == schemes::sac::SCHEME.name) {
         by_sigma.entry(sigma[i].to_bits()).or_default().push(i);
     }
     if by_sigma.is_empty() {

@@ -1,5 +1,6 @@
 //! One look for every figure: IEEE single-column size, the shipped serif font, and a fixed
-//! colour / marker / dash per scheme that stays distinguishable in greyscale.
+//! colour / marker / dash per scheme (its descriptor's, `schemes::look`) that stays
+//! distinguishable in greyscale.
 
 use plotters::prelude::*;
 
@@ -23,72 +24,12 @@ pub fn register_font() {
     });
 }
 
-/// Marker shapes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Marker {
-    /// A filled circle.
-    Circle,
-    /// A filled square.
-    Square,
-    /// A triangle pointing up.
-    Triangle,
-    /// A triangle pointing down.
-    TriangleDown,
-    /// A diamond.
-    Diamond,
-    /// A cross.
-    Cross,
-}
+use crate::schemes::look::style;
+pub use crate::schemes::look::{Marker, SchemeStyle};
 
-/// How one scheme is drawn.
-#[derive(Debug, Clone, Copy)]
-pub struct SchemeStyle {
-    /// The scheme's colour.
-    pub color: RGBColor,
-    /// The scheme's marker.
-    pub marker: Marker,
-    /// Dash length and gap in px (0 = solid).
-    pub dash: (u32, u32),
-}
-
-const fn style(rgb: (u8, u8, u8), marker: Marker, dash: (u32, u32)) -> SchemeStyle {
-    SchemeStyle {
-        color: RGBColor(rgb.0, rgb.1, rgb.2),
-        marker,
-        dash,
-    }
-}
-
-/// Each registered scheme's look, by scheme name (a test checks that every scheme has one and
-/// that they differ in colour and dash).
-pub const SCHEME_STYLES: [(&str, SchemeStyle); 11] = [
-    ("sac", style((0, 0, 0), Marker::Circle, (0, 0))),
-    ("a2c", style((0, 90, 181), Marker::Square, (40, 20))),
-    ("sags", style((200, 30, 30), Marker::Triangle, (12, 12))),
-    ("kf-rand", style((0, 140, 70), Marker::Diamond, (40, 12))),
-    ("kf-follow", style((150, 90, 0), Marker::Cross, (6, 18))),
-    (
-        "kf-greedy",
-        style((120, 0, 140), Marker::TriangleDown, (24, 8)),
-    ),
-    (
-        "kf-lookahead",
-        style((0, 150, 170), Marker::Square, (30, 6)),
-    ),
-    ("kf-robust", style((170, 0, 60), Marker::Diamond, (18, 4))),
-    ("kf-search", style((60, 60, 200), Marker::Cross, (10, 3))),
-    ("rsac", style((230, 120, 0), Marker::Circle, (4, 6))),
-    // Drawn as a shaded floor (`draw_series_vs`), not as a policy's line.
-    ("bound", style((110, 110, 110), Marker::Square, (2, 10))),
-];
-
-/// How `scheme` is drawn.
+/// How `scheme` is drawn (its descriptor's style).
 pub fn scheme_style(scheme: Scheme) -> SchemeStyle {
-    SCHEME_STYLES
-        .iter()
-        .find(|(name, _)| *name == scheme.name())
-        .map(|(_, st)| *st)
-        .unwrap_or_else(|| panic!("scheme {scheme} has no entry in SCHEME_STYLES"))
+    scheme.style()
 }
 
 /// The automatic looks of external schemes (`schemes::external`), in declaration order: each
@@ -135,7 +76,6 @@ mod tests {
     #[test]
     fn every_scheme_has_its_own_style() {
         let all: Vec<Scheme> = Scheme::all().collect();
-        assert_eq!(all.len(), SCHEME_STYLES.len(), "a style without a scheme");
         for (i, &a) in all.iter().enumerate() {
             for &b in &all[i + 1..] {
                 let (sa, sb) = (scheme_style(a), scheme_style(b));

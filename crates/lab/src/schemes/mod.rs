@@ -1,11 +1,24 @@
-//! The schemes that act on the ISAC environment: one registry that gives each its name (on
-//! the command line, in sweep files, job specifications and result tables), its label, its
-//! place in legends and tables, and what acts (a learning algorithm, or a baseline policy).
-//! Adding a scheme is its own file plus one entry in [`REGISTRY`] and one in the figures'
-//! `SCHEME_STYLES`. Schemes evaluated outside uav-isac are declared per results directory
-//! ([`external`]).
+//! The schemes that act on the ISAC environment. Each scheme has one descriptor
+//! ([`SchemeDef`]) in its own file here: its name (on the command line, in sweep files, job
+//! specifications and result tables), its label, its figure style, what acts (a learning
+//! algorithm, a baseline policy or the bound), how its settings are read, the parameters its
+//! jobs depend on, and its epoch. [`REGISTRY`] lists them, one line each; figures, styles,
+//! job ids and the docs read them from there. Schemes evaluated outside uav-isac are declared
+//! per results directory ([`external`]).
 
+pub mod a2c;
+pub mod bound;
 pub mod external;
+pub mod kf_follow;
+pub mod kf_greedy;
+pub mod kf_lookahead;
+pub mod kf_rand;
+pub mod kf_robust;
+pub mod kf_search;
+pub mod look;
+pub mod rsac;
+pub mod sac;
+pub mod sags;
 
 use std::fmt;
 use std::str::FromStr;
@@ -13,15 +26,6 @@ use std::str::FromStr;
 use crate::error::{Error, Result};
 use uav_isac_rl::agents::Algo;
 use uav_isac_sim::baselines::Policy;
-use uav_isac_sim::baselines::{
-    kf_follow::KfFollow,
-    kf_greedy::KfGreedy,
-    kf_lookahead::KfLookahead,
-    kf_rand::KfRand,
-    kf_robust::{KfRobust, RobustConfig},
-    kf_search::{KfSearch, SearchConfig},
-    sags::Sags,
-};
 use uav_isac_sim::params::{KfRandSensing, SystemParams};
 
 /// What acts for a scheme.
@@ -41,6 +45,36 @@ pub type PolicyMaker = std::sync::Arc<dyn Fn() -> Box<dyn Policy> + Send + Sync>
 /// Reads a baseline's settings from YAML text (`origin` names it in errors), checked.
 pub type SettingsReader = fn(text: &str, origin: &str) -> Result<PolicyMaker>;
 
+/// A group of `SystemParams` fields that only some schemes' decisions read. A job of a scheme
+/// that does not read it has it at its neutral value ([`Knob::neutral`]), so varying it in a
+/// sweep changes only the jobs of the schemes that read it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Knob {
+    /// The planners' margins (`planner_sinr_margin_db`, `planner_sensing_margin_db`).
+    PlannerMargins,
+    /// KF-RAND's sensing reading (`kf_rand_sensing`).
+    KfRandSensing,
+}
+
+impl Knob {
+    /// Every knob.
+    const ALL: [Knob; 2] = [Knob::PlannerMargins, Knob::KfRandSensing];
+
+    /// Sets this knob's fields of `p` to the value a job of a scheme that does not read it has:
+    /// the margins' defaults; for `kf_rand_sensing`, `threshold`, the reading left out of the
+    /// serialised form, so that adding the parameter changed no other scheme's job ids.
+    fn neutral(self, p: &mut SystemParams) {
+        match self {
+            Knob::PlannerMargins => {
+                let d = SystemParams::default();
+                p.planner_sinr_margin_db = d.planner_sinr_margin_db;
+                p.planner_sensing_margin_db = d.planner_sensing_margin_db;
+            }
+            Knob::KfRandSensing => p.kf_rand_sensing = KfRandSensing::Threshold,
+        }
+    }
+}
+
 /// One registered scheme.
 pub struct SchemeDef {
     /// Name in files and on the command line (serde form; it feeds job ids, so it never
@@ -52,122 +86,45 @@ pub struct SchemeDef {
     pub acts: Acts,
     /// A baseline whose settings a file may give (`evaluate --settings`): how to read them.
     pub settings: Option<SettingsReader>,
+    /// The parameter groups beyond the physics that its decisions read.
+    pub knobs: &'static [Knob],
     /// Its own epoch, beside the simulator's `MODEL_EPOCH`: bumped (with a CHANGELOG line)
     /// when what the scheme decides or computes changes while the simulator does not; a done
     /// job of another epoch is stale. 1 unless the scheme says otherwise.
     pub epoch: u32,
+    /// How every figure draws it (a test checks that any two differ in colour and dash).
+    pub style: look::SchemeStyle,
 }
 
-/// Every scheme, in legend and table order.
+/// Every scheme, in legend and table order: one line per scheme.
 pub static REGISTRY: [SchemeDef; 11] = [
-    SchemeDef {
-        name: "sac",
-        label: "SAC (proposed)",
-        acts: Acts::Learned(Algo::SAC),
-        settings: None,
-        epoch: 1,
-    },
-    SchemeDef {
-        name: "a2c",
-        label: "A2C",
-        acts: Acts::Learned(Algo::A2C),
-        settings: None,
-        epoch: 1,
-    },
-    SchemeDef {
-        name: "sags",
-        label: "SAGS",
-        acts: Acts::Baseline(|| Box::new(Sags)),
-        settings: None,
-        epoch: 1,
-    },
-    SchemeDef {
-        name: "kf-rand",
-        label: "KF-RAND",
-        acts: Acts::Baseline(|| Box::new(KfRand::default())),
-        settings: None,
-        epoch: 1,
-    },
-    SchemeDef {
-        name: "kf-follow",
-        label: "KF-FOLLOW (ours)",
-        acts: Acts::Baseline(|| Box::new(KfFollow)),
-        settings: None,
-        epoch: 1,
-    },
-    SchemeDef {
-        name: "kf-greedy",
-        label: "KF-GREEDY (ours)",
-        acts: Acts::Baseline(|| Box::new(KfGreedy::default())),
-        settings: None,
-        epoch: 1,
-    },
-    SchemeDef {
-        name: "kf-lookahead",
-        label: "KF-LOOKAHEAD (ours)",
-        acts: Acts::Baseline(|| Box::new(KfLookahead::default())),
-        settings: None,
-        epoch: 1,
-    },
-    SchemeDef {
-        name: "kf-robust",
-        label: "KF-ROBUST (ours)",
-        acts: Acts::Baseline(|| Box::new(KfRobust::default())),
-        settings: Some(|text, origin| {
-            let config = RobustConfig::from_yaml(text, origin)?;
-            Ok(std::sync::Arc::new(move || {
-                Box::new(KfRobust::new(config.clone())) as Box<dyn Policy>
-            }))
-        }),
-        epoch: 1,
-    },
-    SchemeDef {
-        name: "kf-search",
-        label: "KF-SEARCH (ours)",
-        acts: Acts::Baseline(|| Box::new(KfSearch::default())),
-        settings: Some(|text, origin| {
-            let config = SearchConfig::from_yaml(text, origin)?;
-            Ok(std::sync::Arc::new(move || {
-                Box::new(KfSearch::new(&config)) as Box<dyn Policy>
-            }))
-        }),
-        epoch: 1,
-    },
-    SchemeDef {
-        name: "rsac",
-        label: "R-SAC (ours)",
-        acts: Acts::Learned(Algo::RSAC),
-        settings: None,
-        epoch: 1,
-    },
-    SchemeDef {
-        name: "bound",
-        label: "Lower bound",
-        acts: Acts::Bound,
-        settings: None,
-        epoch: uav_isac_sim::bound::EPOCH,
-    },
+    sac::SCHEME,
+    a2c::SCHEME,
+    sags::SCHEME,
+    kf_rand::SCHEME,
+    kf_follow::SCHEME,
+    kf_greedy::SCHEME,
+    kf_lookahead::SCHEME,
+    kf_robust::SCHEME,
+    kf_search::SCHEME,
+    rsac::SCHEME,
+    bound::SCHEME,
 ];
 
 /// The parameters a job of scheme `name` (registered or external) is specified by
-/// ([`Scheme::job_params`]). The planners' margins matter only to the schemes that plan
-/// (KF-GREEDY, KF-LOOKAHEAD, KF-SEARCH and R-SAC, which corrects KF-GREEDY); every other scheme's job
-/// has them at their defaults, so tuning them changes no other job.
+/// ([`Scheme::job_params`]): every [`Knob`] the scheme does not read at its neutral value, so
+/// tuning a knob changes no job of a scheme that ignores it. An external scheme reads none.
 pub fn job_params(name: &str, params: &SystemParams) -> SystemParams {
+    let reads = REGISTRY
+        .iter()
+        .find(|d| d.name == name)
+        .map_or(&[][..], |d| d.knobs);
     let mut p = params.clone();
-    if name != "kf-rand" {
-        p.kf_rand_sensing = KfRandSensing::Threshold;
-    }
-    if !PLANNING.contains(&name) {
-        let d = SystemParams::default();
-        p.planner_sinr_margin_db = d.planner_sinr_margin_db;
-        p.planner_sensing_margin_db = d.planner_sensing_margin_db;
+    for knob in Knob::ALL.into_iter().filter(|k| !reads.contains(k)) {
+        knob.neutral(&mut p);
     }
     p
 }
-
-/// The schemes whose decisions the planners' margins change.
-const PLANNING: [&str; 4] = ["kf-greedy", "kf-lookahead", "kf-search", "rsac"];
 
 /// A registered scheme; compares and orders by its place in [`REGISTRY`].
 #[derive(Clone, Copy)]
@@ -251,11 +208,21 @@ impl Scheme {
             .collect::<Vec<_>>()
             .join(", ")
     }
-    /// The parameters that a job of this scheme is specified by: a reading that only KF-RAND
-    /// has (`kf_rand_sensing`) is reset, for every other scheme, to the value left out of the
-    /// serialised form, so that adding it changed no other scheme's job ids.
+    /// The parameters that a job of this scheme is specified by ([`job_params`]).
     pub fn job_params(self, params: &SystemParams) -> SystemParams {
         job_params(self.name(), params)
+    }
+
+    /// How every figure draws it.
+    pub fn style(self) -> look::SchemeStyle {
+        self.def().style
+    }
+
+    /// The registered scheme of descriptor `def` (one of [`REGISTRY`]'s).
+    pub fn of(def: &SchemeDef) -> Scheme {
+        Scheme::all()
+            .find(|s| s.name() == def.name)
+            .expect("every descriptor is in the registry")
     }
 
     /// Its own epoch ([`SchemeDef::epoch`]).
