@@ -53,6 +53,80 @@ fn every_scheme_is_complete() {
     }
 }
 
+/// A scheme's name is written in its own files only: its descriptor
+/// (`crates/lab/src/schemes/<name>.rs`), its policy or learner (`crates/sim/src/baselines/`,
+/// `crates/rl/src/agents/`, `crates/sim/src/bound`), never elsewhere in non-test code; everything
+/// else reaches it through the registry. So adding a scheme touches its own files and one
+/// registry line.
+#[test]
+fn a_scheme_is_named_only_in_its_own_files() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // Occurrences that are not the scheme: R-SAC's configuration has a field `sac` (its inner
+    // SAC), which its checks name.
+    let not_the_scheme = [("crates/rl/src/agents/rsac.rs", "sac")];
+    let mut files = Vec::new();
+    for dir in [
+        "src",
+        "crates/sim/src",
+        "crates/rl/src",
+        "crates/lab/src",
+        "python/src",
+    ] {
+        rust_files(&root.join(dir), &mut files);
+    }
+    assert!(files.len() > 50, "found only {} source files", files.len());
+    let mut stray = Vec::new();
+    for path in &files {
+        let rel = path
+            .strip_prefix(root)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
+        let text = std::fs::read_to_string(path).unwrap();
+        // Unit tests are fixtures, not the code that reaches a scheme.
+        let code = text.split("#[cfg(test)]").next().unwrap_or("");
+        for s in Scheme::all() {
+            let own = s.name().replace('-', "_");
+            let own_file = [
+                format!("crates/lab/src/schemes/{own}.rs"),
+                format!("crates/sim/src/baselines/{own}.rs"),
+                format!("crates/sim/src/baselines/{own}/"),
+                format!("crates/rl/src/agents/{own}.rs"),
+                format!("crates/rl/src/agents/{own}/"),
+                format!("crates/sim/src/{own}.rs"),
+                format!("crates/sim/src/{own}/"),
+            ]
+            .iter()
+            .any(|f| rel == *f || (f.ends_with('/') && rel.starts_with(f.as_str())));
+            let quoted = format!("\"{}\"", s.name());
+            if !own_file && !not_the_scheme.contains(&(rel.as_str(), s.name())) {
+                for (n, line) in code.lines().enumerate() {
+                    if line.contains(&quoted) && !line.trim_start().starts_with("//") {
+                        stray.push(format!("{rel}:{}: {}", n + 1, line.trim()));
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        stray.is_empty(),
+        "scheme names outside their own files (use the descriptor, e.g. \
+         `schemes::sac::SCHEME.name`):\n{}",
+        stray.join("\n")
+    );
+}
+
+fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let path = e.unwrap().path();
+        if path.is_dir() {
+            rust_files(&path, out);
+        } else if path.extension().is_some_and(|x| x == "rs") {
+            out.push(path);
+        }
+    }
+}
+
 /// A learner: its algorithm's name, default configuration, scheme and the manifest of what its
 /// run directory holds, which must match what training writes.
 #[test]

@@ -7,6 +7,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use uav_isac::agents::policy::LearnedPolicy;
 use uav_isac::agents::rsac::RsacConfig;
+use uav_isac::agents::Algo;
 use uav_isac::baselines::kf_greedy::KfGreedy;
 use uav_isac::baselines::kf_lookahead::KfLookahead;
 use uav_isac::baselines::Policy;
@@ -153,7 +154,7 @@ fn reordering_the_users_reorders_the_decision() {
     let run = |p: SystemParams| {
         let mut env = IsacEnv::new(p).unwrap();
         env.reset_episode(101);
-        let mut policy = LearnedPolicy::residual(actor.clone());
+        let mut policy = LearnedPolicy::residual(Algo::RSAC, actor.clone());
         let mut out = Vec::new();
         for _ in 0..8 {
             let mut d = Decision::new(4);
@@ -194,7 +195,7 @@ fn the_untrained_policy_is_the_planner_on_recorded_states() {
         let mut env = IsacEnv::new(params).unwrap();
         env.reset_episode(seed);
         let [actor, _, _] = RsacConfig::default().networks(seed);
-        let mut policy = LearnedPolicy::residual(actor);
+        let mut policy = LearnedPolicy::residual(Algo::RSAC, actor);
         let mut planner = KfGreedy::default();
         let mut slots = 0;
         while !env.done() {
@@ -220,7 +221,8 @@ fn on_kf_lookahead_the_untrained_policy_and_the_zero_residual_are_kf_lookahead()
         let mut env = IsacEnv::new(params.clone()).unwrap();
         env.reset_episode(seed);
         let [actor, _, _] = RsacConfig::default().networks(seed);
-        let mut policy = LearnedPolicy::residual(actor).correcting(ResidualBase::KfLookahead);
+        let mut policy =
+            LearnedPolicy::residual(Algo::RSAC, actor).correcting(ResidualBase::KfLookahead);
         let (mut planner, mut greedy) = (KfLookahead::default(), KfGreedy::default());
         let mut differs_from_greedy = false;
         while !env.done() {

@@ -358,7 +358,10 @@ pub fn train_report(
     // bf16 figures beside the f32 ones, on the bf16 path this CPU runs (AMX tiles, or FMA on
     // bf16-rounded operands), which the line before them names.
     let precisions = vec![(Precision::F32, ""), (Precision::Bf16, "_bf16")];
-    out.push(("bf16_path".into(), Precision::Bf16.kernel_isa()));
+    out.push((
+        "bf16_path".into(),
+        uav_isac_rl::nn::linalg::kernel_isa(Precision::Bf16),
+    ));
     for &(precision, suffix) in &precisions {
         for (h, updates, steps) in [
             (64, 2000.0, 3000.0),

@@ -135,13 +135,18 @@ pub struct SystemParams {
     #[serde(skip_serializing_if = "is_zero")]
     pub planner_sinr_margin_db: f64,
     /// KF-GREEDY and KF-LOOKAHEAD: margin on SNR_th at the predicted target (default 3 dB,
-    /// `baselines::kf_greedy::SENSING_MARGIN_DB`). Left out of the serialised form at 3.
+    /// [`DEFAULT_PLANNER_SENSING_MARGIN_DB`]). Left out of the serialised form at 3.
     #[serde(skip_serializing_if = "is_default_sensing_margin")]
     pub planner_sensing_margin_db: f64,
 }
 
+/// The planners' margin on SNR_th at the predicted target by default, dB
+/// (`planner_sensing_margin_db`): it covers the array-gain and range loss toward the true
+/// target, which is off the prediction by the KF's error.
+pub const DEFAULT_PLANNER_SENSING_MARGIN_DB: f64 = 3.0;
+
 fn is_default_sensing_margin(v: &f64) -> bool {
-    *v == crate::baselines::kf_greedy::SENSING_MARGIN_DB
+    *v == DEFAULT_PLANNER_SENSING_MARGIN_DB
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -199,7 +204,7 @@ impl Default for SystemParams {
             rician_k_db: None,
             rcs_swerling: 0,
             planner_sinr_margin_db: 0.0,
-            planner_sensing_margin_db: crate::baselines::kf_greedy::SENSING_MARGIN_DB,
+            planner_sensing_margin_db: DEFAULT_PLANNER_SENSING_MARGIN_DB,
         }
     }
 }
@@ -442,7 +447,7 @@ impl SystemParams {
             ("planner_sinr_margin_db", yaml::Value::from(0.0)),
             (
                 "planner_sensing_margin_db",
-                yaml::Value::from(crate::baselines::kf_greedy::SENSING_MARGIN_DB),
+                yaml::Value::from(DEFAULT_PLANNER_SENSING_MARGIN_DB),
             ),
         ]
     }

@@ -11,10 +11,9 @@ use crate::error::{Error, Result, SimError};
 use crate::schemes::Scheme;
 use uav_isac_rl::agents::{Algo, AlgoConfig};
 use uav_isac_sim::params::SystemParams;
-use uav_isac_sim::yaml::{self, Value};
+use uav_isac_sim::yaml;
 
-/// One grid point: the swept parameters' values, in a fixed order.
-pub type Point = Vec<(String, Value)>;
+use super::spec::Point;
 
 /// The sweep expanded: its jobs and, per evaluation or trace job, the grid point.
 #[derive(Debug, Clone)]

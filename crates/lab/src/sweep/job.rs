@@ -339,10 +339,11 @@ pub fn write_result(job: &Job, layout: &Layout, df: &mut DataFrame, cost_s: f64)
 /// The kernel level a training job runs at on this CPU (`Precision::kernel_isa`: the f32
 /// level, and at bf16 the bf16 path).
 pub fn trained_isa_here(spec: &JobSpec) -> String {
-    spec.learner
-        .as_ref()
-        .map_or(uav_isac_rl::nn::Precision::F32, |l| l.precision())
-        .kernel_isa()
+    uav_isac_rl::nn::linalg::kernel_isa(
+        spec.learner
+            .as_ref()
+            .map_or(uav_isac_rl::nn::Precision::F32, |l| l.precision()),
+    )
 }
 
 /// A job's actor: a baseline, or the trained actor of the job it depends on.

@@ -18,7 +18,8 @@ pub mod slurm;
 pub mod spec;
 pub mod verify;
 
-pub use expand::{Expanded, Point};
+pub use expand::Expanded;
 pub use job::{Job, JobKind, JobSpec};
 pub use profile::Profile;
+pub use spec::Point;
 pub use spec::SweepFile;

@@ -8,13 +8,15 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::expand::Point;
 use super::profile::{builtin_profiles, Profile};
 use crate::error::{Error, Result};
 use crate::schemes::Scheme;
 use uav_isac_rl::agents::{Algo, AlgoConfig};
 use uav_isac_sim::params::SystemParams;
 use uav_isac_sim::yaml::{self, Value};
+
+/// One grid point: the swept parameters' values, in a fixed order.
+pub type Point = Vec<(String, Value)>;
 
 /// A sweep file as written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -1,23 +1,19 @@
-//! The learning algorithms' registry. A learner is one implementation of [`Algorithm`] (its
-//! name, configuration type, environment, training through the one driver, saved tensors and
-//! their manifest, its policy for evaluation), in its own file, and one line in [`BUILTIN`] (or
-//! one [`register`] call, for a learner outside this crate). Everything else — `config.yaml`,
+//! What every layer sees of a learning algorithm. A learner is one implementation of
+//! [`Algorithm`] (its name, configuration type, environment, training through the one driver,
+//! saved tensors and their manifest, its policy for evaluation), in its own file, and one line
+//! in `registry::BUILTIN` (or one `registry::register` call, for a learner outside this crate). Everything else — `config.yaml`,
 //! job specifications, profiles, sweep files, the CLI — reaches a learner through its [`Algo`]
 //! handle and its type-erased [`AlgoConfig`], and never names one.
 
 use std::any::Any;
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::sync::RwLock;
 
 use serde::de::DeserializeOwned;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
-use super::a2c::A2cAlgorithm;
 use super::driver::{Hooks, Trained};
 use super::policy::{LearnedPolicy, RunConfig};
-use super::rsac::RsacAlgorithm;
-use super::sac::SacAlgorithm;
 use super::validation::Validation;
 use crate::error::{Error, Result};
 use crate::nn::store::Tensors;
@@ -157,62 +153,20 @@ pub trait Algorithm: Send + Sync + 'static {
     ) -> Result<LearnedPolicy>;
 }
 
-/// Every built-in learner, in the order of help texts: one line per learner.
-pub const BUILTIN: [Algo; 3] = [
-    Algo::of(&SacAlgorithm),
-    Algo::of(&A2cAlgorithm),
-    Algo::of(&RsacAlgorithm),
-];
-
-/// Learners registered at run time (outside this crate), after the built-in ones.
-static REGISTERED: RwLock<Vec<Algo>> = RwLock::new(Vec::new());
-
-/// Adds a learner defined outside this crate, so that files and the command line name it.
-/// Registering a learner twice is a no-op; another learner under a taken name is an error.
-pub fn register(algo: Algo) -> Result<()> {
-    let mut extra = REGISTERED.write().unwrap_or_else(|e| e.into_inner());
-    match Algo::all_in(&extra)
-        .into_iter()
-        .find(|a| a.name() == algo.name())
-    {
-        Some(a) if std::ptr::addr_eq(a.0, algo.0) => Ok(()),
-        Some(_) => Err(Error::param(
-            "algo",
-            algo.name(),
-            "another learner is registered under this name",
-        )),
-        None => {
-            extra.push(algo);
-            Ok(())
-        }
-    }
-}
-
 /// A learning algorithm: a handle on its registered [`Algorithm`] (equal, hashed, written and
 /// read by name).
 #[derive(Clone, Copy)]
 pub struct Algo(&'static dyn Erased);
 
 impl Algo {
-    /// SAC (Algorithm 1).
-    pub const SAC: Algo = BUILTIN[0];
-    /// A2C (Section IV-A's second learned scheme).
-    pub const A2C: Algo = BUILTIN[1];
-    /// R-SAC (the residual learner on the planner).
-    pub const RSAC: Algo = BUILTIN[2];
+    /// Whether both handles are of the same implementation (not only the same name).
+    pub(crate) fn is_same(self, other: Algo) -> bool {
+        std::ptr::addr_eq(self.0, other.0)
+    }
 
     /// The handle of an algorithm.
     pub const fn of<A: Algorithm>(algorithm: &'static A) -> Algo {
         Algo(algorithm)
-    }
-
-    /// Every registered algorithm, the built-in ones first.
-    pub fn all() -> Vec<Algo> {
-        Self::all_in(&REGISTERED.read().unwrap_or_else(|e| e.into_inner()))
-    }
-
-    fn all_in(extra: &[Algo]) -> Vec<Algo> {
-        BUILTIN.iter().chain(extra).copied().collect()
     }
 
     /// The learner's name (`sac`, `a2c`, `rsac`, or a registered one's).
@@ -254,12 +208,6 @@ impl Algo {
     ) -> Result<LearnedPolicy> {
         self.0.load_policy(run, tensors, path)
     }
-
-    /// The names of every registered algorithm, for error messages.
-    pub fn names() -> String {
-        let names: Vec<_> = Self::all().iter().map(|a| a.name()).collect();
-        names.join(", ")
-    }
 }
 
 impl PartialEq for Algo {
@@ -288,31 +236,9 @@ impl std::fmt::Display for Algo {
     }
 }
 
-impl std::str::FromStr for Algo {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        Algo::all()
-            .into_iter()
-            .find(|a| a.name() == s)
-            .ok_or_else(|| Error::param("algo", s, format!("valid algorithms: {}", Algo::names())))
-    }
-}
-
 impl Serialize for Algo {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         s.serialize_str(self.name())
-    }
-}
-
-impl<'de> Deserialize<'de> for Algo {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        let name = String::deserialize(d)?;
-        name.parse().map_err(|_| {
-            serde::de::Error::custom(format!(
-                "unknown algorithm `{name}`; valid algorithms: {}",
-                Algo::names()
-            ))
-        })
     }
 }
 

@@ -2,7 +2,8 @@
 //!
 //! Each algorithm is separate from its run loop: `agent.update(batch) -> Result<Metrics>` does
 //! one update; [`driver`] owns the run loop (budgets, curve, validation, checkpoints, NaN
-//! context) and each algorithm brings its collection ([`off_policy`], [`on_policy`]).
+//! context) and each algorithm brings its collection in its own module (`sac::learner`,
+//! `a2c::learner`); [`registry`] lists the algorithms.
 //!
 //! [`Env`]: uav_isac_sim::env::Env
 
@@ -11,9 +12,8 @@ pub mod algo;
 pub mod checkpoint;
 pub mod curve;
 pub mod driver;
-pub mod off_policy;
-pub mod on_policy;
 pub mod policy;
+pub mod registry;
 pub mod replay;
 pub mod rsac;
 pub mod run;
@@ -67,4 +67,5 @@ pub(crate) fn norm_sq(xs: &[f32]) -> f64 {
     xs.iter().map(|&x| (x as f64) * (x as f64)).sum()
 }
 
-pub use algo::{register, Algo, AlgoConfig, Algorithm, Hyperparams, TrainedAgent, BUILTIN};
+pub use algo::{Algo, AlgoConfig, Algorithm, Hyperparams, TrainedAgent};
+pub use registry::{register, BUILTIN};

@@ -7,7 +7,6 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::checkpoint::Persist;
-use super::sac::Sac;
 use super::{Algo, AlgoConfig};
 use crate::error::{Error, Result};
 use crate::nn::norm::FrozenNorm;
@@ -204,29 +203,6 @@ fn check_tensors(cfg: &RunConfig, tensors: &Tensors, path: &Path, which: PolicyF
     Ok(())
 }
 
-/// Writes a SAC agent's five networks (each by `tensors`) and its temperature to `path`.
-pub fn save_sac_like<N: Net>(
-    path: &Path,
-    agent: &Sac<N>,
-    tensors: fn(&str, &N, &mut Tensors),
-) -> Result<()> {
-    let mut t = Tensors::new();
-    for (name, net) in [
-        ("actor", &agent.actor),
-        ("qf1", &agent.qf[0]),
-        ("qf2", &agent.qf[1]),
-        ("qf1_target", &agent.qf_target[0]),
-        ("qf2_target", &agent.qf_target[1]),
-    ] {
-        tensors(name, net, &mut t);
-    }
-    t.insert(
-        "log_temperature".into(),
-        F32Tensor::vector(&[agent.log_temperature]),
-    );
-    store::save(path, &t)
-}
-
 /// Fails, naming the file, when a loaded actor has a parameter that is not finite.
 pub fn check_finite_params(params: &[f32], path: &Path) -> Result<()> {
     if params.iter().any(|p| !p.is_finite()) {
@@ -240,25 +216,26 @@ pub fn check_finite_params(params: &[f32], path: &Path) -> Result<()> {
 
 /// A network that can act as a trained policy: SAC's MLP actor, R-SAC's set actor.
 pub trait ActorNet: Net + Persist {
-    /// The deterministic policy of this actor (`act_dim`: the action's length).
-    fn learned_policy(&self, act_dim: usize) -> LearnedPolicy;
+    /// The deterministic policy of this actor as learner `algo` trained it (`act_dim`: the
+    /// action's length).
+    fn learned_policy(&self, algo: Algo, act_dim: usize) -> LearnedPolicy;
 }
 
 impl ActorNet for Mlp {
-    fn learned_policy(&self, act_dim: usize) -> LearnedPolicy {
-        LearnedPolicy::new(Algo::SAC, self.clone(), act_dim)
+    fn learned_policy(&self, algo: Algo, act_dim: usize) -> LearnedPolicy {
+        LearnedPolicy::new(algo, self.clone(), act_dim)
     }
 }
 
 impl ActorNet for crate::nn::CandleNet<crate::nn::CandleMlp> {
-    fn learned_policy(&self, act_dim: usize) -> LearnedPolicy {
-        LearnedPolicy::new(Algo::SAC, self.to_mlp(), act_dim)
+    fn learned_policy(&self, algo: Algo, act_dim: usize) -> LearnedPolicy {
+        LearnedPolicy::new(algo, self.to_mlp(), act_dim)
     }
 }
 
 impl ActorNet for SetNet {
-    fn learned_policy(&self, _act_dim: usize) -> LearnedPolicy {
-        LearnedPolicy::residual(self.clone())
+    fn learned_policy(&self, algo: Algo, _act_dim: usize) -> LearnedPolicy {
+        LearnedPolicy::residual(algo, self.clone())
     }
 }
 
@@ -374,9 +351,10 @@ impl LearnedPolicy {
         Self::with_network(algo, Network::Mlp(actor), act_dim, obs)
     }
 
-    /// R-SAC's policy: the set actor correcting KF-GREEDY (its action length follows K).
-    pub fn residual(actor: SetNet) -> Self {
-        Self::with_network(Algo::RSAC, Network::Set(actor), 0, Vec::new())
+    /// A set actor's policy (R-SAC's, learner `algo`) correcting KF-GREEDY (its action length
+    /// follows K).
+    pub fn residual(algo: Algo, actor: SetNet) -> Self {
+        Self::with_network(algo, Network::Set(actor), 0, Vec::new())
     }
 
     /// This policy's residual correcting `base`'s plans (R-SAC's; no effect on an MLP actor,

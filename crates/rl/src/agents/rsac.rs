@@ -22,9 +22,9 @@ use std::path::Path;
 
 use super::algo::{mlp_tensors, TensorSpec};
 use super::driver::{drive, Hooks, Trained};
-use super::off_policy::SacLearner;
 use super::policy::{LearnedPolicy, RunConfig};
-use super::sac::{Sac, SacConfig};
+use super::sac::learner::SacLearner;
+use super::sac::{save_sac_like, Sac, SacConfig};
 use super::validation::Validation;
 use super::{check_precision, hyper_err};
 use crate::error::{Error, Result, SimError};
@@ -320,7 +320,10 @@ impl RsacConfig {
 /// whose policies run at any number of users.
 pub struct RsacAlgorithm;
 
-super::algo::hyperparams!(RsacConfig, super::Algo::RSAC, sac);
+/// R-SAC's handle in the learners' registry.
+pub const RSAC: super::Algo = super::Algo::of(&RsacAlgorithm);
+
+super::algo::hyperparams!(RsacConfig, RSAC, sac);
 
 impl super::algo::Algorithm for RsacAlgorithm {
     type Config = RsacConfig;
@@ -338,7 +341,7 @@ impl super::algo::Algorithm for RsacAlgorithm {
     /// planner plans every slot).
     fn derived_episodes(named: &std::collections::BTreeMap<String, usize>) -> Option<usize> {
         named
-            .get(super::Algo::SAC.name())
+            .get(super::sac::SAC.name())
             .map(|&sac| (sac / 10).max(1))
     }
     /// The residual environment's, at the largest K of the training mix.
@@ -370,24 +373,25 @@ impl super::algo::Algorithm for RsacAlgorithm {
         if rows.map(residual::act_dim) != Some(env.act_dim()) {
             return Err(Error::param(
                 "algo",
-                "rsac",
+                RsacAlgorithm::NAME,
                 "R-SAC corrects the ISAC planner: it trains on the residual ISAC environment only",
             ));
         }
         let agent = Sac::from_nets(cfg.sac.clone(), env.obs_dim(), env.act_dim(), nets, seed)?;
         let validation = agent.cfg.validation.clone();
-        let learner = SacLearner::new(agent, env.clone(), seed, max_steps).correcting(cfg.planner);
+        let learner =
+            SacLearner::new(RSAC, agent, env.clone(), seed, max_steps).correcting(cfg.planner);
         drive(learner, env.clone(), &validation, max_steps, hooks)
     }
     /// The actor on KF-GREEDY's plans: the agent alone does not say which planner it trained
     /// on. The training's own policies and [`RsacAlgorithm::load_policy`]'s correct the
     /// configured `planner`.
     fn policy(agent: &Sac<SetNet>) -> LearnedPolicy {
-        LearnedPolicy::residual(agent.actor.clone())
+        LearnedPolicy::residual(RSAC, agent.actor.clone())
     }
     /// Each set network as its parts' layers.
     fn save(agent: &Sac<SetNet>, path: &Path) -> Result<()> {
-        super::policy::save_sac_like(path, agent, crate::nn::store::set_net_tensors)
+        save_sac_like(path, agent, crate::nn::store::set_net_tensors)
     }
     fn policy_tensors(cfg: &RsacConfig, _obs: usize, _act: usize) -> Vec<TensorSpec> {
         let set = |prefix: &str, n: &SetNet| -> Vec<TensorSpec> {
@@ -413,6 +417,6 @@ impl super::algo::Algorithm for RsacAlgorithm {
         let like = &cfg.networks(0)[0];
         let actor = crate::nn::store::set_net_from_tensors("actor", like, tensors, path)?;
         super::policy::check_finite_params(&actor.params, path)?;
-        Ok(LearnedPolicy::residual(actor).correcting(cfg.planner))
+        Ok(LearnedPolicy::residual(RSAC, actor).correcting(cfg.planner))
     }
 }

@@ -339,6 +339,17 @@ pub fn dense_forward(
     }
 }
 
+/// The kernel level a training at `precision` runs on this CPU, as its job file records it
+/// (`trained_isa`): gemm's f32 level, and at bf16 the bf16 path after a `+`
+/// (`x86-64-v3+bf16-fma`, `x86-64-v4+amx`).
+pub fn kernel_isa(precision: Precision) -> String {
+    let f32_level = f32_kernel_isa();
+    match precision {
+        Precision::F32 => f32_level.to_string(),
+        Precision::Bf16 => format!("{f32_level}+{}", Bf16Path::detect().name()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -60,17 +60,6 @@ impl Precision {
     pub fn check(&self) -> Result<(), &'static str> {
         Ok(())
     }
-
-    /// The kernel level a training at this precision runs on this CPU, as its job file records
-    /// it (`trained_isa`): gemm's f32 level, and at bf16 the bf16 path after a `+`
-    /// (`x86-64-v3+bf16-fma`, `x86-64-v4+amx`).
-    pub fn kernel_isa(&self) -> String {
-        let f32_level = super::linalg::f32_kernel_isa();
-        match self {
-            Precision::F32 => f32_level.to_string(),
-            Precision::Bf16 => format!("{f32_level}+{}", Bf16Path::detect().name()),
-        }
-    }
 }
 
 impl std::fmt::Display for Precision {

@@ -21,10 +21,9 @@ use crate::params::{db_to_lin, Derived, SystemParams};
 use crate::physics::radar::{received_power_w, snr_p};
 use crate::physics::Xy;
 
-/// Margin on SNR_th at the predicted target, dB, by default (`planner_sensing_margin_db`):
-/// covers the array-gain and range loss toward the true target, which is off the prediction
-/// by the KF's error.
-pub const SENSING_MARGIN_DB: f64 = 3.0;
+/// Margin on SNR_th at the predicted target, dB, by default (`planner_sensing_margin_db`;
+/// the parameter's default).
+pub const SENSING_MARGIN_DB: f64 = crate::params::DEFAULT_PLANNER_SENSING_MARGIN_DB;
 /// Relative margin on Γ_th for the served users against rounding (the SINR itself is exact in
 /// the paper's model; `planner_sinr_margin_db` adds a margin for model uncertainty).
 pub(crate) const SINR_MARGIN: f64 = 1.0 + 1e-6;

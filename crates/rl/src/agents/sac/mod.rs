@@ -6,6 +6,8 @@
 //! actor seeing the freshly updated critics. Gradients are computed by hand (no graph), each
 //! phase only for the parameters it updates.
 
+pub mod learner;
+
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -17,7 +19,9 @@ use super::squashed_gaussian;
 use super::validation::Validation;
 use super::{check_all_finite, check_finite, check_precision, hyper_err, norm_sq};
 use crate::error::Result;
+use crate::nn::store::{self, F32Tensor, Tensors};
 use crate::nn::{Adam, Mlp, Net, NetCache, Precision};
+use std::path::Path;
 
 /// Every SAC hyperparameter. Defaults: the paper's where it gives them (γ, learning rates, η_s),
 /// Stable-Baselines3's otherwise.
@@ -663,7 +667,36 @@ impl<N: Net + super::checkpoint::Persist> super::checkpoint::Persist for Sac<N> 
 /// SAC in the learners' registry (`sac`): MLP networks on the paper's observation.
 pub struct SacAlgorithm;
 
-super::algo::hyperparams!(SacConfig, super::Algo::SAC);
+/// Writes a SAC agent's five networks (each by `tensors`) and its temperature to `path`.
+pub fn save_sac_like<N: Net>(
+    path: &Path,
+    agent: &Sac<N>,
+    tensors: fn(&str, &N, &mut Tensors),
+) -> Result<()> {
+    let mut t = Tensors::new();
+    for (name, net) in [
+        ("actor", &agent.actor),
+        ("qf1", &agent.qf[0]),
+        ("qf2", &agent.qf[1]),
+        ("qf1_target", &agent.qf_target[0]),
+        ("qf2_target", &agent.qf_target[1]),
+    ] {
+        tensors(name, net, &mut t);
+    }
+    t.insert(
+        "log_temperature".into(),
+        F32Tensor::vector(&[agent.log_temperature]),
+    );
+    store::save(path, &t)
+}
+
+/// SAC's handle in the learners' registry.
+pub const SAC: super::Algo = super::Algo::of(&SacAlgorithm);
+
+/// The checkpoint key of a SAC agent's networks, optimisers and temperature (R-SAC's too).
+pub const CHECKPOINT_KEY: &str = "sac";
+
+super::algo::hyperparams!(SacConfig, SAC);
 
 impl super::algo::Algorithm for SacAlgorithm {
     type Config = SacConfig;
@@ -684,17 +717,17 @@ impl super::algo::Algorithm for SacAlgorithm {
         hooks: super::driver::Hooks,
     ) -> Result<super::driver::Trained<Sac>> {
         use super::driver::{drive, Trained};
-        use super::off_policy::SacLearner;
+        use learner::SacLearner;
         let agent = Sac::new(cfg.clone(), env.obs_dim(), env.act_dim(), seed)?;
         let validation = agent.cfg.validation.clone();
         match cfg.network {
             SacNetwork::Mlp => {
-                let learner = SacLearner::new(agent, env.clone(), seed, max_steps);
+                let learner = SacLearner::new(SAC, agent, env.clone(), seed, max_steps);
                 drive(learner, env.clone(), &validation, max_steps, hooks)
             }
             SacNetwork::CandleMlp => {
                 let agent = agent.map_nets(|m| crate::nn::CandleNet::from_mlp(&m));
-                let learner = SacLearner::new(agent, env.clone(), seed, max_steps);
+                let learner = SacLearner::new(SAC, agent, env.clone(), seed, max_steps);
                 let t = drive(learner, env.clone(), &validation, max_steps, hooks)?;
                 Ok(Trained {
                     agent: t.agent.map_nets(|n| n.to_mlp()),
@@ -706,10 +739,10 @@ impl super::algo::Algorithm for SacAlgorithm {
         }
     }
     fn policy(agent: &Sac) -> super::policy::LearnedPolicy {
-        super::policy::LearnedPolicy::new(super::Algo::SAC, agent.actor.clone(), agent.act_dim)
+        super::policy::LearnedPolicy::new(SAC, agent.actor.clone(), agent.act_dim)
     }
     fn save(agent: &Sac, path: &std::path::Path) -> Result<()> {
-        super::policy::save_sac_like(path, agent, crate::nn::store::mlp_tensors)
+        save_sac_like(path, agent, crate::nn::store::mlp_tensors)
     }
     fn policy_tensors(
         cfg: &SacConfig,

@@ -3,12 +3,11 @@
 //! normalisation and bootstrapping through time limits; generalised advantage estimation turns
 //! the rollout into one update. One [`Learner::advance`] is one rollout and its update.
 
-use super::a2c::A2cAlgorithm;
-use super::a2c::{A2c, Rollout};
-use super::algo::Algorithm;
-use super::checkpoint::{Checkpoint, Persist};
-use super::driver::{at_step, train_episode_seed, Feed, Learner};
-use super::policy::LearnedPolicy;
+use super::{A2c, A2cAlgorithm, Rollout, CHECKPOINT_KEY};
+use crate::agents::algo::Algorithm;
+use crate::agents::checkpoint::{Checkpoint, Persist};
+use crate::agents::driver::{at_step, train_episode_seed, Feed, Learner};
+use crate::agents::policy::LearnedPolicy;
 use crate::error::Result;
 use crate::nn::norm::RunningNorm;
 use uav_isac_sim::env::{Env, VecEnv};
@@ -217,7 +216,7 @@ impl<E: Env> Learner for A2cLearner<E> {
     }
 
     fn save_to(&self, ck: &mut Checkpoint) {
-        self.agent.save_to(ck, "a2c");
+        self.agent.save_to(ck, CHECKPOINT_KEY);
         if let Some(rn) = &self.reward_norm {
             rn.save_to(ck, "reward_norm");
         }
@@ -228,7 +227,7 @@ impl<E: Env> Learner for A2cLearner<E> {
 
     fn load_from(&mut self, ck: &Checkpoint, _episodes: usize) -> Result<()> {
         let ne = self.envs.len();
-        self.agent.load_from(ck, "a2c")?;
+        self.agent.load_from(ck, CHECKPOINT_KEY)?;
         if let Some(rn) = self.reward_norm.as_mut() {
             rn.load_from(ck, "reward_norm")?;
         }

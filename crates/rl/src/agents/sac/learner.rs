@@ -6,11 +6,12 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::checkpoint::{Checkpoint, Persist};
-use super::driver::{at_step, train_episode_seed, Feed, Learner};
-use super::policy::{ActorNet, LearnedPolicy};
-use super::replay::{Batch, NStep, ReplayBuffer};
-use super::sac::Sac;
+use super::{Sac, CHECKPOINT_KEY};
+use crate::agents::checkpoint::{Checkpoint, Persist};
+use crate::agents::driver::{at_step, train_episode_seed, Feed, Learner};
+use crate::agents::policy::{ActorNet, LearnedPolicy};
+use crate::agents::replay::{Batch, NStep, ReplayBuffer};
+use crate::agents::Algo;
 use crate::error::Result;
 use crate::nn::Mlp;
 use uav_isac_sim::env::residual::ResidualBase;
@@ -18,6 +19,8 @@ use uav_isac_sim::env::Env;
 
 /// A SAC agent with its environment, replay buffer and random streams.
 pub struct SacLearner<E, N: ActorNet = Mlp> {
+    /// The learner it trains for (SAC, or R-SAC's SAC on set networks): its policies' kind.
+    algo: Algo,
     agent: Sac<N>,
     env: E,
     seed: u64,
@@ -39,8 +42,9 @@ pub struct SacLearner<E, N: ActorNet = Mlp> {
 }
 
 impl<E: Env, N: ActorNet> SacLearner<E, N> {
-    /// A fresh agent of run `seed` on `env`, its buffer sized for `max_steps`.
-    pub fn new(agent: Sac<N>, env: E, seed: u64, max_steps: usize) -> Self {
+    /// A fresh agent of run `seed` on `env` for learner `algo`, its buffer sized for
+    /// `max_steps`.
+    pub fn new(algo: Algo, agent: Sac<N>, env: E, seed: u64, max_steps: usize) -> Self {
         let (od, ad) = (env.obs_dim(), env.act_dim());
         let cfg = &agent.cfg;
         let stream = |s: u64| {
@@ -49,6 +53,7 @@ impl<E: Env, N: ActorNet> SacLearner<E, N> {
             rng
         };
         SacLearner {
+            algo,
             buffer: ReplayBuffer::new(cfg.buffer_size.min(max_steps.max(cfg.batch_size)), od, ad),
             n_step: NStep::new(cfg.n_step, cfg.gamma),
             batch: Batch::new(cfg.batch_size, od, ad),
@@ -152,14 +157,14 @@ impl<E: Env, N: ActorNet> Learner for SacLearner<E, N> {
     }
 
     fn save_to(&self, ck: &mut Checkpoint) {
-        self.agent.save_to(ck, "sac");
+        self.agent.save_to(ck, CHECKPOINT_KEY);
         self.buffer.save_to(ck, "replay");
         self.explore.save_to(ck, "explore_rng");
         self.replay_rng.save_to(ck, "replay_rng");
     }
 
     fn load_from(&mut self, ck: &Checkpoint, _episodes: usize) -> Result<()> {
-        self.agent.load_from(ck, "sac")?;
+        self.agent.load_from(ck, CHECKPOINT_KEY)?;
         self.buffer.load_from(ck, "replay")?;
         self.explore.load_from(ck, "explore_rng")?;
         self.replay_rng.load_from(ck, "replay_rng")?;
@@ -177,7 +182,7 @@ impl<E: Env, N: ActorNet> Learner for SacLearner<E, N> {
     }
 
     fn policy_of(&self, actor: &N) -> LearnedPolicy {
-        let policy = actor.learned_policy(self.agent.act_dim);
+        let policy = actor.learned_policy(self.algo, self.agent.act_dim);
         if self.base.is_default() {
             policy
         } else {

@@ -3,6 +3,8 @@
 //! state-independent log σ, n-step returns with optional GAE(λ), value-loss coefficient, global
 //! gradient-norm clipping, RMSprop (Stable-Baselines3's A2C recipe).
 
+pub mod learner;
+
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -423,7 +425,13 @@ impl super::checkpoint::Persist for A2c {
 /// clones of the environment in lockstep.
 pub struct A2cAlgorithm;
 
-super::algo::hyperparams!(A2cConfig, super::Algo::A2C);
+/// A2C's handle in the learners' registry.
+pub const A2C: super::Algo = super::Algo::of(&A2cAlgorithm);
+
+/// The checkpoint key of an A2C agent's networks and optimisers.
+pub const CHECKPOINT_KEY: &str = "a2c";
+
+super::algo::hyperparams!(A2cConfig, A2C);
 
 impl super::algo::Algorithm for A2cAlgorithm {
     type Config = A2cConfig;
@@ -448,13 +456,12 @@ impl super::algo::Algorithm for A2cAlgorithm {
     ) -> Result<super::driver::Trained<A2c>> {
         let agent = A2c::new(cfg.clone(), env.obs_dim(), env.act_dim(), seed)?;
         let validation = agent.cfg.validation.clone();
-        let learner = super::on_policy::A2cLearner::new(agent, env, seed);
+        let learner = learner::A2cLearner::new(agent, env, seed);
         super::driver::drive(learner, env.clone(), &validation, max_steps, hooks)
     }
     /// Its actor and observation statistics.
     fn policy(agent: &A2c) -> super::policy::LearnedPolicy {
-        let mut p =
-            super::policy::LearnedPolicy::new(super::Algo::A2C, agent.actor.clone(), agent.act_dim);
+        let mut p = super::policy::LearnedPolicy::new(A2C, agent.actor.clone(), agent.act_dim);
         p.obs_norm = agent.obs_norm.as_ref().map(|n| n.frozen());
         p
     }
