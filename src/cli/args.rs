@@ -370,7 +370,7 @@ pub struct SummaryArgs {
 #[derive(Args)]
 pub struct DocsArgs {
     /// Markdown files.
-    #[arg(default_values = ["README.md", "docs/REPRODUCTION.md", "docs/LEARNING.md", "docs/MODEL.md"])]
+    #[arg(default_values = ["README.md", "docs/REPRODUCTION.md", "docs/LEARNING.md", "docs/MODEL.md", "docs/USAGE.md"])]
     pub files: Vec<PathBuf>,
     /// Results directory.
     #[arg(long, default_value = "results")]

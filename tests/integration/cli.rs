@@ -389,7 +389,7 @@ fn planner_settings_are_checked_before_any_work() {
     let dir = tmpdir("settings");
     std::fs::create_dir_all(&dir).unwrap();
     for (scheme, name, yaml, needle) in [
-        ("kf-robust", "unknown", "samples: 64\nhorizon: 3\n", "unknown field `horizon`"),
+        ("kf-robust", "unknown", "samples: 64\nhorizon: 3\n", "unknown parameter `kf-robust.horizon`"),
         ("kf-robust", "zero", "samples: 0\n", "kf-robust.samples` = 0: Monte Carlo draws per slot must be in 1..=100000"),
         (
             "kf-robust",
@@ -411,7 +411,7 @@ fn planner_settings_are_checked_before_any_work() {
             .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success() && err.contains(needle), "{name}: {err}");
-        assert!(err.contains(&file.display().to_string()) || name != "unknown", "{err}");
+        assert!(err.contains(&file.display().to_string()), "{err}");
         assert!(!out.exists(), "{} was written", out.display());
     }
     let good = dir.join("good.yaml");
@@ -444,7 +444,7 @@ fn planner_settings_are_checked_before_any_work() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        !o.status.success() && err.contains("schemes with settings: kf-robust, kf-search"),
+        !o.status.success() && err.contains("unknown parameter `kf-greedy.samples`"),
         "{err}"
     );
     std::fs::remove_dir_all(&dir).unwrap();

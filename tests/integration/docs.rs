@@ -1,5 +1,5 @@
 //! The docs-drift test: every generated table in README.md, docs/REPRODUCTION.md,
-//! docs/LEARNING.md and docs/MODEL.md equals what `uav-isac docs` makes of the committed
+//! docs/LEARNING.md, docs/MODEL.md and docs/USAGE.md equals what `uav-isac docs` makes of the committed
 //! results and of the code's own tables.
 
 use std::path::Path;
@@ -35,6 +35,11 @@ fn reproduction_tables_match_the_results() {
 #[test]
 fn model_tables_match_the_code() {
     check("docs/MODEL.md", 1);
+}
+
+#[test]
+fn usage_tables_match_the_code() {
+    check("docs/USAGE.md", 2);
 }
 
 #[test]

@@ -221,8 +221,8 @@ fn on_kf_lookahead_the_untrained_policy_and_the_zero_residual_are_kf_lookahead()
         let mut env = IsacEnv::new(params.clone()).unwrap();
         env.reset_episode(seed);
         let [actor, _, _] = RsacConfig::default().networks(seed);
-        let mut policy =
-            LearnedPolicy::residual(Algo::RSAC, actor).correcting(ResidualBase::KfLookahead);
+        let mut policy = LearnedPolicy::residual(Algo::RSAC, actor)
+            .correcting(ResidualBase::KfLookahead, Default::default());
         let (mut planner, mut greedy) = (KfLookahead::default(), KfGreedy::default());
         let mut differs_from_greedy = false;
         while !env.done() {
@@ -243,7 +243,7 @@ fn on_kf_lookahead_the_untrained_policy_and_the_zero_residual_are_kf_lookahead()
         // The residual environment stepped with zero actions, beside KF-LOOKAHEAD.
         let mut residual = ResidualEnv::new(params.clone(), None)
             .unwrap()
-            .correcting(ResidualBase::KfLookahead);
+            .correcting(ResidualBase::KfLookahead, Default::default());
         let mut reference = IsacEnv::new(params).unwrap();
         let mut obs = vec![0f32; residual.obs_dim()];
         residual.reset(seed, &mut obs);

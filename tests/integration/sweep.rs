@@ -224,6 +224,79 @@ fn kf_rand_readings_have_their_own_ids_and_leave_other_jobs_alone() {
     assert_eq!(kf.1, "53c420383f3a84fc");
 }
 
+/// A scheme's settings: `<scheme>.<key>` for one scheme, a bare key for every scheme of the
+/// sweep that has it; each changes only the jobs of the schemes that read it, a setting at
+/// its default changes no id, and a bad one names the key and its line.
+#[test]
+fn scheme_settings_change_only_their_schemes_jobs_and_name_the_key_at_fault() {
+    let text =
+        |extra: &str| format!("name: s\n{extra}schemes: [sac, kf-greedy, kf-search, rsac]\n");
+    let jobs = |t: &str| -> Vec<(String, String, uav_isac::sweep::JobSpec)> {
+        sweep(t)
+            .expand("quick", "test.yaml")
+            .unwrap()
+            .jobs
+            .into_iter()
+            .map(|j| (format!("{:?} {}", j.spec.kind, j.spec.scheme), j.id, j.spec))
+            .collect()
+    };
+    let plain = jobs(&text(""));
+    let same = |a: &[(String, String, uav_isac::sweep::JobSpec)],
+                b: &[(String, String, uav_isac::sweep::JobSpec)],
+                changed: &[&str]| {
+        assert_eq!(a.len(), b.len());
+        for ((what, x, _), (_, y, _)) in a.iter().zip(b) {
+            let reads = changed.iter().any(|c| what.ends_with(&format!(" {c}")));
+            assert_eq!(x != y, reads, "{what}: {x} vs {y}");
+        }
+    };
+    // The default budget, given, is the plain job.
+    same(&plain, &jobs(&text("base:\n  kf-search.budget: 2\n")), &[]);
+    same(
+        &plain,
+        &jobs(&text("base:\n  kf-search.budget: 3\n")),
+        &["kf-search"],
+    );
+    // A shared key reaches every scheme that has it, R-SAC's training configuration too.
+    let margin = jobs(&text("base:\n  planner_sinr_margin_db: 2\n"));
+    same(&plain, &margin, &["kf-greedy", "kf-search", "rsac"]);
+    let train = margin.iter().find(|(w, _, _)| w == "Train rsac").unwrap();
+    let cfg = train.2.learner.as_ref().unwrap().to_section();
+    assert!(
+        uav_isac::yaml::to_inline(&cfg).contains("planner_sinr_margin_db: 2.0"),
+        "{}",
+        uav_isac::yaml::to_inline(&cfg)
+    );
+    // An axis of a setting is a column of the tables like a parameter's.
+    let ladder = sweep(&text("paired:\n  - kf-search.budget: [1, 2]\n"))
+        .expand("quick", "t")
+        .unwrap();
+    assert!(ladder.swept.contains(&"kf-search.budget".to_string()));
+    let bad = |extra: &str| {
+        SweepFile::from_str(&text(extra), "bad.yaml")
+            .and_then(|s| s.expand("quick", "bad.yaml"))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = bad("axes:\n  kf-search.budget: [0]\n");
+    assert!(
+        e.contains("bad.yaml:") && e.contains("kf-search.budget"),
+        "{e}"
+    );
+    let e = SweepFile::from_str(
+        "name: s\nbase:\n  planner_sinr_margin_db: 2\nschemes: [sac, sags]\n",
+        "bad.yaml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("bad.yaml:3") && e.contains("none of which this sweep runs"),
+        "{e}"
+    );
+    let e = bad("base:\n  kf-sarch.budget: 2\n");
+    assert!(e.contains("kf-sarch") && e.contains("valid schemes"), "{e}");
+}
+
 #[test]
 fn shards_are_disjoint_cover_everything_and_keep_dependencies() {
     let s = sweep("name: t\naxes:\n  gamma_th_db: [0, 5, 10, 15]\nschemes: [sac, a2c, kf-rand]\n");

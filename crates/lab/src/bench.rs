@@ -552,6 +552,7 @@ pub fn search_budgets(
     emit: &mut (dyn FnMut(String) + Send),
 ) -> Result<()> {
     use uav_isac_rl::agents::validation::validation_seeds;
+    use uav_isac_sim::baselines::kf_greedy::PlannerMargins;
     use uav_isac_sim::baselines::kf_lookahead::KfLookahead;
     use uav_isac_sim::baselines::kf_search::{KfSearch, SearchConfig};
     use uav_isac_sim::episode::evaluate;
@@ -582,7 +583,9 @@ pub fn search_budgets(
             ));
             for c in &configs {
                 let t = std::time::Instant::now();
-                let now = aoi(evaluate(&p, &seeds, || Box::new(KfSearch::new(c)))?);
+                let now = aoi(evaluate(&p, &seeds, || {
+                    Box::new(KfSearch::new(c, PlannerMargins::default()))
+                })?);
                 let per_episode = t.elapsed().as_secs_f64() / episodes as f64;
                 let diff: Vec<f64> = now.iter().zip(&previous).map(|(a, b)| a - b).collect();
                 emit(format!(

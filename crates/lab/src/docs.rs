@@ -58,6 +58,38 @@ fn marker_err(file: &str, line: usize, message: impl Into<String>) -> Error {
     }
 }
 
+/// Every system parameter: name, default, unit and meaning (`PARAM_DOCS`).
+fn params_markdown() -> String {
+    let p = uav_isac_sim::SystemParams::default();
+    let mut out =
+        String::from("| name | default | unit | meaning (valid range) |\n|---|---|---|---|\n");
+    for (name, unit, doc) in uav_isac_sim::params::PARAM_DOCS {
+        let v = p
+            .value(name)
+            .map_or("–".into(), |v| uav_isac_sim::yaml::to_inline(&v));
+        out.push_str(&format!("| `{name}` | `{v}` | {unit} | {doc} |\n"));
+    }
+    out
+}
+
+/// Every scheme's settings: scheme, key, default, unit and meaning (its descriptor's).
+fn settings_markdown() -> String {
+    let mut out = String::from(
+        "| scheme | setting | default | unit | meaning (valid range) |\n|---|---|---|---|---|\n",
+    );
+    for s in crate::schemes::Scheme::all() {
+        let Some(def) = s.settings() else { continue };
+        let defaults = (def.defaults)();
+        for (key, unit, doc) in def.docs.iter().flat_map(|d| d.iter()) {
+            let v = defaults
+                .get(*key)
+                .map_or("–".into(), uav_isac_sim::yaml::to_inline);
+            out.push_str(&format!("| `{s}` | `{key}` | `{v}` | {unit} | {doc} |\n"));
+        }
+    }
+    out
+}
+
 /// A marker's text that names no table it can render.
 fn spec_err(message: String) -> Error {
     Error::DocSpec { message }
@@ -90,6 +122,8 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
             crate::figures::data::gap_markdown(&t, param, false)
         }
         ["observation"] => Ok(observation_markdown()),
+        ["params"] => Ok(params_markdown()),
+        ["settings"] => Ok(settings_markdown()),
         ["mismatch", sweep, k_users] => {
             let k: f64 = k_users
                 .parse()
@@ -173,7 +207,7 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
              `seeds SWEEP PARAM VALUE`, `paired SWEEP PARAM SCHEME_A SCHEME_B [NAME=VALUE,...]`, \
              `gap SWEEP PARAM`, `sandwich SWEEP PARAM`, `best SWEEP PARAM,... [NAME=VALUE,...]`, \
              `keep-best SWEEP PARAM,...`, `holdout SWEEP PARAM,...`, \
-             `mismatch SWEEP K`, `observation` and \
+             `mismatch SWEEP K`, `observation`, `params`, `settings` and \
              `learn BUDGETS FILE...`"
         ))),
     }

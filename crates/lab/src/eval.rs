@@ -90,15 +90,65 @@ impl std::fmt::Debug for Maker {
 }
 
 impl Actor {
-    /// The baseline `scheme` with the settings of the YAML file `path` (the scheme's own keys;
-    /// an unknown key or a value out of range is an error naming the file and the key).
-    pub fn with_settings(scheme: Scheme, path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let make = scheme.with_settings(&text, &path.display().to_string())?;
-        Ok(Actor::Configured {
-            scheme,
-            make: Maker(make),
-        })
+    /// The actor of `scheme` (a baseline, or the policy in `run_dir`) with settings: those of
+    /// the YAML file `file`, then the `name=value` assignments of `sets` that are the scheme's
+    /// settings. Returns it with the assignments left, the system parameters'.
+    pub fn with_assignments(
+        scheme: Scheme,
+        run_dir: Option<&Path>,
+        which: PolicyFile,
+        file: Option<&Path>,
+        sets: &[String],
+    ) -> Result<(Self, Vec<String>)> {
+        let mut given = match file {
+            Some(path) => {
+                let origin = path.display().to_string();
+                let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+                let given = crate::schemes::settings::from_text(&text, &origin)?;
+                // The file's own keys checked first, so that an error names the file.
+                scheme
+                    .read_settings(&given)
+                    .map_err(|e| Error::yaml(origin, e.to_string()))?;
+                given
+            }
+            None => Default::default(),
+        };
+        let mut params = Vec::new();
+        for set in sets {
+            let name = set.split_once('=').map_or(set.as_str(), |(n, _)| n.trim());
+            if run_dir.is_none() && scheme.settings().is_some_and(|d| d.has(name)) {
+                let (_, value) = set.split_once('=').unwrap_or_default();
+                let v = uav_isac_sim::yaml::parse_value(value.trim())
+                    .map_err(|e| Error::param(name, value, format!("not a YAML value: {e}")))?;
+                given.insert(name.into(), v);
+            } else {
+                params.push(set.clone());
+            }
+        }
+        if given.is_empty() {
+            return Ok((Self::load_file(scheme, run_dir, which)?, params));
+        }
+        if run_dir.is_some() {
+            return Err(Error::param(
+                "settings",
+                scheme.name(),
+                "a trained policy's settings are its training's (config.yaml)",
+            ));
+        }
+        let make = scheme.read_settings(&given)?.make.ok_or_else(|| {
+            Error::param(
+                "settings",
+                scheme.name(),
+                "a learned scheme acts through --policy",
+            )
+        })?;
+        Ok((
+            Actor::Configured {
+                scheme,
+                make: Maker(make),
+            },
+            params,
+        ))
     }
 
     /// The actor of `scheme`: a baseline (no `run_dir`), or the policy in `run_dir`, which

@@ -22,19 +22,6 @@ pub enum KfInit {
     Cold,
 }
 
-/// KF-RAND's sensing-beam logit ℓ_T (docs/MODEL.md, "KF-RAND"): the paper says the power
-/// split is random and leaves the sensing beam's part open.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum KfRandSensing {
-    /// ℓ_T ~ N(0, σ_logit²), drawn like the users' logits: the sensing share is as random as
-    /// theirs. The default.
-    Drawn,
-    /// ℓ_T = 0, at the scheduling threshold: a steadier sensing share (the earlier reading;
-    /// CHANGELOG.md).
-    Threshold,
-}
-
 /// Every parameter of the system model. Defaults are Table I of the paper.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -104,12 +91,6 @@ pub struct SystemParams {
     pub rzf_alpha_floor: f64,
     /// Action → logit scale: ℓ_i and τ equal this times the action component in [−1, 1].
     pub logit_scale: f64,
-    /// KF-RAND: standard deviation σ_logit of the random user logits.
-    pub kf_rand_sigma_logit: f64,
-    /// KF-RAND: per-axis standard deviation of the Gaussian jitter added to the waypoint.
-    pub kf_rand_jitter_m: f64,
-    /// KF-RAND: how the sensing beam's logit is set, `drawn` (default) or `threshold`.
-    pub kf_rand_sensing: KfRandSensing,
     /// Model uncertainty: per-axis standard deviation of the target's white-noise acceleration
     /// (0, the default, is the paper's path; docs/MODEL.md, "Model uncertainty"). Left out of
     /// the serialised form at 0, so no job id changed.
@@ -129,24 +110,6 @@ pub struct SystemParams {
     /// I: exponential per slot with mean `rcs_m2`).
     #[serde(skip_serializing_if = "is_zero_u8")]
     pub rcs_swerling: u8,
-    /// KF-GREEDY and KF-LOOKAHEAD: margin on Γ_th for the users they serve (0, the default:
-    /// exactly Γ_th, which the paper's exact channels allow; under model uncertainty a margin
-    /// pays). Left out of the serialised form at 0.
-    #[serde(skip_serializing_if = "is_zero")]
-    pub planner_sinr_margin_db: f64,
-    /// KF-GREEDY and KF-LOOKAHEAD: margin on SNR_th at the predicted target (default 3 dB,
-    /// [`DEFAULT_PLANNER_SENSING_MARGIN_DB`]). Left out of the serialised form at 3.
-    #[serde(skip_serializing_if = "is_default_sensing_margin")]
-    pub planner_sensing_margin_db: f64,
-}
-
-/// The planners' margin on SNR_th at the predicted target by default, dB
-/// (`planner_sensing_margin_db`): it covers the array-gain and range loss toward the true
-/// target, which is off the prediction by the KF's error.
-pub const DEFAULT_PLANNER_SENSING_MARGIN_DB: f64 = 3.0;
-
-fn is_default_sensing_margin(v: &f64) -> bool {
-    *v == DEFAULT_PLANNER_SENSING_MARGIN_DB
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -196,18 +159,25 @@ impl Default for SystemParams {
             snr_eps: 1e-12,
             rzf_alpha_floor: 1e-9,
             logit_scale: 4.0,
-            kf_rand_sigma_logit: 1.0,
-            kf_rand_jitter_m: 5.0,
-            kf_rand_sensing: KfRandSensing::Drawn,
             target_accel_std_mps2: 0.0,
             kf_matched_process_noise: false,
             rician_k_db: None,
             rcs_swerling: 0,
-            planner_sinr_margin_db: 0.0,
-            planner_sensing_margin_db: DEFAULT_PLANNER_SENSING_MARGIN_DB,
         }
     }
 }
+
+/// The schemes' settings that were system parameters until 0.2.0 (CHANGELOG.md): KF-RAND's
+/// readings and the planners' margins. A sweep file or `--set` still names them as before and
+/// the lab routes them to the schemes that read them; a parameter file or `SystemParams` does
+/// not have them.
+pub const MOVED_TO_SCHEMES: [&str; 5] = [
+    "kf_rand_sigma_logit",
+    "kf_rand_jitter_m",
+    "kf_rand_sensing",
+    "planner_sinr_margin_db",
+    "planner_sensing_margin_db",
+];
 
 /// Name, unit and meaning of every parameter, in declaration order: the source of
 /// `uav-isac params`, the README table and the list of valid names in error messages.
@@ -301,21 +271,6 @@ pub const PARAM_DOCS: &[(&str, &str, &str)] = &[
     ),
     ("logit_scale", "-", "action → logit scale for ℓ and τ (> 0)"),
     (
-        "kf_rand_sigma_logit",
-        "-",
-        "KF-RAND σ_logit of the random logits (>= 0)",
-    ),
-    (
-        "kf_rand_jitter_m",
-        "m",
-        "KF-RAND per-axis σ of the waypoint jitter (>= 0)",
-    ),
-    (
-        "kf_rand_sensing",
-        "-",
-        "KF-RAND sensing logit: drawn (like the users') or threshold (fixed at τ = 0)",
-    ),
-    (
         "target_accel_std_mps2",
         "m/s²",
         "σ_a, per-axis std of the target's white-noise acceleration (0 = the paper; 0..=100)",
@@ -334,16 +289,6 @@ pub const PARAM_DOCS: &[(&str, &str, &str)] = &[
         "rcs_swerling",
         "-",
         "target RCS fluctuation: 0 constant (the paper) or 1 Swerling I (exponential per slot)",
-    ),
-    (
-        "planner_sinr_margin_db",
-        "dB",
-        "KF-GREEDY/KF-LOOKAHEAD margin on Γ_th for served users (0..=20)",
-    ),
-    (
-        "planner_sensing_margin_db",
-        "dB",
-        "KF-GREEDY/KF-LOOKAHEAD margin on SNR_th at the predicted target (0..=20)",
     ),
 ];
 
@@ -378,8 +323,6 @@ pub struct Derived {
     pub target_step_max_m: f64,
     /// The Rician K-factor, linear (None: line of sight).
     pub rician_k: Option<f64>,
-    /// The planners' margin on Γ_th, linear (1 at the default 0 dB).
-    pub planner_sinr_margin: f64,
 }
 
 /// dB → linear power ratio.
@@ -438,17 +381,12 @@ impl SystemParams {
 
     /// The parameters that the serialised form leaves out at their defaults (added after job
     /// ids existed, so that no id changed), with those defaults.
-    pub fn left_out_at_default() -> [(&'static str, yaml::Value); 6] {
+    pub fn left_out_at_default() -> [(&'static str, yaml::Value); 4] {
         [
             ("target_accel_std_mps2", yaml::Value::from(0.0)),
             ("kf_matched_process_noise", yaml::Value::from(false)),
             ("rician_k_db", yaml::Value::Null),
             ("rcs_swerling", yaml::Value::from(0)),
-            ("planner_sinr_margin_db", yaml::Value::from(0.0)),
-            (
-                "planner_sensing_margin_db",
-                yaml::Value::from(DEFAULT_PLANNER_SENSING_MARGIN_DB),
-            ),
         ]
     }
 
@@ -465,6 +403,15 @@ impl SystemParams {
     /// Sets one parameter from a YAML value (used by `--set` and by sweep files).
     pub fn set_value(&mut self, name: &str, value: yaml::Value) -> Result<()> {
         let Some(doc) = PARAM_DOCS.iter().find(|d| d.0 == name) else {
+            if MOVED_TO_SCHEMES.contains(&name) {
+                return Err(Error::param(
+                    name,
+                    yaml::to_inline(&value),
+                    "a scheme's setting, not a system parameter (docs/USAGE.md, \"Scheme \
+                     settings\"): give it with --set beside a --scheme that reads it, or in a \
+                     sweep file's base, axes or paired",
+                ));
+            }
             return Err(Error::unknown(name, &Self::valid_names()));
         };
         *self = yaml::with_field(&*self, name, value, "", doc.2)?;
@@ -539,8 +486,6 @@ impl SystemParams {
         positive("snr_eps", self.snr_eps)?;
         positive("rzf_alpha_floor", self.rzf_alpha_floor)?;
         positive("logit_scale", self.logit_scale)?;
-        non_negative("kf_rand_sigma_logit", self.kf_rand_sigma_logit)?;
-        non_negative("kf_rand_jitter_m", self.kf_rand_jitter_m)?;
         if !(0.0..=100.0).contains(&self.target_accel_std_mps2) {
             return Err(Error::param(
                 "target_accel_std_mps2",
@@ -554,14 +499,6 @@ impl SystemParams {
                 k,
                 "valid range -30..=60 dB, or null for pure line of sight (the paper)",
             ));
-        }
-        for (name, v) in [
-            ("planner_sinr_margin_db", self.planner_sinr_margin_db),
-            ("planner_sensing_margin_db", self.planner_sensing_margin_db),
-        ] {
-            if !(0.0..=20.0).contains(&v) {
-                return Err(Error::param(name, v, "valid range 0..=20 dB"));
-            }
         }
         if self.rcs_swerling > 1 {
             return Err(Error::param(
@@ -629,7 +566,6 @@ impl SystemParams {
             uav_step_max_m: self.uav_speed_max_mps * self.slot_s,
             target_step_max_m: self.target_speed_max_mps * self.slot_s,
             rician_k: self.rician_k_db.map(db_to_lin),
-            planner_sinr_margin: db_to_lin(self.planner_sinr_margin_db),
         }
     }
 

@@ -68,10 +68,14 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
     } else {
         PolicyFile::Returned
     };
-    let actor = match &settings {
-        Some(path) => Actor::with_settings(scheme, path)?,
-        None => Actor::load_file(scheme, policy.as_deref(), which)?,
-    };
+    let (actor, sets) = Actor::with_assignments(
+        scheme,
+        policy.as_deref(),
+        which,
+        settings.as_deref(),
+        &p.sets,
+    )?;
+    let p = ParamArgs { sets, ..p };
     let params = p.resolve_over(actor.base_params())?;
     let stats = pool.install(|| actor.evaluate_on(&params, &seeds))?;
     let name = scheme.name();
@@ -161,7 +165,14 @@ pub fn trace(a: TraceArgs) -> Result<()> {
         out,
         p,
     } = a;
-    let actor = Actor::load(scheme, policy.as_deref())?;
+    let (actor, sets) = Actor::with_assignments(
+        scheme,
+        policy.as_deref(),
+        PolicyFile::Returned,
+        None,
+        &p.sets,
+    )?;
+    let p = ParamArgs { sets, ..p };
     let params = p.resolve_over(actor.base_params())?;
     actor.check_params(&params)?;
     let mut df = traces::trace_episode(&params, actor.make()?.as_mut(), seed)?;

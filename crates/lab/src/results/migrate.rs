@@ -9,7 +9,9 @@ use polars::prelude::*;
 use super::columns::curve;
 use crate::error::{Error, Result};
 use uav_isac_rl::agents::{Algo, AlgoConfig};
-use uav_isac_sim::params::{KfRandSensing, SystemParams};
+use uav_isac_sim::baselines::kf_rand::KfRandConfig;
+use uav_isac_sim::params::{SystemParams, MOVED_TO_SCHEMES};
+use uav_isac_sim::yaml::{Mapping, Value};
 
 /// A training job's curve as the merged `_curves` table holds it.
 /// - Results of versions before 0.2.0 kept the machine's clocks (`wall_s`, `cpu_s`): dropped,
@@ -24,17 +26,56 @@ pub fn job_curve(df: DataFrame, path: &Path) -> Result<DataFrame> {
     Ok(df)
 }
 
-/// The parameters as a job specification hashes them. `kf_rand_sensing` (0.2.0) is left out
-/// when it is `threshold`, the reading of every job that predates the parameter, so those jobs
-/// keep their ids (`Scheme::job_params` gives every scheme but KF-RAND that reading).
-pub fn job_params_form<S: serde::Serializer>(
-    p: &SystemParams,
-    s: S,
-) -> std::result::Result<S::Ok, S::Error> {
-    use serde::Serialize;
-    let threshold = p.kf_rand_sensing == KfRandSensing::Threshold;
-    uav_isac_sim::yaml::to_value_without(p, |name, _| threshold && name == "kf_rand_sensing")
-        .serialize(s)
+/// A job's parameters and scheme settings as its specification hashes them: the parameters,
+/// with the settings that were parameters until 0.2.0 (`params::MOVED_TO_SCHEMES`) where and
+/// as they were then, so that no job id changed. KF-RAND's σ_logit and jitter follow
+/// `logit_scale` in every job (at their defaults for every other scheme), then KF-RAND's
+/// sensing reading for a KF-RAND job unless it is `threshold`; the planners' margins come last,
+/// each only when not its default. They come from the job's settings or, for a training, from
+/// its learner's section (R-SAC's margins), from which they are removed. Returns the
+/// parameters and the settings left (those that never were parameters).
+pub fn job_params_form(
+    params: &SystemParams,
+    scheme: &str,
+    settings: &Mapping,
+    learner_section: Option<&mut Mapping>,
+) -> (Value, Mapping) {
+    let mut left = settings.clone();
+    if let Some(section) = learner_section {
+        for name in MOVED_TO_SCHEMES {
+            if let Some(v) = section.remove(name) {
+                left.insert(name.into(), v);
+            }
+        }
+    }
+    let Value::Mapping(all) = uav_isac_sim::yaml::to_value_without(params, |_, _| false) else {
+        unreachable!("parameters serialise to a mapping")
+    };
+    let kf_rand_default = KfRandConfig::default();
+    let mut take = |name: &str| left.remove(name);
+    let mut out = Mapping::new();
+    for (k, v) in all {
+        let after_logit_scale = k.as_str() == Some("logit_scale");
+        out.insert(k, v);
+        if after_logit_scale {
+            let sigma = take("kf_rand_sigma_logit")
+                .unwrap_or(Value::from(kf_rand_default.kf_rand_sigma_logit));
+            let jitter =
+                take("kf_rand_jitter_m").unwrap_or(Value::from(kf_rand_default.kf_rand_jitter_m));
+            out.insert("kf_rand_sigma_logit".into(), sigma);
+            out.insert("kf_rand_jitter_m".into(), jitter);
+            let sensing = take("kf_rand_sensing").unwrap_or(Value::from("drawn"));
+            if scheme == crate::schemes::kf_rand::SCHEME.name && sensing != "threshold" {
+                out.insert("kf_rand_sensing".into(), sensing);
+            }
+        }
+    }
+    for name in ["planner_sinr_margin_db", "planner_sensing_margin_db"] {
+        if let Some(v) = take(name) {
+            out.insert(name.into(), v);
+        }
+    }
+    (Value::Mapping(out), left)
 }
 
 /// Algorithms whose key every job specification carries, null unless the job trains it: the

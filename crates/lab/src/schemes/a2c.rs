@@ -10,7 +10,6 @@ pub const SCHEME: SchemeDef = SchemeDef {
     label: "A2C",
     acts: Acts::Learned(Algo::A2C),
     settings: None,
-    knobs: &[],
     epoch: 1,
     style: style((0, 90, 181), Marker::Square, (40, 20)),
 };

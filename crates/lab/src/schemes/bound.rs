@@ -9,7 +9,6 @@ pub const SCHEME: SchemeDef = SchemeDef {
     label: "Lower bound",
     acts: Acts::Bound,
     settings: None,
-    knobs: &[],
     epoch: uav_isac_sim::bound::EPOCH,
     style: style((110, 110, 110), Marker::Square, (2, 10)),
 };

@@ -10,7 +10,6 @@ pub const SCHEME: SchemeDef = SchemeDef {
     label: "KF-FOLLOW (ours)",
     acts: Acts::Baseline(|| Box::new(KfFollow)),
     settings: None,
-    knobs: &[],
     epoch: 1,
     style: style((150, 90, 0), Marker::Cross, (6, 18)),
 };

@@ -19,6 +19,7 @@ pub mod look;
 pub mod rsac;
 pub mod sac;
 pub mod sags;
+pub mod settings;
 
 use std::fmt;
 use std::str::FromStr;
@@ -26,7 +27,7 @@ use std::str::FromStr;
 use crate::error::{Error, Result};
 use uav_isac_rl::agents::Algo;
 use uav_isac_sim::baselines::Policy;
-use uav_isac_sim::params::{KfRandSensing, SystemParams};
+use uav_isac_sim::yaml::Mapping;
 
 /// What acts for a scheme.
 #[derive(Clone, Copy)]
@@ -42,39 +43,6 @@ pub enum Acts {
 /// Makes a fresh policy of a baseline with its settings, for every episode.
 pub type PolicyMaker = std::sync::Arc<dyn Fn() -> Box<dyn Policy> + Send + Sync>;
 
-/// Reads a baseline's settings from YAML text (`origin` names it in errors), checked.
-pub type SettingsReader = fn(text: &str, origin: &str) -> Result<PolicyMaker>;
-
-/// A group of `SystemParams` fields that only some schemes' decisions read. A job of a scheme
-/// that does not read it has it at its neutral value ([`Knob::neutral`]), so varying it in a
-/// sweep changes only the jobs of the schemes that read it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Knob {
-    /// The planners' margins (`planner_sinr_margin_db`, `planner_sensing_margin_db`).
-    PlannerMargins,
-    /// KF-RAND's sensing reading (`kf_rand_sensing`).
-    KfRandSensing,
-}
-
-impl Knob {
-    /// Every knob.
-    const ALL: [Knob; 2] = [Knob::PlannerMargins, Knob::KfRandSensing];
-
-    /// Sets this knob's fields of `p` to the value a job of a scheme that does not read it has:
-    /// the margins' defaults; for `kf_rand_sensing`, `threshold`, the reading left out of the
-    /// serialised form, so that adding the parameter changed no other scheme's job ids.
-    fn neutral(self, p: &mut SystemParams) {
-        match self {
-            Knob::PlannerMargins => {
-                let d = SystemParams::default();
-                p.planner_sinr_margin_db = d.planner_sinr_margin_db;
-                p.planner_sensing_margin_db = d.planner_sensing_margin_db;
-            }
-            Knob::KfRandSensing => p.kf_rand_sensing = KfRandSensing::Threshold,
-        }
-    }
-}
-
 /// One registered scheme.
 pub struct SchemeDef {
     /// Name in files and on the command line (serde form; it feeds job ids, so it never
@@ -84,10 +52,8 @@ pub struct SchemeDef {
     pub label: &'static str,
     /// What acts for it: a baseline, a learner or the bound.
     pub acts: Acts,
-    /// A baseline whose settings a file may give (`evaluate --settings`): how to read them.
-    pub settings: Option<SettingsReader>,
-    /// The parameter groups beyond the physics that its decisions read.
-    pub knobs: &'static [Knob],
+    /// Its settings beyond the system parameters, if it has any, and how to read them.
+    pub settings: Option<settings::SettingsDef>,
     /// Its own epoch, beside the simulator's `MODEL_EPOCH`: bumped (with a CHANGELOG line)
     /// when what the scheme decides or computes changes while the simulator does not; a done
     /// job of another epoch is stale. 1 unless the scheme says otherwise.
@@ -110,21 +76,6 @@ pub static REGISTRY: [SchemeDef; 11] = [
     rsac::SCHEME,
     bound::SCHEME,
 ];
-
-/// The parameters a job of scheme `name` (registered or external) is specified by
-/// ([`Scheme::job_params`]): every [`Knob`] the scheme does not read at its neutral value, so
-/// tuning a knob changes no job of a scheme that ignores it. An external scheme reads none.
-pub fn job_params(name: &str, params: &SystemParams) -> SystemParams {
-    let reads = REGISTRY
-        .iter()
-        .find(|d| d.name == name)
-        .map_or(&[][..], |d| d.knobs);
-    let mut p = params.clone();
-    for knob in Knob::ALL.into_iter().filter(|k| !reads.contains(k)) {
-        knob.neutral(&mut p);
-    }
-    p
-}
 
 /// A registered scheme; compares and orders by its place in [`REGISTRY`].
 #[derive(Clone, Copy)]
@@ -181,24 +132,35 @@ impl Scheme {
             )),
         }
     }
-    /// A policy maker with the settings in `text` (from `origin`), for a baseline that has
-    /// settings; an error naming the scheme otherwise, or the key at fault.
-    pub fn with_settings(self, text: &str, origin: &str) -> Result<PolicyMaker> {
-        let read = self.def().settings.ok_or_else(|| {
-            let have: Vec<&str> = Scheme::all()
-                .filter(|s| s.def().settings.is_some())
-                .map(|s| s.name())
-                .collect();
-            Error::param(
-                "settings",
-                origin,
-                format!(
-                    "{self} has no settings; schemes with settings: {}",
-                    have.join(", ")
-                ),
-            )
-        })?;
-        read(text, origin)
+    /// Its settings' description (None: it has none).
+    pub fn settings(self) -> Option<&'static settings::SettingsDef> {
+        self.def().settings.as_ref()
+    }
+
+    /// Reads `given` settings (some of its keys): normalised, with a baseline's policy maker.
+    /// A scheme without settings accepts only none; an error names the scheme or the key.
+    pub fn read_settings(self, given: &Mapping) -> Result<settings::Read> {
+        match self.settings() {
+            Some(def) => (def.read)(given),
+            None if given.is_empty() => Ok(settings::Read {
+                normalised: Mapping::new(),
+                make: None,
+            }),
+            None => {
+                let have: Vec<&str> = Scheme::all()
+                    .filter(|s| s.settings().is_some())
+                    .map(|s| s.name())
+                    .collect();
+                Err(Error::param(
+                    "settings",
+                    self.name(),
+                    format!(
+                        "{self} has no settings; schemes with settings: {}",
+                        have.join(", ")
+                    ),
+                ))
+            }
+        }
     }
 
     /// The names of every scheme, comma separated (for error messages).
@@ -208,11 +170,6 @@ impl Scheme {
             .collect::<Vec<_>>()
             .join(", ")
     }
-    /// The parameters that a job of this scheme is specified by ([`job_params`]).
-    pub fn job_params(self, params: &SystemParams) -> SystemParams {
-        job_params(self.name(), params)
-    }
-
     /// How every figure draws it.
     pub fn style(self) -> look::SchemeStyle {
         self.def().style

@@ -10,7 +10,6 @@ pub const SCHEME: SchemeDef = SchemeDef {
     label: "SAC (proposed)",
     acts: Acts::Learned(Algo::SAC),
     settings: None,
-    knobs: &[],
     epoch: 1,
     style: style((0, 0, 0), Marker::Circle, (0, 0)),
 };

@@ -10,7 +10,6 @@ pub const SCHEME: SchemeDef = SchemeDef {
     label: "SAGS",
     acts: Acts::Baseline(|| Box::new(Sags)),
     settings: None,
-    knobs: &[],
     epoch: 1,
     style: style((200, 30, 30), Marker::Triangle, (12, 12)),
 };

@@ -11,7 +11,7 @@ use crate::error::{Error, Result, SimError};
 use crate::schemes::Scheme;
 use uav_isac_rl::agents::{Algo, AlgoConfig};
 use uav_isac_sim::params::SystemParams;
-use uav_isac_sim::yaml;
+use uav_isac_sim::yaml::{self, Mapping};
 
 use super::spec::Point;
 
@@ -52,8 +52,8 @@ impl Expanded {
     }
 
     /// The evaluation job of external scheme `name` at each grid point, with the point, in
-    /// the sweep's point order. A point's parameters are those of its evaluation jobs (a
-    /// KF-RAND-only reading reset as for every other scheme).
+    /// the sweep's point order. A point's parameters are those of its evaluation jobs (an
+    /// external scheme has no settings).
     pub fn external_jobs(&self, name: &str) -> Vec<(Job, Point)> {
         let mut out: Vec<(Job, Point)> = Vec::new();
         for job in self.jobs.iter().filter(|j| j.spec.kind == JobKind::Eval) {
@@ -63,15 +63,15 @@ impl Expanded {
             if out.iter().any(|(_, p)| p == point) {
                 continue;
             }
-            let params = crate::schemes::job_params(name, &job.spec.params);
             let ext = Job::new(JobSpec {
                 kind: JobKind::Eval,
                 scheme: name.to_string(),
-                params,
+                params: job.spec.params.clone(),
                 seed: 0,
                 episodes: job.spec.episodes,
                 learner: None,
                 depends_on: None,
+                settings: Default::default(),
             });
             out.push((ext, point.clone()));
         }
@@ -149,7 +149,7 @@ impl SweepFile {
     ) -> Result<SystemParams> {
         let at = |key: String, e: &dyn std::fmt::Display| self.located(origin, &key, e.to_string());
         let mut params = base.clone();
-        for (name, v) in point {
+        for (name, v) in point.iter().filter(|(n, _)| self.setting_of(n) == Ok(None)) {
             params
                 .set_value(name, v.clone())
                 .map_err(|e| at(format!("{}.{name}", self.section_of(name)), &e))?;
@@ -170,12 +170,32 @@ impl SweepFile {
         Ok(params)
     }
 
+    /// The settings of `scheme` at `point`, given in `base:` and by the point (a bare key for
+    /// every scheme that has it, `<scheme>.<key>` for that scheme), read and normalised; an
+    /// error names the key.
+    fn scheme_settings(&self, scheme: Scheme, point: &Point, origin: &str) -> Result<Mapping> {
+        let mut given = Mapping::new();
+        let mut first_key = None;
+        for (name, v) in self.base.iter().chain(point.iter().map(|(n, v)| (n, v))) {
+            if let Ok(Some((targets, key))) = self.setting_of(name) {
+                if targets.contains(&scheme) {
+                    first_key.get_or_insert_with(|| name.clone());
+                    given.insert(key.into(), v.clone());
+                }
+            }
+        }
+        let read = scheme.read_settings(&given).map_err(|e| {
+            let name = first_key.clone().unwrap_or_else(|| scheme.name().into());
+            let key = format!("{}.{name}", self.section_of(&name));
+            let label = show_point(point);
+            self.located(origin, &key, format!("at {label}: {e}"))
+        })?;
+        Ok(read.normalised)
+    }
+
     /// Expands into jobs at `profile`; every parameter and hyperparameter is resolved and
-    /// validated here, so a bad value fails before anything runs.
-    ///
-    /// Longer than a screen: resolution (profile, base, hyperparameters) and the nested
-    /// point × scheme × seed expansion with their job kinds are kept in one reading order,
-    /// the order in which job ids are made.
+    /// validated here, so a bad value fails before anything runs. Job ids are made in the
+    /// order point × scheme × seed, each seed's training before its evaluations.
     pub fn expand(&self, profile_name: &str, origin: &str) -> Result<Expanded> {
         let profiles = self.profiles();
         let profile = profiles.get(profile_name).ok_or_else(|| {
@@ -183,129 +203,40 @@ impl SweepFile {
             let message = format!("unknown profile {profile_name:?}; valid profiles: {valid}");
             Error::yaml(origin, message)
         })?;
-        let at = |key: String, e: &dyn std::fmt::Display| self.located(origin, &key, e.to_string());
         let base = self.base_params(origin)?;
-        let learners = self.learners(profile, origin)?;
-        let seeds: Vec<u64> = match profile.seeds {
-            Some(n) => (0..n as u64).collect(),
-            None => self.seeds.clone(),
+        let plan = Plan {
+            learners: self.learners(profile, origin)?,
+            seeds: match profile.seeds {
+                Some(n) => (0..n as u64).collect(),
+                None => self.seeds.clone(),
+            },
+            // The file's held-out episodes, capped by the profile's.
+            held_out: self
+                .holdout_episodes
+                .map(|n| profile.holdout_episodes.map_or(n, |cap| n.min(cap))),
+            profile,
+            profile_name,
+            origin,
         };
         let swept: Vec<String> = self
             .points()
             .first()
             .map(|p| p.iter().map(|(n, _)| n.clone()).collect())
             .unwrap_or_default();
-        // The file's held-out episodes, capped by the profile's.
-        let held_out = self
-            .holdout_episodes
-            .map(|n| profile.holdout_episodes.map_or(n, |cap| n.min(cap)));
         let mut jobs: Vec<Job> = Vec::new();
         let mut points = BTreeMap::new();
-        let mut push = |job: Job, point: &Point, jobs: &mut Vec<Job>| {
-            points.insert(job.id.clone(), point.clone());
-            if !jobs.iter().any(|j| j.id == job.id) {
-                jobs.push(job);
-            }
-        };
         for point in self.points() {
             let params = self.point_params(&base, &point, origin)?;
             if let Some(slot) = self.snapshot_slot.filter(|&s| s >= params.n_slots) {
                 let reason = format!("must be < n_slots = {}", params.n_slots);
-                return Err(at(
-                    "snapshot_slot".into(),
-                    &Error::param("snapshot_slot", slot, reason),
-                ));
+                let e = Error::param("snapshot_slot", slot, reason);
+                return Err(self.located(origin, "snapshot_slot", e.to_string()));
             }
             for scheme in &self.schemes {
-                let parsed: Scheme = scheme.parse()?;
-                let params = parsed.job_params(&params);
-                let algo = parsed.algo();
-                let learned = algo.is_some();
-                let run_seeds: Vec<Option<u64>> = if learned {
-                    seeds.iter().map(|&s| Some(s)).collect()
-                } else {
-                    vec![None]
-                };
-                let train_params = self.train_params(&params, parsed, origin)?;
-                let episodes = match algo {
-                    Some(algo) => Some(
-                        profile
-                            .episodes(algo, profile_name)
-                            .map_err(|e| Error::yaml(origin, e))?,
-                    ),
-                    None => None,
-                };
-                for seed in run_seeds {
-                    let train = algo.zip(seed).zip(episodes).map(|((algo, s), episodes)| {
-                        let learner = learners.iter().find(|c| c.algo() == algo).cloned();
-                        Job::new(JobSpec {
-                            kind: JobKind::Train,
-                            scheme: scheme.clone(),
-                            params: train_params.clone(),
-                            seed: s,
-                            episodes,
-                            learner,
-                            depends_on: None,
-                        })
-                    });
-                    let depends_on = train.as_ref().map(|t| t.id.clone());
-                    if let Some(t) = train {
-                        push(t, &point, &mut jobs);
-                    }
-                    let eval = Job::new(JobSpec {
-                        kind: JobKind::Eval,
-                        scheme: scheme.clone(),
-                        params: params.clone(),
-                        seed: seed.unwrap_or(0),
-                        episodes: profile.eval_episodes,
-                        learner: None,
-                        depends_on: depends_on.clone(),
-                    });
-                    push(eval, &point, &mut jobs);
-                    // On the held-out episodes: each training's two policies, and every
-                    // baseline as the reference they are judged against.
-                    let judged = learned || !parsed.is_bound();
-                    if let Some(n) = held_out.filter(|_| judged) {
-                        let holdout = Job::new(JobSpec {
-                            kind: JobKind::Holdout,
-                            scheme: scheme.clone(),
-                            params: params.clone(),
-                            seed: seed.unwrap_or(0),
-                            episodes: n,
-                            learner: None,
-                            depends_on: depends_on.clone(),
-                        });
-                        push(holdout, &point, &mut jobs);
-                    }
-                    // The lower bound has an evaluation only: nothing acts, so no trajectory.
-                    let trace_seeds: &[u64] = if parsed.is_bound() {
-                        &[]
-                    } else {
-                        &self.trace_seeds
-                    };
-                    for &ts in trace_seeds {
-                        let trace = Job::new(JobSpec {
-                            kind: JobKind::Trace,
-                            scheme: scheme.clone(),
-                            params: params.clone(),
-                            seed: ts,
-                            episodes: 1,
-                            learner: None,
-                            depends_on: depends_on.clone(),
-                        });
-                        push(trace, &point, &mut jobs);
-                        if let Some(slot) = self.snapshot_slot {
-                            let snap = Job::new(JobSpec {
-                                kind: JobKind::Snapshot,
-                                scheme: scheme.clone(),
-                                params: params.clone(),
-                                seed: ts,
-                                episodes: slot,
-                                learner: None,
-                                depends_on: depends_on.clone(),
-                            });
-                            push(snap, &point, &mut jobs);
-                        }
+                for job in self.scheme_jobs(&plan, &point, &params, scheme.parse()?)? {
+                    points.insert(job.id.clone(), point.clone());
+                    if !jobs.iter().any(|j| j.id == job.id) {
+                        jobs.push(job);
                     }
                 }
             }
@@ -319,6 +250,115 @@ impl SweepFile {
             profile: profile_name.to_string(),
             external: Vec::new(),
         })
+    }
+
+    /// The jobs of `scheme` at a grid point (`params` its parameters): per training seed the
+    /// training of a learned scheme, then the evaluation, the held-out judgement, the traces
+    /// and snapshots.
+    fn scheme_jobs(
+        &self,
+        plan: &Plan,
+        point: &Point,
+        params: &SystemParams,
+        scheme: Scheme,
+    ) -> Result<Vec<Job>> {
+        let settings = self.scheme_settings(scheme, point, plan.origin)?;
+        let algo = scheme.algo();
+        let run_seeds: Vec<Option<u64>> = match algo {
+            Some(_) => plan.seeds.iter().map(|&s| Some(s)).collect(),
+            None => vec![None],
+        };
+        let train_params = self.train_params(params, scheme, plan.origin)?;
+        let episodes = match algo {
+            Some(algo) => Some(
+                plan.profile
+                    .episodes(algo, plan.profile_name)
+                    .map_err(|e| Error::yaml(plan.origin, e))?,
+            ),
+            None => None,
+        };
+        let spec = |kind, seed, episodes, depends_on: &Option<String>| JobSpec {
+            kind,
+            scheme: scheme.name().to_string(),
+            params: params.clone(),
+            seed,
+            episodes,
+            learner: None,
+            depends_on: depends_on.clone(),
+            settings: settings.clone(),
+        };
+        let mut out = Vec::new();
+        for seed in run_seeds {
+            let train = algo.zip(seed).zip(episodes).map(|((algo, s), episodes)| {
+                let learner = plan.learner_with(algo, &settings);
+                learner.map(|learner| {
+                    Job::new(JobSpec {
+                        params: train_params.clone(),
+                        learner,
+                        ..spec(JobKind::Train, s, episodes, &None)
+                    })
+                })
+            });
+            let depends_on = match train.transpose()? {
+                Some(t) => {
+                    let id = t.id.clone();
+                    out.push(t);
+                    Some(id)
+                }
+                None => None,
+            };
+            let seed = seed.unwrap_or(0);
+            out.push(Job::new(spec(
+                JobKind::Eval,
+                seed,
+                plan.profile.eval_episodes,
+                &depends_on,
+            )));
+            // On the held-out episodes: each training's two policies, and every baseline as
+            // the reference they are judged against.
+            let judged = scheme.is_learned() || !scheme.is_bound();
+            if let Some(n) = plan.held_out.filter(|_| judged) {
+                out.push(Job::new(spec(JobKind::Holdout, seed, n, &depends_on)));
+            }
+            // The lower bound has an evaluation only: nothing acts, so no trajectory.
+            let trace_seeds: &[u64] = if scheme.is_bound() {
+                &[]
+            } else {
+                &self.trace_seeds
+            };
+            for &ts in trace_seeds {
+                out.push(Job::new(spec(JobKind::Trace, ts, 1, &depends_on)));
+                if let Some(slot) = self.snapshot_slot {
+                    out.push(Job::new(spec(JobKind::Snapshot, ts, slot, &depends_on)));
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// What every point of an expansion shares: the profile, the learners' configurations, the
+/// training seeds and the held-out episodes.
+struct Plan<'a> {
+    profile: &'a Profile,
+    profile_name: &'a str,
+    origin: &'a str,
+    learners: Vec<AlgoConfig>,
+    seeds: Vec<u64>,
+    held_out: Option<usize>,
+}
+
+impl Plan<'_> {
+    /// `algo`'s configuration with the scheme's `settings` (R-SAC's planner margins) set.
+    fn learner_with(&self, algo: Algo, settings: &Mapping) -> Result<Option<AlgoConfig>> {
+        let Some(mut learner) = self.learners.iter().find(|c| c.algo() == algo).cloned() else {
+            return Ok(None);
+        };
+        for (k, v) in settings {
+            let key = k.as_str().unwrap_or_default();
+            learner = learner.with_field(key, v.clone())?;
+        }
+        Ok(Some(learner))
     }
 }
 

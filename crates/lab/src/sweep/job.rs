@@ -90,17 +90,23 @@ pub struct JobSpec {
     pub learner: Option<AlgoConfig>,
     /// The training job a learned scheme's evaluation or trace needs.
     pub depends_on: Option<String>,
+    /// The scheme's settings, normalised (`schemes::settings`: keys at their defaults left
+    /// out); empty for a scheme without settings.
+    pub settings: uav_isac_sim::yaml::Mapping,
 }
 
 /// A job specification in its canonical form, the text its id hashes: the learner's
 /// hyperparameters under its algorithm's key (`results::migrate::job_learner_sections` says
-/// which keys every job carries, null when it does not train).
+/// which keys every job carries, null when it does not train), the parameters with the
+/// settings that were parameters (`results::migrate::job_params_form`), and the other settings
+/// under `settings` when there are any.
 #[derive(Serialize)]
 struct JobSpecForm {
     kind: JobKind,
     scheme: String,
-    #[serde(serialize_with = "crate::results::migrate::job_params_form")]
-    params: SystemParams,
+    params: uav_isac_sim::yaml::Value,
+    #[serde(skip_serializing_if = "uav_isac_sim::yaml::Mapping::is_empty")]
+    settings: uav_isac_sim::yaml::Mapping,
     seed: u64,
     episodes: usize,
     #[serde(flatten)]
@@ -110,11 +116,20 @@ struct JobSpecForm {
 
 impl From<JobSpec> for JobSpecForm {
     fn from(j: JobSpec) -> Self {
+        let mut sections = crate::results::migrate::job_learner_sections(j.learner.as_ref());
+        let section = j
+            .learner
+            .as_ref()
+            .and_then(|l| sections.get_mut(l.algo().name()))
+            .and_then(|v| v.as_mapping_mut());
+        let (params, settings) =
+            crate::results::migrate::job_params_form(&j.params, &j.scheme, &j.settings, section);
         JobSpecForm {
-            sections: crate::results::migrate::job_learner_sections(j.learner.as_ref()),
+            sections,
             kind: j.kind,
             scheme: j.scheme,
-            params: j.params,
+            params,
+            settings,
             seed: j.seed,
             episodes: j.episodes,
             depends_on: j.depends_on,
@@ -365,6 +380,14 @@ fn actor_of_file(spec: &JobSpec, layout: &Layout, which: PolicyFile) -> Result<A
         }
         (false, _) => None,
     };
+    if dir.is_none() && !spec.settings.is_empty() {
+        if let Some(make) = scheme.read_settings(&spec.settings)?.make {
+            return Ok(Actor::Configured {
+                scheme,
+                make: crate::eval::Maker(make),
+            });
+        }
+    }
     Actor::load_file(scheme, dir.as_deref(), which)
 }
 

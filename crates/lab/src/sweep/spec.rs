@@ -77,7 +77,11 @@ impl SweepFile {
     /// the file `origin`.
     pub fn base_params(&self, origin: &str) -> Result<SystemParams> {
         let mut base = SystemParams::default();
-        for (name, v) in &self.base {
+        for (name, v) in self
+            .base
+            .iter()
+            .filter(|(n, _)| self.setting_of(n) == Ok(None))
+        {
             base.set_value(name, v.clone())
                 .map_err(|e| self.located(origin, &format!("base.{name}"), e.to_string()))?;
         }
@@ -294,13 +298,70 @@ impl SweepFile {
             if !seen.insert(name.clone()) {
                 return bad(name, "swept twice (in axes and/or paired)".into());
             }
-            if uav_isac_sim::params::PARAM_DOCS.iter().all(|d| d.0 != name) {
-                let e = Error::unknown(name, &SystemParams::valid_names());
+            self.setting_of(name).map_err(|e| {
                 let key = format!("{}.{name}", self.section_of(name));
-                return Err(self.located(origin, &key, e.to_string()));
-            }
+                self.located(origin, &key, e)
+            })?;
+        }
+        for name in self.base.keys() {
+            self.setting_of(name)
+                .map_err(|e| self.located(origin, &format!("base.{name}"), e))?;
         }
         Ok(())
+    }
+
+    /// What a key of `base`, `axes` or `paired` sets: None for a system parameter; for a
+    /// scheme setting, the schemes of this sweep it is given to and the setting's key (a bare
+    /// key goes to every scheme of the sweep that has it, `<scheme>.<key>` to that scheme).
+    /// An error for a key that is neither, or that no scheme of the sweep reads.
+    pub(super) fn setting_of<'a>(
+        &self,
+        name: &'a str,
+    ) -> std::result::Result<Option<(Vec<Scheme>, &'a str)>, String> {
+        if uav_isac_sim::params::PARAM_DOCS.iter().any(|d| d.0 == name) {
+            return Ok(None);
+        }
+        let schemes: Vec<Scheme> = self.schemes.iter().filter_map(|s| s.parse().ok()).collect();
+        let (targets, key): (Vec<Scheme>, &str) = match name.split_once('.') {
+            Some((scheme, key)) => {
+                let scheme: Scheme = scheme.parse().map_err(|e: Error| e.to_string())?;
+                if !schemes.contains(&scheme) {
+                    return Err(format!("{scheme} is not among this sweep's schemes"));
+                }
+                (vec![scheme], key)
+            }
+            None => (
+                schemes
+                    .iter()
+                    .copied()
+                    .filter(|s| s.settings().is_some_and(|d| d.has(name)))
+                    .collect(),
+                name,
+            ),
+        };
+        let has = |s: &Scheme| s.settings().is_some_and(|d| d.has(key));
+        if !targets.is_empty() && targets.iter().all(has) {
+            return Ok(Some((targets, key)));
+        }
+        let mut valid = SystemParams::valid_names();
+        for s in &schemes {
+            if let Some(d) = s.settings() {
+                let keys: Vec<&str> = d.keys().collect();
+                valid.push_str(&format!(", {s}.{{{}}}", keys.join(", ")));
+            }
+        }
+        let readers: Vec<&str> = Scheme::all()
+            .filter(|s| s.settings().is_some_and(|d| d.has(key)))
+            .map(|s| s.name())
+            .collect();
+        if name.contains('.') || readers.is_empty() {
+            Err(Error::unknown(name, &valid).to_string())
+        } else {
+            Err(format!(
+                "a setting of {}, none of which this sweep runs",
+                readers.join(", ")
+            ))
+        }
     }
 
     /// All profiles: built-in ones, then the file's.

@@ -12,6 +12,7 @@ use crate::error::{Error, Result};
 use crate::nn::norm::FrozenNorm;
 use crate::nn::store::{self, F32Tensor, Tensors};
 use crate::nn::{Mlp, MlpCache, Net, SetNet, SetNetCache};
+use uav_isac_sim::baselines::kf_greedy::PlannerMargins;
 use uav_isac_sim::baselines::Policy;
 use uav_isac_sim::env::residual::{self, Corrector, ResidualBase};
 use uav_isac_sim::env::{Decision, Env, IsacEnv};
@@ -46,7 +47,9 @@ struct RunConfigFile {
     episodes: usize,
     obs_dim: usize,
     act_dim: usize,
-    params: SystemParams,
+    /// The system parameters (read as a mapping: a file written before 0.2.0 also holds the
+    /// schemes' settings that were parameters then, `MOVED_TO_SCHEMES`).
+    params: uav_isac_sim::yaml::Mapping,
     /// The algorithm's section, under its name (and, in a file, any other key: refused).
     #[serde(flatten)]
     sections: uav_isac_sim::yaml::Mapping,
@@ -57,12 +60,20 @@ impl TryFrom<RunConfigFile> for RunConfig {
     type Error = String;
     fn try_from(f: RunConfigFile) -> std::result::Result<Self, String> {
         let mut sections = f.sections;
+        let (params, moved) = split_moved_settings(f.params)?;
         // A missing section means the algorithm's defaults (as training reads it); another
         // algorithm's section is a contradiction, not something to ignore.
-        let learner = match sections.remove(f.algo.name()) {
+        let mut learner = match sections.remove(f.algo.name()) {
             Some(v) => AlgoConfig::from_section(f.algo, v)?,
             None => f.algo.default_config(),
         };
+        // A setting a learner reads (R-SAC's planner margins) kept in the parameters by an
+        // older file goes to its section; one it does not read was at its default for it.
+        for (name, v) in moved {
+            if let Ok(c) = learner.with_field(&name, v) {
+                learner = c;
+            }
+        }
         if let Some(key) = sections.keys().next() {
             let key = uav_isac_sim::yaml::to_inline(key);
             return Err(if key.parse::<Algo>().is_ok() {
@@ -82,7 +93,7 @@ impl TryFrom<RunConfigFile> for RunConfig {
             episodes: f.episodes,
             obs_dim: f.obs_dim,
             act_dim: f.act_dim,
-            params: f.params,
+            params,
             learner,
             version: f.version,
         })
@@ -99,11 +110,30 @@ impl From<RunConfig> for RunConfigFile {
             episodes: c.episodes,
             obs_dim: c.obs_dim,
             act_dim: c.act_dim,
-            params: c.params,
+            params: match uav_isac_sim::yaml::to_value_without(&c.params, |_, _| false) {
+                uav_isac_sim::yaml::Value::Mapping(m) => m,
+                _ => unreachable!("parameters serialise to a mapping"),
+            },
             sections,
             version: c.version,
         }
     }
+}
+
+/// The parameters of a `config.yaml` and, apart, the schemes' settings an older file kept
+/// among them (`uav_isac_sim::params::MOVED_TO_SCHEMES`).
+fn split_moved_settings(
+    mut params: uav_isac_sim::yaml::Mapping,
+) -> std::result::Result<(SystemParams, Vec<(String, uav_isac_sim::yaml::Value)>), String> {
+    let mut moved = Vec::new();
+    for name in uav_isac_sim::params::MOVED_TO_SCHEMES {
+        if let Some(v) = params.remove(name) {
+            moved.push((name.to_string(), v));
+        }
+    }
+    let params = uav_isac_sim::yaml::from_value(uav_isac_sim::yaml::Value::Mapping(params))
+        .map_err(|e| format!("params: {e}"))?;
+    Ok((params, moved))
 }
 
 impl RunConfig {
@@ -359,8 +389,8 @@ impl LearnedPolicy {
 
     /// This policy's residual correcting `base`'s plans (R-SAC's; no effect on an MLP actor,
     /// which acts without a planner).
-    pub fn correcting(mut self, base: ResidualBase) -> Self {
-        self.corrector = Corrector::new(base);
+    pub fn correcting(mut self, base: ResidualBase, margins: PlannerMargins) -> Self {
+        self.corrector = Corrector::new(base, margins);
         self
     }
 

@@ -30,6 +30,7 @@ use super::{check_precision, hyper_err};
 use crate::error::{Error, Result, SimError};
 use crate::nn::store::Tensors;
 use crate::nn::{Precision, SetNet, SetShape};
+use uav_isac_sim::baselines::kf_greedy::PlannerMargins;
 use uav_isac_sim::env::residual::{
     self, KMix, ResidualBase, ResidualEnv, GLOBAL_ACTIONS, GLOBAL_FEATURES, USER_FEATURES,
 };
@@ -54,6 +55,8 @@ pub struct RsacConfig {
     pub init_log_std: f64,
     /// The planner whose plan the residual corrects: `kf-greedy` or `kf-lookahead`.
     pub planner: ResidualBase,
+    /// The margins of the planner's plans (the planning schemes' setting).
+    pub margins: PlannerMargins,
 }
 
 impl Default for RsacConfig {
@@ -86,6 +89,7 @@ impl Default for RsacConfig {
             k_users_train: None,
             init_log_std: -1.5,
             planner: ResidualBase::KfGreedy,
+            margins: PlannerMargins::default(),
         }
     }
 }
@@ -146,6 +150,22 @@ pub struct RsacConfigFile {
     /// The planner the residual corrects: `kf-greedy` (default) or `kf-lookahead`.
     #[serde(skip_serializing_if = "ResidualBase::is_default")]
     planner: ResidualBase,
+    /// The planner's margin on Γ_th, dB (the planning schemes' setting; written only when not
+    /// the default 0).
+    #[serde(skip_serializing_if = "is_default_sinr_margin")]
+    planner_sinr_margin_db: f64,
+    /// The planner's margin on SNR_th at the predicted target, dB (written only when not the
+    /// default).
+    #[serde(skip_serializing_if = "is_default_sensing_margin")]
+    planner_sensing_margin_db: f64,
+}
+
+fn is_default_sinr_margin(v: &f64) -> bool {
+    *v == PlannerMargins::default().planner_sinr_margin_db
+}
+
+fn is_default_sensing_margin(v: &f64) -> bool {
+    *v == PlannerMargins::default().planner_sensing_margin_db
 }
 
 impl Default for RsacConfigFile {
@@ -178,6 +198,8 @@ impl From<RsacConfig> for RsacConfigFile {
             validation: s.validation,
             precision: s.precision,
             planner: c.planner,
+            planner_sinr_margin_db: c.margins.planner_sinr_margin_db,
+            planner_sensing_margin_db: c.margins.planner_sensing_margin_db,
         }
     }
 }
@@ -208,6 +230,10 @@ impl From<RsacConfigFile> for RsacConfig {
             k_users_train: f.k_users_train,
             init_log_std: f.init_log_std,
             planner: f.planner,
+            margins: PlannerMargins {
+                planner_sinr_margin_db: f.planner_sinr_margin_db,
+                planner_sensing_margin_db: f.planner_sensing_margin_db,
+            },
         }
     }
 }
@@ -235,6 +261,20 @@ impl RsacConfig {
         }
         if !(1..=4096).contains(&self.embed) {
             return e("embed", &self.embed, "valid range 1..=4096");
+        }
+        for (name, v) in [
+            (
+                "planner_sinr_margin_db",
+                self.margins.planner_sinr_margin_db,
+            ),
+            (
+                "planner_sensing_margin_db",
+                self.margins.planner_sensing_margin_db,
+            ),
+        ] {
+            if !(0.0..=20.0).contains(&v) {
+                return e(name, &v, "valid range 0..=20 dB");
+            }
         }
         if let Some([lo, hi]) = self.k_users_train {
             if !(1 <= lo && lo <= hi && hi <= 64) {
@@ -356,7 +396,8 @@ impl super::algo::Algorithm for RsacAlgorithm {
         seed: u64,
         hooks: Hooks,
     ) -> Result<Trained<Sac<SetNet>>> {
-        let env = ResidualEnv::new(params.clone(), cfg.k_mix())?.correcting(cfg.planner);
+        let env =
+            ResidualEnv::new(params.clone(), cfg.k_mix())?.correcting(cfg.planner, cfg.margins);
         Self::train(cfg, &env, max_steps, seed, hooks)
     }
     /// On the residual ISAC environment only: on another it is an error before any step.
@@ -379,8 +420,8 @@ impl super::algo::Algorithm for RsacAlgorithm {
         }
         let agent = Sac::from_nets(cfg.sac.clone(), env.obs_dim(), env.act_dim(), nets, seed)?;
         let validation = agent.cfg.validation.clone();
-        let learner =
-            SacLearner::new(RSAC, agent, env.clone(), seed, max_steps).correcting(cfg.planner);
+        let learner = SacLearner::new(RSAC, agent, env.clone(), seed, max_steps)
+            .correcting(cfg.planner, cfg.margins);
         drive(learner, env.clone(), &validation, max_steps, hooks)
     }
     /// The actor on KF-GREEDY's plans: the agent alone does not say which planner it trained
@@ -417,6 +458,6 @@ impl super::algo::Algorithm for RsacAlgorithm {
         let like = &cfg.networks(0)[0];
         let actor = crate::nn::store::set_net_from_tensors("actor", like, tensors, path)?;
         super::policy::check_finite_params(&actor.params, path)?;
-        Ok(LearnedPolicy::residual(RSAC, actor).correcting(cfg.planner))
+        Ok(LearnedPolicy::residual(RSAC, actor).correcting(cfg.planner, cfg.margins))
     }
 }

@@ -14,16 +14,76 @@
 //! are functions of observed positions. It picks the move that senses, then the largest AoI
 //! reduction, then the least power; the users then share all the power the radar leaves.
 
+use serde::{Deserialize, Serialize};
+
 use super::Policy;
 use crate::env::links::UserLinks;
 use crate::env::{Decision, IsacEnv};
+use crate::error::{Error, Result};
 use crate::params::{db_to_lin, Derived, SystemParams};
 use crate::physics::radar::{received_power_w, snr_p};
 use crate::physics::Xy;
 
-/// Margin on SNR_th at the predicted target, dB, by default (`planner_sensing_margin_db`;
-/// the parameter's default).
-pub const SENSING_MARGIN_DB: f64 = crate::params::DEFAULT_PLANNER_SENSING_MARGIN_DB;
+/// Margin on SNR_th at the predicted target, dB, by default (`planner_sensing_margin_db`):
+/// covers the array-gain and range loss toward the true target, which is off the prediction
+/// by the KF's error.
+pub const SENSING_MARGIN_DB: f64 = 3.0;
+
+/// The planners' margins: KF-GREEDY's, and so those of KF-LOOKAHEAD, KF-SEARCH and R-SAC,
+/// which plan with it. Settings of those schemes; the keys keep the names they had as system
+/// parameters, so sweep files and `--set` read as before.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerMargins {
+    /// Margin on Γ_th for the users it serves, dB (0, the default: exactly Γ_th, which the
+    /// paper's exact channels allow; under model uncertainty a margin pays).
+    pub planner_sinr_margin_db: f64,
+    /// Margin on SNR_th at the predicted target, dB (default [`SENSING_MARGIN_DB`]).
+    pub planner_sensing_margin_db: f64,
+}
+
+impl Default for PlannerMargins {
+    fn default() -> Self {
+        PlannerMargins {
+            planner_sinr_margin_db: 0.0,
+            planner_sensing_margin_db: SENSING_MARGIN_DB,
+        }
+    }
+}
+
+impl PlannerMargins {
+    /// Name, unit and meaning of every setting.
+    pub const DOCS: &'static [(&'static str, &'static str, &'static str)] = &[
+        (
+            "planner_sinr_margin_db",
+            "dB",
+            "the planners' margin on Γ_th for served users (0..=20)",
+        ),
+        (
+            "planner_sensing_margin_db",
+            "dB",
+            "the planners' margin on SNR_th at the predicted target (0..=20)",
+        ),
+    ];
+
+    /// Checks both margins (0..=20 dB); an error names the key.
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [
+            ("planner_sinr_margin_db", self.planner_sinr_margin_db),
+            ("planner_sensing_margin_db", self.planner_sensing_margin_db),
+        ] {
+            if !(0.0..=20.0).contains(&v) {
+                return Err(Error::param(name, v, "valid range 0..=20 dB"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The margin on Γ_th, linear.
+    pub fn sinr_margin(&self) -> f64 {
+        db_to_lin(self.planner_sinr_margin_db)
+    }
+}
 /// Relative margin on Γ_th for the served users against rounding (the SINR itself is exact in
 /// the paper's model; `planner_sinr_margin_db` adds a margin for model uncertainty).
 pub(crate) const SINR_MARGIN: f64 = 1.0 + 1e-6;
@@ -84,9 +144,10 @@ impl Residual {
     }
 }
 
-/// KF-GREEDY: its RZF workspace, sized at the first slot.
+/// KF-GREEDY: its margins and its RZF workspace, sized at the first slot.
 #[derive(Debug, Clone, Default)]
 pub struct KfGreedy {
+    margins: PlannerMargins,
     links: Option<UserLinks>,
     /// Scratch: the scheduled set, shares, gains and SINR of the set being tried.
     scheduled: Vec<bool>,
@@ -95,6 +156,19 @@ pub struct KfGreedy {
 }
 
 impl KfGreedy {
+    /// KF-GREEDY with `margins`.
+    pub fn new(margins: PlannerMargins) -> Self {
+        KfGreedy {
+            margins,
+            ..KfGreedy::default()
+        }
+    }
+
+    /// Its margins.
+    pub fn margins(&self) -> &PlannerMargins {
+        &self.margins
+    }
+
     /// The candidate UAV positions: stay, the move toward the predicted target, and two rings
     /// of eight directions; clipped to the area as the environment clips them.
     pub fn candidates(uav: Xy, target: Xy, step_m: f64, area_m: f64) -> Vec<Xy> {
@@ -120,7 +194,7 @@ impl KfGreedy {
     /// directions of this set at total share `budget`; None if they do not fit in `budget`.
     fn min_shares(&mut self, p: &SystemParams, dv: &Derived, budget: f64) -> Option<Vec<f64>> {
         let links = self.links.as_mut().expect("links are allocated in decide");
-        let target = dv.gamma_th * dv.planner_sinr_margin * SINR_MARGIN;
+        let target = dv.gamma_th * self.margins.sinr_margin() * SINR_MARGIN;
         min_rzf_shares(
             links,
             p,
@@ -359,7 +433,8 @@ impl KfGreedy {
         );
         let mut chosen: Option<Plan> = None;
         for q in candidates {
-            let plan = self.plan_at(env, q, &reduction, p.planner_sensing_margin_db, None);
+            let margin_db = self.margins.planner_sensing_margin_db;
+            let plan = self.plan_at(env, q, &reduction, margin_db, None);
             if chosen.as_ref().is_none_or(|c| better(&plan, c)) {
                 chosen = Some(plan);
             }

@@ -12,7 +12,7 @@
 //! slots more. The B cheapest nodes of each depth are expanded; the first move of the
 //! cheapest leaf is taken, and the plan is made again next slot (receding horizon).
 
-use super::kf_greedy::{KfGreedy, Plan, PlanInputs};
+use super::kf_greedy::{KfGreedy, Plan, PlanInputs, PlannerMargins};
 use super::{Policy, STREAM_PLANNER};
 use crate::env::{Decision, IsacEnv};
 use crate::physics::Xy;
@@ -37,6 +37,8 @@ pub struct LookaheadConfig {
     /// Each predicted slot also costs this many slots of age per unit of the power share it
     /// uses (radar and users): KF-GREEDY's last criterion, least power, inside the path cost.
     pub power_weight: f64,
+    /// The margins of KF-GREEDY's plans it searches over.
+    pub margins: PlannerMargins,
 }
 
 impl Default for LookaheadConfig {
@@ -48,6 +50,7 @@ impl Default for LookaheadConfig {
             sensing_penalty: 2.0,
             tie_orders: 0,
             power_weight: 0.0,
+            margins: PlannerMargins::default(),
         }
     }
 }
@@ -91,8 +94,8 @@ impl KfLookahead {
     /// The planner with `config`.
     pub fn new(config: LookaheadConfig) -> Self {
         KfLookahead {
+            greedy: KfGreedy::new(config.margins),
             config,
-            greedy: KfGreedy::default(),
             roots: Vec::new(),
             rng: ChaCha8Rng::seed_from_u64(0),
         }
@@ -201,6 +204,7 @@ impl KfLookahead {
                 users: env.users(),
                 beam,
             };
+            let sensing_margin_db = self.config.margins.planner_sensing_margin_db;
             let orders = self.orders(env.slots_done() + depth + 1, p.k_users);
             let mut next = Vec::new();
             for node in &frontier {
@@ -211,7 +215,7 @@ impl KfLookahead {
                             &at,
                             q,
                             &reduction,
-                            p.planner_sensing_margin_db,
+                            sensing_margin_db,
                             order.as_deref(),
                         );
                         let first = if depth == 0 {

@@ -90,6 +90,35 @@ impl Default for RobustConfig {
 }
 
 impl RobustConfig {
+    /// Name, unit and meaning of every setting.
+    pub const DOCS: &'static [(&'static str, &'static str, &'static str)] = &[
+        (
+            "order",
+            "-",
+            "order in which users are offered a place: whittle or age",
+        ),
+        (
+            "samples",
+            "-",
+            "Monte Carlo draws per slot under Rician fading (1..=100000)",
+        ),
+        (
+            "pointing_margin_db",
+            "dB",
+            "margin on SNR_th for the pointing loss toward the true target (0..=20)",
+        ),
+        (
+            "sensing_reliabilities",
+            "-",
+            "under Swerling I, the sensing reliabilities tried, each in (0, 1)",
+        ),
+        (
+            "miss_cost_per_user",
+            "slots",
+            "a missed measurement costs K × this many age-slots (>= 0)",
+        ),
+    ];
+
     /// Settings from YAML text (any subset of the keys; `origin` names it in errors), checked:
     /// an unknown key or a value out of range is an error naming it.
     pub fn from_yaml(text: &str, origin: &str) -> Result<Self> {

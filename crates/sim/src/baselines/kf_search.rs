@@ -6,6 +6,7 @@
 //! path cost. The plans per slot grow as b³, so the budget is a cost knob; `uav-isac bench
 //! search` measures where more of it stops lowering the AoI.
 
+use super::kf_greedy::PlannerMargins;
 use super::kf_lookahead::{KfLookahead, LookaheadConfig};
 use super::Policy;
 use crate::env::{Decision, IsacEnv};
@@ -36,6 +37,13 @@ impl Default for SearchConfig {
 }
 
 impl SearchConfig {
+    /// Name, unit and meaning of every setting.
+    pub const DOCS: &'static [(&'static str, &'static str, &'static str)] = &[(
+        "budget",
+        "-",
+        "KF-SEARCH budget level b (1..=8): a horizon of b + 1 slots, 3b nodes per depth, b user orders",
+    )];
+
     /// Settings from YAML text (any subset of the keys; `origin` names it in errors), checked.
     pub fn from_yaml(text: &str, origin: &str) -> Result<Self> {
         let config: SearchConfig = crate::yaml::parse(text, origin)?;
@@ -59,14 +67,16 @@ impl SearchConfig {
         Ok(())
     }
 
-    /// The look-ahead this budget runs: KF-LOOKAHEAD's path cost, deeper and wider.
-    pub fn lookahead(&self) -> LookaheadConfig {
+    /// The look-ahead this budget runs with `margins`: KF-LOOKAHEAD's path cost, deeper and
+    /// wider.
+    pub fn lookahead(&self, margins: PlannerMargins) -> LookaheadConfig {
         let b = self.budget as usize;
         LookaheadConfig {
             horizon: b + 1,
             beam_width: 3 * b,
             tie_orders: b - 1,
             power_weight: POWER_WEIGHT,
+            margins,
             ..LookaheadConfig::default()
         }
     }
@@ -79,17 +89,17 @@ pub struct KfSearch {
 }
 
 impl KfSearch {
-    /// The planner with `config` (validate it first: [`SearchConfig::validate`]).
-    pub fn new(config: &SearchConfig) -> Self {
+    /// The planner with `config` and the planners' `margins` (validate both first).
+    pub fn new(config: &SearchConfig, margins: PlannerMargins) -> Self {
         KfSearch {
-            inner: KfLookahead::new(config.lookahead()),
+            inner: KfLookahead::new(config.lookahead(margins)),
         }
     }
 }
 
 impl Default for KfSearch {
     fn default() -> Self {
-        KfSearch::new(&SearchConfig::default())
+        KfSearch::new(&SearchConfig::default(), PlannerMargins::default())
     }
 }
 
@@ -118,9 +128,18 @@ mod tests {
         let mut env = IsacEnv::new(params).unwrap();
         // Budget 2 draws tie orders: the same seed gives the same episode.
         let config = SearchConfig { budget: 2 };
-        let a = served_users_meet_the_threshold(&mut env, &mut KfSearch::new(&config), 100);
-        let b = crate::episode::run_episode(&mut env, &mut KfSearch::new(&config), 100, |_| {})
-            .unwrap();
+        let a = served_users_meet_the_threshold(
+            &mut env,
+            &mut KfSearch::new(&config, Default::default()),
+            100,
+        );
+        let b = crate::episode::run_episode(
+            &mut env,
+            &mut KfSearch::new(&config, Default::default()),
+            100,
+            |_| {},
+        )
+        .unwrap();
         assert_eq!(a, b);
     }
 

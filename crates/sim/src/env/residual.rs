@@ -14,7 +14,7 @@
 use super::isac::{Decision, IsacEnv};
 use super::observation::{scale_aoi, scale_coord, scale_db_margin, scale_variance};
 use super::{Env, StepOutcome};
-use crate::baselines::kf_greedy::{KfGreedy, Plan, Residual};
+use crate::baselines::kf_greedy::{KfGreedy, Plan, PlannerMargins, Residual};
 use crate::baselines::kf_lookahead::KfLookahead;
 use crate::error::{Error, Result};
 use crate::params::{lin_to_db, SystemParams};
@@ -44,9 +44,13 @@ pub fn obs_dim(user_rows: usize) -> usize {
     GLOBAL_FEATURES + USER_FEATURES * user_rows
 }
 
-/// The residual an action stands for (components clamped to the box); the action has room
-/// for at least K users.
-pub fn residual_of_action(env: &IsacEnv, action: &[f32]) -> Result<Residual> {
+/// The residual an action stands for on a plan made with `margins` (components clamped to
+/// the box); the action has room for at least K users.
+pub fn residual_of_action(
+    env: &IsacEnv,
+    margins: &PlannerMargins,
+    action: &[f32],
+) -> Result<Residual> {
     let k = env.params().k_users;
     if action.len() < act_dim(k) {
         return Err(Error::Shape {
@@ -65,7 +69,7 @@ pub fn residual_of_action(env: &IsacEnv, action: &[f32]) -> Result<Residual> {
     let step = env.derived().uav_step_max_m;
     Ok(Residual {
         move_m: [a(0) * step, a(1) * step],
-        margin_db: env.params().planner_sensing_margin_db + a(2) * MARGIN_RESIDUAL_DB,
+        margin_db: margins.planner_sensing_margin_db + a(2) * MARGIN_RESIDUAL_DB,
         priority: (0..k)
             .map(|i| a(GLOBAL_ACTIONS + i) * PRIORITY_RESIDUAL_SLOTS)
             .collect(),
@@ -166,16 +170,21 @@ pub struct Corrector {
 
 impl Default for Corrector {
     fn default() -> Self {
-        Corrector::new(ResidualBase::KfGreedy)
+        Corrector::new(ResidualBase::KfGreedy, PlannerMargins::default())
     }
 }
 
 impl Corrector {
-    /// The corrector of `base`'s plans.
-    pub fn new(base: ResidualBase) -> Self {
+    /// The corrector of `base`'s plans made with `margins`.
+    pub fn new(base: ResidualBase, margins: PlannerMargins) -> Self {
         Corrector {
-            planner: KfGreedy::default(),
-            lookahead: (base == ResidualBase::KfLookahead).then(KfLookahead::default),
+            planner: KfGreedy::new(margins),
+            lookahead: (base == ResidualBase::KfLookahead).then(|| {
+                KfLookahead::new(crate::baselines::kf_lookahead::LookaheadConfig {
+                    margins,
+                    ..Default::default()
+                })
+            }),
             plan: None,
             reduction: Vec::new(),
             decision: Decision::new(0),
@@ -188,6 +197,11 @@ impl Corrector {
             Some(_) => ResidualBase::KfLookahead,
             None => ResidualBase::KfGreedy,
         }
+    }
+
+    /// The margins of its plans.
+    pub fn margins(&self) -> &PlannerMargins {
+        self.planner.margins()
     }
 
     /// Plans the next slot of `env` and writes its observation.
@@ -203,7 +217,7 @@ impl Corrector {
 
     /// The decision of the last observed plan corrected by `action`.
     pub fn decision(&mut self, env: &IsacEnv, action: &[f32]) -> Result<&Decision> {
-        let residual = residual_of_action(env, action)?;
+        let residual = residual_of_action(env, self.planner.margins(), action)?;
         let plan = self.plan.as_ref().ok_or_else(|| {
             Error::param(
                 "step",
@@ -294,9 +308,9 @@ impl ResidualEnv {
         })
     }
 
-    /// This environment with the residual correcting `base`'s plans.
-    pub fn correcting(mut self, base: ResidualBase) -> Self {
-        self.corrector = Corrector::new(base);
+    /// This environment with the residual correcting `base`'s plans made with `margins`.
+    pub fn correcting(mut self, base: ResidualBase, margins: PlannerMargins) -> Self {
+        self.corrector = Corrector::new(base, margins);
         self
     }
 

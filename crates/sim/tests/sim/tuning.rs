@@ -6,7 +6,6 @@
 //! the 10 dB edge under Swerling I and docs/REPRODUCTION.md says so.
 
 use uav_isac_sim::baselines::kf_robust::RobustConfig;
-use uav_isac_sim::params::SystemParams;
 
 fn trace(name: &str) -> Vec<Vec<String>> {
     let path = format!("{}/../../results/tuning/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -78,7 +77,7 @@ fn the_mild_acceleration_margins_are_the_interior_optimum_the_sweep_runs() {
         .unwrap();
     let (sinr, sensing): (f64, f64) = (best[2].parse().unwrap(), best[3].parse().unwrap());
     // sweeps/mild_accel.yaml leaves both at their defaults.
-    let d = SystemParams::default();
+    let d = uav_isac_sim::baselines::kf_greedy::PlannerMargins::default();
     assert_eq!(
         (sinr, sensing),
         (d.planner_sinr_margin_db, d.planner_sensing_margin_db)

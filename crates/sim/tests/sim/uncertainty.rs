@@ -3,7 +3,8 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use uav_isac_sim::baselines::{kf_greedy::KfGreedy, Policy};
+use uav_isac_sim::baselines::kf_greedy::{KfGreedy, PlannerMargins};
+use uav_isac_sim::baselines::Policy;
 use uav_isac_sim::env::links::UserLinks;
 use uav_isac_sim::env::scenario::velocity_deviations;
 use uav_isac_sim::env::{Decision, IsacEnv};
@@ -16,9 +17,17 @@ fn with(sets: &[&str]) -> SystemParams {
 
 /// Per slot of episode `seed` under KF-GREEDY: (SINRs, received radar power, target position).
 fn episode(p: &SystemParams, seed: u64) -> Vec<(Vec<f64>, f64, [f64; 2])> {
+    episode_with(p, KfGreedy::default(), seed)
+}
+
+/// [`episode`] under `policy`.
+fn episode_with(
+    p: &SystemParams,
+    mut policy: KfGreedy,
+    seed: u64,
+) -> Vec<(Vec<f64>, f64, [f64; 2])> {
     let mut env = IsacEnv::new(p.clone()).unwrap();
     env.reset_episode(seed);
-    let mut policy = KfGreedy::default();
     let mut d = Decision::new(p.k_users);
     let mut out = Vec::new();
     while !env.done() {
@@ -232,11 +241,15 @@ fn a_planner_sinr_margin_serves_users_above_the_threshold_by_it() {
     // In the paper's model the planned SINR is the realised one, so every user KF-GREEDY
     // serves with a 3 dB margin decodes at Γ_th + 3 dB; at the default 0 dB the planner is
     // unchanged (its decisions are those of a plain KF-GREEDY run).
-    let margin = with(&["planner_sinr_margin_db=3", "n_slots=20"]);
+    let margin = with(&["n_slots=20"]);
+    let margins = PlannerMargins {
+        planner_sinr_margin_db: 3.0,
+        ..PlannerMargins::default()
+    };
     let gamma = margin.derived().gamma_th;
     let mut env = IsacEnv::new(margin.clone()).unwrap();
     env.reset_episode(100);
-    let (mut policy, mut d, mut served) = (KfGreedy::default(), Decision::new(6), 0);
+    let (mut policy, mut d, mut served) = (KfGreedy::new(margins), Decision::new(6), 0);
     while !env.done() {
         policy.decide(&env, &mut d);
         env.step_decision(&d).unwrap();
@@ -252,20 +265,21 @@ fn a_planner_sinr_margin_serves_users_above_the_threshold_by_it() {
         }
     }
     assert!(served > 20, "{served} users served");
-    let plain = SystemParams {
-        n_slots: 20,
-        ..SystemParams::default()
+    let explicit = PlannerMargins {
+        planner_sinr_margin_db: 0.0,
+        planner_sensing_margin_db: 3.0,
     };
-    let explicit = with(&[
-        "planner_sinr_margin_db=0",
-        "planner_sensing_margin_db=3",
-        "n_slots=20",
-    ]);
-    assert_eq!(episode(&plain, 100), episode(&explicit, 100));
-    let e = SystemParams::default()
-        .with_overrides(&["planner_sinr_margin_db=-1".to_string()])
-        .unwrap_err()
-        .to_string();
+    assert_eq!(
+        episode(&margin, 100),
+        episode_with(&margin, KfGreedy::new(explicit), 100)
+    );
+    let e = PlannerMargins {
+        planner_sinr_margin_db: -1.0,
+        ..PlannerMargins::default()
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
     assert!(
         e.contains("planner_sinr_margin_db") && e.contains("0..=20"),
         "{e}"

@@ -14,6 +14,7 @@ use crate::agents::replay::{Batch, NStep, ReplayBuffer};
 use crate::agents::Algo;
 use crate::error::Result;
 use crate::nn::Mlp;
+use uav_isac_sim::baselines::kf_greedy::PlannerMargins;
 use uav_isac_sim::env::residual::ResidualBase;
 use uav_isac_sim::env::Env;
 
@@ -39,6 +40,8 @@ pub struct SacLearner<E, N: ActorNet = Mlp> {
     at_episode_start: bool,
     /// The planner a residual (set-network) policy corrects, when not KF-GREEDY.
     base: ResidualBase,
+    /// The margins of that planner's plans.
+    margins: PlannerMargins,
 }
 
 impl<E: Env, N: ActorNet> SacLearner<E, N> {
@@ -65,6 +68,7 @@ impl<E: Env, N: ActorNet> SacLearner<E, N> {
             step: 0,
             at_episode_start: true,
             base: ResidualBase::default(),
+            margins: PlannerMargins::default(),
             agent,
             env,
             seed,
@@ -73,8 +77,9 @@ impl<E: Env, N: ActorNet> SacLearner<E, N> {
 
     /// This learner with its policies correcting `base`'s plans (R-SAC on the residual
     /// environment of the same base).
-    pub fn correcting(mut self, base: ResidualBase) -> Self {
+    pub fn correcting(mut self, base: ResidualBase, margins: PlannerMargins) -> Self {
         self.base = base;
+        self.margins = margins;
         self
     }
 
@@ -183,10 +188,10 @@ impl<E: Env, N: ActorNet> Learner for SacLearner<E, N> {
 
     fn policy_of(&self, actor: &N) -> LearnedPolicy {
         let policy = actor.learned_policy(self.algo, self.agent.act_dim);
-        if self.base.is_default() {
+        if self.base.is_default() && self.margins == PlannerMargins::default() {
             policy
         } else {
-            policy.correcting(self.base)
+            policy.correcting(self.base, self.margins)
         }
     }
 
