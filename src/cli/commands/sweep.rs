@@ -1,7 +1,7 @@
 //! The subcommands of the experiment record: `sweep`, `collect`, `summary`, `docs` and
 //! `figures`.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 
 use crate::cli::args::*;
 use crate::cli::runtime::*;
@@ -10,101 +10,53 @@ use uav_isac::sweep::collect::collect as collect_sweep;
 use uav_isac::sweep::exec::{describe, parse_shard, run_sweep, shard_jobs, ExecOptions};
 use uav_isac::sweep::job::Layout;
 use uav_isac::sweep::plan::plan;
-use uav_isac::sweep::SweepFile;
+use uav_isac::sweep::select::{refuse_stale, refuse_untrainable, select, stale_jobs, Selection};
+use uav_isac::sweep::{Expanded, SweepFile};
 
 /// `uav-isac sweep`.
 pub fn sweep(a: SweepArgs) -> Result<()> {
-    let SweepArgs {
-        files,
-        profile,
-        jobs,
-        results,
-        force,
-        rerun_stale,
-        dry_run,
-        shard,
-        only_schemes,
-        only_kinds,
-        progress,
-        progress_every,
-        checkpoint_every,
-        slurm,
-    } = a;
+    let layout = Layout::new(&a.results);
+    let selection = Selection {
+        schemes: a.only_schemes.clone(),
+        kinds: a.only_kinds.clone(),
+    };
     // Every file is resolved before anything runs: a bad one fails the command up front.
     // `full` keeps every job for the merged tables; `sweeps` holds the jobs to run.
-    let layout = Layout::new(&results);
     let (mut sweeps, mut full) = (Vec::new(), Vec::new());
-    for file in &files {
-        let sweep = SweepFile::load(file)?;
-        let exp = sweep.expand(&profile, &file.display().to_string())?;
-        let mut run = exp.clone();
-        if !only_schemes.is_empty() {
-            run.jobs
-                .retain(|j| only_schemes.iter().any(|s| s.name() == j.spec.scheme));
-            anyhow::ensure!(
-                !run.jobs.is_empty(),
-                "--only-schemes {}: {} has none of these schemes",
-                only_schemes
-                    .iter()
-                    .map(|s| s.name())
-                    .collect::<Vec<_>>()
-                    .join(","),
-                file.display()
-            );
-        }
-        if !only_kinds.is_empty() {
-            run.jobs.retain(|j| only_kinds.contains(&j.spec.kind));
-            // A job whose training neither is done nor runs now would only fail: it waits.
-            let ids: std::collections::HashSet<String> =
-                run.jobs.iter().map(|j| j.id.clone()).collect();
-            let before = run.jobs.len();
-            run.jobs.retain(|j| match &j.spec.depends_on {
-                Some(dep) => ids.contains(dep) || layout.is_done(dep),
-                None => true,
-            });
-            if run.jobs.len() < before {
-                eprintln!(
-                    "{}: {} job(s) of these kinds wait for a training that is not done; left pending",
-                    file.display(),
-                    before - run.jobs.len()
-                );
-            }
-            anyhow::ensure!(
-                !run.jobs.is_empty(),
-                "--only-kinds {}: {} has no jobs of these kinds ready to run",
-                only_kinds
-                    .iter()
-                    .map(|k| k.name())
-                    .collect::<Vec<_>>()
-                    .join(","),
-                file.display()
+    for file in &a.files {
+        let origin = file.display().to_string();
+        let exp = SweepFile::load(file)?.expand(&a.profile, &origin)?;
+        let (run, waiting) = select(&exp, &selection, &layout, &origin)?;
+        if waiting > 0 {
+            eprintln!(
+                "{origin}: {waiting} job(s) of these kinds wait for a training that is not done; left pending"
             );
         }
         sweeps.push(run);
         full.push(exp);
     }
-    if slurm.slurm {
+    if a.slurm.slurm {
         anyhow::ensure!(
-            shard.is_none(),
+            a.shard.is_none(),
             "--slurm and --shard are exclusive: the array's tasks pick their shards"
         );
         anyhow::ensure!(
-            files.len() == 1,
+            a.files.len() == 1,
             "--slurm takes one sweep file ({} given): one job array per sweep",
-            files.len()
+            a.files.len()
         );
         return submit_slurm(
             &sweeps[0],
-            &files[0],
-            &profile,
+            &a.files[0],
+            &a.profile,
             &layout,
-            &slurm,
-            checkpoint_every,
-            dry_run,
+            &a.slurm,
+            a.checkpoint_every,
+            a.dry_run,
         );
     }
-    let shard = shard.as_deref().map(parse_shard).transpose()?;
-    let jobs = match jobs {
+    let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+    let jobs = match a.jobs {
         Some(0) => anyhow::bail!("invalid --jobs 0: must be >= 1"),
         Some(n) => n,
         None => std::thread::available_parallelism()
@@ -112,147 +64,139 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
             .unwrap_or(1),
     };
     anyhow::ensure!(
-        progress_every.is_finite() && progress_every >= 0.0,
-        "invalid --progress-every {progress_every}: must be a number of seconds >= 0"
+        a.progress_every.is_finite() && a.progress_every >= 0.0,
+        "invalid --progress-every {}: must be a number of seconds >= 0",
+        a.progress_every
     );
-    if dry_run {
+    if a.dry_run {
         for exp in &sweeps {
             for line in describe(exp, &layout, shard) {
                 println!("{line}");
             }
-            let p = plan(&shard_jobs(&exp.jobs, shard), &layout, force);
+            let p = plan(&shard_jobs(&exp.jobs, shard), &layout, a.force);
             println!(
-                "jobs={} done={} pending={} failed={} stale={} profile={profile} sweep={}",
-                p.total, p.done, p.pending, p.failed, p.stale, exp.name
+                "jobs={} done={} pending={} failed={} stale={} profile={} sweep={}",
+                p.total, p.done, p.pending, p.failed, p.stale, a.profile, exp.name
             );
         }
         return Ok(());
     }
-    // Done jobs of another model epoch may no longer be what the code gives: refused before
-    // any work unless they are to be rerun.
-    let stale: Vec<String> = sweeps
-        .iter()
-        .flat_map(|e| shard_jobs(&e.jobs, shard))
-        .filter(|j| layout.is_stale(j))
-        .map(|j| format!("{} {}", j.id, j.label()))
-        .collect();
-    anyhow::ensure!(
-        stale.is_empty() || force || rerun_stale,
-        "{} done job(s) ran at another model epoch than this build's ({}) or at another epoch of \
-         their scheme, e.g. {}: rerun them with --rerun-stale (the physics or a scheme changed \
-         since; CHANGELOG.md says how)",
-        stale.len(),
-        uav_isac::MODEL_EPOCH,
-        stale[..stale.len().min(3)].join("; ")
-    );
-    // A training this machine cannot run is refused before any work.
-    for (exp, file) in sweeps.iter().zip(&files) {
-        for job in shard_jobs(&exp.jobs, shard) {
-            if let Some(learner) = job
-                .spec
-                .learner
-                .as_ref()
-                .filter(|_| force || !layout.is_done(&job.id))
-            {
-                learner.validate().with_context(|| {
-                    format!("{} at profile {profile}: {}", file.display(), job.label())
-                })?;
-            }
-        }
+    refuse_stale(
+        &stale_jobs(&sweeps, &layout, shard),
+        a.force || a.rerun_stale,
+    )?;
+    for (exp, file) in sweeps.iter().zip(&a.files) {
+        refuse_untrainable(exp, &layout, shard, a.force, &file.display().to_string())?;
     }
-    let checkpoint = checkpoint_options(checkpoint_every)?;
     let opts = ExecOptions {
         jobs,
-        force,
+        force: a.force,
         shard,
-        progress,
-        progress_every: std::time::Duration::from_secs_f64(progress_every),
-        checkpoint,
+        progress: a.progress,
+        progress_every: std::time::Duration::from_secs_f64(a.progress_every),
+        checkpoint: checkpoint_options(a.checkpoint_every)?,
     };
     let mut failures = Vec::new();
     for (i, exp) in sweeps.iter().enumerate() {
-        let p = plan(&shard_jobs(&exp.jobs, shard), &layout, force);
-        eprintln!(
-            "plan: sweep {} of {} ({}, profile {profile}): {} jobs, {} done, {} pending ({} trainings{}); {}",
-            i + 1,
-            sweeps.len(),
-            exp.name,
-            p.total,
-            p.done,
-            p.pending,
-            p.pending_trainings,
-            if p.failed > 0 {
-                format!(", {} failed before", p.failed)
-            } else {
-                String::new()
-            },
-            p.describe_cost(jobs),
-        );
-        if rerun_stale && !force {
-            let mut again = exp.clone();
-            again.jobs.retain(|j| layout.is_stale(j));
-            if !again.jobs.is_empty() {
-                let forced = ExecOptions {
-                    force: true,
-                    ..opts.clone()
-                };
-                let q = plan(&shard_jobs(&again.jobs, shard), &layout, true);
-                eprintln!("rerunning {} stale job(s) of {}", q.pending, exp.name);
-                let s = run_sweep(&again, &layout, &forced, &q)?;
-                anyhow::ensure!(
-                    s.ok() && s.interrupted.is_empty(),
-                    "sweep {}: rerunning its stale jobs failed or was interrupted",
-                    exp.name
-                );
-            }
-        }
-        let summary = run_sweep(exp, &layout, &opts, &p)?;
-        // A shard's tables would be partial: `collect` merges once every shard is done. So
-        // would a sweep a stop request interrupted: its tables stay as they were.
-        let not_done = if shard.is_none() && summary.interrupted.is_empty() {
-            let collected = collect_sweep(&full[i], &layout)?;
-            for line in collected.lines() {
-                println!("{line}");
-            }
-            collected.missing.to_string()
-        } else {
-            "n/a".to_string()
-        };
-        println!(
-            "sweep={} profile={profile} ran={} already_done={} failed={} claimed_elsewhere={} interrupted={} not_done={not_done}",
-            exp.name,
-            summary.ran.len(),
-            summary.already_done,
-            summary.failed.len(),
-            summary.claimed_elsewhere.len(),
-            summary.interrupted.len(),
-        );
-        if !summary.interrupted.is_empty() {
-            return Err(SweepInterrupted(format!(
-                "{} job(s) left by a stop request (trainings checkpointed); run the same command again to resume",
-                summary.interrupted.len()
-            ))
-            .into());
-        }
-        if !summary.ok() {
-            for (id, label, msg) in &summary.failed {
-                eprintln!("failed: {label} {id}: {msg}");
-            }
-            failures.push(format!(
-                "sweep {}: {} job(s) failed and {} were running elsewhere",
-                exp.name,
-                summary.failed.len(),
-                summary.claimed_elsewhere.len()
-            ));
+        let what = format!("sweep {} of {}", i + 1, sweeps.len());
+        if let Some(failure) = run_one(exp, &full[i], &what, &layout, &opts, &a)? {
+            failures.push(failure);
         }
     }
     anyhow::ensure!(
         failures.is_empty(),
         "{}; see {}/failed/",
         failures.join("; "),
-        results.display()
+        a.results.display()
     );
     Ok(())
+}
+
+/// Runs one selected sweep `exp` (its stale jobs first under `--rerun-stale`), merges the
+/// tables of `full` when every job had its turn, and prints the plan and the summary; the
+/// failures' line, if any failed.
+fn run_one(
+    exp: &Expanded,
+    full: &Expanded,
+    what: &str,
+    layout: &Layout,
+    opts: &ExecOptions,
+    a: &SweepArgs,
+) -> Result<Option<String>> {
+    let (shard, profile) = (opts.shard, &a.profile);
+    let p = plan(&shard_jobs(&exp.jobs, shard), layout, opts.force);
+    let failed_before = if p.failed > 0 {
+        format!(", {} failed before", p.failed)
+    } else {
+        String::new()
+    };
+    eprintln!(
+        "plan: {what} ({}, profile {profile}): {} jobs, {} done, {} pending ({} trainings{failed_before}); {}",
+        exp.name,
+        p.total,
+        p.done,
+        p.pending,
+        p.pending_trainings,
+        p.describe_cost(opts.jobs),
+    );
+    if a.rerun_stale && !opts.force {
+        let mut again = exp.clone();
+        again.jobs.retain(|j| layout.is_stale(j));
+        if !again.jobs.is_empty() {
+            let forced = ExecOptions {
+                force: true,
+                ..opts.clone()
+            };
+            let q = plan(&shard_jobs(&again.jobs, shard), layout, true);
+            eprintln!("rerunning {} stale job(s) of {}", q.pending, exp.name);
+            let s = run_sweep(&again, layout, &forced, &q)?;
+            anyhow::ensure!(
+                s.ok() && s.interrupted.is_empty(),
+                "sweep {}: rerunning its stale jobs failed or was interrupted",
+                exp.name
+            );
+        }
+    }
+    let summary = run_sweep(exp, layout, opts, &p)?;
+    // A shard's tables would be partial: `collect` merges once every shard is done. So would a
+    // sweep a stop request interrupted: its tables stay as they were.
+    let not_done = if shard.is_none() && summary.interrupted.is_empty() {
+        let collected = collect_sweep(full, layout)?;
+        for line in collected.lines() {
+            println!("{line}");
+        }
+        collected.missing.to_string()
+    } else {
+        "n/a".to_string()
+    };
+    println!(
+        "sweep={} profile={profile} ran={} already_done={} failed={} claimed_elsewhere={} interrupted={} not_done={not_done}",
+        exp.name,
+        summary.ran.len(),
+        summary.already_done,
+        summary.failed.len(),
+        summary.claimed_elsewhere.len(),
+        summary.interrupted.len(),
+    );
+    if !summary.interrupted.is_empty() {
+        return Err(SweepInterrupted(format!(
+            "{} job(s) left by a stop request (trainings checkpointed); run the same command again to resume",
+            summary.interrupted.len()
+        ))
+        .into());
+    }
+    if summary.ok() {
+        return Ok(None);
+    }
+    for (id, label, msg) in &summary.failed {
+        eprintln!("failed: {label} {id}: {msg}");
+    }
+    Ok(Some(format!(
+        "sweep {}: {} job(s) failed and {} were running elsewhere",
+        exp.name,
+        summary.failed.len(),
+        summary.claimed_elsewhere.len()
+    )))
 }
 
 /// `uav-isac collect`.

@@ -3,8 +3,9 @@
 //! [`expand`] the expansion, [`job`]); [`exec`] runs the ones not yet
 //! done on a rayon pool with claim files, atomic results and failure isolation; [`collect`]
 //! merges the per-job results into the tidy tables people read; [`slurm`] turns a sweep into
-//! an sbatch job array of shards for a cluster; [`plan`] prices a sweep before it runs and
-//! [`verify`] reruns committed jobs to check a record.
+//! an sbatch job array of shards for a cluster; [`plan`] prices a sweep before it runs,
+//! [`select`] picks and checks the jobs a command runs, and [`verify`] reruns committed jobs
+//! to check a record.
 
 mod claim;
 pub mod collect;
@@ -14,6 +15,7 @@ pub mod job;
 pub mod plan;
 pub mod profile;
 mod progress;
+pub mod select;
 pub mod slurm;
 pub mod spec;
 pub mod verify;

@@ -119,6 +119,58 @@ pub fn is_external(layout: &Layout, id: &str, declared: &[ExternalScheme]) -> bo
     .is_some_and(|scheme| declared.iter().any(|e| e.name == scheme))
 }
 
+/// The done jobs a `verify --sample` run draws from and the ones it draws.
+#[derive(Debug, Clone)]
+pub struct Drawn {
+    /// Done evaluations of declared external schemes (never rerun here).
+    pub external: usize,
+    /// Done jobs that uav-isac ran.
+    pub done: usize,
+    /// Of those, the ones whose recorded cost is within the budget.
+    pub eligible: usize,
+    /// The `sample` drawn among the eligible ones, sorted.
+    pub chosen: Vec<String>,
+}
+
+/// Draws `sample` of the done jobs of `layout` (external evaluations left out, and with
+/// `budget_s` those that cost more core-seconds than it) by `seed`. An error when nothing is
+/// left to draw: a check that reruns nothing confirms nothing.
+pub fn draw_done(
+    layout: &Layout,
+    sample: usize,
+    seed: u64,
+    budget_s: Option<f64>,
+) -> Result<Drawn> {
+    let declared = crate::schemes::external::declared(&layout.root)?;
+    let (external, done): (Vec<String>, Vec<String>) = done_job_ids(layout)?
+        .into_iter()
+        .partition(|id| is_external(layout, id, &declared));
+    let eligible: Vec<String> = done
+        .iter()
+        .filter(|id| budget_s.is_none_or(|b| layout.recorded_cost_s(id).is_some_and(|c| c <= b)))
+        .cloned()
+        .collect();
+    if eligible.is_empty() || sample == 0 {
+        let at = budget_s.map_or(String::new(), |b| format!(" at --budget-s {b}"));
+        return Err(Error::param(
+            "--sample",
+            sample,
+            format!(
+                "nothing to verify: {} of {} done job(s) of {} are eligible{at}",
+                eligible.len(),
+                done.len(),
+                layout.root.display()
+            ),
+        ));
+    }
+    Ok(Drawn {
+        external: external.len(),
+        done: done.len(),
+        eligible: eligible.len(),
+        chosen: draw(&eligible, sample, seed),
+    })
+}
+
 /// `None` when the tables at `a` and `b` hold the same data and metadata (but
 /// [`UNCOMPARED_META`]); else the first difference, in words.
 pub fn compare_tables(a: &Path, b: &Path) -> Result<Option<String>> {
