@@ -100,11 +100,7 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
     let words: Vec<&str> = spec.split_whitespace().collect();
     match words.as_slice() {
         ["aoi", sweep, param, rest @ ..] if rest.len() <= 1 => {
-            let t = crate::results::table::Table::sweep_eval(results, sweep)?;
-            let t = match rest.first() {
-                Some(filter) => t.filtered(filter)?,
-                None => t,
-            };
+            let t = eval_table(results, sweep, rest.first())?;
             crate::figures::data::aoi_markdown(&t, param)
         }
         ["aoi-by", sweep, param, by, filter] => {
@@ -141,11 +137,7 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
             crate::figures::data::keep_best_markdown(&t, &params)
         }
         ["best", sweep, params, rest @ ..] if rest.len() <= 1 => {
-            let t = crate::results::table::Table::sweep_eval(results, sweep)?;
-            let t = match rest.first() {
-                Some(filter) => t.filtered(filter)?,
-                None => t,
-            };
+            let t = eval_table(results, sweep, rest.first())?;
             let params: Vec<&str> = params.split(',').collect();
             crate::figures::data::best_markdown(&t, &params)
         }
@@ -159,11 +151,7 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
             crate::figures::data::holdout_markdown(&t, &params)
         }
         ["paired", sweep, param, a, b, rest @ ..] if rest.len() <= 1 => {
-            let t = crate::results::table::Table::sweep_eval(results, sweep)?;
-            let t = match rest.first() {
-                Some(filter) => t.filtered(filter)?,
-                None => t,
-            };
+            let t = eval_table(results, sweep, rest.first())?;
             crate::figures::data::paired_markdown(&t, param, a, b)
         }
         ["seeds", sweep, param, value] => {
@@ -173,34 +161,7 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
             let t = crate::results::table::Table::sweep_eval(results, sweep)?;
             crate::figures::data::seeds_markdown(&t, param, value)
         }
-        ["learn", budgets, files @ ..] if !files.is_empty() => {
-            let budgets_s: Vec<f64> = budgets
-                .split(',')
-                .map(|b| {
-                    b.trim()
-                        .parse::<f64>()
-                        .ok()
-                        .filter(|v| *v > 0.0 && v.is_finite())
-                })
-                .collect::<Option<_>>()
-                .ok_or_else(|| {
-                    spec_err(format!(
-                        "budgets `{budgets}`: comma-separated core-seconds > 0"
-                    ))
-                })?;
-            let mut points = Vec::new();
-            for f in files {
-                points.extend(read_points(&results.join(f))?);
-            }
-            let levels = point_labels(&points)
-                .iter()
-                .map(|label| {
-                    let bp = BenchPoint::parse(label)?;
-                    reference_levels(&bp.params, BASELINE_EPISODES)
-                })
-                .collect::<Result<Vec<_>>>()?;
-            Ok(budget_table(&points, &budgets_s, &levels))
-        }
+        ["learn", budgets, files @ ..] if !files.is_empty() => learn_table(budgets, files, results),
         _ => Err(spec_err(format!(
             "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM [NAME=VALUE,...]`, \
              `aoi-by SWEEP PARAM COL,... NAME=VALUE,...`, \
@@ -211,6 +172,50 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
              `learn BUDGETS FILE...`"
         ))),
     }
+}
+
+/// Sweep `sweep`'s evaluation table, with the rows of `filter` (`NAME=VALUE,...`) when given.
+fn eval_table(
+    results: &Path,
+    sweep: &str,
+    filter: Option<&&str>,
+) -> Result<crate::results::table::Table> {
+    let t = crate::results::table::Table::sweep_eval(results, sweep)?;
+    match filter {
+        Some(filter) => t.filtered(filter),
+        None => Ok(t),
+    }
+}
+
+/// The learning-budget table of the `bench learn` files `files` at the core-second `budgets`,
+/// beside KF-RAND's and KF-GREEDY's levels at each point.
+fn learn_table(budgets: &str, files: &[&str], results: &Path) -> Result<String> {
+    let budgets_s: Vec<f64> = budgets
+        .split(',')
+        .map(|b| {
+            b.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| *v > 0.0 && v.is_finite())
+        })
+        .collect::<Option<_>>()
+        .ok_or_else(|| {
+            spec_err(format!(
+                "budgets `{budgets}`: comma-separated core-seconds > 0"
+            ))
+        })?;
+    let mut points = Vec::new();
+    for f in files {
+        points.extend(read_points(&results.join(f))?);
+    }
+    let levels = point_labels(&points)
+        .iter()
+        .map(|label| {
+            let bp = BenchPoint::parse(label)?;
+            reference_levels(&bp.params, BASELINE_EPISODES)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(budget_table(&points, &budgets_s, &levels))
 }
 
 /// The observation's features as a Markdown table: name, entries, scaling, bounds.

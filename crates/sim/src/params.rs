@@ -430,6 +430,12 @@ impl SystemParams {
     /// Checks every range and every cross-field constraint; the error names the parameter and
     /// its valid range.
     pub fn validate(&self) -> Result<()> {
+        self.validate_ranges()?;
+        self.validate_positions()
+    }
+
+    /// Each parameter's own range.
+    fn validate_ranges(&self) -> Result<()> {
         fn positive(name: &str, v: f64) -> Result<()> {
             if v.is_finite() && v > 0.0 {
                 Ok(())
@@ -507,6 +513,11 @@ impl SystemParams {
                 "valid cases 0 (constant RCS, the paper) and 1 (Swerling I)",
             ));
         }
+        Ok(())
+    }
+
+    /// The target's path and fixed user positions inside the area, and one per user.
+    fn validate_positions(&self) -> Result<()> {
         let inside = |p: &[f64; 2]| {
             p.iter()
                 .all(|c| c.is_finite() && *c >= 0.0 && *c <= self.area_m)

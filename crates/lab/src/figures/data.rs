@@ -624,24 +624,25 @@ pub fn keep_best_markdown(t: &Table, params: &[&str]) -> Result<String> {
     Ok(out)
 }
 
-/// Each training's returned (keep-best's) and final policy on the held-out validation
-/// episodes, from a sweep's holdout table (`t`): per learned scheme and point (the columns
-/// `params`), the mean AoI of each policy, the paired difference final − returned (per
-/// episode, then per run) ± its 95 % interval — over runs when there are several, else over
-/// the run's episodes — and how many runs' final policy did better. Where baselines were
-/// judged on the same episodes (`policy` = `baseline`), each policy's paired difference to the
-/// best of them at that point (the lowest mean on these episodes, which favours the baseline).
-pub fn holdout_markdown(t: &Table, params: &[&str]) -> Result<String> {
+/// A held-out judgement's runs: run seed → episode → [returned, final] AoI.
+type HoldoutRuns = BTreeMap<u64, BTreeMap<u64, [f64; 2]>>;
+/// The baselines judged at a point: baseline → episode → AoI.
+type HoldoutRefs = BTreeMap<String, BTreeMap<u64, f64>>;
+
+/// A holdout table's trainings by (scheme, point) and its baselines by point.
+type HoldoutCells = (
+    BTreeMap<(String, Vec<String>), HoldoutRuns>,
+    BTreeMap<Vec<String>, HoldoutRefs>,
+);
+
+/// A holdout table's rows by (scheme, point) and its baselines' by point.
+fn holdout_cells(t: &Table, params: &[&str]) -> Result<HoldoutCells> {
     use crate::results::columns::holdout::{BASELINE, POLICY};
     let (schemes, seeds, policy) = (t.schemes()?, t.f64s("train_seed")?, t.strs(POLICY)?);
     let (episode, aoi) = (t.f64s("seed")?, t.f64s("mean_aoi")?);
     let points = point_labels(t, params)?;
-    // (scheme, point) → run seed → episode → [returned, final].
-    type Runs = BTreeMap<u64, BTreeMap<u64, [f64; 2]>>;
-    let mut cells: BTreeMap<(String, Vec<String>), Runs> = BTreeMap::new();
-    // point → baseline → episode → AoI.
-    type Refs = BTreeMap<String, BTreeMap<u64, f64>>;
-    let mut refs: BTreeMap<Vec<String>, Refs> = BTreeMap::new();
+    let mut cells: BTreeMap<(String, Vec<String>), HoldoutRuns> = BTreeMap::new();
+    let mut refs: BTreeMap<Vec<String>, HoldoutRefs> = BTreeMap::new();
     for i in 0..t.height() {
         let slot = match policy[i].as_str() {
             "returned" => 0,
@@ -664,6 +665,18 @@ pub fn holdout_markdown(t: &Table, params: &[&str]) -> Result<String> {
             .entry(episode[i].to_bits())
             .or_insert([f64::NAN; 2])[slot] = aoi[i];
     }
+    Ok((cells, refs))
+}
+
+/// Each training's returned (keep-best's) and final policy on the held-out validation
+/// episodes, from a sweep's holdout table (`t`): per learned scheme and point (the columns
+/// `params`), the mean AoI of each policy, the paired difference final − returned (per
+/// episode, then per run) ± its 95 % interval — over runs when there are several, else over
+/// the run's episodes — and how many runs' final policy did better. Where baselines were
+/// judged on the same episodes (`policy` = `baseline`), each policy's paired difference to the
+/// best of them at that point (the lowest mean on these episodes, which favours the baseline).
+pub fn holdout_markdown(t: &Table, params: &[&str]) -> Result<String> {
+    let (cells, refs) = holdout_cells(t, params)?;
     if cells.is_empty() {
         return Err(t.err("no held-out judgements of a training"));
     }

@@ -298,6 +298,73 @@ fn recorded_f32_level(recorded: &str) -> Result<Option<KernelLevelRestore>> {
     Ok(Some(KernelLevelRestore(previous)))
 }
 
+/// The f32 kernel level `job` reruns at: its training's recorded level (for a learned
+/// policy's evaluation, the level of the training it evaluates), set for the process until the
+/// returned guard drops; an error when a training's recorded level differs from this CPU's.
+fn kernel_level_for(job: &Job, layout: &Layout) -> Result<Option<KernelLevelRestore>> {
+    let committed = layout.result(&job.id);
+    let mut guard = None;
+    if job.spec.kind != JobKind::Train {
+        // A learned policy's evaluation runs its forward passes at the kernels its training
+        // recorded (the records' evaluations ran where their trainings did).
+        if let Some(dep) = &job.spec.depends_on {
+            let training = layout.result(dep);
+            if let Some(recorded) =
+                crate::results::parquet::read_parquet_metadata(&training, meta::TRAINED_ISA)?
+            {
+                guard = recorded_f32_level(&recorded)?;
+            }
+        }
+    }
+    if job.spec.kind == JobKind::Train {
+        let recorded = crate::results::migrate::trained_isa(
+            crate::results::parquet::read_parquet_metadata(&committed, meta::TRAINED_ISA)?,
+            job.spec.learner.as_ref().map(|l| l.precision()),
+        );
+        guard = recorded_f32_level(&recorded)?;
+        let here = super::job::trained_isa_here(&job.spec);
+        if recorded != here {
+            return Err(Error::param(
+                "trained_isa",
+                &recorded,
+                format!(
+                    "this training ran {recorded} kernels and this CPU runs {here} ones, whose \
+                     products differ in their last bits (docs/MODEL.md, \"Bit-identity\"): rerun it \
+                     on a {recorded} CPU"
+                ),
+            ));
+        }
+    }
+    Ok(guard)
+}
+
+/// Copies the files of training `dep` that a rerun of a job depending on it reads
+/// (`config.yaml` and its policies) from `layout` into `rerun`.
+fn copy_training_files(layout: &Layout, rerun: &Layout, dep: &str) -> Result<()> {
+    let (from, to) = (layout.run_dir(dep), rerun.run_dir(dep));
+    std::fs::create_dir_all(&to).map_err(|e| Error::io(&to, e))?;
+    for name in [
+        "config.yaml",
+        "policy.safetensors",
+        "final_policy.safetensors",
+    ] {
+        let src = from.join(name);
+        if name == "policy.safetensors" && !src.exists() {
+            let why = format!(
+                "the policy of training {dep}, which this job evaluates, is not in the record"
+            );
+            return Err(Error::io(
+                &src,
+                std::io::Error::new(std::io::ErrorKind::NotFound, why),
+            ));
+        }
+        if src.exists() {
+            std::fs::copy(&src, to.join(name)).map_err(|e| Error::io(&src, e))?;
+        }
+    }
+    Ok(())
+}
+
 /// Reruns done job `job` of `layout` in the empty directory `scratch`, where the policy of the
 /// training it depends on is copied first, and compares its result with the committed one
 /// (for a training also the policy, when the record has it), at the f32 kernel level the
@@ -326,64 +393,12 @@ pub fn verify_job(job: &Job, layout: &Layout, scratch: &Path) -> Result<Option<S
             ),
         ));
     }
-    // Set when this job reruns at another f32 kernel level: restores the process's level
-    // (the widest the CPU has) on every way out.
-    let mut _level_guard: Option<KernelLevelRestore> = None;
-    if job.spec.kind != JobKind::Train {
-        // A learned policy's evaluation runs its forward passes at the kernels its training
-        // recorded (the records' evaluations ran where their trainings did).
-        if let Some(dep) = &job.spec.depends_on {
-            let training = layout.result(dep);
-            if let Some(recorded) =
-                crate::results::parquet::read_parquet_metadata(&training, meta::TRAINED_ISA)?
-            {
-                _level_guard = recorded_f32_level(&recorded)?;
-            }
-        }
-    }
-    if job.spec.kind == JobKind::Train {
-        let recorded = crate::results::migrate::trained_isa(
-            crate::results::parquet::read_parquet_metadata(&committed, meta::TRAINED_ISA)?,
-            job.spec.learner.as_ref().map(|l| l.precision()),
-        );
-        _level_guard = recorded_f32_level(&recorded)?;
-        let here = super::job::trained_isa_here(&job.spec);
-        if recorded != here {
-            return Err(Error::param(
-                "trained_isa",
-                &recorded,
-                format!(
-                    "this training ran {recorded} kernels and this CPU runs {here} ones, whose \
-                     products differ in their last bits (docs/MODEL.md, \"Bit-identity\"): rerun it \
-                     on a {recorded} CPU"
-                ),
-            ));
-        }
-    }
+    // Restores the process's f32 kernel level (the widest the CPU has) on every way out.
+    let _level_guard = kernel_level_for(job, layout)?;
     let rerun = Layout::new(scratch);
     std::fs::create_dir_all(scratch.join("jobs")).map_err(|e| Error::io(scratch, e))?;
     if let Some(dep) = &job.spec.depends_on {
-        let (from, to) = (layout.run_dir(dep), rerun.run_dir(dep));
-        std::fs::create_dir_all(&to).map_err(|e| Error::io(&to, e))?;
-        for name in [
-            "config.yaml",
-            "policy.safetensors",
-            "final_policy.safetensors",
-        ] {
-            let src = from.join(name);
-            if name == "policy.safetensors" && !src.exists() {
-                return Err(Error::io(
-                    &src,
-                    std::io::Error::new(
-                        std::io::ErrorKind::NotFound,
-                        format!("the policy of training {dep}, which this job evaluates, is not in the record"),
-                    ),
-                ));
-            }
-            if src.exists() {
-                std::fs::copy(&src, to.join(name)).map_err(|e| Error::io(&src, e))?;
-            }
-        }
+        copy_training_files(layout, &rerun, dep)?;
     }
     run_job(job, &rerun, &mut |_, _| {}, &CheckpointOptions::default())?;
     if let Some(d) = compare_tables(&committed, &rerun.result(&job.id))? {
