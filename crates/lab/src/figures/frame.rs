@@ -111,27 +111,7 @@ impl FrameRenderer {
         let info = env.info();
         let uav = tuple(env.uav());
         if started {
-            // Beam lines first, under the markers: one to each served user, one to the target.
-            for (k, u) in env.users().iter().enumerate() {
-                if info.scheduled[k] {
-                    let line = PathElement::new(
-                        vec![uav, tuple(*u)],
-                        RGBColor(90, 90, 90).stroke_width(1),
-                    );
-                    chart.draw_series(std::iter::once(line)).map_err(pe)?;
-                }
-            }
-            let beam = vec![uav, tuple(info.beam_m)];
-            let style = RGBColor(200, 30, 30).stroke_width(2);
-            if info.sensed {
-                chart
-                    .draw_series(std::iter::once(PathElement::new(beam, style)))
-                    .map_err(pe)?;
-            } else {
-                chart
-                    .draw_series(std::iter::once(DashedPathElement::new(beam, 8, 6, style)))
-                    .map_err(pe)?;
-            }
+            draw_beams(&mut chart, env, uav)?;
         }
         let kf = env.kf();
         let estimate = kf.position();
@@ -256,6 +236,34 @@ fn sigma_ellipse(c: Xy, [a, b, d]: [f64; 3]) -> Vec<(f64, f64)> {
             )
         })
         .collect()
+}
+
+/// The slot's beams, under the markers: one line to each served user, one to the sensing
+/// beam's point (dashed when the radar did not sense).
+fn draw_beams<DB: DrawingBackend>(
+    chart: &mut crate::figures::draw::Chart<'_, DB>,
+    env: &IsacEnv,
+    uav: (f64, f64),
+) -> Result<()> {
+    let info = env.info();
+    for (k, u) in env.users().iter().enumerate() {
+        if info.scheduled[k] {
+            let line = PathElement::new(vec![uav, tuple(*u)], RGBColor(90, 90, 90).stroke_width(1));
+            chart.draw_series(std::iter::once(line)).map_err(pe)?;
+        }
+    }
+    let beam = vec![uav, tuple(info.beam_m)];
+    let style = RGBColor(200, 30, 30).stroke_width(2);
+    if info.sensed {
+        chart
+            .draw_series(std::iter::once(PathElement::new(beam, style)))
+            .map_err(pe)?;
+    } else {
+        chart
+            .draw_series(std::iter::once(DashedPathElement::new(beam, 8, 6, style)))
+            .map_err(pe)?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -111,9 +111,6 @@ pub fn shard_jobs(jobs: &[Job], shard: Option<(usize, usize)>) -> Vec<Job> {
 /// the caller has already printed). Training jobs run first; a job whose training failed is
 /// recorded as failed too. Errors here are about the
 /// results directory itself; job failures go into the summary and `failed/<id>.txt`.
-///
-/// Longer than a screen: the per-job closure (claim, dependency check, run on its own thread,
-/// record) shares the summary, reporter and stop flag with the scheduling loop around it.
 pub fn run_sweep(
     exp: &Expanded,
     layout: &Layout,
@@ -128,36 +125,81 @@ pub fn run_sweep(
         .iter()
         .filter(|j| opts.force || !layout.is_done(&j.id))
         .collect();
-    let summary = Mutex::new(Summary {
-        already_done: jobs.len() - todo.len(),
-        ..Summary::default()
-    });
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs.max(1))
         .build()
         .map_err(|e| Error::param("jobs", opts.jobs, e.to_string()))?;
-    let reporter = Reporter::new(opts.progress, plan.cost_s.clone(), opts.jobs.max(1));
-    let fail = |job: &Job, msg: String| {
-        record_failure(layout, job, &msg);
-        reporter.finished(job, "FAILED");
-        summary
+    let runner = Runner {
+        layout,
+        opts,
+        reporter: Reporter::new(opts.progress, plan.cost_s.clone(), opts.jobs.max(1)),
+        summary: Mutex::new(Summary {
+            already_done: jobs.len() - todo.len(),
+            ..Summary::default()
+        }),
+    };
+    let beat_done = AtomicBool::new(false);
+    std::thread::scope(|s| {
+        s.spawn(|| heartbeat(&beat_done));
+        s.spawn(|| runner.reporter.plain_lines(opts.progress_every, &beat_done));
+        for phase in [JobKind::Train, JobKind::Eval] {
+            let batch: Vec<&Job> = todo
+                .iter()
+                .copied()
+                .filter(|j| (j.spec.kind == JobKind::Train) == (phase == JobKind::Train))
+                .collect();
+            pool.install(|| batch.par_iter().with_max_len(1).for_each(|j| runner.run(j)));
+        }
+        beat_done.store(true, Ordering::Relaxed);
+    });
+    runner.reporter.overall.finish_and_clear();
+    for b in &runner.reporter.workers {
+        b.finish_and_clear();
+    }
+    let mut s = runner.summary.into_inner().unwrap();
+    s.ran.sort();
+    s.failed.sort();
+    s.interrupted.sort();
+    Ok(s)
+}
+
+/// What every job of one run shares: where results go, the options, the progress reporter and
+/// the summary the jobs add to.
+struct Runner<'a> {
+    layout: &'a Layout,
+    opts: &'a ExecOptions,
+    reporter: Reporter,
+    summary: Mutex<Summary>,
+}
+
+impl Runner<'_> {
+    /// Records `job` as failed with `msg`.
+    fn fail(&self, job: &Job, msg: String) {
+        record_failure(self.layout, job, &msg);
+        self.reporter.finished(job, "FAILED");
+        self.summary
             .lock()
             .unwrap()
             .failed
             .push((job.id.clone(), job.label(), msg));
-    };
-    let stop = &opts.checkpoint.stop;
-    let run_one = |job: &Job| {
-        if stop.load(Ordering::Relaxed) {
-            summary.lock().unwrap().interrupted.push(job.id.clone());
+    }
+
+    /// Claims, runs and records one job (on the calling worker; the job itself runs isolated).
+    fn run(&self, job: &Job) {
+        let (layout, opts, reporter) = (self.layout, self.opts, &self.reporter);
+        if opts.checkpoint.stop.load(Ordering::Relaxed) {
+            self.summary
+                .lock()
+                .unwrap()
+                .interrupted
+                .push(job.id.clone());
             return;
         }
         if let Some(dep) = &job.spec.depends_on {
             if !layout.is_done(dep) {
-                fail(
-                    job,
-                    format!("its training job {dep} is not done (failed, or running elsewhere)"),
-                );
+                let why =
+                    format!("its training job {dep} is not done (failed, or running elsewhere)");
+                self.fail(job, why);
                 return;
             }
         }
@@ -165,20 +207,17 @@ pub fn run_sweep(
             Ok(Some(c)) => c,
             Ok(None) if layout.is_done(&job.id) && !opts.force => {
                 reporter.finished(job, "done elsewhere:");
-                summary.lock().unwrap().already_done += 1;
+                self.summary.lock().unwrap().already_done += 1;
                 return;
             }
             Ok(None) => {
                 reporter.finished(job, "claimed elsewhere:");
-                summary
-                    .lock()
-                    .unwrap()
-                    .claimed_elsewhere
-                    .push(job.id.clone());
+                let mut summary = self.summary.lock().unwrap();
+                summary.claimed_elsewhere.push(job.id.clone());
                 return;
             }
             Err(e) => {
-                fail(job, e.to_string());
+                self.fail(job, e.to_string());
                 return;
             }
         };
@@ -186,54 +225,27 @@ pub fn run_sweep(
         if job.spec.kind == JobKind::Train
             && crate::runs::checkpoint_path(&layout.run_dir(&job.id)).exists()
         {
-            reporter.line(format!(
-                "resuming {} {} from its checkpoint",
-                job.label(),
-                job.id
-            ));
+            let resuming = format!("resuming {} {} from its checkpoint", job.label(), job.id);
+            reporter.line(resuming);
         }
-        let outcome = match run_isolated(job, layout, &reporter, opts) {
+        match run_isolated(job, layout, reporter, opts) {
             Outcome::Interrupted(e) => {
                 reporter.line(format!("interrupted {} {}: {e}", job.label(), job.id));
-                summary.lock().unwrap().interrupted.push(job.id.clone());
-                return;
+                self.summary
+                    .lock()
+                    .unwrap()
+                    .interrupted
+                    .push(job.id.clone());
             }
-            Outcome::Done => Ok(()),
-            Outcome::Failed(msg) => Err(msg),
-        };
-        match outcome {
-            Ok(()) => {
+            Outcome::Done => {
                 let _ = std::fs::remove_file(layout.failed(&job.id));
                 reporter.finished(job, "done");
-                summary.lock().unwrap().ran.push(job.id.clone());
+                self.summary.lock().unwrap().ran.push(job.id.clone());
             }
-            Err(msg) => fail(job, msg),
+            Outcome::Failed(msg) => self.fail(job, msg),
         }
         drop(claim);
-    };
-    let beat_done = AtomicBool::new(false);
-    std::thread::scope(|s| {
-        s.spawn(|| heartbeat(&beat_done));
-        s.spawn(|| reporter.plain_lines(opts.progress_every, &beat_done));
-        for phase in [JobKind::Train, JobKind::Eval] {
-            let batch: Vec<&Job> = todo
-                .iter()
-                .copied()
-                .filter(|j| (j.spec.kind == JobKind::Train) == (phase == JobKind::Train))
-                .collect();
-            pool.install(|| batch.par_iter().with_max_len(1).for_each(|j| run_one(j)));
-        }
-        beat_done.store(true, Ordering::Relaxed);
-    });
-    reporter.overall.finish_and_clear();
-    for b in &reporter.workers {
-        b.finish_and_clear();
     }
-    let mut s = summary.into_inner().unwrap();
-    s.ran.sort();
-    s.failed.sort();
-    s.interrupted.sort();
-    Ok(s)
 }
 
 /// How one job's run ended.

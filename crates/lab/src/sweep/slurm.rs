@@ -186,6 +186,38 @@ fn array_ranges(tasks: &[usize]) -> String {
     parts.join(",")
 }
 
+/// The shards of `n` that still have jobs to do, and how many jobs they hold.
+fn pending_shards(exp: &Expanded, layout: &Layout, n: usize) -> (Vec<usize>, usize) {
+    let mut tasks = Vec::new();
+    let mut pending_jobs = 0;
+    for i in 0..n {
+        let left = shard_jobs(&exp.jobs, Some((i, n)))
+            .iter()
+            .filter(|j| !layout.is_done(&j.id))
+            .count();
+        if left > 0 {
+            tasks.push(i);
+            pending_jobs += left;
+        }
+    }
+    (tasks, pending_jobs)
+}
+
+/// The site's `#SBATCH` lines: partition, account and the extra ones, one per line.
+fn site_lines(opts: &SlurmOptions) -> String {
+    let mut lines = String::new();
+    for line in opts
+        .partition
+        .iter()
+        .map(|p| format!("--partition={p}"))
+        .chain(opts.account.iter().map(|a| format!("--account={a}")))
+        .chain(opts.extra.iter().cloned())
+    {
+        lines.push_str(&format!("#SBATCH {line}\n"));
+    }
+    lines
+}
+
 /// The scripts and task list for `exp` at `profile` (nothing is written).
 pub fn plan(
     exp: &Expanded,
@@ -201,18 +233,7 @@ pub fn plan(
     let n = opts
         .shards
         .unwrap_or_else(|| group_keys(&exp.jobs).len().clamp(1, 1000));
-    let mut tasks = Vec::new();
-    let mut pending_jobs = 0;
-    for i in 0..n {
-        let left = shard_jobs(&exp.jobs, Some((i, n)))
-            .iter()
-            .filter(|j| !layout.is_done(&j.id))
-            .count();
-        if left > 0 {
-            tasks.push(i);
-            pending_jobs += left;
-        }
-    }
+    let (tasks, pending_jobs) = pending_shards(exp, layout, n);
     let array = array_ranges(&tasks);
     for (what, p) in [("results", &results), ("workdir", &opts.workdir)] {
         if p.display().to_string().chars().any(char::is_whitespace) {
@@ -227,16 +248,7 @@ pub fn plan(
         .max_parallel
         .map(|p| format!("%{p}"))
         .unwrap_or_default();
-    let mut site_lines = String::new();
-    for line in opts
-        .partition
-        .iter()
-        .map(|p| format!("--partition={p}"))
-        .chain(opts.account.iter().map(|a| format!("--account={a}")))
-        .chain(opts.extra.iter().cloned())
-    {
-        site_lines.push_str(&format!("#SBATCH {line}\n"));
-    }
+    let site_lines = site_lines(opts);
     let logs = dir.join("logs");
     let bin = sh_quote(&opts.binary);
     let (file_q, results_q) = (sh_quote(&sweep_file), sh_quote(&results));

@@ -390,39 +390,7 @@ impl SetNet {
             }
         }
         if or > 0 {
-            let ro = s.groups * or;
-            c.d_row_out.clear();
-            c.d_row_out.resize(batch * k * ro, 0.0);
-            for b in 0..batch {
-                for q in 0..s.groups {
-                    let base = b * ow + q * (og + k * or);
-                    for r in (0..k).filter(|&r| c.present[b * k + r]) {
-                        let dst = (b * k + r) * ro + q * or;
-                        let src = base + og + r * or;
-                        c.d_row_out[dst..dst + or].copy_from_slice(&grad_output[src..src + or]);
-                    }
-                }
-            }
-            let hr = e + cd;
-            c.d_row_head_in.resize(batch * k * hr, 0.0);
-            self.layers(Part::RowHead).backward(
-                &mut c.row_head,
-                &c.d_row_out,
-                grad_params.as_deref_mut(),
-                Some(&mut c.d_row_head_in),
-            );
-            for b in 0..batch {
-                for r in 0..k {
-                    let d = &c.d_row_head_in[(b * k + r) * hr..(b * k + r + 1) * hr];
-                    for j in 0..e {
-                        c.d_embed[(b * k + r) * e + j] += d[j];
-                    }
-                    let ctx = &mut c.d_head_out[b * head_w + s.groups * og..(b + 1) * head_w];
-                    for (dc, v) in ctx.iter_mut().zip(&d[e..]) {
-                        *dc += v;
-                    }
-                }
-            }
+            self.backward_row_head(c, grad_output, grad_params.as_deref_mut());
         }
         let h = g + x + 2 * e;
         c.d_head_in.resize(batch * h, 0.0);
@@ -473,6 +441,56 @@ impl SetNet {
                     out[g + r * f..g + (r + 1) * f].copy_from_slice(&d[..f]);
                     let at = g + k * f + x + r * xr;
                     out[at..at + xr].copy_from_slice(&d[f..]);
+                }
+            }
+        }
+    }
+
+    /// The per-row head's part of [`SetNet::backward`]: its output gradients (present rows
+    /// only) back through it, into the embeddings' and the pooled context's gradients.
+    #[allow(clippy::needless_range_loop)]
+    fn backward_row_head(
+        &self,
+        c: &mut SetNetCache,
+        grad_output: &[f32],
+        grad_params: Option<&mut [f32]>,
+    ) {
+        let s = self.shape;
+        let (e, cd) = (self.embed_dim(), self.context_dim());
+        let (batch, k) = (c.batch, c.rows);
+        let (og, or) = (s.global_out, s.row_out);
+        let ow = self.output_dim(k);
+        let head_w = s.groups * og + cd;
+        let ro = s.groups * or;
+        c.d_row_out.clear();
+        c.d_row_out.resize(batch * k * ro, 0.0);
+        for b in 0..batch {
+            for q in 0..s.groups {
+                let base = b * ow + q * (og + k * or);
+                for r in (0..k).filter(|&r| c.present[b * k + r]) {
+                    let dst = (b * k + r) * ro + q * or;
+                    let src = base + og + r * or;
+                    c.d_row_out[dst..dst + or].copy_from_slice(&grad_output[src..src + or]);
+                }
+            }
+        }
+        let hr = e + cd;
+        c.d_row_head_in.resize(batch * k * hr, 0.0);
+        self.layers(Part::RowHead).backward(
+            &mut c.row_head,
+            &c.d_row_out,
+            grad_params,
+            Some(&mut c.d_row_head_in),
+        );
+        for b in 0..batch {
+            for r in 0..k {
+                let d = &c.d_row_head_in[(b * k + r) * hr..(b * k + r + 1) * hr];
+                for j in 0..e {
+                    c.d_embed[(b * k + r) * e + j] += d[j];
+                }
+                let ctx = &mut c.d_head_out[b * head_w + s.groups * og..(b + 1) * head_w];
+                for (dc, v) in ctx.iter_mut().zip(&d[e..]) {
+                    *dc += v;
                 }
             }
         }

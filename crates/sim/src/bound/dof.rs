@@ -399,6 +399,63 @@ pub struct Search {
     pub budget: usize,
 }
 
+/// How far the UAV reaches from `start` by each slot.
+#[derive(Clone, Copy)]
+struct Reach {
+    start: Xy,
+    step_m: f64,
+}
+
+impl Reach {
+    /// The first slot (1-based) whose reach meets a point or square at `dist` from the start.
+    fn slot_of(&self, dist: f64) -> usize {
+        ((dist / (self.step_m * (1.0 + 1e-9))).ceil() as usize).max(1)
+    }
+
+    /// The distance from the start to the square of centre `c` and half side `half`.
+    fn square_dist(&self, c: Xy, half: f64) -> f64 {
+        let dx = ((c[0] - self.start[0]).abs() - half).max(0.0);
+        let dy = ((c[1] - self.start[1]).abs() - half).max(0.0);
+        dx.hypot(dy)
+    }
+}
+
+/// A base cell: its centre, half side, the centre's warm start and its certificate.
+type BaseCell = (Xy, f64, Vec<f64>, PointDof);
+
+/// Pass 1 of [`geometric_capacities`]: every base cell's centre, warm-started along the rows;
+/// what the relaxation attains there (lower) gives, per slot, a level that no cell needs to be
+/// proven below (non-decreasing in the slot).
+fn base_cells_pass(
+    solver: &mut DofSolver,
+    area_m: f64,
+    base_cells: usize,
+    reach: Reach,
+    n_slots: usize,
+) -> (Vec<BaseCell>, Vec<usize>) {
+    let (side, start) = (area_m / base_cells as f64, reach.start);
+    let mut cells = Vec::with_capacity(base_cells * base_cells);
+    let mut attained = vec![0usize; n_slots + 1];
+    for i in 0..base_cells {
+        for j in 0..base_cells {
+            let jj = if i % 2 == 0 { j } else { base_cells - 1 - j };
+            let c = [(i as f64 + 0.5) * side, (jj as f64 + 0.5) * side];
+            let iters = if cells.is_empty() { 200 } else { 12 };
+            let p = solver.point(c, iters);
+            let centre_slot = reach.slot_of((c[0] - start[0]).hypot(c[1] - start[1]));
+            if centre_slot <= n_slots {
+                let low = solver.model.capacity(p.lower);
+                attained[centre_slot] = attained[centre_slot].max(low);
+            }
+            cells.push((c, side / 2.0, solver.lambda().to_vec(), p));
+        }
+    }
+    for n in 1..=n_slots {
+        attained[n] = attained[n].max(attained[n - 1]);
+    }
+    (cells, attained)
+}
+
 /// The geometric capacity of every slot: for n = 1..N, an upper bound on how many users can
 /// decode together at any UAV position within n·`step_m` of `start` and inside [0, area]².
 /// Branch and bound over square cells (docs/MODEL.md): a cell's proven bound is kept when it
@@ -426,37 +483,9 @@ pub fn geometric_capacities(
     if solver.model.capacity(at_start.lower) >= k {
         return vec![k; n_slots];
     }
-    let side = area_m / base_cells as f64;
-    let slot_of = |dist: f64| -> usize {
-        // The first slot (1-based) whose reach meets a square at `dist` from the start.
-        ((dist / (step_m * (1.0 + 1e-9))).ceil() as usize).max(1)
-    };
-    let square_dist = |c: Xy, half: f64| -> f64 {
-        let dx = ((c[0] - start[0]).abs() - half).max(0.0);
-        let dy = ((c[1] - start[1]).abs() - half).max(0.0);
-        dx.hypot(dy)
-    };
-    // Pass 1: every base cell's centre, warm-started along the rows; what the relaxation
-    // attains there (lower) gives, per slot, a level that no cell needs to be proven below.
-    let mut cells = Vec::with_capacity(base_cells * base_cells);
-    let mut attained = vec![0usize; n_slots + 1];
-    for i in 0..base_cells {
-        for j in 0..base_cells {
-            let jj = if i % 2 == 0 { j } else { base_cells - 1 - j };
-            let c = [(i as f64 + 0.5) * side, (jj as f64 + 0.5) * side];
-            let iters = if cells.is_empty() { 200 } else { 12 };
-            let p = solver.point(c, iters);
-            let centre_slot = slot_of((c[0] - start[0]).hypot(c[1] - start[1]));
-            if centre_slot <= n_slots {
-                let low = solver.model.capacity(p.lower);
-                attained[centre_slot] = attained[centre_slot].max(low);
-            }
-            cells.push((c, side / 2.0, solver.lambda().to_vec(), p));
-        }
-    }
-    for n in 1..=n_slots {
-        attained[n] = attained[n].max(attained[n - 1]);
-    }
+    let reach = Reach { start, step_m };
+    let (slot_of, square_dist) = (|d| reach.slot_of(d), |c, h| reach.square_dist(c, h));
+    let (cells, mut attained) = base_cells_pass(&mut solver, area_m, base_cells, reach, n_slots);
     // Pass 2: every cell's proven capacity; then, within `budget` evaluations, the cell of
     // highest capacity that could still be proven lower is split in four, and so on. A cell
     // is kept as it is when its capacity is at most what is already certain by its slot:

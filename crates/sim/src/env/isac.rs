@@ -339,6 +339,46 @@ impl IsacEnv {
         ]
     }
 
+    /// Slot `i`'s radar toward the true target (Eqs. received power, SNRp, meas_z and the SNR
+    /// gate), the filter updated when it senses; the true target and the measurement.
+    fn sense(&mut self, i: usize) -> (Xy, Xy) {
+        let (p, dv, info) = (&self.params, &self.derived, &mut self.info);
+        let target = self.scenario.target[i];
+        let (psi, theta, dist) = aod_angles(self.uav, p.altitude_m, target);
+        steering_vector(psi, theta, p.mx, p.my, &mut self.a_target);
+        info.g_af = array_factor_gain(&self.a_target, &self.v_target);
+        // Swerling I: the slot's RCS is exponential with mean σ_T (planners keep σ_T).
+        let rcs_m2 = if p.rcs_swerling == 1 {
+            p.rcs_m2 * self.rcs_rng.sample::<f64, _>(rand_distr::Exp1)
+        } else {
+            p.rcs_m2
+        };
+        info.p_r_w = received_power_w(
+            info.rho_target * dv.p_max_w,
+            dv.g_elem,
+            info.g_af,
+            dv.wavelength_m,
+            rcs_m2,
+            dist,
+        );
+        info.snr_p = snr_p(info.p_r_w, p.n_pulses, dv.radar_noise_w);
+
+        // Eq. (meas_z) and the SNR gate. Both normals are drawn every slot so the noise of
+        // slot i is the same whatever the policy did.
+        let r = measurement_variance_m2(dv.sigma0_m, info.snr_p, p.snr_eps);
+        let (e0, e1): (f64, f64) = (
+            self.meas_rng.sample(StandardNormal),
+            self.meas_rng.sample(StandardNormal),
+        );
+        let z = [target[0] + r.sqrt() * e0, target[1] + r.sqrt() * e1];
+        info.sensed = info.snr_p >= dv.snr_th;
+        if info.sensed {
+            self.kf.update(z, r);
+        }
+
+        (target, z)
+    }
+
     /// Runs one slot under `d` (see the module doc for the order). Returns r[n] = −Δ̄[n].
     pub fn step_decision(&mut self, d: &Decision) -> Result<StepOutcome> {
         let p = &self.params;
@@ -395,41 +435,9 @@ impl IsacEnv {
         self.links
             .faded_sinr(dv, &mut self.fading_rng, &mut info.sinr);
 
-        // Radar toward the true target.
-        let target = self.scenario.target[i];
-        let (psi, theta, dist) = aod_angles(self.uav, p.altitude_m, target);
-        steering_vector(psi, theta, p.mx, p.my, &mut self.a_target);
-        info.g_af = array_factor_gain(&self.a_target, &self.v_target);
-        // Swerling I: the slot's RCS is exponential with mean σ_T (planners keep σ_T).
-        let rcs_m2 = if p.rcs_swerling == 1 {
-            p.rcs_m2 * self.rcs_rng.sample::<f64, _>(rand_distr::Exp1)
-        } else {
-            p.rcs_m2
-        };
-        info.p_r_w = received_power_w(
-            info.rho_target * dv.p_max_w,
-            dv.g_elem,
-            info.g_af,
-            dv.wavelength_m,
-            rcs_m2,
-            dist,
-        );
-        info.snr_p = snr_p(info.p_r_w, p.n_pulses, dv.radar_noise_w);
-
-        // Eq. (meas_z) and the SNR gate. Both normals are drawn every slot so the noise of
-        // slot i is the same whatever the policy did.
-        let r = measurement_variance_m2(dv.sigma0_m, info.snr_p, p.snr_eps);
-        let (e0, e1): (f64, f64) = (
-            self.meas_rng.sample(StandardNormal),
-            self.meas_rng.sample(StandardNormal),
-        );
-        let z = [target[0] + r.sqrt() * e0, target[1] + r.sqrt() * e1];
-        info.sensed = info.snr_p >= dv.snr_th;
-        if info.sensed {
-            self.kf.update(z, r);
-        }
-
-        let gamma_th = dv.gamma_th;
+        let (target, z) = self.sense(i);
+        let info = &mut self.info;
+        let gamma_th = self.derived.gamma_th;
         let sinr_now = &info.sinr;
         info.mean_aoi = self
             .aoi
@@ -444,7 +452,7 @@ impl IsacEnv {
         self.slot += 1;
         Ok(StepOutcome {
             reward: -info.mean_aoi,
-            terminated: self.slot == p.n_slots,
+            terminated: self.slot == self.params.n_slots,
             truncated: false,
         })
     }

@@ -123,32 +123,41 @@ pub(crate) fn draw_series_ticked<DB: DrawingBackend>(
                 ErrorBar::new_vertical(p.0, p.1 - p.2, p.1, p.1 + p.2, st.color.stroke_width(4), 24)
             }))
             .map_err(pe)?;
-        let (fill, r) = (st.color.filled(), 14);
-        match st.marker {
-            Marker::Circle => chart.draw_series(line.iter().map(|&p| Circle::new(p, r, fill))),
-            Marker::Square => chart.draw_series(
-                line.iter()
-                    .map(|&p| EmptyElement::at(p) + Rectangle::new([(-r, -r), (r, r)], fill)),
-            ),
-            Marker::Triangle => {
-                chart.draw_series(line.iter().map(|&p| TriangleMarker::new(p, r + 4, fill)))
-            }
-            Marker::TriangleDown => chart.draw_series(line.iter().map(|&p| {
-                EmptyElement::at(p)
-                    + Polygon::new(vec![(0, r + 4), (r + 4, -r), (-r - 4, -r)], fill)
-            })),
-            Marker::Diamond => chart.draw_series(line.iter().map(|&p| {
-                EmptyElement::at(p)
-                    + Polygon::new(vec![(0, -r - 4), (r + 4, 0), (0, r + 4), (-r - 4, 0)], fill)
-            })),
-            Marker::Cross => chart.draw_series(
-                line.iter()
-                    .map(|&p| Cross::new(p, r + 2, st.color.stroke_width(5))),
-            ),
-        }
-        .map_err(pe)?;
+        draw_markers(&mut chart, &line, &st)?;
     }
     draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 0.8)?;
+    Ok(())
+}
+
+/// Each point of `line` marked in `st`'s marker.
+fn draw_markers<DB: DrawingBackend>(
+    chart: &mut crate::figures::draw::Chart<'_, DB>,
+    line: &[(f64, f64)],
+    st: &crate::figures::style::SchemeStyle,
+) -> Result<()> {
+    let (fill, r) = (st.color.filled(), 14);
+    match st.marker {
+        Marker::Circle => chart.draw_series(line.iter().map(|&p| Circle::new(p, r, fill))),
+        Marker::Square => chart.draw_series(
+            line.iter()
+                .map(|&p| EmptyElement::at(p) + Rectangle::new([(-r, -r), (r, r)], fill)),
+        ),
+        Marker::Triangle => {
+            chart.draw_series(line.iter().map(|&p| TriangleMarker::new(p, r + 4, fill)))
+        }
+        Marker::TriangleDown => chart.draw_series(line.iter().map(|&p| {
+            EmptyElement::at(p) + Polygon::new(vec![(0, r + 4), (r + 4, -r), (-r - 4, -r)], fill)
+        })),
+        Marker::Diamond => chart.draw_series(line.iter().map(|&p| {
+            EmptyElement::at(p)
+                + Polygon::new(vec![(0, -r - 4), (r + 4, 0), (0, r + 4), (-r - 4, 0)], fill)
+        })),
+        Marker::Cross => chart.draw_series(
+            line.iter()
+                .map(|&p| Cross::new(p, r + 2, st.color.stroke_width(5))),
+        ),
+    }
+    .map_err(pe)?;
     Ok(())
 }
 
