@@ -14,6 +14,7 @@ mod cli;
 mod docs;
 mod env;
 mod isa;
+mod layout;
 mod record;
 mod resume;
 mod rsac;
