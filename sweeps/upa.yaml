@@ -4,4 +4,4 @@ description: Average AoI versus the UPA size Mx = My; σ_req = 1 m, Γ_th = 10 d
 paired:
   - mx: [2, 3, 4, 5, 6]
     my: [2, 3, 4, 5, 6]
-schemes: [sac, a2c, sags, kf-rand, kf-follow, kf-greedy, kf-lookahead, kf-robust, rsac, bound]
+schemes: [sac, a2c, sags, kf-rand, kf-follow, kf-greedy, kf-lookahead, kf-robust, kf-search, rsac, bound]

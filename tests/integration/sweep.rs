@@ -127,13 +127,13 @@ fn identical_jobs_across_sweeps_share_ids() {
         ids("upa.yaml"),
         ids("users.yaml"),
     );
-    // The default point (Γ_th 10 dB, σ_req 1 m, 4×4, K 6) is in all four: 13 jobs (3 trainings,
-    // 10 evaluations: 9 schemes and the bound) common to every pair.
+    // The default point (Γ_th 10 dB, σ_req 1 m, 4×4, K 6) is in all four: 14 jobs (3 trainings,
+    // 11 evaluations: 10 schemes and the bound) common to every pair.
     let common = g
         .iter()
         .filter(|id| s.contains(id) && u.contains(id) && k.contains(id))
         .count();
-    assert_eq!(common, 13);
+    assert_eq!(common, 14);
 }
 
 /// The users sweep with Algorithm 1 (sweeps/users_algorithm1.yaml) selects exactly what
