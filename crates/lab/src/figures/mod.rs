@@ -121,8 +121,22 @@ fn profile_note(results: &Path, sweep: &str) -> Option<String> {
         .filter(|p| p.exists())
         .find_map(|p| crate::sweep::collect::table_profile(&p))
         .filter(|p| p != "quick")
-        .map(|p| format!("profile: {p}"))
+        .map(|p| {
+            // A profile that trains for a handful of episodes (smoke) shows untrained learners.
+            let most = crate::sweep::profile::builtin_profiles()
+                .get(&p)
+                .and_then(|prof| prof.episodes.values().copied().max());
+            match most {
+                Some(n) if n < UNTRAINED_EPISODES => {
+                    format!("profile: {p} (learners trained {n} episodes or fewer: untrained)")
+                }
+                _ => format!("profile: {p}"),
+            }
+        })
 }
+
+/// Below this many training episodes a learner's curve is marked as untrained.
+const UNTRAINED_EPISODES: usize = 100;
 
 /// Renders every figure (or the one named `only`) whose tables are in `results` into `out`;
 /// a figure that cannot be drawn is reported in [`Rendered::skipped`] and the others go on.

@@ -13,7 +13,7 @@ use super::draw::*;
 use super::style::{register_font, series_color, shown_style, SIZE_PX};
 use super::FigureDef;
 use crate::error::{Error, Result};
-use crate::results::columns::{curve, job, snapshot as snap, trace};
+use crate::results::columns::{curve, eval, job, snapshot as snap, trace};
 use crate::results::table::Table;
 use crate::results::SweepTable;
 use crate::schemes::{self, Scheme, Shown};
@@ -142,12 +142,23 @@ fn aoi_vs(
     register_font();
     let t = Table::sweep_eval(results, fig.sweep)?;
     let series = scheme_series(&t.shown()?, &aoi_by_scheme(&t, param)?);
+    let note = interval_note(&t, "95 % CI")?;
     both!(out, fig.name, |root| draw_series_vs(
         root,
         &series,
         x_desc,
-        "Average AoI (slots)"
+        "Average AoI (slots)",
+        Some(&note)
     ))
+}
+
+/// What a figure's error bars are (`what`: `95 % CI`, `paired 95 % CI`) and over how many
+/// evaluation episodes per point (the table's distinct episode seeds).
+fn interval_note(t: &Table, what: &str) -> Result<String> {
+    let mut seeds: Vec<u64> = t.f64s(eval::SEED)?.iter().map(|s| s.to_bits()).collect();
+    seeds.sort_unstable();
+    seeds.dedup();
+    Ok(format!("bars: {what}, {} episodes per point", seeds.len()))
 }
 
 /// One line per scheme of `data`, in legend order, each in its look (the bound as a floor).
@@ -212,11 +223,13 @@ pub fn aoi_vs_any_k(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<P
             floor: false,
         });
     }
+    let note = interval_note(&t, "95 % CI")?;
     both!(out, fig.name, |root| draw_series_vs(
         root,
         &series,
         "Number of users K",
-        "Average AoI (slots)"
+        "Average AoI (slots)",
+        Some(&note)
     ))
 }
 
@@ -271,6 +284,7 @@ pub fn aoi_vs_mismatch(fig: &FigureDef, results: &Path, out: &Path) -> Result<Ve
 pub fn aoi_gap_vs_users(fig: &FigureDef, results: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     register_font();
     let users = Table::sweep_eval(results, fig.sweep)?;
+    let note = interval_note(&users, "paired 95 % CI")?;
     let mut data = gaps_by_scheme(&users, "k_users")?;
     let ks: Vec<f64> = data.values().flatten().map(|p| p.0).collect();
     let best = best_known(&users, "k_users")?;
@@ -324,6 +338,7 @@ pub fn aoi_gap_vs_users(fig: &FigureDef, results: &Path, out: &Path) -> Result<V
                 "AoI − lower bound (slots)",
                 "AoI − bound, schemes near it (slots)",
             ],
+            Some(&note),
         )
     })
 }

@@ -16,14 +16,16 @@ pub(crate) struct Series {
     pub floor: bool,
 }
 
-/// Lines of mean AoI with 95 % error bars against categorical x values, in the given order.
+/// Lines of mean AoI with 95 % error bars against categorical x values, in the given order;
+/// `note` (what the bars are) is the legend's last row.
 pub(crate) fn draw_series_vs<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     series: &[Series],
     x_desc: &str,
     y_desc: &str,
+    note: Option<&str>,
 ) -> Result<()> {
-    draw_series_ticked(root, series, x_desc, y_desc, None)
+    draw_series_ticked(root, series, x_desc, y_desc, None, note)
 }
 
 /// [`draw_series_vs`] with the i-th category's tick labelled `ticks[i]` (its x value when
@@ -34,6 +36,7 @@ pub(crate) fn draw_series_ticked<DB: DrawingBackend>(
     x_desc: &str,
     y_desc: &str,
     ticks: Option<&[String]>,
+    note: Option<&str>,
 ) -> Result<()> {
     let xs: Vec<f64> = {
         let mut v: Vec<f64> = series.iter().flat_map(|s| &s.points).map(|p| p.0).collect();
@@ -51,6 +54,7 @@ pub(crate) fn draw_series_ticked<DB: DrawingBackend>(
     let (x0, x1) = (-0.4, xs.len() as f64 - 0.6);
     let (_, y1) = range(indexed.iter().flatten().map(|p| p.1 + p.2), 0.08);
     let y_top = (y1 * 1.5).max(if y1 < 1.0 { 0.0 } else { 1.5 });
+    let y_top = y_top.max(legend_headroom(root, series, &indexed, (x0, x1), note));
     // Small ranges (gaps of a fraction of a slot) need a decimal on the axis.
     let decimals = if y_top < 3.0 { 1 } else { 0 };
     let mut chart = ChartBuilder::on(root)
@@ -125,8 +129,52 @@ pub(crate) fn draw_series_ticked<DB: DrawingBackend>(
             .map_err(pe)?;
         draw_markers(&mut chart, &line, &st)?;
     }
+    if let Some(note) = note {
+        chart
+            .draw_series(std::iter::empty::<EmptyElement<(f64, f64), DB>>())
+            .map_err(pe)?
+            .label(note)
+            .legend(|(x, y)| EmptyElement::at((x, y)));
+    }
     draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 0.8)?;
     Ok(())
+}
+
+/// The top of the y axis at which the legend (upper left, one row per series and the note)
+/// covers no data: every point (with its error bar) under the legend's width, and the
+/// segments leaving them, stay below its bottom edge. Estimated from the legend's font size
+/// and the labels' lengths; at most 4 × the data's top.
+fn legend_headroom<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    series: &[Series],
+    indexed: &[Vec<(f64, f64, f64)>],
+    (x0, x1): (f64, f64),
+    note: Option<&str>,
+) -> f64 {
+    // The plot area (the chart's margins and label areas off) and the legend at font 0.8.
+    let (w, h) = root.dim_in_pixel();
+    let (plot_w, plot_h) = ((w as f64 - 270.0).max(1.0), (h as f64 - 250.0).max(1.0));
+    let row_px = 0.8 * crate::figures::style::FONT_PX * 1.26;
+    let labels = series.iter().map(|s| s.label.as_str()).chain(note);
+    let (rows, chars) = labels.fold((0usize, 0usize), |(r, c), l| {
+        (r + 1, c.max(l.chars().count()))
+    });
+    let legend_h = rows as f64 * row_px + 45.0;
+    let legend_w = chars as f64 * 0.45 * 0.8 * crate::figures::style::FONT_PX + 200.0;
+    let covered_x = x0 + legend_w / plot_w * (x1 - x0) + 1.0;
+    let free = (1.0 - legend_h / plot_h).max(0.25);
+    let top = indexed
+        .iter()
+        .flatten()
+        .filter(|p| p.0 <= covered_x)
+        .map(|p| p.1 + p.2)
+        .fold(0.0, f64::max);
+    let all_top = indexed
+        .iter()
+        .flatten()
+        .map(|p| p.1 + p.2)
+        .fold(0.0, f64::max);
+    (top * 1.04 / free).min(4.0 * all_top)
 }
 
 /// Each point of `line` marked in `st`'s marker.
@@ -161,16 +209,18 @@ fn draw_markers<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Two [`draw_series_vs`] charts side by side (left and right halves of `root`).
+/// Two [`draw_series_vs`] charts side by side (left and right halves of `root`), `note` in the
+/// left one's legend.
 pub(crate) fn draw_panels_vs<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     series: [&[Series]; 2],
     x_desc: &str,
     y_desc: [&str; 2],
+    note: Option<&str>,
 ) -> Result<()> {
     let (left, right) = root.split_horizontally(root.dim_in_pixel().0 / 2);
-    draw_series_vs(&left, series[0], x_desc, y_desc[0])?;
-    draw_series_vs(&right, series[1], x_desc, y_desc[1])
+    draw_series_vs(&left, series[0], x_desc, y_desc[0], note)?;
+    draw_series_vs(&right, series[1], x_desc, y_desc[1], None)
 }
 
 /// One panel of [`draw_grid_vs`]: its lines, its category ticks and its x axis title.
@@ -187,7 +237,8 @@ pub(crate) fn draw_grid_vs<DB: DrawingBackend>(
     let areas = root.split_evenly((panels.len(), cols));
     for (r, row) in panels.iter().enumerate() {
         for (c, (series, ticks, x_desc)) in row.iter().enumerate() {
-            draw_series_ticked(&areas[r * cols + c], series, x_desc, y_desc, Some(ticks))?;
+            let area = &areas[r * cols + c];
+            draw_series_ticked(area, series, x_desc, y_desc, Some(ticks), None)?;
         }
     }
     Ok(())
