@@ -14,7 +14,7 @@ SWEEPS := gamma_th sigma_req upa users trajectories snapshot seeds kf_rand_readi
 QUICK_SWEEPS := mismatch mismatch_nominal
 # The quick record's other sweeps, kept out of `make figures` for time: replications and
 # held-out judgements (`make reproduce` reruns them too).
-RECORD_SWEEPS := seeds_hard moonshot rsac_holdout rsac_lookahead seeds_holdout mild_accel
+RECORD_SWEEPS := seeds_hard moonshot rsac_holdout rsac_lookahead seeds_holdout mild_accel search_budget
 ALL_SWEEPS = $(SWEEPS) $(if $(filter quick,$(PROFILE)),$(QUICK_SWEEPS))
 
 .PHONY: build test test-build lint test-unit test-slurm test-python test-verify test-sb3 figures sweeps bench bench-pytorch seeds-hard users-algorithm1 paper-record docs verify reproduce
