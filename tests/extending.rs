@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use uav_isac::agents::algo::TensorSpec;
 use uav_isac::agents::checkpoint::{Checkpoint, Persist};
 use uav_isac::agents::driver::{drive, Checkpointing, Feed, Hooks, Learner, Trained};
-use uav_isac::agents::policy::{LearnedPolicy, RunConfig};
+use uav_isac::agents::policy::{LearnedPolicy, PolicyShape};
 use uav_isac::agents::validation::Validation;
 use uav_isac::agents::{Algo, AlgoConfig, Algorithm, Hyperparams};
 use uav_isac::env::pendulum::Pendulum;
@@ -165,7 +165,7 @@ fn every_learner_is_registered_everywhere() {
         uav_isac::runs::train_to_dir(&run, &dir, &mut |_| {}, &Default::default()).unwrap();
         // Loading checks every tensor against the registry's manifest.
         let (policy, _) = LearnedPolicy::load(&dir).unwrap();
-        assert_eq!(policy.algo, algo);
+        assert_eq!(policy.learner, algo.learner());
     }
 }
 
@@ -337,11 +337,11 @@ impl Algorithm for RandomSearchAlgorithm {
     }
     fn load_policy(
         _: &RandomSearchConfig,
-        run: &RunConfig,
+        shape: &PolicyShape,
         tensors: &uav_isac::nn::store::Tensors,
         path: &Path,
     ) -> RlResult<LearnedPolicy> {
-        LearnedPolicy::load_mlp(run, tensors, path)
+        LearnedPolicy::load_mlp(shape, tensors, path)
     }
 }
 
@@ -391,7 +391,7 @@ fn a_registered_learner_trains_saves_and_loads_like_a_built_in_one() {
     assert!(text.starts_with("algo: randsearch\n"), "{text}");
     assert!(text.contains("randsearch:\n  step_size: 0.2"), "{text}");
     let (policy, loaded) = LearnedPolicy::load(&dir).unwrap();
-    assert_eq!(policy.algo, RANDOM_SEARCH);
+    assert_eq!(policy.learner, RANDOM_SEARCH.learner());
     assert_eq!(loaded, run);
     let _ = std::fs::remove_dir_all(&dir);
 }

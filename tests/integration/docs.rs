@@ -92,3 +92,37 @@ fn readme_is_short() {
         .count();
     assert!(n <= 200, "README.md has {n} lines (at most 200)");
 }
+
+/// The report reads from its top: its first section is the verdicts, a table of contents
+/// follows, and no section (down to `###`) is longer than 300 lines.
+#[test]
+fn reproduction_opens_with_its_verdicts_and_has_short_sections() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("docs/REPRODUCTION.md")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let heads: Vec<(usize, &str)> = lines
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| l.starts_with("## ") || l.starts_with("### "))
+        .map(|(i, l)| (i, *l))
+        .collect();
+    assert_eq!(
+        heads.first().map(|h| h.1),
+        Some("## Verdicts"),
+        "the first section"
+    );
+    assert_eq!(
+        heads.get(1).map(|h| h.1),
+        Some("## Contents"),
+        "the second section"
+    );
+    let ends = heads.iter().skip(1).map(|h| h.0).chain([lines.len()]);
+    for ((start, head), end) in heads.iter().zip(ends) {
+        assert!(
+            end - start <= 300,
+            "docs/REPRODUCTION.md: `{head}` (line {}) has {} lines (at most 300)",
+            start + 1,
+            end - start
+        );
+    }
+}

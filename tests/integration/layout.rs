@@ -8,11 +8,8 @@ use std::path::{Path, PathBuf};
 
 /// Module loops that are known and left: each is named here with its reason, so a new one
 /// fails and an old one that is broken fails too (remove it from the list then).
-const KNOWN_LOOPS: &[(&str, &[&str], &str)] = &[(
-    "crates/rl/src",
-    &["agents::algo", "agents::driver", "agents::policy"],
-    "the learner interface returns the policy type, which names its learner",
-)];
+/// None is left today.
+const KNOWN_LOOPS: &[(&str, &[&str], &str)] = &[];
 
 fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
     for e in std::fs::read_dir(dir).unwrap() {

@@ -174,11 +174,11 @@ impl Actor {
             )),
             (Some(algo), Some(dir)) => {
                 let (policy, cfg) = LearnedPolicy::load_file(dir, which)?;
-                if policy.algo != algo {
+                if cfg.algo() != algo {
                     return Err(Error::param(
                         "policy",
                         dir.display(),
-                        format!("holds a {} policy, not {scheme}", policy.algo.name()),
+                        format!("holds a {} policy, not {scheme}", cfg.algo().name()),
                     ));
                 }
                 Ok(Actor::Learned {

@@ -14,8 +14,9 @@ use polars::prelude::*;
 
 use crate::error::{Error, Result};
 use uav_isac_rl::agents::driver::Checkpointing;
-use uav_isac_rl::agents::policy::{PolicyFile, RunConfig};
+use uav_isac_rl::agents::policy::PolicyFile;
 use uav_isac_rl::agents::run::{train, TrainOutcome};
+use uav_isac_rl::agents::run_config::RunConfig;
 use uav_isac_rl::agents::train::EpisodeRecord;
 
 /// How a run directory's training checkpoints itself. Execution settings only: the result is

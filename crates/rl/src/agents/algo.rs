@@ -13,7 +13,7 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 use super::driver::{Hooks, Trained};
-use super::policy::{LearnedPolicy, RunConfig};
+use super::policy::{LearnedPolicy, Learner, PolicyShape};
 use super::validation::Validation;
 use crate::error::{Error, Result};
 use crate::nn::store::Tensors;
@@ -144,10 +144,10 @@ pub trait Algorithm: Send + Sync + 'static {
     /// Every tensor `policy.safetensors` holds for `cfg` at these dimensions (loading checks a
     /// file against it).
     fn policy_tensors(cfg: &Self::Config, obs_dim: usize, act_dim: usize) -> Vec<TensorSpec>;
-    /// The policy of checked tensors (`run` is the run's `config.yaml`).
+    /// The policy of checked tensors (`shape`: what the run's `config.yaml` says they hold).
     fn load_policy(
         cfg: &Self::Config,
-        run: &RunConfig,
+        shape: &PolicyShape,
         tensors: &Tensors,
         path: &Path,
     ) -> Result<LearnedPolicy>;
@@ -182,7 +182,12 @@ impl Algo {
 
     /// The deterministic action component of an actor output: SAC's tanh(μ), A2C's clip(μ).
     pub fn deterministic(self, mu: f32) -> f32 {
-        self.0.deterministic(mu)
+        (self.0.learner().deterministic)(mu)
+    }
+
+    /// The learner as its trained policies know it.
+    pub fn learner(self) -> Learner {
+        self.0.learner()
     }
 
     /// The algorithm's default configuration.
@@ -197,16 +202,6 @@ impl Algo {
             .get(self.name())
             .copied()
             .or_else(|| self.0.derived_episodes(named))
-    }
-
-    /// The policy of a run's checked tensors.
-    pub(crate) fn load_policy(
-        self,
-        run: &RunConfig,
-        tensors: &Tensors,
-        path: &Path,
-    ) -> Result<LearnedPolicy> {
-        self.0.load_policy(run, tensors, path)
     }
 }
 
@@ -261,6 +256,16 @@ impl AlgoConfig {
     /// The learner this configuration is of.
     pub fn algo(&self) -> Algo {
         self.algo
+    }
+
+    /// The policy of a run's checked tensors, trained with this configuration.
+    pub(crate) fn load_policy(
+        &self,
+        shape: &PolicyShape,
+        tensors: &Tensors,
+        path: &Path,
+    ) -> Result<LearnedPolicy> {
+        self.algo.0.load_policy(self, shape, tensors, path)
     }
 
     /// The hyperparameters, when they are of type `C`.
@@ -471,7 +476,7 @@ impl Env for BoxedEnv {
 trait Erased: Send + Sync {
     fn name(&self) -> &'static str;
     fn runs_at_any_k(&self) -> bool;
-    fn deterministic(&self, mu: f32) -> f32;
+    fn learner(&self) -> Learner;
     fn actor_outputs(&self, act_dim: usize) -> usize;
     fn derived_episodes(&self, named: &BTreeMap<String, usize>) -> Option<usize>;
     fn default_config(&self) -> AlgoConfig;
@@ -510,8 +515,13 @@ trait Erased: Send + Sync {
     ) -> Result<Trained<TrainedAgent>>;
     fn policy(&self, a: &TrainedAgent) -> LearnedPolicy;
     fn save(&self, a: &TrainedAgent, path: &Path) -> Result<()>;
-    fn load_policy(&self, run: &RunConfig, tensors: &Tensors, path: &Path)
-        -> Result<LearnedPolicy>;
+    fn load_policy(
+        &self,
+        c: &AlgoConfig,
+        shape: &PolicyShape,
+        tensors: &Tensors,
+        path: &Path,
+    ) -> Result<LearnedPolicy>;
 }
 
 /// The configuration of `c` as `A`'s type (the handle and the box always agree).
@@ -551,8 +561,11 @@ impl<A: Algorithm> Erased for A {
     fn runs_at_any_k(&self) -> bool {
         A::RUNS_AT_ANY_K
     }
-    fn deterministic(&self, mu: f32) -> f32 {
-        A::deterministic(mu)
+    fn learner(&self) -> Learner {
+        Learner {
+            name: self.name(),
+            deterministic: A::deterministic,
+        }
     }
     fn actor_outputs(&self, act_dim: usize) -> usize {
         A::actor_outputs(act_dim)
@@ -650,11 +663,12 @@ impl<A: Algorithm> Erased for A {
     }
     fn load_policy(
         &self,
-        run: &RunConfig,
+        c: &AlgoConfig,
+        shape: &PolicyShape,
         tensors: &Tensors,
         path: &Path,
     ) -> Result<LearnedPolicy> {
-        A::load_policy(typed::<A>(&run.learner), run, tensors, path)
+        A::load_policy(typed::<A>(c), shape, tensors, path)
     }
 }
 
@@ -677,4 +691,10 @@ pub fn mlp_tensors(prefix: &str, sizes: &[usize]) -> Vec<TensorSpec> {
 /// Layer sizes of an MLP from `input` through `hidden` to `output`.
 pub fn mlp_sizes(input: usize, hidden: &[usize], output: usize) -> Vec<usize> {
     [vec![input], hidden.to_vec(), vec![output]].concat()
+}
+
+impl From<Algo> for Learner {
+    fn from(algo: Algo) -> Learner {
+        algo.learner()
+    }
 }

@@ -17,6 +17,7 @@ pub mod registry;
 pub mod replay;
 pub mod rsac;
 pub mod run;
+pub mod run_config;
 pub mod sac;
 pub mod squashed_gaussian;
 pub mod train;

@@ -1,13 +1,11 @@
-//! Trained policies on disk (`policy.safetensors` + `config.yaml`) and the inference path: a
-//! deterministic actor that needs no autograd graph and acts on the ISAC environment as a
-//! [`Policy`].
+//! Trained policies and the inference path: a deterministic actor that needs no autograd graph
+//! and acts on the ISAC environment as a [`Policy`]. It knows its learner only as a
+//! [`Learner`] (a name and how a mean becomes an action), so the learner interface that returns
+//! policies is not imported back (loading a run directory is `run_config`'s).
 
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
-
 use super::checkpoint::Persist;
-use super::{Algo, AlgoConfig};
 use crate::error::{Error, Result};
 use crate::nn::norm::FrozenNorm;
 use crate::nn::store::{self, F32Tensor, Tensors};
@@ -16,222 +14,6 @@ use uav_isac_sim::baselines::kf_greedy::PlannerMargins;
 use uav_isac_sim::baselines::Policy;
 use uav_isac_sim::env::residual::{self, Corrector, ResidualBase};
 use uav_isac_sim::env::{Decision, Env, IsacEnv};
-use uav_isac_sim::params::SystemParams;
-
-/// Everything needed to rebuild a trained agent and its environment (`config.yaml`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "RunConfigFile", into = "RunConfigFile")]
-pub struct RunConfig {
-    /// The run's seed.
-    pub seed: u64,
-    /// Training episodes.
-    pub episodes: usize,
-    /// Length of an observation.
-    pub obs_dim: usize,
-    /// Length of an action.
-    pub act_dim: usize,
-    /// The system parameters of the environment.
-    pub params: SystemParams,
-    /// The learner and its hyperparameters.
-    pub learner: AlgoConfig,
-    /// Crate version that trained it.
-    pub version: String,
-}
-
-/// `config.yaml` as written: the algorithm's name, then its hyperparameters under its own key
-/// (the form every run directory and job fingerprint has).
-#[derive(Serialize, Deserialize)]
-struct RunConfigFile {
-    algo: Algo,
-    seed: u64,
-    episodes: usize,
-    obs_dim: usize,
-    act_dim: usize,
-    /// The system parameters (read as a mapping: a file written before 0.2.0 also holds the
-    /// schemes' settings that were parameters then, `MOVED_TO_SCHEMES`).
-    params: uav_isac_sim::yaml::Mapping,
-    /// The algorithm's section, under its name (and, in a file, any other key: refused).
-    #[serde(flatten)]
-    sections: uav_isac_sim::yaml::Mapping,
-    version: String,
-}
-
-impl TryFrom<RunConfigFile> for RunConfig {
-    type Error = String;
-    fn try_from(f: RunConfigFile) -> std::result::Result<Self, String> {
-        let mut sections = f.sections;
-        let (params, moved) = split_moved_settings(f.params)?;
-        // A missing section means the algorithm's defaults (as training reads it); another
-        // algorithm's section is a contradiction, not something to ignore.
-        let mut learner = match sections.remove(f.algo.name()) {
-            Some(v) => AlgoConfig::from_section(f.algo, v)?,
-            None => f.algo.default_config(),
-        };
-        // A setting a learner reads (R-SAC's planner margins) kept in the parameters by an
-        // older file goes to its section; one it does not read was at its default for it.
-        for (name, v) in moved {
-            if let Ok(c) = learner.with_field(&name, v) {
-                learner = c;
-            }
-        }
-        if let Some(key) = sections.keys().next() {
-            let key = uav_isac_sim::yaml::to_inline(key);
-            return Err(if key.parse::<Algo>().is_ok() {
-                format!(
-                    "algo is {} but the file has another algorithm's section ({key})",
-                    f.algo.name()
-                )
-            } else {
-                format!(
-                    "unknown field `{key}`; valid fields: algo, seed, episodes, obs_dim, act_dim, params, {}, version",
-                    f.algo.name()
-                )
-            });
-        }
-        Ok(RunConfig {
-            seed: f.seed,
-            episodes: f.episodes,
-            obs_dim: f.obs_dim,
-            act_dim: f.act_dim,
-            params,
-            learner,
-            version: f.version,
-        })
-    }
-}
-
-impl From<RunConfig> for RunConfigFile {
-    fn from(c: RunConfig) -> Self {
-        let mut sections = uav_isac_sim::yaml::Mapping::new();
-        sections.insert(c.learner.algo().name().into(), c.learner.to_section());
-        RunConfigFile {
-            algo: c.learner.algo(),
-            seed: c.seed,
-            episodes: c.episodes,
-            obs_dim: c.obs_dim,
-            act_dim: c.act_dim,
-            params: match uav_isac_sim::yaml::to_value_without(&c.params, |_, _| false) {
-                uav_isac_sim::yaml::Value::Mapping(m) => m,
-                _ => unreachable!("parameters serialise to a mapping"),
-            },
-            sections,
-            version: c.version,
-        }
-    }
-}
-
-/// The parameters of a `config.yaml` and, apart, the schemes' settings an older file kept
-/// among them (`uav_isac_sim::params::MOVED_TO_SCHEMES`).
-fn split_moved_settings(
-    mut params: uav_isac_sim::yaml::Mapping,
-) -> std::result::Result<(SystemParams, Vec<(String, uav_isac_sim::yaml::Value)>), String> {
-    let mut moved = Vec::new();
-    for name in uav_isac_sim::params::MOVED_TO_SCHEMES {
-        if let Some(v) = params.remove(name) {
-            moved.push((name.to_string(), v));
-        }
-    }
-    let params = uav_isac_sim::yaml::from_value(uav_isac_sim::yaml::Value::Mapping(params))
-        .map_err(|e| format!("params: {e}"))?;
-    Ok((params, moved))
-}
-
-impl RunConfig {
-    /// The learner of the run.
-    pub fn algo(&self) -> Algo {
-        self.learner.algo()
-    }
-
-    /// Layer sizes of the actor (an MLP actor's).
-    pub fn actor_sizes(&self) -> Vec<usize> {
-        let out = self.learner.actor_outputs(self.act_dim);
-        [
-            vec![self.obs_dim],
-            self.learner.hidden().to_vec(),
-            vec![out],
-        ]
-        .concat()
-    }
-
-    /// Reads and checks `DIR/config.yaml`.
-    pub fn load(dir: &Path) -> Result<Self> {
-        let path = dir.join("config.yaml");
-        if !path.is_file() {
-            return Err(Error::param(
-                "policy",
-                dir.display(),
-                "not a run directory (no config.yaml; `uav-isac train --out DIR` writes one)",
-            ));
-        }
-        let cfg: RunConfig = uav_isac_sim::yaml::parse_file(&path)?;
-        cfg.check().map_err(|e| Error::yaml(path.display(), e))?;
-        Ok(cfg)
-    }
-
-    /// Checks that the parameters are valid and give the recorded dimensions, and that the
-    /// hyperparameters are valid: a hand-edited `config.yaml` (another K, say) is refused
-    /// before any weight is read.
-    pub fn check(&self) -> Result<()> {
-        let (obs_dim, act_dim) = self.learner.dims(&self.params)?;
-        for (name, recorded, actual) in [
-            ("obs_dim", self.obs_dim, obs_dim),
-            ("act_dim", self.act_dim, act_dim),
-        ] {
-            if recorded != actual {
-                return Err(Error::param(
-                    name,
-                    recorded,
-                    format!(
-                        "the parameters (k_users = {}) give {name} = {actual}; the file was \
-                         edited or belongs to another run",
-                        self.params.k_users
-                    ),
-                ));
-            }
-        }
-        // The values only: a policy is evaluated in f32 on any CPU, whatever it trained at.
-        self.learner.validate_values()
-    }
-}
-
-/// Checks the tensors of `path` against what `cfg` says the file `which` holds: every
-/// expected name present with its shape, nothing else.
-fn check_tensors(cfg: &RunConfig, tensors: &Tensors, path: &Path, which: PolicyFile) -> Result<()> {
-    let mut expected = cfg.learner.policy_tensors(cfg.obs_dim, cfg.act_dim);
-    expected.retain(|(name, _, _)| which.holds(name));
-    for (name, shape, required) in &expected {
-        match tensors.get(name) {
-            None if *required => {
-                return Err(Error::tensor(path, format!("missing tensor `{name}`")))
-            }
-            Some(t) if t.shape != *shape => {
-                return Err(Error::tensor(
-                    path,
-                    format!(
-                        "tensor `{name}` has shape {:?}, but config.yaml gives {shape:?}",
-                        t.shape
-                    ),
-                ))
-            }
-            _ => {}
-        }
-    }
-    let mut unknown: Vec<&String> = tensors
-        .keys()
-        .filter(|k| !expected.iter().any(|(n, _, _)| n == *k))
-        .collect();
-    unknown.sort();
-    if let Some(name) = unknown.first() {
-        return Err(Error::tensor(
-            path,
-            format!(
-                "unexpected tensor `{name}` for a {} run of config.yaml",
-                cfg.algo().name()
-            ),
-        ));
-    }
-    Ok(())
-}
 
 /// Fails, naming the file, when a loaded actor has a parameter that is not finite.
 pub fn check_finite_params(params: &[f32], path: &Path) -> Result<()> {
@@ -244,28 +26,58 @@ pub fn check_finite_params(params: &[f32], path: &Path) -> Result<()> {
     Ok(())
 }
 
+/// The learner that trained an actor, as the actor's policy needs it.
+#[derive(Debug, Clone, Copy)]
+pub struct Learner {
+    /// The learner's registered name (`sac`, `a2c`, `rsac`, …).
+    pub name: &'static str,
+    /// The deterministic action component of an actor output: SAC's tanh(μ), A2C's clip(μ).
+    pub deterministic: fn(f32) -> f32,
+}
+
+impl PartialEq for Learner {
+    /// Registered names are unique, so the name identifies the learner.
+    fn eq(&self, other: &Learner) -> bool {
+        self.name == other.name
+    }
+}
+
+/// What a run's `config.yaml` says a policy file holds: the learner and the actor's shape
+/// (learners load their actors by it; `RunConfig::policy_shape` gives it).
+#[derive(Debug, Clone)]
+pub struct PolicyShape {
+    /// The learner that trained the actor.
+    pub learner: Learner,
+    /// Layer sizes of an MLP actor (input, hidden layers, output).
+    pub actor_sizes: Vec<usize>,
+    /// Length of an observation.
+    pub obs_dim: usize,
+    /// Length of an action.
+    pub act_dim: usize,
+}
+
 /// A network that can act as a trained policy: SAC's MLP actor, R-SAC's set actor.
 pub trait ActorNet: Net + Persist {
-    /// The deterministic policy of this actor as learner `algo` trained it (`act_dim`: the
+    /// The deterministic policy of this actor as `learner` trained it (`act_dim`: the
     /// action's length).
-    fn learned_policy(&self, algo: Algo, act_dim: usize) -> LearnedPolicy;
+    fn learned_policy(&self, learner: Learner, act_dim: usize) -> LearnedPolicy;
 }
 
 impl ActorNet for Mlp {
-    fn learned_policy(&self, algo: Algo, act_dim: usize) -> LearnedPolicy {
-        LearnedPolicy::new(algo, self.clone(), act_dim)
+    fn learned_policy(&self, learner: Learner, act_dim: usize) -> LearnedPolicy {
+        LearnedPolicy::new(learner, self.clone(), act_dim)
     }
 }
 
 impl ActorNet for crate::nn::CandleNet<crate::nn::CandleMlp> {
-    fn learned_policy(&self, algo: Algo, act_dim: usize) -> LearnedPolicy {
-        LearnedPolicy::new(algo, self.to_mlp(), act_dim)
+    fn learned_policy(&self, learner: Learner, act_dim: usize) -> LearnedPolicy {
+        LearnedPolicy::new(learner, self.to_mlp(), act_dim)
     }
 }
 
 impl ActorNet for SetNet {
-    fn learned_policy(&self, algo: Algo, _act_dim: usize) -> LearnedPolicy {
-        LearnedPolicy::residual(algo, self.clone())
+    fn learned_policy(&self, learner: Learner, _act_dim: usize) -> LearnedPolicy {
+        LearnedPolicy::residual(learner, self.clone())
     }
 }
 
@@ -283,7 +95,7 @@ pub enum Network {
 #[derive(Debug, Clone)]
 pub struct LearnedPolicy {
     /// The learner that trained the actor (it says how a mean becomes an action).
-    pub algo: Algo,
+    pub learner: Learner,
     /// The actor's network.
     pub actor: Network,
     /// Observation mean and standard deviation when the agent normalised its inputs.
@@ -320,25 +132,29 @@ impl PolicyFile {
 
     /// Whether this file holds the tensor `name` of the run's manifest: all of them, or the
     /// actor's and the observation statistics.
-    fn holds(self, name: &str) -> bool {
+    pub(crate) fn holds(self, name: &str) -> bool {
         self == PolicyFile::Returned || name.starts_with("actor.") || name.starts_with("obs_norm.")
     }
 }
 
 impl LearnedPolicy {
-    /// Loads `DIR/config.yaml` and `DIR/policy.safetensors`.
-    pub fn load(dir: &Path) -> Result<(Self, RunConfig)> {
-        Self::load_file(dir, PolicyFile::Returned)
-    }
-
-    /// Loads `DIR/config.yaml` and the policy file `which`.
-    pub fn load_file(dir: &Path, which: PolicyFile) -> Result<(Self, RunConfig)> {
-        let cfg = RunConfig::load(dir)?;
-        let path = dir.join(which.file_name());
-        let tensors = store::load(&path)?;
-        check_tensors(&cfg, &tensors, &path, which)?;
-        let policy = cfg.algo().load_policy(&cfg, &tensors, &path)?;
-        Ok((policy, cfg))
+    /// The policy of an MLP actor on the paper's observation, with the observation statistics
+    /// when the file has them (SAC's and A2C's files).
+    pub fn load_mlp(shape: &PolicyShape, tensors: &Tensors, path: &Path) -> Result<Self> {
+        let actor = store::mlp_from_tensors("actor", &shape.actor_sizes, tensors, path)?;
+        check_finite_params(&actor.params, path)?;
+        let mut policy = LearnedPolicy::new(shape.learner, actor, shape.act_dim);
+        if let (Some(m), Some(sd)) = (tensors.get("obs_norm.mean"), tensors.get("obs_norm.std")) {
+            let (mean, std) = (m.data.clone(), sd.data.clone());
+            let ok = mean.len() == shape.obs_dim
+                && std.len() == shape.obs_dim
+                && std.iter().all(|x| *x > 0.0);
+            if !ok || mean.iter().any(|x| !x.is_finite()) {
+                return Err(Error::tensor(path, "malformed obs_norm tensors"));
+            }
+            policy.obs_norm = Some(FrozenNorm { mean, std });
+        }
+        Ok(policy)
     }
 
     /// Writes the actor (and the observation statistics) to `path`: a
@@ -356,35 +172,16 @@ impl LearnedPolicy {
         store::save(path, &t)
     }
 
-    /// The policy of an MLP actor on the paper's observation, with the observation statistics
-    /// when the file has them (SAC's and A2C's files).
-    pub fn load_mlp(cfg: &RunConfig, tensors: &Tensors, path: &Path) -> Result<Self> {
-        let actor = store::mlp_from_tensors("actor", &cfg.actor_sizes(), tensors, path)?;
-        check_finite_params(&actor.params, path)?;
-        let mut policy = LearnedPolicy::new(cfg.algo(), actor, cfg.act_dim);
-        if let (Some(m), Some(sd)) = (tensors.get("obs_norm.mean"), tensors.get("obs_norm.std")) {
-            let (mean, std) = (m.data.clone(), sd.data.clone());
-            let ok = mean.len() == cfg.obs_dim
-                && std.len() == cfg.obs_dim
-                && std.iter().all(|x| *x > 0.0);
-            if !ok || mean.iter().any(|x| !x.is_finite()) {
-                return Err(Error::tensor(path, "malformed obs_norm tensors"));
-            }
-            policy.obs_norm = Some(FrozenNorm { mean, std });
-        }
-        Ok(policy)
-    }
-
     /// The policy of an MLP actor on the paper's observation.
-    pub fn new(algo: Algo, actor: Mlp, act_dim: usize) -> Self {
+    pub fn new(learner: impl Into<Learner>, actor: Mlp, act_dim: usize) -> Self {
         let obs = vec![0.0; actor.input_dim()];
-        Self::with_network(algo, Network::Mlp(actor), act_dim, obs)
+        Self::with_network(learner.into(), Network::Mlp(actor), act_dim, obs)
     }
 
-    /// A set actor's policy (R-SAC's, learner `algo`) correcting KF-GREEDY (its action length
-    /// follows K).
-    pub fn residual(algo: Algo, actor: SetNet) -> Self {
-        Self::with_network(algo, Network::Set(actor), 0, Vec::new())
+    /// A set actor's policy (R-SAC's, trained by `learner`) correcting KF-GREEDY (its action
+    /// length follows K).
+    pub fn residual(learner: impl Into<Learner>, actor: SetNet) -> Self {
+        Self::with_network(learner.into(), Network::Set(actor), 0, Vec::new())
     }
 
     /// This policy's residual correcting `base`'s plans (R-SAC's; no effect on an MLP actor,
@@ -394,9 +191,9 @@ impl LearnedPolicy {
         self
     }
 
-    fn with_network(algo: Algo, actor: Network, act_dim: usize, obs: Vec<f32>) -> Self {
+    fn with_network(learner: Learner, actor: Network, act_dim: usize, obs: Vec<f32>) -> Self {
         LearnedPolicy {
-            algo,
+            learner,
             actor,
             act_dim,
             cache: MlpCache::default(),
@@ -447,7 +244,7 @@ impl LearnedPolicy {
         };
         // The means come first in every actor's output.
         for (o, mu) in out.iter_mut().zip(head) {
-            *o = self.algo.deterministic(*mu);
+            *o = (self.learner.deterministic)(*mu);
         }
     }
 }

@@ -22,7 +22,7 @@ use std::path::Path;
 
 use super::algo::{mlp_tensors, TensorSpec};
 use super::driver::{drive, Hooks, Trained};
-use super::policy::{LearnedPolicy, RunConfig};
+use super::policy::LearnedPolicy;
 use super::sac::learner::SacLearner;
 use super::sac::{save_sac_like, Sac, SacConfig};
 use super::validation::Validation;
@@ -451,7 +451,7 @@ impl super::algo::Algorithm for RsacAlgorithm {
     }
     fn load_policy(
         cfg: &RsacConfig,
-        _run: &RunConfig,
+        _shape: &super::policy::PolicyShape,
         tensors: &Tensors,
         path: &Path,
     ) -> Result<LearnedPolicy> {

@@ -3,7 +3,7 @@
 
 use super::curve::EpisodeRecord;
 use super::driver::{Checkpointing, Hooks, Probe, Trained};
-use super::policy::RunConfig;
+use super::run_config::RunConfig;
 use super::{AlgoConfig, TrainedAgent};
 use crate::error::{Error, Result};
 

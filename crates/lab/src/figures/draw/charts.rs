@@ -79,28 +79,7 @@ pub(crate) fn draw_series_ticked<DB: DrawingBackend>(
         .y_label_formatter(&|y| format!("{y:.*}", tick_decimals(*y, decimals)))
         .draw()
         .map_err(pe)?;
-    for (s, pts) in series.iter().zip(&indexed).filter(|(s, _)| s.floor) {
-        let c = s.style.color;
-        let mut poly: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
-        poly.push((pts.last().map_or(0.0, |p| p.0), 0.0));
-        poly.push((pts.first().map_or(0.0, |p| p.0), 0.0));
-        chart
-            .draw_series(std::iter::once(Polygon::new(poly, c.mix(0.22).filled())))
-            .map_err(pe)?
-            .label(s.label.as_str())
-            .legend(move |(x, y)| {
-                Rectangle::new(
-                    [(x, y - 18), (x + LEGEND_LINE_PX, y + 18)],
-                    c.mix(0.22).filled(),
-                )
-            });
-        chart
-            .draw_series(LineSeries::new(
-                pts.iter().map(|p| (p.0, p.1)),
-                c.stroke_width(3),
-            ))
-            .map_err(pe)?;
-    }
+    draw_floors(&mut chart, series, &indexed)?;
     for (s, pts) in series.iter().zip(&indexed).filter(|(s, _)| !s.floor) {
         let st = s.style;
         let stroke = st.color.stroke_width(6);
@@ -175,6 +154,37 @@ fn legend_headroom<DB: DrawingBackend>(
         .map(|p| p.1 + p.2)
         .fold(0.0, f64::max);
     (top * 1.04 / free).min(4.0 * all_top)
+}
+
+/// The series drawn as floors (a bound): each a shaded region under its line.
+fn draw_floors<DB: DrawingBackend>(
+    chart: &mut crate::figures::draw::Chart<'_, DB>,
+    series: &[Series],
+    indexed: &[Vec<(f64, f64, f64)>],
+) -> Result<()> {
+    for (s, pts) in series.iter().zip(indexed).filter(|(s, _)| s.floor) {
+        let c = s.style.color;
+        let mut poly: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
+        poly.push((pts.last().map_or(0.0, |p| p.0), 0.0));
+        poly.push((pts.first().map_or(0.0, |p| p.0), 0.0));
+        chart
+            .draw_series(std::iter::once(Polygon::new(poly, c.mix(0.22).filled())))
+            .map_err(pe)?
+            .label(s.label.as_str())
+            .legend(move |(x, y)| {
+                Rectangle::new(
+                    [(x, y - 18), (x + LEGEND_LINE_PX, y + 18)],
+                    c.mix(0.22).filled(),
+                )
+            });
+        chart
+            .draw_series(LineSeries::new(
+                pts.iter().map(|p| (p.0, p.1)),
+                c.stroke_width(3),
+            ))
+            .map_err(pe)?;
+    }
+    Ok(())
 }
 
 /// Each point of `line` marked in `st`'s marker.

@@ -187,7 +187,7 @@ impl<E: Env, N: ActorNet> Learner for SacLearner<E, N> {
     }
 
     fn policy_of(&self, actor: &N) -> LearnedPolicy {
-        let policy = actor.learned_policy(self.algo, self.agent.act_dim);
+        let policy = actor.learned_policy(self.algo.learner(), self.agent.act_dim);
         if self.base.is_default() && self.margins == PlannerMargins::default() {
             policy
         } else {

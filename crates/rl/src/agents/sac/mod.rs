@@ -760,10 +760,10 @@ impl super::algo::Algorithm for SacAlgorithm {
     }
     fn load_policy(
         _cfg: &SacConfig,
-        run: &super::policy::RunConfig,
+        shape: &super::policy::PolicyShape,
         tensors: &crate::nn::store::Tensors,
         path: &std::path::Path,
     ) -> Result<super::policy::LearnedPolicy> {
-        super::policy::LearnedPolicy::load_mlp(run, tensors, path)
+        super::policy::LearnedPolicy::load_mlp(shape, tensors, path)
     }
 }
