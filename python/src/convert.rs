@@ -10,6 +10,7 @@ use pyo3::types::{PyDict, PyList};
 use uav_isac::env::{IsacEnv, SlotInfo};
 use uav_isac::figures::frame::{FrameRenderer, FRAME_PX};
 use uav_isac::params::lin_to_db;
+use uav_isac::yaml::Mapping;
 use uav_isac::SystemParams;
 
 /// An error of any layer as a Python exception: bad values are `ValueError`s with the CLI's
@@ -49,6 +50,23 @@ pub(crate) fn yaml_of(v: &Bound<'_, PyAny>) -> PyResult<String> {
         return Ok(format!("[{}]", items?.join(", ")));
     }
     Ok(v.str()?.to_string())
+}
+
+/// A scheme's settings given as a dict (`evaluate(..., settings={...})`) as the mapping the
+/// scheme reads; its keys are checked by the scheme.
+pub(crate) fn settings_of(settings: Option<&Bound<'_, PyDict>>) -> PyResult<Mapping> {
+    let mut given = Mapping::new();
+    for (k, v) in settings.into_iter().flat_map(|d| d.iter()) {
+        let name = k.extract::<String>()?;
+        let text = yaml_of(&v)?;
+        let value = uav_isac::yaml::parse_value(&text).map_err(|e| {
+            PyValueError::new_err(format!(
+                "settings[{name:?}] = {text}: not a YAML value: {e}"
+            ))
+        })?;
+        given.insert(name.into(), value);
+    }
+    Ok(given)
 }
 
 /// The defaults of Table I with `params` (keyword arguments) applied, validated.

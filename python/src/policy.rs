@@ -9,7 +9,8 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{py_err, resolve};
+use crate::convert::{py_err, resolve, settings_of};
+use uav_isac::agents::policy::PolicyFile;
 use uav_isac::baselines::Policy as RustPolicy;
 use uav_isac::env::{Env as _, IsacEnv};
 use uav_isac::eval::{episode_columns, Actor};
@@ -93,15 +94,17 @@ impl PolicyHandle {
 }
 
 /// Evaluates a scheme (or run directory) on episodes 100, 101, … as `uav-isac evaluate --out`
-/// does; returns the per-episode table as a dict of column name → list.
+/// does (`settings`: the scheme's own settings, as `--settings`); returns the per-episode table
+/// as a dict of column name → list.
 #[pyfunction]
-#[pyo3(signature = (scheme, run_dir=None, episodes=100, threads=None, **params))]
+#[pyo3(signature = (scheme, run_dir=None, episodes=100, threads=None, settings=None, **params))]
 pub(crate) fn evaluate<'py>(
     py: Python<'py>,
     scheme: &str,
     run_dir: Option<PathBuf>,
     episodes: usize,
     threads: Option<usize>,
+    settings: Option<&Bound<'py, PyDict>>,
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     if !(1..=100_000).contains(&episodes) {
@@ -110,7 +113,13 @@ pub(crate) fn evaluate<'py>(
         )));
     }
     let scheme_id: Scheme = scheme.parse().map_err(py_err)?;
-    let actor = Actor::load(scheme_id, run_dir.as_deref()).map_err(py_err)?;
+    let actor = Actor::with_settings(
+        scheme_id,
+        run_dir.as_deref(),
+        PolicyFile::Returned,
+        settings_of(settings)?,
+    )
+    .map_err(py_err)?;
     let p = resolve(actor.base_params(), params)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))

@@ -123,6 +123,24 @@ def test_evaluate_returns_the_cli_table(tmp_path):
             assert np.array_equal(ours[c].to_numpy(), theirs[c].to_numpy()), c
 
 
+def test_a_schemes_settings_reach_it_as_on_the_cli(tmp_path):
+    out = tmp_path / "eval.parquet"
+    point = ["--set", "k_users=4", "--set", "rician_k_db=3", "--set", "n_slots=12"]
+    run("evaluate", "--scheme", "kf-robust", "--episodes", "3", *point, "--set", "samples=8", "--out", str(out))
+    ours = uav_isac.evaluate("kf-robust", episodes=3, k_users=4, rician_k_db=3, n_slots=12, settings={"samples": 8})
+    theirs = pl.read_parquet(out)
+    for c in ours.columns:
+        assert ours[c].to_list() == theirs[c].to_list(), c
+    default = uav_isac.evaluate("kf-robust", episodes=3, k_users=4, rician_k_db=3, n_slots=12)
+    assert default["mean_aoi"].to_list() != ours["mean_aoi"].to_list(), "the setting changed nothing"
+    with pytest.raises(ValueError, match="sampels"):
+        uav_isac.evaluate("kf-robust", episodes=1, settings={"sampels": 8})
+    with pytest.raises(ValueError, match="samples"):
+        uav_isac.evaluate("kf-robust", episodes=1, settings={"samples": 0})
+    with pytest.raises(ValueError, match="callable"):
+        uav_isac.evaluate(lambda obs: [0.0] * 10, episodes=1, settings={"samples": 8})
+
+
 def test_vector_env_matches_single_envs_and_autoresets_on_the_next_step():
     n, slots = 3, 4
     venv = uav_isac.IsacVectorEnv(n, n_slots=slots, k_users=3)

@@ -89,7 +89,7 @@ def _table(table):
         return table
 
 
-def evaluate(policy, episodes=100, threads=None, scheme=None, **params):
+def evaluate(policy, episodes=100, threads=None, scheme=None, settings=None, **params):
     """Evaluate on the evaluation episodes 100, 101, ... exactly as ``uav-isac evaluate --out``
     does: ``policy`` is a scheme name (``"kf-greedy"``), a run directory written by
     ``uav-isac train``, any callable ``obs -> action`` (a float32 array of ``obs_layout`` in,
@@ -99,19 +99,24 @@ def evaluate(policy, episodes=100, threads=None, scheme=None, **params):
     Returns the per-episode table (scheme, seed, mean_aoi, mean_sinr_db, mean_snr_p_db,
     frac_sensed, frac_sinr_ok, episode_return) as a polars DataFrame, else a pandas one, else a
     dict of lists when neither is installed. ``scheme`` names a callable's rows (default
-    ``"custom"``). A callable that raises, returns the wrong length or a non-finite number
+    ``"custom"``). ``settings`` is a named baseline's own settings as a dict, as
+    ``uav-isac evaluate --settings`` reads them (``{"budget": 3}`` for ``"kf-search"``; the
+    keys are in docs/USAGE.md, "Scheme settings"); an unknown key or a value out of its range
+    raises ``ValueError`` naming it. A callable that raises, returns the wrong length or a non-finite number
     raises one ``ValueError`` naming the episode and the slot.
     """
     import os
 
     policy = _as_callable(policy)
     if callable(policy):
+        if settings:
+            raise ValueError("settings are a named scheme's; a callable policy has none")
         return _table(_evaluate_callable(policy, scheme or "custom", episodes, **params))
     name, run_dir = str(policy), None
     if os.path.isdir(name):
         run_dir = name
         name = _algo_of_run(run_dir)
-    return _table(_evaluate(name, run_dir, episodes, threads, **params))
+    return _table(_evaluate(name, run_dir, episodes, threads, settings, **params))
 
 
 def _as_callable(policy):

@@ -70,6 +70,7 @@ def evaluate(
     run_dir: Optional[str] = None,
     episodes: int = 100,
     threads: Optional[int] = None,
+    settings: Optional[dict[str, Any]] = None,
     **params: Any,
 ) -> dict[str, list[Any]]: ...
 def evaluate_callable(

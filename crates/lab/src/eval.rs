@@ -125,8 +125,20 @@ impl Actor {
                 params.push(set.clone());
             }
         }
+        Ok((Self::with_settings(scheme, run_dir, which, given)?, params))
+    }
+
+    /// The actor of `scheme` (a baseline, or the policy in `run_dir`) with the scheme's
+    /// settings `given` (none: its defaults). An unknown key, a value out of its range, or
+    /// settings for a learned scheme are refused naming the key.
+    pub fn with_settings(
+        scheme: Scheme,
+        run_dir: Option<&Path>,
+        which: PolicyFile,
+        given: uav_isac_sim::yaml::Mapping,
+    ) -> Result<Self> {
         if given.is_empty() {
-            return Ok((Self::load_file(scheme, run_dir, which)?, params));
+            return Self::load_file(scheme, run_dir, which);
         }
         if run_dir.is_some() {
             return Err(Error::param(
@@ -142,13 +154,10 @@ impl Actor {
                 "a learned scheme acts through --policy",
             )
         })?;
-        Ok((
-            Actor::Configured {
-                scheme,
-                make: Maker(make),
-            },
-            params,
-        ))
+        Ok(Actor::Configured {
+            scheme,
+            make: Maker(make),
+        })
     }
 
     /// The actor of `scheme`: a baseline (no `run_dir`), or the policy in `run_dir`, which
