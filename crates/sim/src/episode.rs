@@ -121,3 +121,64 @@ pub fn summarize(stats: &[EpisodeStats]) -> (f64, f64) {
     let aoi: Vec<f64> = stats.iter().map(|s| s.mean_aoi).collect();
     (mean(&aoi), ci95_half_width(&aoi))
 }
+
+/// A 64-bit FNV-1a digest of numbers' exact bits: golden episodes and trainings are committed
+/// as digests, so any change in the last bit of what a scheme decides or realises shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Digest(pub u64);
+
+impl Default for Digest {
+    fn default() -> Self {
+        Digest(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Digest {
+    /// Adds a 64-bit word.
+    pub fn word(&mut self, w: u64) {
+        for b in w.to_le_bytes() {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+
+    /// Adds a number's bits.
+    pub fn f(&mut self, x: f64) {
+        self.word(x.to_bits());
+    }
+
+    /// Adds episode `seed` with `policy` deciding: every slot's decision (move, sensing logit,
+    /// user logits, threshold) and what it realised (SINRs, radar SNR, sensing, every AoI, the
+    /// UAV's position and the filter's state).
+    pub fn episode(&mut self, env: &mut IsacEnv, policy: &mut dyn Policy, seed: u64) -> Result<()> {
+        policy.reset(seed);
+        let mut decisions = Vec::new();
+        run_episode_with(
+            env,
+            seed,
+            &mut |e, dec| {
+                policy.decide(e, dec);
+                decisions.push(dec.clone());
+                Ok(())
+            },
+            |e| {
+                let info = e.info();
+                info.sinr.iter().for_each(|&s| self.f(s));
+                self.f(info.snr_p);
+                self.word(info.sensed as u64);
+                info.aoi.iter().for_each(|&a| self.word(a as u64));
+                info.uav_m
+                    .iter()
+                    .chain(&info.kf_state)
+                    .for_each(|&x| self.f(x));
+            },
+        )?;
+        for dec in decisions {
+            dec.dp_m.iter().for_each(|&x| self.f(x));
+            self.f(dec.logit_target);
+            dec.logits.iter().for_each(|&x| self.f(x));
+            self.f(dec.tau);
+        }
+        Ok(())
+    }
+}

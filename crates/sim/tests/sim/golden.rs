@@ -12,30 +12,12 @@ use uav_isac_sim::baselines::{
 };
 use uav_isac_sim::bound::{episode_bound, EPOCH as BOUND_EPOCH};
 use uav_isac_sim::env::IsacEnv;
-use uav_isac_sim::episode::run_episode_with;
+use uav_isac_sim::episode::Digest;
 use uav_isac_sim::params::SystemParams;
 use uav_isac_sim::MODEL_EPOCH;
 
 const GOLDEN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/episodes.tsv");
 const SEEDS: [u64; 2] = [100, 101];
-
-/// FNV-1a over 64-bit words.
-struct Digest(u64);
-
-impl Digest {
-    fn new() -> Self {
-        Digest(0xcbf2_9ce4_8422_2325)
-    }
-    fn word(&mut self, w: u64) {
-        for b in w.to_le_bytes() {
-            self.0 ^= b as u64;
-            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-    fn f(&mut self, x: f64) {
-        self.word(x.to_bits());
-    }
-}
 
 fn points() -> Vec<(&'static str, SystemParams)> {
     vec![
@@ -93,42 +75,13 @@ fn digests() -> Vec<(String, String, u32, u64)> {
     for (point, params) in points() {
         let mut env = IsacEnv::new(params).unwrap();
         for (scheme, make) in policies() {
-            let mut d = Digest::new();
+            let mut d = Digest::default();
             for seed in SEEDS {
-                let mut policy = make();
-                policy.reset(seed);
-                let mut decisions = Vec::new();
-                run_episode_with(
-                    &mut env,
-                    seed,
-                    &mut |e, dec| {
-                        policy.decide(e, dec);
-                        decisions.push(dec.clone());
-                        Ok(())
-                    },
-                    |e| {
-                        let info = e.info();
-                        info.sinr.iter().for_each(|&s| d.f(s));
-                        d.f(info.snr_p);
-                        d.word(info.sensed as u64);
-                        info.aoi.iter().for_each(|&a| d.word(a as u64));
-                        info.uav_m
-                            .iter()
-                            .chain(&info.kf_state)
-                            .for_each(|&x| d.f(x));
-                    },
-                )
-                .unwrap();
-                for dec in decisions {
-                    dec.dp_m.iter().for_each(|&x| d.f(x));
-                    d.f(dec.logit_target);
-                    dec.logits.iter().for_each(|&x| d.f(x));
-                    d.f(dec.tau);
-                }
+                d.episode(&mut env, make().as_mut(), seed).unwrap();
             }
             out.push((scheme.to_string(), point.to_string(), 1, d.0));
         }
-        let mut d = Digest::new();
+        let mut d = Digest::default();
         for seed in SEEDS {
             let (aoi, capacity) = episode_bound(&mut env, seed);
             d.f(aoi);
