@@ -14,6 +14,7 @@
 //! ([`least_aoi`]), so the bound is computed exactly for the relaxed problem.
 
 pub mod dof;
+pub mod tether;
 
 use crate::env::IsacEnv;
 use crate::episode::EpisodeStats;

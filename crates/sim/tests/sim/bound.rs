@@ -1,11 +1,13 @@
 //! The AoI lower bound against what policies reach: never above any non-learned scheme on
 //! every episode of several parameter points, and on tiny instances never above — and, where
-//! its relaxations are tight, equal to — the exact optimum over a discretised action set.
+//! its relaxations are tight, equal to — the exact optimum over a discretised action set; and
+//! the same for the bound with the radar's tether, which is never below the bound without it.
 
 use uav_isac_sim::baselines::{
     kf_follow::KfFollow, kf_greedy::KfGreedy, kf_lookahead::KfLookahead, kf_rand::KfRand,
-    sags::Sags, Policy,
+    kf_search::KfSearch, sags::Sags, Policy,
 };
+use uav_isac_sim::bound::tether::{episode_bound_tethered, least_aoi_tethered, tether_radius_m};
 use uav_isac_sim::bound::{capacities, episode_bound, evaluate_bound, least_aoi};
 use uav_isac_sim::env::{Decision, IsacEnv};
 use uav_isac_sim::episode::{eval_seeds, evaluate};
@@ -216,4 +218,122 @@ fn on_tiny_instances_the_bound_is_the_exact_optimum_where_its_relaxations_are_ti
             assert_eq!(bound, least_aoi(params.k_users, &c));
         }
     }
+}
+
+/// The tethered bound is ≥ the bound without the tether and ≤ every baseline's AoI (KF-SEARCH
+/// included) on every episode; it is above the untethered bound on some episodes where many
+/// users crowd the array; it falls back to the untethered bound where the tether is not
+/// certain (Swerling I, Rician channels).
+#[test]
+fn the_tethered_bound_lies_between_the_bound_and_every_baseline() {
+    let points: Vec<(SystemParams, usize)> = vec![
+        (point(&["n_slots=30"]), 2),
+        (point(&["k_users=12", "n_slots=30"]), 2),
+        (point(&["k_users=9", "n_slots=30", "sigma_req_m=0.3"]), 2),
+        (point(&["k_users=12", "n_slots=20", "rcs_swerling=1"]), 1),
+        (point(&["k_users=12", "n_slots=20", "rician_k_db=3"]), 1),
+    ];
+    let mut above = 0;
+    for (params, episodes) in &points {
+        let seeds = eval_seeds(*episodes);
+        let mut env = IsacEnv::new(params.clone()).unwrap();
+        let certain = tether_radius_m(params, env.derived()).is_some();
+        let mut makers = baselines();
+        makers.push(("kf-search", || Box::new(KfSearch::default())));
+        let stats: Vec<_> = makers
+            .iter()
+            .map(|(name, make)| (*name, evaluate(params, &seeds, make).unwrap()))
+            .collect();
+        for (i, &seed) in seeds.iter().enumerate() {
+            let (untethered, _) = episode_bound(&mut env, seed);
+            let (tethered, _, _) = episode_bound_tethered(&mut env, seed);
+            assert!(tethered >= untethered, "seed {seed} at {params:?}");
+            if !certain {
+                assert_eq!(tethered, untethered, "no tether without a certain radius");
+            }
+            above += (tethered > untethered + 1e-9) as usize;
+            for (name, s) in &stats {
+                assert!(
+                    tethered <= s[i].mean_aoi,
+                    "{name} seed {seed} at {params:?}: tethered bound {tethered} > {}",
+                    s[i].mean_aoi
+                );
+            }
+        }
+    }
+    assert!(above >= 2, "the tether raised only {above} episodes");
+}
+
+/// On tiny instances the tethered bound is ≤ the exact optimum, where the tether binds
+/// (a radar too weak to sense from every reachable position: σ_req of a few centimetres) and
+/// where it does not; and the search over option sequences is exact on small cases
+/// (checked against every sequence).
+#[test]
+fn on_tiny_instances_the_tethered_bound_is_below_the_exact_optimum() {
+    let users = "users_m=[[380, 350], [350, 390], [320, 330]]";
+    let cases = [
+        vec![
+            "k_users=2",
+            "n_slots=4",
+            "mx=1",
+            "my=1",
+            "users_m=[[380, 350], [350, 390]]",
+        ],
+        vec![
+            "k_users=3",
+            "n_slots=3",
+            "mx=2",
+            "my=1",
+            users,
+            "sigma_req_m=0.06",
+        ],
+        vec![
+            "k_users=3",
+            "n_slots=3",
+            "mx=1",
+            "my=1",
+            users,
+            "gamma_th_db=0",
+            "sigma_req_m=0.05",
+        ],
+        vec!["k_users=3", "n_slots=3", "mx=4", "my=4", users],
+    ];
+    for sets in cases {
+        let params = point(&sets);
+        for seed in [100, 101] {
+            let mut env = IsacEnv::new(params.clone()).unwrap();
+            let (tethered, _, finished) = episode_bound_tethered(&mut env, seed);
+            assert!(finished);
+            env.reset_episode(seed);
+            let mut exact = f64::INFINITY;
+            exhaustive(&env, &action_grid(&env), &mut exact);
+            assert!(
+                tethered <= exact + 1e-12,
+                "{sets:?} seed {seed}: tethered bound {tethered} > exact {exact}"
+            );
+        }
+    }
+    // The search against every option sequence of a small case.
+    let (k, c, c1) = (4, vec![4, 2, 3, 3, 2, 4, 3], vec![4, 1, 1, 3, 1, 2, 3]);
+    let mut best = f64::INFINITY;
+    for mask in 0u32..(1 << c.len()) {
+        let (mut ages, mut total) = (vec![1u64; k], k as u64);
+        for n in 1..c.len() {
+            let (cap, reset) = if mask >> n & 1 == 1 {
+                (c[n], 2)
+            } else {
+                (c1[n], 1)
+            };
+            ages.sort_unstable_by(|a, b| b.cmp(a));
+            for (i, a) in ages.iter_mut().enumerate() {
+                *a = if i < cap { reset } else { *a + 1 };
+            }
+            total += ages.iter().sum::<u64>();
+        }
+        best = best.min(total as f64 / (k * c.len()) as f64);
+    }
+    let (searched, finished) = least_aoi_tethered(k, &c, &c1);
+    assert!(finished);
+    assert_eq!(searched, best);
+    assert!(searched > least_aoi(k, &c));
 }

@@ -1,0 +1,250 @@
+//! The radar's tether on the AoI lower bound (docs/MODEL.md, "The radar's tether"): a
+//! delivery in slot n resets to 1 only when slot n − 1 sensed, which needs the UAV within
+//! R_max of the true target then; otherwise it resets to n − g[n−1] ≥ 2. So each slot n ≥ 3
+//! offers two options — at most c₁[n] deliveries resetting to 1, where c₁ is the capacity over
+//! the reachable positions near the target of slot n − 1, or at most c[n] resetting to 2 — and
+//! the least AoI over option sequences (oldest first within each) bounds every policy's.
+//! Constant RCS and line-of-sight channels only: under Swerling I the echo is unbounded, and
+//! under Rician fading the capacity is the degrees-of-freedom count, which does not see
+//! positions, so there the bound is [`super::least_aoi`]'s.
+
+use std::collections::BinaryHeap;
+
+use super::dof::{DofModel, DofSolver};
+use super::MIN_HALF_CELL_M;
+use crate::env::IsacEnv;
+use crate::params::{Derived, SystemParams};
+use crate::physics::radar::received_power_w;
+use crate::physics::Xy;
+
+/// Half side of the base cells tiling the band around the target's path.
+pub const BASE_HALF_M: f64 = 10.0;
+
+/// Cell evaluations the tethered capacity's branch and bound may spend per episode beyond its
+/// base cells; more only tightens.
+pub const CELL_BUDGET: usize = 200_000;
+
+/// Nodes the search over option sequences may expand per episode; past it the least bound of
+/// the nodes left open is taken, which is still proven.
+pub const NODE_BUDGET: usize = 2_000_000;
+
+/// The horizontal distance from the target within which full power can sense (the radar
+/// equation with ρ_T = 1 and G_AF ≤ M, since |aᴴv|² ≤ ‖a‖²‖v‖² = M for the unit-norm sensing
+/// beam), or None where no distance is certain (Swerling I RCS, Rician channels).
+pub fn tether_radius_m(p: &SystemParams, dv: &Derived) -> Option<f64> {
+    if p.rcs_swerling != 0 || dv.rician_k.is_some() {
+        return None;
+    }
+    let snr_at_1m = received_power_w(
+        dv.p_max_w,
+        dv.g_elem,
+        dv.m_elems as f64,
+        dv.wavelength_m,
+        p.rcs_m2,
+        1.0,
+    ) * p.n_pulses as f64
+        / dv.radar_noise_w;
+    // A rounding margin that only widens the tether.
+    let r_max = (snr_at_1m / dv.snr_th).powf(0.25) * (1.0 + 1e-9);
+    Some(
+        (r_max * r_max - p.altitude_m * p.altitude_m)
+            .max(0.0)
+            .sqrt(),
+    )
+}
+
+/// A cell of the branch and bound: its proven capacity and the slots whose region it meets.
+struct Cell {
+    q: Xy,
+    half: f64,
+    cap: usize,
+    slots: Vec<usize>,
+    lam: Vec<f64>,
+}
+
+/// c₁[n] (index n − 1), at most `c[n]`: the largest proven capacity over the positions
+/// reachable by slot n within `radius + v δt` of the target in slot n − 1 (slots 1 and 2: c).
+/// The band around the target's path is tiled by cells of [`BASE_HALF_M`]; the cell of
+/// highest capacity is split in four while that capacity exceeds, at some slot whose region
+/// it meets, what is already certain there (what a centre in the region attains, or a kept
+/// cell's capacity), down to 5 cm, within [`CELL_BUDGET`] evaluations. Every kept cell keeps a
+/// proven capacity, so stopping anywhere is valid.
+pub fn tethered_capacities(env: &IsacEnv, c: &[usize], radius: f64) -> Vec<usize> {
+    let (p, dv) = (env.params(), env.derived());
+    let (start, path, step) = (env.uav(), env.target_path(), dv.uav_step_max_m);
+    let n_slots = p.n_slots;
+    let mut solver = DofSolver::new(DofModel::new(dv, p.mx, p.my, p.altitude_m, env.users()));
+    let dist = |q: Xy, t: Xy, half: f64| {
+        let dx = ((q[0] - t[0]).abs() - half).max(0.0);
+        let dy = ((q[1] - t[1]).abs() - half).max(0.0);
+        dx.hypot(dy)
+    };
+    let slots_of = |q: Xy, half: f64| -> Vec<usize> {
+        (3..=n_slots)
+            .filter(|&n| {
+                dist(q, start, half) <= n as f64 * step * (1.0 + 1e-9)
+                    && dist(q, path[n - 2], half) <= radius + step * (1.0 + 1e-9)
+            })
+            .collect()
+    };
+    let (mut attained, mut kept) = (vec![0usize; n_slots + 1], vec![0usize; n_slots + 1]);
+    let evaluate =
+        |solver: &mut DofSolver, attained: &mut [usize], q: Xy, half: f64, lam: Option<&[f64]>| {
+            let slots = slots_of(q, half);
+            if slots.is_empty() {
+                return None;
+            }
+            if let Some(l) = lam {
+                solver.set_lambda(l);
+            }
+            let pd = solver.point(q, if lam.is_some() { 2 } else { 30 });
+            let low = solver.model().capacity(pd.lower);
+            for n in slots_of(q, 0.0) {
+                attained[n] = attained[n].max(low);
+            }
+            let lam = solver.lambda().to_vec();
+            let upper = solver.cell_upper(q, half);
+            let cap = solver.model().capacity(upper);
+            Some(Cell {
+                q,
+                half,
+                cap,
+                slots,
+                lam,
+            })
+        };
+    let (mut cells, mut heap) = (Vec::new(), BinaryHeap::new());
+    let n_base = (p.area_m / (2.0 * BASE_HALF_M)).ceil() as usize;
+    for i in 0..n_base {
+        for j in 0..n_base {
+            let q = [(2 * i + 1) as f64, (2 * j + 1) as f64].map(|x| x * BASE_HALF_M);
+            if let Some(cell) = evaluate(&mut solver, &mut attained, q, BASE_HALF_M, None) {
+                heap.push((cell.cap, cells.len()));
+                cells.push(cell);
+            }
+        }
+    }
+    let mut budget = CELL_BUDGET;
+    while let Some((cap, idx)) = heap.pop() {
+        let cell: &Cell = &cells[idx];
+        let open = cell.slots.iter().any(|&n| cap > attained[n].max(kept[n]));
+        let h = cell.half / 2.0;
+        if !open || budget < 4 || h < MIN_HALF_CELL_M {
+            for &n in &cell.slots {
+                kept[n] = kept[n].max(cap);
+            }
+            continue;
+        }
+        let (q, lam) = (cell.q, cell.lam.clone());
+        for (sx, sy) in [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)] {
+            budget -= 1;
+            let cq = [q[0] + sx * h, q[1] + sy * h];
+            if let Some(child) = evaluate(&mut solver, &mut attained, cq, h, Some(&lam)) {
+                heap.push((child.cap, cells.len()));
+                cells.push(child);
+            }
+        }
+    }
+    (1..=n_slots)
+        .map(|n| {
+            if n <= 2 {
+                c[n - 1]
+            } else {
+                kept[n].min(c[n - 1])
+            }
+        })
+        .collect()
+}
+
+/// One slot from sorted-descending `ages`: the `cap` oldest reset to `reset`, the rest + 1.
+fn step(ages: &[u64], cap: usize, reset: u64) -> Vec<u64> {
+    let mut next: Vec<u64> = ages
+        .iter()
+        .enumerate()
+        .map(|(i, &a)| if i < cap { reset } else { a + 1 })
+        .collect();
+    next.sort_unstable_by(|a, b| b.cmp(a));
+    next
+}
+
+/// The untethered relaxation's total AoI from `ages` over slots `from..` (0-based): every
+/// option's capacity is at most c and its reset at least 1, so this bounds every completion.
+fn relaxed_rest(ages: &[u64], c: &[usize], from: usize) -> u64 {
+    let mut a = ages.to_vec();
+    let mut total = 0;
+    for &cap in &c[from..] {
+        a = step(&a, cap, 1);
+        total += a.iter().sum::<u64>();
+    }
+    total
+}
+
+/// Depth-first branch and bound over the option sequences.
+struct Search<'a> {
+    c: &'a [usize],
+    c1: &'a [usize],
+    best: u64,
+    nodes: usize,
+    open_floor: u64,
+}
+
+impl Search<'_> {
+    fn dfs(&mut self, ages: &[u64], n: usize, so_far: u64) {
+        if n == self.c.len() {
+            self.best = self.best.min(so_far);
+            return;
+        }
+        let floor = so_far + relaxed_rest(ages, self.c, n);
+        if floor >= self.best {
+            return;
+        }
+        if self.nodes >= NODE_BUDGET {
+            self.open_floor = self.open_floor.min(floor);
+            return;
+        }
+        self.nodes += 1;
+        let a = step(ages, self.c1[n], 1);
+        let sum_a = a.iter().sum::<u64>();
+        self.dfs(&a, n + 1, so_far + sum_a);
+        // Where staying near the target costs no capacity, leaving it cannot help.
+        if self.c[n] > self.c1[n] {
+            let b = step(ages, self.c[n], 2);
+            let sum_b = b.iter().sum::<u64>();
+            self.dfs(&b, n + 1, so_far + sum_b);
+        }
+    }
+}
+
+/// The least time-average AoI of `k_users` identical users over the option sequences of
+/// capacities `c` (reset 2) and `c1` (reset 1), oldest first; and whether the search finished
+/// within [`NODE_BUDGET`] (if not, the value is the least bound of the nodes left open, which
+/// is still a lower bound).
+pub fn least_aoi_tethered(k_users: usize, c: &[usize], c1: &[usize]) -> (f64, bool) {
+    let mut s = Search {
+        c,
+        c1,
+        best: u64::MAX,
+        nodes: 0,
+        open_floor: u64::MAX,
+    };
+    // Slot 1: every age is 1 whatever happens (docs/MODEL.md, "AoI initial conditions").
+    s.dfs(&vec![1u64; k_users], 1, k_users as u64);
+    let total = s.best.min(s.open_floor);
+    let slots = c.len().max(1);
+    (
+        total as f64 / (k_users * slots) as f64,
+        s.open_floor == u64::MAX,
+    )
+}
+
+/// The tethered bound of the episode of `seed`: (bound, c₁, whether its search finished); the
+/// untethered bound where the tether is not certain ([`tether_radius_m`]).
+pub fn episode_bound_tethered(env: &mut IsacEnv, seed: u64) -> (f64, Vec<usize>, bool) {
+    let (untethered, c) = super::episode_bound(env, seed);
+    let Some(radius) = tether_radius_m(env.params(), env.derived()) else {
+        return (untethered, c, true);
+    };
+    let c1 = tethered_capacities(env, &c, radius);
+    let (aoi, finished) = least_aoi_tethered(env.params().k_users, &c, &c1);
+    (aoi.max(untethered), c1, finished)
+}
