@@ -66,7 +66,7 @@ fn verify_jobs(a: &VerifyArgs) -> Result<()> {
             d.done,
             d.eligible
         );
-        d.chosen
+        d.require_some(&layout, a.sample, a.budget_s)?
     } else {
         a.jobs.clone()
     };

@@ -133,8 +133,9 @@ pub struct Drawn {
 }
 
 /// Draws `sample` of the done jobs of `layout` (external evaluations left out, and with
-/// `budget_s` those that cost more core-seconds than it) by `seed`. An error when nothing is
-/// left to draw: a check that reruns nothing confirms nothing.
+/// `budget_s` those that cost more core-seconds than it) by `seed`; the draw is empty when
+/// nothing is eligible or `sample` is 0 ([`Drawn::require_some`] makes that the error it is:
+/// a check that reruns nothing confirms nothing).
 pub fn draw_done(
     layout: &Layout,
     sample: usize,
@@ -150,25 +151,38 @@ pub fn draw_done(
         .filter(|id| budget_s.is_none_or(|b| layout.recorded_cost_s(id).is_some_and(|c| c <= b)))
         .cloned()
         .collect();
-    if eligible.is_empty() || sample == 0 {
-        let at = budget_s.map_or(String::new(), |b| format!(" at --budget-s {b}"));
-        return Err(Error::param(
-            "--sample",
-            sample,
-            format!(
-                "nothing to verify: {} of {} done job(s) of {} are eligible{at}",
-                eligible.len(),
-                done.len(),
-                layout.root.display()
-            ),
-        ));
-    }
     Ok(Drawn {
         external: external.len(),
         done: done.len(),
         eligible: eligible.len(),
         chosen: draw(&eligible, sample, seed),
     })
+}
+
+impl Drawn {
+    /// The drawn jobs, or the error that nothing was drawn from `layout` (`sample` and
+    /// `budget_s`: what the draw was asked for, for the message).
+    pub fn require_some(
+        self,
+        layout: &Layout,
+        sample: usize,
+        budget_s: Option<f64>,
+    ) -> Result<Vec<String>> {
+        if self.chosen.is_empty() {
+            let at = budget_s.map_or(String::new(), |b| format!(" at --budget-s {b}"));
+            return Err(Error::param(
+                "--sample",
+                sample,
+                format!(
+                    "nothing to verify: {} of {} done job(s) of {} are eligible{at}",
+                    self.eligible,
+                    self.done,
+                    layout.root.display()
+                ),
+            ));
+        }
+        Ok(self.chosen)
+    }
 }
 
 /// `None` when the tables at `a` and `b` hold the same data and metadata (but
