@@ -16,7 +16,9 @@
 //! per scheme; `seeds SWEEP PARAM VALUE` is a training-seed replication at the point
 //! PARAM = VALUE (mean over seeds and each seed's); `paired SWEEP PARAM A B [NAME=VALUE,...]` is scheme
 //! A's AoI minus scheme B's on the same evaluation episodes, per value of PARAM, with its 95 %
-//! interval, optionally on the rows where every NAME equals VALUE; `gap SWEEP PARAM` is the
+//! interval, optionally on the rows where every NAME equals VALUE; `paired-by SWEEP PARAM COL
+//! A B [NAME=VALUE,...]` is the same between two values of column COL (a scheme's setting) on
+//! the same episodes; `gap SWEEP PARAM` is the
 //! sandwich [bound, best known policy] and every scheme's AoI minus the lower bound's on the
 //! same episodes, with its share of the scheme's distance to the floor 1 and its excess over
 //! the best known policy; `sandwich SWEEP PARAM` its first three rows; `best SWEEP PARAM,...
@@ -154,6 +156,10 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
             let t = eval_table(results, sweep, rest.first())?;
             crate::figures::data::paired_markdown(&t, param, a, b)
         }
+        ["paired-by", sweep, param, col, a, b, rest @ ..] if rest.len() <= 1 => {
+            let t = eval_table(results, sweep, rest.first())?;
+            crate::figures::data::paired_by_markdown(&t, param, col, a, b)
+        }
         ["seeds", sweep, param, value] => {
             let value: f64 = value
                 .parse()
@@ -166,6 +172,7 @@ pub fn render(spec: &str, results: &Path) -> Result<String> {
             "unknown table `{spec}`: valid forms are `aoi SWEEP PARAM [NAME=VALUE,...]`, \
              `aoi-by SWEEP PARAM COL,... NAME=VALUE,...`, \
              `seeds SWEEP PARAM VALUE`, `paired SWEEP PARAM SCHEME_A SCHEME_B [NAME=VALUE,...]`, \
+             `paired-by SWEEP PARAM COL A B [NAME=VALUE,...]`, \
              `gap SWEEP PARAM`, `sandwich SWEEP PARAM`, `best SWEEP PARAM,... [NAME=VALUE,...]`, \
              `keep-best SWEEP PARAM,...`, `holdout SWEEP PARAM,...`, \
              `mismatch SWEEP K`, `observation`, `params`, `settings` and \

@@ -156,6 +156,50 @@ pub fn paired_markdown(t: &Table, param: &str, a: &str, b: &str) -> Result<Strin
     Ok(out)
 }
 
+/// The AoI at `col` = `a` minus at `col` = `b` (a scheme's setting, say) on the same
+/// evaluation episodes of the same scheme and training seed, per value of `param`, with its
+/// 95 % interval (`| param | col = a − col = b | over |`).
+pub fn paired_by_markdown(t: &Table, param: &str, col: &str, a: &str, b: &str) -> Result<String> {
+    let points = point_labels(t, &[param])?;
+    let (values, schemes) = (t.labels(col)?, t.schemes()?);
+    let (seed, train, y) = (t.f64s("seed")?, t.f64s("train_seed")?, t.f64s("mean_aoi")?);
+    let key = |i: usize| {
+        (
+            points[i].clone(),
+            schemes[i].clone(),
+            seed[i].to_bits(),
+            train[i].to_bits(),
+        )
+    };
+    let at_b: BTreeMap<_, f64> = (0..t.height())
+        .filter(|&i| values[i] == b)
+        .map(|i| (key(i), y[i]))
+        .collect();
+    let mut diffs: BTreeMap<&[String], RunDiffs> = BTreeMap::new();
+    for i in (0..t.height()).filter(|&i| values[i] == a) {
+        if let Some(yb) = at_b.get(&key(i)) {
+            diffs
+                .entry(points[i].as_slice())
+                .or_default()
+                .entry(train[i].to_bits())
+                .or_default()
+                .push(y[i] - yb);
+        }
+    }
+    if diffs.is_empty() {
+        return Err(t.err(format!("no episodes at both {col} = {a} and {col} = {b}")));
+    }
+    let mut out =
+        format!("| {param} | {col} = {a} − {col} = {b} (mean ± 95 % CI) | over |\n|---|---|---|\n");
+    let mut rows: Vec<_> = diffs.into_iter().collect();
+    rows.sort_by(|(p, _), (q, _)| point_order(p, q));
+    for (xb, runs) in &rows {
+        let (m, ci, over) = paired_summary(runs);
+        out.push_str(&format!("| {} | {m:+.3} ± {ci:.3} | {over} |\n", xb[0]));
+    }
+    Ok(out)
+}
+
 /// Per training run (its seed's bits): the per-episode paired differences.
 type RunDiffs = BTreeMap<u64, Vec<f64>>;
 
