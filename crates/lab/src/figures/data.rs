@@ -142,18 +142,20 @@ pub fn paired_markdown(t: &Table, param: &str, a: &str, b: &str) -> Result<Strin
             .map(|x| x.label())
             .ok_or_else(|| t.err(format!("unknown scheme `{s}`")))
     };
-    let mut out = format!(
-        "| {param} | {} − {} (mean ± 95 % CI) | over |\n|---|---|---|\n",
-        label(a)?,
-        label(b)?
-    );
+    let head = format!("{} − {}", label(a)?, label(b)?);
+    Ok(paired_rows_markdown(param, &head, diffs))
+}
+
+/// `| param | head (mean ± 95 % CI) | over |` with a row per point, in the points' order.
+fn paired_rows_markdown(param: &str, head: &str, diffs: BTreeMap<&[String], RunDiffs>) -> String {
+    let mut out = format!("| {param} | {head} (mean ± 95 % CI) | over |\n|---|---|---|\n");
     let mut rows: Vec<_> = diffs.into_iter().collect();
     rows.sort_by(|(p, _), (q, _)| point_order(p, q));
     for (xb, runs) in &rows {
         let (m, ci, over) = paired_summary(runs);
         out.push_str(&format!("| {} | {m:+.3} ± {ci:.3} | {over} |\n", xb[0]));
     }
-    Ok(out)
+    out
 }
 
 /// The AoI at `col` = `a` minus at `col` = `b` (a scheme's setting, say) on the same
@@ -189,15 +191,8 @@ pub fn paired_by_markdown(t: &Table, param: &str, col: &str, a: &str, b: &str) -
     if diffs.is_empty() {
         return Err(t.err(format!("no episodes at both {col} = {a} and {col} = {b}")));
     }
-    let mut out =
-        format!("| {param} | {col} = {a} − {col} = {b} (mean ± 95 % CI) | over |\n|---|---|---|\n");
-    let mut rows: Vec<_> = diffs.into_iter().collect();
-    rows.sort_by(|(p, _), (q, _)| point_order(p, q));
-    for (xb, runs) in &rows {
-        let (m, ci, over) = paired_summary(runs);
-        out.push_str(&format!("| {} | {m:+.3} ± {ci:.3} | {over} |\n", xb[0]));
-    }
-    Ok(out)
+    let head = format!("{col} = {a} − {col} = {b}");
+    Ok(paired_rows_markdown(param, &head, diffs))
 }
 
 /// Per training run (its seed's bits): the per-episode paired differences.
