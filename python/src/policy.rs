@@ -196,8 +196,16 @@ pub(crate) fn run_callable(
                     .call1((obs.clone().into_pyarray(py),))
                     .map_err(|e| fail(&mut failure, e))?;
                 let action: Vec<f32> = out.extract().map_err(|_| {
+                    // An array's shape says what went wrong (a batch axis, say) better than
+                    // its type alone.
+                    let shape = out
+                        .getattr("shape")
+                        .ok()
+                        .and_then(|s| s.str().ok())
+                        .map_or(String::new(), |s| format!(" of shape {s}"));
                     let e = PyValueError::new_err(format!(
-                        "returned {}, not a sequence of {act_dim} numbers",
+                        "returned {}{shape}, not a sequence of {act_dim} numbers (K + 4, one \
+                         action)",
                         out.get_type()
                             .name()
                             .map(|n| n.to_string())

@@ -274,12 +274,21 @@ def test_evaluate_takes_a_callable_or_a_predict_object_on_the_same_episodes(tmp_
         (lambda obs: np.zeros(3, dtype=np.float32), "returned 3 numbers; the action has K + 4 = 10"),
         (lambda obs: np.full(10, np.nan, dtype=np.float32), "non-finite"),
         (lambda obs: "left", "not a sequence"),
+        (lambda obs: np.zeros((2, 5), dtype=np.float32), "ndarray of shape (2, 5), not a sequence of 10"),
     ],
 )
 def test_a_bad_callable_is_one_error_naming_episode_and_slot(bad, needle):
     with pytest.raises(ValueError, match="episode seed 100, slot 0") as e:
         uav_isac.evaluate(bad, episodes=2)
     assert needle in str(e.value)
+
+
+def test_a_missing_run_directory_is_said_to_be_missing(tmp_path):
+    missing = str(tmp_path / "no-such-run")
+    with pytest.raises(ValueError, match="no such run directory"):
+        uav_isac.evaluate(missing, episodes=1)
+    with pytest.raises(ValueError, match="no such directory"):
+        uav_isac.Policy("sac", missing)
 
 
 def test_an_exception_in_the_callable_is_the_cause(tmp_path):

@@ -116,6 +116,8 @@ def evaluate(policy, episodes=100, threads=None, scheme=None, settings=None, **p
     if os.path.isdir(name):
         run_dir = name
         name = _algo_of_run(run_dir)
+    elif os.sep in name or "/" in name:
+        raise ValueError(f"policy {name!r}: no such run directory (uav-isac train --out DIR writes one)")
     return _table(_evaluate(name, run_dir, episodes, threads, settings, **params))
 
 

@@ -158,6 +158,13 @@ impl RunConfig {
 
     /// Reads and checks `DIR/config.yaml`.
     pub fn load(dir: &Path) -> Result<Self> {
+        if !dir.is_dir() {
+            return Err(Error::param(
+                "policy",
+                dir.display(),
+                "no such directory (a run directory is what `uav-isac train --out DIR` writes)",
+            ));
+        }
         let path = dir.join("config.yaml");
         if !path.is_file() {
             return Err(Error::param(
