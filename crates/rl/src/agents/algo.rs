@@ -180,11 +180,6 @@ impl Algo {
         self.0.runs_at_any_k()
     }
 
-    /// The deterministic action component of an actor output: SAC's tanh(μ), A2C's clip(μ).
-    pub fn deterministic(self, mu: f32) -> f32 {
-        (self.0.learner().deterministic)(mu)
-    }
-
     /// The learner as its trained policies know it.
     pub fn learner(self) -> Learner {
         self.0.learner()
