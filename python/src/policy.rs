@@ -77,6 +77,9 @@ impl PolicyHandle {
                 policy.act(o, &mut out);
                 Ok(out.into_pyarray(py))
             }
+            Actor::Bound(_) => Err(PyValueError::new_err(
+                "the lower bound is not a policy: it has an evaluation, no actions",
+            )),
             Actor::Baseline(s) | Actor::Configured { scheme: s, .. } => {
                 Err(PyValueError::new_err(format!(
                     "{s} is a baseline: it acts on the environment's state, use env.step_policy(policy)"

@@ -122,8 +122,9 @@ pub struct EvaluateArgs {
     pub final_policy: bool,
     /// YAML file of the scheme's own settings, for a baseline that has them (kf-robust:
     /// `order`, `samples`, `pointing_margin_db`, `sensing_reliabilities`,
-    /// `miss_cost_per_user`; kf-search: `budget`; docs/MODEL.md, "Baselines"). Any subset;
-    /// checked before any work.
+    /// `miss_cost_per_user`; kf-search: `budget`; docs/MODEL.md, "Baselines"; bound:
+    /// `geo_cells`, `tether_cells`, `search_nodes`, `min_half_cell_m`). Any subset; checked
+    /// before any work.
     #[arg(long, value_name = "FILE", conflicts_with = "policy")]
     pub settings: Option<PathBuf>,
     /// Write one row per episode to this Parquet file.
@@ -486,8 +487,9 @@ pub enum BenchWhat {
         #[arg(long, default_value_t = 100)]
         episodes: usize,
     },
-    /// The planners and the AoI lower bound: seconds of one thread for 100 evaluation
-    /// episodes at K = 15 (bound, KF-GREEDY, KF-LOOKAHEAD, KF-ROBUST) and under Rician fading
+    /// The planners and the AoI lower bound: seconds of one thread per episode of the bound
+    /// at K = 15 (10 evaluation episodes, with and without the radar's tether), for 100
+    /// evaluation episodes at K = 15 (KF-GREEDY, KF-LOOKAHEAD, KF-ROBUST) and under Rician fading
     /// at K = 8 (KF-LOOKAHEAD, KF-ROBUST), then on validation episodes
     /// (never the evaluation seeds) at points no sweep file uses, each planner's AoI and
     /// KF-LOOKAHEAD − KF-GREEDY paired per episode, with 95 % intervals, beside the bound.

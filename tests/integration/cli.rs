@@ -382,8 +382,9 @@ fn bf16_without_amx_trains_and_an_unknown_precision_writes_nothing() {
 }
 
 /// A planner's own settings (`evaluate --settings`, KF-ROBUST's and KF-SEARCH's): an unknown
-/// key, a sample count of 0, a reliability target outside (0, 1) and a search budget of 0 are
-/// each one clear error naming the key and its range, and nothing is written; a scheme without settings says which have them.
+/// key, a sample count of 0, a reliability target outside (0, 1), a search budget of 0, and
+/// the bound's smallest cell of 0 m and node budget of 0 are each one clear error naming the
+/// key and its range, and nothing is written; a scheme without settings says which have them.
 #[test]
 fn planner_settings_are_checked_before_any_work() {
     let dir = tmpdir("settings");
@@ -398,6 +399,8 @@ fn planner_settings_are_checked_before_any_work() {
             "kf-robust.sensing_reliabilities` = 1.5: each reliability target must be in the open interval (0, 1)",
         ),
         ("kf-search", "budget", "budget: 0\n", "kf-search.budget` = 0: the budget level must be in 1..=8"),
+        ("bound", "cell", "min_half_cell_m: 0\n", "bound.min_half_cell_m` = 0: the smallest half side of a cell must be in (0, 10] m"),
+        ("bound", "nodes", "search_nodes: 0\n", "bound.search_nodes` = 0: the search needs at least 1 node per episode"),
     ] {
         let file = dir.join(format!("{name}.yaml"));
         std::fs::write(&file, yaml).unwrap();
@@ -445,6 +448,18 @@ fn planner_settings_are_checked_before_any_work() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         !o.status.success() && err.contains("unknown parameter `kf-greedy.samples`"),
+        "{err}"
+    );
+    // Another scheme's setting given with --set is named as such.
+    let o = bin()
+        .args(["evaluate", "--scheme", "kf-greedy", "--episodes", "1"])
+        .args(["--set", "tether_cells=5"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success()
+            && err.contains("`tether_cells` = 5: a setting of bound, not of kf-greedy"),
         "{err}"
     );
     std::fs::remove_dir_all(&dir).unwrap();

@@ -229,8 +229,9 @@ fn kf_rand_readings_have_their_own_ids_and_leave_other_jobs_alone() {
 /// its default changes no id, and a bad one names the key and its line.
 #[test]
 fn scheme_settings_change_only_their_schemes_jobs_and_name_the_key_at_fault() {
-    let text =
-        |extra: &str| format!("name: s\n{extra}schemes: [sac, kf-greedy, kf-search, rsac]\n");
+    let text = |extra: &str| {
+        format!("name: s\n{extra}schemes: [sac, kf-greedy, kf-search, rsac, bound]\n")
+    };
     let jobs = |t: &str| -> Vec<(String, String, uav_isac::sweep::JobSpec)> {
         sweep(t)
             .expand("quick", "test.yaml")
@@ -256,6 +257,13 @@ fn scheme_settings_change_only_their_schemes_jobs_and_name_the_key_at_fault() {
         &plain,
         &jobs(&text("base:\n  kf-search.budget: 3\n")),
         &["kf-search"],
+    );
+    // The bound's budgets are its settings: the default given is the plain job.
+    same(&plain, &jobs(&text("base:\n  tether_cells: 40000\n")), &[]);
+    same(
+        &plain,
+        &jobs(&text("base:\n  bound.tether_cells: 100000\n")),
+        &["bound"],
     );
     // A shared key reaches every scheme that has it, R-SAC's training configuration too.
     let margin = jobs(&text("base:\n  planner_sinr_margin_db: 2\n"));
@@ -291,6 +299,11 @@ fn scheme_settings_change_only_their_schemes_jobs_and_name_the_key_at_fault() {
     .to_string();
     assert!(
         e.contains("bad.yaml:3") && e.contains("none of which this sweep runs"),
+        "{e}"
+    );
+    let e = bad("axes:\n  bound.min_half_cell_m: [0.1, -1]\n");
+    assert!(
+        e.contains("bad.yaml:") && e.contains("bound.min_half_cell_m") && e.contains("(0, 10] m"),
         "{e}"
     );
     let e = bad("base:\n  kf-sarch.budget: 2\n");

@@ -427,8 +427,12 @@ pub const PLANNER_VALIDATION_POINTS: [(&str, &[(&str, &str)]); 5] = [
     ("k10_upa5x4", &[("k_users", "10"), ("mx", "5"), ("my", "4")]),
 ];
 
-/// The planners and the bound (`bench planners`): the seconds of one thread that 100
-/// evaluation episodes take at K = 15 for the bound, KF-GREEDY, KF-LOOKAHEAD (`config`) and
+/// Evaluation episodes on which `bench planners` times the bound.
+const BOUND_TIMED_EPISODES: usize = 10;
+
+/// The planners and the bound (`bench planners`): the seconds of one thread per episode of
+/// the bound at K = 15 (with and without the radar's tether), and that 100 evaluation
+/// episodes take at K = 15 for KF-GREEDY, KF-LOOKAHEAD (`config`) and
 /// KF-ROBUST, and KF-ROBUST's and KF-LOOKAHEAD's under Rician fading (κ = 1 dB, K = 8),
 /// then at points no sweep file uses, on `episodes` validation episodes (never the evaluation
 /// seeds), each planner's mean AoI and KF-LOOKAHEAD − KF-GREEDY paired per episode, with 95 %
@@ -465,10 +469,26 @@ pub fn planners(
         if !timing {
             return Ok(());
         }
-        let b = timed(&|| Ok(evaluate_bound(&k15, &seeds).map(|_| ())?))?;
+        // The bound is dearer than the planners: ten episodes give its cost per episode.
+        let few = &seeds[..BOUND_TIMED_EPISODES];
+        let tethered = uav_isac_sim::bound::Budget {
+            tether: true,
+            ..Default::default()
+        };
+        let b = timed(&|| Ok(evaluate_bound(&k15, few, &tethered).map(|_| ())?))?;
+        let untethered = timed(&|| {
+            let mut env = uav_isac_sim::env::IsacEnv::new(k15.clone())?;
+            let budget = uav_isac_sim::bound::Budget::default();
+            for &seed in few {
+                uav_isac_sim::bound::episode_bound(&mut env, seed, &budget);
+            }
+            Ok(())
+        })?;
+        let n = BOUND_TIMED_EPISODES as f64;
         out.push(format!(
-            "bound_s_per_100_episodes_k15 {b:.2} ({:.2} s per episode)",
-            b / 100.0
+            "bound_s_per_episode_k15 {:.2} (without the tether {:.2}; {BOUND_TIMED_EPISODES} evaluation episodes)",
+            b / n,
+            untethered / n
         ));
         let g =
             timed(&|| Ok(evaluate(&k15, &seeds, || Box::new(KfGreedy::default())).map(|_| ())?))?;
@@ -515,7 +535,11 @@ pub fn planners(
         let look = aoi(evaluate(&p, &seeds, || {
             Box::new(KfLookahead::new(config.clone()))
         })?);
-        let bound = aoi(evaluate_bound(&p, &seeds)?);
+        let bound = aoi(evaluate_bound(
+            &p,
+            &seeds,
+            &uav_isac_sim::bound::Budget::default(),
+        )?);
         let diff: Vec<f64> = look.iter().zip(&greedy).map(|(a, b)| a - b).collect();
         out.push(format!(
             "{label}: bound {:.3}  kf-greedy {:.3} ± {:.3}  kf-lookahead {:.3} ± {:.3}  paired difference {:+.4} ± {:.4}",

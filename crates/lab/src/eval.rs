@@ -11,7 +11,7 @@ use crate::results::columns::eval as c;
 use crate::schemes::Scheme;
 use uav_isac_rl::agents::policy::{LearnedPolicy, PolicyFile};
 use uav_isac_sim::baselines::Policy;
-use uav_isac_sim::bound::evaluate_bound;
+use uav_isac_sim::bound::{evaluate_bound, Budget};
 use uav_isac_sim::episode::{eval_seeds, evaluate, EpisodeStats};
 use uav_isac_sim::params::SystemParams;
 
@@ -68,6 +68,9 @@ pub enum Actor {
         /// Makes its policy with those settings.
         make: Maker,
     },
+    /// The lower bound with budgets of its own (its settings; `Baseline(bound)` is at the
+    /// defaults, the record's).
+    Bound(uav_isac_sim::bound::Budget),
     /// A trained policy of a run directory.
     Learned {
         /// The deterministic policy.
@@ -121,6 +124,16 @@ impl Actor {
                 let v = uav_isac_sim::yaml::parse_value(value.trim())
                     .map_err(|e| Error::param(name, value, format!("not a YAML value: {e}")))?;
                 given.insert(name.into(), v);
+            } else if let Some(owner) = Scheme::all()
+                .find(|s| s.settings().is_some_and(|d| d.has(name)))
+                .filter(|_| !uav_isac_sim::params::SystemParams::has_key(name))
+            {
+                // Not a parameter but another scheme's setting: say whose.
+                return Err(Error::param(
+                    name,
+                    set.split_once('=').map_or("", |(_, v)| v.trim()),
+                    format!("a setting of {owner}, not of {scheme}"),
+                ));
             } else {
                 params.push(set.clone());
             }
@@ -147,17 +160,26 @@ impl Actor {
                 "a trained policy's settings are its training's (config.yaml)",
             ));
         }
-        let make = scheme.read_settings(&given)?.make.ok_or_else(|| {
+        Self::of_read(scheme, scheme.read_settings(&given)?).ok_or_else(|| {
             Error::param(
                 "settings",
                 scheme.name(),
                 "a learned scheme acts through --policy",
             )
-        })?;
-        Ok(Actor::Configured {
-            scheme,
-            make: Maker(make),
         })
+    }
+
+    /// The actor that settings `read` of `scheme` describe: a configured baseline or the
+    /// bound with its budgets (None for a learned scheme).
+    pub fn of_read(scheme: Scheme, read: crate::schemes::settings::Read) -> Option<Self> {
+        match (read.make, read.bound) {
+            (Some(make), _) => Some(Actor::Configured {
+                scheme,
+                make: Maker(make),
+            }),
+            (None, Some(budget)) => Some(Actor::Bound(budget)),
+            (None, None) => None,
+        }
     }
 
     /// The actor of `scheme`: a baseline (no `run_dir`), or the policy in `run_dir`, which
@@ -203,7 +225,9 @@ impl Actor {
     /// the defaults for a baseline.
     pub fn base_params(&self) -> SystemParams {
         match self {
-            Actor::Baseline(_) | Actor::Configured { .. } => SystemParams::default(),
+            Actor::Baseline(_) | Actor::Configured { .. } | Actor::Bound(_) => {
+                SystemParams::default()
+            }
             Actor::Learned { trained, .. } => (**trained).clone(),
         }
     }
@@ -233,6 +257,7 @@ impl Actor {
     pub fn make(&self) -> Result<Box<dyn Policy>> {
         match self {
             Actor::Baseline(s) => s.baseline(),
+            Actor::Bound(_) => Scheme::of(&crate::schemes::bound::SCHEME).baseline(),
             Actor::Configured { make, .. } => Ok((make.0)()),
             Actor::Learned { policy, .. } => Ok(Box::new(policy.clone())),
         }
@@ -251,7 +276,10 @@ impl Actor {
         self.check_params(params)?;
         let seeds = seeds.to_vec();
         let stats = match self {
-            Actor::Baseline(s) if s.is_bound() => evaluate_bound(params, &seeds),
+            Actor::Baseline(s) if s.is_bound() => {
+                evaluate_bound(params, &seeds, &Budget::default())
+            }
+            Actor::Bound(budget) => evaluate_bound(params, &seeds, budget),
             Actor::Baseline(s) => {
                 let s = *s;
                 evaluate(params, &seeds, move || {

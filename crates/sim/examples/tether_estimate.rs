@@ -15,7 +15,7 @@ use std::fmt::Write as _;
 
 use uav_isac_sim::bound::dof::{DofModel, DofSolver};
 use uav_isac_sim::bound::tether::{episode_bound_tethered, least_aoi_tethered, tether_radius_m};
-use uav_isac_sim::bound::{capacities, least_aoi};
+use uav_isac_sim::bound::{capacities, least_aoi, Budget};
 use uav_isac_sim::env::IsacEnv;
 use uav_isac_sim::params::SystemParams;
 use uav_isac_sim::physics::Xy;
@@ -93,10 +93,11 @@ fn main() {
         for i in 0..EPISODES {
             env.reset_episode(VALIDATION_SEED + i);
             let (p, dv) = (env.params().clone(), env.derived().clone());
-            let c = capacities(&p, &dv, env.uav(), env.users());
+            let c = capacities(&p, &dv, env.uav(), env.users(), &Budget::default());
             let estimated = estimated_capacities(&env, &c, radius);
-            t += least_aoi_tethered(p.k_users, &c, &estimated).0;
-            let (proven, c1, done) = episode_bound_tethered(&mut env, VALIDATION_SEED + i);
+            t += least_aoi_tethered(p.k_users, &c, &estimated, Budget::default().search_nodes).0;
+            let (proven, c1, done) =
+                episode_bound_tethered(&mut env, VALIDATION_SEED + i, &Budget::default());
             binds += c.iter().zip(&c1).filter(|(a, b)| a > b).count();
             b += least_aoi(p.k_users, &c);
             tp += proven;

@@ -18,10 +18,11 @@ pub mod tether;
 
 use crate::env::IsacEnv;
 use crate::episode::EpisodeStats;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::params::{Derived, SystemParams};
 use crate::physics::channel::friis_gain;
 use crate::physics::Xy;
+use serde::{Deserialize, Serialize};
 
 /// Relative margin on the capacity tests against floating-point rounding: a set counts as
 /// servable when it is within this factor of the boundary (the bound only loosens).
@@ -30,12 +31,96 @@ const ROUNDING: f64 = 1e-9;
 /// Cells per side of the grid that covers the area for the noise-limited capacity.
 pub const GRID_CELLS: usize = 64;
 
-/// The smallest half side of a cell that the geometric capacity's branch and bound splits.
-pub const MIN_HALF_CELL_M: f64 = 0.05;
+/// What the bound's searches may spend per episode: the bound's settings (`bound.<key>` in
+/// a sweep, `evaluate --scheme bound --set <key>=…`). Every budget only tightens: each search
+/// keeps a proven bound at every moment, so stopping anywhere is valid. The defaults are the
+/// record's, chosen on validation episodes (`cargo run --release -p uav-isac-sim --example
+/// tether_budget`, results/tuning/tether_budget.tsv).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Budget {
+    /// Cell evaluations of the geometric capacity's branch and bound beyond its 64 × 64 base
+    /// grid (about 0.1 ms each at K = 15 on one core).
+    pub geo_cells: usize,
+    /// Cell evaluations of the tethered capacity's branch and bound beyond its base cells
+    /// ([`tether::tethered_capacities`]).
+    pub tether_cells: usize,
+    /// Nodes the search over the tether's option sequences may expand
+    /// ([`tether::least_aoi_tethered`]); past it the least bound of the open nodes is taken.
+    pub search_nodes: usize,
+    /// The smallest half side, in metres, that either branch and bound splits a cell to.
+    pub min_half_cell_m: f64,
+    /// Whether the bound counts the radar's tether ([`tether::episode_bound_tethered`]); off
+    /// in the record's rows until every bound job of the record is rerun with it.
+    pub tether: bool,
+}
 
-/// Cell evaluations the geometric capacity's branch and bound may spend per episode beyond
-/// its 64 × 64 base grid (about 0.13 ms each at K = 15 on one core); more only tightens.
-pub const CELL_BUDGET: usize = 50_000;
+impl Default for Budget {
+    fn default() -> Self {
+        Budget {
+            geo_cells: 50_000,
+            tether_cells: 40_000,
+            search_nodes: 2_000_000,
+            min_half_cell_m: 0.05,
+            tether: false,
+        }
+    }
+}
+
+impl Budget {
+    /// Name, unit and meaning of every setting.
+    pub const DOCS: &'static [(&'static str, &'static str, &'static str)] = &[
+        (
+            "geo_cells",
+            "-",
+            "cell evaluations of the geometric capacity's branch and bound per episode (0..); more only tightens",
+        ),
+        (
+            "tether_cells",
+            "-",
+            "cell evaluations of the radar tether's branch and bound per episode (0..); more only tightens",
+        ),
+        (
+            "search_nodes",
+            "-",
+            "nodes of the search over the tether's option sequences per episode (1..); more only tightens",
+        ),
+        (
+            "min_half_cell_m",
+            "m",
+            "smallest half side a cell is split to (0 < x <= 10)",
+        ),
+        (
+            "tether",
+            "-",
+            "count the radar's tether (true or false): a delivery resets to 1 only after a slot that sensed",
+        ),
+    ];
+
+    /// Refuses a node budget of 0 (the search could not start) and a smallest cell outside
+    /// (0, 10] m (10 m: the tether's base cells), naming the key and the range.
+    pub fn validate(&self) -> Result<()> {
+        if self.search_nodes == 0 {
+            return Err(Error::param(
+                "bound.search_nodes",
+                self.search_nodes,
+                "the search needs at least 1 node per episode",
+            ));
+        }
+        let h = self.min_half_cell_m;
+        if !(h > 0.0 && h <= tether::BASE_HALF_M) {
+            return Err(Error::param(
+                "bound.min_half_cell_m",
+                h,
+                format!(
+                    "the smallest half side of a cell must be in (0, {}] m",
+                    tether::BASE_HALF_M
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
 
 /// The bound's own epoch (`SchemeDef::epoch` in the lab): 2 since the geometric capacity.
 pub const EPOCH: u32 = 2;
@@ -86,7 +171,13 @@ fn noise_limited_count(dv: &Derived, d2_min: &[f64], need: &mut Vec<f64>) -> usi
 /// With Rician channels (model uncertainty) a faded channel may be stronger than its line of
 /// sight, so the noise-limited count no longer bounds anything: c[n] is the degrees-of-freedom
 /// count alone, which holds for every channel.
-pub fn capacities(p: &SystemParams, dv: &Derived, uav_start: Xy, users: &[Xy]) -> Vec<usize> {
+pub fn capacities(
+    p: &SystemParams,
+    dv: &Derived,
+    uav_start: Xy,
+    users: &[Xy],
+    budget: &Budget,
+) -> Vec<usize> {
     let k = users.len();
     let dof = capacity_dof(dv.m_elems, dv.gamma_th, k);
     if dv.rician_k.is_some() {
@@ -100,8 +191,8 @@ pub fn capacities(p: &SystemParams, dv: &Derived, uav_start: Xy, users: &[Xy]) -
         p.n_slots,
         dof::Search {
             base_cells: GRID_CELLS,
-            min_half_m: MIN_HALF_CELL_M,
-            budget: CELL_BUDGET,
+            min_half_m: budget.min_half_cell_m,
+            budget: budget.geo_cells,
         },
     );
     let side = p.area_m / GRID_CELLS as f64;
@@ -157,23 +248,34 @@ pub fn least_aoi(k_users: usize, capacity: &[usize]) -> f64 {
     total / (k_users * capacity.len().max(1)) as f64
 }
 
-/// The bound for the episode of `seed` at the environment's parameters, with its capacities.
-pub fn episode_bound(env: &mut IsacEnv, seed: u64) -> (f64, Vec<usize>) {
+/// The bound without the radar's tether for the episode of `seed` at the environment's
+/// parameters, with its capacities.
+pub fn episode_bound(env: &mut IsacEnv, seed: u64, budget: &Budget) -> (f64, Vec<usize>) {
     env.reset_episode(seed);
     let (p, dv) = (env.params(), env.derived());
-    let c = capacities(p, dv, env.uav(), env.users());
+    let c = capacities(p, dv, env.uav(), env.users(), budget);
     (least_aoi(p.k_users, &c), c)
 }
 
-/// The bound on each of `seeds`, as evaluation rows: `mean_aoi` is the bound and
+/// The bound within `budget` (the record's at the default [`Budget`]; with the radar's tether,
+/// [`tether::episode_bound_tethered`], where `budget.tether`) on each of `seeds`, as evaluation rows: `mean_aoi` is the bound and
 /// `episode_return` the matching −N Δ̄; the columns that describe what a policy did (SINR,
 /// radar SNR, fractions) are NaN, which the result tables write as null.
-pub fn evaluate_bound(params: &SystemParams, seeds: &[u64]) -> Result<Vec<EpisodeStats>> {
+pub fn evaluate_bound(
+    params: &SystemParams,
+    seeds: &[u64],
+    budget: &Budget,
+) -> Result<Vec<EpisodeStats>> {
+    budget.validate()?;
     let mut env = IsacEnv::new(params.clone())?;
     Ok(seeds
         .iter()
         .map(|&seed| {
-            let (aoi, _) = episode_bound(&mut env, seed);
+            let aoi = if budget.tether {
+                tether::episode_bound_tethered(&mut env, seed, budget).0
+            } else {
+                episode_bound(&mut env, seed, budget).0
+            };
             EpisodeStats {
                 seed,
                 mean_aoi: aoi,

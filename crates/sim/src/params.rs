@@ -341,6 +341,11 @@ pub fn lin_to_db(lin: f64) -> f64 {
 }
 
 impl SystemParams {
+    /// Whether `name` is a parameter.
+    pub fn has_key(name: &str) -> bool {
+        PARAM_DOCS.iter().any(|d| d.0 == name)
+    }
+
     /// Names of every parameter, comma-separated, for error messages.
     pub fn valid_names() -> String {
         PARAM_DOCS

@@ -28,6 +28,7 @@ fn read(given: &Mapping) -> Result<Read> {
     let margins = planner_margins(given, "kf-greedy.")?;
     Ok(Read {
         normalised: super::settings::non_default(&margins),
+        bound: None,
         make: Some(std::sync::Arc::new(move || {
             Box::new(KfGreedy::new(margins)) as Box<dyn Policy>
         })),

@@ -29,6 +29,7 @@ fn read(given: &Mapping) -> Result<Read> {
     let margins = planner_margins(given, "kf-lookahead.")?;
     Ok(Read {
         normalised: super::settings::non_default(&margins),
+        bound: None,
         make: Some(std::sync::Arc::new(move || {
             Box::new(KfLookahead::new(LookaheadConfig {
                 margins,

@@ -29,6 +29,7 @@ fn read(given: &Mapping) -> Result<Read> {
     config.validate()?;
     Ok(Read {
         normalised: non_default(&config),
+        bound: None,
         make: Some(std::sync::Arc::new(move || {
             Box::new(KfRand::new(config.clone())) as Box<dyn Policy>
         })),

@@ -45,6 +45,7 @@ fn read(given: &Mapping) -> Result<Read> {
     normalised.extend(non_default(&margins));
     Ok(Read {
         normalised,
+        bound: None,
         make: Some(std::sync::Arc::new(move || {
             Box::new(KfSearch::new(&config, margins)) as Box<dyn Policy>
         })),

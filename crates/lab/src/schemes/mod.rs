@@ -145,6 +145,7 @@ impl Scheme {
             None if given.is_empty() => Ok(settings::Read {
                 normalised: Mapping::new(),
                 make: None,
+                bound: None,
             }),
             None => {
                 let have: Vec<&str> = Scheme::all()

@@ -29,6 +29,7 @@ fn read(given: &Mapping) -> Result<Read> {
     let margins = planner_margins(given, "rsac.")?;
     Ok(Read {
         normalised: super::settings::non_default(&margins),
+        bound: None,
         make: None,
     })
 }

@@ -46,8 +46,10 @@ impl SettingsDef {
 pub struct Read {
     /// The keys given whose value is not the default, as the configuration writes them.
     pub normalised: Mapping,
-    /// A fresh policy with these settings (a baseline's; None for a learner).
+    /// A fresh policy with these settings (a baseline's; None for a learner and the bound).
     pub make: Option<PolicyMaker>,
+    /// The lower bound's budgets with these settings (None for every other scheme).
+    pub bound: Option<uav_isac_sim::bound::Budget>,
 }
 
 /// The configuration `T` with the entries of `given` that are its keys (`docs`) set, in

@@ -381,11 +381,8 @@ fn actor_of_file(spec: &JobSpec, layout: &Layout, which: PolicyFile) -> Result<A
         (false, _) => None,
     };
     if dir.is_none() && !spec.settings.is_empty() {
-        if let Some(make) = scheme.read_settings(&spec.settings)?.make {
-            return Ok(Actor::Configured {
-                scheme,
-                make: crate::eval::Maker(make),
-            });
+        if let Some(actor) = Actor::of_read(scheme, scheme.read_settings(&spec.settings)?) {
+            return Ok(actor);
         }
     }
     Actor::load_file(scheme, dir.as_deref(), which)

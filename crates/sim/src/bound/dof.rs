@@ -20,7 +20,7 @@
 //! multiplies each a_k by a unit scalar, which S does not see, and it keeps the Taylor
 //! remainder small.
 
-use crate::beamforming::rzf::{cholesky_in_place, cholesky_solve};
+use crate::beamforming::rzf::cholesky_in_place;
 use crate::params::Derived;
 use crate::physics::channel::friis_gain;
 use crate::physics::{Xy, C64};
@@ -61,6 +61,11 @@ pub struct DofSolver {
     /// Right-hand sides and solutions R⁻¹[a_k, D_x a_k, D_y a_k]: M rows of 3K.
     y: Vec<C64>,
     grad: Vec<f64>,
+    /// The position `a` and `s` were computed for.
+    at: Option<Xy>,
+    /// Scratch of [`triangular_solves`].
+    y_re: Vec<f64>,
+    y_im: Vec<f64>,
 }
 
 /// A point's result: f at the λ reached (a value the relaxation attains, so F* ≥ lower) and
@@ -90,6 +95,11 @@ impl DofModel {
     /// Users' positions.
     pub fn users(&self) -> &[Xy] {
         &self.users
+    }
+
+    /// Γ_th / (1 + Γ_th): the share of F* each decoding user needs.
+    pub fn per_user(&self) -> f64 {
+        self.per_user
     }
 
     /// The most users that can decode together where F* ≤ `upper` (at most K).
@@ -125,6 +135,9 @@ impl DofSolver {
             r: vec![C64::new(0.0, 0.0); m * m],
             y: vec![C64::new(0.0, 0.0); m * 3 * k],
             grad: vec![0.0; k],
+            at: None,
+            y_re: Vec::with_capacity(m * 3 * k),
+            y_im: Vec::with_capacity(m * 3 * k),
             model,
         }
     }
@@ -146,6 +159,11 @@ impl DofSolver {
 
     /// Sets a_k and s_k for the UAV at `q`.
     fn channels_at(&mut self, q: Xy) {
+        // A cell is bounded right after its centre's point: same channels.
+        if self.at == Some(q) {
+            return;
+        }
+        self.at = Some(q);
         let (m, h) = (self.m, self.model.altitude_m);
         let pi = std::f64::consts::PI;
         for (k, u) in self.model.users.iter().enumerate() {
@@ -199,7 +217,14 @@ impl DofSolver {
                 }
             }
         }
-        cholesky_solve(&self.r, m, &mut self.y[..m * cols], cols);
+        triangular_solves(
+            &self.r,
+            m,
+            &mut self.y[..m * cols],
+            cols,
+            &mut self.y_re,
+            &mut self.y_im,
+        );
         let mut f = 0.0;
         for kk in 0..k {
             let (mut quad, mut norm2) = (0.0, 0.0);
@@ -385,6 +410,69 @@ impl DofSolver {
             .map(|t| base + t as f64 + terms.get(t).map_or(0.0, |x| x.0.max(0.0)))
             .fold(f64::INFINITY, f64::min);
         (bound, terms.first().map_or(0, |x| x.1))
+    }
+}
+
+/// Solves L Lᴴ X = B in place for B of n rows of `cols` entries, L lower triangular from
+/// [`cholesky_in_place`]: the bound's hot loop (most of its time at K = 15). B is solved in
+/// split real and imaginary rows (`re`, `im`: scratch), whose whole-row updates the compiler
+/// vectorises, and divided through the diagonal's reciprocal. Its rounding differs from
+/// `rzf::cholesky_solve`'s by a few ulps, which the certificates' margin ([`CERT_MARGIN`])
+/// covers.
+fn triangular_solves(
+    l: &[C64],
+    n: usize,
+    b: &mut [C64],
+    cols: usize,
+    re: &mut Vec<f64>,
+    im: &mut Vec<f64>,
+) {
+    re.clear();
+    im.clear();
+    re.extend(b.iter().map(|x| x.re));
+    im.extend(b.iter().map(|x| x.im));
+    // x ← (x − l·y) for whole rows, l = (lr, li).
+    let update = |xr: &mut [f64], xi: &mut [f64], yr: &[f64], yi: &[f64], lr: f64, li: f64| {
+        for (((xr, xi), yr), yi) in xr.iter_mut().zip(xi.iter_mut()).zip(yr).zip(yi) {
+            *xr -= lr * yr - li * yi;
+            *xi -= lr * yi + li * yr;
+        }
+    };
+    let scale = |xr: &mut [f64], xi: &mut [f64], inv: f64| {
+        xr.iter_mut().chain(xi.iter_mut()).for_each(|x| *x *= inv);
+    };
+    // Forward: L Y = B.
+    for i in 0..n {
+        let (done_r, rest_r) = re.split_at_mut(i * cols);
+        let (done_i, rest_i) = im.split_at_mut(i * cols);
+        let (row_r, row_i) = (&mut rest_r[..cols], &mut rest_i[..cols]);
+        for (k, (pr, pi)) in done_r
+            .chunks_exact(cols)
+            .zip(done_i.chunks_exact(cols))
+            .enumerate()
+        {
+            let lik = l[i * n + k];
+            update(row_r, row_i, pr, pi, lik.re, lik.im);
+        }
+        scale(row_r, row_i, 1.0 / l[i * n + i].re);
+    }
+    // Backward: Lᴴ X = Y.
+    for i in (0..n).rev() {
+        let (head_r, later_r) = re.split_at_mut((i + 1) * cols);
+        let (head_i, later_i) = im.split_at_mut((i + 1) * cols);
+        let (row_r, row_i) = (&mut head_r[i * cols..], &mut head_i[i * cols..]);
+        for (k, (nr, ni)) in later_r
+            .chunks_exact(cols)
+            .zip(later_i.chunks_exact(cols))
+            .enumerate()
+        {
+            let lki = l[(i + 1 + k) * n + i];
+            update(row_r, row_i, nr, ni, lki.re, -lki.im);
+        }
+        scale(row_r, row_i, 1.0 / l[i * n + i].re);
+    }
+    for ((x, r), i) in b.iter_mut().zip(re.iter()).zip(im.iter()) {
+        *x = C64::new(*r, *i);
     }
 }
 

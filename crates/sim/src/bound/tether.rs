@@ -11,7 +11,7 @@
 use std::collections::BinaryHeap;
 
 use super::dof::{DofModel, DofSolver};
-use super::MIN_HALF_CELL_M;
+use super::Budget;
 use crate::env::IsacEnv;
 use crate::params::{Derived, SystemParams};
 use crate::physics::radar::received_power_w;
@@ -19,14 +19,6 @@ use crate::physics::Xy;
 
 /// Half side of the base cells tiling the band around the target's path.
 pub const BASE_HALF_M: f64 = 10.0;
-
-/// Cell evaluations the tethered capacity's branch and bound may spend per episode beyond its
-/// base cells; more only tightens.
-pub const CELL_BUDGET: usize = 200_000;
-
-/// Nodes the search over option sequences may expand per episode; past it the least bound of
-/// the nodes left open is taken, which is still proven.
-pub const NODE_BUDGET: usize = 2_000_000;
 
 /// The horizontal distance from the target within which full power can sense (the radar
 /// equation with ρ_T = 1 and G_AF ≤ M, since |aᴴv|² ≤ ‖a‖²‖v‖² = M for the unit-norm sensing
@@ -67,9 +59,15 @@ struct Cell {
 /// The band around the target's path is tiled by cells of [`BASE_HALF_M`]; the cell of
 /// highest capacity is split in four while that capacity exceeds, at some slot whose region
 /// it meets, what is already certain there (what a centre in the region attains, or a kept
-/// cell's capacity), down to 5 cm, within [`CELL_BUDGET`] evaluations. Every kept cell keeps a
+/// cell's capacity), down to `min_half_m`, within `cell_budget` evaluations. Every kept cell keeps a
 /// proven capacity, so stopping anywhere is valid.
-pub fn tethered_capacities(env: &IsacEnv, c: &[usize], radius: f64) -> Vec<usize> {
+pub fn tethered_capacities(
+    env: &IsacEnv,
+    c: &[usize],
+    radius: f64,
+    cell_budget: usize,
+    min_half_m: f64,
+) -> Vec<usize> {
     let (p, dv) = (env.params(), env.derived());
     let (start, path, step) = (env.uav(), env.target_path(), dv.uav_step_max_m);
     let n_slots = p.n_slots;
@@ -88,50 +86,79 @@ pub fn tethered_capacities(env: &IsacEnv, c: &[usize], radius: f64) -> Vec<usize
             .collect()
     };
     let (mut attained, mut kept) = (vec![0usize; n_slots + 1], vec![0usize; n_slots + 1]);
-    let evaluate =
-        |solver: &mut DofSolver, attained: &mut [usize], q: Xy, half: f64, lam: Option<&[f64]>| {
-            let slots = slots_of(q, half);
-            if slots.is_empty() {
-                return None;
-            }
-            if let Some(l) = lam {
-                solver.set_lambda(l);
-            }
-            let pd = solver.point(q, if lam.is_some() { 2 } else { 30 });
-            let low = solver.model().capacity(pd.lower);
-            for n in slots_of(q, 0.0) {
-                attained[n] = attained[n].max(low);
-            }
-            let lam = solver.lambda().to_vec();
-            let upper = solver.cell_upper(q, half);
-            let cap = solver.model().capacity(upper);
-            Some(Cell {
-                q,
-                half,
-                cap,
-                slots,
-                lam,
-            })
-        };
+    // What is already certain at slot n: no cell can bring c₁[n] below what a centre in its
+    // region attains, nor below a kept cell's capacity.
+    let certain = |attained: &[usize], kept: &[usize], n: usize| attained[n].max(kept[n]);
+    // A cell's capacity counts at slot n only up to c[n]: c₁ is at most c anyway.
+    let at_slot = |cap: usize, n: usize| cap.min(c[n - 1]);
+    // The highest capacity that counts first: it sets c₁ wherever it is kept.
+    let priority = |cell: &Cell| {
+        cell.slots
+            .iter()
+            .map(|&n| at_slot(cell.cap, n))
+            .max()
+            .unwrap_or(0)
+    };
+    let evaluate = |solver: &mut DofSolver,
+                    attained: &mut [usize],
+                    kept: &[usize],
+                    q: Xy,
+                    half: f64,
+                    lam: Option<&[f64]>| {
+        let slots = slots_of(q, half);
+        if slots.is_empty() {
+            return None;
+        }
+        if let Some(l) = lam {
+            solver.set_lambda(l);
+        }
+        let pd = solver.point(q, if lam.is_some() { 2 } else { 30 });
+        let low = solver.model().capacity(pd.lower);
+        for n in slots_of(q, 0.0) {
+            attained[n] = attained[n].max(low);
+        }
+        let lam = solver.lambda().to_vec();
+        // A first bound at or below what every slot of the cell already has certain
+        // closes it; the dearer second bound could not change c₁ then.
+        let settled = slots
+            .iter()
+            .map(|&n| certain(attained, kept, n))
+            .min()
+            .unwrap_or(0);
+        let enough = (settled + 1) as f64 * solver.model().per_user() * (1.0 - 1e-12);
+        let upper = solver.cell_upper_unless(q, half, enough);
+        let cap = solver.model().capacity(upper);
+        Some(Cell {
+            q,
+            half,
+            cap,
+            slots,
+            lam,
+        })
+    };
     let (mut cells, mut heap) = (Vec::new(), BinaryHeap::new());
     let n_base = (p.area_m / (2.0 * BASE_HALF_M)).ceil() as usize;
     for i in 0..n_base {
         for j in 0..n_base {
             let q = [(2 * i + 1) as f64, (2 * j + 1) as f64].map(|x| x * BASE_HALF_M);
-            if let Some(cell) = evaluate(&mut solver, &mut attained, q, BASE_HALF_M, None) {
-                heap.push((cell.cap, cells.len()));
+            if let Some(cell) = evaluate(&mut solver, &mut attained, &kept, q, BASE_HALF_M, None) {
+                heap.push((priority(&cell), cells.len()));
                 cells.push(cell);
             }
         }
     }
-    let mut budget = CELL_BUDGET;
-    while let Some((cap, idx)) = heap.pop() {
+    let mut budget = cell_budget;
+    while let Some((_, idx)) = heap.pop() {
         let cell: &Cell = &cells[idx];
-        let open = cell.slots.iter().any(|&n| cap > attained[n].max(kept[n]));
+        let cap = cell.cap;
+        let open = cell
+            .slots
+            .iter()
+            .any(|&n| at_slot(cap, n) > certain(&attained, &kept, n));
         let h = cell.half / 2.0;
-        if !open || budget < 4 || h < MIN_HALF_CELL_M {
+        if !open || budget < 4 || h < min_half_m {
             for &n in &cell.slots {
-                kept[n] = kept[n].max(cap);
+                kept[n] = kept[n].max(at_slot(cap, n));
             }
             continue;
         }
@@ -139,8 +166,8 @@ pub fn tethered_capacities(env: &IsacEnv, c: &[usize], radius: f64) -> Vec<usize
         for (sx, sy) in [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)] {
             budget -= 1;
             let cq = [q[0] + sx * h, q[1] + sy * h];
-            if let Some(child) = evaluate(&mut solver, &mut attained, cq, h, Some(&lam)) {
-                heap.push((child.cap, cells.len()));
+            if let Some(child) = evaluate(&mut solver, &mut attained, &kept, cq, h, Some(&lam)) {
+                heap.push((priority(&child), cells.len()));
                 cells.push(child);
             }
         }
@@ -185,6 +212,7 @@ struct Search<'a> {
     c1: &'a [usize],
     best: u64,
     nodes: usize,
+    node_budget: usize,
     open_floor: u64,
 }
 
@@ -198,7 +226,7 @@ impl Search<'_> {
         if floor >= self.best {
             return;
         }
-        if self.nodes >= NODE_BUDGET {
+        if self.nodes >= self.node_budget {
             self.open_floor = self.open_floor.min(floor);
             return;
         }
@@ -217,14 +245,20 @@ impl Search<'_> {
 
 /// The least time-average AoI of `k_users` identical users over the option sequences of
 /// capacities `c` (reset 2) and `c1` (reset 1), oldest first; and whether the search finished
-/// within [`NODE_BUDGET`] (if not, the value is the least bound of the nodes left open, which
-/// is still a lower bound).
-pub fn least_aoi_tethered(k_users: usize, c: &[usize], c1: &[usize]) -> (f64, bool) {
+/// within `node_budget` nodes (if not, the value is the least bound of the nodes left open,
+/// which is still a lower bound).
+pub fn least_aoi_tethered(
+    k_users: usize,
+    c: &[usize],
+    c1: &[usize],
+    node_budget: usize,
+) -> (f64, bool) {
     let mut s = Search {
         c,
         c1,
         best: u64::MAX,
         nodes: 0,
+        node_budget,
         open_floor: u64::MAX,
     };
     // Slot 1: every age is 1 whatever happens (docs/MODEL.md, "AoI initial conditions").
@@ -239,12 +273,16 @@ pub fn least_aoi_tethered(k_users: usize, c: &[usize], c1: &[usize]) -> (f64, bo
 
 /// The tethered bound of the episode of `seed`: (bound, c₁, whether its search finished); the
 /// untethered bound where the tether is not certain ([`tether_radius_m`]).
-pub fn episode_bound_tethered(env: &mut IsacEnv, seed: u64) -> (f64, Vec<usize>, bool) {
-    let (untethered, c) = super::episode_bound(env, seed);
+pub fn episode_bound_tethered(
+    env: &mut IsacEnv,
+    seed: u64,
+    budget: &Budget,
+) -> (f64, Vec<usize>, bool) {
+    let (untethered, c) = super::episode_bound(env, seed, budget);
     let Some(radius) = tether_radius_m(env.params(), env.derived()) else {
         return (untethered, c, true);
     };
-    let c1 = tethered_capacities(env, &c, radius);
-    let (aoi, finished) = least_aoi_tethered(env.params().k_users, &c, &c1);
+    let c1 = tethered_capacities(env, &c, radius, budget.tether_cells, budget.min_half_cell_m);
+    let (aoi, finished) = least_aoi_tethered(env.params().k_users, &c, &c1, budget.search_nodes);
     (aoi.max(untethered), c1, finished)
 }

@@ -8,7 +8,7 @@ use uav_isac_sim::baselines::{
     kf_search::KfSearch, sags::Sags, Policy,
 };
 use uav_isac_sim::bound::tether::{episode_bound_tethered, least_aoi_tethered, tether_radius_m};
-use uav_isac_sim::bound::{capacities, episode_bound, evaluate_bound, least_aoi};
+use uav_isac_sim::bound::{capacities, episode_bound, evaluate_bound, least_aoi, Budget};
 use uav_isac_sim::env::{Decision, IsacEnv};
 use uav_isac_sim::episode::{eval_seeds, evaluate};
 use uav_isac_sim::params::SystemParams;
@@ -50,7 +50,7 @@ fn the_bound_is_below_every_baseline_on_every_episode() {
     let mut above_floor = 0;
     for (params, episodes) in &points {
         let seeds = eval_seeds(*episodes);
-        let bound = evaluate_bound(params, &seeds).unwrap();
+        let bound = evaluate_bound(params, &seeds, &Budget::default()).unwrap();
         for b in &bound {
             assert!(b.mean_aoi >= 1.0, "seed {}: bound {}", b.seed, b.mean_aoi);
             above_floor += (b.mean_aoi > 1.0) as usize;
@@ -80,17 +80,29 @@ fn capacities_grow_with_reach_and_fall_with_the_budget() {
     let mut env = IsacEnv::new(point(&["gamma_th_db=35", "k_users=12"])).unwrap();
     env.reset_episode(100);
     let (p, dv) = (env.params().clone(), env.derived().clone());
-    let c = capacities(&p, &dv, env.uav(), env.users());
+    let c = capacities(&p, &dv, env.uav(), env.users(), &Budget::default());
     assert!(c.windows(2).all(|w| w[0] <= w[1]), "{c:?}");
     assert!(c[0] < 12, "{c:?}");
     let weak = point(&["gamma_th_db=35", "k_users=12", "p_max_dbm=10"]);
-    let cw = capacities(&weak, &weak.derived(), env.uav(), env.users());
+    let cw = capacities(
+        &weak,
+        &weak.derived(),
+        env.uav(),
+        env.users(),
+        &Budget::default(),
+    );
     assert!(
         cw.iter().zip(&c).all(|(a, b)| a <= b) && cw != c,
         "{cw:?} vs {c:?}"
     );
     let still = point(&["gamma_th_db=35", "k_users=12", "uav_speed_max_mps=0"]);
-    let cs = capacities(&still, &still.derived(), env.uav(), env.users());
+    let cs = capacities(
+        &still,
+        &still.derived(),
+        env.uav(),
+        env.users(),
+        &Budget::default(),
+    );
     assert!(cs.iter().all(|&x| x == cs[0]) && cs[0] == c[0], "{cs:?}");
 }
 
@@ -201,7 +213,7 @@ fn on_tiny_instances_the_bound_is_the_exact_optimum_where_its_relaxations_are_ti
         let params = point(&sets);
         for seed in [100, 101] {
             let mut env = IsacEnv::new(params.clone()).unwrap();
-            let (bound, c) = episode_bound(&mut env, seed);
+            let (bound, c) = episode_bound(&mut env, seed, &Budget::default());
             env.reset_episode(seed);
             let mut exact = f64::INFINITY;
             exhaustive(&env, &action_grid(&env), &mut exact);
@@ -228,8 +240,8 @@ fn on_tiny_instances_the_bound_is_the_exact_optimum_where_its_relaxations_are_ti
 fn the_tethered_bound_lies_between_the_bound_and_every_baseline() {
     let points: Vec<(SystemParams, usize)> = vec![
         (point(&["n_slots=30"]), 2),
-        (point(&["k_users=12", "n_slots=30"]), 2),
-        (point(&["k_users=9", "n_slots=30", "sigma_req_m=0.3"]), 2),
+        (point(&["k_users=14", "n_slots=30"]), 2),
+        (point(&["k_users=12", "n_slots=30", "sigma_req_m=0.3"]), 2),
         (point(&["k_users=12", "n_slots=20", "rcs_swerling=1"]), 1),
         (point(&["k_users=12", "n_slots=20", "rician_k_db=3"]), 1),
     ];
@@ -245,8 +257,8 @@ fn the_tethered_bound_lies_between_the_bound_and_every_baseline() {
             .map(|(name, make)| (*name, evaluate(params, &seeds, make).unwrap()))
             .collect();
         for (i, &seed) in seeds.iter().enumerate() {
-            let (untethered, _) = episode_bound(&mut env, seed);
-            let (tethered, _, _) = episode_bound_tethered(&mut env, seed);
+            let (untethered, _) = episode_bound(&mut env, seed, &Budget::default());
+            let (tethered, _, _) = episode_bound_tethered(&mut env, seed, &Budget::default());
             assert!(tethered >= untethered, "seed {seed} at {params:?}");
             if !certain {
                 assert_eq!(tethered, untethered, "no tether without a certain radius");
@@ -302,7 +314,8 @@ fn on_tiny_instances_the_tethered_bound_is_below_the_exact_optimum() {
         let params = point(&sets);
         for seed in [100, 101] {
             let mut env = IsacEnv::new(params.clone()).unwrap();
-            let (tethered, _, finished) = episode_bound_tethered(&mut env, seed);
+            let (tethered, _, finished) =
+                episode_bound_tethered(&mut env, seed, &Budget::default());
             assert!(finished);
             env.reset_episode(seed);
             let mut exact = f64::INFINITY;
@@ -332,8 +345,45 @@ fn on_tiny_instances_the_tethered_bound_is_below_the_exact_optimum() {
         }
         best = best.min(total as f64 / (k * c.len()) as f64);
     }
-    let (searched, finished) = least_aoi_tethered(k, &c, &c1);
+    let (searched, finished) = least_aoi_tethered(k, &c, &c1, Budget::default().search_nodes);
     assert!(finished);
     assert_eq!(searched, best);
     assert!(searched > least_aoi(k, &c));
+}
+
+/// The bound's budgets only tighten it: with the geometric budget fixed, more tether cells
+/// give a bound at least as high, on an episode where the tether binds; and a budget the
+/// bound cannot run is refused naming its key.
+#[test]
+fn a_larger_tether_budget_only_raises_the_bound() {
+    let params = point(&["k_users=14", "n_slots=30"]);
+    let mut env = IsacEnv::new(params.clone()).unwrap();
+    let at = |env: &mut IsacEnv, tether_cells| {
+        let budget = Budget {
+            tether_cells,
+            ..Budget::default()
+        };
+        episode_bound_tethered(env, 100, &budget).0
+    };
+    let (none, default, more) = (
+        at(&mut env, 0),
+        at(&mut env, Budget::default().tether_cells),
+        at(&mut env, 100_000),
+    );
+    assert!(
+        none <= default && default <= more,
+        "{none} {default} {more}"
+    );
+    assert!(
+        default > episode_bound(&mut env, 100, &Budget::default()).0,
+        "the tether binds on this episode"
+    );
+    let bad = Budget {
+        min_half_cell_m: -1.0,
+        ..Budget::default()
+    };
+    let e = evaluate_bound(&params, &[100], &bad)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("bound.min_half_cell_m"), "{e}");
 }

@@ -10,7 +10,7 @@ use uav_isac_sim::baselines::{
     kf_follow::KfFollow, kf_greedy::KfGreedy, kf_lookahead::KfLookahead, kf_rand::KfRand,
     kf_robust::KfRobust, kf_search::KfSearch, sags::Sags, Policy,
 };
-use uav_isac_sim::bound::{episode_bound, EPOCH as BOUND_EPOCH};
+use uav_isac_sim::bound::{episode_bound, Budget, EPOCH as BOUND_EPOCH};
 use uav_isac_sim::env::IsacEnv;
 use uav_isac_sim::episode::Digest;
 use uav_isac_sim::params::SystemParams;
@@ -83,7 +83,7 @@ fn digests() -> Vec<(String, String, u32, u64)> {
         }
         let mut d = Digest::default();
         for seed in SEEDS {
-            let (aoi, capacity) = episode_bound(&mut env, seed);
+            let (aoi, capacity) = episode_bound(&mut env, seed, &Budget::default());
             d.f(aoi);
             capacity.iter().for_each(|&c| d.word(c as u64));
         }

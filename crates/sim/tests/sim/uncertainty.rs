@@ -225,7 +225,7 @@ fn the_bound_stays_below_the_planner_under_every_uncertainty() {
             n_slots: 30,
             ..with(&[set])
         };
-        let bound = evaluate_bound(&p, &seeds).unwrap();
+        let bound = evaluate_bound(&p, &seeds, &uav_isac_sim::bound::Budget::default()).unwrap();
         let greedy = evaluate(&p, &seeds, || Box::new(KfGreedy::default())).unwrap();
         for (b, g) in bound.iter().zip(&greedy) {
             assert!(
