@@ -430,6 +430,32 @@ pub const PLANNER_VALIDATION_POINTS: [(&str, &[(&str, &str)]); 5] = [
 /// Evaluation episodes on which `bench planners` times the bound.
 const BOUND_TIMED_EPISODES: usize = 10;
 
+/// `bench planners`' line for the bound: its seconds of one thread per episode of `seeds` at
+/// `params`, with the tether and without it.
+fn bound_timing(params: &SystemParams, seeds: &[u64]) -> Result<String> {
+    use uav_isac_sim::bound::{episode_bound, evaluate_bound, Budget};
+    let tethered = Budget {
+        tether: true,
+        ..Budget::default()
+    };
+    let t = std::time::Instant::now();
+    evaluate_bound(params, seeds, &tethered)?;
+    let with = t.elapsed().as_secs_f64();
+    let mut env = uav_isac_sim::env::IsacEnv::new(params.clone())?;
+    let t = std::time::Instant::now();
+    for &seed in seeds {
+        episode_bound(&mut env, seed, &Budget::default());
+    }
+    let without = t.elapsed().as_secs_f64();
+    let n = seeds.len().max(1) as f64;
+    Ok(format!(
+        "bound_s_per_episode_k15 {:.2} (without the tether {:.2}; {} evaluation episodes)",
+        with / n,
+        without / n,
+        seeds.len()
+    ))
+}
+
 /// The planners and the bound (`bench planners`): the seconds of one thread per episode of
 /// the bound at K = 15 (with and without the radar's tether), and that 100 evaluation
 /// episodes take at K = 15 for KF-GREEDY, KF-LOOKAHEAD (`config`) and
@@ -469,27 +495,7 @@ pub fn planners(
         if !timing {
             return Ok(());
         }
-        // The bound is dearer than the planners: ten episodes give its cost per episode.
-        let few = &seeds[..BOUND_TIMED_EPISODES];
-        let tethered = uav_isac_sim::bound::Budget {
-            tether: true,
-            ..Default::default()
-        };
-        let b = timed(&|| Ok(evaluate_bound(&k15, few, &tethered).map(|_| ())?))?;
-        let untethered = timed(&|| {
-            let mut env = uav_isac_sim::env::IsacEnv::new(k15.clone())?;
-            let budget = uav_isac_sim::bound::Budget::default();
-            for &seed in few {
-                uav_isac_sim::bound::episode_bound(&mut env, seed, &budget);
-            }
-            Ok(())
-        })?;
-        let n = BOUND_TIMED_EPISODES as f64;
-        out.push(format!(
-            "bound_s_per_episode_k15 {:.2} (without the tether {:.2}; {BOUND_TIMED_EPISODES} evaluation episodes)",
-            b / n,
-            untethered / n
-        ));
+        out.push(bound_timing(&k15, &seeds[..BOUND_TIMED_EPISODES])?);
         let g =
             timed(&|| Ok(evaluate(&k15, &seeds, || Box::new(KfGreedy::default())).map(|_| ())?))?;
         out.push(format!("kf_greedy_s_per_100_episodes_k15 {g:.2}"));

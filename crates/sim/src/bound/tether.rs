@@ -54,13 +54,98 @@ struct Cell {
     lam: Vec<f64>,
 }
 
+/// The tethered capacity's branch and bound: the band's geometry, the solver, and per slot
+/// what is attained and what is kept.
+struct Band<'a> {
+    start: Xy,
+    path: &'a [Xy],
+    step: f64,
+    radius: f64,
+    c: &'a [usize],
+    solver: DofSolver,
+    /// Per slot, the capacity some centre in its region attains (no cell can prove less).
+    attained: Vec<usize>,
+    /// Per slot, the largest capacity of a kept cell that meets its region.
+    kept: Vec<usize>,
+}
+
+impl Band<'_> {
+    /// The slots n ≥ 3 whose region (reachable by slot n, within `radius + v δt` of the target
+    /// of slot n − 1) meets the square of centre `q` and half side `half`.
+    fn slots_of(&self, q: Xy, half: f64) -> Vec<usize> {
+        let dist = |t: Xy| {
+            let dx = ((q[0] - t[0]).abs() - half).max(0.0);
+            let dy = ((q[1] - t[1]).abs() - half).max(0.0);
+            dx.hypot(dy)
+        };
+        (3..=self.c.len())
+            .filter(|&n| {
+                dist(self.start) <= n as f64 * self.step * (1.0 + 1e-9)
+                    && dist(self.path[n - 2]) <= self.radius + self.step * (1.0 + 1e-9)
+            })
+            .collect()
+    }
+
+    /// What is already certain at slot n: no cell can bring c₁[n] below what a centre in its
+    /// region attains, nor below a kept cell's capacity.
+    fn certain(&self, n: usize) -> usize {
+        self.attained[n].max(self.kept[n])
+    }
+
+    /// A cell's capacity counts at slot n only up to c[n]: c₁ is at most c anyway.
+    fn at_slot(&self, cap: usize, n: usize) -> usize {
+        cap.min(self.c[n - 1])
+    }
+
+    /// The highest capacity that counts first: it sets c₁ wherever it is kept.
+    fn priority(&self, cell: &Cell) -> usize {
+        cell.slots
+            .iter()
+            .map(|&n| self.at_slot(cell.cap, n))
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// The cell of centre `q` and half side `half` with its proven capacity (None if it meets
+    /// no slot's region), starting from `lam` (a child's parent's λ; a base cell continues
+    /// from the previous one with more iterations); what its centre attains is recorded.
+    fn evaluate(&mut self, q: Xy, half: f64, lam: Option<&[f64]>) -> Option<Cell> {
+        let slots = self.slots_of(q, half);
+        if slots.is_empty() {
+            return None;
+        }
+        if let Some(l) = lam {
+            self.solver.set_lambda(l);
+        }
+        let pd = self.solver.point(q, if lam.is_some() { 2 } else { 30 });
+        let low = self.solver.model().capacity(pd.lower);
+        for n in self.slots_of(q, 0.0) {
+            self.attained[n] = self.attained[n].max(low);
+        }
+        let lam = self.solver.lambda().to_vec();
+        // A first bound at or below what every slot of the cell already has certain
+        // closes it; the dearer second bound could not change c₁ then.
+        let settled = slots.iter().map(|&n| self.certain(n)).min().unwrap_or(0);
+        let enough = (settled + 1) as f64 * self.solver.model().per_user() * (1.0 - 1e-12);
+        let upper = self.solver.cell_upper_unless(q, half, enough);
+        let cap = self.solver.model().capacity(upper);
+        Some(Cell {
+            q,
+            half,
+            cap,
+            slots,
+            lam,
+        })
+    }
+}
+
 /// c₁[n] (index n − 1), at most `c[n]`: the largest proven capacity over the positions
 /// reachable by slot n within `radius + v δt` of the target in slot n − 1 (slots 1 and 2: c).
 /// The band around the target's path is tiled by cells of [`BASE_HALF_M`]; the cell of
 /// highest capacity is split in four while that capacity exceeds, at some slot whose region
 /// it meets, what is already certain there (what a centre in the region attains, or a kept
-/// cell's capacity), down to `min_half_m`, within `cell_budget` evaluations. Every kept cell keeps a
-/// proven capacity, so stopping anywhere is valid.
+/// cell's capacity), down to `min_half_m`, within `cell_budget` evaluations. Every kept cell
+/// keeps a proven capacity, so stopping anywhere is valid.
 pub fn tethered_capacities(
     env: &IsacEnv,
     c: &[usize],
@@ -69,80 +154,24 @@ pub fn tethered_capacities(
     min_half_m: f64,
 ) -> Vec<usize> {
     let (p, dv) = (env.params(), env.derived());
-    let (start, path, step) = (env.uav(), env.target_path(), dv.uav_step_max_m);
     let n_slots = p.n_slots;
-    let mut solver = DofSolver::new(DofModel::new(dv, p.mx, p.my, p.altitude_m, env.users()));
-    let dist = |q: Xy, t: Xy, half: f64| {
-        let dx = ((q[0] - t[0]).abs() - half).max(0.0);
-        let dy = ((q[1] - t[1]).abs() - half).max(0.0);
-        dx.hypot(dy)
-    };
-    let slots_of = |q: Xy, half: f64| -> Vec<usize> {
-        (3..=n_slots)
-            .filter(|&n| {
-                dist(q, start, half) <= n as f64 * step * (1.0 + 1e-9)
-                    && dist(q, path[n - 2], half) <= radius + step * (1.0 + 1e-9)
-            })
-            .collect()
-    };
-    let (mut attained, mut kept) = (vec![0usize; n_slots + 1], vec![0usize; n_slots + 1]);
-    // What is already certain at slot n: no cell can bring c₁[n] below what a centre in its
-    // region attains, nor below a kept cell's capacity.
-    let certain = |attained: &[usize], kept: &[usize], n: usize| attained[n].max(kept[n]);
-    // A cell's capacity counts at slot n only up to c[n]: c₁ is at most c anyway.
-    let at_slot = |cap: usize, n: usize| cap.min(c[n - 1]);
-    // The highest capacity that counts first: it sets c₁ wherever it is kept.
-    let priority = |cell: &Cell| {
-        cell.slots
-            .iter()
-            .map(|&n| at_slot(cell.cap, n))
-            .max()
-            .unwrap_or(0)
-    };
-    let evaluate = |solver: &mut DofSolver,
-                    attained: &mut [usize],
-                    kept: &[usize],
-                    q: Xy,
-                    half: f64,
-                    lam: Option<&[f64]>| {
-        let slots = slots_of(q, half);
-        if slots.is_empty() {
-            return None;
-        }
-        if let Some(l) = lam {
-            solver.set_lambda(l);
-        }
-        let pd = solver.point(q, if lam.is_some() { 2 } else { 30 });
-        let low = solver.model().capacity(pd.lower);
-        for n in slots_of(q, 0.0) {
-            attained[n] = attained[n].max(low);
-        }
-        let lam = solver.lambda().to_vec();
-        // A first bound at or below what every slot of the cell already has certain
-        // closes it; the dearer second bound could not change c₁ then.
-        let settled = slots
-            .iter()
-            .map(|&n| certain(attained, kept, n))
-            .min()
-            .unwrap_or(0);
-        let enough = (settled + 1) as f64 * solver.model().per_user() * (1.0 - 1e-12);
-        let upper = solver.cell_upper_unless(q, half, enough);
-        let cap = solver.model().capacity(upper);
-        Some(Cell {
-            q,
-            half,
-            cap,
-            slots,
-            lam,
-        })
+    let mut band = Band {
+        start: env.uav(),
+        path: env.target_path(),
+        step: dv.uav_step_max_m,
+        radius,
+        c,
+        solver: DofSolver::new(DofModel::new(dv, p.mx, p.my, p.altitude_m, env.users())),
+        attained: vec![0usize; n_slots + 1],
+        kept: vec![0usize; n_slots + 1],
     };
     let (mut cells, mut heap) = (Vec::new(), BinaryHeap::new());
     let n_base = (p.area_m / (2.0 * BASE_HALF_M)).ceil() as usize;
     for i in 0..n_base {
         for j in 0..n_base {
             let q = [(2 * i + 1) as f64, (2 * j + 1) as f64].map(|x| x * BASE_HALF_M);
-            if let Some(cell) = evaluate(&mut solver, &mut attained, &kept, q, BASE_HALF_M, None) {
-                heap.push((priority(&cell), cells.len()));
+            if let Some(cell) = band.evaluate(q, BASE_HALF_M, None) {
+                heap.push((band.priority(&cell), cells.len()));
                 cells.push(cell);
             }
         }
@@ -154,11 +183,11 @@ pub fn tethered_capacities(
         let open = cell
             .slots
             .iter()
-            .any(|&n| at_slot(cap, n) > certain(&attained, &kept, n));
+            .any(|&n| band.at_slot(cap, n) > band.certain(n));
         let h = cell.half / 2.0;
         if !open || budget < 4 || h < min_half_m {
             for &n in &cell.slots {
-                kept[n] = kept[n].max(at_slot(cap, n));
+                band.kept[n] = band.kept[n].max(band.at_slot(cap, n));
             }
             continue;
         }
@@ -166,8 +195,8 @@ pub fn tethered_capacities(
         for (sx, sy) in [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)] {
             budget -= 1;
             let cq = [q[0] + sx * h, q[1] + sy * h];
-            if let Some(child) = evaluate(&mut solver, &mut attained, &kept, cq, h, Some(&lam)) {
-                heap.push((priority(&child), cells.len()));
+            if let Some(child) = band.evaluate(cq, h, Some(&lam)) {
+                heap.push((band.priority(&child), cells.len()));
                 cells.push(child);
             }
         }
@@ -177,7 +206,7 @@ pub fn tethered_capacities(
             if n <= 2 {
                 c[n - 1]
             } else {
-                kept[n].min(c[n - 1])
+                band.kept[n].min(c[n - 1])
             }
         })
         .collect()
