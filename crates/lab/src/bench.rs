@@ -434,12 +434,8 @@ const BOUND_TIMED_EPISODES: usize = 10;
 /// `params`, with the tether and without it.
 fn bound_timing(params: &SystemParams, seeds: &[u64]) -> Result<String> {
     use uav_isac_sim::bound::{episode_bound, evaluate_bound, Budget};
-    let tethered = Budget {
-        tether: true,
-        ..Budget::default()
-    };
     let t = std::time::Instant::now();
-    evaluate_bound(params, seeds, &tethered)?;
+    evaluate_bound(params, seeds, &Budget::default())?;
     let with = t.elapsed().as_secs_f64();
     let mut env = uav_isac_sim::env::IsacEnv::new(params.clone())?;
     let t = std::time::Instant::now();

@@ -50,8 +50,8 @@ pub struct Budget {
     pub search_nodes: usize,
     /// The smallest half side, in metres, that either branch and bound splits a cell to.
     pub min_half_cell_m: f64,
-    /// Whether the bound counts the radar's tether ([`tether::episode_bound_tethered`]); off
-    /// in the record's rows until every bound job of the record is rerun with it.
+    /// Whether the bound counts the radar's tether ([`tether::episode_bound_tethered`]); on in
+    /// the record's rows since bound epoch 3. Off gives the untethered bound of epoch 2.
     pub tether: bool,
 }
 
@@ -62,7 +62,7 @@ impl Default for Budget {
             tether_cells: 40_000,
             search_nodes: 2_000_000,
             min_half_cell_m: 0.05,
-            tether: false,
+            tether: true,
         }
     }
 }
@@ -122,8 +122,9 @@ impl Budget {
     }
 }
 
-/// The bound's own epoch (`SchemeDef::epoch` in the lab): 2 since the geometric capacity.
-pub const EPOCH: u32 = 2;
+/// The bound's own epoch (`SchemeDef::epoch` in the lab): 2 since the geometric capacity, 3
+/// since the radar's tether is on by default.
+pub const EPOCH: u32 = 3;
 
 /// The most users that any linear beamformer can bring to Γ_k ≥ Γ_th together with M
 /// antennas: in the dual uplink with MMSE receivers Σ_k Γ_k/(1+Γ_k) = tr(S(S+ξ²I)⁻¹) < M, so
@@ -257,9 +258,10 @@ pub fn episode_bound(env: &mut IsacEnv, seed: u64, budget: &Budget) -> (f64, Vec
     (least_aoi(p.k_users, &c), c)
 }
 
-/// The bound within `budget` (the record's at the default [`Budget`]; with the radar's tether,
-/// [`tether::episode_bound_tethered`], where `budget.tether`) on each of `seeds`, as evaluation rows: `mean_aoi` is the bound and
-/// `episode_return` the matching −N Δ̄; the columns that describe what a policy did (SINR,
+/// The bound within `budget` (the record's at the default [`Budget`]: with the radar's tether,
+/// [`tether::episode_bound_tethered`], where `budget.tether`; without it, [`episode_bound`]) on
+/// each of `seeds`, as evaluation rows: `mean_aoi` is the bound and `episode_return` the
+/// matching −N Δ̄; the columns that describe what a policy did (SINR,
 /// radar SNR, fractions) are NaN, which the result tables write as null.
 pub fn evaluate_bound(
     params: &SystemParams,

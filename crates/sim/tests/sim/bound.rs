@@ -47,10 +47,15 @@ fn the_bound_is_below_every_baseline_on_every_episode() {
         (point(&["k_users=12", "n_slots=30"]), 2),
         (point(&["k_users=15", "n_slots=30"]), 2),
     ];
+    // The untethered layer: the tethered bound above it has its own test below.
+    let untethered = Budget {
+        tether: false,
+        ..Budget::default()
+    };
     let mut above_floor = 0;
     for (params, episodes) in &points {
         let seeds = eval_seeds(*episodes);
-        let bound = evaluate_bound(params, &seeds, &Budget::default()).unwrap();
+        let bound = evaluate_bound(params, &seeds, &untethered).unwrap();
         for b in &bound {
             assert!(b.mean_aoi >= 1.0, "seed {}: bound {}", b.seed, b.mean_aoi);
             above_floor += (b.mean_aoi > 1.0) as usize;

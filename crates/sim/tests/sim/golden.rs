@@ -10,6 +10,7 @@ use uav_isac_sim::baselines::{
     kf_follow::KfFollow, kf_greedy::KfGreedy, kf_lookahead::KfLookahead, kf_rand::KfRand,
     kf_robust::KfRobust, kf_search::KfSearch, sags::Sags, Policy,
 };
+use uav_isac_sim::bound::tether::episode_bound_tethered;
 use uav_isac_sim::bound::{episode_bound, Budget, EPOCH as BOUND_EPOCH};
 use uav_isac_sim::env::IsacEnv;
 use uav_isac_sim::episode::Digest;
@@ -83,9 +84,14 @@ fn digests() -> Vec<(String, String, u32, u64)> {
         }
         let mut d = Digest::default();
         for seed in SEEDS {
-            let (aoi, capacity) = episode_bound(&mut env, seed, &Budget::default());
-            d.f(aoi);
+            // Both layers: the untethered capacities and the tethered bound on them.
+            let (_, capacity) = episode_bound(&mut env, seed, &Budget::default());
             capacity.iter().for_each(|&c| d.word(c as u64));
+            let (aoi, tethered, finished) =
+                episode_bound_tethered(&mut env, seed, &Budget::default());
+            d.f(aoi);
+            tethered.iter().for_each(|&c| d.word(c as u64));
+            d.word(finished as u64);
         }
         out.push(("bound".to_string(), point.to_string(), BOUND_EPOCH, d.0));
     }
