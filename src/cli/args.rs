@@ -123,8 +123,8 @@ pub struct EvaluateArgs {
     /// YAML file of the scheme's own settings, for a baseline that has them (kf-robust:
     /// `order`, `samples`, `pointing_margin_db`, `sensing_reliabilities`,
     /// `miss_cost_per_user`; kf-search: `budget`; docs/MODEL.md, "Baselines"; bound:
-    /// `geo_cells`, `tether_cells`, `search_nodes`, `min_half_cell_m`). Any subset; checked
-    /// before any work.
+    /// `geo_cells`, `tether_cells`, `search_nodes`, `min_half_cell_m`, `tether`; docs/USAGE.md).
+    /// Any subset; checked before any work.
     #[arg(long, value_name = "FILE", conflicts_with = "policy")]
     pub settings: Option<PathBuf>,
     /// Write one row per episode to this Parquet file.

@@ -68,8 +68,7 @@ pub enum Actor {
         /// Makes its policy with those settings.
         make: Maker,
     },
-    /// The lower bound with budgets of its own (its settings; `Baseline(bound)` is at the
-    /// defaults, the record's).
+    /// The lower bound within its budgets (its settings; the record's are the defaults).
     Bound(uav_isac_sim::bound::Budget),
     /// A trained policy of a run directory.
     Learned {
@@ -192,6 +191,7 @@ impl Actor {
     /// final policy).
     pub fn load_file(scheme: Scheme, run_dir: Option<&Path>, which: PolicyFile) -> Result<Self> {
         match (scheme.algo(), run_dir) {
+            (None, None) if scheme.is_bound() => Ok(Actor::Bound(Budget::default())),
             (None, None) => Ok(Actor::Baseline(scheme)),
             (None, Some(dir)) => Err(Error::param(
                 "policy",
@@ -276,9 +276,6 @@ impl Actor {
         self.check_params(params)?;
         let seeds = seeds.to_vec();
         let stats = match self {
-            Actor::Baseline(s) if s.is_bound() => {
-                evaluate_bound(params, &seeds, &Budget::default())
-            }
             Actor::Bound(budget) => evaluate_bound(params, &seeds, budget),
             Actor::Baseline(s) => {
                 let s = *s;
