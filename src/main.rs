@@ -15,6 +15,8 @@ use uav_isac::sweep::slurm::EXIT_INTERRUPTED;
 
 /// The environment variable that sets the f32 kernel level.
 const F32_KERNELS_VAR: &str = "UAV_ISAC_F32_KERNELS";
+/// The environment variable that sets the path of the bf16 products.
+const BF16_PATH_VAR: &str = "UAV_ISAC_BF16_PATH";
 
 fn main() {
     // Output piped into a reader that stops early (`| head`) ends the process as it ends any
@@ -31,6 +33,15 @@ fn main() {
         let level = level.to_string_lossy();
         if let Err(why) = uav_isac::nn::linalg::set_f32_kernel_level(&level) {
             eprintln!("error: {F32_KERNELS_VAR}={level}: {why}");
+            std::process::exit(1);
+        }
+    }
+    // The bf16 products' path (`UAV_ISAC_BF16_PATH`: auto, amx, avx512-bf16, bf16-fma), the
+    // same way.
+    if let Some(path) = std::env::var_os(BF16_PATH_VAR) {
+        let path = path.to_string_lossy();
+        if let Err(why) = uav_isac::nn::precision::Bf16Path::set(&path) {
+            eprintln!("error: {BF16_PATH_VAR}={path}: {why}");
             std::process::exit(1);
         }
     }

@@ -753,3 +753,88 @@ fn the_f32_kernel_level_is_chosen_by_the_environment() {
     assert_eq!(o.status.success(), avx512, "{}", text(&o));
     std::fs::remove_dir_all(&results).unwrap();
 }
+
+/// `UAV_ISAC_BF16_PATH` sets the path of the bf16 products for the whole process: a path the
+/// CPU has is taken (the FMA path, which every CPU has, trains), a path it lacks or an unknown
+/// name is refused before any work, naming the variable and writing nothing.
+#[test]
+fn the_bf16_path_is_chosen_by_the_environment() {
+    let dir = tmpdir("bf16-path");
+    let train = |path: &str, out: &Path| {
+        bin()
+            .env("UAV_ISAC_BF16_PATH", path)
+            .args(["train", "--algo", "sac", "--episodes", "2"])
+            .args(["--set", "n_slots=10", "--hp", "precision=bf16", "--out"])
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let o = train("bf16-fma", &dir.join("fma"));
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(dir.join("fma/policy.safetensors").exists());
+    let o = train("bf32", &dir.join("unknown"));
+    assert!(
+        !o.status.success()
+            && text(&o).contains("UAV_ISAC_BF16_PATH=bf32")
+            && text(&o).contains("avx512-bf16"),
+        "{}",
+        text(&o)
+    );
+    assert!(!dir.join("unknown").exists(), "nothing written");
+    let dot_path = std::arch::is_x86_feature_detected!("avx512f")
+        && std::arch::is_x86_feature_detected!("avx512bw")
+        && std::arch::is_x86_feature_detected!("avx512bf16");
+    if !dot_path {
+        let o = train("avx512-bf16", &dir.join("missing"));
+        assert!(
+            !o.status.success() && text(&o).contains("cannot run the avx512-bf16 path"),
+            "{}",
+            text(&o)
+        );
+        assert!(!dir.join("missing").exists(), "nothing written");
+    }
+    // A sweep's training on the FMA path records it, and `verify` reruns it on that path by
+    // itself (on a CPU with AMX or AVX-512 BF16, not its own fastest).
+    let sweeps = dir.join("sweeps");
+    std::fs::create_dir_all(&sweeps).unwrap();
+    std::fs::write(
+        sweeps.join("bf16.yaml"),
+        "name: bf16\nbase:\n  n_slots: 10\naxes:\n  k_users: [3]\nschemes: [sac]\n\
+         sac:\n  learning_starts: 20\n  batch_size: 16\n  precision: bf16\n",
+    )
+    .unwrap();
+    let results = dir.join("results");
+    let o = bin()
+        .env("UAV_ISAC_BF16_PATH", "bf16-fma")
+        .arg("sweep")
+        .arg(sweeps.join("bf16.yaml"))
+        .args(["--profile", "smoke", "--progress", "never", "--results"])
+        .arg(&results)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let train = job_files(&results)
+        .into_iter()
+        .find(|j| kind_of(j) == "train")
+        .unwrap();
+    let isa = read_parquet_metadata(&train, meta::TRAINED_ISA)
+        .unwrap()
+        .unwrap();
+    assert!(isa.ends_with("+bf16-fma"), "{isa}");
+    let id = train.file_stem().unwrap().to_string_lossy().into_owned();
+    let o = bin()
+        .arg("verify")
+        .arg("--results")
+        .arg(&results)
+        .arg("--sweeps")
+        .arg(&sweeps)
+        .args(["--job", &id])
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success() && text(&o).contains("identical=1"),
+        "{}",
+        text(&o)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -355,8 +355,9 @@ pub fn train_report(
         "env_steps_per_s".to_string(),
         format!("{:.0}", env_steps_per_s(params, n(200_000.0), runs)?),
     )];
-    // bf16 figures beside the f32 ones, on the bf16 path this CPU runs (AMX tiles, or FMA on
-    // bf16-rounded operands), which the line before them names.
+    // bf16 figures beside the f32 ones, on the bf16 path this CPU runs (AMX tiles, AVX-512
+    // BF16, or FMA on bf16-rounded operands), which the line before them names; the CPU's
+    // other paths at [256, 256] after them.
     let precisions = vec![(Precision::F32, ""), (Precision::Bf16, "_bf16")];
     out.push((
         "bf16_path".into(),
@@ -407,6 +408,7 @@ pub fn train_report(
         )?;
         out.push((format!("a2c_samples_per_s_h64{suffix}"), format!("{a:.0}")));
     }
+    out.extend(other_bf16_paths(params, runs, n(500.0))?);
     out.push((
         "policy_inference_us".into(),
         format!(
@@ -414,6 +416,36 @@ pub fn train_report(
             policy_inference_us(params, 256, n(20_000.0), runs)?
         ),
     ));
+    Ok(out)
+}
+
+/// SAC updates per second at [256, 256] on each bf16 path this CPU has besides the one it
+/// chooses (an AMX CPU also has AVX-512 BF16 and FMA), as `sac_updates_per_s_h256_<path>`.
+fn other_bf16_paths(
+    params: &SystemParams,
+    runs: usize,
+    updates: usize,
+) -> Result<Vec<(String, String)>> {
+    use uav_isac_rl::nn::precision::Bf16Path;
+    let (chosen, setting) = (Bf16Path::detect(), Bf16Path::setting());
+    let mut out = Vec::new();
+    for path in Bf16Path::ALL {
+        if path == chosen || path.available().is_err() {
+            continue;
+        }
+        Bf16Path::set(path.name()).map_err(|why| Error::param("bf16 path", path.name(), why))?;
+        let w = Workload {
+            hidden: 256,
+            precision: Precision::Bf16,
+            runs,
+        };
+        let u = sac_updates_per_s(params, w, SacNetwork::Mlp, updates);
+        Bf16Path::set(setting).map_err(|why| Error::param("bf16 path", setting, why))?;
+        out.push((
+            format!("sac_updates_per_s_h256_{}", path.name()),
+            format!("{:.1}", u?),
+        ));
+    }
     Ok(out)
 }
 

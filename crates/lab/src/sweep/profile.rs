@@ -155,7 +155,7 @@ pub fn builtin_profiles() -> BTreeMap<String, Profile> {
             },
         ),
         ("quick".to_string(), p(5_000, 100_000, 100, None, None)),
-        // quick with bf16 products on the AMX unit (an error on CPUs without it).
+        // quick with bf16 products, on the CPU's fastest bf16 path (docs/MODEL.md).
         (
             "quick-bf16".to_string(),
             Profile {
@@ -164,8 +164,8 @@ pub fn builtin_profiles() -> BTreeMap<String, Profile> {
             },
         ),
         ("paper".to_string(), p(10_000, 10_000, 100, None, None)),
-        // The paper's budget with bf16 products on the AMX unit (an error on CPUs without it:
-        // use `paper`, the same protocol in f32).
+        // The paper's budget with bf16 products, on the CPU's fastest bf16 path (`paper` is
+        // the same protocol in f32).
         (
             "paper-bf16".to_string(),
             Profile {

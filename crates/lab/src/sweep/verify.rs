@@ -292,29 +292,41 @@ pub fn compare_frames(a: &DataFrame, b: &DataFrame) -> Option<String> {
     None
 }
 
-/// Sets the f32 kernel level of the recorded `trained_isa` (`x86-64-v3+bf16-fma`: its part
-/// before `+`) when it is not the process's: a CPU that has the recorded level reruns it,
-/// whatever its widest one. The guard restores the previous level; an error when the CPU
-/// lacks the level.
-fn recorded_f32_level(recorded: &str) -> Result<Option<KernelLevelRestore>> {
-    let f32_recorded = recorded.split('+').next().unwrap_or_default();
-    if f32_recorded == uav_isac_rl::nn::linalg::f32_kernel_isa() {
-        return Ok(None);
-    }
-    let previous = uav_isac_rl::nn::linalg::f32_kernel_level();
-    uav_isac_rl::nn::linalg::set_f32_kernel_level(f32_recorded).map_err(|why| {
+/// Sets the kernels of the recorded `trained_isa` (`x86-64-v3+bf16-fma`: the f32 level before
+/// `+`, the bf16 path after it) where they are not the process's: a CPU that has the recorded
+/// level and path reruns them, whatever its widest ones. The guard restores the previous
+/// settings; an error, naming what the CPU lacks, when it cannot run them.
+fn recorded_kernels(recorded: &str) -> Result<Option<KernelLevelRestore>> {
+    use uav_isac_rl::nn::{linalg, precision::Bf16Path};
+    let mut parts = recorded.split('+');
+    let (f32_recorded, bf16_recorded) = (parts.next().unwrap_or_default(), parts.next());
+    // Restores both on every way out, the errors' included.
+    let restore = KernelLevelRestore {
+        f32_level: linalg::f32_kernel_level(),
+        bf16_path: Bf16Path::setting(),
+    };
+    let lacks = |why: String| {
         Error::param(
             "trained_isa",
             recorded,
             format!("this training ran {recorded} kernels and {why}: rerun it on a {recorded} CPU"),
         )
-    })?;
-    Ok(Some(KernelLevelRestore(previous)))
+    };
+    let mut changed = false;
+    if f32_recorded != linalg::f32_kernel_isa() {
+        linalg::set_f32_kernel_level(f32_recorded).map_err(lacks)?;
+        changed = true;
+    }
+    if let Some(path) = bf16_recorded.filter(|&p| p != Bf16Path::detect().name()) {
+        Bf16Path::set(path).map_err(lacks)?;
+        changed = true;
+    }
+    Ok(changed.then_some(restore))
 }
 
-/// The f32 kernel level `job` reruns at: its training's recorded level (for a learned
-/// policy's evaluation, the level of the training it evaluates), set for the process until the
-/// returned guard drops; an error when a training's recorded level differs from this CPU's.
+/// The kernels `job` reruns at: its training's recorded f32 level and bf16 path (for a learned
+/// policy's evaluation, the f32 level of the training it evaluates), set for the process until
+/// the returned guard drops; an error when this CPU cannot run them.
 fn kernel_level_for(job: &Job, layout: &Layout) -> Result<Option<KernelLevelRestore>> {
     let committed = layout.result(&job.id);
     let mut guard = None;
@@ -326,7 +338,8 @@ fn kernel_level_for(job: &Job, layout: &Layout) -> Result<Option<KernelLevelRest
             if let Some(recorded) =
                 crate::results::parquet::read_parquet_metadata(&training, meta::TRAINED_ISA)?
             {
-                guard = recorded_f32_level(&recorded)?;
+                // Only its f32 level: evaluation has no bf16 products.
+                guard = recorded_kernels(recorded.split('+').next().unwrap_or_default())?;
             }
         }
     }
@@ -335,7 +348,7 @@ fn kernel_level_for(job: &Job, layout: &Layout) -> Result<Option<KernelLevelRest
             crate::results::parquet::read_parquet_metadata(&committed, meta::TRAINED_ISA)?,
             job.spec.learner.as_ref().map(|l| l.precision()),
         );
-        guard = recorded_f32_level(&recorded)?;
+        guard = recorded_kernels(&recorded)?;
         let here = super::job::trained_isa_here(&job.spec);
         if recorded != here {
             return Err(Error::param(
@@ -476,11 +489,16 @@ pub fn draw(ids: &[String], n: usize, seed: u64) -> Vec<String> {
     picked
 }
 
-/// Restores the process's f32 kernel level when dropped (after a rerun at a recorded one).
-struct KernelLevelRestore(&'static str);
+/// Restores the process's f32 kernel level and bf16 path when dropped (after a rerun at
+/// recorded ones).
+struct KernelLevelRestore {
+    f32_level: &'static str,
+    bf16_path: &'static str,
+}
 
 impl Drop for KernelLevelRestore {
     fn drop(&mut self) {
-        let _ = uav_isac_rl::nn::linalg::set_f32_kernel_level(self.0);
+        let _ = uav_isac_rl::nn::linalg::set_f32_kernel_level(self.f32_level);
+        let _ = uav_isac_rl::nn::precision::Bf16Path::set(self.bf16_path);
     }
 }

@@ -394,9 +394,10 @@ unsafe fn pack_b(
     }
 }
 
-/// What the accumulator tiles start from.
+/// What the accumulators of a block of C start from (the tiles', and `dpbf16`'s).
 #[derive(Clone, Copy)]
-enum Start {
+pub enum Start {
+    /// Zero.
     Zero,
     /// The block of C itself (C += A·B).
     C,
@@ -484,11 +485,55 @@ unsafe fn block(
     );
 }
 
-/// C (m×n, row-major, row stride n) from A·B as `out` says; A is m×k, B is k×n, each rounded
-/// to bf16, the sums in f32. Panics unless [`available`] is Ok (the agents check it when
-/// their configuration is validated).
+/// Which instructions compute the blocks of C from the packed operands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kernel {
+    /// The AMX tiles (`tdpbf16ps`; [`available`]).
+    Tiles,
+    /// AVX-512 BF16's `vdpbf16ps` (`dpbf16`; [`super::dpbf16::available`]).
+    Dot,
+}
+
+impl Kernel {
+    /// Ok when this process may run the kernel; otherwise what the machine lacks.
+    pub fn available(self) -> Result<(), &'static str> {
+        match self {
+            Kernel::Tiles => available(),
+            Kernel::Dot => super::dpbf16::available(),
+        }
+    }
+
+    /// One 32×32 block of C on this kernel.
+    ///
+    /// # Safety
+    /// The contract of [`block`]; the kernel is available, and for the tiles they are
+    /// configured on this thread.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    unsafe fn block(
+        self,
+        a: *const u16,
+        lda: usize,
+        b: *const u16,
+        ldb: usize,
+        kb: usize,
+        c: *mut f32,
+        ldc: usize,
+        start: Start,
+    ) {
+        match self {
+            Kernel::Tiles => block(a, lda, b, ldb, kb, c, ldc, start),
+            Kernel::Dot => super::dpbf16::block_avx512(a, lda, b, ldb, kb, c, ldc, start),
+        }
+    }
+}
+
+/// C (m×n, row-major, row stride n) from A·B as `out` says, on `kernel`; A is m×k, B is k×n,
+/// each rounded to bf16, the sums in f32. Panics unless the kernel is available (the agents
+/// choose the path once, `precision::Bf16Path`).
 #[allow(clippy::too_many_arguments)]
 pub fn product(
+    kernel: Kernel,
     m: usize,
     n: usize,
     k: usize,
@@ -499,8 +544,8 @@ pub fn product(
     lb: Layout,
     out: Output,
 ) {
-    if let Err(why) = available() {
-        panic!("bf16 product without AMX: {why}");
+    if let Err(why) = kernel.available() {
+        panic!("bf16 product on {kernel:?} without its instructions: {why}");
     }
     assert!(c.len() >= m * n);
     if let Output::Bias(bias) = out {
@@ -519,15 +564,21 @@ pub fn product(
             p.bias.extend_from_slice(&bias[..n]);
             p.bias.resize(np, 0.0);
         }
-        // SAFETY: `available` checked the CPU's AMX and AVX-512 BW/BF16.
+        // SAFETY: both kernels' availability includes AVX-512 BW/BF16, which pack.
         unsafe {
             pack_a(a, la, m, k, mp, kp, &mut p.a, &mut p.tmp);
             pack_b(b, lb, k, n, kp, np, &mut p.b, &mut p.tmp);
         }
         let (lda, ldb, ldc) = (kp * 2, np * 4, n * 4);
         let kb = kp / 32;
-        // SAFETY: `available` granted the tile state; CONFIG is a valid palette-1 layout.
-        unsafe { core::arch::asm!("ldtilecfg [{}]", in(reg) &CONFIG, options(nostack, readonly)) };
+        let tiles = kernel == Kernel::Tiles;
+        if tiles {
+            // SAFETY: `available` granted the tile state; CONFIG is a valid palette-1 layout.
+            unsafe {
+                core::arch::asm!("ldtilecfg [{}]", in(reg) &CONFIG, options(nostack, readonly))
+            };
+        }
+
         for i0 in (0..m).step_by(32) {
             for j0 in (0..n).step_by(32) {
                 let ap = p.a[i0 * kp / 2..].as_ptr() as *const u16;
@@ -543,7 +594,7 @@ pub fn product(
                     // SAFETY: packed A has 32 rows of kp from i0, packed B kp/2 rows of np
                     // pairs with 32 columns from j0, C 32 rows of n with 32 columns from j0,
                     // and the padded bias np values.
-                    unsafe { block(ap, lda, bp, ldb, kb, cb.as_mut_ptr(), ldc, start) };
+                    unsafe { kernel.block(ap, lda, bp, ldb, kb, cb.as_mut_ptr(), ldc, start) };
                 } else {
                     e.fill(0.0);
                     if accumulate {
@@ -552,15 +603,17 @@ pub fn product(
                         }
                     }
                     // SAFETY: as above, with the 32×32 edge block as C.
-                    unsafe { block(ap, lda, bp, ldb, kb, e.as_mut_ptr(), 128, start) };
+                    unsafe { kernel.block(ap, lda, bp, ldb, kb, e.as_mut_ptr(), 128, start) };
                     for r in 0..rm {
                         cb[r * n..r * n + rn].copy_from_slice(&e[r * 32..r * 32 + rn]);
                     }
                 }
             }
         }
-        // SAFETY: releases the tile state this function configured.
-        unsafe { core::arch::asm!("tilerelease", options(nostack, nomem)) };
+        if tiles {
+            // SAFETY: releases the tile state this function configured.
+            unsafe { core::arch::asm!("tilerelease", options(nostack, nomem)) };
+        }
     });
 }
 
@@ -575,17 +628,24 @@ mod tests {
         f32::from_bits(b.wrapping_add(0x7fff + ((b >> 16) & 1)) & 0xffff_0000)
     }
 
-    fn skip() -> bool {
-        if let Err(why) = available() {
-            eprintln!("skipped: {why}");
-            return true;
-        }
-        false
+    /// The kernels this CPU has (each test says which it skipped, and why).
+    fn kernels() -> Vec<Kernel> {
+        [Kernel::Tiles, Kernel::Dot]
+            .into_iter()
+            .filter(|k| match k.available() {
+                Ok(()) => true,
+                Err(why) => {
+                    eprintln!("skipped {k:?}: {why}");
+                    false
+                }
+            })
+            .collect()
     }
 
     #[test]
     fn packing_rounds_to_nearest_even_and_keeps_nan_and_infinity() {
-        if skip() {
+        // The packers need AVX-512 BF16, which either kernel's availability includes.
+        if kernels().is_empty() {
             return;
         }
         // 1 + 2^-8 is a tie between 1 and 1 + 2^-7: even is 1. 1 + 3·2^-8 is a tie: even is
@@ -600,7 +660,7 @@ mod tests {
             f32::MAX,
         ];
         let mut out = vec![0u32; 16];
-        // SAFETY: the test checked `available` (AVX-512 BF16 comes with it).
+        // SAFETY: a kernel is available, so AVX-512 BW and BF16 are.
         let src = Strided {
             data: &xs,
             stride: xs.len(),
@@ -625,13 +685,17 @@ mod tests {
         assert!(out[4..].iter().all(|&w| w == 0), "padding is zero");
     }
 
-    /// Every layout pair, shapes with ragged edges, overwrite and accumulate: the tile result
-    /// equals the f64 sum over the bf16-rounded operands to f32 summation accuracy.
+    /// Every layout pair, shapes with ragged edges, overwrite and accumulate, on each kernel
+    /// this CPU has: the result equals the f64 sum over the bf16-rounded operands to f32
+    /// summation accuracy.
     #[test]
     fn products_match_a_reference_on_rounded_operands() {
-        if skip() {
-            return;
+        for kernel in kernels() {
+            products_match_on(kernel);
         }
+    }
+
+    fn products_match_on(kernel: Kernel) {
         let f = |n: usize, s: f32| -> Vec<f32> { (0..n).map(|i| (i as f32 * s).sin()).collect() };
         for (m, n, k) in [
             (32, 32, 32),
@@ -673,26 +737,32 @@ mod tests {
                     } else {
                         Output::Overwrite
                     };
-                    product(m, n, k, &mut c, x, lx, y, ly, out);
+                    product(kernel, m, n, k, &mut c, x, lx, y, ly, out);
                     for (got, w) in c.iter().zip(&want) {
                         let tol = 1e-5 * (k as f64).sqrt() * (1.0 + w.abs());
-                        assert!((*got as f64 - w).abs() <= tol, "{m}x{n}x{k}: {got} vs {w}");
+                        assert!(
+                            (*got as f64 - w).abs() <= tol,
+                            "{kernel:?} {m}x{n}x{k}: {got} vs {w}"
+                        );
                     }
                     if !acc && matches!(lx, Layout::Rows(_)) {
                         // The accumulators started from a bias: the same sums, plus the bias.
                         let bias = f(n, 0.29);
                         let mut cb = c0.clone();
-                        product(m, n, k, &mut cb, x, lx, y, ly, Output::Bias(&bias));
+                        product(kernel, m, n, k, &mut cb, x, lx, y, ly, Output::Bias(&bias));
                         for (ij, got) in cb.iter().enumerate() {
                             let w = want[ij] + bias[ij % n] as f64;
                             let tol = 1e-5 * (k as f64).sqrt() * (1.0 + w.abs());
-                            assert!((*got as f64 - w).abs() <= tol, "bias {m}x{n}x{k}");
+                            assert!(
+                                (*got as f64 - w).abs() <= tol,
+                                "{kernel:?} bias {m}x{n}x{k}"
+                            );
                         }
                     }
                     if !acc {
                         // Packing transposed operands changes nothing: same bits.
                         match &first {
-                            Some(f) => assert_eq!(f, &c, "{m}x{n}x{k}"),
+                            Some(f) => assert_eq!(f, &c, "{kernel:?} {m}x{n}x{k}"),
                             None => first = Some(c),
                         }
                     }

@@ -239,12 +239,17 @@ unsafe fn product(
     if on_tiles(precision, rows, cols, inner) {
         match Bf16Path::detect() {
             #[cfg(target_arch = "x86_64")]
-            Bf16Path::Amx => {
+            path @ (Bf16Path::Amx | Bf16Path::Avx512Bf16) => {
+                let kernel = if path == Bf16Path::Amx {
+                    super::amx::Kernel::Tiles
+                } else {
+                    super::amx::Kernel::Dot
+                };
                 let (la, lb) = (layout(sa), layout(sb));
-                return super::amx::product(rows, cols, inner, c, a, la, b, lb, out);
+                return super::amx::product(kernel, rows, cols, inner, c, a, la, b, lb, out);
             }
             #[cfg(not(target_arch = "x86_64"))]
-            Bf16Path::Amx => unreachable!("AMX is x86-64 only"),
+            Bf16Path::Amx | Bf16Path::Avx512Bf16 => unreachable!("x86-64 paths"),
             // SAFETY: the caller's contract is this function's.
             Bf16Path::Fma => {
                 return unsafe { bf16_fma_product(rows, cols, inner, c, a, sa, b, sb, out) }
@@ -341,7 +346,7 @@ pub fn dense_forward(
 
 /// The kernel level a training at `precision` runs on this CPU, as its job file records it
 /// (`trained_isa`): gemm's f32 level, and at bf16 the bf16 path after a `+`
-/// (`x86-64-v3+bf16-fma`, `x86-64-v4+amx`).
+/// (`x86-64-v3+bf16-fma`, `x86-64-v4+avx512-bf16`, `x86-64-v4+amx`).
 pub fn kernel_isa(precision: Precision) -> String {
     let f32_level = f32_kernel_isa();
     match precision {
@@ -451,12 +456,21 @@ mod tests {
                 Precision::F32,
             );
             assert_ne!(exact, c);
-            // On a CPU with AMX the tile path computes the same recipe within the same bound
-            // (the two sum in different orders, so they need not agree bit for bit).
+            // On a CPU with AMX or AVX-512 BF16 those paths compute the same recipe within
+            // the same bound (the paths sum in different orders, so they need not agree bit
+            // for bit; how many differ is printed).
             #[cfg(target_arch = "x86_64")]
-            if super::super::amx::available().is_ok() {
+            for kernel in [
+                super::super::amx::Kernel::Tiles,
+                super::super::amx::Kernel::Dot,
+            ] {
+                if let Err(why) = kernel.available() {
+                    eprintln!("{kernel:?} skipped: {why}");
+                    continue;
+                }
                 let mut t = vec![0.0f32; m * n];
                 super::super::amx::product(
+                    kernel,
                     m,
                     n,
                     k,
@@ -468,8 +482,16 @@ mod tests {
                     Output::Overwrite,
                 );
                 for i in 0..m * n {
-                    assert!((t[i] as f64 - want[i]).abs() <= bound[i], "amx [{i}]");
+                    assert!(
+                        (t[i] as f64 - want[i]).abs() <= bound[i],
+                        "{kernel:?} [{i}]"
+                    );
                 }
+                let differ = t.iter().zip(&c).filter(|(x, y)| x != y).count();
+                eprintln!(
+                    "{m}x{k}x{n}: {kernel:?} and FMA differ in {differ} of {} entries",
+                    m * n
+                );
             }
         }
     }
