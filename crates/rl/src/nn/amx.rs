@@ -405,26 +405,50 @@ pub enum Start {
     Bias(*const f32),
 }
 
-/// C[32×32] = start + A[32×k] · B[k×32] on tiles.
+/// One 32×32 block of C from the packed operands: C = start + A[32×k] · B[k×32] (the tiles'
+/// and `dpbf16`'s kernels take the same).
+///
+/// Its users promise: `a` addresses 32 rows of `lda` bytes with `kb`·64 readable bytes each;
+/// `b` addresses `kb`·16 rows of `ldb` bytes with 128 readable bytes each; `c` addresses 32
+/// rows of `ldc` bytes with 128 readable and writable bytes each; a `Start::Bias` pointer has
+/// 32 readable f32.
+#[derive(Clone, Copy)]
+pub struct Block {
+    /// A's first row (bf16 pairs).
+    pub a: *const u16,
+    /// A's row stride in bytes.
+    pub lda: usize,
+    /// B's first row of pairs.
+    pub b: *const u16,
+    /// B's row stride in bytes.
+    pub ldb: usize,
+    /// The 32-wide steps of k.
+    pub kb: usize,
+    /// C's first row.
+    pub c: *mut f32,
+    /// C's row stride in bytes.
+    pub ldc: usize,
+    /// What the accumulators start from.
+    pub start: Start,
+}
+
+/// `blk` on tiles.
 ///
 /// # Safety
-/// Tiles configured with [`CONFIG`] on this thread; `a` addresses 32 rows of `lda` bytes with
-/// `kb`·64 readable bytes each; `b` addresses `kb`·16 rows of `ldb` bytes with 128 readable
-/// bytes each; `c` addresses 32 rows of `ldc` bytes with 128 readable and writable bytes each;
-/// a `Start::Bias` pointer has 32 readable f32.
+/// Tiles configured with [`CONFIG`] on this thread; the promises of [`Block`].
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-unsafe fn block(
-    a: *const u16,
-    lda: usize,
-    b: *const u16,
-    ldb: usize,
-    kb: usize,
-    c: *mut f32,
-    ldc: usize,
-    start: Start,
-) {
+unsafe fn block(blk: Block) {
     use core::arch::asm;
+    let Block {
+        a,
+        lda,
+        b,
+        ldb,
+        kb,
+        c,
+        ldc,
+        start,
+    } = blk;
     let c16 = (c as *mut u8).add(16 * ldc);
     if let Start::Bias(bias) = start {
         asm!(
@@ -503,27 +527,16 @@ impl Kernel {
         }
     }
 
-    /// One 32×32 block of C on this kernel.
+    /// `blk` on this kernel.
     ///
     /// # Safety
-    /// The contract of [`block`]; the kernel is available, and for the tiles they are
+    /// The promises of [`Block`]; the kernel is available, and for the tiles they are
     /// configured on this thread.
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    unsafe fn block(
-        self,
-        a: *const u16,
-        lda: usize,
-        b: *const u16,
-        ldb: usize,
-        kb: usize,
-        c: *mut f32,
-        ldc: usize,
-        start: Start,
-    ) {
+    unsafe fn block(self, blk: Block) {
         match self {
-            Kernel::Tiles => block(a, lda, b, ldb, kb, c, ldc, start),
-            Kernel::Dot => super::dpbf16::block_avx512(a, lda, b, ldb, kb, c, ldc, start),
+            Kernel::Tiles => block(blk),
+            Kernel::Dot => super::dpbf16::block_avx512(blk),
         }
     }
 }
@@ -590,11 +603,21 @@ pub fn product(
                     Output::Accumulate => Start::C,
                     Output::Bias(_) => Start::Bias(p.bias[j0..].as_ptr()),
                 };
+                let blk = Block {
+                    a: ap,
+                    lda,
+                    b: bp,
+                    ldb,
+                    kb,
+                    c: cb.as_mut_ptr(),
+                    ldc,
+                    start,
+                };
                 if rm == 32 && rn == 32 {
                     // SAFETY: packed A has 32 rows of kp from i0, packed B kp/2 rows of np
                     // pairs with 32 columns from j0, C 32 rows of n with 32 columns from j0,
                     // and the padded bias np values.
-                    unsafe { kernel.block(ap, lda, bp, ldb, kb, cb.as_mut_ptr(), ldc, start) };
+                    unsafe { kernel.block(blk) };
                 } else {
                     e.fill(0.0);
                     if accumulate {
@@ -603,7 +626,13 @@ pub fn product(
                         }
                     }
                     // SAFETY: as above, with the 32×32 edge block as C.
-                    unsafe { kernel.block(ap, lda, bp, ldb, kb, e.as_mut_ptr(), 128, start) };
+                    unsafe {
+                        kernel.block(Block {
+                            c: e.as_mut_ptr(),
+                            ldc: 128,
+                            ..blk
+                        })
+                    };
                     for r in 0..rm {
                         cb[r * n..r * n + rn].copy_from_slice(&e[r * 32..r * 32 + rn]);
                     }

@@ -17,7 +17,7 @@
 //! instruction's products against the exact sum, not against the emulation bit for bit,
 //! since vendors need not round its two steps alike.
 
-use super::amx::Start;
+use super::amx::{Block, Start};
 
 /// Ok when this CPU has the instructions of this path (AVX-512 F, BW and BF16); otherwise what
 /// it lacks.
@@ -153,34 +153,20 @@ impl Lanes for Emulated {
 /// vectors of B and a broadcast, within the 32 vector registers.
 const ROWS: usize = 8;
 
-/// C[32×32] = start + A[32×k] · B[k×32] from the packed operands, with the contract of the
-/// tiles' block (`amx.rs`): `lda`, `ldb` and `ldc` are row strides in bytes, `kb` the number of
-/// 32-wide steps of k.
+/// `blk` (`amx::Block`) on `L`: eight rows of C at a time, k in order.
 ///
 /// # Safety
-/// `a` addresses 32 rows of `lda` bytes with `kb`·64 readable bytes each; `b` addresses `kb`·16
-/// rows of `ldb` bytes with 128 readable bytes each; `c` addresses 32 rows of `ldc` bytes with
-/// 128 readable and writable bytes each; a `Start::Bias` pointer has 32 readable f32; the CPU
-/// has `L`'s instructions.
+/// The promises of [`Block`]; the CPU has `L`'s instructions.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub unsafe fn block<L: Lanes>(
-    a: *const u16,
-    lda: usize,
-    b: *const u16,
-    ldb: usize,
-    kb: usize,
-    c: *mut f32,
-    ldc: usize,
-    start: Start,
-) {
-    let (a, b, c) = (a as *const u8, b as *const u8, c as *mut u8);
-    let row_of_c = |r: usize| c.add(r * ldc) as *mut f32;
+pub unsafe fn block<L: Lanes>(blk: Block) {
+    let (a, b, c) = (blk.a as *const u8, blk.b as *const u8, blk.c as *mut u8);
+    let (lda, ldb, kb) = (blk.lda, blk.ldb, blk.kb);
+    let row_of_c = |r: usize| c.add(r * blk.ldc) as *mut f32;
     for r0 in (0..32).step_by(ROWS) {
         let mut acc: [[L::F; 2]; ROWS] = [[L::zero(); 2]; ROWS];
         for (r, row) in acc.iter_mut().enumerate() {
             for (h, v) in row.iter_mut().enumerate() {
-                *v = match start {
+                *v = match blk.start {
                     Start::Zero => L::zero(),
                     Start::C => L::load(row_of_c(r0 + r).add(16 * h)),
                     Start::Bias(bias) => L::load(bias.add(16 * h)),
@@ -209,18 +195,8 @@ pub unsafe fn block<L: Lanes>(
 /// # Safety
 /// As [`block`]; [`available`] is Ok.
 #[target_feature(enable = "avx512f,avx512bw,avx512bf16")]
-#[allow(clippy::too_many_arguments)]
-pub unsafe fn block_avx512(
-    a: *const u16,
-    lda: usize,
-    b: *const u16,
-    ldb: usize,
-    kb: usize,
-    c: *mut f32,
-    ldc: usize,
-    start: Start,
-) {
-    block::<Avx512>(a, lda, b, ldb, kb, c, ldc, start)
+pub unsafe fn block_avx512(blk: Block) {
+    block::<Avx512>(blk)
 }
 
 #[cfg(test)]
@@ -270,16 +246,16 @@ mod tests {
             // SAFETY: the buffers hold the rows and strides the contract names; Emulated is
             // plain Rust.
             unsafe {
-                block::<Emulated>(
-                    pa.as_ptr() as *const u16,
-                    lda_w * 4,
-                    pb.as_ptr() as *const u16,
-                    ldb_w * 4,
-                    k / 32,
-                    c.as_mut_ptr(),
-                    ldc_f * 4,
-                    s,
-                )
+                block::<Emulated>(Block {
+                    a: pa.as_ptr() as *const u16,
+                    lda: lda_w * 4,
+                    b: pb.as_ptr() as *const u16,
+                    ldb: ldb_w * 4,
+                    kb: k / 32,
+                    c: c.as_mut_ptr(),
+                    ldc: ldc_f * 4,
+                    start: s,
+                })
             };
             for i in 0..32 {
                 for j in 0..ldc_f {
