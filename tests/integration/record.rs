@@ -836,5 +836,30 @@ fn the_bf16_path_is_chosen_by_the_environment() {
         "{}",
         text(&o)
     );
+    // Recorded on a path this CPU lacks: unverifiable, saying which, and a non-zero exit.
+    if !dot_path {
+        let f32_level = isa.split('+').next().unwrap();
+        set_metadata(
+            &train,
+            meta::TRAINED_ISA,
+            &format!("{f32_level}+avx512-bf16"),
+        );
+        let o = bin()
+            .arg("verify")
+            .arg("--results")
+            .arg(&results)
+            .arg("--sweeps")
+            .arg(&sweeps)
+            .args(["--job", &id])
+            .output()
+            .unwrap();
+        assert!(
+            !o.status.success()
+                && text(&o).contains(&format!("UNVERIFIABLE {id}"))
+                && text(&o).contains("cannot run the avx512-bf16 path"),
+            "{}",
+            text(&o)
+        );
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
