@@ -20,7 +20,7 @@
 use std::cell::RefCell;
 use std::sync::OnceLock;
 
-use super::product::Output;
+use super::product::{Block, Output, Start};
 
 /// Linux's `arch_prctl` request for permission to use an extended state component, and AMX's
 /// tile-data component number (arch/x86/include/uapi/asm/prctl.h, asm/fpu/types.h).
@@ -392,44 +392,6 @@ unsafe fn pack_b(
             transpose(tmp, np, kp / 2, out);
         }
     }
-}
-
-/// What the accumulators of a block of C start from (the tiles', and `dpbf16`'s).
-#[derive(Clone, Copy)]
-pub enum Start {
-    /// Zero.
-    Zero,
-    /// The block of C itself (C += A·B).
-    C,
-    /// 32 bias values, the same for every row: a tile load with row stride 0 repeats them.
-    Bias(*const f32),
-}
-
-/// One 32×32 block of C from the packed operands: C = start + A[32×k] · B[k×32] (the tiles'
-/// and `dpbf16`'s kernels take the same).
-///
-/// Its users promise: `a` addresses 32 rows of `lda` bytes with `kb`·64 readable bytes each;
-/// `b` addresses `kb`·16 rows of `ldb` bytes with 128 readable bytes each; `c` addresses 32
-/// rows of `ldc` bytes with 128 readable and writable bytes each; a `Start::Bias` pointer has
-/// 32 readable f32.
-#[derive(Clone, Copy)]
-pub struct Block {
-    /// A's first row (bf16 pairs).
-    pub a: *const u16,
-    /// A's row stride in bytes.
-    pub lda: usize,
-    /// B's first row of pairs.
-    pub b: *const u16,
-    /// B's row stride in bytes.
-    pub ldb: usize,
-    /// The 32-wide steps of k.
-    pub kb: usize,
-    /// C's first row.
-    pub c: *mut f32,
-    /// C's row stride in bytes.
-    pub ldc: usize,
-    /// What the accumulators start from.
-    pub start: Start,
 }
 
 /// `blk` on tiles.

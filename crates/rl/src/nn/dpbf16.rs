@@ -17,7 +17,7 @@
 //! instruction's products against the exact sum, not against the emulation bit for bit,
 //! since vendors need not round its two steps alike.
 
-use super::amx::{Block, Start};
+use super::product::{Block, Start};
 
 /// Ok when this CPU has the instructions of this path (AVX-512 F, BW and BF16); otherwise what
 /// it lacks.
@@ -153,7 +153,7 @@ impl Lanes for Emulated {
 /// vectors of B and a broadcast, within the 32 vector registers.
 const ROWS: usize = 8;
 
-/// `blk` (`amx::Block`) on `L`: eight rows of C at a time, k in order.
+/// `blk` on `L`: eight rows of C at a time, k in order.
 ///
 /// # Safety
 /// The promises of [`Block`]; the CPU has `L`'s instructions.
