@@ -822,15 +822,18 @@ fn the_bf16_path_is_chosen_by_the_environment() {
         .unwrap();
     assert!(isa.ends_with("+bf16-fma"), "{isa}");
     let id = train.file_stem().unwrap().to_string_lossy().into_owned();
-    let o = bin()
-        .arg("verify")
-        .arg("--results")
-        .arg(&results)
-        .arg("--sweeps")
-        .arg(&sweeps)
-        .args(["--job", &id])
-        .output()
-        .unwrap();
+    let verify_it = || {
+        bin()
+            .arg("verify")
+            .arg("--results")
+            .arg(&results)
+            .arg("--sweeps")
+            .arg(&sweeps)
+            .args(["--job", &id])
+            .output()
+            .unwrap()
+    };
+    let o = verify_it();
     assert!(
         o.status.success() && text(&o).contains("identical=1"),
         "{}",
@@ -844,15 +847,7 @@ fn the_bf16_path_is_chosen_by_the_environment() {
             meta::TRAINED_ISA,
             &format!("{f32_level}+avx512-bf16"),
         );
-        let o = bin()
-            .arg("verify")
-            .arg("--results")
-            .arg(&results)
-            .arg("--sweeps")
-            .arg(&sweeps)
-            .args(["--job", &id])
-            .output()
-            .unwrap();
+        let o = verify_it();
         assert!(
             !o.status.success()
                 && text(&o).contains(&format!("UNVERIFIABLE {id}"))
