@@ -490,13 +490,14 @@ fn bound_timing(params: &SystemParams, seeds: &[u64]) -> Result<String> {
 /// KF-ROBUST, and KF-ROBUST's and KF-LOOKAHEAD's under Rician fading (κ = 1 dB, K = 8),
 /// then at points no sweep file uses, on `episodes` validation episodes (never the evaluation
 /// seeds), each planner's mean AoI and KF-LOOKAHEAD − KF-GREEDY paired per episode, with 95 %
-/// intervals, beside the bound.
+/// intervals, beside the bound: each line to `emit` as soon as it is measured.
 pub fn planners(
     config: &uav_isac_sim::baselines::kf_lookahead::LookaheadConfig,
     episodes: usize,
     points: &[(&str, Vec<(&str, &str)>)],
     timing: bool,
-) -> Result<Vec<String>> {
+    emit: &mut (dyn FnMut(String) + Send),
+) -> Result<()> {
     use uav_isac_rl::agents::validation::validation_seeds;
     use uav_isac_sim::baselines::{
         kf_greedy::KfGreedy, kf_lookahead::KfLookahead, kf_robust::KfRobust,
@@ -504,7 +505,6 @@ pub fn planners(
     use uav_isac_sim::bound::evaluate_bound;
     use uav_isac_sim::episode::{eval_seeds, evaluate};
     use uav_isac_sim::stats::{ci95_half_width, mean};
-    let mut out = Vec::new();
     let k15 = SystemParams {
         k_users: 15,
         ..SystemParams::default()
@@ -523,20 +523,20 @@ pub fn planners(
         if !timing {
             return Ok(());
         }
-        out.push(bound_timing(&k15, &seeds[..BOUND_TIMED_EPISODES])?);
+        emit(bound_timing(&k15, &seeds[..BOUND_TIMED_EPISODES])?);
         let g =
             timed(&|| Ok(evaluate(&k15, &seeds, || Box::new(KfGreedy::default())).map(|_| ())?))?;
-        out.push(format!("kf_greedy_s_per_100_episodes_k15 {g:.2}"));
+        emit(format!("kf_greedy_s_per_100_episodes_k15 {g:.2}"));
         let l = timed(&|| {
             Ok(
                 evaluate(&k15, &seeds, || Box::new(KfLookahead::new(config.clone())))
                     .map(|_| ())?,
             )
         })?;
-        out.push(format!("kf_lookahead_s_per_100_episodes_k15 {l:.2}"));
+        emit(format!("kf_lookahead_s_per_100_episodes_k15 {l:.2}"));
         let r =
             timed(&|| Ok(evaluate(&k15, &seeds, || Box::new(KfRobust::default())).map(|_| ())?))?;
-        out.push(format!(
+        emit(format!(
             "kf_robust_s_per_100_episodes_k15 {r:.2} ({:.2} x kf-lookahead)",
             r / l
         ));
@@ -553,7 +553,7 @@ pub fn planners(
         })?;
         let rf =
             timed(&|| Ok(evaluate(&faded, &seeds, || Box::new(KfRobust::default())).map(|_| ())?))?;
-        out.push(format!(
+        emit(format!(
             "rician_k1db_k8_s_per_100_episodes kf-lookahead {lf:.2} kf-robust {rf:.2} ({:.2} x)",
             rf / lf
         ));
@@ -575,7 +575,7 @@ pub fn planners(
             &uav_isac_sim::bound::Budget::default(),
         )?);
         let diff: Vec<f64> = look.iter().zip(&greedy).map(|(a, b)| a - b).collect();
-        out.push(format!(
+        emit(format!(
             "{label}: bound {:.3}  kf-greedy {:.3} ± {:.3}  kf-lookahead {:.3} ± {:.3}  paired difference {:+.4} ± {:.4}",
             mean(&bound),
             mean(&greedy),
@@ -586,7 +586,7 @@ pub fn planners(
             ci95_half_width(&diff)
         ));
     }
-    Ok(out)
+    Ok(())
 }
 
 /// Points no sweep file uses where `bench search` finds KF-SEARCH's plateau: a small and a

@@ -78,9 +78,10 @@ pub fn bench(what: BenchWhat) -> Result<()> {
             cfg.tie_orders = tie_orders;
             let parsed = parse_points(&points, &benches::PLANNER_VALIDATION_POINTS)?;
             let borrowed = borrow_points(&parsed);
-            for line in benches::planners(&cfg, episodes, &borrowed, !no_timing)? {
-                println!("{line}");
-            }
+            // Each line as it is measured: the whole bench takes tens of minutes.
+            benches::planners(&cfg, episodes, &borrowed, !no_timing, &mut |line| {
+                println!("{line}")
+            })?;
             Ok(())
         }
         BenchWhat::Search {
