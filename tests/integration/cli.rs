@@ -328,8 +328,8 @@ fn bench_learn_prints_a_table_per_point_and_budget_and_writes_the_points() {
 }
 
 /// `precision: bf16` on a machine without the tile unit (simulated by UAV_ISAC_DISABLE_AMX)
-/// trains through the FMA path on bf16-rounded operands; an unknown precision is refused before
-/// any work, naming the key, and writes nothing.
+/// trains through the next path it has (AVX-512 BF16, else FMA on bf16-rounded operands); an
+/// unknown precision is refused before any work, naming the key, and writes nothing.
 #[test]
 fn bf16_without_amx_trains_and_an_unknown_precision_writes_nothing() {
     let dir = tmpdir("bf16");
