@@ -237,24 +237,13 @@ unsafe fn product(
     precision: Precision,
 ) {
     if on_tiles(precision, rows, cols, inner) {
-        match Bf16Path::detect() {
-            #[cfg(target_arch = "x86_64")]
-            path @ (Bf16Path::Amx | Bf16Path::Avx512Bf16) => {
-                let kernel = if path == Bf16Path::Amx {
-                    super::amx::Kernel::Tiles
-                } else {
-                    super::amx::Kernel::Dot
-                };
-                let (la, lb) = (layout(sa), layout(sb));
-                return super::amx::product(kernel, rows, cols, inner, c, a, la, b, lb, out);
-            }
-            #[cfg(not(target_arch = "x86_64"))]
-            Bf16Path::Amx | Bf16Path::Avx512Bf16 => unreachable!("x86-64 paths"),
-            // SAFETY: the caller's contract is this function's.
-            Bf16Path::Fma => {
-                return unsafe { bf16_fma_product(rows, cols, inner, c, a, sa, b, sb, out) }
-            }
+        #[cfg(target_arch = "x86_64")]
+        if let Some(kernel) = Bf16Path::detect().kernel() {
+            let (la, lb) = (layout(sa), layout(sb));
+            return super::amx::product(kernel, rows, cols, inner, c, a, la, b, lb, out);
         }
+        // SAFETY: the caller's contract is this function's.
+        return unsafe { bf16_fma_product(rows, cols, inner, c, a, sa, b, sb, out) };
     }
     let accumulate = match out {
         Output::Overwrite => false,

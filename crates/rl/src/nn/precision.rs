@@ -54,16 +54,25 @@ impl Bf16Path {
         }
     }
 
+    /// The kernel of `amx::product` that computes this path's blocks (None for FMA, which
+    /// goes through gemm).
+    #[cfg(target_arch = "x86_64")]
+    pub fn kernel(self) -> Option<super::amx::Kernel> {
+        match self {
+            Bf16Path::Amx => Some(super::amx::Kernel::Tiles),
+            Bf16Path::Avx512Bf16 => Some(super::amx::Kernel::Dot),
+            Bf16Path::Fma => None,
+        }
+    }
+
     /// Ok when this CPU can run the path; otherwise what it lacks.
     pub fn available(self) -> Result<(), &'static str> {
+        #[cfg(target_arch = "x86_64")]
+        return self.kernel().map_or(Ok(()), |k| k.available());
+        #[cfg(not(target_arch = "x86_64"))]
         match self {
-            #[cfg(target_arch = "x86_64")]
-            Bf16Path::Amx => super::amx::Kernel::Tiles.available(),
-            #[cfg(target_arch = "x86_64")]
-            Bf16Path::Avx512Bf16 => super::amx::Kernel::Dot.available(),
-            #[cfg(not(target_arch = "x86_64"))]
-            Bf16Path::Amx | Bf16Path::Avx512Bf16 => Err("it is an x86-64 path"),
             Bf16Path::Fma => Ok(()),
+            _ => Err("it is an x86-64 path"),
         }
     }
 
