@@ -1,5 +1,6 @@
 //! bf16 matrix products with f32 accumulation on the CPU's matrix unit (Intel AMX), for the
-//! `precision: bf16` option of the agents.
+//! `precision: bf16` option of the agents. The packing and the driver ([`product`]) also serve
+//! AVX-512 BF16's dot-product kernel ([`Kernel::Dot`], `dpbf16.rs`) on CPUs without tiles.
 //!
 //! C = A·B is computed in 32×32 blocks of C held in four tiles (tmm0–3), stepping through k 32
 //! at a time with two 16-row slices of A (tmm4–5) and two 16-column slices of B (tmm6–7), one
@@ -553,7 +554,6 @@ pub fn product(
                 core::arch::asm!("ldtilecfg [{}]", in(reg) &CONFIG, options(nostack, readonly))
             };
         }
-
         for i0 in (0..m).step_by(32) {
             for j0 in (0..n).step_by(32) {
                 let ap = p.a[i0 * kp / 2..].as_ptr() as *const u16;
